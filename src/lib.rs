@@ -1,0 +1,4 @@
+//! mech: a compiler and REPL for classical mechanics.
+#![warn(missing_docs)]
+
+pub mod symbolic;

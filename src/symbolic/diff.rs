@@ -1,0 +1,200 @@
+//! Differentiation: partial derivatives memoised per (node, symbol), and
+//! the total time derivative by the chain rule.
+
+use std::collections::HashMap;
+
+use super::arena::ExprArena;
+use super::func::Func;
+use super::node::{ExprId, Node};
+use super::rational::Number;
+use super::symbol::SymbolId;
+
+impl ExprArena {
+    /// ∂e/∂s. Subexpressions that do not contain `s` are skipped at once
+    /// (free-symbol sets), and results are memoised, so differentiating a
+    /// DAG costs about its size.
+    pub fn diff(&mut self, e: ExprId, s: SymbolId) -> ExprId {
+        if !self.depends_on(e, s) {
+            return self.zero();
+        }
+        if let Some(&d) = self.diff_memo.get(&(e, s)) {
+            return d;
+        }
+        let d = match self.node(e).clone() {
+            Node::Num(_) => self.zero(),
+            Node::Sym(x) => {
+                if x == s {
+                    self.one()
+                } else {
+                    self.zero()
+                }
+            }
+            Node::Add(ts) => {
+                let ds: Vec<ExprId> = ts.iter().map(|&t| self.diff(t, s)).collect();
+                self.add(&ds)
+            }
+            Node::Mul(fs) => {
+                let mut terms = Vec::new();
+                for i in 0..fs.len() {
+                    if !self.depends_on(fs[i], s) {
+                        continue;
+                    }
+                    let di = self.diff(fs[i], s);
+                    let mut parts: Vec<ExprId> = fs.to_vec();
+                    parts[i] = di;
+                    terms.push(self.mul(&parts));
+                }
+                self.add(&terms)
+            }
+            Node::Pow([b, x]) => self.diff_pow(b, x, s),
+            Node::Call(f, args) => {
+                let mut terms = Vec::new();
+                for (i, &a) in args.iter().enumerate() {
+                    if !self.depends_on(a, s) {
+                        continue;
+                    }
+                    let outer = self.partial_of_call(f, &args, i);
+                    let inner = self.diff(a, s);
+                    terms.push(self.mul(&[outer, inner]));
+                }
+                self.add(&terms)
+            }
+        };
+        self.diff_memo.insert((e, s), d);
+        d
+    }
+
+    fn diff_pow(&mut self, b: ExprId, x: ExprId, s: SymbolId) -> ExprId {
+        let db = self.diff(b, s);
+        if let Some(n) = self.as_number(x) {
+            // d(b^n) = n b^(n-1) db
+            let nm1 = self.num(n.add(Number::MINUS_ONE));
+            let p = self.pow(b, nm1);
+            return self.mul(&[x, p, db]);
+        }
+        // d(b^x) = b^x (dx log b + x db / b)
+        let dx = self.diff(x, s);
+        let bx = self.pow(b, x);
+        let log_b = self.call(Func::Log, &[b]);
+        let t1 = self.mul(&[dx, log_b]);
+        let inv_b = self.powi(b, -1);
+        let t2 = self.mul(&[x, db, inv_b]);
+        let inner = self.add(&[t1, t2]);
+        self.mul(&[bx, inner])
+    }
+
+    /// ∂f(args)/∂args[i] as an expression in the arguments.
+    fn partial_of_call(&mut self, f: Func, args: &[ExprId], i: usize) -> ExprId {
+        let u = args[0];
+        match f {
+            Func::Sin => self.call(Func::Cos, &[u]),
+            Func::Cos => {
+                let s = self.call(Func::Sin, &[u]);
+                self.neg(s)
+            }
+            Func::Tan => {
+                let t = self.call(Func::Tan, &[u]);
+                let t2 = self.powi(t, 2);
+                let one = self.one();
+                self.add(&[one, t2])
+            }
+            Func::Asin | Func::Acos => {
+                let u2 = self.powi(u, 2);
+                let one = self.one();
+                let r = self.sub(one, u2);
+                let mhalf = self.num(Number::ratio(-1, 2));
+                let d = self.pow(r, mhalf);
+                if f == Func::Asin { d } else { self.neg(d) }
+            }
+            Func::Atan => {
+                let u2 = self.powi(u, 2);
+                let one = self.one();
+                let r = self.add(&[one, u2]);
+                self.powi(r, -1)
+            }
+            Func::Atan2 => {
+                let (y, x) = (args[0], args[1]);
+                let y2 = self.powi(y, 2);
+                let x2 = self.powi(x, 2);
+                let r2 = self.add(&[x2, y2]);
+                let inv = self.powi(r2, -1);
+                if i == 0 {
+                    self.mul(&[x, inv])
+                } else {
+                    let m = self.mul(&[y, inv]);
+                    self.neg(m)
+                }
+            }
+            Func::Sinh => self.call(Func::Cosh, &[u]),
+            Func::Cosh => self.call(Func::Sinh, &[u]),
+            Func::Tanh => {
+                let t = self.call(Func::Tanh, &[u]);
+                let t2 = self.powi(t, 2);
+                let one = self.one();
+                self.sub(one, t2)
+            }
+            Func::Exp => self.call(Func::Exp, &[u]),
+            Func::Log => self.powi(u, -1),
+            Func::Abs => self.call(Func::Sign, &[u]),
+            Func::Sign => self.zero(),
+        }
+    }
+
+    /// The chain rule: Σ ∂e/∂s_i · rate_i, e.g. the total time derivative
+    /// with `rates = [(t, 1), (q, q'), (q', q'')]`.
+    pub fn chain(&mut self, e: ExprId, rates: &[(SymbolId, ExprId)]) -> ExprId {
+        let mut terms = Vec::with_capacity(rates.len());
+        for &(s, rate) in rates {
+            if !self.depends_on(e, s) {
+                continue;
+            }
+            let d = self.diff(e, s);
+            terms.push(self.mul(&[d, rate]));
+        }
+        self.add(&terms)
+    }
+
+    /// Replaces symbols by expressions everywhere in `e`.
+    pub fn substitute(&mut self, e: ExprId, map: &HashMap<SymbolId, ExprId>) -> ExprId {
+        let keys: Vec<SymbolId> = map.keys().copied().collect();
+        let mut memo: HashMap<ExprId, ExprId> = HashMap::new();
+        for id in self.topological_order(&[e]) {
+            if !self.depends_on_any(id, &keys) {
+                continue;
+            }
+            let new = self.rebuild(id, &|c| memo.get(&c).copied().unwrap_or(c), map);
+            memo.insert(id, new);
+        }
+        memo.get(&e).copied().unwrap_or(e)
+    }
+
+    /// Rebuilds node `id` through the canonical builders with its children
+    /// mapped by `child`, and symbols replaced from `map`.
+    pub(super) fn rebuild(
+        &mut self,
+        id: ExprId,
+        child: &dyn Fn(ExprId) -> ExprId,
+        map: &HashMap<SymbolId, ExprId>,
+    ) -> ExprId {
+        match self.node(id).clone() {
+            Node::Num(_) => id,
+            Node::Sym(s) => map.get(&s).copied().unwrap_or(id),
+            Node::Add(ts) => {
+                let ts: Vec<ExprId> = ts.iter().map(|&t| child(t)).collect();
+                self.add(&ts)
+            }
+            Node::Mul(fs) => {
+                let fs: Vec<ExprId> = fs.iter().map(|&f| child(f)).collect();
+                self.mul(&fs)
+            }
+            Node::Pow([b, e]) => {
+                let (b, e) = (child(b), child(e));
+                self.pow(b, e)
+            }
+            Node::Call(f, args) => {
+                let args: Vec<ExprId> = args.iter().map(|&a| child(a)).collect();
+                self.call(f, &args)
+            }
+        }
+    }
+}

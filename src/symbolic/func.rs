@@ -1,0 +1,177 @@
+//! The one table of elementary functions, shared by the evaluator and the JIT.
+//!
+//! Each entry names the function as the language spells it, its arity, and
+//! the `extern "C"` implementation that both the evaluator calls and the JIT
+//! registers as an imported symbol, so the two agree bit for bit. Nothing
+//! else in mech calls `f64::sin` and friends (see `clippy.toml`).
+
+/// An elementary function.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
+pub enum Func {
+    /// `sin`
+    Sin,
+    /// `cos`
+    Cos,
+    /// `tan`
+    Tan,
+    /// `asin`
+    Asin,
+    /// `acos`
+    Acos,
+    /// `atan`
+    Atan,
+    /// `atan2(y, x)`
+    Atan2,
+    /// `sinh`
+    Sinh,
+    /// `cosh`
+    Cosh,
+    /// `tanh`
+    Tanh,
+    /// `exp`
+    Exp,
+    /// `log` (natural)
+    Log,
+    /// `abs`
+    Abs,
+    /// `sign`: −1, 0 or 1 (the derivative of `abs`).
+    Sign,
+}
+
+/// How a function is computed.
+#[derive(Clone, Copy)]
+pub enum Implementation {
+    /// One argument.
+    Unary(extern "C" fn(f64) -> f64),
+    /// Two arguments.
+    Binary(extern "C" fn(f64, f64) -> f64),
+}
+
+/// One row of the table.
+pub struct FuncInfo {
+    /// The function.
+    pub func: Func,
+    /// Its name in the language (and the symbol name the JIT imports).
+    pub name: &'static str,
+    /// The machine implementation.
+    pub implementation: Implementation,
+}
+
+impl FuncInfo {
+    /// Number of arguments.
+    pub fn arity(&self) -> usize {
+        match self.implementation {
+            Implementation::Unary(_) => 1,
+            Implementation::Binary(_) => 2,
+        }
+    }
+}
+
+macro_rules! unary {
+    ($name:ident, $body:expr) => {
+        #[allow(clippy::disallowed_methods)]
+        extern "C" fn $name(x: f64) -> f64 {
+            $body(x)
+        }
+    };
+}
+
+unary!(mech_sin, f64::sin);
+unary!(mech_cos, f64::cos);
+unary!(mech_tan, f64::tan);
+unary!(mech_asin, f64::asin);
+unary!(mech_acos, f64::acos);
+unary!(mech_atan, f64::atan);
+unary!(mech_sinh, f64::sinh);
+unary!(mech_cosh, f64::cosh);
+unary!(mech_tanh, f64::tanh);
+unary!(mech_exp, f64::exp);
+unary!(mech_log, f64::ln);
+unary!(mech_abs, f64::abs);
+unary!(mech_sign, |x: f64| if x > 0.0 {
+    1.0
+} else if x < 0.0 {
+    -1.0
+} else {
+    0.0
+});
+
+#[allow(clippy::disallowed_methods)]
+extern "C" fn mech_atan2(y: f64, x: f64) -> f64 {
+    y.atan2(x)
+}
+
+/// `x ^ y` for exponents that are not integers or halves (those are expanded
+/// into multiplications and square roots by both evaluator and JIT).
+#[allow(clippy::disallowed_methods)]
+pub extern "C" fn mech_pow(x: f64, y: f64) -> f64 {
+    x.powf(y)
+}
+
+/// The symbol name under which the JIT imports [`mech_pow`].
+pub const POW_SYMBOL: &str = "mech_pow";
+
+/// The table, in [`Func`] order.
+pub static FUNCTIONS: &[FuncInfo] = &[
+    FuncInfo { func: Func::Sin, name: "sin", implementation: Implementation::Unary(mech_sin) },
+    FuncInfo { func: Func::Cos, name: "cos", implementation: Implementation::Unary(mech_cos) },
+    FuncInfo { func: Func::Tan, name: "tan", implementation: Implementation::Unary(mech_tan) },
+    FuncInfo { func: Func::Asin, name: "asin", implementation: Implementation::Unary(mech_asin) },
+    FuncInfo { func: Func::Acos, name: "acos", implementation: Implementation::Unary(mech_acos) },
+    FuncInfo { func: Func::Atan, name: "atan", implementation: Implementation::Unary(mech_atan) },
+    FuncInfo { func: Func::Atan2, name: "atan2", implementation: Implementation::Binary(mech_atan2) },
+    FuncInfo { func: Func::Sinh, name: "sinh", implementation: Implementation::Unary(mech_sinh) },
+    FuncInfo { func: Func::Cosh, name: "cosh", implementation: Implementation::Unary(mech_cosh) },
+    FuncInfo { func: Func::Tanh, name: "tanh", implementation: Implementation::Unary(mech_tanh) },
+    FuncInfo { func: Func::Exp, name: "exp", implementation: Implementation::Unary(mech_exp) },
+    FuncInfo { func: Func::Log, name: "log", implementation: Implementation::Unary(mech_log) },
+    FuncInfo { func: Func::Abs, name: "abs", implementation: Implementation::Unary(mech_abs) },
+    FuncInfo { func: Func::Sign, name: "sign", implementation: Implementation::Unary(mech_sign) },
+];
+
+impl Func {
+    /// This function's row of [`FUNCTIONS`].
+    pub fn info(self) -> &'static FuncInfo {
+        &FUNCTIONS[self as usize]
+    }
+
+    /// Looks a function up by its name in the language (`sqrt` is not here:
+    /// it is `x^(1/2)`).
+    pub fn from_name(name: &str) -> Option<Func> {
+        FUNCTIONS.iter().find(|f| f.name == name).map(|f| f.func)
+    }
+
+    /// The language name.
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+
+    /// Applies the function to numbers (the evaluator's path).
+    pub fn apply(self, args: &[f64]) -> f64 {
+        match self.info().implementation {
+            Implementation::Unary(f) => f(args[0]),
+            Implementation::Binary(f) => f(args[0], args[1]),
+        }
+    }
+}
+
+/// `sqrt`, shared for the same reason as the table (IEEE-exact, so the JIT's
+/// `sqrt` instruction agrees with it).
+#[allow(clippy::disallowed_methods)]
+pub fn sqrt(x: f64) -> f64 {
+    x.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_is_in_enum_order() {
+        for (i, row) in FUNCTIONS.iter().enumerate() {
+            assert_eq!(row.func as usize, i, "{} out of order", row.name);
+            assert_eq!(Func::from_name(row.name), Some(row.func));
+        }
+        assert_eq!(Func::Atan2.info().arity(), 2);
+    }
+}

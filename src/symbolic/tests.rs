@@ -1,0 +1,245 @@
+//! Unit and property tests of the symbolic core: canonical forms,
+//! derivatives against finite differences, simplification preserving value,
+//! and printing.
+
+use proptest::prelude::*;
+
+use super::identity::{Rng, is_identically_zero};
+use super::*;
+
+fn setup() -> (ExprArena, ExprId, ExprId, SymbolId, SymbolId) {
+    let mut a = ExprArena::new();
+    let sx = a.symbol("x");
+    let sy = a.symbol("y");
+    let x = a.sym(sx);
+    let y = a.sym(sy);
+    (a, x, y, sx, sy)
+}
+
+fn at(a: &ExprArena, e: ExprId, vals: &[(SymbolId, f64)]) -> f64 {
+    eval::eval(a, e, &mut |s| vals.iter().find(|v| v.0 == s).map_or(0.0, |v| v.1))
+}
+
+#[test]
+fn like_terms_collect_and_cancel() {
+    let (mut a, x, y, ..) = setup();
+    let xy = a.mul(&[x, y]);
+    let yx = a.mul(&[y, x]);
+    assert_eq!(xy, yx, "products are sorted");
+    let two = a.int(2);
+    let s = a.add(&[xy, yx]);
+    let two_xy = a.mul(&[two, x, y]);
+    assert_eq!(s, two_xy, "x*y + y*x = 2*x*y");
+    let d = a.sub(s, two_xy);
+    assert!(a.is_zero(d));
+    let xx = a.mul(&[x, x]);
+    assert_eq!(xx, a.powi(x, 2));
+    let back = a.div(xx, x);
+    assert_eq!(back, x);
+}
+
+#[test]
+fn exact_rationals() {
+    let (mut a, x, ..) = setup();
+    let half = a.num(Number::ratio(1, 2));
+    let third = a.num(Number::ratio(1, 3));
+    let s = a.add(&[half, third]);
+    assert_eq!(a.as_number(s), Some(Number::ratio(5, 6)));
+    let hx = a.mul(&[half, x]);
+    let tx = a.mul(&[third, x]);
+    let sum = a.add(&[hx, tx]);
+    assert_eq!(a.to_text(sum), "5*x/6");
+}
+
+#[test]
+fn odd_and_even_functions_are_canonical() {
+    let (mut a, x, y, ..) = setup();
+    let d1 = a.sub(x, y);
+    let d2 = a.sub(y, x);
+    let c1 = a.call(Func::Cos, &[d1]);
+    let c2 = a.call(Func::Cos, &[d2]);
+    assert_eq!(c1, c2);
+    let s1 = a.call(Func::Sin, &[d1]);
+    let s2 = a.call(Func::Sin, &[d2]);
+    let sum = a.add(&[s1, s2]);
+    assert!(a.is_zero(sum));
+}
+
+#[test]
+fn derivatives_of_elementary_functions() {
+    let (mut a, x, _, sx, _) = setup();
+    let s = a.call(Func::Sin, &[x]);
+    let ds = a.diff(s, sx);
+    assert_eq!(ds, a.call(Func::Cos, &[x]));
+    let x3 = a.powi(x, 3);
+    let d = a.diff(x3, sx);
+    assert_eq!(a.to_text(d), "3*x^2");
+    let r = a.sqrt(x);
+    let dr = a.diff(r, sx);
+    assert_eq!(a.to_text(dr), "1/(2*sqrt(x))");
+}
+
+#[test]
+fn pythagoras_over_any_argument() {
+    let (mut a, x, y, ..) = setup();
+    let arg = a.mul(&[x, y]);
+    let s = a.call(Func::Sin, &[arg]);
+    let c = a.call(Func::Cos, &[arg]);
+    let s2 = a.powi(s, 2);
+    let c2 = a.powi(c, 2);
+    let m = a.symbol("m");
+    let m = a.sym(m);
+    let t1 = a.mul(&[m, s2]);
+    let t2 = a.mul(&[m, c2]);
+    let e = a.add(&[t1, t2, x]);
+    let simple = a.simplify(e);
+    let expected = a.add2(m, x);
+    assert_eq!(simple, expected);
+}
+
+#[test]
+fn cosine_of_difference() {
+    let (mut a, x, y, ..) = setup();
+    let cx = a.call(Func::Cos, &[x]);
+    let cy = a.call(Func::Cos, &[y]);
+    let sx_ = a.call(Func::Sin, &[x]);
+    let sy_ = a.call(Func::Sin, &[y]);
+    let p = a.mul(&[cx, cy]);
+    let q = a.mul(&[sx_, sy_]);
+    let e = a.add(&[p, q]);
+    let simple = a.simplify(e);
+    let d = a.sub(x, y);
+    assert_eq!(simple, a.call(Func::Cos, &[d]));
+}
+
+#[test]
+fn identity_test_sees_through_cancellation() {
+    let (mut a, x, _, sx, _) = setup();
+    let s = a.call(Func::Sin, &[x]);
+    let c = a.call(Func::Cos, &[x]);
+    let s2 = a.powi(s, 2);
+    let c2 = a.powi(c, 2);
+    let one = a.one();
+    let e = a.add(&[s2, c2]);
+    let z = a.sub(e, one);
+    let mut rng = Rng::new(1);
+    assert!(is_identically_zero(&a, z, &mut |_, r| r.uniform(-3.0, 3.0), &mut rng));
+    let nz = a.sub(s2, c2);
+    assert!(!is_identically_zero(&a, nz, &mut |_, r| r.uniform(-3.0, 3.0), &mut rng));
+    let _ = sx;
+}
+
+#[test]
+fn latex_names() {
+    assert_eq!(print::latex_symbol("theta1'"), "\\dot{\\theta}_{1}");
+    assert_eq!(print::latex_symbol("x''"), "\\ddot{x}");
+}
+
+/// A random expression over x and y, built through the canonical builders.
+#[derive(Debug, Clone)]
+enum Gen {
+    X,
+    Y,
+    Const(i32, u8),
+    Add(Box<Gen>, Box<Gen>),
+    Mul(Box<Gen>, Box<Gen>),
+    Sub(Box<Gen>, Box<Gen>),
+    Div(Box<Gen>, Box<Gen>),
+    Pow(Box<Gen>, i8),
+    Half(Box<Gen>),
+    Call(u8, Box<Gen>),
+}
+
+fn gen_expr() -> impl Strategy<Value = Gen> {
+    let leaf = prop_oneof![Just(Gen::X), Just(Gen::Y), (-5i32..6, 1u8..4).prop_map(|(n, d)| Gen::Const(n, d))];
+    leaf.prop_recursive(4, 32, 2, |inner| {
+        prop_oneof![
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Gen::Add(a.into(), b.into())),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Gen::Mul(a.into(), b.into())),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Gen::Sub(a.into(), b.into())),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Gen::Div(a.into(), b.into())),
+            (inner.clone(), -3i8..4).prop_map(|(a, k)| Gen::Pow(a.into(), k)),
+            inner.clone().prop_map(|a| Gen::Half(a.into())),
+            (0u8..8, inner).prop_map(|(f, a)| Gen::Call(f, a.into())),
+        ]
+    })
+}
+
+fn build(a: &mut ExprArena, g: &Gen, x: ExprId, y: ExprId) -> ExprId {
+    match g {
+        Gen::X => x,
+        Gen::Y => y,
+        Gen::Const(n, d) => a.num(Number::ratio(*n as i64, *d as i64)),
+        Gen::Add(p, q) => {
+            let (p, q) = (build(a, p, x, y), build(a, q, x, y));
+            a.add2(p, q)
+        }
+        Gen::Mul(p, q) => {
+            let (p, q) = (build(a, p, x, y), build(a, q, x, y));
+            a.mul2(p, q)
+        }
+        Gen::Sub(p, q) => {
+            let (p, q) = (build(a, p, x, y), build(a, q, x, y));
+            a.sub(p, q)
+        }
+        Gen::Div(p, q) => {
+            let (p, q) = (build(a, p, x, y), build(a, q, x, y));
+            a.div(p, q)
+        }
+        Gen::Pow(p, k) => {
+            let p = build(a, p, x, y);
+            a.powi(p, *k as i64)
+        }
+        Gen::Half(p) => {
+            let p = build(a, p, x, y);
+            let sq = a.mul2(p, p);
+            let one = a.one();
+            let pos = a.add2(sq, one);
+            a.sqrt(pos)
+        }
+        Gen::Call(f, p) => {
+            let p = build(a, p, x, y);
+            let f = [Func::Sin, Func::Cos, Func::Atan, Func::Exp, Func::Tanh, Func::Sinh, Func::Sin, Func::Cos][*f as usize];
+            // Keep exp and sinh bounded so values stay finite.
+            let p = if matches!(f, Func::Exp | Func::Sinh) { a.call(Func::Sin, &[p]) } else { p };
+            a.call(f, &[p])
+        }
+    }
+}
+
+/// Relative closeness that tolerates rounding in large intermediate values.
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn derivative_matches_central_difference(g in gen_expr(), px in -2.0f64..2.0, py in -2.0f64..2.0) {
+        let (mut a, x, y, sx, sy) = setup();
+        let e = build(&mut a, &g, x, y);
+        let d = a.diff(e, sx);
+        let f = |xv: f64| at(&a, e, &[(sx, xv), (sy, py)]);
+        let h = 1e-5;
+        let (fp, fm, f0) = (f(px + h), f(px - h), f(px));
+        let fd = (fp - fm) / (2.0 * h);
+        let second = (fp - 2.0 * f0 + fm) / (h * h);
+        let exact = at(&a, d, &[(sx, px), (sy, py)]);
+        prop_assume!(fp.is_finite() && fm.is_finite() && exact.is_finite());
+        // Skip points next to a pole or a kink, where differences are meaningless.
+        prop_assume!(second.abs() < 1e4 && exact.abs() < 1e4);
+        prop_assert!(close(fd, exact, 1e-4), "fd {} vs exact {} for {}", fd, exact, a.to_text(e));
+    }
+
+    #[test]
+    fn simplification_preserves_value(g in gen_expr(), px in -2.0f64..2.0, py in -2.0f64..2.0) {
+        let (mut a, x, y, sx, sy) = setup();
+        let e = build(&mut a, &g, x, y);
+        let s = a.simplify(e);
+        let v = at(&a, e, &[(sx, px), (sy, py)]);
+        let w = at(&a, s, &[(sx, px), (sy, py)]);
+        prop_assume!(v.is_finite() && v.abs() < 1e6);
+        prop_assert!(close(v, w, 1e-8), "{} = {} but {} = {}", a.to_text(e), v, a.to_text(s), w);
+    }
+}

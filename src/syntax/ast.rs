@@ -1,0 +1,390 @@
+//! The typed syntax tree of a `.mech` text: model statements ([`Item`]) and
+//! commands ([`Command`]) in source order, every node with its [`Span`].
+//!
+//! The tree is exactly what was written: names are strings, nothing is
+//! resolved, numbers keep their literal text (so `model` can make them exact
+//! rationals).
+
+use super::span::Span;
+
+/// A whole parsed text: statements in source order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ast {
+    /// Model statements and commands, in the order written.
+    pub stmts: Vec<Stmt>,
+}
+
+/// One line-level statement.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stmt {
+    /// A model statement (`param`, `coord`, `L = …`, …).
+    Item(Item),
+    /// A command (`eom`, `simulate 10`, …).
+    Command(Command),
+}
+
+/// A name as written, with its span.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ident {
+    /// The name (may be Greek, e.g. `θ`).
+    pub name: String,
+    /// Where it was written.
+    pub span: Span,
+}
+
+/// A string literal (`"out.png"`), without its quotes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StrLit {
+    /// The contents (no escapes are interpreted).
+    pub value: String,
+    /// Span including the quotes.
+    pub span: Span,
+}
+
+/// A model statement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Item {
+    /// What it says.
+    pub kind: ItemKind,
+    /// The whole statement.
+    pub span: Span,
+}
+
+/// `name = value` inside `param`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamDef {
+    /// Parameter name.
+    pub name: Ident,
+    /// Constant expression.
+    pub value: Expr,
+}
+
+/// One name inside `coord`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoordDef {
+    /// Coordinate name.
+    pub name: Ident,
+    /// `: angle` was given (2π-periodic).
+    pub angle: bool,
+}
+
+/// `theta = 0.3` or `theta' = 0` inside `init` (also used by `set`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assign {
+    /// The name being given a value.
+    pub name: Ident,
+    /// `true` for `name' = …` (an initial velocity).
+    pub velocity: bool,
+    /// The value, a constant expression.
+    pub value: Expr,
+}
+
+/// Which energy a `T = …`, `V = …` or `L = …` statement gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Energy {
+    /// `T`, kinetic energy.
+    Kinetic,
+    /// `V`, potential energy.
+    Potential,
+    /// `L`, the Lagrangian.
+    Lagrangian,
+}
+
+/// How a `body` is oriented.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Orientation {
+    /// Planar body: `inertia I angle phi`.
+    Angle(Expr),
+    /// 3-D body: `inertia (I1, I2, I3) euler (phi, theta, psi)`, z-x-z Euler angles.
+    Euler(Box<[Expr; 3]>),
+}
+
+/// The statements of the model language (SPEC §2).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ItemKind {
+    /// `param m = 1, l = 2.5`.
+    Param(Vec<ParamDef>),
+    /// `coord theta: angle, x`.
+    Coord(Vec<CoordDef>),
+    /// `let r = expr`.
+    Let {
+        /// The name defined.
+        name: Ident,
+        /// Its scalar or vector value.
+        value: Expr,
+    },
+    /// `fn polar(r, phi) = expr`.
+    Fn {
+        /// Function name.
+        name: Ident,
+        /// Parameter names.
+        params: Vec<Ident>,
+        /// Body, inlined at each call.
+        body: Expr,
+    },
+    /// `use "stdlib/coords"`.
+    Use(StrLit),
+    /// `T = …`, `V = …`, `L = …`.
+    Energy {
+        /// Which one.
+        which: Energy,
+        /// Where `T`, `V` or `L` was written.
+        target_span: Span,
+        /// The expression.
+        value: Expr,
+    },
+    /// `particle bob mass m at r`.
+    Particle {
+        /// Particle name.
+        name: Ident,
+        /// Mass expression.
+        mass: Expr,
+        /// Position (2- or 3-vector).
+        position: Expr,
+    },
+    /// `gravity (0, -g)`.
+    Gravity(Expr),
+    /// `body rod mass M at c inertia I angle phi` or `… inertia (I1, I2, I3) euler (φ, θ, ψ)`.
+    Body {
+        /// Body name.
+        name: Ident,
+        /// Mass.
+        mass: Expr,
+        /// Centre of mass position.
+        position: Expr,
+        /// Moment of inertia about the centre (scalar), or principal moments (3-vector).
+        inertia: Expr,
+        /// Orientation angle(s).
+        orientation: Orientation,
+    },
+    /// `constraint rod: x^2 + y^2 = l^2` (the name is optional).
+    Constraint {
+        /// Multiplier name, if given.
+        name: Option<Ident>,
+        /// Left-hand side.
+        lhs: Expr,
+        /// Right-hand side.
+        rhs: Expr,
+    },
+    /// `force on theta -b*theta'`: a generalized force on one coordinate.
+    ForceOn {
+        /// The coordinate.
+        coord: Ident,
+        /// Q for that coordinate.
+        value: Expr,
+    },
+    /// `force at r (0, -k*r.y')`: a force applied at a point.
+    ForceAt {
+        /// Point of application (vector).
+        point: Expr,
+        /// Force (vector).
+        force: Expr,
+    },
+    /// `dissipation 1/2*c*x'^2`: a Rayleigh dissipation function.
+    Dissipation(Expr),
+    /// `init theta = 0.3, theta' = 0`.
+    Init(Vec<Assign>),
+}
+
+/// A command (SPEC §4), in a script or typed at the REPL.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Command {
+    /// Which command.
+    pub kind: CommandKind,
+    /// The whole command.
+    pub span: Span,
+}
+
+/// `x in -5..5` in `equilibria`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchRange {
+    /// Coordinate.
+    pub coord: Ident,
+    /// Lower end.
+    pub from: Expr,
+    /// Upper end.
+    pub to: Expr,
+}
+
+/// Integrator choice in `simulate … method NAME`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand–Prince 8(5,3), the default.
+    Dop853,
+    /// Dormand–Prince 5(4).
+    Rk45,
+    /// Classical fixed-step Runge–Kutta 4.
+    Rk4,
+    /// Störmer–Verlet (separable systems).
+    Verlet,
+    /// 2-stage Gauss–Legendre, order 4, symplectic.
+    Gauss4,
+}
+
+/// `simulate 10 dt 0.01 method rk4 rtol 1e-9 atol 1e-9 [canonical]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulate {
+    /// Final time.
+    pub t_end: Expr,
+    /// Output sampling interval.
+    pub dt: Option<Expr>,
+    /// Integrator, with the span of its name.
+    pub method: Option<(Method, Span)>,
+    /// Relative tolerance.
+    pub rtol: Option<Expr>,
+    /// Absolute tolerance.
+    pub atol: Option<Expr>,
+    /// `canonical`: integrate Hamilton's equations in (q, p).
+    pub canonical: bool,
+}
+
+/// What a `plot` draws.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlotKind {
+    /// `plot e1, e2 [vs x]`.
+    Series {
+        /// The plotted expressions.
+        exprs: Vec<Expr>,
+        /// Abscissa; `None` means `t`.
+        against: Option<Expr>,
+    },
+    /// `plot phase theta [grid]`.
+    Phase {
+        /// The coordinate.
+        coord: Ident,
+        /// `grid`: a portrait of the flow, not only the last trajectory.
+        grid: bool,
+    },
+    /// `plot potential r [from a to b]`.
+    Potential {
+        /// The coordinate along which V is drawn.
+        coord: Ident,
+        /// Range start.
+        from: Option<Expr>,
+        /// Range end.
+        to: Option<Expr>,
+    },
+    /// `plot modes`.
+    Modes,
+}
+
+/// The commands of SPEC §4 (REPL-only `:` commands are not part of the language).
+#[derive(Debug, Clone, PartialEq)]
+pub enum CommandKind {
+    /// `eom`.
+    Eom,
+    /// `lagrangian`.
+    Lagrangian,
+    /// `hamiltonian`.
+    Hamiltonian,
+    /// `momenta`.
+    Momenta,
+    /// `conserved`.
+    Conserved,
+    /// `equilibria [x in a..b, …] [p_phi = 2, …]`.
+    Equilibria {
+        /// Search ranges given by the user.
+        ranges: Vec<SearchRange>,
+        /// Cyclic momenta held at given values (`p_phi = 2`).
+        momenta: Vec<Assign>,
+    },
+    /// `modes [N]` (1-based equilibrium number).
+    Modes(Option<Expr>),
+    /// `simulate …`.
+    Simulate(Simulate),
+    /// `plot … [to "FILE"]`.
+    Plot {
+        /// What to draw.
+        kind: PlotKind,
+        /// Output file, if given.
+        to: Option<StrLit>,
+    },
+    /// `animate "FILE.gif" [fps N] [duration S]`.
+    Animate {
+        /// Output file.
+        file: StrLit,
+        /// Frames per second.
+        fps: Option<Expr>,
+        /// Length of the animation in seconds.
+        duration: Option<Expr>,
+    },
+    /// `set g = 1.62, theta' = 0`.
+    Set(Vec<Assign>),
+    /// `export "run.csv" [expr, …]`.
+    Export {
+        /// Output file.
+        file: StrLit,
+        /// Extra columns.
+        exprs: Vec<Expr>,
+    },
+    /// `print expr`.
+    Print(Expr),
+}
+
+/// An expression node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expr {
+    /// What it is.
+    pub kind: ExprKind,
+    /// Where.
+    pub span: Span,
+}
+
+/// Binary operators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BinOp {
+    /// `+`
+    Add,
+    /// `-`
+    Sub,
+    /// `*`
+    Mul,
+    /// `/`
+    Div,
+    /// `^` (right-associative, binds tightest)
+    Pow,
+}
+
+/// A vector component `.x`, `.y`, `.z`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    /// First component.
+    X,
+    /// Second component.
+    Y,
+    /// Third component.
+    Z,
+}
+
+/// Expression forms (SPEC §3).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExprKind {
+    /// A numeric literal: its text as written (`9.81`, `6.674e-11`) and value.
+    Number {
+        /// The literal text.
+        text: String,
+        /// Its value (finite: the parser rejects overflowing literals).
+        value: f64,
+    },
+    /// A name: variable, coordinate, parameter, `t`, `pi`, `T`, `V`, `L`.
+    Name(String),
+    /// `-e`.
+    Neg(Box<Expr>),
+    /// `a op b`.
+    Binary(BinOp, Box<Expr>, Box<Expr>),
+    /// `f(a, b)`.
+    Call {
+        /// Function name.
+        func: Ident,
+        /// Arguments.
+        args: Vec<Expr>,
+    },
+    /// `(a, b)` or `(a, b, c)`.
+    Vector(Vec<Expr>),
+    /// `e.x`, `e.y`, `e.z`.
+    Component(Box<Expr>, Axis),
+    /// `|e|`: norm of a vector, absolute value of a scalar.
+    Abs(Box<Expr>),
+    /// `e'` (order 1) or `e''` (order 2): total time derivative.
+    Prime(Box<Expr>, u8),
+}
