@@ -1,4 +1,7 @@
 //! mech: a compiler and REPL for classical mechanics.
 #![warn(missing_docs)]
 
+pub mod derive;
+pub mod model;
 pub mod symbolic;
+pub mod syntax;

@@ -1,0 +1,106 @@
+//! Conservation facts decided by random evaluation: autonomy (∂L/∂t ≡ 0),
+//! cyclic coordinates (∂L/∂q_a ≡ 0), and whether the mass matrix is
+//! singular at every state.
+
+use nalgebra::DMatrix;
+
+use crate::model::Model;
+use crate::symbolic::identity::{Rng, is_identically_zero};
+use crate::symbolic::{ExprArena, ExprId, SymbolId};
+
+use super::error::DeriveError;
+
+/// What is conserved.
+pub struct Facts {
+    /// ∂L/∂t ≡ 0 and forces do not depend on t.
+    pub autonomous: bool,
+    /// h is conserved.
+    pub energy_conserved: bool,
+    /// Cyclic coordinates.
+    pub cyclic: Vec<bool>,
+}
+
+/// Random values for symbols: parameters positive (lengths, masses), the
+/// rest of either sign.
+fn sampler(model: &Model) -> impl FnMut(SymbolId, &mut Rng) -> f64 + '_ {
+    move |s, rng| {
+        if model.params.iter().any(|p| p.symbol == s) {
+            rng.uniform(0.5, 2.0)
+        } else if s == model.time {
+            rng.uniform(0.0, 3.0)
+        } else {
+            rng.uniform(-2.0, 2.0)
+        }
+    }
+}
+
+fn zero(model: &Model, e: ExprId, seed: u64) -> bool {
+    let mut rng = Rng::new(seed);
+    let mut sample = sampler(model);
+    is_identically_zero(&model.arena, e, &mut sample, &mut rng)
+}
+
+/// Decides autonomy, energy conservation and cyclic coordinates.
+pub fn facts(model: &mut Model) -> Facts {
+    let l = model.lagrangian;
+    let dl_dt = model.arena.diff(l, model.time);
+    let forces_zero = model.forces.iter().all(|&q| zero(model, q, 7)) && zero(model, model.dissipation, 8);
+    let time = model.time;
+    let force_rates: Vec<ExprId> = model.forces.clone().into_iter().map(|q| model.arena.diff(q, time)).collect();
+    let forces_timeless = force_rates.iter().all(|&d| zero(model, d, 9));
+    let autonomous = zero(model, dl_dt, 1) && forces_timeless;
+    let mut cyclic = Vec::with_capacity(model.coords.len());
+    for a in 0..model.coords.len() {
+        let q = model.coords[a].q;
+        let d = model.arena.diff(l, q);
+        let dr = model.arena.diff(model.dissipation, q);
+        cyclic.push(zero(model, d, 2 + a as u64) && zero(model, model.forces[a], 3) && zero(model, dr, 4));
+    }
+    Facts { autonomous, energy_conserved: autonomous && forces_zero, cyclic }
+}
+
+/// Fails when M is singular at every sampled state, naming the
+/// coordinates in its null space.
+pub fn check_mass_matrix(model: &Model, mass: &[ExprId]) -> Result<(), DeriveError> {
+    let n = model.coords.len();
+    let mut rng = Rng::new(42);
+    let mut sample = sampler(model);
+    let mut null_vector: Option<Vec<f64>> = None;
+    for _ in 0..4 {
+        let m = evaluate_matrix(&model.arena, mass, n, &mut |s| sample(s, &mut rng));
+        if m.iter().any(|x| !x.is_finite()) {
+            return Ok(());
+        }
+        let svd = m.svd(false, true);
+        let sv = &svd.singular_values;
+        let (imax, imin) = (sv.imax(), sv.imin());
+        if sv[imin] > 1e-10 * sv[imax].max(1e-300) {
+            return Ok(());
+        }
+        if let Some(vt) = &svd.v_t {
+            null_vector = Some(vt.row(imin).iter().copied().collect());
+        }
+    }
+    let v = null_vector.unwrap_or_else(|| vec![1.0; n]);
+    let vmax = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let coords: Vec<String> = model
+        .coords
+        .iter()
+        .zip(&v)
+        .filter(|(_, x)| x.abs() > 1e-6 * vmax)
+        .map(|(c, _)| c.name.clone())
+        .collect();
+    let detail = if coords.len() == 1 {
+        format!("`{}` has no kinetic energy", coords[0])
+    } else {
+        let list: Vec<String> = coords.iter().map(|c| format!("`{c}'`")).collect();
+        format!("the velocities {} appear only in a combination", list.join(", "))
+    };
+    Err(DeriveError::SingularMassMatrix { detail, coords, span: model.lagrangian_span })
+}
+
+fn evaluate_matrix(arena: &ExprArena, entries: &[ExprId], n: usize, value_of: &mut dyn FnMut(SymbolId) -> f64) -> DMatrix<f64> {
+    let mut cache = std::collections::HashMap::new();
+    let values = crate::symbolic::eval::eval_many(arena, entries, &mut |s| *cache.entry(s).or_insert_with(|| value_of(s)));
+    DMatrix::from_row_slice(n, n, &values)
+}

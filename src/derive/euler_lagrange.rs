@@ -1,0 +1,64 @@
+//! Euler–Lagrange equations: momenta, mass matrix and forcing.
+
+use crate::model::Model;
+use crate::symbolic::{ExprId, SymbolId};
+
+use super::conservation;
+use super::error::DeriveError;
+use super::System;
+
+/// Derives M, F, p and h (see [`System`]).
+pub fn derive(mut model: Model) -> Result<System, DeriveError> {
+    let n = model.coords.len();
+    let l = model.lagrangian;
+    let time = model.time;
+    let qs: Vec<SymbolId> = model.coords.iter().map(|c| c.q).collect();
+    let vs: Vec<SymbolId> = model.coords.iter().map(|c| c.velocity).collect();
+    let arena = &mut model.arena;
+
+    let momenta: Vec<ExprId> = vs.iter().map(|&v| arena.diff(l, v)).collect();
+    let mut mass_matrix = vec![arena.zero(); n * n];
+    for a in 0..n {
+        for b in a..n {
+            let m = arena.diff(momenta[a], vs[b]);
+            mass_matrix[a * n + b] = m;
+            mass_matrix[b * n + a] = m;
+        }
+    }
+    let mut forcing = Vec::with_capacity(n);
+    for a in 0..n {
+        let mut terms = vec![arena.diff(l, qs[a])];
+        for b in 0..n {
+            let d = arena.diff(momenta[a], qs[b]);
+            let v = arena.sym(vs[b]);
+            let dv = arena.mul2(d, v);
+            terms.push(arena.neg(dv));
+        }
+        let dt = arena.diff(momenta[a], time);
+        terms.push(arena.neg(dt));
+        terms.push(model.forces[a]);
+        let dr = arena.diff(model.dissipation, vs[a]);
+        terms.push(arena.neg(dr));
+        forcing.push(arena.add(&terms));
+    }
+    let mut h_terms: Vec<ExprId> = Vec::with_capacity(n + 1);
+    for a in 0..n {
+        let v = arena.sym(vs[a]);
+        h_terms.push(arena.mul2(v, momenta[a]));
+    }
+    h_terms.push(arena.neg(l));
+    let energy = arena.add(&h_terms);
+
+    conservation::check_mass_matrix(&model, &mass_matrix)?;
+    let facts = conservation::facts(&mut model);
+    Ok(System {
+        model,
+        momenta,
+        mass_matrix,
+        forcing,
+        energy,
+        autonomous: facts.autonomous,
+        energy_conserved: facts.energy_conserved,
+        cyclic: facts.cyclic,
+    })
+}

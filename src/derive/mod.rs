@@ -1,0 +1,54 @@
+//! The derivation stage: Euler–Lagrange equations in the form
+//! M(q, t) q'' = F(q, q', t), never inverting M; momenta, the energy
+//! function, and which quantities are conserved.
+//!
+//! Entry point: [`System::derive`]. Identities (autonomy, cyclic
+//! coordinates, singular M) are decided by random evaluation, not by the
+//! simplifier.
+
+pub mod conservation;
+pub mod error;
+pub mod euler_lagrange;
+
+use crate::model::Model;
+use crate::symbolic::ExprId;
+
+pub use error::DeriveError;
+
+/// The derived equations of motion and conservation facts of a model.
+#[derive(Clone, Debug)]
+pub struct System {
+    /// The model the equations come from (its arena holds every expression below).
+    pub model: Model,
+    /// p_a = ∂L/∂q_a'.
+    pub momenta: Vec<ExprId>,
+    /// M_ab = ∂²L/∂q_a'∂q_b', row-major n×n (symmetric).
+    pub mass_matrix: Vec<ExprId>,
+    /// F_a = ∂L/∂q_a − Σ_b ∂²L/∂q_a'∂q_b q_b' − ∂²L/∂q_a'∂t + Q_a − ∂R/∂q_a'.
+    pub forcing: Vec<ExprId>,
+    /// The energy function h = Σ q_a' p_a − L.
+    pub energy: ExprId,
+    /// ∂L/∂t ≡ 0 (and forces and dissipation do not depend on t).
+    pub autonomous: bool,
+    /// h is conserved: autonomous, with no generalized forces or dissipation.
+    pub energy_conserved: bool,
+    /// Per coordinate: ∂L/∂q_a ≡ 0 with no force on it, so p_a is conserved.
+    pub cyclic: Vec<bool>,
+}
+
+impl System {
+    /// Derives the equations of motion of a model.
+    pub fn derive(model: Model) -> Result<System, DeriveError> {
+        euler_lagrange::derive(model)
+    }
+
+    /// Number of coordinates.
+    pub fn n_coords(&self) -> usize {
+        self.model.coords.len()
+    }
+
+    /// Entry M_ab.
+    pub fn mass(&self, a: usize, b: usize) -> ExprId {
+        self.mass_matrix[a * self.n_coords() + b]
+    }
+}

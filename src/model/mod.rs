@@ -1,0 +1,592 @@
+//! The model stage: names resolved, expressions typed and lowered into the
+//! symbolic arena, particles and gravity turned into `T` and `V`, and the
+//! Lagrangian, generalized forces, dissipation and initial state collected
+//! into one [`Model`].
+//!
+//! Entry point: [`Model::build`] over the model statements of an AST. The
+//! stage reads no files: `use` goes through the embedded stdlib or a
+//! [`SourceLoader`] the caller provides.
+
+pub mod error;
+pub mod lower;
+pub mod stdlib;
+pub mod ty;
+
+use std::collections::HashMap;
+
+use crate::symbolic::{ExprArena, ExprId, SymbolId};
+use crate::syntax::ast::{Ast, Energy, Expr, Ident, Item, ItemKind, Stmt};
+use crate::syntax::diagnostic::{Diagnostic, Diagnostics};
+use crate::syntax::source::{SourceId, Sources};
+use crate::syntax::span::Span;
+
+pub use error::ModelError;
+pub use lower::{Binding, Lowerer, Scope};
+pub use ty::Value;
+
+/// Loads the text behind a `use` path that is not in the embedded stdlib.
+pub trait SourceLoader {
+    /// Adds the file `path` (as written, relative to the file `from`) to
+    /// `sources` and returns its id, or says why it cannot.
+    fn load(&mut self, sources: &mut Sources, path: &str, from: SourceId) -> Result<SourceId, String>;
+}
+
+/// A loader that finds nothing beyond the embedded stdlib.
+pub struct NoFiles;
+
+impl SourceLoader for NoFiles {
+    fn load(&mut self, _: &mut Sources, path: &str, _: SourceId) -> Result<SourceId, String> {
+        Err(format!("no file `{path}` is available here"))
+    }
+}
+
+/// A generalized coordinate.
+#[derive(Clone, Debug)]
+pub struct Coord {
+    /// Its name.
+    pub name: String,
+    /// `: angle`: 2π-periodic.
+    pub angle: bool,
+    /// Position symbol `q`.
+    pub q: SymbolId,
+    /// Velocity symbol `q'`.
+    pub velocity: SymbolId,
+    /// Acceleration symbol `q''`.
+    pub acceleration: SymbolId,
+    /// Where it was declared.
+    pub span: Span,
+}
+
+/// A parameter: a named constant that can be changed without re-deriving.
+#[derive(Clone, Debug)]
+pub struct Param {
+    /// Its name.
+    pub name: String,
+    /// Its symbol.
+    pub symbol: SymbolId,
+    /// Its defining constant expression (over earlier parameters).
+    pub definition: ExprId,
+    /// Where it was declared.
+    pub span: Span,
+}
+
+/// A point mass (for plots and animations, and for gravity).
+#[derive(Clone, Debug)]
+pub struct Point {
+    /// The particle's name.
+    pub name: String,
+    /// Its mass.
+    pub mass: ExprId,
+    /// Its position components.
+    pub position: Vec<ExprId>,
+}
+
+/// Initial position and velocity expressions of one coordinate (constants).
+#[derive(Clone, Debug, Default)]
+pub struct Initial {
+    /// `init q = …`.
+    pub position: Option<ExprId>,
+    /// `init q' = …`.
+    pub velocity: Option<ExprId>,
+}
+
+/// A resolved model: everything `derive` needs, as expressions in one arena.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// All expression nodes.
+    pub arena: ExprArena,
+    /// The time symbol `t`.
+    pub time: SymbolId,
+    /// Generalized coordinates, in declaration order.
+    pub coords: Vec<Coord>,
+    /// Parameters, in declaration order.
+    pub params: Vec<Param>,
+    /// L(q, q', t).
+    pub lagrangian: ExprId,
+    /// T, when the model gives energies rather than `L`.
+    pub kinetic: Option<ExprId>,
+    /// V, when the model gives energies rather than `L`.
+    pub potential: Option<ExprId>,
+    /// Generalized forces Q_a from `force on` and `force at`, per coordinate.
+    pub forces: Vec<ExprId>,
+    /// The Rayleigh dissipation function R (zero when absent).
+    pub dissipation: ExprId,
+    /// Initial values per coordinate.
+    pub init: Vec<Initial>,
+    /// Particles.
+    pub points: Vec<Point>,
+    /// The span of the statement that defines the Lagrangian (for later errors).
+    pub lagrangian_span: Span,
+    /// Warnings found while building (never errors).
+    pub warnings: Diagnostics,
+    scope: Scope,
+}
+
+/// The `(symbol, rate)` pairs of the total time derivative d/dt.
+fn time_rates(arena: &mut ExprArena, time: SymbolId, coords: &[Coord]) -> Vec<(SymbolId, ExprId)> {
+    let one = arena.one();
+    let mut rates = vec![(time, one)];
+    for c in coords {
+        let v = arena.sym(c.velocity);
+        let a = arena.sym(c.acceleration);
+        rates.push((c.q, v));
+        rates.push((c.velocity, a));
+    }
+    rates
+}
+
+/// Model statements of an AST with the source each came from, `use`s expanded.
+struct Collected {
+    items: Vec<Item>,
+}
+
+impl Model {
+    /// Resolves and lowers the model statements of `ast` (commands are
+    /// ignored). Reports every error found, not only the first.
+    pub fn build(ast: &Ast, sources: &mut Sources, loader: &mut dyn SourceLoader) -> Result<Model, Diagnostics> {
+        let items: Vec<Item> = ast
+            .stmts
+            .iter()
+            .filter_map(|s| match s {
+                Stmt::Item(i) => Some(i.clone()),
+                Stmt::Command(_) => None,
+            })
+            .collect();
+        Model::build_items(&items, sources, loader)
+    }
+
+    /// As [`Model::build`], from model statements.
+    pub fn build_items(items: &[Item], sources: &mut Sources, loader: &mut dyn SourceLoader) -> Result<Model, Diagnostics> {
+        let mut errors = Diagnostics::new();
+        let collected = expand_uses(items, sources, loader, &mut errors, 0);
+        let mut builder = Builder::default();
+        builder.declare(&collected.items, &mut errors);
+        let model = builder.finish(&collected.items, &mut errors);
+        if errors.has_errors() {
+            return Err(errors);
+        }
+        model.ok_or(errors)
+    }
+
+    /// The index of a coordinate by name.
+    pub fn coord_index(&self, name: &str) -> Option<usize> {
+        self.coords.iter().position(|c| c.name == name)
+    }
+
+    /// The index of a parameter by name.
+    pub fn param_index(&self, name: &str) -> Option<usize> {
+        self.params.iter().position(|p| p.name == name)
+    }
+
+    /// `(symbol, rate)` pairs of d/dt.
+    pub fn time_rates(&mut self) -> Vec<(SymbolId, ExprId)> {
+        time_rates(&mut self.arena, self.time, &self.coords)
+    }
+
+    /// Parameter values in declaration order, each definition evaluated with
+    /// the values before it, and `overrides` (from `set`) taking precedence.
+    pub fn parameter_values(&self, overrides: &HashMap<String, f64>) -> Vec<f64> {
+        let mut values: Vec<f64> = Vec::with_capacity(self.params.len());
+        for p in &self.params {
+            let v = match overrides.get(&p.name) {
+                Some(&v) => v,
+                None => {
+                    let params = &self.params;
+                    crate::symbolic::eval::eval(&self.arena, p.definition, &mut |s| {
+                        params.iter().position(|q| q.symbol == s).and_then(|i| values.get(i).copied()).unwrap_or(f64::NAN)
+                    })
+                }
+            };
+            values.push(v);
+        }
+        values
+    }
+
+    /// Evaluates a constant expression (over parameters) with given values.
+    pub fn eval_constant(&self, e: ExprId, param_values: &[f64]) -> f64 {
+        crate::symbolic::eval::eval(&self.arena, e, &mut |s| {
+            self.params.iter().position(|q| q.symbol == s).map_or(f64::NAN, |i| param_values[i])
+        })
+    }
+
+    /// Lowers an expression written in a command (`print`, `plot`) in this
+    /// model's scope; accelerations are allowed there.
+    pub fn lower_expression(&mut self, e: &Expr) -> Result<Value, ModelError> {
+        let rates = time_rates(&mut self.arena, self.time, &self.coords);
+        let mut lowerer = Lowerer::new(&mut self.arena, &mut self.scope, self.time, rates);
+        lowerer.lower(e)
+    }
+
+    /// Makes a name known in this model's scope (multipliers, momenta).
+    pub fn bind_known(&mut self, name: &str, value: Value, span: Span) {
+        self.scope.set_known(name, value, span);
+    }
+
+    /// Every name in scope (for completion).
+    pub fn names(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.scope.names().map(str::to_string).collect();
+        v.sort();
+        v
+    }
+
+    /// The binding of a name in scope.
+    pub fn binding(&self, name: &str) -> Option<&Binding> {
+        self.scope.get(name)
+    }
+
+    /// True when `e` contains an acceleration symbol.
+    pub fn has_acceleration(&self, e: ExprId) -> bool {
+        let accs: Vec<SymbolId> = self.coords.iter().map(|c| c.acceleration).collect();
+        self.arena.depends_on_any(e, &accs)
+    }
+}
+
+/// Splices the statements of `use`d files in place of each `use`.
+fn expand_uses(
+    items: &[Item],
+    sources: &mut Sources,
+    loader: &mut dyn SourceLoader,
+    errors: &mut Diagnostics,
+    depth: usize,
+) -> Collected {
+    let mut out = Vec::new();
+    for item in items {
+        let ItemKind::Use(path) = &item.kind else {
+            out.push(item.clone());
+            continue;
+        };
+        let fail = |reason: String| ModelError::Use { path: path.value.clone(), reason, span: path.span }.to_diagnostic();
+        if depth > 16 {
+            errors.push(fail("files `use` each other in a cycle".into()));
+            continue;
+        }
+        let id = match stdlib::embedded(&path.value) {
+            Some((name, text)) => {
+                let display = format!("{name}.mech");
+                sources.find(&display).unwrap_or_else(|| sources.add(display, text))
+            }
+            None => match loader.load(sources, &path.value, path.span.source) {
+                Ok(id) => id,
+                Err(reason) => {
+                    errors.push(fail(reason));
+                    continue;
+                }
+            },
+        };
+        match crate::syntax::parse(sources, id) {
+            Ok(ast) => {
+                let inner: Vec<Item> = ast
+                    .stmts
+                    .into_iter()
+                    .filter_map(|s| match s {
+                        Stmt::Item(i) => Some(i),
+                        Stmt::Command(_) => None,
+                    })
+                    .collect();
+                out.extend(expand_uses(&inner, sources, loader, errors, depth + 1).items);
+            }
+            Err(ds) => errors.0.extend(ds.0),
+        }
+    }
+    Collected { items: out }
+}
+
+/// Accumulates the model while statements are processed.
+#[derive(Default)]
+struct Builder {
+    arena: ExprArena,
+    scope: Scope,
+    coords: Vec<Coord>,
+    params: Vec<(Ident, Expr)>,
+}
+
+impl Builder {
+    /// Pass 1: declare every coordinate, parameter, `let` and `fn`.
+    fn declare(&mut self, items: &[Item], errors: &mut Diagnostics) {
+        for item in items {
+            let result = match &item.kind {
+                ItemKind::Coord(defs) => {
+                    for d in defs {
+                        let index = self.coords.len();
+                        let q = self.arena.symbol(&d.name.name);
+                        let velocity = self.arena.symbol(&format!("{}'", d.name.name));
+                        let acceleration = self.arena.symbol(&format!("{}''", d.name.name));
+                        match self.scope.define(&d.name, Binding::Coord { index, q, velocity, acceleration }) {
+                            Ok(()) => self.coords.push(Coord {
+                                name: d.name.name.clone(),
+                                angle: d.angle,
+                                q,
+                                velocity,
+                                acceleration,
+                                span: d.name.span,
+                            }),
+                            Err(e) => errors.push(e.to_diagnostic()),
+                        }
+                    }
+                    Ok(())
+                }
+                ItemKind::Param(defs) => {
+                    for d in defs {
+                        let s = self.arena.symbol(&d.name.name);
+                        match self.scope.define(&d.name, Binding::Param(s)) {
+                            Ok(()) => self.params.push((d.name.clone(), d.value.clone())),
+                            Err(e) => errors.push(e.to_diagnostic()),
+                        }
+                    }
+                    Ok(())
+                }
+                ItemKind::Let { name, value } => self.scope.define(name, Binding::Let(Box::new(value.clone()))),
+                ItemKind::Fn { name, params, body } => {
+                    self.scope.define(name, Binding::Fn { params: params.clone(), body: Box::new(body.clone()) })
+                }
+                _ => Ok(()),
+            };
+            if let Err(e) = result {
+                errors.push(e.to_diagnostic());
+            }
+        }
+    }
+
+    /// Pass 2: lower everything else and assemble the model.
+    fn finish(mut self, items: &[Item], errors: &mut Diagnostics) -> Option<Model> {
+        let time = self.arena.symbol("t");
+        let rates = time_rates(&mut self.arena, time, &self.coords);
+        let n = self.coords.len();
+        let param_symbols: Vec<SymbolId> = self.params.iter().map(|(name, _)| self.arena.symbol(&name.name)).collect();
+        let mut lw = Lowerer::new(&mut self.arena, &mut self.scope, time, rates);
+        let mut report = |e: ModelError| errors.push(e.to_diagnostic());
+
+        // Parameters: constants over earlier parameters.
+        let mut params = Vec::with_capacity(self.params.len());
+        for (i, (name, value)) in self.params.iter().enumerate() {
+            let Ok(def) = lw.lower_scalar(value).map_err(&mut report) else { continue };
+            let later: Vec<SymbolId> = param_symbols[i..].to_vec();
+            if let Some(bad) = non_constant(lw.arena, def, &later) {
+                report(ModelError::NotConstant {
+                    what: format!("parameter `{}`", name.name),
+                    name: bad,
+                    span: value.span,
+                });
+                continue;
+            }
+            params.push(Param { name: name.name.clone(), symbol: param_symbols[i], definition: def, span: name.span });
+        }
+
+        let mut kinetic: Vec<ExprId> = Vec::new();
+        let mut potential: Vec<ExprId> = Vec::new();
+        let mut lagrangian: Option<(ExprId, Span)> = None;
+        let mut energy_spans: HashMap<&'static str, Span> = HashMap::new();
+        let mut first_energy_source: Option<(String, Span)> = None;
+        let mut points: Vec<Point> = Vec::new();
+        let mut gravity: Option<(Vec<ExprId>, Span)> = None;
+        let mut forces: Vec<Vec<ExprId>> = vec![Vec::new(); n];
+        let mut point_forces: Vec<(Vec<ExprId>, Vec<ExprId>, Span)> = Vec::new();
+        let mut dissipation: Vec<ExprId> = Vec::new();
+        let mut init: Vec<Initial> = vec![Initial::default(); n];
+        let dynamic: Vec<SymbolId> = std::iter::once(time)
+            .chain(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
+            .collect();
+        let accelerations: Vec<SymbolId> = self.coords.iter().map(|c| c.acceleration).collect();
+        let no_acceleration = |arena: &ExprArena, e: ExprId, place: &str, span: Span| {
+            if arena.depends_on_any(e, &accelerations) {
+                Err(ModelError::Acceleration { place: place.to_string(), span })
+            } else {
+                Ok(())
+            }
+        };
+
+        for item in items {
+            let r: Result<(), ModelError> = (|| {
+                match &item.kind {
+                    ItemKind::Energy { which, target_span, value } => {
+                        let key = match which {
+                            Energy::Kinetic => "T",
+                            Energy::Potential => "V",
+                            Energy::Lagrangian => "L",
+                        };
+                        if let Some(prev) = energy_spans.get(key) {
+                            return Err(ModelError::Duplicate { name: key.into(), span: *target_span, previous: *prev });
+                        }
+                        energy_spans.insert(key, *target_span);
+                        let e = lw.lower_scalar(value)?;
+                        no_acceleration(lw.arena, e, "the Lagrangian", value.span)?;
+                        match which {
+                            Energy::Kinetic => {
+                                kinetic.push(e);
+                                first_energy_source.get_or_insert(("`T`".into(), item.span));
+                            }
+                            Energy::Potential => {
+                                potential.push(e);
+                                first_energy_source.get_or_insert(("`V`".into(), item.span));
+                            }
+                            Energy::Lagrangian => lagrangian = Some((e, item.span)),
+                        }
+                    }
+                    ItemKind::Particle { name, mass, position } => {
+                        let m = lw.lower_scalar(mass)?;
+                        let r = match lw.lower(position)? {
+                            Value::Vector(v) => v,
+                            Value::Scalar(x) => vec![x],
+                        };
+                        no_acceleration(lw.arena, m, "a mass", mass.span)?;
+                        no_acceleration(lw.arena, r[0], "a position", position.span)?;
+                        let rates = lw.rates.clone();
+                        let v: Vec<ExprId> = r.iter().map(|&c| lw.arena.chain(c, &rates)).collect();
+                        let v2 = ty::dot(lw.arena, &v, &v);
+                        let half = lw.arena.num(crate::symbolic::Number::ratio(1, 2));
+                        kinetic.push(lw.arena.mul(&[half, m, v2]));
+                        first_energy_source.get_or_insert((format!("particle `{}`", name.name), item.span));
+                        points.push(Point { name: name.name.clone(), mass: m, position: r });
+                    }
+                    ItemKind::Gravity(g) => {
+                        if let Some((_, prev)) = &gravity {
+                            return Err(ModelError::Duplicate { name: "gravity".into(), span: item.span, previous: *prev });
+                        }
+                        gravity = Some((lw.lower_vector(g)?, item.span));
+                    }
+                    ItemKind::ForceOn { coord, value } => {
+                        let Some(Binding::Coord { index, .. }) = lw.scope.get(&coord.name).cloned() else {
+                            return Err(ModelError::NotACoordinate { name: coord.name.clone(), span: coord.span });
+                        };
+                        let q = lw.lower_scalar(value)?;
+                        no_acceleration(lw.arena, q, "a force", value.span)?;
+                        forces[index].push(q);
+                    }
+                    ItemKind::ForceAt { point, force } => {
+                        let r = lw.lower_vector(point)?;
+                        let f = lw.lower_vector(force)?;
+                        for &c in &f {
+                            no_acceleration(lw.arena, c, "a force", force.span)?;
+                        }
+                        point_forces.push((r, f, item.span));
+                    }
+                    ItemKind::Dissipation(value) => {
+                        let r = lw.lower_scalar(value)?;
+                        no_acceleration(lw.arena, r, "a dissipation function", value.span)?;
+                        dissipation.push(r);
+                    }
+                    ItemKind::Init(assigns) => {
+                        for a in assigns {
+                            let Some(Binding::Coord { index, .. }) = lw.scope.get(&a.name.name).cloned() else {
+                                return Err(ModelError::NotACoordinate { name: a.name.name.clone(), span: a.name.span });
+                            };
+                            let v = lw.lower_scalar(&a.value)?;
+                            if let Some(bad) = non_constant(lw.arena, v, &dynamic) {
+                                return Err(ModelError::NotConstant {
+                                    what: "an initial value".into(),
+                                    name: bad,
+                                    span: a.value.span,
+                                });
+                            }
+                            if a.velocity {
+                                init[index].velocity = Some(v);
+                            } else {
+                                init[index].position = Some(v);
+                            }
+                        }
+                    }
+                    ItemKind::Body { .. } => {
+                        return Err(ModelError::NotSupported { what: "`body` (rigid bodies)".into(), span: item.span });
+                    }
+                    ItemKind::Constraint { .. } => {
+                        return Err(ModelError::NotSupported { what: "`constraint`".into(), span: item.span });
+                    }
+                    ItemKind::Let { name, .. } => {
+                        // Lower every `let` once so its errors are reported even if unused.
+                        let e = Expr { kind: crate::syntax::ast::ExprKind::Name(name.name.clone()), span: name.span };
+                        lw.lower(&e)?;
+                    }
+                    ItemKind::Param(_) | ItemKind::Coord(_) | ItemKind::Fn { .. } | ItemKind::Use(_) => {}
+                }
+                Ok(())
+            })();
+            if let Err(e) = r {
+                report(e);
+            }
+        }
+
+        // Gravity acts on every particle: V -= m g·r.
+        if let Some((g, _)) = &gravity {
+            for p in &points {
+                let gr = ty::dot(lw.arena, g, &p.position);
+                let term = lw.arena.mul(&[p.mass, gr]);
+                potential.push(lw.arena.neg(term));
+            }
+        }
+
+        let first_span = items.first().map(|i| i.span);
+        if n == 0 {
+            report(ModelError::NoCoordinates { span: first_span });
+        }
+        let (lagrangian_expr, lagrangian_span, kinetic_expr, potential_expr) = match lagrangian {
+            Some((l, span)) => {
+                if let Some((other, other_span)) = &first_energy_source {
+                    report(ModelError::LagrangianAndEnergies { span, other: other.clone(), other_span: *other_span });
+                }
+                (l, span, None, None)
+            }
+            None => {
+                if kinetic.is_empty() && potential.is_empty() {
+                    if n > 0 {
+                        report(ModelError::NoLagrangian { span: first_span });
+                    }
+                    return None;
+                }
+                let t = lw.arena.add(&kinetic);
+                let v = lw.arena.add(&potential);
+                let span = first_energy_source.as_ref().map(|s| s.1).or(first_span)?;
+                (lw.arena.sub(t, v), span, Some(t), Some(v))
+            }
+        };
+
+        // Forces applied at points: Q_a += F · ∂r/∂q_a.
+        let mut q_total: Vec<ExprId> = Vec::with_capacity(n);
+        for (a, coord) in self.coords.iter().enumerate() {
+            let mut terms = forces[a].clone();
+            for (r, f, _) in &point_forces {
+                let dr: Vec<ExprId> = r.iter().map(|&c| lw.arena.diff(c, coord.q)).collect();
+                terms.push(ty::dot(lw.arena, f, &dr));
+            }
+            q_total.push(lw.arena.add(&terms));
+        }
+        let dissipation = lw.arena.add(&dissipation);
+        if let Some(k) = kinetic_expr {
+            lw.scope.set_known("T", Value::Scalar(k), lagrangian_span);
+        }
+        if let Some(v) = potential_expr {
+            lw.scope.set_known("V", Value::Scalar(v), lagrangian_span);
+        }
+        lw.scope.set_known("L", Value::Scalar(lagrangian_expr), lagrangian_span);
+        drop(lw);
+        if errors.has_errors() {
+            return None;
+        }
+        Some(Model {
+            arena: self.arena,
+            time,
+            coords: self.coords,
+            params,
+            lagrangian: lagrangian_expr,
+            kinetic: kinetic_expr,
+            potential: potential_expr,
+            forces: q_total,
+            dissipation,
+            init,
+            points,
+            lagrangian_span,
+            warnings: Diagnostics::new(),
+            scope: self.scope,
+        })
+    }
+}
+
+/// The name of a symbol from `forbidden` that `e` depends on, if any.
+fn non_constant(arena: &ExprArena, e: ExprId, forbidden: &[SymbolId]) -> Option<String> {
+    forbidden.iter().find(|&&s| arena.depends_on(e, s)).map(|&s| arena.symbol_name(s).to_string())
+}
+
+impl From<ModelError> for Diagnostic {
+    fn from(e: ModelError) -> Diagnostic {
+        e.to_diagnostic()
+    }
+}
