@@ -3,5 +3,7 @@
 
 pub mod derive;
 pub mod model;
+pub mod numeric;
+pub mod session;
 pub mod symbolic;
 pub mod syntax;

@@ -1,1 +1,173 @@
-fn main() {}
+//! The `mech` command line: argument parsing, reading files, and printing
+//! reports and diagnostics. All behaviour lives in the library's session.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use mech::session::output::{json, text};
+use mech::session::{Mode, Report, Session};
+use mech::syntax::diagnostic::{Diagnostic, Diagnostics};
+use mech::syntax::render::render;
+use mech::syntax::span::Span;
+
+/// mech — equations of motion, simulations and normal modes from a Lagrangian.
+///
+/// A model file declares generalized coordinates, parameters and a
+/// Lagrangian (or T and V, or particles); mech derives the Euler–Lagrange
+/// equations symbolically, compiles them to machine code and answers
+/// questions about the motion. Run without arguments for the REPL.
+#[derive(Parser)]
+#[command(name = "mech", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Cmd>,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Execute a file's statements and commands in order.
+    Run {
+        /// The .mech file.
+        file: PathBuf,
+        /// Change a parameter or initial value before running (NAME=VALUE; repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Print one JSON document with every command's output.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Parse, resolve and derive a model; report errors only.
+    Check {
+        /// The .mech file.
+        file: PathBuf,
+    },
+    /// Print the equations of motion M(q) q'' = F(q, q', t).
+    Eom {
+        /// The .mech file.
+        file: PathBuf,
+        /// Print LaTeX.
+        #[arg(long, conflicts_with = "json")]
+        latex: bool,
+        /// Print JSON (SPEC §6).
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let colour = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    let mut session = Session::new(Mode::Script);
+    let result = match cli.command {
+        None => {
+            eprintln!("the REPL is not available yet; try `mech run FILE`");
+            return ExitCode::from(2);
+        }
+        Some(Cmd::Run { file, set, json }) => run(&mut session, &file, &set, json),
+        Some(Cmd::Check { file }) => load_model(&mut session, &file).map(|()| {
+            eprintln!("{}: ok", file.display());
+        }),
+        Some(Cmd::Eom { file, latex, json }) => load_model(&mut session, &file).and_then(|()| {
+            let cmd = mech::syntax::ast::Command {
+                kind: mech::syntax::ast::CommandKind::Eom,
+                span: Span::new(mech::syntax::source::SourceId(0), 0, 0),
+            };
+            let report = session.execute(&cmd)?;
+            if latex {
+                print!("{}", text::eom_latex(&report).unwrap_or_default());
+                Ok(())
+            } else if json {
+                print_json(&report)
+            } else {
+                print!("{}", text::render(&report));
+                Ok(())
+            }
+        }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(diagnostics) => {
+            eprint!("{}", render(&session.sources, &diagnostics, colour));
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Reads a model file into the session's sources; invalid UTF-8 is a
+/// located error.
+fn read_source(session: &mut Session, path: &Path) -> Result<mech::syntax::source::SourceId, Diagnostics> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path)
+        .map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(format!("cannot read `{name}`: {e}"))))?;
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(session.add_source(name, text)),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let lossy = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            let id = session.add_source(name, lossy);
+            let end = at + 1;
+            Err(Diagnostics::from(
+                Diagnostic::error(Span::new(id, at, end), "the file is not valid UTF-8")
+                    .with_hint("save the file as UTF-8"),
+            ))
+        }
+    }
+}
+
+fn load_model(session: &mut Session, path: &Path) -> Result<(), Diagnostics> {
+    let id = read_source(session, path)?;
+    session.load_model_only(id)
+}
+
+fn apply_sets(session: &mut Session, sets: &[String]) -> Result<(), Diagnostics> {
+    for s in sets {
+        let fail = |msg: String| Diagnostics::from(Diagnostic::error_unlocated(msg));
+        let (name, value) = s.split_once('=').ok_or_else(|| fail(format!("`--set {s}`: expected NAME=VALUE")))?;
+        let value: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| fail(format!("`--set {s}`: `{}` is not a finite number", value.trim())))?;
+        session.set_override(name.trim(), value).map_err(fail)?;
+    }
+    Ok(())
+}
+
+fn run(session: &mut Session, path: &Path, sets: &[String], as_json: bool) -> Result<(), Diagnostics> {
+    let id = read_source(session, path)?;
+    if !sets.is_empty() {
+        session.load_model_only(id)?;
+        apply_sets(session, sets)?;
+        session.clear_model();
+    }
+    let mut outputs: Vec<serde_json::Value> = Vec::new();
+    let mut json_error: Option<Diagnostic> = None;
+    let result = session.run_source(id, &mut |_, report: Report| {
+        if as_json {
+            match json::render(&report) {
+                Ok(v) => outputs.push(v),
+                Err(e) => json_error = Some(Diagnostic::error_unlocated(e.to_string())),
+            }
+        } else {
+            print!("{}", text::render(&report));
+        }
+    });
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"outputs": outputs})).unwrap_or_default());
+    }
+    result?;
+    match json_error {
+        Some(d) => Err(d.into()),
+        None => Ok(()),
+    }
+}
+
+fn print_json(report: &Report) -> Result<(), Diagnostics> {
+    let v = json::render(report).map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(e.to_string())))?;
+    println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    Ok(())
+}

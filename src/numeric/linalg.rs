@@ -1,0 +1,122 @@
+//! Small dense linear solves without allocation, for the right-hand side of
+//! M q'' = F at every step: Cholesky when M is symmetric positive
+//! definite, LU with partial pivoting otherwise.
+
+/// Why a solve failed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The matrix is singular (to working precision).
+    #[error("the matrix is singular")]
+    Singular,
+}
+
+/// Solves `a x = b` in place: on return `b` holds `x` and `a` is
+/// overwritten by its factors. `a` is `n×n` row-major; `pivots` has length `n`.
+/// Tries Cholesky first (M is symmetric positive definite for any physical
+/// kinetic energy), then LU with partial pivoting.
+pub fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize, backup: &mut [f64], pivots: &mut [usize]) -> Result<(), SolveError> {
+    debug_assert!(a.len() >= n * n && b.len() >= n && backup.len() >= n * n && pivots.len() >= n);
+    backup[..n * n].copy_from_slice(&a[..n * n]);
+    if cholesky_solve(a, b, n) {
+        return Ok(());
+    }
+    a[..n * n].copy_from_slice(&backup[..n * n]);
+    lu_solve(a, b, n, pivots)
+}
+
+/// Cholesky factorisation and solve; false when `a` is not positive definite.
+fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    let scale = (0..n).map(|i| a[i * n + i].abs()).fold(0.0, f64::max);
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 1e-14 * scale) {
+            return false;
+        }
+        #[allow(clippy::disallowed_methods)]
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i * n + k] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k * n + i] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    true
+}
+
+fn lu_solve(a: &mut [f64], b: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), SolveError> {
+    let scale = a[..n * n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for k in 0..n {
+        let p = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs())).unwrap_or(k);
+        if !(a[p * n + k].abs() > 1e-14 * scale) {
+            return Err(SolveError::Singular);
+        }
+        pivots[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+            b.swap(k, p);
+        }
+        for i in k + 1..n {
+            let f = a[i * n + k] / a[k * n + k];
+            a[i * n + k] = f;
+            for j in k + 1..n {
+                a[i * n + j] -= f * a[k * n + j];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_spd_and_indefinite_systems() {
+        let n = 3;
+        let m = [4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0];
+        let x = [1.0, -2.0, 0.5];
+        for mat in [m, [0.0, 1.0, 2.0, 1.0, 0.0, 3.0, 2.0, 3.0, 1.0]] {
+            let mut b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| mat[i * n + j] * x[j]).sum()).collect();
+            let mut a = mat;
+            let (mut backup, mut piv) = ([0.0; 9], [0; 3]);
+            solve_in_place(&mut a, &mut b, n, &mut backup, &mut piv).expect("regular");
+            for i in 0..n {
+                assert!((b[i] - x[i]).abs() < 1e-12, "{b:?}");
+            }
+        }
+        let mut a = [1.0, 2.0, 2.0, 4.0];
+        let mut b = [1.0, 1.0];
+        let (mut backup, mut piv) = ([0.0; 4], [0; 2]);
+        assert_eq!(solve_in_place(&mut a, &mut b, 2, &mut backup, &mut piv), Err(SolveError::Singular));
+    }
+}

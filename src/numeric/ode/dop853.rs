@@ -1,0 +1,159 @@
+//! The Dormand–Prince 8(5,3) pair with its seventh-order dense output, as in
+//! Hairer's DOP853.
+//!
+//! A trial step costs eleven evaluations (stages 2 to 12; the first is the
+//! previous step's `f(t + h, y_new)`), and an accepted step one more for
+//! `f(t + h, y_new)`. The error estimate combines the fifth- and third-order
+//! embedded solutions as Hairer does,
+//! `err = |h| ‖e5‖² / sqrt(n (‖e5‖² + 0.01 ‖e3‖²))` in the scaled norm.
+//! The dense output needs three extra stages; they are evaluated only for
+//! steps that contain a sample, and counted.
+
+use super::adaptive::{Controller, EmbeddedPair, Tolerance};
+use super::dop853_tableau::{A, B, BHH, C, D, ER};
+use super::dopri5::first_non_finite_stage;
+use super::{Rhs, StepFailure, check_finite, stage_state};
+
+/// The number of stored stages: twelve per step, `f(t + h, y_new)`, and the
+/// three extra stages of the dense output.
+const N_STAGES: usize = 16;
+/// The index of the stage `f(t + h, y_new)`.
+const END_STAGE: usize = 12;
+
+/// The work buffers of DOP853.
+pub(super) struct Dop853 {
+    /// The sixteen stages, flat (see [`super::dop853_tableau`] for the
+    /// numbering).
+    k: Vec<f64>,
+    /// `Σ b_j k_j` of the last trial step.
+    increment: Vec<f64>,
+    /// The state at which a stage is evaluated.
+    stage_y: Vec<f64>,
+    /// The eight dense-output coefficient vectors of the last accepted step.
+    cont: Vec<f64>,
+}
+
+impl Dop853 {
+    /// Buffers for a state of dimension `n`.
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            k: vec![0.0; N_STAGES * n],
+            increment: vec![0.0; n],
+            stage_y: vec![0.0; n],
+            cont: vec![0.0; 8 * n],
+        }
+    }
+
+    /// Evaluates stage `s` of a step of size `h` from `(t, y)`.
+    fn eval_stage(
+        &mut self,
+        rhs: &mut Rhs<'_>,
+        s: usize,
+        [t, h]: [f64; 2],
+        y: &[f64],
+    ) -> Result<(), StepFailure> {
+        let n = y.len();
+        stage_state(y, h, &self.k, A[s], &mut self.stage_y);
+        rhs.eval(t + C[s] * h, &self.stage_y, &mut self.k[s * n..(s + 1) * n])
+    }
+
+    /// `Σ_j w_j k_j[i]` over the stages named in `weights`.
+    fn combine(&self, weights: &[(usize, f64)], i: usize) -> f64 {
+        let n = self.stage_y.len();
+        weights.iter().map(|&(j, w)| w * self.k[j * n + i]).sum()
+    }
+}
+
+impl EmbeddedPair for Dop853 {
+    const CONTROLLER: Controller = Controller {
+        safety: 0.9,
+        min_factor: 0.333,
+        max_factor: 6.0,
+        beta: 0.0,
+        exponent: 1.0 / 8.0,
+    };
+    const ORDER: i32 = 8;
+
+    fn f_start(&mut self) -> &mut [f64] {
+        let n = self.stage_y.len();
+        &mut self.k[..n]
+    }
+
+    fn attempt(
+        &mut self,
+        rhs: &mut Rhs<'_>,
+        [t, h]: [f64; 2],
+        y: &[f64],
+        y_new: &mut [f64],
+        tolerance: Tolerance,
+    ) -> Result<f64, StepFailure> {
+        let n = y.len();
+        for s in 1..END_STAGE {
+            self.eval_stage(rhs, s, [t, h], y)?;
+        }
+        let (mut err5, mut err3) = (0.0, 0.0);
+        for i in 0..n {
+            let increment = self.combine(B, i);
+            self.increment[i] = increment;
+            y_new[i] = y[i] + h * increment;
+            let scale = tolerance.scale(y[i], y_new[i]);
+            err3 += ((increment - self.combine(BHH, i)) / scale).powi(2);
+            err5 += (self.combine(ER, i) / scale).powi(2);
+        }
+        check_finite(y_new)?;
+        let denominator = err5 + 0.01 * err3;
+        let denominator = if denominator > 0.0 { denominator } else { 1.0 };
+        let err = h.abs() * err5 * (1.0 / (n as f64 * denominator)).sqrt();
+        if err.is_finite() {
+            Ok(err)
+        } else {
+            Err(first_non_finite_stage(&self.k[..END_STAGE * n], n))
+        }
+    }
+
+    fn accept(&mut self, rhs: &mut Rhs<'_>, t_new: f64, y_new: &[f64]) -> Result<(), StepFailure> {
+        let n = y_new.len();
+        rhs.eval(t_new, y_new, &mut self.k[END_STAGE * n..(END_STAGE + 1) * n])
+    }
+
+    fn prepare_dense(
+        &mut self,
+        rhs: &mut Rhs<'_>,
+        [t, h]: [f64; 2],
+        y: &[f64],
+        y_new: &[f64],
+    ) -> Result<(), StepFailure> {
+        let n = y.len();
+        for s in END_STAGE + 1..N_STAGES {
+            self.eval_stage(rhs, s, [t, h], y)?;
+        }
+        for i in 0..n {
+            let y_diff = y_new[i] - y[i];
+            let bspl = h * self.k[i] - y_diff;
+            self.cont[i] = y[i];
+            self.cont[n + i] = y_diff;
+            self.cont[2 * n + i] = bspl;
+            self.cont[3 * n + i] = y_diff - h * self.k[END_STAGE * n + i] - bspl;
+            for (r, weights) in D.iter().enumerate() {
+                self.cont[(4 + r) * n + i] = h * self.combine(weights, i);
+            }
+        }
+        Ok(())
+    }
+
+    fn dense(&self, theta: f64, out: &mut [f64]) {
+        let n = out.len();
+        let theta1 = 1.0 - theta;
+        let c = |r: usize, i: usize| self.cont[r * n + i];
+        for (i, out_i) in out.iter_mut().enumerate() {
+            let high = c(4, i) + theta * (c(5, i) + theta1 * (c(6, i) + theta * c(7, i)));
+            *out_i = c(0, i)
+                + theta * (c(1, i) + theta1 * (c(2, i) + theta * (c(3, i) + theta1 * high)));
+        }
+    }
+
+    fn advance(&mut self) {
+        let n = self.stage_y.len();
+        self.k.copy_within(END_STAGE * n..(END_STAGE + 1) * n, 0);
+    }
+}

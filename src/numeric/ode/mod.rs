@@ -1,0 +1,614 @@
+//! Initial value problems y' = f(t, y): the integrators and what a run returns.
+//!
+//! The entry point is [`integrate`], which runs one of the [`Method`]s on an
+//! [`OdeSystem`] from `y0` over `[t0, t_end]` and returns an [`Outcome`]: the
+//! sampled [`Trajectory`], why the run stopped ([`StopReason`]), and the work
+//! it took. A run that fails part-way (a non-finite state, a step size below
+//! the floor, an error from the right-hand side, an interruption) is not an
+//! `Err`: it returns the trajectory computed so far, which never contains a
+//! non-finite value. Only a run that cannot start (a bad option, `y0` of the
+//! wrong length) is an `Err(SetupError)`.
+//!
+//! The methods are our own and small:
+//! - [`Method::Rk4`], classical fourth-order Runge–Kutta with a fixed step;
+//! - [`Method::Dopri5`], the adaptive Dormand–Prince 5(4) pair with its
+//!   fourth-order dense output (Hairer's DOPRI5);
+//! - [`Method::Dop853`], the adaptive Dormand–Prince 8(5,3) pair with its
+//!   seventh-order dense output (Hairer's DOP853);
+//! - [`Method::Verlet`], the symplectic Störmer–Verlet scheme for
+//!   `y = [q; v]` with accelerations that do not depend on `v`;
+//! - [`Method::Gauss4`], the symplectic two-stage Gauss–Legendre collocation
+//!   method, implicit, of order four.
+//!
+//! Samples are taken on the grid `t0, t0 + dt, …, t_end` when
+//! [`Options::dt`] is set, from each method's dense output (steps are never
+//! shortened to hit a sample), or after every accepted step otherwise.
+//!
+//! Nothing in this module allocates per step: every work buffer is allocated
+//! once per run, and only the trajectory grows.
+
+mod adaptive;
+mod dense;
+mod dop853;
+mod dop853_tableau;
+mod dopri5;
+mod fixed;
+mod gauss;
+mod rk4;
+mod verlet;
+
+#[cfg(test)]
+mod tests;
+
+use std::fmt;
+
+use dense::Recorder;
+
+/// The system `y' = f(t, y)`.
+///
+/// For second-order mechanics the state is `y = [q (n), q' (n)]` and
+/// `dim() = 2n`.
+pub trait OdeSystem {
+    /// The length of the state vector.
+    fn dim(&self) -> usize;
+
+    /// Writes `f(t, y)` into `dy`.
+    ///
+    /// Both slices have length [`OdeSystem::dim`]. An error (for example a
+    /// singular mass matrix met at this state) stops the run with
+    /// [`StopReason::RhsFailed`].
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError>;
+}
+
+/// A failure of the right-hand side at one state; it stops the run.
+///
+/// Like every `numeric` error it carries no source span: the caller that
+/// knows the model adds one.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{message}")]
+pub struct RhsError {
+    /// What went wrong, in the house style (lowercase, no trailing period).
+    pub message: String,
+}
+
+impl RhsError {
+    /// Creates an error with the given message.
+    pub fn new(message: impl Into<String>) -> Self {
+        Self { message: message.into() }
+    }
+}
+
+/// An integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Classical fourth-order Runge–Kutta with a fixed step.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) with fourth-order dense output.
+    Dopri5,
+    /// Adaptive Dormand–Prince 8(5,3) with seventh-order dense output.
+    Dop853,
+    /// Störmer–Verlet (kick–drift–kick), symplectic, order two, fixed step.
+    ///
+    /// It requires `y = [q; v]` (even dimension, `q' = v`) and accelerations
+    /// that do not depend on `v`; only the acceleration half of the
+    /// right-hand side is used.
+    Verlet,
+    /// Two-stage Gauss–Legendre collocation, symplectic, order four, fixed
+    /// step; the stage equations are solved by fixed-point iteration.
+    Gauss4,
+}
+
+impl Method {
+    /// Every method, in the order of the enum.
+    pub const ALL: [Method; 5] =
+        [Method::Rk4, Method::Dopri5, Method::Dop853, Method::Verlet, Method::Gauss4];
+
+    /// The name the command language uses for the method (SPEC §4).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Rk4 => "rk4",
+            Method::Dopri5 => "rk45",
+            Method::Dop853 => "dop853",
+            Method::Verlet => "verlet",
+            Method::Gauss4 => "gauss4",
+        }
+    }
+
+    /// The method with the given name; `dopri5` is accepted as well as `rk45`.
+    pub fn from_name(name: &str) -> Option<Method> {
+        match name {
+            "dopri5" => Some(Method::Dopri5),
+            _ => Method::ALL.into_iter().find(|method| method.name() == name),
+        }
+    }
+
+    /// Whether the method chooses its own step size from `rtol` and `atol`.
+    pub fn is_adaptive(self) -> bool {
+        matches!(self, Method::Dopri5 | Method::Dop853)
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What to integrate over and how finely.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// The initial time.
+    pub t0: f64,
+    /// The final time; it must not be less than `t0`.
+    pub t_end: f64,
+    /// The output sampling interval: samples at `t0, t0 + dt, …` and at
+    /// `t_end`, taken from dense output. `None` records every accepted step.
+    pub dt: Option<f64>,
+    /// The relative tolerance of the adaptive methods.
+    pub rtol: f64,
+    /// The absolute tolerance of the adaptive methods; Gauss4 also uses it as
+    /// the absolute floor of its convergence test.
+    pub atol: f64,
+    /// The fixed step of Rk4, Verlet and Gauss4 (default: `dt`, else
+    /// `(t_end - t0) / 1000`); for Dopri5 and DOP853, the initial step
+    /// (default: chosen by Hairer's `hinit`).
+    pub step: Option<f64>,
+    /// The absolute floor on the step size of the adaptive methods. The floor
+    /// used at time `t` is `max(h_min, 1e-14 * |t|)`; a step below it stops
+    /// the run with [`StopReason::StepSizeTooSmall`].
+    pub h_min: f64,
+    /// The most steps (accepted and rejected) a run may take.
+    pub max_steps: usize,
+}
+
+impl Default for Options {
+    /// Integrates over `[0, 1]` with `rtol = atol = 1e-9`, every step
+    /// recorded, at most a million steps.
+    fn default() -> Self {
+        Self {
+            t0: 0.0,
+            t_end: 1.0,
+            dt: None,
+            rtol: 1e-9,
+            atol: 1e-9,
+            step: None,
+            h_min: 0.0,
+            max_steps: 1_000_000,
+        }
+    }
+}
+
+impl Options {
+    /// The default options over `[t0, t_end]`.
+    pub fn new(t0: f64, t_end: f64) -> Self {
+        Self { t0, t_end, ..Self::default() }
+    }
+
+    /// Sets the output sampling interval.
+    pub fn with_dt(self, dt: f64) -> Self {
+        Self { dt: Some(dt), ..self }
+    }
+
+    /// Sets the relative and absolute tolerances.
+    pub fn with_tolerances(self, rtol: f64, atol: f64) -> Self {
+        Self { rtol, atol, ..self }
+    }
+
+    /// Sets the fixed step (or the initial step of an adaptive method).
+    pub fn with_step(self, step: f64) -> Self {
+        Self { step: Some(step), ..self }
+    }
+
+    /// Sets the absolute floor on the step size.
+    pub fn with_h_min(self, h_min: f64) -> Self {
+        Self { h_min, ..self }
+    }
+
+    /// Sets the most steps a run may take.
+    pub fn with_max_steps(self, max_steps: usize) -> Self {
+        Self { max_steps, ..self }
+    }
+}
+
+/// Sampled states of a run, stored flat: sample `i` is
+/// `y[i * dim..(i + 1) * dim]` at time `t[i]`.
+///
+/// The times increase strictly, and every value is finite.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory {
+    /// The length of each state.
+    pub dim: usize,
+    /// The sample times.
+    pub t: Vec<f64>,
+    /// The states, one row of `dim` values per sample.
+    pub y: Vec<f64>,
+}
+
+impl Trajectory {
+    /// An empty trajectory of states of length `dim`.
+    pub fn new(dim: usize) -> Self {
+        Self { dim, t: Vec::new(), y: Vec::new() }
+    }
+
+    /// The number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// The state of sample `i`.
+    ///
+    /// # Panics
+    ///
+    /// Panics if `i >= self.len()`, like slice indexing.
+    pub fn state(&self, i: usize) -> &[f64] {
+        &self.y[i * self.dim..(i + 1) * self.dim]
+    }
+
+    /// The time and state of the last sample, if any.
+    pub fn last(&self) -> Option<(f64, &[f64])> {
+        let i = self.len().checked_sub(1)?;
+        Some((self.t[i], self.state(i)))
+    }
+
+    /// The samples in order, as `(t, state)` pairs.
+    pub fn iter(&self) -> impl Iterator<Item = (f64, &[f64])> + '_ {
+        (0..self.len()).map(|i| (self.t[i], self.state(i)))
+    }
+
+    /// Appends a sample.
+    fn push(&mut self, t: f64, y: &[f64]) {
+        debug_assert_eq!(y.len(), self.dim, "a sample has the trajectory's dimension");
+        debug_assert!(self.t.last().is_none_or(|&last| t > last), "sample times increase");
+        debug_assert!(y.iter().all(|v| v.is_finite()), "samples are finite");
+        self.t.push(t);
+        self.y.extend_from_slice(y);
+    }
+}
+
+/// Why a run stopped.
+///
+/// Every `t` is the time of the last good state, which is the last sample of
+/// the trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    /// The run reached `t_end`.
+    Reached,
+    /// A step starting at `t` produced a non-finite value in state component
+    /// `component`.
+    NonFinite {
+        /// The time of the last good state.
+        t: f64,
+        /// The index of the first non-finite component.
+        component: usize,
+    },
+    /// The adaptive step size fell below the floor at `t`.
+    StepSizeTooSmall {
+        /// The time of the last good state.
+        t: f64,
+        /// The step size that was too small.
+        h: f64,
+    },
+    /// The right-hand side returned an error in the step starting at `t`.
+    RhsFailed {
+        /// The time of the last good state.
+        t: f64,
+        /// The right-hand side's message.
+        message: String,
+    },
+    /// The monitor asked to stop at `t`.
+    Interrupted {
+        /// The time of the last good state.
+        t: f64,
+    },
+    /// The run took [`Options::max_steps`] steps without reaching `t_end`.
+    TooManySteps {
+        /// The time of the last good state.
+        t: f64,
+    },
+    /// The implicit stage equations of Gauss4 did not converge in the step
+    /// starting at `t` (the step is too large for fixed-point iteration).
+    NotConverged {
+        /// The time of the last good state.
+        t: f64,
+        /// The number of iterations tried.
+        iterations: usize,
+    },
+}
+
+impl StopReason {
+    /// Whether the run reached `t_end`.
+    pub fn is_reached(&self) -> bool {
+        matches!(self, StopReason::Reached)
+    }
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StopReason::Reached => write!(f, "reached the final time"),
+            StopReason::NonFinite { t, component } => {
+                write!(f, "state component {component} became non-finite in the step after t = {t}")
+            }
+            StopReason::StepSizeTooSmall { t, h } => {
+                write!(f, "step size {h:e} too small at t = {t} (is the solution singular there?)")
+            }
+            StopReason::RhsFailed { t, message } => {
+                write!(f, "right-hand side failed in the step after t = {t}: {message}")
+            }
+            StopReason::Interrupted { t } => write!(f, "interrupted at t = {t}"),
+            StopReason::TooManySteps { t } => write!(f, "too many steps, stopped at t = {t}"),
+            StopReason::NotConverged { t, iterations } => write!(
+                f,
+                "implicit stage equations did not converge in {iterations} iterations \
+                 in the step after t = {t} (hint: use a smaller step)"
+            ),
+        }
+    }
+}
+
+/// What a run produced and what it cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The samples computed before the run stopped.
+    pub trajectory: Trajectory,
+    /// Why the run stopped.
+    pub stop: StopReason,
+    /// The number of accepted steps.
+    pub steps: usize,
+    /// The number of rejected steps (adaptive methods only).
+    pub rejected: usize,
+    /// The number of calls to [`OdeSystem::rhs`].
+    pub rhs_evals: usize,
+}
+
+/// Watches a run; called after every accepted step.
+pub trait Monitor {
+    /// Called with the current time after each accepted step; return `false`
+    /// to stop the run with [`StopReason::Interrupted`] (Ctrl-C, a progress
+    /// display's cancel button).
+    fn on_step(&mut self, t: f64) -> bool;
+}
+
+/// A monitor that never stops the run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoMonitor;
+
+impl Monitor for NoMonitor {
+    fn on_step(&mut self, _t: f64) -> bool {
+        true
+    }
+}
+
+impl<F: FnMut(f64) -> bool> Monitor for F {
+    fn on_step(&mut self, t: f64) -> bool {
+        self(t)
+    }
+}
+
+/// A run that cannot start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    /// `y0` does not have the system's dimension.
+    #[error("initial state has {found} components, expected {expected}")]
+    DimensionMismatch {
+        /// The system's dimension.
+        expected: usize,
+        /// The length of `y0`.
+        found: usize,
+    },
+    /// A component of `y0` is NaN or infinite.
+    #[error("initial state component {component} is not finite")]
+    NonFiniteInitialState {
+        /// The index of the first non-finite component.
+        component: usize,
+    },
+    /// An option has a value outside its range.
+    #[error("option `{name}` is {value}, expected {expected}")]
+    InvalidOption {
+        /// The option's field name in [`Options`].
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The range expected, in words.
+        expected: &'static str,
+    },
+    /// Verlet needs a state `[q; v]` of even dimension.
+    #[error("verlet needs a state [q; v] of even dimension, found dimension {dim}")]
+    OddDimension {
+        /// The system's dimension.
+        dim: usize,
+    },
+    /// The sampling grid would hold more samples than memory allows.
+    #[error(
+        "sampling every {dt} over [{t0}, {t_end}] gives too many samples (hint: use a larger dt)"
+    )]
+    TooManySamples {
+        /// The initial time.
+        t0: f64,
+        /// The final time.
+        t_end: f64,
+        /// The sampling interval.
+        dt: f64,
+    },
+}
+
+/// Integrates `system` with `method` from `y0` at `options.t0` to
+/// `options.t_end`.
+///
+/// The monitor is called after every accepted step. The returned
+/// trajectory's first sample is `(t0, y0)`; when the run reaches `t_end`, its
+/// last sample is the integrator's own state at `t_end` (the last step is
+/// shortened to land there). On an early stop the last sample is the last good
+/// state, which may lie off the `dt` grid.
+///
+/// # Errors
+///
+/// Returns a [`SetupError`] when the run cannot start: `y0` of the wrong
+/// length or not finite, `t_end < t0`, a non-positive `dt` or `step`, negative
+/// tolerances or a non-positive `atol`, or Verlet on an odd dimension.
+pub fn integrate(
+    system: &mut dyn OdeSystem,
+    method: Method,
+    y0: &[f64],
+    options: &Options,
+    monitor: &mut dyn Monitor,
+) -> Result<Outcome, SetupError> {
+    validate(system.dim(), method, y0, options)?;
+    let recorder = Recorder::new(y0, options)?;
+    let mut run =
+        Run { rhs: Rhs { system, evals: 0 }, monitor, recorder, options, steps: 0, rejected: 0 };
+    let stop = if options.t_end == options.t0 {
+        StopReason::Reached
+    } else {
+        match method {
+            Method::Rk4 => fixed::run(&mut run, &mut rk4::Rk4::new(y0.len()), y0),
+            Method::Verlet => fixed::run(&mut run, &mut verlet::Verlet::new(y0.len()), y0),
+            Method::Gauss4 => {
+                fixed::run(&mut run, &mut gauss::Gauss4::new(y0.len(), options.atol), y0)
+            }
+            Method::Dopri5 => adaptive::run(&mut run, &mut dopri5::Dopri5::new(y0.len()), y0),
+            Method::Dop853 => adaptive::run(&mut run, &mut dop853::Dop853::new(y0.len()), y0),
+        }
+    };
+    Ok(Outcome {
+        trajectory: run.recorder.into_trajectory(),
+        stop,
+        steps: run.steps,
+        rejected: run.rejected,
+        rhs_evals: run.rhs.evals,
+    })
+}
+
+/// Checks everything about a run that can be checked before it starts.
+fn validate(dim: usize, method: Method, y0: &[f64], options: &Options) -> Result<(), SetupError> {
+    if y0.len() != dim {
+        return Err(SetupError::DimensionMismatch { expected: dim, found: y0.len() });
+    }
+    if let Some(component) = first_non_finite(y0) {
+        return Err(SetupError::NonFiniteInitialState { component });
+    }
+    let invalid = |name, value, expected| Err(SetupError::InvalidOption { name, value, expected });
+    if !options.t0.is_finite() {
+        return invalid("t0", options.t0, "a finite time");
+    }
+    if !options.t_end.is_finite() || options.t_end < options.t0 {
+        return invalid("t_end", options.t_end, "a finite time not before t0");
+    }
+    if let Some(dt) = options.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
+        return invalid("dt", dt, "a positive finite interval");
+    }
+    if let Some(step) = options.step.filter(|step| !(step.is_finite() && *step > 0.0)) {
+        return invalid("step", step, "a positive finite step");
+    }
+    if !(options.rtol.is_finite() && options.rtol >= 0.0) {
+        return invalid("rtol", options.rtol, "a finite tolerance >= 0");
+    }
+    if !(options.atol.is_finite() && options.atol > 0.0) {
+        return invalid("atol", options.atol, "a finite tolerance > 0");
+    }
+    if !(options.h_min.is_finite() && options.h_min >= 0.0) {
+        return invalid("h_min", options.h_min, "a finite step size >= 0");
+    }
+    if method == Method::Verlet && !dim.is_multiple_of(2) {
+        return Err(SetupError::OddDimension { dim });
+    }
+    Ok(())
+}
+
+/// The index of the first NaN or infinite value, if any.
+fn first_non_finite(values: &[f64]) -> Option<usize> {
+    values.iter().position(|value| !value.is_finite())
+}
+
+/// Fails with [`StepFailure::NonFinite`] if any value is NaN or infinite.
+fn check_finite(values: &[f64]) -> Result<(), StepFailure> {
+    match first_non_finite(values) {
+        Some(component) => Err(StepFailure::NonFinite { component }),
+        None => Ok(()),
+    }
+}
+
+/// Why one step could not be completed; the run maps it to a [`StopReason`]
+/// at the time of the last good state.
+#[derive(Debug)]
+enum StepFailure {
+    /// The right-hand side returned an error.
+    Rhs(RhsError),
+    /// A state or stage value became NaN or infinite.
+    NonFinite { component: usize },
+    /// The implicit stage equations did not converge.
+    NotConverged { iterations: usize },
+}
+
+impl StepFailure {
+    /// The stop reason for this failure in the step starting at `t`.
+    fn stop_at(self, t: f64) -> StopReason {
+        match self {
+            StepFailure::Rhs(error) => StopReason::RhsFailed { t, message: error.message },
+            StepFailure::NonFinite { component } => StopReason::NonFinite { t, component },
+            StepFailure::NotConverged { iterations } => StopReason::NotConverged { t, iterations },
+        }
+    }
+}
+
+/// The right-hand side with a count of its calls.
+struct Rhs<'a> {
+    /// The system being integrated.
+    system: &'a mut dyn OdeSystem,
+    /// The number of calls to `system.rhs` so far.
+    evals: usize,
+}
+
+impl Rhs<'_> {
+    /// Writes `f(t, y)` into `dy`, counting the call.
+    fn eval(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
+        self.evals += 1;
+        self.system.rhs(t, y, dy).map_err(StepFailure::Rhs)
+    }
+}
+
+/// Everything a method's driver needs during one run.
+struct Run<'a> {
+    /// The counted right-hand side.
+    rhs: Rhs<'a>,
+    /// The caller's monitor.
+    monitor: &'a mut dyn Monitor,
+    /// Collects the samples.
+    recorder: Recorder,
+    /// The caller's options (already validated).
+    options: &'a Options,
+    /// Accepted steps so far.
+    steps: usize,
+    /// Rejected steps so far.
+    rejected: usize,
+}
+
+impl Run<'_> {
+    /// Ends the run early at the last good state `(t, y)`: records it (if it
+    /// is not already the last sample) and returns `stop`.
+    fn stop_early(&mut self, t: f64, y: &[f64], stop: StopReason) -> StopReason {
+        self.recorder.record_stop(t, y);
+        stop
+    }
+
+    /// Tells the monitor about an accepted step ending at `t`; returns whether
+    /// to go on.
+    fn keep_going(&mut self, t: f64) -> bool {
+        self.monitor.on_step(t)
+    }
+}
+
+/// `out[i] = y[i] + h * Σ_j a_j k_j[i]` for the stages `k_j = k[j*n..(j+1)*n]`
+/// named in `terms` as `(j, a_j)`.
+fn stage_state(y: &[f64], h: f64, k: &[f64], terms: &[(usize, f64)], out: &mut [f64]) {
+    let n = y.len();
+    for (i, out_i) in out.iter_mut().enumerate() {
+        let sum: f64 = terms.iter().map(|&(j, a)| a * k[j * n + i]).sum();
+        *out_i = y[i] + h * sum;
+    }
+}

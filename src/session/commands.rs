@@ -1,0 +1,233 @@
+//! Executing commands (SPEC §4) against a session.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::derive::System;
+use crate::model::Value;
+use crate::symbolic::{ExprArena, ExprId, SymbolId};
+use crate::syntax::ast::{Command, CommandKind};
+use crate::syntax::diagnostic::Diagnostic;
+
+use super::report::{ConservedReport, EomReport, EomRow, MomentumRow, Report};
+use super::Session;
+
+/// Runs one command.
+pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnostic> {
+    let not_yet = |what: &str| Err(Diagnostic::error(cmd.span, format!("`{what}` is not supported yet")));
+    match &cmd.kind {
+        CommandKind::Set(assigns) => return set(session, assigns, cmd),
+        CommandKind::Print(e) => return print(session, e),
+        _ => {}
+    }
+    let params = session.parameter_values();
+    let Some(system) = session.system_mut() else {
+        return Err(Diagnostic::error(cmd.span, "no model is loaded")
+            .with_hint("declare coordinates and a Lagrangian first, or `:load FILE`"));
+    };
+    match &cmd.kind {
+        CommandKind::Eom => Ok(Report::Eom(eom(system, &params))),
+        CommandKind::Lagrangian => {
+            let l = system.model.arena.simplify(system.model.lagrangian);
+            Ok(Report::Lagrangian { text: system.model.arena.to_text(l), latex: system.model.arena.to_latex(l) })
+        }
+        CommandKind::Momenta => Ok(Report::Momenta(momenta(system))),
+        CommandKind::Conserved => Ok(Report::Conserved(conserved(system))),
+        CommandKind::Hamiltonian => not_yet("hamiltonian"),
+        CommandKind::Equilibria { .. } => not_yet("equilibria"),
+        CommandKind::Modes(_) => not_yet("modes"),
+        CommandKind::Simulate(_) => not_yet("simulate"),
+        CommandKind::Plot { .. } => not_yet("plot"),
+        CommandKind::Animate { .. } => not_yet("animate"),
+        CommandKind::Export { .. } => not_yet("export"),
+        CommandKind::Set(_) | CommandKind::Print(_) => unreachable!("handled above"),
+    }
+}
+
+/// Simplified text of an expression.
+fn text(arena: &mut ExprArena, e: ExprId) -> String {
+    let s = arena.simplify(e);
+    arena.to_text(s)
+}
+
+/// The `eom` report: rows Σ_b M_ab q_b'' = F_a, solved for n ≤ 2.
+pub fn eom(system: &mut System, params: &[f64]) -> EomReport {
+    let n = system.n_coords();
+    let accelerations: Vec<SymbolId> = system.model.coords.iter().map(|c| c.acceleration).collect();
+    let solved = solved_accelerations(system);
+    let arena = &mut system.model.arena;
+    let mut rows = Vec::with_capacity(n);
+    for a in 0..n {
+        let terms: Vec<ExprId> = (0..n)
+            .map(|b| {
+                let qdd = arena.sym(accelerations[b]);
+                arena.mul2(system.mass_matrix[a * n + b], qdd)
+            })
+            .collect();
+        let lhs = arena.add(&terms);
+        let lhs = arena.simplify(lhs);
+        let rhs = arena.simplify(system.forcing[a]);
+        rows.push(EomRow {
+            coord: system.model.coords[a].name.clone(),
+            lhs: arena.to_text(lhs),
+            rhs: arena.to_text(rhs),
+            latex: format!("{} = {}", arena.to_latex(lhs), arena.to_latex(rhs)),
+            solved: solved.as_ref().map(|s| arena.to_text(s[a])),
+        });
+    }
+    let mass_matrix = (0..n).map(|a| (0..n).map(|b| text(arena, system.mass_matrix[a * n + b])).collect()).collect();
+    let forcing = system.forcing.iter().map(|&f| text(arena, f)).collect();
+    EomReport {
+        coordinates: system.model.coords.iter().map(|c| c.name.clone()).collect(),
+        parameters: system.model.params.iter().map(|p| p.name.clone()).zip(params.iter().copied()).collect(),
+        rows,
+        mass_matrix,
+        forcing,
+        constraints: Vec::new(),
+        cyclic: cyclic_names(system),
+        autonomous: system.autonomous,
+    }
+}
+
+fn cyclic_names(system: &System) -> Vec<String> {
+    system.model.coords.iter().zip(&system.cyclic).filter(|(_, c)| **c).map(|(c, _)| c.name.clone()).collect()
+}
+
+/// q'' solved by Cramer's rule for one or two coordinates (printing only:
+/// the integrators never invert M symbolically).
+fn solved_accelerations(system: &mut System) -> Option<Vec<ExprId>> {
+    let n = system.n_coords();
+    let m = system.mass_matrix.clone();
+    let f = system.forcing.clone();
+    let ar = &mut system.model.arena;
+    let solved = match n {
+        1 => vec![ar.div(f[0], m[0])],
+        2 => {
+            let p = ar.mul2(m[0], m[3]);
+            let q = ar.mul2(m[1], m[2]);
+            let det = ar.sub(p, q);
+            let det = ar.simplify(det);
+            let a1 = ar.mul2(f[0], m[3]);
+            let b1 = ar.mul2(m[1], f[1]);
+            let n1 = ar.sub(a1, b1);
+            let a2 = ar.mul2(m[0], f[1]);
+            let b2 = ar.mul2(m[2], f[0]);
+            let n2 = ar.sub(a2, b2);
+            vec![ar.div(n1, det), ar.div(n2, det)]
+        }
+        _ => return None,
+    };
+    Some(solved.into_iter().map(|e| ar.simplify(e)).collect())
+}
+
+fn momenta(system: &mut System) -> Vec<MomentumRow> {
+    let n = system.n_coords();
+    (0..n)
+        .map(|a| MomentumRow {
+            coord: system.model.coords[a].name.clone(),
+            expr: text(&mut system.model.arena, system.momenta[a]),
+            conserved: system.cyclic[a],
+        })
+        .collect()
+}
+
+fn conserved(system: &mut System) -> ConservedReport {
+    let reason = if system.energy_conserved {
+        None
+    } else if !system.autonomous {
+        Some("L depends on t explicitly".to_string())
+    } else {
+        Some("forces or dissipation do work on the system".to_string())
+    };
+    let energy = text(&mut system.model.arena, system.energy);
+    ConservedReport {
+        energy,
+        energy_conserved: system.energy_conserved,
+        reason,
+        momenta: momenta(system).into_iter().filter(|m| m.conserved).collect(),
+    }
+}
+
+fn set(session: &mut Session, assigns: &[crate::syntax::ast::Assign], cmd: &Command) -> Result<Report, Diagnostic> {
+    let mut done = Vec::new();
+    for a in assigns {
+        let params = session.parameter_values();
+        let system = session.system_mut().ok_or_else(|| Diagnostic::error(cmd.span, "no model is loaded"))?;
+        let value = system.model.lower_expression(&a.value).map_err(|e| e.to_diagnostic())?;
+        let Value::Scalar(e) = value else {
+            return Err(Diagnostic::error(a.value.span, "expected a scalar value"));
+        };
+        let dynamic: Vec<SymbolId> = std::iter::once(system.model.time)
+            .chain(system.model.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
+            .collect();
+        if system.model.arena.depends_on_any(e, &dynamic) {
+            return Err(Diagnostic::error(a.value.span, "a value given with `set` must be a constant"));
+        }
+        let v = system.model.eval_constant(e, &params);
+        if !v.is_finite() {
+            return Err(Diagnostic::error(a.value.span, format!("the value is not a finite number ({v})")));
+        }
+        let name = &a.name.name;
+        if !a.velocity && system.model.param_index(name).is_some() {
+            session.param_overrides_mut().insert(name.clone(), v);
+            done.push((name.clone(), v));
+        } else if system.model.coord_index(name).is_some() {
+            session.init_overrides_mut().insert((name.clone(), a.velocity), v);
+            done.push((if a.velocity { format!("{name}'") } else { name.clone() }, v));
+        } else {
+            return Err(Diagnostic::error(a.name.span, format!("`{name}` is neither a parameter nor a coordinate"))
+                .with_hint("`set` changes parameters (`set g = 1.62`) and initial values (`set theta' = 0`)"));
+        }
+    }
+    Ok(Report::Set(done))
+}
+
+/// `print expr`: the simplified expression and its value at the current state.
+fn print(session: &mut Session, e: &crate::syntax::ast::Expr) -> Result<Report, Diagnostic> {
+    let params = session.parameter_values();
+    let state = session.initial_state();
+    let system = session
+        .system_mut()
+        .ok_or_else(|| Diagnostic::error(e.span, "no model is loaded"))?;
+    let value = system.model.lower_expression(e).map_err(|err| err.to_diagnostic())?;
+    let comps = value.components();
+    let exprs: Vec<String> = comps.iter().map(|&c| text(&mut system.model.arena, c)).collect();
+    let values = state.map(|(q, v)| {
+        let point = StatePoint::new(system, &params, &q, &v);
+        comps.iter().map(|&c| point.value(system, c)).collect::<Vec<f64>>()
+    });
+    let value = values.filter(|vs| vs.iter().all(|x| x.is_finite()));
+    Ok(Report::Print { expr: exprs, value })
+}
+
+/// Values of every symbol at one state, accelerations included (from M q'' = F).
+struct StatePoint {
+    values: std::collections::HashMap<SymbolId, f64>,
+}
+
+impl StatePoint {
+    fn new(system: &System, params: &[f64], q: &[f64], v: &[f64]) -> StatePoint {
+        let model = &system.model;
+        let mut values = std::collections::HashMap::new();
+        values.insert(model.time, 0.0);
+        for (p, &x) in model.params.iter().zip(params) {
+            values.insert(p.symbol, x);
+        }
+        for (i, c) in model.coords.iter().enumerate() {
+            values.insert(c.q, q[i]);
+            values.insert(c.velocity, v[i]);
+        }
+        let n = model.coords.len();
+        let lookup = |vals: &std::collections::HashMap<SymbolId, f64>, s| vals.get(&s).copied().unwrap_or(f64::NAN);
+        let m = crate::symbolic::eval::eval_many(&model.arena, &system.mass_matrix, &mut |s| lookup(&values, s));
+        let f = crate::symbolic::eval::eval_many(&model.arena, &system.forcing, &mut |s| lookup(&values, s));
+        let acc = DMatrix::from_row_slice(n, n, &m).lu().solve(&DVector::from_vec(f));
+        for (i, c) in model.coords.iter().enumerate() {
+            values.insert(c.acceleration, acc.as_ref().map_or(f64::NAN, |a| a[i]));
+        }
+        StatePoint { values }
+    }
+
+    fn value(&self, system: &System, e: ExprId) -> f64 {
+        crate::symbolic::eval::eval(&system.model.arena, e, &mut |s| self.values.get(&s).copied().unwrap_or(f64::NAN))
+    }
+}

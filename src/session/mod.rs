@@ -1,0 +1,280 @@
+//! The command language shared by script files and the REPL: a
+//! [`Session`] holds the model statements typed or loaded so far, the
+//! derived system, parameter and initial-value overrides (`set`), and the
+//! last trajectory; [`Session::run_source`] executes a text statement by
+//! statement and returns one [`Report`] per command.
+
+pub mod commands;
+pub mod output;
+pub mod report;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use crate::derive::System;
+use crate::model::{Model, SourceLoader};
+use crate::syntax::ast::{Command, Energy, Item, ItemKind, Stmt};
+use crate::syntax::diagnostic::Diagnostics;
+use crate::syntax::source::{SourceId, Sources};
+
+pub use report::Report;
+
+/// How redefinitions are treated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// A script: defining a name twice is an error.
+    Script,
+    /// The REPL: redefining `L`, a parameter or `init` replaces the old one.
+    Interactive,
+}
+
+/// Reads `use`d files relative to the file that uses them.
+pub struct FileLoader;
+
+impl SourceLoader for FileLoader {
+    fn load(&mut self, sources: &mut Sources, path: &str, from: SourceId) -> Result<SourceId, String> {
+        let base = Path::new(&sources.get(from).name).parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut candidates = vec![base.join(path)];
+        if !path.ends_with(".mech") {
+            candidates.push(base.join(format!("{path}.mech")));
+        }
+        for c in &candidates {
+            let name = c.display().to_string();
+            if let Some(id) = sources.find(&name) {
+                return Ok(id);
+            }
+            if let Ok(bytes) = std::fs::read(c) {
+                let text = String::from_utf8(bytes).map_err(|_| format!("`{name}` is not valid UTF-8"))?;
+                return Ok(sources.add(name, text));
+            }
+        }
+        Err(format!("no such file (looked for {})", candidates.iter().map(|c| format!("`{}`", c.display())).collect::<Vec<_>>().join(", ")))
+    }
+}
+
+/// The state of one session.
+pub struct Session {
+    /// Every text seen (files, stdlib, REPL lines), for diagnostics.
+    pub sources: Sources,
+    mode: Mode,
+    items: Vec<Item>,
+    system: Option<System>,
+    /// Parameter values given with `set` or `--set`.
+    param_overrides: HashMap<String, f64>,
+    /// Initial values given with `set`: (coordinate, is velocity) → value.
+    init_overrides: HashMap<(String, bool), f64>,
+    /// Files loaded with `:load` or `run`, for `:reload`.
+    pub loaded: Vec<PathBuf>,
+}
+
+impl Session {
+    /// An empty session.
+    pub fn new(mode: Mode) -> Session {
+        Session {
+            sources: Sources::new(),
+            mode,
+            items: Vec::new(),
+            system: None,
+            param_overrides: HashMap::new(),
+            init_overrides: HashMap::new(),
+            loaded: Vec::new(),
+        }
+    }
+
+    /// Adds a text under a display name (a path, or `<repl:N>`).
+    pub fn add_source(&mut self, name: impl Into<String>, text: impl Into<String>) -> SourceId {
+        self.sources.add(name, text)
+    }
+
+    /// Parses and runs every statement of a source in order. Model
+    /// statements accumulate; each command derives what it needs and
+    /// returns its report through `on_report` as soon as it is done, so a
+    /// failing command keeps the output of those before it.
+    pub fn run_source(&mut self, id: SourceId, on_report: &mut dyn FnMut(&Session, Report)) -> Result<(), Diagnostics> {
+        let ast = crate::syntax::parse(&self.sources, id)?;
+        let mut pending: Vec<Item> = Vec::new();
+        for stmt in ast.stmts {
+            match stmt {
+                Stmt::Item(item) => pending.push(item),
+                Stmt::Command(cmd) => {
+                    self.take_items(std::mem::take(&mut pending))?;
+                    let report = self.execute(&cmd)?;
+                    on_report(self, report);
+                }
+            }
+        }
+        if !pending.is_empty() {
+            let described = describe(&pending);
+            self.take_items(pending)?;
+            if self.mode == Mode::Interactive {
+                on_report(self, Report::Defined(described));
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds model statements (replacing redefinitions in interactive mode)
+    /// and re-derives; on error the session is left as it was.
+    pub fn take_items(&mut self, new: Vec<Item>) -> Result<(), Diagnostics> {
+        if new.is_empty() {
+            return Ok(());
+        }
+        let mut items = self.items.clone();
+        for item in new {
+            if self.mode == Mode::Interactive {
+                replace_redefinition(&mut items, &item);
+            }
+            items.push(item);
+        }
+        let system = derive_items(&items, &mut self.sources)?;
+        self.items = items;
+        self.system = Some(system);
+        Ok(())
+    }
+
+    /// Loads the model statements of `ast` only (the CLI shortcuts ignore commands).
+    pub fn load_model_only(&mut self, id: SourceId) -> Result<(), Diagnostics> {
+        let ast = crate::syntax::parse(&self.sources, id)?;
+        let items = ast
+            .stmts
+            .into_iter()
+            .filter_map(|s| match s {
+                Stmt::Item(i) => Some(i),
+                Stmt::Command(_) => None,
+            })
+            .collect();
+        self.take_items(items)
+    }
+
+    /// Applies `--set NAME=VALUE` from the command line.
+    pub fn set_override(&mut self, name: &str, value: f64) -> Result<(), String> {
+        let system = self.system.as_ref().ok_or("no model is loaded")?;
+        let (base, velocity) = match name.strip_suffix('\'') {
+            Some(b) => (b, true),
+            None => (name, false),
+        };
+        if !velocity && system.model.param_index(name).is_some() {
+            self.param_overrides.insert(name.to_string(), value);
+            Ok(())
+        } else if system.model.coord_index(base).is_some() {
+            self.init_overrides.insert((base.to_string(), velocity), value);
+            Ok(())
+        } else {
+            Err(format!("`{name}` is neither a parameter nor a coordinate of the model"))
+        }
+    }
+
+    /// The derived system, if a model is loaded.
+    pub fn system(&self) -> Option<&System> {
+        self.system.as_ref()
+    }
+
+    /// Mutable access to the derived system.
+    pub fn system_mut(&mut self) -> Option<&mut System> {
+        self.system.as_mut()
+    }
+
+    /// The current parameter values (definitions with `set` overrides).
+    pub fn parameter_values(&self) -> Vec<f64> {
+        self.system.as_ref().map(|s| s.model.parameter_values(&self.param_overrides)).unwrap_or_default()
+    }
+
+    /// The initial state (q, q') with `set` overrides applied.
+    pub fn initial_state(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let system = self.system.as_ref()?;
+        let model = &system.model;
+        let params = self.parameter_values();
+        let mut q = Vec::with_capacity(model.coords.len());
+        let mut v = Vec::with_capacity(model.coords.len());
+        for (c, init) in model.coords.iter().zip(&model.init) {
+            let value = |e: Option<crate::symbolic::ExprId>, velocity: bool| {
+                self.init_overrides
+                    .get(&(c.name.clone(), velocity))
+                    .copied()
+                    .unwrap_or_else(|| e.map_or(0.0, |e| model.eval_constant(e, &params)))
+            };
+            q.push(value(init.position, false));
+            v.push(value(init.velocity, true));
+        }
+        Some((q, v))
+    }
+
+    /// Runs one command.
+    pub fn execute(&mut self, cmd: &Command) -> Result<Report, Diagnostics> {
+        commands::execute(self, cmd).map_err(Diagnostics::from)
+    }
+
+    pub(crate) fn param_overrides_mut(&mut self) -> &mut HashMap<String, f64> {
+        &mut self.param_overrides
+    }
+
+    pub(crate) fn init_overrides_mut(&mut self) -> &mut HashMap<(String, bool), f64> {
+        &mut self.init_overrides
+    }
+
+    /// Forgets the model (for `:reload`).
+    pub fn clear_model(&mut self) {
+        self.items.clear();
+        self.system = None;
+    }
+}
+
+/// Builds and derives a model from statements.
+fn derive_items(items: &[Item], sources: &mut Sources) -> Result<System, Diagnostics> {
+    let model = Model::build_items(items, sources, &mut FileLoader)?;
+    System::derive(model).map_err(|e| Diagnostics::from(e.to_diagnostic()))
+}
+
+/// In the REPL, a new `L`/`T`/`V`, parameter or `coord` of the same name
+/// replaces the old statement (or the old definition inside a list).
+fn replace_redefinition(items: &mut Vec<Item>, new: &Item) {
+    match &new.kind {
+        ItemKind::Energy { which, .. } => {
+            let which = *which;
+            items.retain(|i| !matches!(&i.kind, ItemKind::Energy { which: w, .. } if *w == which));
+            if which == Energy::Lagrangian {
+                items.retain(|i| !matches!(&i.kind, ItemKind::Energy { .. }));
+            }
+        }
+        ItemKind::Param(defs) => {
+            for d in defs {
+                for i in items.iter_mut() {
+                    if let ItemKind::Param(old) = &mut i.kind {
+                        old.retain(|o| o.name.name != d.name.name);
+                    }
+                }
+            }
+            items.retain(|i| !matches!(&i.kind, ItemKind::Param(v) if v.is_empty()));
+        }
+        ItemKind::Let { name, .. } | ItemKind::Fn { name, .. } => {
+            let n = name.name.clone();
+            items.retain(|i| match &i.kind {
+                ItemKind::Let { name, .. } | ItemKind::Fn { name, .. } => name.name != n,
+                _ => true,
+            });
+        }
+        ItemKind::Gravity(_) => items.retain(|i| !matches!(i.kind, ItemKind::Gravity(_))),
+        _ => {}
+    }
+}
+
+fn describe(items: &[Item]) -> String {
+    let mut names = Vec::new();
+    for i in items {
+        match &i.kind {
+            ItemKind::Param(defs) => names.extend(defs.iter().map(|d| format!("parameter {}", d.name.name))),
+            ItemKind::Coord(defs) => names.extend(defs.iter().map(|d| format!("coordinate {}", d.name.name))),
+            ItemKind::Let { name, .. } => names.push(format!("let {}", name.name)),
+            ItemKind::Fn { name, .. } => names.push(format!("fn {}", name.name)),
+            ItemKind::Energy { which, .. } => names.push(match which {
+                Energy::Kinetic => "T".into(),
+                Energy::Potential => "V".into(),
+                Energy::Lagrangian => "L".into(),
+            }),
+            ItemKind::Particle { name, .. } => names.push(format!("particle {}", name.name)),
+            ItemKind::Init(_) => names.push("initial state".into()),
+            _ => names.push("statement".into()),
+        }
+    }
+    format!("defined {}", names.join(", "))
+}

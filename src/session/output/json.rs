@@ -1,0 +1,81 @@
+//! JSON documents of SPEC §6. The DTOs here are the only `Serialize`
+//! types in mech; non-finite numbers are refused, never written.
+
+use serde::Serialize;
+use serde_json::{Map, Value, json};
+
+use super::super::report::Report;
+
+/// A non-finite number met while writing JSON.
+#[derive(Debug, thiserror::Error)]
+#[error("the result contains a non-finite number ({what})")]
+pub struct NonFinite {
+    /// Which quantity.
+    pub what: String,
+}
+
+/// A finite JSON number, or an error naming the quantity.
+pub fn finite(x: f64, what: &str) -> Result<Value, NonFinite> {
+    if x.is_finite() { Ok(json!(x)) } else { Err(NonFinite { what: what.to_string() }) }
+}
+
+#[derive(Serialize)]
+struct Eom<'a> {
+    coordinates: &'a [String],
+    parameters: Map<String, Value>,
+    mass_matrix: &'a [Vec<String>],
+    forcing: &'a [String],
+    constraints: &'a [String],
+    cyclic: &'a [String],
+    autonomous: bool,
+}
+
+/// The report as one JSON value.
+pub fn render(report: &Report) -> Result<Value, NonFinite> {
+    Ok(match report {
+        Report::Eom(e) => {
+            let mut parameters = Map::new();
+            for (name, v) in &e.parameters {
+                parameters.insert(name.clone(), finite(*v, name)?);
+            }
+            serde_json::to_value(Eom {
+                coordinates: &e.coordinates,
+                parameters,
+                mass_matrix: &e.mass_matrix,
+                forcing: &e.forcing,
+                constraints: &e.constraints,
+                cyclic: &e.cyclic,
+                autonomous: e.autonomous,
+            })
+            .unwrap_or(Value::Null)
+        }
+        Report::Lagrangian { text, latex } => json!({"lagrangian": text, "latex": latex}),
+        Report::Momenta(rows) => {
+            let mut m = Map::new();
+            for r in rows {
+                m.insert(format!("p_{}", r.coord), json!({"expr": r.expr, "conserved": r.conserved}));
+            }
+            json!({"momenta": m})
+        }
+        Report::Conserved(c) => {
+            let momenta: Map<String, Value> =
+                c.momenta.iter().map(|m| (format!("p_{}", m.coord), json!(m.expr))).collect();
+            json!({"energy": c.energy, "energy_conserved": c.energy_conserved, "momenta": momenta})
+        }
+        Report::Print { expr, value } => {
+            let v = match value {
+                Some(vs) => Value::Array(vs.iter().map(|&x| finite(x, "value")).collect::<Result<_, _>>()?),
+                None => Value::Null,
+            };
+            json!({"expr": expr, "value": v})
+        }
+        Report::Set(pairs) => {
+            let mut m = Map::new();
+            for (name, v) in pairs {
+                m.insert(name.clone(), finite(*v, name)?);
+            }
+            json!({"set": m})
+        }
+        Report::Defined(what) => json!({"defined": what}),
+    })
+}

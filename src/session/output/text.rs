@@ -1,0 +1,104 @@
+//! Human-readable text for reports.
+
+use std::fmt::Write;
+
+use super::super::report::Report;
+
+/// Formats a number for tables: up to 6 significant digits, no `-0`.
+pub fn number(x: f64) -> String {
+    let x = if x == 0.0 { 0.0 } else { x };
+    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-4) {
+        format!("{x:.6e}")
+    } else {
+        let s = format!("{x:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" { "0".to_string() } else { s.to_string() }
+    }
+}
+
+/// The report as text (ends with a newline unless empty).
+pub fn render(report: &Report) -> String {
+    let mut out = String::new();
+    match report {
+        Report::Eom(e) => {
+            let width = e.rows.iter().map(|r| r.coord.chars().count()).max().unwrap_or(0);
+            let _ = writeln!(out, "equations of motion (M q'' = F):");
+            for r in &e.rows {
+                let _ = writeln!(out, "  {:width$}:  {} = {}", r.coord, r.lhs, r.rhs);
+            }
+            if e.rows.iter().any(|r| r.solved.is_some()) {
+                let _ = writeln!(out, "solved for the accelerations:");
+                for r in &e.rows {
+                    if let Some(s) = &r.solved {
+                        let _ = writeln!(out, "  {}'' = {}", r.coord, s);
+                    }
+                }
+            }
+            for c in &e.constraints {
+                let _ = writeln!(out, "  constraint: {c}");
+            }
+            if !e.cyclic.is_empty() {
+                let _ = writeln!(out, "cyclic coordinates: {}", e.cyclic.join(", "));
+            }
+            if !e.autonomous {
+                let _ = writeln!(out, "L depends on t explicitly (the system is not autonomous)");
+            }
+        }
+        Report::Lagrangian { text, .. } => {
+            let _ = writeln!(out, "L = {text}");
+        }
+        Report::Momenta(rows) => {
+            let width = rows.iter().map(|r| r.coord.chars().count()).max().unwrap_or(0) + 2;
+            for r in rows {
+                let name = format!("p_{}", r.coord);
+                let note = if r.conserved { format!("   (conserved: {} is cyclic)", r.coord) } else { String::new() };
+                let _ = writeln!(out, "{name:width$} = {}{note}", r.expr);
+            }
+        }
+        Report::Conserved(c) => {
+            if c.energy_conserved {
+                let _ = writeln!(out, "energy h = {}   (conserved)", c.energy);
+            } else {
+                let reason = c.reason.as_deref().unwrap_or("");
+                let _ = writeln!(out, "energy h = {}   (not conserved: {reason})", c.energy);
+            }
+            for m in &c.momenta {
+                let _ = writeln!(out, "p_{} = {}   (conserved: {} is cyclic)", m.coord, m.expr, m.coord);
+            }
+            if c.momenta.is_empty() {
+                let _ = writeln!(out, "no cyclic coordinates");
+            }
+        }
+        Report::Print { expr, value } => {
+            let shown = if expr.len() == 1 { expr[0].clone() } else { format!("({})", expr.join(", ")) };
+            match value {
+                Some(v) if v.len() == 1 => {
+                    let _ = writeln!(out, "{shown} = {}", number(v[0]));
+                }
+                Some(v) => {
+                    let vs: Vec<String> = v.iter().map(|&x| number(x)).collect();
+                    let _ = writeln!(out, "{shown} = ({})", vs.join(", "));
+                }
+                None => {
+                    let _ = writeln!(out, "{shown}");
+                }
+            }
+        }
+        Report::Set(pairs) => {
+            for (name, v) in pairs {
+                let _ = writeln!(out, "{name} = {}", number(*v));
+            }
+        }
+        Report::Defined(what) => {
+            let _ = writeln!(out, "{what}");
+        }
+    }
+    out
+}
+
+/// Equations of motion as a LaTeX `aligned` block.
+pub fn eom_latex(report: &Report) -> Option<String> {
+    let Report::Eom(e) = report else { return None };
+    let rows: Vec<String> = e.rows.iter().map(|r| r.latex.replacen(" = ", " &= ", 1)).collect();
+    Some(format!("\\begin{{aligned}}\n{}\n\\end{{aligned}}\n", rows.join(" \\\\\n")))
+}

@@ -1,0 +1,58 @@
+//! A whole simulation: integrate from the initial state and track the
+//! energy function when it is conserved.
+
+use crate::numeric::ode::{self, Method, Monitor, Options, Outcome, SetupError};
+
+use super::compiled::CompiledSystem;
+use super::rhs::MechanicalRhs;
+
+/// How well the energy function was kept.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnergyStats {
+    /// h at the start.
+    pub initial: f64,
+    /// h at the last sample.
+    pub final_: f64,
+    /// max |h − h₀| / |h₀| over the samples (absolute when h₀ = 0).
+    pub max_rel_drift: f64,
+}
+
+/// The outcome of a run plus energy bookkeeping.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    /// Trajectory, stop reason and costs.
+    pub outcome: Outcome,
+    /// Energy statistics, when h is conserved.
+    pub energy: Option<EnergyStats>,
+    /// The method used.
+    pub method: Method,
+}
+
+/// Integrates `system` from `y0 = (q, q')`.
+pub fn simulate(
+    system: &CompiledSystem,
+    y0: &[f64],
+    method: Method,
+    options: &Options,
+    monitor: &mut dyn Monitor,
+) -> Result<Simulation, SetupError> {
+    let mut rhs = MechanicalRhs::new(system);
+    let outcome = ode::integrate(&mut rhs, method, y0, options, monitor)?;
+    let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
+    Ok(Simulation { outcome, energy, method })
+}
+
+fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStats> {
+    let mut vars = Vec::with_capacity(1 + 2 * system.n);
+    let traj = &outcome.trajectory;
+    let initial = system.energy_at(traj.t[0], traj.state(0), &mut vars);
+    let mut max_rel_drift: f64 = 0.0;
+    let mut last = initial;
+    let scale = if initial != 0.0 { initial.abs() } else { 1.0 };
+    for (t, y) in traj.iter() {
+        let h = system.energy_at(t, y, &mut vars);
+        max_rel_drift = max_rel_drift.max((h - initial).abs() / scale);
+        last = h;
+    }
+    (initial.is_finite() && last.is_finite()).then_some(EnergyStats { initial, final_: last, max_rel_drift })
+}

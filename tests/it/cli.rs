@@ -1,0 +1,98 @@
+//! The command line: exit statuses 0, 1 and 2, messages on stderr with
+//! file:line:column, JSON on stdout.
+
+use std::process::Command;
+
+fn mech(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mech")).args(args).env("NO_COLOR", "1").output().expect("runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_file(name: &str, contents: &[u8]) -> String {
+    let dir = std::env::temp_dir().join(format!("mech-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join(name);
+    std::fs::write(&path, contents).expect("write");
+    path.display().to_string()
+}
+
+#[test]
+fn check_succeeds_on_an_example() {
+    let (code, _, err) = mech(&["check", "examples/pendulum.mech"]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn eom_json_follows_the_spec() {
+    let (code, out, err) = mech(&["eom", "examples/double_pendulum.mech", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON document");
+    assert_eq!(v["coordinates"], serde_json::json!(["theta1", "theta2"]));
+    assert_eq!(v["parameters"]["g"], serde_json::json!(9.81));
+    assert_eq!(v["mass_matrix"].as_array().map(Vec::len), Some(2));
+    assert_eq!(v["forcing"].as_array().map(Vec::len), Some(2));
+    assert_eq!(v["autonomous"], serde_json::json!(true));
+    assert_eq!(v["cyclic"], serde_json::json!([]));
+    assert!(v["constraints"].is_array());
+}
+
+#[test]
+fn eom_latex_is_an_aligned_block() {
+    let (code, out, _) = mech(&["eom", "examples/pendulum.mech", "--latex"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("\\begin{aligned}") && out.contains("\\ddot{\\theta}"), "{out}");
+}
+
+#[test]
+fn a_model_error_exits_1_with_a_location() {
+    let path = temp_file("bad.mech", b"coord x\nL = 1/2*x'^2 - y\n");
+    let (code, _, err) = mech(&["check", &path]);
+    assert_eq!(code, 1);
+    assert!(err.contains(&format!("{path}:2:16")), "{err}");
+    assert!(err.contains("unknown name `y`"), "{err}");
+}
+
+#[test]
+fn invalid_utf8_exits_1_with_a_location() {
+    let path = temp_file("latin1.mech", b"coord x\nL = 1/2*x'^2 # caf\xe9\n");
+    let (code, _, err) = mech(&["check", &path]);
+    assert_eq!(code, 1);
+    assert!(err.contains("UTF-8") && err.contains(&format!("{path}:2:")), "{err}");
+}
+
+#[test]
+fn an_empty_file_exits_1() {
+    let path = temp_file("empty.mech", b"");
+    let (code, _, err) = mech(&["check", &path]);
+    assert_eq!(code, 1, "{err}");
+}
+
+#[test]
+fn bad_usage_exits_2() {
+    let (code, _, _) = mech(&["eom"]);
+    assert_eq!(code, 2);
+    let (code, _, _) = mech(&["frobnicate"]);
+    assert_eq!(code, 2);
+}
+
+#[test]
+fn missing_file_exits_1() {
+    let (code, _, err) = mech(&["check", "no/such/file.mech"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("cannot read"), "{err}");
+}
+
+#[test]
+fn run_executes_commands_in_order_and_set_overrides() {
+    let (code, out, err) = mech(&["run", "examples/pendulum.mech", "--set", "l=2"]);
+    assert_eq!(code, 0, "{err}");
+    let l_pos = out.find("L = ").expect("lagrangian printed");
+    let eom_pos = out.find("equations of motion").expect("eom printed");
+    assert!(l_pos < eom_pos);
+    let (code, _, err) = mech(&["run", "examples/pendulum.mech", "--set", "nosuch=2"]);
+    assert_eq!(code, 1, "{err}");
+}

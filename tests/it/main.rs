@@ -1,0 +1,10 @@
+//! The one integration-test binary (one link instead of many on a 2-core
+//! machine). Each module tests one boundary; `support` is the single place
+//! the library's API is called from.
+
+mod cli;
+mod derive;
+mod diagnostics;
+mod robustness;
+mod support;
+mod tidy;

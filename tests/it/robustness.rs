@@ -1,0 +1,92 @@
+//! Malformed, mutated and random inputs never panic or hang; printed
+//! expressions parse back to equal values.
+
+use proptest::prelude::*;
+
+use mech::session::{Mode, Session};
+
+const SEEDS: &[&str] = &[
+    "param m = 1, l = 1, g = 9.81\ncoord theta: angle\nparticle bob mass m at l*(sin(theta), -cos(theta))\ngravity (0, -g)\ninit theta = 0.5\neom\nconserved\n",
+    "coord x, y\nparam q = 1, B = 2\nL = 1/2*(x'^2 + y'^2) + q*B/2*(x*y' - y*x')\nmomenta\nprint |(x, y)|\n",
+    "use \"stdlib/coords\"\ncoord r, phi: angle\nparticle p mass 1 at polar(r, phi)\nV = -1/r\nlagrangian\n",
+];
+
+fn run_quietly(src: &str) {
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("fuzz.mech", src);
+    let result = session.run_source(id, &mut |_, _| {});
+    if let Err(d) = result {
+        let _ = mech::syntax::render::render(&session.sources, &d, false);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_models_never_panic(seed in 0..SEEDS.len(), edits in prop::collection::vec((any::<usize>(), any::<u8>(), 0u8..3), 1..6)) {
+        let mut bytes = SEEDS[seed].as_bytes().to_vec();
+        const ALPHABET: &[u8] = b"()+-*/^,.'|:=\n #xyz019e\"";
+        for (pos, byte, op) in edits {
+            let pos = pos % (bytes.len() + 1);
+            let b = ALPHABET[byte as usize % ALPHABET.len()];
+            match op {
+                0 => bytes.insert(pos, b),
+                1 if pos < bytes.len() => { bytes.remove(pos); }
+                _ if pos < bytes.len() => bytes[pos] = b,
+                _ => {}
+            }
+        }
+        if let Ok(src) = String::from_utf8(bytes) {
+            run_quietly(&src);
+        }
+    }
+
+    #[test]
+    fn random_text_never_panics(src in "[ -~\n]{0,200}") {
+        run_quietly(&src);
+    }
+}
+
+#[test]
+fn absurdly_deep_nesting_is_an_error_not_a_crash() {
+    let deep = format!("coord x\nL = {}x{}\n", "(".repeat(100_000), ")".repeat(100_000));
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("deep.mech", deep);
+    assert!(session.run_source(id, &mut |_, _| {}).is_err());
+    let minus = format!("coord x\nL = {}x\n", "-".repeat(100_000));
+    let id = session.add_source("minus.mech", minus);
+    assert!(session.run_source(id, &mut |_, _| {}).is_err());
+}
+
+#[test]
+fn printed_equations_parse_back_to_equal_values() {
+    // Every mass-matrix entry and forcing term of these models is printed,
+    // parsed as a `print` expression in the same model, and compared by value.
+    for seed in SEEDS {
+        let model: String = seed.lines().filter(|l| !["eom", "conserved", "momenta", "lagrangian"].contains(l) && !l.starts_with("print")).collect::<Vec<_>>().join("\n");
+        let sys = super::support::derive(&model);
+        let mut rng = mech::symbolic::identity::Rng::new(11);
+        let mut exprs: Vec<mech::symbolic::ExprId> = sys.mass_matrix.clone();
+        exprs.extend(&sys.forcing);
+        exprs.push(sys.energy);
+        for e in exprs {
+            let printed = sys.model.arena.to_text(e);
+            let mut arena_sys = sys.clone();
+            let mut sources = mech::syntax::source::Sources::new();
+            let id = sources.add("p.mech", format!("print {printed}\n"));
+            let ast = mech::syntax::parse(&sources, id).unwrap_or_else(|d| panic!("`{printed}` does not parse: {d:?}"));
+            let mech::syntax::ast::Stmt::Command(cmd) = &ast.stmts[0] else { panic!("not a command") };
+            let mech::syntax::ast::CommandKind::Print(expr) = &cmd.kind else { panic!("not print") };
+            let value = arena_sys.model.lower_expression(expr).expect("lowers");
+            let back = value.as_scalar().expect("scalar");
+            for _ in 0..5 {
+                let s = super::support::State::random(&sys, &mut rng);
+                let (a, b) = (s.eval(&sys, e), s.eval(&arena_sys, back));
+                if a.is_finite() {
+                    super::support::assert_close(a, b, 1e-12, &printed);
+                }
+            }
+        }
+    }
+}

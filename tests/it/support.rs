@@ -1,0 +1,108 @@
+//! Helpers shared by the integration tests: load a model from source,
+//! evaluate its derived expressions at a state, and check diagnostics.
+
+use std::collections::HashMap;
+
+use mech::derive::System;
+use mech::session::{Mode, Report, Session};
+use mech::symbolic::identity::Rng;
+use mech::symbolic::{ExprId, SymbolId};
+use mech::syntax::diagnostic::Diagnostics;
+
+/// Loads a model (statements only) and derives it, panicking with the
+/// rendered diagnostics on error.
+pub fn derive(src: &str) -> System {
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("test.mech", src);
+    if let Err(d) = session.load_model_only(id) {
+        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+    }
+    session.system().expect("derived").clone()
+}
+
+/// Runs a whole script and returns its reports, or the diagnostics rendered.
+pub fn run(src: &str) -> Result<Vec<Report>, String> {
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("test.mech", src);
+    let mut reports = Vec::new();
+    session
+        .run_source(id, &mut |_, r| reports.push(r))
+        .map_err(|d| mech::syntax::render::render(&session.sources, &d, false))?;
+    Ok(reports)
+}
+
+/// The diagnostics of a script that must fail, with the session's sources.
+pub fn errors(src: &str) -> (Diagnostics, String) {
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("bad.mech", src);
+    match session.run_source(id, &mut |_, _| {}) {
+        Ok(()) => panic!("expected an error for:\n{src}"),
+        Err(d) => {
+            let text = mech::syntax::render::render(&session.sources, &d, false);
+            (d, text)
+        }
+    }
+}
+
+/// A state: values by symbol name (`theta`, `theta'`, parameters, `t`).
+pub struct State {
+    pub values: HashMap<String, f64>,
+}
+
+impl State {
+    /// A random state: coordinates and velocities in [-2, 2], time in [0, 3];
+    /// parameters take their model values.
+    pub fn random(system: &System, rng: &mut Rng) -> State {
+        let mut values = HashMap::new();
+        let params = system.model.parameter_values(&HashMap::new());
+        for (p, v) in system.model.params.iter().zip(params) {
+            values.insert(p.name.clone(), v);
+        }
+        for c in &system.model.coords {
+            values.insert(c.name.clone(), rng.uniform(-2.0, 2.0));
+            values.insert(format!("{}'", c.name), rng.uniform(-2.0, 2.0));
+        }
+        values.insert("t".into(), rng.uniform(0.0, 3.0));
+        State { values }
+    }
+
+    /// A named value.
+    pub fn get(&self, name: &str) -> f64 {
+        self.values[name]
+    }
+
+    /// Evaluates a derived expression at this state.
+    pub fn eval(&self, system: &System, e: ExprId) -> f64 {
+        let arena = &system.model.arena;
+        mech::symbolic::eval::eval(arena, e, &mut |s: SymbolId| {
+            let name = arena.symbol_name(s);
+            *self.values.get(name).unwrap_or_else(|| panic!("no value for `{name}`"))
+        })
+    }
+}
+
+/// Asserts `a ≈ b` relative to their size.
+pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
+    assert!((a - b).abs() <= tol * (1.0 + a.abs().max(b.abs())), "{what}: {a} vs {b}");
+}
+
+/// Checks M and F of a system against closed forms at random states.
+pub fn check_equations(
+    system: &System,
+    mass: impl Fn(&State) -> Vec<Vec<f64>>,
+    forcing: impl Fn(&State) -> Vec<f64>,
+) {
+    let n = system.n_coords();
+    let mut rng = Rng::new(2026);
+    for _ in 0..50 {
+        let s = State::random(system, &mut rng);
+        let m = mass(&s);
+        let f = forcing(&s);
+        for a in 0..n {
+            for b in 0..n {
+                assert_close(s.eval(system, system.mass(a, b)), m[a][b], 1e-11, &format!("M[{a}][{b}]"));
+            }
+            assert_close(s.eval(system, system.forcing[a]), f[a], 1e-11, &format!("F[{a}]"));
+        }
+    }
+}
