@@ -55,6 +55,35 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Integrate the equations of motion from the initial state.
+    Simulate {
+        /// The .mech file.
+        file: PathBuf,
+        /// Final time.
+        #[arg(long = "t-end", value_name = "T")]
+        t_end: f64,
+        /// Sampling interval of the stored trajectory (default: every step).
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Integrator: dop853 (default), rk45, rk4, verlet, gauss4.
+        #[arg(long, default_value = "dop853")]
+        method: String,
+        /// Relative tolerance (adaptive methods).
+        #[arg(long, default_value_t = 1e-9)]
+        rtol: f64,
+        /// Absolute tolerance (adaptive methods).
+        #[arg(long, default_value_t = 1e-9)]
+        atol: f64,
+        /// Write the trajectory to this CSV file.
+        #[arg(long, value_name = "OUT")]
+        csv: Option<PathBuf>,
+        /// Change a parameter or initial value (NAME=VALUE; repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Print one JSON document (SPEC §6).
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -86,6 +115,9 @@ fn main() -> ExitCode {
                 Ok(())
             }
         }),
+        Some(Cmd::Simulate { file, t_end, dt, method, rtol, atol, csv, set, json }) => {
+            simulate(&mut session, &file, SimulateArgs { t_end, dt, method, rtol, atol, csv, set, json })
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -170,4 +202,58 @@ fn print_json(report: &Report) -> Result<(), Diagnostics> {
     let v = json::render(report).map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(e.to_string())))?;
     println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     Ok(())
+}
+
+struct SimulateArgs {
+    t_end: f64,
+    dt: Option<f64>,
+    method: String,
+    rtol: f64,
+    atol: f64,
+    csv: Option<PathBuf>,
+    set: Vec<String>,
+    json: bool,
+}
+
+fn usage(message: String) -> Diagnostics {
+    Diagnostics::from(Diagnostic::error_unlocated(message))
+}
+
+fn simulate(session: &mut Session, path: &Path, args: SimulateArgs) -> Result<(), Diagnostics> {
+    use mech::numeric::ode::Method;
+    let method = Method::from_name(&args.method).ok_or_else(|| {
+        usage(format!("unknown method `{}`: choose dop853, rk45, rk4, verlet or gauss4", args.method))
+    })?;
+    for (name, v) in [("--t-end", args.t_end), ("--rtol", args.rtol), ("--atol", args.atol)] {
+        if !v.is_finite() || v < 0.0 || (name != "--t-end" && v == 0.0) {
+            return Err(usage(format!("`{name} {v}` must be a positive finite number")));
+        }
+    }
+    if let Some(dt) = args.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
+        return Err(usage(format!("`--dt {dt}` must be a positive finite number")));
+    }
+    load_model(session, path)?;
+    apply_sets(session, &args.set)?;
+    let settings = mech::session::simulate::RunSettings {
+        t_end: args.t_end,
+        dt: args.dt,
+        method,
+        rtol: args.rtol,
+        atol: args.atol,
+    };
+    let report = session.run_simulation(&settings, None)?;
+    if let Some(csv) = &args.csv {
+        let sim = session.last_run().cloned().ok_or_else(|| usage("no trajectory".into()))?;
+        let text = session.trajectory_csv(&sim, &[])?;
+        std::fs::write(csv, text).map_err(|e| usage(format!("cannot write `{}`: {e}", csv.display())))?;
+    }
+    if args.json {
+        print_json(&report)?;
+    } else {
+        print!("{}", text::render(&report));
+    }
+    match report.failure() {
+        Some(message) => Err(usage(format!("{message} (the trajectory up to that point is kept)"))),
+        None => Ok(()),
+    }
 }

@@ -83,13 +83,8 @@ pub fn check_mass_matrix(model: &Model, mass: &[ExprId]) -> Result<(), DeriveErr
     }
     let v = null_vector.unwrap_or_else(|| vec![1.0; n]);
     let vmax = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-    let coords: Vec<String> = model
-        .coords
-        .iter()
-        .zip(&v)
-        .filter(|(_, x)| x.abs() > 1e-6 * vmax)
-        .map(|(c, _)| c.name.clone())
-        .collect();
+    let coords: Vec<String> =
+        model.coords.iter().zip(&v).filter(|(_, x)| x.abs() > 1e-6 * vmax).map(|(c, _)| c.name.clone()).collect();
     let detail = if coords.len() == 1 {
         format!("`{}` has no kinetic energy", coords[0])
     } else {
@@ -99,8 +94,14 @@ pub fn check_mass_matrix(model: &Model, mass: &[ExprId]) -> Result<(), DeriveErr
     Err(DeriveError::SingularMassMatrix { detail, coords, span: model.lagrangian_span })
 }
 
-fn evaluate_matrix(arena: &ExprArena, entries: &[ExprId], n: usize, value_of: &mut dyn FnMut(SymbolId) -> f64) -> DMatrix<f64> {
+fn evaluate_matrix(
+    arena: &ExprArena,
+    entries: &[ExprId],
+    n: usize,
+    value_of: &mut dyn FnMut(SymbolId) -> f64,
+) -> DMatrix<f64> {
     let mut cache = std::collections::HashMap::new();
-    let values = crate::symbolic::eval::eval_many(arena, entries, &mut |s| *cache.entry(s).or_insert_with(|| value_of(s)));
+    let values =
+        crate::symbolic::eval::eval_many(arena, entries, &mut |s| *cache.entry(s).or_insert_with(|| value_of(s)));
     DMatrix::from_row_slice(n, n, &values)
 }

@@ -24,7 +24,10 @@ impl DeriveError {
         match self {
             DeriveError::SingularMassMatrix { span, coords, .. } => {
                 let hint = if coords.len() == 1 {
-                    format!("give `{}` a kinetic term (e.g. a particle that moves with it), or make it a parameter or a `let`", coords[0])
+                    format!(
+                        "give `{}` a kinetic term (e.g. a particle that moves with it), or make it a parameter or a `let`",
+                        coords[0]
+                    )
                 } else {
                     "these velocities appear only in a combination; use that combination as one coordinate".to_string()
                 };

@@ -3,9 +3,9 @@
 use crate::model::Model;
 use crate::symbolic::{ExprId, SymbolId};
 
+use super::System;
 use super::conservation;
 use super::error::DeriveError;
-use super::System;
 
 /// Derives M, F, p and h (see [`System`]).
 pub fn derive(mut model: Model) -> Result<System, DeriveError> {

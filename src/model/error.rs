@@ -159,17 +159,14 @@ impl ModelError {
         let message = self.to_string();
         let located = |span: Span| Diagnostic::error(span, message.clone());
         match self {
-            ModelError::UnknownName { span, suggestion, .. }
-            | ModelError::UnknownFunction { span, suggestion, .. } => {
+            ModelError::UnknownName { span, suggestion, .. } | ModelError::UnknownFunction { span, suggestion, .. } => {
                 let d = located(*span);
                 match suggestion {
                     Some(s) => d.with_hint(format!("did you mean `{s}`?")),
                     None => d,
                 }
             }
-            ModelError::Duplicate { span, previous, .. } => {
-                located(*span).with_label(*previous, "first defined here")
-            }
+            ModelError::Duplicate { span, previous, .. } => located(*span).with_label(*previous, "first defined here"),
             ModelError::Reserved { span, .. } => {
                 located(*span).with_hint("`t`, `pi`, `L`, `T` and `V` have fixed meanings; choose another name")
             }
@@ -201,8 +198,9 @@ impl ModelError {
             ModelError::NotConstant { span, .. } => located(*span),
             ModelError::NotACoordinate { span, .. } => located(*span),
             ModelError::Cycle { span, .. } => located(*span),
-            ModelError::Use { span, .. } => located(*span)
-                .with_hint("stdlib files are `stdlib/coords`; other paths are relative to the file"),
+            ModelError::Use { span, .. } => {
+                located(*span).with_hint("stdlib files are `stdlib/coords`; other paths are relative to the file")
+            }
             ModelError::NonFinite { span, .. } => located(*span),
             ModelError::NotSupported { span, .. } => located(*span),
         }

@@ -63,11 +63,7 @@ impl Scope {
             return Err(ModelError::Reserved { name: name.name.clone(), span: name.span });
         }
         if let Some((_, previous)) = self.bindings.get(&name.name) {
-            return Err(ModelError::Duplicate {
-                name: name.name.clone(),
-                span: name.span,
-                previous: *previous,
-            });
+            return Err(ModelError::Duplicate { name: name.name.clone(), span: name.span, previous: *previous });
         }
         self.bindings.insert(name.name.clone(), (binding, name.span));
         Ok(())
@@ -109,7 +105,12 @@ type Locals = HashMap<String, Value>;
 
 impl<'a> Lowerer<'a> {
     /// A lowerer over a scope; `rates` drive `'`.
-    pub fn new(arena: &'a mut ExprArena, scope: &'a mut Scope, time: SymbolId, rates: Vec<(SymbolId, ExprId)>) -> Lowerer<'a> {
+    pub fn new(
+        arena: &'a mut ExprArena,
+        scope: &'a mut Scope,
+        time: SymbolId,
+        rates: Vec<(SymbolId, ExprId)>,
+    ) -> Lowerer<'a> {
         Lowerer { arena, scope, time, rates, in_progress: Vec::new(), calls: Vec::new() }
     }
 
@@ -128,11 +129,9 @@ impl<'a> Lowerer<'a> {
     pub fn lower_vector(&mut self, e: &Expr) -> Result<Vec<ExprId>, ModelError> {
         match self.lower(e)? {
             Value::Vector(v) => Ok(v),
-            Value::Scalar(_) => Err(ModelError::TypeMismatch {
-                expected: "a vector".into(),
-                found: Ty::Scalar,
-                span: e.span,
-            }),
+            Value::Scalar(_) => {
+                Err(ModelError::TypeMismatch { expected: "a vector".into(), found: Ty::Scalar, span: e.span })
+            }
         }
     }
 
@@ -367,11 +366,7 @@ impl<'a> Lowerer<'a> {
                 self.calls.pop();
                 v
             }
-            Some(_) => Err(ModelError::UnknownFunction {
-                name: name.to_string(),
-                span: func.span,
-                suggestion: None,
-            }),
+            Some(_) => Err(ModelError::UnknownFunction { name: name.to_string(), span: func.span, suggestion: None }),
             None => {
                 let mut candidates: Vec<&str> = crate::symbolic::func::FUNCTIONS.iter().map(|f| f.name).collect();
                 candidates.extend(BUILTINS);

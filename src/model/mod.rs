@@ -156,7 +156,11 @@ impl Model {
     }
 
     /// As [`Model::build`], from model statements.
-    pub fn build_items(items: &[Item], sources: &mut Sources, loader: &mut dyn SourceLoader) -> Result<Model, Diagnostics> {
+    pub fn build_items(
+        items: &[Item],
+        sources: &mut Sources,
+        loader: &mut dyn SourceLoader,
+    ) -> Result<Model, Diagnostics> {
         let mut errors = Diagnostics::new();
         let collected = expand_uses(items, sources, loader, &mut errors, 0);
         let mut builder = Builder::default();
@@ -193,7 +197,11 @@ impl Model {
                 None => {
                     let params = &self.params;
                     crate::symbolic::eval::eval(&self.arena, p.definition, &mut |s| {
-                        params.iter().position(|q| q.symbol == s).and_then(|i| values.get(i).copied()).unwrap_or(f64::NAN)
+                        params
+                            .iter()
+                            .position(|q| q.symbol == s)
+                            .and_then(|i| values.get(i).copied())
+                            .unwrap_or(f64::NAN)
                     })
                 }
             };
@@ -255,7 +263,8 @@ fn expand_uses(
             out.push(item.clone());
             continue;
         };
-        let fail = |reason: String| ModelError::Use { path: path.value.clone(), reason, span: path.span }.to_diagnostic();
+        let fail =
+            |reason: String| ModelError::Use { path: path.value.clone(), reason, span: path.span }.to_diagnostic();
         if depth > 16 {
             errors.push(fail("files `use` each other in a cycle".into()));
             continue;
@@ -360,7 +369,9 @@ impl Builder {
         let mut params = Vec::with_capacity(self.params.len());
         for (i, (name, value)) in self.params.iter().enumerate() {
             let Ok(def) = lw.lower_scalar(value).map_err(&mut report) else { continue };
-            let later: Vec<SymbolId> = param_symbols[i..].to_vec();
+            let mut later: Vec<SymbolId> = param_symbols[i..].to_vec();
+            later.push(time);
+            later.extend(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]));
             if let Some(bad) = non_constant(lw.arena, def, &later) {
                 report(ModelError::NotConstant {
                     what: format!("parameter `{}`", name.name),
@@ -383,9 +394,8 @@ impl Builder {
         let mut point_forces: Vec<(Vec<ExprId>, Vec<ExprId>, Span)> = Vec::new();
         let mut dissipation: Vec<ExprId> = Vec::new();
         let mut init: Vec<Initial> = vec![Initial::default(); n];
-        let dynamic: Vec<SymbolId> = std::iter::once(time)
-            .chain(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
-            .collect();
+        let dynamic: Vec<SymbolId> =
+            std::iter::once(time).chain(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration])).collect();
         let accelerations: Vec<SymbolId> = self.coords.iter().map(|c| c.acceleration).collect();
         let no_acceleration = |arena: &ExprArena, e: ExprId, place: &str, span: Span| {
             if arena.depends_on_any(e, &accelerations) {
@@ -405,7 +415,11 @@ impl Builder {
                             Energy::Lagrangian => "L",
                         };
                         if let Some(prev) = energy_spans.get(key) {
-                            return Err(ModelError::Duplicate { name: key.into(), span: *target_span, previous: *prev });
+                            return Err(ModelError::Duplicate {
+                                name: key.into(),
+                                span: *target_span,
+                                previous: *prev,
+                            });
                         }
                         energy_spans.insert(key, *target_span);
                         let e = lw.lower_scalar(value)?;
@@ -440,7 +454,11 @@ impl Builder {
                     }
                     ItemKind::Gravity(g) => {
                         if let Some((_, prev)) = &gravity {
-                            return Err(ModelError::Duplicate { name: "gravity".into(), span: item.span, previous: *prev });
+                            return Err(ModelError::Duplicate {
+                                name: "gravity".into(),
+                                span: item.span,
+                                previous: *prev,
+                            });
                         }
                         gravity = Some((lw.lower_vector(g)?, item.span));
                     }
@@ -468,7 +486,10 @@ impl Builder {
                     ItemKind::Init(assigns) => {
                         for a in assigns {
                             let Some(Binding::Coord { index, .. }) = lw.scope.get(&a.name.name).cloned() else {
-                                return Err(ModelError::NotACoordinate { name: a.name.name.clone(), span: a.name.span });
+                                return Err(ModelError::NotACoordinate {
+                                    name: a.name.name.clone(),
+                                    span: a.name.span,
+                                });
                             };
                             let v = lw.lower_scalar(&a.value)?;
                             if let Some(bad) = non_constant(lw.arena, v, &dynamic) {

@@ -2,9 +2,7 @@
 //! "stdlib/coords"` works wherever mech is installed.
 
 /// `(path without extension, text)` of every stdlib file.
-pub static STDLIB: &[(&str, &str)] = &[
-    ("stdlib/coords", include_str!("../../stdlib/coords.mech")),
-];
+pub static STDLIB: &[(&str, &str)] = &[("stdlib/coords", include_str!("../../stdlib/coords.mech"))];
 
 /// The embedded text of a stdlib path (`stdlib/coords` or `stdlib/coords.mech`).
 pub fn embedded(path: &str) -> Option<(&'static str, &'static str)> {

@@ -14,7 +14,13 @@ pub enum SolveError {
 /// overwritten by its factors. `a` is `n×n` row-major; `pivots` has length `n`.
 /// Tries Cholesky first (M is symmetric positive definite for any physical
 /// kinetic energy), then LU with partial pivoting.
-pub fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize, backup: &mut [f64], pivots: &mut [usize]) -> Result<(), SolveError> {
+pub fn solve_in_place(
+    a: &mut [f64],
+    b: &mut [f64],
+    n: usize,
+    backup: &mut [f64],
+    pivots: &mut [usize],
+) -> Result<(), SolveError> {
     debug_assert!(a.len() >= n * n && b.len() >= n && backup.len() >= n * n && pivots.len() >= n);
     backup[..n * n].copy_from_slice(&a[..n * n]);
     if cholesky_solve(a, b, n) {

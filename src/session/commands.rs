@@ -8,8 +8,8 @@ use crate::symbolic::{ExprArena, ExprId, SymbolId};
 use crate::syntax::ast::{Command, CommandKind};
 use crate::syntax::diagnostic::Diagnostic;
 
-use super::report::{ConservedReport, EomReport, EomRow, MomentumRow, Report};
 use super::Session;
+use super::report::{ConservedReport, EomReport, EomRow, MomentumRow, Report};
 
 /// Runs one command.
 pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnostic> {
@@ -17,6 +17,8 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
     match &cmd.kind {
         CommandKind::Set(assigns) => return set(session, assigns, cmd),
         CommandKind::Print(e) => return print(session, e),
+        CommandKind::Simulate(s) => return session.simulate_command(s, cmd),
+        CommandKind::Export { file, exprs } => return session.export(file, exprs),
         _ => {}
     }
     let params = session.parameter_values();
@@ -35,11 +37,11 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         CommandKind::Hamiltonian => not_yet("hamiltonian"),
         CommandKind::Equilibria { .. } => not_yet("equilibria"),
         CommandKind::Modes(_) => not_yet("modes"),
-        CommandKind::Simulate(_) => not_yet("simulate"),
         CommandKind::Plot { .. } => not_yet("plot"),
         CommandKind::Animate { .. } => not_yet("animate"),
-        CommandKind::Export { .. } => not_yet("export"),
-        CommandKind::Set(_) | CommandKind::Print(_) => unreachable!("handled above"),
+        CommandKind::Set(_) | CommandKind::Print(_) | CommandKind::Simulate(_) | CommandKind::Export { .. } => {
+            Err(Diagnostic::error(cmd.span, "internal error: command dispatched twice (a bug in mech)"))
+        }
     }
 }
 
@@ -106,13 +108,17 @@ fn solved_accelerations(system: &mut System) -> Option<Vec<ExprId>> {
             let q = ar.mul2(m[1], m[2]);
             let det = ar.sub(p, q);
             let det = ar.simplify(det);
+            let det = ar.factor_terms(det);
             let a1 = ar.mul2(f[0], m[3]);
             let b1 = ar.mul2(m[1], f[1]);
             let n1 = ar.sub(a1, b1);
             let a2 = ar.mul2(m[0], f[1]);
             let b2 = ar.mul2(m[2], f[0]);
             let n2 = ar.sub(a2, b2);
-            vec![ar.div(n1, det), ar.div(n2, det)]
+            let n1 = ar.simplify(n1);
+            let n2 = ar.simplify(n2);
+            let (n1, n2) = (ar.factor_terms(n1), ar.factor_terms(n2));
+            return Some(vec![ar.div(n1, det), ar.div(n2, det)]);
         }
         _ => return None,
     };
@@ -185,9 +191,7 @@ fn set(session: &mut Session, assigns: &[crate::syntax::ast::Assign], cmd: &Comm
 fn print(session: &mut Session, e: &crate::syntax::ast::Expr) -> Result<Report, Diagnostic> {
     let params = session.parameter_values();
     let state = session.initial_state();
-    let system = session
-        .system_mut()
-        .ok_or_else(|| Diagnostic::error(e.span, "no model is loaded"))?;
+    let system = session.system_mut().ok_or_else(|| Diagnostic::error(e.span, "no model is loaded"))?;
     let value = system.model.lower_expression(e).map_err(|err| err.to_diagnostic())?;
     let comps = value.components();
     let exprs: Vec<String> = comps.iter().map(|&c| text(&mut system.model.arena, c)).collect();

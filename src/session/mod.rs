@@ -5,8 +5,10 @@
 //! statement and returns one [`Report`] per command.
 
 pub mod commands;
+pub mod interrupt;
 pub mod output;
 pub mod report;
+pub mod simulate;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -48,7 +50,10 @@ impl SourceLoader for FileLoader {
                 return Ok(sources.add(name, text));
             }
         }
-        Err(format!("no such file (looked for {})", candidates.iter().map(|c| format!("`{}`", c.display())).collect::<Vec<_>>().join(", ")))
+        Err(format!(
+            "no such file (looked for {})",
+            candidates.iter().map(|c| format!("`{}`", c.display())).collect::<Vec<_>>().join(", ")
+        ))
     }
 }
 
@@ -65,6 +70,12 @@ pub struct Session {
     init_overrides: HashMap<(String, bool), f64>,
     /// Files loaded with `:load` or `run`, for `:reload`.
     pub loaded: Vec<PathBuf>,
+    /// The JIT-compiled kernels of the current system (compiled on first use).
+    compiled: Option<crate::simulation::CompiledSystem>,
+    /// The last simulation, kept also when it stopped early.
+    last_run: Option<crate::simulation::Simulation>,
+    /// Seconds spent per stage, for `timing` in JSON.
+    timing: report::Timing,
 }
 
 impl Session {
@@ -78,6 +89,9 @@ impl Session {
             param_overrides: HashMap::new(),
             init_overrides: HashMap::new(),
             loaded: Vec::new(),
+            compiled: None,
+            last_run: None,
+            timing: report::Timing::default(),
         }
     }
 
@@ -91,7 +105,16 @@ impl Session {
     /// returns its report through `on_report` as soon as it is done, so a
     /// failing command keeps the output of those before it.
     pub fn run_source(&mut self, id: SourceId, on_report: &mut dyn FnMut(&Session, Report)) -> Result<(), Diagnostics> {
+        let start = std::time::Instant::now();
         let ast = crate::syntax::parse(&self.sources, id)?;
+        self.timing.parse = start.elapsed().as_secs_f64();
+        if ast.stmts.is_empty() && self.mode == Mode::Script {
+            let name = self.sources.get(id).name.clone();
+            return Err(Diagnostics::from(
+                crate::syntax::diagnostic::Diagnostic::error_unlocated(format!("`{name}` is empty: no model to load"))
+                    .with_hint("a model declares `coord …` and `L = …` (or particles); see examples/pendulum.mech"),
+            ));
+        }
         let mut pending: Vec<Item> = Vec::new();
         for stmt in ast.stmts {
             match stmt {
@@ -99,7 +122,14 @@ impl Session {
                 Stmt::Command(cmd) => {
                     self.take_items(std::mem::take(&mut pending))?;
                     let report = self.execute(&cmd)?;
+                    let failure = report.failure().map(str::to_string);
                     on_report(self, report);
+                    if let Some(message) = failure {
+                        return Err(Diagnostics::from(
+                            crate::syntax::diagnostic::Diagnostic::error(cmd.span, message)
+                                .with_hint("the trajectory up to that point is kept (`export` writes it)"),
+                        ));
+                    }
                 }
             }
         }
@@ -126,15 +156,20 @@ impl Session {
             }
             items.push(item);
         }
+        let start = std::time::Instant::now();
         let system = derive_items(&items, &mut self.sources)?;
+        self.timing.derive = start.elapsed().as_secs_f64();
         self.items = items;
         self.system = Some(system);
+        self.compiled = None;
         Ok(())
     }
 
     /// Loads the model statements of `ast` only (the CLI shortcuts ignore commands).
     pub fn load_model_only(&mut self, id: SourceId) -> Result<(), Diagnostics> {
+        let start = std::time::Instant::now();
         let ast = crate::syntax::parse(&self.sources, id)?;
+        self.timing.parse = start.elapsed().as_secs_f64();
         let items = ast
             .stmts
             .into_iter()
@@ -142,7 +177,13 @@ impl Session {
                 Stmt::Item(i) => Some(i),
                 Stmt::Command(_) => None,
             })
-            .collect();
+            .collect::<Vec<Item>>();
+        if items.is_empty() {
+            // Derive nothing: the model stage says what is missing.
+            let system = derive_items(&items, &mut self.sources)?;
+            self.system = Some(system);
+            return Ok(());
+        }
         self.take_items(items)
     }
 
@@ -216,6 +257,13 @@ impl Session {
     pub fn clear_model(&mut self) {
         self.items.clear();
         self.system = None;
+        self.compiled = None;
+        self.last_run = None;
+    }
+
+    /// The last simulation, if any.
+    pub fn last_run(&self) -> Option<&crate::simulation::Simulation> {
+        self.last_run.as_ref()
     }
 }
 

@@ -61,6 +61,48 @@ pub struct ConservedReport {
     pub momenta: Vec<MomentumRow>,
 }
 
+/// Seconds spent in each stage of the last run (SPEC §6 `timing`).
+#[derive(Clone, Debug, Default)]
+pub struct Timing {
+    /// Parsing the source.
+    pub parse: f64,
+    /// Resolving the model and deriving the equations.
+    pub derive: f64,
+    /// JIT compilation.
+    pub compile: f64,
+    /// Integration.
+    pub integrate: f64,
+}
+
+/// The `simulate` report.
+#[derive(Clone, Debug)]
+pub struct SimReport {
+    /// Requested final time.
+    pub t_end: f64,
+    /// Time reached (equal to `t_end` unless the run failed).
+    pub t: f64,
+    /// Integrator name.
+    pub method: String,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Final state, by name (`q` and `q'`).
+    pub state: Vec<(String, f64)>,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+    /// Stored samples.
+    pub samples: usize,
+    /// Energy bookkeeping when h is conserved.
+    pub energy: Option<crate::simulation::EnergyStats>,
+    /// Seconds per stage.
+    pub timing: Timing,
+    /// Why the run stopped early, if it did.
+    pub stop: Option<String>,
+}
+
 /// What a command produced.
 #[derive(Clone, Debug)]
 pub enum Report {
@@ -88,4 +130,24 @@ pub enum Report {
     Set(Vec<(String, f64)>),
     /// A model statement was taken in (REPL feedback).
     Defined(String),
+    /// `simulate`.
+    Simulation(SimReport),
+    /// A file was written (`export`, `plot`).
+    Wrote {
+        /// Path.
+        path: String,
+        /// What it holds.
+        what: String,
+    },
+}
+
+impl Report {
+    /// The failure a report carries (a simulation that stopped early): the
+    /// report is shown, then the command counts as failed.
+    pub fn failure(&self) -> Option<&str> {
+        match self {
+            Report::Simulation(s) => s.stop.as_deref(),
+            _ => None,
+        }
+    }
 }

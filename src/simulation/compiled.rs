@@ -37,7 +37,8 @@ impl CompiledSystem {
         let param_symbols: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
         let n = model.coords.len();
         // The readability simplifier also removes work (sin² + cos² = 1).
-        let mass: Vec<ExprId> = system.mass_matrix.clone().into_iter().map(|m| system.model.arena.simplify(m)).collect();
+        let mass: Vec<ExprId> =
+            system.mass_matrix.clone().into_iter().map(|m| system.model.arena.simplify(m)).collect();
         let energy = [system.energy];
         let specs = [
             KernelSpec { name: "mass_matrix", vars: &vars, params: &param_symbols, outputs: &mass },

@@ -19,7 +19,13 @@ impl<'a> MechanicalRhs<'a> {
     /// A right-hand side over compiled kernels.
     pub fn new(system: &'a CompiledSystem) -> MechanicalRhs<'a> {
         let n = system.n;
-        MechanicalRhs { system, vars: vec![0.0; 1 + 2 * n], mass: vec![0.0; n * n], backup: vec![0.0; n * n], pivots: vec![0; n] }
+        MechanicalRhs {
+            system,
+            vars: vec![0.0; 1 + 2 * n],
+            mass: vec![0.0; n * n],
+            backup: vec![0.0; n * n],
+            pivots: vec![0; n],
+        }
     }
 
     /// q'' at (t, q, q'), written into `acc`.

@@ -106,10 +106,7 @@ impl ExprArena {
     /// The symbols an expression contains, in id order.
     pub fn free_symbols(&self, id: ExprId) -> Vec<SymbolId> {
         let bits = &self.free[id.index()];
-        (0..bits.len() * 64)
-            .filter(|&i| bits[i / 64] & (1 << (i % 64)) != 0)
-            .map(|i| SymbolId(i as u32))
-            .collect()
+        (0..bits.len() * 64).filter(|&i| bits[i / 64] & (1 << (i % 64)) != 0).map(|i| SymbolId(i as u32)).collect()
     }
 
     /// Number of nodes.

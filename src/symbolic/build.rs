@@ -234,16 +234,21 @@ impl ExprArena {
             let u = args[0];
             if self.is_zero(u) {
                 match func {
-                    Func::Sin | Func::Tan | Func::Asin | Func::Atan | Func::Sinh | Func::Tanh
-                    | Func::Abs | Func::Sign => return self.zero(),
+                    Func::Sin
+                    | Func::Tan
+                    | Func::Asin
+                    | Func::Atan
+                    | Func::Sinh
+                    | Func::Tanh
+                    | Func::Abs
+                    | Func::Sign => return self.zero(),
                     Func::Cos | Func::Cosh | Func::Exp => return self.one(),
                     _ => {}
                 }
             }
             if let Some(minus_u) = self.negative_form(u) {
                 match func {
-                    Func::Sin | Func::Tan | Func::Asin | Func::Atan | Func::Sinh | Func::Tanh
-                    | Func::Sign => {
+                    Func::Sin | Func::Tan | Func::Asin | Func::Atan | Func::Sinh | Func::Tanh | Func::Sign => {
                         let f = self.call(func, &[minus_u]);
                         return self.neg(f);
                     }

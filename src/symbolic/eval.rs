@@ -34,9 +34,7 @@ pub enum PowPlan {
 /// Decides how `x ^ exponent` is computed for a numeric exponent.
 pub fn pow_plan(exponent: Number) -> PowPlan {
     match exponent {
-        Number::Rational(k, 1) if k != 0 && k.unsigned_abs() <= MAX_EXPANDED_POWER => {
-            PowPlan::Integer(k)
-        }
+        Number::Rational(k, 1) if k != 0 && k.unsigned_abs() <= MAX_EXPANDED_POWER => PowPlan::Integer(k),
         Number::Rational(k, 2) if k.unsigned_abs() <= MAX_EXPANDED_POWER => PowPlan::HalfInteger(k),
         _ => PowPlan::General,
     }
@@ -62,11 +60,7 @@ pub fn pow_value(base: f64, exponent: f64, plan: PowPlan) -> f64 {
 
 /// Evaluates `roots` with symbol values from `value_of`. Nodes shared by
 /// several roots are computed once.
-pub fn eval_many(
-    arena: &ExprArena,
-    roots: &[ExprId],
-    value_of: &mut dyn FnMut(SymbolId) -> f64,
-) -> Vec<f64> {
+pub fn eval_many(arena: &ExprArena, roots: &[ExprId], value_of: &mut dyn FnMut(SymbolId) -> f64) -> Vec<f64> {
     let order = arena.topological_order(roots);
     let mut values = vec![0.0; order.last().map_or(0, |id| id.index() + 1)];
     for &id in &order {
@@ -80,12 +74,7 @@ pub fn eval(arena: &ExprArena, root: ExprId, value_of: &mut dyn FnMut(SymbolId) 
     eval_many(arena, &[root], value_of)[0]
 }
 
-fn eval_node(
-    arena: &ExprArena,
-    node: &Node,
-    values: &[f64],
-    value_of: &mut dyn FnMut(SymbolId) -> f64,
-) -> f64 {
+fn eval_node(arena: &ExprArena, node: &Node, values: &[f64], value_of: &mut dyn FnMut(SymbolId) -> f64) -> f64 {
     let v = |id: &ExprId| values[id.index()];
     match node {
         Node::Num(n) => n.to_f64(),

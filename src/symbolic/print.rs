@@ -71,9 +71,7 @@ impl Printer<'_> {
                 let prec = if s.starts_with('-') { PREC_ADD } else { PREC_MUL };
                 (s, prec)
             }
-            Node::Pow([_, e]) if self.arena.as_number(*e).is_some_and(|n| n.is_negative()) => {
-                (self.term(id), PREC_MUL)
-            }
+            Node::Pow([_, e]) if self.arena.as_number(*e).is_some_and(|n| n.is_negative()) => (self.term(id), PREC_MUL),
             Node::Pow([b, e]) => self.power(*b, *e),
             Node::Num(n) => (self.number(*n), PREC_ATOM),
             Node::Sym(s) => (self.symbol(self.arena.symbol_name(*s)), PREC_ATOM),
@@ -82,11 +80,8 @@ impl Printer<'_> {
                 let name = f.name();
                 let s = if self.latex() {
                     let known = ["sin", "cos", "tan", "sinh", "cosh", "tanh", "exp", "log"];
-                    let head = if known.contains(&name) {
-                        format!("\\{name}")
-                    } else {
-                        format!("\\operatorname{{{name}}}")
-                    };
+                    let head =
+                        if known.contains(&name) { format!("\\{name}") } else { format!("\\operatorname{{{name}}}") };
                     format!("{head}\\left({}\\right)", args.join(", "))
                 } else {
                     format!("{name}({})", args.join(", "))
@@ -98,8 +93,7 @@ impl Printer<'_> {
 
     fn sum(&self, terms: &[ExprId]) -> String {
         // Constants go last: `x - 2` reads better than `-2 + x`.
-        let mut ordered: Vec<ExprId> =
-            terms.iter().copied().filter(|&t| self.arena.as_number(t).is_none()).collect();
+        let mut ordered: Vec<ExprId> = terms.iter().copied().filter(|&t| self.arena.as_number(t).is_none()).collect();
         ordered.extend(terms.iter().copied().filter(|&t| self.arena.as_number(t).is_some()));
         let mut out = String::new();
         for (i, &t) in ordered.iter().enumerate() {
@@ -137,6 +131,7 @@ impl Printer<'_> {
             _ => vec![id],
         };
         let mut f = Fraction { negative: false, numerator: Vec::new(), denominator: Vec::new() };
+        let factors = self.display_order(factors);
         for x in factors {
             match self.arena.node(x) {
                 Node::Num(n) => {
@@ -163,6 +158,27 @@ impl Printer<'_> {
         f
     }
 
+    /// Factors in reading order: the number, then plain symbols
+    /// alphabetically, then functions, then velocities and accelerations
+    /// (`l^2*m*sin(theta)*theta''`).
+    fn display_order(&self, mut factors: Vec<ExprId>) -> Vec<ExprId> {
+        let key = |id: ExprId| {
+            let base = match self.arena.node(id) {
+                Node::Pow([b, _]) => *b,
+                _ => id,
+            };
+            let rank = match self.arena.node(base) {
+                Node::Num(_) => 0,
+                Node::Sym(s) if self.arena.symbol_name(*s).ends_with('\'') => 3,
+                Node::Sym(_) => 1,
+                _ => 2,
+            };
+            (rank, Printer { arena: self.arena, style: Style::Text }.expr(base, PREC_ATOM))
+        };
+        factors.sort_by_cached_key(|&id| key(id));
+        factors
+    }
+
     fn join_fraction(&self, f: &Fraction) -> String {
         let sep = if self.latex() { " " } else { "*" };
         let num = if f.numerator.is_empty() { "1".to_string() } else { f.numerator.join(sep) };
@@ -172,11 +188,8 @@ impl Printer<'_> {
         if self.latex() {
             return format!("\\frac{{{num}}}{{{}}}", f.denominator.join(" "));
         }
-        let den = if f.denominator.len() == 1 {
-            f.denominator[0].clone()
-        } else {
-            format!("({})", f.denominator.join("*"))
-        };
+        let den =
+            if f.denominator.len() == 1 { f.denominator[0].clone() } else { format!("({})", f.denominator.join("*")) };
         format!("{num}/{den}")
     }
 
@@ -203,11 +216,7 @@ impl Printer<'_> {
     }
 
     fn sqrt(&self, b: ExprId) -> String {
-        if self.latex() {
-            format!("\\sqrt{{{}}}", self.expr(b, 0))
-        } else {
-            format!("sqrt({})", self.expr(b, 0))
-        }
+        if self.latex() { format!("\\sqrt{{{}}}", self.expr(b, 0)) } else { format!("sqrt({})", self.expr(b, 0)) }
     }
 
     fn exponent_number(&self, n: Number) -> String {
@@ -256,9 +265,9 @@ pub fn latex_symbol(name: &str) -> String {
         _ => (base, None),
     };
     const GREEK: &[&str] = &[
-        "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
-        "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
-        "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi", "Sigma", "Phi", "Psi", "Omega",
+        "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu",
+        "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta",
+        "Lambda", "Xi", "Pi", "Sigma", "Phi", "Psi", "Omega",
     ];
     let mut s = if GREEK.contains(&stem) {
         format!("\\{stem}")

@@ -78,11 +78,7 @@ impl Number {
 
     /// A float, stored exactly as a rational when it is an integer that fits.
     pub fn float(x: f64) -> Number {
-        if x.fract() == 0.0 && x.abs() < 9.0e15 {
-            Number::Rational(x as i64, 1)
-        } else {
-            Number::Float(x)
-        }
+        if x.fract() == 0.0 && x.abs() < 9.0e15 { Number::Rational(x as i64, 1) } else { Number::Float(x) }
     }
 
     /// Parses a decimal literal (`9.81`, `6.674e-11`) exactly when it fits.
@@ -105,11 +101,7 @@ impl Number {
                 return None;
             }
             let p = 10i128.checked_pow(scale.unsigned_abs())?;
-            if scale >= 0 {
-                Some(Number::ratio128(num.checked_mul(p)?, 1))
-            } else {
-                Some(Number::ratio128(num, p))
-            }
+            if scale >= 0 { Some(Number::ratio128(num.checked_mul(p)?, 1)) } else { Some(Number::ratio128(num, p)) }
         })();
         match exact {
             Some(n @ Number::Rational(..)) => Some(n),
@@ -151,10 +143,9 @@ impl Number {
     /// Sum.
     pub fn add(self, other: Number) -> Number {
         match (self, other) {
-            (Number::Rational(a, b), Number::Rational(c, d)) => Number::ratio128(
-                a as i128 * d as i128 + c as i128 * b as i128,
-                b as i128 * d as i128,
-            ),
+            (Number::Rational(a, b), Number::Rational(c, d)) => {
+                Number::ratio128(a as i128 * d as i128 + c as i128 * b as i128, b as i128 * d as i128)
+            }
             _ => Number::float(self.to_f64() + other.to_f64()),
         }
     }

@@ -35,8 +35,8 @@ impl ExprArena {
             Node::Pow([b, x]) => {
                 let k = self.as_number(x).and_then(Number::as_integer);
                 match (k, self.node(b)) {
-                    (Some(k), Node::Add(ts)) if (2..=MAX_EXPANDED_POWER).contains(&k)
-                        && ts.len().pow(k as u32) <= MAX_EXPANDED_TERMS =>
+                    (Some(k), Node::Add(ts))
+                        if (2..=MAX_EXPANDED_POWER).contains(&k) && ts.len().pow(k as u32) <= MAX_EXPANDED_TERMS =>
                     {
                         let mut acc = b;
                         for _ in 1..k {
@@ -48,17 +48,84 @@ impl ExprArena {
                 }
             }
             Node::Mul(fs) => {
-                let mut acc = fs[0];
-                for &f in &fs[1..] {
+                // Denominators stay aside: `(a + b)/c` is not split into `a/c + b/c`.
+                let (denominators, numerators): (Vec<ExprId>, Vec<ExprId>) =
+                    fs.iter().partition(|&&f| self.is_denominator(f));
+                let Some((&first, rest)) = numerators.split_first() else { return e };
+                let mut acc = first;
+                for &f in rest {
                     match self.distribute(acc, f) {
                         Some(p) => acc = p,
                         None => return e,
                     }
                 }
-                acc
+                if denominators.is_empty() {
+                    return acc;
+                }
+                let mut all = denominators;
+                all.push(acc);
+                self.mul(&all)
             }
             _ => e,
         }
+    }
+
+    fn is_denominator(&self, f: ExprId) -> bool {
+        matches!(self.node(f), Node::Pow([_, e]) if self.as_number(*e).is_some_and(Number::is_negative))
+    }
+
+    /// A sum with the factors common to all its terms taken out:
+    /// `a*b*x + a*b*y = a*b*(x + y)` (numeric coefficients stay inside).
+    pub fn factor_terms(&mut self, e: ExprId) -> ExprId {
+        let Node::Add(ts) = self.node(e).clone() else { return e };
+        let parts: Vec<(Number, Vec<ExprId>)> = ts.iter().map(|&t| self.factors_of(t)).collect();
+        // Common bases with the smallest integer exponent among the terms.
+        let mut common: Vec<(ExprId, i64)> = Vec::new();
+        for &f in &parts[0].1 {
+            let (base, k) = self.base_and_integer_exponent(f);
+            if k <= 0 {
+                continue;
+            }
+            let mut min_k = k;
+            let in_all = parts[1..].iter().all(|(_, fs)| {
+                fs.iter().any(|&g| {
+                    let (b, kk) = self.base_and_integer_exponent(g);
+                    if b == base && kk > 0 {
+                        min_k = min_k.min(kk);
+                        true
+                    } else {
+                        false
+                    }
+                })
+            });
+            if in_all {
+                common.push((base, min_k));
+            }
+        }
+        if common.is_empty() {
+            return e;
+        }
+        let factor_parts: Vec<ExprId> = common.iter().map(|&(b, k)| self.powi(b, k)).collect();
+        let factor = self.mul(&factor_parts);
+        let inverse = self.powi(factor, -1);
+        let reduced: Vec<ExprId> = ts.iter().map(|&t| self.mul(&[t, inverse])).collect();
+        let inner = self.add(&reduced);
+        self.intern_product_of_sum(factor, inner)
+    }
+
+    fn base_and_integer_exponent(&self, f: ExprId) -> (ExprId, i64) {
+        match self.node(f) {
+            Node::Pow([b, e]) => (*b, self.as_number(*e).and_then(Number::as_integer).unwrap_or(0)),
+            _ => (f, 1),
+        }
+    }
+
+    /// `factor * sum` without distributing a numeric factor over the sum.
+    fn intern_product_of_sum(&mut self, factor: ExprId, sum: ExprId) -> ExprId {
+        if self.as_number(factor).is_some() {
+            return self.mul(&[factor, sum]);
+        }
+        self.mul(&[factor, sum])
     }
 
     /// `a * b` with both expanded as sums, or `None` if that is too large.
@@ -169,12 +236,8 @@ impl ExprArena {
             if !(same || opposite) || x.1.len() != y.1.len() {
                 continue;
             }
-            let cosines: Vec<(usize, ExprId)> = x
-                .1
-                .iter()
-                .enumerate()
-                .filter_map(|(i, &f)| self.trig_arg(f, Func::Cos, 1).map(|u| (i, u)))
-                .collect();
+            let cosines: Vec<(usize, ExprId)> =
+                x.1.iter().enumerate().filter_map(|(i, &f)| self.trig_arg(f, Func::Cos, 1).map(|u| (i, u))).collect();
             for p in 0..cosines.len() {
                 for q in p + 1..cosines.len() {
                     let (ia, ua) = cosines[p];
@@ -184,7 +247,8 @@ impl ExprArena {
                     let mut xr = x.1.clone();
                     xr.retain_indices(&[ia, ib]);
                     let mut yr = y.1.clone();
-                    let (Some(ka), Some(kb)) = (yr.iter().position(|&g| g == sa), yr.iter().position(|&g| g == sb)) else {
+                    let (Some(ka), Some(kb)) = (yr.iter().position(|&g| g == sa), yr.iter().position(|&g| g == sb))
+                    else {
                         continue;
                     };
                     yr.retain_indices(&[ka, kb]);
@@ -196,6 +260,41 @@ impl ExprArena {
                     let c = self.num(x.0);
                     xr.push(c);
                     xr.push(cos);
+                    return Some(self.mul(&xr));
+                }
+            }
+        }
+        // c·X·sin a·cos b − c·X·cos a·sin b = c·X·sin(a − b)
+        for (x, y) in [(a, b), (b, a)] {
+            if x.0 != y.0.neg() || x.1.len() != y.1.len() {
+                continue;
+            }
+            let sines: Vec<(usize, ExprId)> =
+                x.1.iter().enumerate().filter_map(|(i, &f)| self.trig_arg(f, Func::Sin, 1).map(|u| (i, u))).collect();
+            for &(i_sa, ua) in &sines {
+                for (i_cb, &g) in x.1.iter().enumerate() {
+                    let Some(ub) = self.trig_arg(g, Func::Cos, 1) else { continue };
+                    if ub == ua {
+                        continue;
+                    }
+                    let ca = self.call(Func::Cos, &[ua]);
+                    let sb = self.call(Func::Sin, &[ub]);
+                    let mut xr = x.1.clone();
+                    xr.retain_indices(&[i_sa, i_cb]);
+                    let mut yr = y.1.clone();
+                    let (Some(ka), Some(kb)) = (yr.iter().position(|&h| h == ca), yr.iter().position(|&h| h == sb))
+                    else {
+                        continue;
+                    };
+                    yr.retain_indices(&[ka, kb]);
+                    if xr != yr {
+                        continue;
+                    }
+                    let arg = self.sub(ua, ub);
+                    let sin = self.call(Func::Sin, &[arg]);
+                    let c = self.num(x.0);
+                    xr.push(c);
+                    xr.push(sin);
                     return Some(self.mul(&xr));
                 }
             }

@@ -199,7 +199,8 @@ fn build(a: &mut ExprArena, g: &Gen, x: ExprId, y: ExprId) -> ExprId {
         }
         Gen::Call(f, p) => {
             let p = build(a, p, x, y);
-            let f = [Func::Sin, Func::Cos, Func::Atan, Func::Exp, Func::Tanh, Func::Sinh, Func::Sin, Func::Cos][*f as usize];
+            let f = [Func::Sin, Func::Cos, Func::Atan, Func::Exp, Func::Tanh, Func::Sinh, Func::Sin, Func::Cos]
+                [*f as usize];
             // Keep exp and sinh bounded so values stay finite.
             let p = if matches!(f, Func::Exp | Func::Sinh) { a.call(Func::Sin, &[p]) } else { p };
             a.call(f, &[p])

@@ -137,11 +137,7 @@ fn damped_oscillator_with_dissipation() {
          V = 1/2*k*x^2
          dissipation 1/2*c*x'^2",
     );
-    check_equations(
-        &sys,
-        |s| vec![vec![s.get("m")]],
-        |s| vec![-s.get("k") * s.get("x") - s.get("c") * s.get("x'")],
-    );
+    check_equations(&sys, |s| vec![vec![s.get("m")]], |s| vec![-s.get("k") * s.get("x") - s.get("c") * s.get("x'")]);
     assert!(sys.autonomous);
     assert!(!sys.energy_conserved, "dissipation removes energy");
 }
@@ -185,15 +181,13 @@ fn stdlib_coordinates_are_usable() {
 
 #[test]
 fn eom_report_prints_readable_solved_equations() {
-    let reports = run(
-        "param m = 1, l = 1, g = 9.81
+    let reports = run("param m = 1, l = 1, g = 9.81
          coord theta: angle
          particle bob mass m at l*(sin(theta), -cos(theta))
          gravity (0, -g)
          eom
          momenta
-         lagrangian",
-    )
+         lagrangian")
     .expect("runs");
     let Report::Eom(e) = &reports[0] else { panic!("expected eom") };
     assert_eq!(e.rows.len(), 1);

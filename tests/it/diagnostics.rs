@@ -7,7 +7,7 @@ use super::support::errors;
 
 /// (source, "line:col", words in the message)
 const CASES: &[(&str, &str, &str)] = &[
-    ("coord x\nL = 1/2*x'^2 +\n", "3:1", "expected"),
+    ("coord x\nL = 1/2*x'^2 +\n", "2:15", "expected an expression after `+`"),
     ("coord x\nL = 1/2*x'^2 + (\n", "2:", ""),
     ("param m = 1\ncoord x\nL = 1/2*m*x'^2 - lenght\n", "3:18", "unknown name `lenght`"),
     ("coord x, x\nL = x'^2\n", "1:10", "defined twice"),
@@ -38,7 +38,10 @@ fn every_bad_input_is_a_located_error() {
         let (diagnostics, text) = errors(src);
         assert!(diagnostics.has_errors(), "no error for {src:?}");
         if !at.is_empty() {
-            assert!(text.contains(&format!("bad.mech:{at}")), "for {src:?} expected location bad.mech:{at} in:\n{text}");
+            assert!(
+                text.contains(&format!("bad.mech:{at}")),
+                "for {src:?} expected location bad.mech:{at} in:\n{text}"
+            );
         }
         assert!(text.contains(words), "for {src:?} expected `{words}` in:\n{text}");
         if !at.is_empty() {

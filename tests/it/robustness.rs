@@ -64,7 +64,11 @@ fn printed_equations_parse_back_to_equal_values() {
     // Every mass-matrix entry and forcing term of these models is printed,
     // parsed as a `print` expression in the same model, and compared by value.
     for seed in SEEDS {
-        let model: String = seed.lines().filter(|l| !["eom", "conserved", "momenta", "lagrangian"].contains(l) && !l.starts_with("print")).collect::<Vec<_>>().join("\n");
+        let model: String = seed
+            .lines()
+            .filter(|l| !["eom", "conserved", "momenta", "lagrangian"].contains(l) && !l.starts_with("print"))
+            .collect::<Vec<_>>()
+            .join("\n");
         let sys = super::support::derive(&model);
         let mut rng = mech::symbolic::identity::Rng::new(11);
         let mut exprs: Vec<mech::symbolic::ExprId> = sys.mass_matrix.clone();

@@ -87,11 +87,7 @@ pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
 }
 
 /// Checks M and F of a system against closed forms at random states.
-pub fn check_equations(
-    system: &System,
-    mass: impl Fn(&State) -> Vec<Vec<f64>>,
-    forcing: impl Fn(&State) -> Vec<f64>,
-) {
+pub fn check_equations(system: &System, mass: impl Fn(&State) -> Vec<Vec<f64>>, forcing: impl Fn(&State) -> Vec<f64>) {
     let n = system.n_coords();
     let mut rng = Rng::new(2026);
     for _ in 0..50 {

@@ -44,7 +44,19 @@ const ALLOWED: &[(&str, &[&str])] = &[
 
 #[test]
 fn stages_depend_only_on_earlier_stages() {
-    let stages = ["syntax", "symbolic", "numeric", "model", "derive", "jit", "analysis", "simulation", "plot", "session", "repl"];
+    let stages = [
+        "syntax",
+        "symbolic",
+        "numeric",
+        "model",
+        "derive",
+        "jit",
+        "analysis",
+        "simulation",
+        "plot",
+        "session",
+        "repl",
+    ];
     for (stage, allowed) in ALLOWED {
         let dir = Path::new("src").join(stage);
         if !dir.exists() {
@@ -55,7 +67,7 @@ fn stages_depend_only_on_earlier_stages() {
         for f in files {
             let text = std::fs::read_to_string(&f).expect("utf-8");
             for other in stages {
-                if other == stage || allowed.contains(&other) {
+                if other == *stage || allowed.contains(&other) {
                     continue;
                 }
                 assert!(

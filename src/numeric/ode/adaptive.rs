@@ -84,13 +84,7 @@ pub(super) trait EmbeddedPair {
 
     /// Prepares the dense output of the accepted step of size `h` from
     /// `(t, y)` to `y_new`.
-    fn prepare_dense(
-        &mut self,
-        rhs: &mut Rhs<'_>,
-        t_h: [f64; 2],
-        y: &[f64],
-        y_new: &[f64],
-    ) -> Result<(), StepFailure>;
+    fn prepare_dense(&mut self, rhs: &mut Rhs<'_>, t_h: [f64; 2], y: &[f64], y_new: &[f64]) -> Result<(), StepFailure>;
 
     /// Writes the dense output at `theta = (t - t_step) / h` into `out`.
     fn dense(&self, theta: f64, out: &mut [f64]);
@@ -117,8 +111,7 @@ pub(super) fn run<P: EmbeddedPair>(run: &mut Run<'_>, pair: &mut P, y0: &[f64]) 
         Some(step) => step.min(h_max),
         None => {
             let f0 = pair.f_start().to_vec();
-            match initial_step(&mut run.rhs, [t0, h_max], &y, &f0, P::ORDER, tolerance, &mut y_new)
-            {
+            match initial_step(&mut run.rhs, [t0, h_max], &y, &f0, P::ORDER, tolerance, &mut y_new) {
                 Ok(h) => h,
                 Err(failure) => return run.stop_early(t0, &y, failure.stop_at(t0)),
             }
@@ -237,8 +230,7 @@ fn initial_step(
         norm_f += (f0[i] / scale(i)).powi(2);
         norm_y += (y0[i] / scale(i)).powi(2);
     }
-    let euler_h =
-        if norm_f <= 1e-10 || norm_y <= 1e-10 { 1e-6 } else { (norm_y / norm_f).sqrt() * 0.01 };
+    let euler_h = if norm_f <= 1e-10 || norm_y <= 1e-10 { 1e-6 } else { (norm_y / norm_f).sqrt() * 0.01 };
     let euler_h = euler_h.min(h_max);
 
     let mut f1 = vec![0.0; y0.len()];
@@ -253,11 +245,7 @@ fn initial_step(
     let second = second.sqrt() / euler_h;
     // f64::max ignores a NaN estimate, falling back on ‖f0‖.
     let larger = second.abs().max(norm_f.sqrt());
-    let h = if larger <= 1e-15 {
-        1e-6_f64.max(euler_h * 1e-3)
-    } else {
-        (0.01 / larger).powf(1.0 / f64::from(order))
-    };
+    let h = if larger <= 1e-15 { 1e-6_f64.max(euler_h * 1e-3) } else { (0.01 / larger).powf(1.0 / f64::from(order)) };
     let h = (100.0 * euler_h).min(h).min(h_max);
     Ok(if h.is_finite() && h > 0.0 { h } else { h_max.min(1e-6) })
 }

@@ -163,8 +163,7 @@ pub(super) fn hermite(theta: f64, h: f64, ends: HermiteEnds<'_>, out: &mut [f64]
     let bend = theta * (theta - 1.0);
     for i in 0..out.len() {
         let diff = y_b[i] - y_a[i];
-        let correction =
-            (1.0 - 2.0 * theta) * diff + (theta - 1.0) * h * f_a[i] + theta * h * f_b[i];
+        let correction = (1.0 - 2.0 * theta) * diff + (theta - 1.0) * h * f_a[i] + theta * h * f_b[i];
         out[i] = y_a[i] + theta * diff + bend * correction;
     }
 }

@@ -36,22 +36,11 @@ pub(super) struct Dop853 {
 impl Dop853 {
     /// Buffers for a state of dimension `n`.
     pub(super) fn new(n: usize) -> Self {
-        Self {
-            k: vec![0.0; N_STAGES * n],
-            increment: vec![0.0; n],
-            stage_y: vec![0.0; n],
-            cont: vec![0.0; 8 * n],
-        }
+        Self { k: vec![0.0; N_STAGES * n], increment: vec![0.0; n], stage_y: vec![0.0; n], cont: vec![0.0; 8 * n] }
     }
 
     /// Evaluates stage `s` of a step of size `h` from `(t, y)`.
-    fn eval_stage(
-        &mut self,
-        rhs: &mut Rhs<'_>,
-        s: usize,
-        [t, h]: [f64; 2],
-        y: &[f64],
-    ) -> Result<(), StepFailure> {
+    fn eval_stage(&mut self, rhs: &mut Rhs<'_>, s: usize, [t, h]: [f64; 2], y: &[f64]) -> Result<(), StepFailure> {
         let n = y.len();
         stage_state(y, h, &self.k, A[s], &mut self.stage_y);
         rhs.eval(t + C[s] * h, &self.stage_y, &mut self.k[s * n..(s + 1) * n])
@@ -65,13 +54,8 @@ impl Dop853 {
 }
 
 impl EmbeddedPair for Dop853 {
-    const CONTROLLER: Controller = Controller {
-        safety: 0.9,
-        min_factor: 0.333,
-        max_factor: 6.0,
-        beta: 0.0,
-        exponent: 1.0 / 8.0,
-    };
+    const CONTROLLER: Controller =
+        Controller { safety: 0.9, min_factor: 0.333, max_factor: 6.0, beta: 0.0, exponent: 1.0 / 8.0 };
     const ORDER: i32 = 8;
 
     fn f_start(&mut self) -> &mut [f64] {
@@ -104,11 +88,7 @@ impl EmbeddedPair for Dop853 {
         let denominator = err5 + 0.01 * err3;
         let denominator = if denominator > 0.0 { denominator } else { 1.0 };
         let err = h.abs() * err5 * (1.0 / (n as f64 * denominator)).sqrt();
-        if err.is_finite() {
-            Ok(err)
-        } else {
-            Err(first_non_finite_stage(&self.k[..END_STAGE * n], n))
-        }
+        if err.is_finite() { Ok(err) } else { Err(first_non_finite_stage(&self.k[..END_STAGE * n], n)) }
     }
 
     fn accept(&mut self, rhs: &mut Rhs<'_>, t_new: f64, y_new: &[f64]) -> Result<(), StepFailure> {
@@ -147,8 +127,7 @@ impl EmbeddedPair for Dop853 {
         let c = |r: usize, i: usize| self.cont[r * n + i];
         for (i, out_i) in out.iter_mut().enumerate() {
             let high = c(4, i) + theta * (c(5, i) + theta1 * (c(6, i) + theta * c(7, i)));
-            *out_i = c(0, i)
-                + theta * (c(1, i) + theta1 * (c(2, i) + theta * (c(3, i) + theta1 * high)));
+            *out_i = c(0, i) + theta * (c(1, i) + theta1 * (c(2, i) + theta * (c(3, i) + theta1 * high)));
         }
     }
 

@@ -19,24 +19,13 @@ pub(super) const A: [&[(usize, f64)]; 7] = [
     &[(0, 3.0 / 40.0), (1, 9.0 / 40.0)],
     &[(0, 44.0 / 45.0), (1, -56.0 / 15.0), (2, 32.0 / 9.0)],
     &[(0, 19372.0 / 6561.0), (1, -25360.0 / 2187.0), (2, 64448.0 / 6561.0), (3, -212.0 / 729.0)],
-    &[
-        (0, 9017.0 / 3168.0),
-        (1, -355.0 / 33.0),
-        (2, 46732.0 / 5247.0),
-        (3, 49.0 / 176.0),
-        (4, -5103.0 / 18656.0),
-    ],
+    &[(0, 9017.0 / 3168.0), (1, -355.0 / 33.0), (2, 46732.0 / 5247.0), (3, 49.0 / 176.0), (4, -5103.0 / 18656.0)],
     B,
 ];
 
 /// The fifth-order weights, `y_new = y + h Σ b_j k_j`.
-pub(super) const B: &[(usize, f64)] = &[
-    (0, 35.0 / 384.0),
-    (2, 500.0 / 1113.0),
-    (3, 125.0 / 192.0),
-    (4, -2187.0 / 6784.0),
-    (5, 11.0 / 84.0),
-];
+pub(super) const B: &[(usize, f64)] =
+    &[(0, 35.0 / 384.0), (2, 500.0 / 1113.0), (3, 125.0 / 192.0), (4, -2187.0 / 6784.0), (5, 11.0 / 84.0)];
 
 /// The error weights (fifth minus fourth order), `err = h Σ e_j k_j`.
 pub(super) const E: &[(usize, f64)] = &[
@@ -76,13 +65,8 @@ impl Dopri5 {
 }
 
 impl EmbeddedPair for Dopri5 {
-    const CONTROLLER: Controller = Controller {
-        safety: 0.9,
-        min_factor: 0.2,
-        max_factor: 10.0,
-        beta: 0.04,
-        exponent: 0.2 - 0.04 * 0.75,
-    };
+    const CONTROLLER: Controller =
+        Controller { safety: 0.9, min_factor: 0.2, max_factor: 10.0, beta: 0.04, exponent: 0.2 - 0.04 * 0.75 };
     const ORDER: i32 = 5;
 
     fn f_start(&mut self) -> &mut [f64] {
@@ -116,12 +100,7 @@ impl EmbeddedPair for Dopri5 {
         if err.is_finite() { Ok(err) } else { Err(first_non_finite_stage(&self.k, n)) }
     }
 
-    fn accept(
-        &mut self,
-        _rhs: &mut Rhs<'_>,
-        _t_new: f64,
-        _y_new: &[f64],
-    ) -> Result<(), StepFailure> {
+    fn accept(&mut self, _rhs: &mut Rhs<'_>, _t_new: f64, _y_new: &[f64]) -> Result<(), StepFailure> {
         // The last stage already is f(t + h, y_new).
         Ok(())
     }
@@ -152,8 +131,7 @@ impl EmbeddedPair for Dopri5 {
         let theta1 = 1.0 - theta;
         let c = |r: usize, i: usize| self.cont[r * n + i];
         for (i, out_i) in out.iter_mut().enumerate() {
-            *out_i = c(0, i)
-                + theta * (c(1, i) + theta1 * (c(2, i) + theta * (c(3, i) + theta1 * c(4, i))));
+            *out_i = c(0, i) + theta * (c(1, i) + theta1 * (c(2, i) + theta * (c(3, i) + theta1 * c(4, i))));
         }
     }
 

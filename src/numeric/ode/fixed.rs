@@ -25,13 +25,7 @@ pub(super) trait FixedStepper {
     ///
     /// A method that evaluates the right-hand side at `y_new` must check that
     /// `y_new` is finite first.
-    fn step(
-        &mut self,
-        run: &mut Run<'_>,
-        t: f64,
-        h: f64,
-        io: StepIo<'_>,
-    ) -> Result<(), StepFailure>;
+    fn step(&mut self, run: &mut Run<'_>, t: f64, h: f64, io: StepIo<'_>) -> Result<(), StepFailure>;
 }
 
 /// The buffers of one fixed step.
@@ -80,13 +74,7 @@ pub(super) fn run(run: &mut Run<'_>, stepper: &mut dyn FixedStepper, y0: &[f64])
         if result.is_ok() && run.recorder.wants_dense(t_new) {
             let states = [y.as_slice(), y_new.as_slice()];
             let derivatives = [f.as_mut_slice(), f_new.as_mut_slice()];
-            result = record_inside(
-                run,
-                [t, t_new],
-                states,
-                derivatives,
-                [&mut f_valid, &mut f_new_valid],
-            );
+            result = record_inside(run, [t, t_new], states, derivatives, [&mut f_valid, &mut f_new_valid]);
         }
         if let Err(failure) = result {
             return run.stop_early(t, &y, failure.stop_at(t));
@@ -109,8 +97,7 @@ pub(super) fn run(run: &mut Run<'_>, stepper: &mut dyn FixedStepper, y0: &[f64])
 fn step_count(span: f64, h: f64) -> usize {
     let ratio = span / h;
     let nearest = ratio.round();
-    let count =
-        if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) { nearest } else { ratio.ceil() };
+    let count = if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) { nearest } else { ratio.ceil() };
     // The float-to-int cast saturates; max_steps bounds the loop anyway.
     (count as usize).max(1)
 }

@@ -59,13 +59,7 @@ pub(super) struct Gauss4 {
 impl Gauss4 {
     /// Buffers for a state of dimension `n`.
     pub(super) fn new(n: usize, atol: f64) -> Self {
-        Self {
-            k: vec![0.0; 2 * n],
-            z: vec![0.0; 2 * n],
-            stage_y: vec![0.0; n],
-            previous_h: None,
-            atol,
-        }
+        Self { k: vec![0.0; 2 * n], z: vec![0.0; 2 * n], stage_y: vec![0.0; n], previous_h: None, atol }
     }
 
     /// Sets `z` to the starting guess for a step of size `h`.
@@ -99,13 +93,7 @@ impl FixedStepper for Gauss4 {
         false
     }
 
-    fn step(
-        &mut self,
-        run: &mut Run<'_>,
-        t: f64,
-        h: f64,
-        io: StepIo<'_>,
-    ) -> Result<(), StepFailure> {
+    fn step(&mut self, run: &mut Run<'_>, t: f64, h: f64, io: StepIo<'_>) -> Result<(), StepFailure> {
         let StepIo { y, y_new, .. } = io;
         let n = y.len();
         self.initial_guess(h);
@@ -137,8 +125,7 @@ impl FixedStepper for Gauss4 {
                 converged = true;
                 break;
             }
-            let diverging =
-                iteration > DIVERGENCE_GRACE && change > DIVERGENCE_GROWTH * smallest_change;
+            let diverging = iteration > DIVERGENCE_GRACE && change > DIVERGENCE_GROWTH * smallest_change;
             if diverging || !change.is_finite() {
                 return Err(StepFailure::NotConverged { iterations: iteration });
             }

@@ -100,8 +100,7 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order of the enum.
-    pub const ALL: [Method; 5] =
-        [Method::Rk4, Method::Dopri5, Method::Dop853, Method::Verlet, Method::Gauss4];
+    pub const ALL: [Method; 5] = [Method::Rk4, Method::Dopri5, Method::Dop853, Method::Verlet, Method::Gauss4];
 
     /// The name the command language uses for the method (SPEC §4).
     pub fn name(self) -> &'static str {
@@ -165,16 +164,7 @@ impl Default for Options {
     /// Integrates over `[0, 1]` with `rtol = atol = 1e-9`, every step
     /// recorded, at most a million steps.
     fn default() -> Self {
-        Self {
-            t0: 0.0,
-            t_end: 1.0,
-            dt: None,
-            rtol: 1e-9,
-            atol: 1e-9,
-            step: None,
-            h_min: 0.0,
-            max_steps: 1_000_000,
-        }
+        Self { t0: 0.0, t_end: 1.0, dt: None, rtol: 1e-9, atol: 1e-9, step: None, h_min: 0.0, max_steps: 1_000_000 }
     }
 }
 
@@ -424,9 +414,7 @@ pub enum SetupError {
         dim: usize,
     },
     /// The sampling grid would hold more samples than memory allows.
-    #[error(
-        "sampling every {dt} over [{t0}, {t_end}] gives too many samples (hint: use a larger dt)"
-    )]
+    #[error("sampling every {dt} over [{t0}, {t_end}] gives too many samples (hint: use a larger dt)")]
     TooManySamples {
         /// The initial time.
         t0: f64,
@@ -460,17 +448,14 @@ pub fn integrate(
 ) -> Result<Outcome, SetupError> {
     validate(system.dim(), method, y0, options)?;
     let recorder = Recorder::new(y0, options)?;
-    let mut run =
-        Run { rhs: Rhs { system, evals: 0 }, monitor, recorder, options, steps: 0, rejected: 0 };
+    let mut run = Run { rhs: Rhs { system, evals: 0 }, monitor, recorder, options, steps: 0, rejected: 0 };
     let stop = if options.t_end == options.t0 {
         StopReason::Reached
     } else {
         match method {
             Method::Rk4 => fixed::run(&mut run, &mut rk4::Rk4::new(y0.len()), y0),
             Method::Verlet => fixed::run(&mut run, &mut verlet::Verlet::new(y0.len()), y0),
-            Method::Gauss4 => {
-                fixed::run(&mut run, &mut gauss::Gauss4::new(y0.len(), options.atol), y0)
-            }
+            Method::Gauss4 => fixed::run(&mut run, &mut gauss::Gauss4::new(y0.len(), options.atol), y0),
             Method::Dopri5 => adaptive::run(&mut run, &mut dopri5::Dopri5::new(y0.len()), y0),
             Method::Dop853 => adaptive::run(&mut run, &mut dop853::Dop853::new(y0.len()), y0),
         }

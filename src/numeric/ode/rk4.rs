@@ -27,13 +27,7 @@ impl FixedStepper for Rk4 {
         true
     }
 
-    fn step(
-        &mut self,
-        run: &mut Run<'_>,
-        t: f64,
-        h: f64,
-        io: StepIo<'_>,
-    ) -> Result<(), StepFailure> {
+    fn step(&mut self, run: &mut Run<'_>, t: f64, h: f64, io: StepIo<'_>) -> Result<(), StepFailure> {
         let StepIo { y, f, y_new, f_new } = io;
         let n = y.len();
         let (k2, rest) = self.k.split_at_mut(n);

@@ -165,10 +165,7 @@ fn oscillator_final_error(outcome: &Outcome) -> f64 {
 }
 
 fn assert_all_finite(trajectory: &Trajectory) {
-    assert!(
-        trajectory.t.iter().chain(&trajectory.y).all(|v| v.is_finite()),
-        "trajectory has a non-finite value"
-    );
+    assert!(trajectory.t.iter().chain(&trajectory.y).all(|v| v.is_finite()), "trajectory has a non-finite value");
     assert_eq!(trajectory.y.len(), trajectory.dim * trajectory.len());
 }
 
@@ -182,12 +179,7 @@ fn row_sum(row: &[(usize, f64)]) -> f64 {
 fn dop853_tableau_rows_sum_to_nodes() {
     use super::dop853_tableau::{A, B, BHH, C, ER};
     for (s, row) in A.iter().enumerate() {
-        assert!(
-            (row_sum(row) - C[s]).abs() < 1e-14,
-            "stage {s}: Σ a = {} but c = {}",
-            row_sum(row),
-            C[s]
-        );
+        assert!((row_sum(row) - C[s]).abs() < 1e-14, "stage {s}: Σ a = {} but c = {}", row_sum(row), C[s]);
         assert!(row.iter().all(|&(j, _)| j < s), "stage {s} is explicit");
     }
     assert!((row_sum(B) - 1.0).abs() < 1e-14);
@@ -200,11 +192,7 @@ fn dop853_weights_satisfy_quadrature_conditions_to_order_8() {
     use super::dop853_tableau::{B, C};
     for order in 1..=8 {
         let integral: f64 = B.iter().map(|&(j, b)| b * C[j].powi(order - 1)).sum();
-        assert!(
-            (integral - 1.0 / f64::from(order)).abs() < 1e-14,
-            "Σ b c^{} = {integral}",
-            order - 1
-        );
+        assert!((integral - 1.0 / f64::from(order)).abs() < 1e-14, "Σ b c^{} = {integral}", order - 1);
     }
 }
 
@@ -230,8 +218,7 @@ fn dopri5_tableau_rows_sum_to_nodes_and_weights_are_order_5() {
 fn observed_order(method: Method, h: f64) -> f64 {
     let options = |step| Options::new(0.0, 10.0).with_step(step);
     let coarse = oscillator_final_error(&run(&mut Oscillator, method, &[1.0, 0.0], &options(h)));
-    let fine =
-        oscillator_final_error(&run(&mut Oscillator, method, &[1.0, 0.0], &options(0.5 * h)));
+    let fine = oscillator_final_error(&run(&mut Oscillator, method, &[1.0, 0.0], &options(0.5 * h)));
     (coarse / fine).log2()
 }
 
@@ -261,15 +248,9 @@ fn fixed_step_hermite_samples_are_as_accurate_as_the_steps() {
         let options = Options::new(0.0, 10.0).with_step(0.1).with_dt(0.03);
         let outcome = run(&mut Oscillator, method, &[1.0, 0.0], &options);
         let end_error = oscillator_final_error(&outcome);
-        let sample_error = outcome
-            .trajectory
-            .iter()
-            .map(|(t, y)| max_abs_diff(y, &oscillator_exact(t)))
-            .fold(0.0, f64::max);
-        assert!(
-            sample_error < 3.0 * end_error.max(1e-7),
-            "{method}: samples {sample_error:e}, end {end_error:e}"
-        );
+        let sample_error =
+            outcome.trajectory.iter().map(|(t, y)| max_abs_diff(y, &oscillator_exact(t))).fold(0.0, f64::max);
+        assert!(sample_error < 3.0 * end_error.max(1e-7), "{method}: samples {sample_error:e}, end {end_error:e}");
     }
 }
 
@@ -303,17 +284,11 @@ fn final_errors(method: Method, tolerances: &[f64]) -> Vec<f64> {
 fn assert_tolerance_proportional(method: Method, tolerances: &[f64], slack: f64) {
     let errors = final_errors(method, tolerances);
     for (tol, err) in tolerances.iter().zip(&errors) {
-        assert!(
-            *err < slack * tol && *err > tol / 100.0,
-            "{method}: error {err:e} at tolerance {tol:e}"
-        );
+        assert!(*err < slack * tol && *err > tol / 100.0, "{method}: error {err:e} at tolerance {tol:e}");
     }
     let n = tolerances.len();
     let slope = (errors[0] / errors[n - 1]).log10() / (tolerances[0] / tolerances[n - 1]).log10();
-    assert!(
-        (slope - 1.0).abs() < 0.2,
-        "{method}: error/tolerance slope {slope}, errors {errors:?}"
-    );
+    assert!((slope - 1.0).abs() < 0.2, "{method}: error/tolerance slope {slope}, errors {errors:?}");
 }
 
 #[test]
@@ -323,11 +298,7 @@ fn dopri5_error_is_proportional_to_tolerance() {
 
 #[test]
 fn dop853_error_is_proportional_to_tolerance() {
-    assert_tolerance_proportional(
-        Method::Dop853,
-        &[1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12],
-        10.0,
-    );
+    assert_tolerance_proportional(Method::Dop853, &[1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12], 10.0);
 }
 
 /// The largest error of the dense-output samples on the oscillator.
@@ -335,11 +306,7 @@ fn dense_sample_error(method: Method, tol: f64, dt: f64) -> (f64, Outcome) {
     let options = Options::new(0.0, 10.0).with_tolerances(tol, tol).with_dt(dt);
     let outcome = run(&mut Oscillator, method, &[1.0, 0.0], &options);
     assert_eq!(outcome.stop, StopReason::Reached);
-    let error = outcome
-        .trajectory
-        .iter()
-        .map(|(t, y)| max_abs_diff(y, &oscillator_exact(t)))
-        .fold(0.0, f64::max);
+    let error = outcome.trajectory.iter().map(|(t, y)| max_abs_diff(y, &oscillator_exact(t))).fold(0.0, f64::max);
     (error, outcome)
 }
 
@@ -405,11 +372,7 @@ fn dop853_pendulum_returns_after_ten_periods_and_conserves_energy() {
     let Some((_, y_end)) = outcome.trajectory.last() else { panic!("empty trajectory") };
     assert!(max_abs_diff(y_end, &[theta0, 0.0]) < 1e-10, "state after ten periods {y_end:?}");
     let e0 = pendulum_energy(&[theta0, 0.0]);
-    let drift = outcome
-        .trajectory
-        .iter()
-        .map(|(_, y)| ((pendulum_energy(y) - e0) / e0).abs())
-        .fold(0.0, f64::max);
+    let drift = outcome.trajectory.iter().map(|(_, y)| ((pendulum_energy(y) - e0) / e0).abs()).fold(0.0, f64::max);
     assert!(drift < 1e-10, "relative energy drift {drift:e}");
 }
 
@@ -417,8 +380,7 @@ fn dop853_pendulum_returns_after_ten_periods_and_conserves_energy() {
 fn dop853_double_pendulum_matches_reference_at_t10() {
     // /work/shared/reference/reference_states.json, case n = 2, T = 10,
     // `y_final_tight` (SciPy DOP853 at rtol = atol = 1e-13); state [q1, q2, q1', q2'].
-    let reference =
-        [0.03051655980200102, 0.021063353582368625, 0.5606020771099446, 2.060217799483738];
+    let reference = [0.03051655980200102, 0.021063353582368625, 0.5606020771099446, 2.060217799483738];
     let options = Options::new(0.0, 10.0).with_tolerances(1e-12, 1e-12);
     let outcome = run(&mut DoublePendulum, Method::Dop853, &[0.5, 0.5, 0.0, 0.0], &options);
     assert_eq!(outcome.stop, StopReason::Reached);
@@ -464,8 +426,7 @@ fn gauss4_pendulum_energy_bounded_without_drift_over_ten_thousand_periods() {
     assert_eq!(outcome.stop, StopReason::Reached);
     assert_eq!(outcome.steps, 500_000);
     let e0 = pendulum_energy(&[theta0, 0.0]);
-    let errors: Vec<f64> =
-        outcome.trajectory.iter().map(|(_, y)| ((pendulum_energy(y) - e0) / e0).abs()).collect();
+    let errors: Vec<f64> = outcome.trajectory.iter().map(|(_, y)| ((pendulum_energy(y) - e0) / e0).abs()).collect();
     let (first, second) = errors.split_at(errors.len() / 2);
     let max_first = first.iter().copied().fold(0.0, f64::max);
     let max_second = second.iter().copied().fold(0.0, f64::max);
@@ -484,8 +445,7 @@ fn verlet_pendulum_energy_bounded() {
     let options = Options::new(0.0, 1e3 * period).with_step(period / 100.0);
     let outcome = run(&mut Pendulum, Method::Verlet, &[theta0, 0.0], &options);
     let e0 = pendulum_energy(&[theta0, 0.0]);
-    let errors: Vec<f64> =
-        outcome.trajectory.iter().map(|(_, y)| ((pendulum_energy(y) - e0) / e0).abs()).collect();
+    let errors: Vec<f64> = outcome.trajectory.iter().map(|(_, y)| ((pendulum_energy(y) - e0) / e0).abs()).collect();
     let (first, second) = errors.split_at(errors.len() / 2);
     let max_first = first.iter().copied().fold(0.0, f64::max);
     let max_second = second.iter().copied().fold(0.0, f64::max);
@@ -524,10 +484,7 @@ fn adaptive_blow_up_keeps_dense_samples_finite() {
     let options = Options::new(0.0, 2.0).with_dt(0.01);
     for method in [Method::Dopri5, Method::Dop853] {
         let outcome = run(&mut BlowUp, method, &[1.0], &options);
-        assert!(matches!(
-            outcome.stop,
-            StopReason::StepSizeTooSmall { .. } | StopReason::NonFinite { .. }
-        ));
+        assert!(matches!(outcome.stop, StopReason::StepSizeTooSmall { .. } | StopReason::NonFinite { .. }));
         assert_all_finite(&outcome.trajectory);
         assert!(outcome.trajectory.len() >= 100, "the grid samples before t = 1 are kept");
     }
@@ -578,11 +535,7 @@ fn failing_rhs_at_t0_keeps_the_initial_state() {
     let mut system = FailsAfter { fail_after: -1.0 };
     for method in Method::ALL {
         let outcome = run(&mut system, method, &[1.0, 0.0], &Options::new(0.0, 1.0));
-        assert!(
-            matches!(outcome.stop, StopReason::RhsFailed { t: 0.0, .. }),
-            "{method}: {:?}",
-            outcome.stop
-        );
+        assert!(matches!(outcome.stop, StopReason::RhsFailed { t: 0.0, .. }), "{method}: {:?}", outcome.stop);
         assert_eq!(outcome.trajectory.t, vec![0.0]);
     }
 }
@@ -596,14 +549,11 @@ fn monitor_returning_false_interrupts_and_keeps_samples() {
             calls < 10
         };
         let options = Options::new(0.0, 100.0).with_tolerances(1e-8, 1e-8).with_step(0.01);
-        let outcome = match integrate(&mut Oscillator, method, &[1.0, 0.0], &options, &mut monitor)
-        {
+        let outcome = match integrate(&mut Oscillator, method, &[1.0, 0.0], &options, &mut monitor) {
             Ok(outcome) => outcome,
             Err(error) => panic!("{error}"),
         };
-        let StopReason::Interrupted { t } = outcome.stop else {
-            panic!("{method}: {:?}", outcome.stop)
-        };
+        let StopReason::Interrupted { t } = outcome.stop else { panic!("{method}: {:?}", outcome.stop) };
         assert_eq!(outcome.steps, 10);
         assert_eq!(outcome.trajectory.len(), 11, "{method}: t0 and one sample per step");
         assert_eq!(outcome.trajectory.t.last().copied(), Some(t));
@@ -615,11 +565,7 @@ fn too_many_steps_stops_the_run() {
     for method in Method::ALL {
         let options = Options::new(0.0, 100.0).with_max_steps(5).with_step(0.01);
         let outcome = run(&mut Oscillator, method, &[1.0, 0.0], &options);
-        assert!(
-            matches!(outcome.stop, StopReason::TooManySteps { .. }),
-            "{method}: {:?}",
-            outcome.stop
-        );
+        assert!(matches!(outcome.stop, StopReason::TooManySteps { .. }), "{method}: {:?}", outcome.stop);
         assert!(outcome.steps + outcome.rejected <= 5);
     }
 }
@@ -629,9 +575,7 @@ fn step_floor_stops_adaptive_methods() {
     for method in [Method::Dopri5, Method::Dop853] {
         let options = Options::new(0.0, 1.0).with_h_min(0.5).with_tolerances(1e-10, 1e-10);
         let outcome = run(&mut Oscillator, method, &[1.0, 0.0], &options);
-        let StopReason::StepSizeTooSmall { t, h } = outcome.stop else {
-            panic!("{method}: {:?}", outcome.stop)
-        };
+        let StopReason::StepSizeTooSmall { t, h } = outcome.stop else { panic!("{method}: {:?}", outcome.stop) };
         assert_eq!(t, 0.0);
         assert!(h < 0.5);
     }
@@ -683,9 +627,7 @@ fn explicit_methods_cost_what_their_tableaux_say() {
 
 #[test]
 fn bad_setups_are_errors() {
-    let check = |method, y0: &[f64], options: Options| {
-        integrate(&mut Oscillator, method, y0, &options, &mut NoMonitor)
-    };
+    let check = |method, y0: &[f64], options: Options| integrate(&mut Oscillator, method, y0, &options, &mut NoMonitor);
     assert_eq!(
         check(Method::Rk4, &[1.0], Options::default()).err(),
         Some(SetupError::DimensionMismatch { expected: 2, found: 1 })
@@ -714,8 +656,7 @@ fn bad_setups_are_errors() {
         check(Method::Rk4, &[1.0, 0.0], Options::new(0.0, 1e9).with_dt(1e-3)),
         Err(SetupError::TooManySamples { .. })
     ));
-    let verlet_odd =
-        integrate(&mut BlowUp, Method::Verlet, &[1.0], &Options::default(), &mut NoMonitor);
+    let verlet_odd = integrate(&mut BlowUp, Method::Verlet, &[1.0], &Options::default(), &mut NoMonitor);
     assert_eq!(verlet_odd.err(), Some(SetupError::OddDimension { dim: 1 }));
     assert_eq!(
         SetupError::DimensionMismatch { expected: 2, found: 1 }.to_string(),
@@ -726,8 +667,7 @@ fn bad_setups_are_errors() {
 #[test]
 fn empty_interval_returns_the_initial_state() {
     for method in Method::ALL {
-        let outcome =
-            run(&mut Oscillator, method, &[1.0, 0.0], &Options::new(3.0, 3.0).with_dt(0.1));
+        let outcome = run(&mut Oscillator, method, &[1.0, 0.0], &Options::new(3.0, 3.0).with_dt(0.1));
         assert_eq!(outcome.stop, StopReason::Reached);
         assert_eq!(outcome.trajectory.t, vec![3.0]);
         assert_eq!(outcome.rhs_evals, 0);

@@ -35,13 +35,7 @@ impl FixedStepper for Verlet {
         true
     }
 
-    fn step(
-        &mut self,
-        run: &mut Run<'_>,
-        t: f64,
-        h: f64,
-        io: StepIo<'_>,
-    ) -> Result<(), StepFailure> {
+    fn step(&mut self, run: &mut Run<'_>, t: f64, h: f64, io: StepIo<'_>) -> Result<(), StepFailure> {
         let StepIo { y, f, y_new, f_new } = io;
         let n = self.n_coords;
         let (q, v) = y.split_at(n);

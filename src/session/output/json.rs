@@ -77,5 +77,38 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
             json!({"set": m})
         }
         Report::Defined(what) => json!({"defined": what}),
+        Report::Simulation(s) => simulation(s)?,
+        Report::Wrote { path, what } => json!({"wrote": path, "contents": what}),
     })
+}
+
+fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
+    let mut state = Map::new();
+    for (name, v) in &s.state {
+        state.insert(name.clone(), finite(*v, name)?);
+    }
+    let mut doc = Map::new();
+    doc.insert("t".into(), finite(s.t, "t")?);
+    doc.insert("state".into(), Value::Object(state));
+    doc.insert("steps".into(), json!(s.steps));
+    doc.insert("rhs_evals".into(), json!(s.rhs_evals));
+    if let Some(e) = &s.energy {
+        doc.insert(
+            "energy".into(),
+            json!({
+                "initial": finite(e.initial, "initial energy")?,
+                "final": finite(e.final_, "final energy")?,
+                "max_rel_drift": finite(e.max_rel_drift, "energy drift")?,
+            }),
+        );
+    }
+    let t = &s.timing;
+    doc.insert(
+        "timing".into(),
+        json!({"parse": t.parse, "derive": t.derive, "compile": t.compile, "integrate": t.integrate}),
+    );
+    if let Some(stop) = &s.stop {
+        doc.insert("stopped".into(), json!(stop));
+    }
+    Ok(Value::Object(doc))
 }

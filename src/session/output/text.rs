@@ -92,6 +92,34 @@ pub fn render(report: &Report) -> String {
         Report::Defined(what) => {
             let _ = writeln!(out, "{what}");
         }
+        Report::Simulation(s) => {
+            let ms = |x: f64| format!("{:.2} ms", 1e3 * x);
+            let _ = writeln!(
+                out,
+                "simulated t = 0 → {} with {} (rtol {:e}, atol {:e}): {} steps, {} right-hand sides, {}",
+                number(s.t),
+                s.method,
+                s.rtol,
+                s.atol,
+                s.steps,
+                s.rhs_evals,
+                ms(s.timing.integrate)
+            );
+            let state: Vec<String> = s.state.iter().map(|(n, v)| format!("{n} = {}", number(*v))).collect();
+            let _ = writeln!(out, "  final state: {}", state.join(", "));
+            if let Some(e) = &s.energy {
+                let _ = writeln!(
+                    out,
+                    "  energy: {} → {} (max relative drift {:.1e})",
+                    number(e.initial),
+                    number(e.final_),
+                    e.max_rel_drift
+                );
+            }
+        }
+        Report::Wrote { path, what } => {
+            let _ = writeln!(out, "wrote {path} ({what})");
+        }
     }
     out
 }

@@ -1,0 +1,757 @@
+//! The global search for equilibria: q' = 0 and F(q, 0) = 0.
+//!
+//! # Algorithm
+//! 1. **Box.** Angles range over one period [−π, π); other coordinates over
+//!    [−f·s, f·s] with s = [`MechanicalSystem::scale`] and f =
+//!    [`SearchOptions::range_factor`] (3 by default), unless the caller gives
+//!    a range.
+//! 2. **Starts.** A deterministic low-discrepancy set (the Kronecker
+//!    "R_d" sequence of Roberts, offset so that its first point is the centre
+//!    of the box, which is q = 0 for the default box), of
+//!    [`SearchOptions::default_starts`] points unless given.
+//! 3. **Residual scale.** F(q, 0) is evaluated at every start; the 90th
+//!    percentile of |Fₐ| over the starts scales equation a (floored at 10⁻⁶
+//!    of the largest component), so every tolerance below is relative to the
+//!    typical size of F.
+//! 4. **Newton.** Each start is refined by [`newton::solve`] on the scaled
+//!    F(q, 0) with the ∂F/∂q Jacobian (least-squares steps where it is
+//!    singular), steps capped at one coordinate scale.
+//! 5. **Verification.** A converged point is kept if its scaled residual is
+//!    below [`VERIFY_TOLERANCE`] and it lies in the box (default ranges are
+//!    widened by a quarter of their width on each side, so points that Newton
+//!    pushes to infinity are dropped; given ranges are used as they are).
+//! 6. **Deduplication.** Angles are compared modulo 2π and reported in
+//!    (−π, π]; points closer than [`DUPLICATE_TOLERANCE`] coordinate scales
+//!    are one. Coordinates within 10⁻⁹ scales of 0 (or of π for angles) are
+//!    snapped to it when the residual allows.
+//! 7. **Degenerate points and continua.** When the linearization has a zero
+//!    eigenvalue, or one small against the ω² the box implies, the scaled
+//!    Jacobian ∂F/∂q is checked for singular values below [`NULL_TOLERANCE`].
+//!    Along each such null direction Newton is restarted a tenth of a scale
+//!    away; if it settles there instead of returning, the equilibria form a
+//!    family in that direction. Such a family is reported once, as a
+//!    [`ContinuumBranch`] with a representative point (the point of the family
+//!    nearest q = 0 when the family is straight) and its tangent directions;
+//!    later points on it are dropped. Null directions without a family (an
+//!    isolated degenerate point such as the minimum of x⁴) give an ordinary
+//!    point, deduplicated with the looser [`DEGENERATE_TOLERANCE`] because
+//!    Newton converges to it only linearly. At both, the nearly-null part of
+//!    ∂F/∂q is removed before the stability analysis, so that an inexact
+//!    position cannot turn a zero stiffness into a spurious tiny frequency
+//!    (they are marginal, as linear analysis cannot decide them).
+//! 8. **Order.** Points are sorted stable first, then marginal, then
+//!    unstable, and lexicographically by coordinates within each class.
+//!
+//! The search is bounded: each start yields at most one equilibrium, so a
+//! system with more equilibria than starts (the n-link pendulum has 2ⁿ) is
+//! reported in part unless more starts are asked for. Equilibria where the
+//! mass matrix is singular (coordinate singularities) are listed apart, in
+//! [`EquilibriumSet::singular`], since their stability cannot be computed in
+//! those coordinates.
+
+use std::f64::consts::PI;
+
+use nalgebra::{DMatrix, DVector, SVD};
+
+use super::AnalysisError;
+use super::stability::{Linearization, SYMMETRY_TOLERANCE, Stability, StabilityAnalysis, analyze, linearize};
+use super::system::{MechanicalSystem, coordinate_difference, coordinate_scale, normalize_angle};
+use crate::numeric::newton::{self, NewtonOptions, NonlinearEquations};
+
+/// An equilibrium with its linear stability.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    /// The configuration (angles in (−π, π]).
+    pub q: Vec<f64>,
+    /// The stability class.
+    pub stability: Stability,
+    /// The eigenvalues (re, im) of the linearized first-order system.
+    pub eigenvalues: Vec<(f64, f64)>,
+    /// The angular frequencies of the non-growing oscillatory directions, ascending (rad/s).
+    pub frequencies: Vec<f64>,
+}
+
+/// Every equilibrium found by [`find_equilibria`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EquilibriumSet {
+    /// The isolated equilibria, stable first (see the module documentation).
+    pub points: Vec<Equilibrium>,
+    /// The families of equilibria, if any.
+    pub continuum: Option<Continuum>,
+    /// Configurations with F(q, 0) = 0 where the mass matrix is singular, so that
+    /// no stability can be computed (coordinate singularities).
+    pub singular: Vec<Vec<f64>>,
+}
+
+/// Families (continua) of equilibria.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Continuum {
+    /// The coordinates that vary along at least one branch, ascending.
+    pub free_coords: Vec<usize>,
+    /// The branches, each a connected family, stable first.
+    pub branches: Vec<ContinuumBranch>,
+}
+
+/// One family of equilibria.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuumBranch {
+    /// A representative equilibrium of the family, with its stability (marginal
+    /// at least, because moving along the family costs nothing).
+    pub representative: Equilibrium,
+    /// The coordinates that vary along this family, ascending.
+    pub free_coords: Vec<usize>,
+    /// Directions along which the family extends at the representative, in
+    /// coordinate units, each max-abs normalized; their number is the family's dimension.
+    pub tangent: Vec<Vec<f64>>,
+}
+
+/// A closed search interval for one coordinate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoordRange {
+    /// The lower end.
+    pub lo: f64,
+    /// The upper end.
+    pub hi: f64,
+}
+
+/// Settings for [`find_equilibria`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchOptions {
+    /// Explicit search ranges, by coordinate index; other coordinates use the default box.
+    pub ranges: Vec<(usize, CoordRange)>,
+    /// The number of starting points; `None` means [`SearchOptions::default_starts`].
+    pub n_starts: Option<usize>,
+    /// The default half-width of a non-angle range, in units of the coordinate's scale.
+    pub range_factor: f64,
+    /// The iteration limit of each Newton run.
+    pub max_newton_iterations: usize,
+}
+
+/// Newton's convergence tolerance on the scaled residual.
+pub const NEWTON_TOLERANCE: f64 = 1e-12;
+/// The largest scaled residual max |Fₐ(q, 0)| / scaleₐ of an accepted equilibrium.
+pub const VERIFY_TOLERANCE: f64 = 1e-8;
+/// Points closer than this (max-norm, in coordinate scales, angles modulo 2π) are one equilibrium.
+pub const DUPLICATE_TOLERANCE: f64 = 1e-7;
+/// The same for degenerate points and for membership of a continuum branch.
+pub const DEGENERATE_TOLERANCE: f64 = 1e-3;
+/// Coordinates this close (in scales) to 0, or an angle to π, are snapped to it.
+const SNAP_TOLERANCE: f64 = 1e-9;
+/// The distance (in scales) of the probes that test a null direction for a continuum.
+const PROBE_DISTANCE: f64 = 0.1;
+/// The widening of default ranges, as a fraction of their width on each side.
+const BOX_MARGIN: f64 = 0.25;
+/// Singular values of the scaled Jacobian below this (relative to the largest, or
+/// to 1) are null: the directions of a continuum or of a degenerate point.
+pub const NULL_TOLERANCE: f64 = 1e-6;
+/// An eigenvalue with |λ|² below this times the reference ω² of the search box
+/// prompts a check of the Jacobian's null space.
+const SUSPICION_RATIO: f64 = 1e-4;
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions { ranges: Vec::new(), n_starts: None, range_factor: 3.0, max_newton_iterations: 50 }
+    }
+}
+
+impl SearchOptions {
+    /// Searches coordinate `coord` over `lo..=hi` instead of its default range.
+    pub fn with_range(mut self, coord: usize, lo: f64, hi: f64) -> Self {
+        self.ranges.retain(|(c, _)| *c != coord);
+        self.ranges.push((coord, CoordRange { lo, hi }));
+        self
+    }
+
+    /// Uses `n_starts` starting points.
+    pub fn with_starts(mut self, n_starts: usize) -> Self {
+        self.n_starts = Some(n_starts);
+        self
+    }
+
+    /// The default number of starts for `n_coords` coordinates: 64 per
+    /// coordinate, but at most 20 000 / n² (a Newton run costs about n² kernel
+    /// entries per iteration, so this bounds the total work) and at least 64.
+    /// That is 64, 128, 192, 256, 320, 384, 408 for n = 1…7, then 312, 246,
+    /// 200 for n = 8, 9, 10.
+    pub fn default_starts(n_coords: usize) -> usize {
+        let budget = 20_000 / n_coords.saturating_mul(n_coords).max(1);
+        (64 * n_coords).min(budget).max(64)
+    }
+}
+
+impl EquilibriumSet {
+    /// The first stable isolated equilibrium, if any.
+    pub fn first_stable(&self) -> Option<&Equilibrium> {
+        self.points.iter().find(|e| e.stability == Stability::Stable)
+    }
+
+    /// Whether nothing at all was found.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty() && self.continuum.is_none() && self.singular.is_empty()
+    }
+}
+
+/// Finds the equilibria of `system` by a global multi-start Newton search
+/// (see the module documentation for the algorithm and its tolerances).
+pub fn find_equilibria<S: MechanicalSystem + ?Sized>(
+    system: &mut S,
+    options: &SearchOptions,
+) -> Result<EquilibriumSet, AnalysisError> {
+    let n = system.n_coords();
+    if n == 0 {
+        return Err(AnalysisError::NoCoordinates);
+    }
+    let search_box = SearchBox::new(system, options)?;
+    let n_starts = options.n_starts.unwrap_or_else(|| SearchOptions::default_starts(n)).max(1);
+    let starts: Vec<Vec<f64>> = unit_sequence(n, n_starts).iter().map(|u| search_box.point_at(u)).collect();
+    let residual_scale = residual_scale(system, &starts);
+    let mut search = Search {
+        equations: StaticForcing::new(system, residual_scale),
+        search_box,
+        newton: NewtonOptions {
+            residual_tolerance: NEWTON_TOLERANCE,
+            max_iterations: options.max_newton_iterations,
+            step_scale: Vec::new(),
+            max_step: 1.0,
+        },
+        points: Vec::new(),
+        branches: Vec::new(),
+        singular: Vec::new(),
+    };
+    search.newton.step_scale = search.search_box.coords.iter().map(|c| c.scale).collect();
+    for start in &starts {
+        search.refine_start(start)?;
+    }
+    Ok(search.finish())
+}
+
+/// The search region, one interval per coordinate.
+struct SearchBox {
+    /// The per-coordinate intervals.
+    coords: Vec<CoordBox>,
+}
+
+/// The search interval of one coordinate.
+struct CoordBox {
+    /// The lower end.
+    lo: f64,
+    /// The upper end.
+    hi: f64,
+    /// Whether the coordinate is an angle.
+    is_angle: bool,
+    /// The coordinate's natural size (1 for angles).
+    scale: f64,
+    /// Whether the caller gave the range (then results are confined to it).
+    given: bool,
+}
+
+impl SearchBox {
+    /// Builds the box from the defaults and the caller's ranges.
+    fn new<S: MechanicalSystem + ?Sized>(system: &S, options: &SearchOptions) -> Result<Self, AnalysisError> {
+        let n = system.n_coords();
+        let factor =
+            if options.range_factor.is_finite() && options.range_factor > 0.0 { options.range_factor } else { 3.0 };
+        let mut coords: Vec<CoordBox> = (0..n)
+            .map(|a| {
+                let is_angle = system.is_angle(a);
+                let scale = coordinate_scale(system, a);
+                let (lo, hi) = if is_angle { (-PI, PI) } else { (-factor * scale, factor * scale) };
+                CoordBox { lo, hi, is_angle, scale, given: false }
+            })
+            .collect();
+        for &(coord, range) in &options.ranges {
+            let Some(entry) = coords.get_mut(coord) else {
+                return Err(AnalysisError::UnknownCoordinate { coord, n_coords: n });
+            };
+            if !(range.lo.is_finite() && range.hi.is_finite() && range.lo < range.hi) {
+                return Err(AnalysisError::InvalidRange { coord, lo: range.lo, hi: range.hi });
+            }
+            entry.lo = range.lo;
+            entry.hi = range.hi;
+            entry.given = true;
+        }
+        Ok(SearchBox { coords })
+    }
+
+    /// Maps a point of the unit cube into the box.
+    fn point_at(&self, u: &[f64]) -> Vec<f64> {
+        self.coords.iter().zip(u).map(|(c, &t)| c.lo + t * (c.hi - c.lo)).collect()
+    }
+
+    /// Whether a (normalized) converged point is acceptable.
+    fn accepts(&self, q: &[f64]) -> bool {
+        self.coords.iter().zip(q).all(|(c, &x)| {
+            let width = c.hi - c.lo;
+            if c.is_angle && !c.given {
+                return true;
+            }
+            let margin = if c.given { 1e-9 * width } else { BOX_MARGIN * width };
+            if c.is_angle {
+                // Some representative x + 2πk must lie in the range.
+                let shifted = c.lo - margin + (x - (c.lo - margin)).rem_euclid(2.0 * PI);
+                shifted <= c.hi + margin
+            } else {
+                x >= c.lo - margin && x <= c.hi + margin
+            }
+        })
+    }
+
+    /// The max-norm distance of two points in coordinate scales, angles modulo 2π.
+    fn distance(&self, p: &[f64], q: &[f64]) -> f64 {
+        self.coords
+            .iter()
+            .zip(p.iter().zip(q))
+            .fold(0.0_f64, |acc, (c, (&a, &b))| acc.max((coordinate_difference(a, b, c.is_angle) / c.scale).abs()))
+    }
+
+    /// (p − q) in coordinate scales, angle differences wrapped into (−π, π].
+    fn scaled_difference(&self, p: &[f64], q: &[f64]) -> Vec<f64> {
+        self.coords
+            .iter()
+            .zip(p.iter().zip(q))
+            .map(|(c, (&a, &b))| coordinate_difference(a, b, c.is_angle) / c.scale)
+            .collect()
+    }
+
+    /// Normalizes angles into (−π, π].
+    fn normalize(&self, q: &mut [f64]) {
+        for (c, x) in self.coords.iter().zip(q.iter_mut()) {
+            if c.is_angle {
+                *x = normalize_angle(*x);
+            }
+            if *x == 0.0 {
+                // This turns −0.0 into +0.0.
+                *x = 0.0;
+            }
+        }
+    }
+}
+
+/// F(q, 0) with equation a divided by its residual scale, as a Newton system in q.
+struct StaticForcing<'s, S: ?Sized> {
+    /// The system.
+    system: &'s mut S,
+    /// The scale of each equation.
+    residual_scale: Vec<f64>,
+    /// Zero velocities.
+    zero_velocity: Vec<f64>,
+    /// Scratch for ∂F/∂q'.
+    dfdqd: Vec<f64>,
+}
+
+impl<'s, S: MechanicalSystem + ?Sized> StaticForcing<'s, S> {
+    /// Wraps `system` with the given equation scales.
+    fn new(system: &'s mut S, residual_scale: Vec<f64>) -> Self {
+        let n = residual_scale.len();
+        StaticForcing { system, residual_scale, zero_velocity: vec![0.0; n], dfdqd: vec![0.0; n * n] }
+    }
+
+    /// max |Fₐ(q, 0)| / scaleₐ, or infinity when F is not finite.
+    fn scaled_residual(&mut self, q: &[f64]) -> f64 {
+        let mut out = vec![0.0; q.len()];
+        self.residual(q, &mut out);
+        out.iter().fold(0.0_f64, |acc, r| if r.is_finite() { acc.max(r.abs()) } else { f64::INFINITY })
+    }
+}
+
+impl<S: MechanicalSystem + ?Sized> NonlinearEquations for StaticForcing<'_, S> {
+    fn dim(&self) -> usize {
+        self.residual_scale.len()
+    }
+
+    fn residual(&mut self, x: &[f64], out: &mut [f64]) {
+        self.system.forcing(x, &self.zero_velocity, out);
+        for (r, s) in out.iter_mut().zip(&self.residual_scale) {
+            *r /= s;
+        }
+    }
+
+    fn jacobian(&mut self, x: &[f64], out: &mut [f64]) {
+        let n = self.residual_scale.len();
+        self.system.forcing_jacobians(x, &self.zero_velocity, out, &mut self.dfdqd);
+        for (a, row) in out.chunks_mut(n).enumerate() {
+            for entry in row {
+                *entry /= self.residual_scale[a];
+            }
+        }
+    }
+}
+
+/// The state of one search.
+struct Search<'s, S: ?Sized> {
+    /// The scaled static equations (which own the borrow of the system).
+    equations: StaticForcing<'s, S>,
+    /// The search region.
+    search_box: SearchBox,
+    /// Newton settings.
+    newton: NewtonOptions,
+    /// Isolated equilibria found so far.
+    points: Vec<Candidate>,
+    /// Continuum branches found so far.
+    branches: Vec<Branch>,
+    /// Equilibria with a singular mass matrix.
+    singular: Vec<Vec<f64>>,
+}
+
+/// An isolated equilibrium found by the search.
+struct Candidate {
+    /// The configuration.
+    q: Vec<f64>,
+    /// Its linear stability.
+    analysis: StabilityAnalysis,
+    /// Whether its linearization has a zero eigenvalue.
+    degenerate: bool,
+}
+
+/// The nearly-null part of the scaled Jacobian at an equilibrium.
+struct NullStructure {
+    /// Orthonormal null directions, in coordinate scales.
+    directions: Vec<DVector<f64>>,
+    /// The nearly-null part of ∂F/∂q, in the system's units.
+    correction: DMatrix<f64>,
+}
+
+/// A continuum branch found by the search.
+struct Branch {
+    /// The representative configuration.
+    q: Vec<f64>,
+    /// Its linear stability.
+    analysis: StabilityAnalysis,
+    /// Orthonormal tangent directions in coordinate scales.
+    tangent: Vec<DVector<f64>>,
+}
+
+impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
+    /// Runs Newton from one start and records what it converges to.
+    fn refine_start(&mut self, start: &[f64]) -> Result<(), AnalysisError> {
+        let Some(mut q) = self.converge(start) else { return Ok(()) };
+        if self.branches.iter().any(|b| self.on_branch(b, &q)) {
+            return Ok(());
+        }
+        let duplicate = self.points.iter().any(|p| {
+            let tolerance = if p.degenerate { DEGENERATE_TOLERANCE } else { DUPLICATE_TOLERANCE };
+            self.search_box.distance(&p.q, &q) <= tolerance
+        }) || self.singular.iter().any(|p| self.search_box.distance(p, &q) <= DUPLICATE_TOLERANCE);
+        if duplicate {
+            return Ok(());
+        }
+        self.snap(&mut q, SNAP_TOLERANCE);
+        let Some((linearization, analysis)) = self.analyze_at(&q)? else { return Ok(()) };
+        if !self.possibly_degenerate(&linearization, &analysis) {
+            self.points.push(Candidate { q, analysis, degenerate: false });
+            return Ok(());
+        }
+        let Some(null) = self.null_structure(&q) else {
+            self.points.push(Candidate { q, analysis, degenerate: false });
+            return Ok(());
+        };
+        if let Some(branch) = self.probe_continuum(&q, &null)? {
+            self.branches.push(branch);
+            return Ok(());
+        }
+        // An isolated degenerate point: Newton converges to it only linearly, so it is
+        // less accurate, and its nearly-null stiffness is set to exactly zero.
+        self.snap(&mut q, DEGENERATE_TOLERANCE);
+        if let Some(analysis) = self.degenerate_analysis(&q)? {
+            self.points.push(Candidate { q, analysis, degenerate: true });
+        }
+        Ok(())
+    }
+
+    /// Newton from `start`; the normalized, verified solution inside the box, if any.
+    fn converge(&mut self, start: &[f64]) -> Option<Vec<f64>> {
+        let solution = newton::solve(&mut self.equations, start, &self.newton).ok()?;
+        let mut q = solution.x;
+        self.search_box.normalize(&mut q);
+        let verified = self.equations.scaled_residual(&q) <= VERIFY_TOLERANCE;
+        (verified && self.search_box.accepts(&q)).then_some(q)
+    }
+
+    /// Linearizes and analyzes at `q`; `None` (and a note in `singular`) when M is singular there.
+    fn analyze_at(&mut self, q: &[f64]) -> Result<Option<(Linearization, StabilityAnalysis)>, AnalysisError> {
+        let linearization = linearize(&mut *self.equations.system, q)?;
+        self.analyze_linearization(linearization)
+    }
+
+    /// Analyzes a linearization; `None` (and a note in `singular`) when its M is singular.
+    fn analyze_linearization(
+        &mut self,
+        linearization: Linearization,
+    ) -> Result<Option<(Linearization, StabilityAnalysis)>, AnalysisError> {
+        match analyze(&linearization) {
+            Ok(analysis) => Ok(Some((linearization, analysis))),
+            Err(AnalysisError::MassMatrixNotPositiveDefinite { .. }) => {
+                self.singular.push(linearization.q);
+                Ok(None)
+            }
+            Err(other) => Err(other),
+        }
+    }
+
+    /// Whether ∂F/∂q may be singular at this equilibrium: a zero eigenvalue, or an
+    /// eigenvalue with |λ|² below [`SUSPICION_RATIO`] times the reference
+    /// λ_ref = maxₐ scale(Fₐ) / (scale(qₐ) Mₐₐ), the size of ω² the search box implies.
+    fn possibly_degenerate(&self, linearization: &Linearization, analysis: &StabilityAnalysis) -> bool {
+        if analysis.zero_eigenvalues > 0 {
+            return true;
+        }
+        let reference = (0..linearization.q.len()).fold(0.0_f64, |acc, a| {
+            let mass = linearization.mass[(a, a)].abs();
+            let coordinate = self.search_box.coords[a].scale;
+            if mass > 0.0 { acc.max(self.equations.residual_scale[a] / (coordinate * mass)) } else { acc }
+        });
+        let smallest = analysis.eigenvalues.iter().fold(f64::INFINITY, |acc, &(re, im)| acc.min(re * re + im * im));
+        smallest <= SUSPICION_RATIO * reference
+    }
+
+    /// The nearly-null structure of the scaled Jacobian at `q`, if it has singular
+    /// values below [`NULL_TOLERANCE`] (relative to its largest, or to 1).
+    fn null_structure(&mut self, q: &[f64]) -> Option<NullStructure> {
+        let n = q.len();
+        let mut jacobian = vec![0.0; n * n];
+        self.equations.jacobian(q, &mut jacobian);
+        if jacobian.iter().any(|j| !j.is_finite()) {
+            return None;
+        }
+        // The Jacobian of the scaled equations in scaled coordinates.
+        let scales: Vec<f64> = self.search_box.coords.iter().map(|c| c.scale).collect();
+        let scaled = DMatrix::from_fn(n, n, |a, b| jacobian[a * n + b] * scales[b]);
+        let svd = SVD::try_new(scaled, true, true, f64::EPSILON, 200 + 60 * n)?;
+        let (u, v_t) = (svd.u?, svd.v_t?);
+        let largest = svd.singular_values.iter().fold(0.0_f64, |acc, &s| acc.max(s));
+        let threshold = NULL_TOLERANCE * largest.max(1.0);
+        let mut null = NullStructure { directions: Vec::new(), correction: DMatrix::zeros(n, n) };
+        for j in (0..n).filter(|&j| svd.singular_values[j] <= threshold) {
+            let sigma = svd.singular_values[j];
+            null.directions.push(v_t.row(j).transpose());
+            // Undo the scaling: ∂Fₐ/∂q_b = J̃ₐ_b · scale(Fₐ) / scale(q_b).
+            for a in 0..n {
+                for b in 0..n {
+                    null.correction[(a, b)] +=
+                        sigma * u[(a, j)] * v_t[(j, b)] * self.equations.residual_scale[a] / scales[b];
+                }
+            }
+        }
+        (!null.directions.is_empty()).then_some(null)
+    }
+
+    /// The stability at a degenerate equilibrium, with the nearly-null part of ∂F/∂q
+    /// removed (so that round-off-sized stiffness counts as exactly zero).
+    fn degenerate_analysis(&mut self, q: &[f64]) -> Result<Option<StabilityAnalysis>, AnalysisError> {
+        let mut linearization = linearize(&mut *self.equations.system, q)?;
+        if let Some(null) = self.null_structure(q) {
+            let k_max = linearization.stiffness.amax();
+            let symmetric =
+                (&linearization.stiffness - linearization.stiffness.transpose()).amax() <= SYMMETRY_TOLERANCE * k_max;
+            // K = −∂F/∂q, so removing part of ∂F/∂q adds it to K.
+            linearization.stiffness += &null.correction;
+            if symmetric {
+                linearization.stiffness = (&linearization.stiffness + linearization.stiffness.transpose()) * 0.5;
+            }
+        }
+        Ok(self.analyze_linearization(linearization)?.map(|(_, analysis)| analysis))
+    }
+
+    /// Snaps coordinates within `tolerance` scales of 0 (or an angle of π) onto it,
+    /// keeping the snap only if the residual stays verified: all at once when
+    /// that works, otherwise one coordinate at a time.
+    fn snap(&mut self, q: &mut [f64], tolerance: f64) {
+        let mut snaps: Vec<(usize, f64)> = Vec::new();
+        for (a, c) in self.search_box.coords.iter().enumerate() {
+            let targets: &[f64] = if c.is_angle { &[0.0, PI] } else { &[0.0] };
+            for &target in targets {
+                let offset = coordinate_difference(q[a], target, c.is_angle) / c.scale;
+                if q[a] != target && offset.abs() <= tolerance {
+                    snaps.push((a, target));
+                }
+            }
+        }
+        if snaps.is_empty() {
+            return;
+        }
+        let original = q.to_vec();
+        for &(a, target) in &snaps {
+            q[a] = target;
+        }
+        if self.equations.scaled_residual(q) <= VERIFY_TOLERANCE {
+            return;
+        }
+        q.copy_from_slice(&original);
+        for &(a, target) in &snaps {
+            let old = q[a];
+            q[a] = target;
+            if self.equations.scaled_residual(q) > VERIFY_TOLERANCE {
+                q[a] = old;
+            }
+        }
+    }
+
+    /// Whether `q` lies on `branch` (its offset across the branch is within the degenerate tolerance).
+    fn on_branch(&self, branch: &Branch, q: &[f64]) -> bool {
+        let mut delta = DVector::from_vec(self.search_box.scaled_difference(q, &branch.q));
+        for t in &branch.tangent {
+            let along = t.dot(&delta);
+            delta -= t * along;
+        }
+        delta.amax() <= DEGENERATE_TOLERANCE
+    }
+
+    /// Tests the null directions of ∂F/∂q at `q` for a family of equilibria.
+    fn probe_continuum(&mut self, q: &[f64], null: &NullStructure) -> Result<Option<Branch>, AnalysisError> {
+        let n = q.len();
+        let scales: Vec<f64> = self.search_box.coords.iter().map(|c| c.scale).collect();
+        let mut tangent: Vec<DVector<f64>> = Vec::new();
+        for direction in &null.directions {
+            let probe: Vec<f64> = (0..n).map(|a| q[a] + PROBE_DISTANCE * direction[a] * scales[a]).collect();
+            let Ok(solution) = newton::solve(&mut self.equations, &probe, &self.newton) else { continue };
+            let mut moved = DVector::from_vec(self.search_box.scaled_difference(&solution.x, q));
+            if moved.norm() < 0.5 * PROBE_DISTANCE {
+                continue;
+            }
+            moved /= moved.norm();
+            for t in &tangent {
+                let along = t.dot(&moved);
+                moved -= t * along;
+            }
+            if moved.norm() >= 0.3 {
+                let unit = &moved / moved.norm();
+                tangent.push(unit);
+            }
+        }
+        if tangent.is_empty() {
+            return Ok(None);
+        }
+        // The point of a straight family nearest the origin (angles as their normalized values).
+        let mut scaled_q = DVector::from_fn(n, |a, _| {
+            let c = &self.search_box.coords[a];
+            (if c.is_angle { normalize_angle(q[a]) } else { q[a] }) / c.scale
+        });
+        for t in &tangent {
+            let along = t.dot(&scaled_q);
+            scaled_q -= t * along;
+        }
+        let mut representative: Vec<f64> = (0..n).map(|a| scaled_q[a] * scales[a]).collect();
+        self.search_box.normalize(&mut representative);
+        self.snap(&mut representative, SNAP_TOLERANCE);
+        if self.equations.scaled_residual(&representative) > VERIFY_TOLERANCE {
+            representative = q.to_vec();
+        }
+        let Some(analysis) = self.degenerate_analysis(&representative)? else { return Ok(None) };
+        Ok(Some(Branch { q: representative, analysis, tangent }))
+    }
+
+    /// Sorts and packages the results.
+    fn finish(self) -> EquilibriumSet {
+        let Search { mut points, mut branches, mut singular, search_box, .. } = self;
+        points.sort_by(|a, b| order(&a.q, a.analysis.stability, &b.q, b.analysis.stability));
+        branches.sort_by(|a, b| order(&a.q, a.analysis.stability, &b.q, b.analysis.stability));
+        singular.sort_by(|a, b| lexicographic(a, b));
+        let continuum = (!branches.is_empty()).then(|| {
+            let branches: Vec<ContinuumBranch> = branches
+                .into_iter()
+                .map(|b| {
+                    let free_coords: Vec<usize> =
+                        (0..b.q.len()).filter(|&a| b.tangent.iter().map(|t| t[a] * t[a]).sum::<f64>() > 1e-6).collect();
+                    let tangent = b
+                        .tangent
+                        .iter()
+                        .map(|t| {
+                            let v: Vec<f64> = (0..t.len()).map(|a| t[a] * search_box.coords[a].scale).collect();
+                            let largest = v.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
+                            let lead = v.iter().position(|x| x.abs() >= (1.0 - 1e-9) * largest).unwrap_or(0);
+                            let pivot = v.get(lead).copied().filter(|p| *p != 0.0).unwrap_or(1.0);
+                            v.iter().map(|x| x / pivot).collect()
+                        })
+                        .collect();
+                    ContinuumBranch { representative: equilibrium(b.q, b.analysis), free_coords, tangent }
+                })
+                .collect();
+            let mut free_coords: Vec<usize> = branches.iter().flat_map(|b| b.free_coords.iter().copied()).collect();
+            free_coords.sort_unstable();
+            free_coords.dedup();
+            Continuum { free_coords, branches }
+        });
+        EquilibriumSet {
+            points: points.into_iter().map(|c| equilibrium(c.q, c.analysis)).collect(),
+            continuum,
+            singular,
+        }
+    }
+}
+
+/// Packages a configuration and its analysis.
+fn equilibrium(q: Vec<f64>, analysis: StabilityAnalysis) -> Equilibrium {
+    Equilibrium {
+        q,
+        stability: analysis.stability,
+        eigenvalues: analysis.eigenvalues,
+        frequencies: analysis.frequencies,
+    }
+}
+
+/// Stable before marginal before unstable, then lexicographic by coordinates.
+fn order(p: &[f64], p_stability: Stability, q: &[f64], q_stability: Stability) -> std::cmp::Ordering {
+    p_stability.cmp(&q_stability).then_with(|| lexicographic(p, q))
+}
+
+/// Lexicographic order of coordinate vectors.
+fn lexicographic(p: &[f64], q: &[f64]) -> std::cmp::Ordering {
+    p.iter().zip(q).map(|(a, b)| a.total_cmp(b)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+}
+
+/// The scale of each equation: the 90th percentile of |Fₐ(q, 0)| over the
+/// starts (the largest value when that percentile is 0), floored at 10⁻⁶ of
+/// the largest component's scale, or 1 when F vanishes at every start. A
+/// percentile rather than the maximum keeps a force that is singular somewhere
+/// in the box (1/r² near a point mass) from inflating every tolerance.
+fn residual_scale<S: MechanicalSystem + ?Sized>(system: &mut S, starts: &[Vec<f64>]) -> Vec<f64> {
+    let n = system.n_coords();
+    let zero_velocity = vec![0.0; n];
+    let mut out = vec![0.0; n];
+    let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(starts.len()); n];
+    for start in starts {
+        system.forcing(start, &zero_velocity, &mut out);
+        if out.iter().all(|f| f.is_finite()) {
+            for (column, f) in samples.iter_mut().zip(&out) {
+                column.push(f.abs());
+            }
+        }
+    }
+    let scale: Vec<f64> = samples
+        .iter_mut()
+        .map(|column| {
+            column.sort_by(f64::total_cmp);
+            let largest = column.last().copied().unwrap_or(0.0);
+            let percentile = column.get((column.len() * 9) / 10).copied().unwrap_or(largest);
+            if percentile > 0.0 { percentile } else { largest }
+        })
+        .collect();
+    let largest = scale.iter().fold(0.0_f64, |acc, &s| acc.max(s));
+    if largest == 0.0 {
+        return vec![1.0; n];
+    }
+    scale.iter().map(|&s| s.max(1e-6 * largest)).collect()
+}
+
+/// The first `count` points of the R_d low-discrepancy sequence in [0, 1)ⁿ,
+/// offset so that the first point is the centre (½, …, ½).
+fn unit_sequence(n: usize, count: usize) -> Vec<Vec<f64>> {
+    // φ_n is the positive root of x^{n+1} = x + 1 (the golden ratio for n = 1).
+    let mut phi = 2.0_f64;
+    for _ in 0..60 {
+        let mut power = 1.0;
+        for _ in 0..n {
+            power *= phi;
+        }
+        let value = power * phi - phi - 1.0;
+        let slope = (n as f64 + 1.0) * power - 1.0;
+        phi -= value / slope;
+    }
+    let mut alpha = Vec::with_capacity(n);
+    let mut a = 1.0;
+    for _ in 0..n {
+        a /= phi;
+        alpha.push(a);
+    }
+    (0..count).map(|k| alpha.iter().map(|&al| (0.5 + k as f64 * al).fract()).collect()).collect()
+}

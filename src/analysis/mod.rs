@@ -1,0 +1,100 @@
+//! Analyses of a compiled mechanical system M(q) q'' = F(q, q'): equilibria,
+//! their linear stability, and normal modes.
+//!
+//! The analyses see the system only through the [`MechanicalSystem`] trait
+//! (mass matrix, forcing, forcing Jacobians, which coordinates are angles, and
+//! a length scale per coordinate), which the JIT-compiled kernels implement and
+//! which tests implement by hand. The pipeline is:
+//! - [`find_equilibria`]: multi-start Newton search for F(q, 0) = 0 →
+//!   [`EquilibriumSet`] (isolated points, plus a [`Continuum`] when the
+//!   equilibria form a family);
+//! - [`linearize`] and [`analyze`]: K = −∂F/∂q, C = −∂F/∂q' and M at an
+//!   equilibrium → [`StabilityAnalysis`] (eigenvalues, [`Stability`],
+//!   frequencies);
+//! - [`normal_modes`]: → [`NormalModes`] (frequencies and shapes).
+//!
+//! Errors are [`AnalysisError`]; nothing here panics on user input.
+
+pub mod equilibria;
+pub mod modes;
+pub mod stability;
+pub mod system;
+
+#[cfg(test)]
+mod tests;
+
+pub use equilibria::{
+    Continuum, ContinuumBranch, CoordRange, Equilibrium, EquilibriumSet, SearchOptions, find_equilibria,
+};
+pub use modes::{Mode, ModeKind, NormalModes, RealMode, normal_modes, normal_modes_of};
+pub use stability::{LinearMethod, Linearization, Stability, StabilityAnalysis, analyze, linearize};
+pub use system::MechanicalSystem;
+
+use crate::numeric::eigen::EigenError;
+
+/// Why an analysis could not be carried out.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// The system has no coordinates.
+    #[error("the system has no coordinates")]
+    NoCoordinates,
+    /// A configuration has the wrong number of coordinates.
+    #[error("expected {expected} coordinates, found {found}")]
+    WrongLength {
+        /// The number of coordinates of the system.
+        expected: usize,
+        /// The number that was given.
+        found: usize,
+    },
+    /// A search range names a coordinate the system does not have.
+    #[error("search range for coordinate {coord}, but the system has {n_coords} coordinates")]
+    UnknownCoordinate {
+        /// The coordinate index given.
+        coord: usize,
+        /// The number of coordinates of the system.
+        n_coords: usize,
+    },
+    /// A search range is empty or not finite.
+    #[error("search range {lo}..{hi} for coordinate {coord} is empty or not finite")]
+    InvalidRange {
+        /// The coordinate index.
+        coord: usize,
+        /// The lower end given.
+        lo: f64,
+        /// The upper end given.
+        hi: f64,
+    },
+    /// A configuration given to an analysis has a NaN or infinite coordinate.
+    #[error("the configuration q = {q:?} is not finite")]
+    NonFiniteConfiguration {
+        /// The configuration.
+        q: Vec<f64>,
+    },
+    /// A kernel returned NaN or an infinity.
+    #[error("the {kernel} is not finite at q = {q:?}")]
+    NonFinite {
+        /// Which kernel: "mass matrix", "forcing" or "forcing Jacobians".
+        kernel: &'static str,
+        /// The configuration at which it was evaluated.
+        q: Vec<f64>,
+    },
+    /// The mass matrix is not positive definite at a configuration.
+    #[error("the mass matrix is not positive definite at q = {q:?}")]
+    MassMatrixNotPositiveDefinite {
+        /// The configuration.
+        q: Vec<f64>,
+    },
+    /// Normal modes were asked for about a configuration that is not an equilibrium.
+    #[error("q = {q:?} is not an equilibrium (residual {residual:e}, tolerance {tolerance:e})")]
+    NotAnEquilibrium {
+        /// The configuration.
+        q: Vec<f64>,
+        /// max |Fₐ(q, 0)|.
+        residual: f64,
+        /// The largest residual accepted there.
+        tolerance: f64,
+    },
+    /// An eigenvalue computation failed for a reason other than the mass matrix.
+    #[error("eigenvalue computation failed: {0}")]
+    Eigen(#[from] EigenError),
+}

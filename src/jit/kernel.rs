@@ -1,0 +1,111 @@
+//! Safe handles to compiled kernels; the crate's only `unsafe` transmute.
+
+use std::fmt;
+use std::sync::{Arc, Mutex};
+
+use super::KernelSpec;
+use super::abi::KernelFn;
+use super::module::{CodeMemory, FinalizedCode};
+
+/// One compiled kernel: `out[i] = outputs[i](vars, params)`.
+///
+/// Cloning is cheap and shares the machine code, which stays valid as long
+/// as any clone (or the [`super::Compiled`] it came from) is alive.
+///
+/// `Kernel` is `Send` and `Sync`: the generated code keeps no state, reads
+/// only `vars` and `params`, writes only `out` (exclusively borrowed for the
+/// call), and calls only the pure functions of `symbolic::func`, so any
+/// number of threads may call one kernel at once.
+#[derive(Clone)]
+pub struct Kernel {
+    name: Arc<str>,
+    function: KernelFn,
+    n_vars: usize,
+    n_params: usize,
+    n_outputs: usize,
+    /// Keeps `function` alive. The `Mutex` is never locked: it only makes
+    /// the owner `Sync` (a `Mutex<T>` is `Sync` for any `T: Send`) without
+    /// an `unsafe impl`.
+    _code: Arc<Mutex<CodeMemory>>,
+}
+
+impl Kernel {
+    /// Computes every output: `out[i]` is the value of the kernel's output
+    /// `i` with `vars[j]` the value of its `j`-th variable and `params[k]` of
+    /// its `k`-th parameter. Allocates nothing.
+    ///
+    /// # Panics
+    ///
+    /// If a slice's length differs from [`Kernel::n_vars`],
+    /// [`Kernel::n_params`] or [`Kernel::n_outputs`].
+    pub fn call(&self, vars: &[f64], params: &[f64], out: &mut [f64]) {
+        assert_eq!(vars.len(), self.n_vars, "kernel `{}`: wrong number of vars", self.name);
+        assert_eq!(params.len(), self.n_params, "kernel `{}`: wrong number of params", self.name);
+        assert_eq!(out.len(), self.n_outputs, "kernel `{}`: wrong number of outputs", self.name);
+        // SAFETY: `function` was compiled with the signature of `KernelFn`
+        // and is alive (`_code`). It reads slots `0..n_vars` of `vars` and
+        // `0..n_params` of `params` and writes slots `0..n_outputs` of `out`
+        // (`abi` module docs), all in bounds by the asserts above; `out` is
+        // borrowed exclusively, so it aliases neither input.
+        unsafe { (self.function)(vars.as_ptr(), params.as_ptr(), out.as_mut_ptr()) }
+    }
+
+    /// The name given in the [`KernelSpec`].
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of variables (`vars.len()` of [`Kernel::call`]).
+    pub fn n_vars(&self) -> usize {
+        self.n_vars
+    }
+
+    /// Number of parameters (`params.len()` of [`Kernel::call`]).
+    pub fn n_params(&self) -> usize {
+        self.n_params
+    }
+
+    /// Number of outputs (`out.len()` of [`Kernel::call`]).
+    pub fn n_outputs(&self) -> usize {
+        self.n_outputs
+    }
+}
+
+impl fmt::Debug for Kernel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Kernel")
+            .field("name", &self.name)
+            .field("n_vars", &self.n_vars)
+            .field("n_params", &self.n_params)
+            .field("n_outputs", &self.n_outputs)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Wraps the kernels of a finalized module, `specs[i]` describing the `i`-th
+/// kernel defined in it.
+pub(super) fn kernels_of(code: FinalizedCode, specs: &[KernelSpec<'_>]) -> Vec<Kernel> {
+    let (memory, addresses) = code.into_parts();
+    assert_eq!(addresses.len(), specs.len(), "one finalized kernel per spec");
+    let memory = Arc::new(Mutex::new(memory));
+    specs
+        .iter()
+        .zip(addresses)
+        .map(|(spec, address)| {
+            assert!(!address.is_null(), "kernel `{}` has no address", spec.name);
+            // SAFETY: by the invariant of `FinalizedCode`, `address` is the
+            // entry of a finalized function with `KernelFn`'s signature (three
+            // pointers in, nothing out, the C calling convention) inside
+            // `memory`, which the returned `Kernel` keeps alive.
+            let function = unsafe { std::mem::transmute::<*const u8, KernelFn>(address) };
+            Kernel {
+                name: Arc::from(spec.name),
+                function,
+                n_vars: spec.vars.len(),
+                n_params: spec.params.len(),
+                n_outputs: spec.outputs.len(),
+                _code: Arc::clone(&memory),
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,110 @@
+//! The JIT stage: expression DAGs → native kernels, via Cranelift.
+//!
+//! A kernel is a list of output expressions over two flat `f64` buffers of
+//! inputs, `vars` (state, time, …) and `params`; calling it writes every
+//! output to a third buffer (layout in `abi`). [`compile`] builds several
+//! kernels into one Cranelift module, finalized together, and returns them
+//! as safe [`Kernel`] handles.
+//!
+//! Guarantees:
+//! - each kernel computes exactly what `symbolic::eval::eval_many` computes
+//!   for its outputs, bit for bit (NaN payloads aside), because both follow
+//!   the rules of `symbolic::eval` and call the same functions of
+//!   `symbolic::func`;
+//! - each node reachable from a kernel's outputs is computed once per call,
+//!   and a call allocates nothing;
+//! - a symbol that is neither a variable nor a parameter of its kernel is a
+//!   [`JitError::UnboundSymbol`], found before any code is generated;
+//! - code generation walks the DAG with a loop, never recursively, so size
+//!   is limited by memory and compile time only.
+//!
+//! Layout: `module` sets Cranelift up and owns the module, `emit` lowers one
+//! kernel's DAG to IR, `abi` fixes the buffers and the machine signature,
+//! `kernel` wraps the finalized code, `error` says what can fail.
+
+mod abi;
+mod emit;
+mod error;
+mod kernel;
+mod module;
+#[cfg(test)]
+mod tests;
+
+pub use error::JitError;
+pub use kernel::Kernel;
+
+use crate::symbolic::arena::ExprArena;
+use crate::symbolic::node::ExprId;
+use crate::symbolic::symbol::SymbolId;
+use emit::KernelPlan;
+use module::Jit;
+
+/// One kernel to compile: `out[i]` is the value of `outputs[i]`, with slot
+/// `j` of `vars` holding the value of symbol `vars[j]` and slot `k` of
+/// `params` the value of `params[k]`.
+#[derive(Clone, Copy, Debug)]
+pub struct KernelSpec<'a> {
+    /// A name for messages and debugging (need not be unique).
+    pub name: &'a str,
+    /// The symbols read from the `vars` buffer, by slot.
+    pub vars: &'a [SymbolId],
+    /// The symbols read from the `params` buffer, by slot.
+    pub params: &'a [SymbolId],
+    /// The expressions written to `out`, by slot (may repeat, may be empty).
+    pub outputs: &'a [ExprId],
+}
+
+/// Compiles `specs` into one module; kernel `i` of the result is `specs[i]`.
+///
+/// Every spec is checked before any code is generated, so an unbound or
+/// repeated input symbol is reported without compiling anything.
+///
+/// # Errors
+///
+/// [`JitError::UnboundSymbol`] and [`JitError::DuplicateInput`] for a spec
+/// whose inputs do not match its outputs, [`JitError::UnsupportedHost`] on a
+/// machine Cranelift cannot target, and [`JitError::Codegen`] or
+/// [`JitError::Internal`] for bugs in mech.
+pub fn compile(arena: &ExprArena, specs: &[KernelSpec<'_>]) -> Result<Compiled, JitError> {
+    let plans = specs.iter().map(|spec| KernelPlan::new(arena, spec)).collect::<Result<Vec<_>, _>>()?;
+    let mut jit = Jit::new()?;
+    for (spec, plan) in specs.iter().zip(&plans) {
+        jit.define_kernel(arena, spec, plan)?;
+    }
+    let code = jit.finalize()?;
+    Ok(Compiled { kernels: kernel::kernels_of(code, specs) })
+}
+
+/// The kernels of one [`compile`] call. They share one block of machine
+/// code, freed when the `Compiled` and every [`Kernel`] cloned from it are
+/// dropped.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    kernels: Vec<Kernel>,
+}
+
+impl Compiled {
+    /// The kernel compiled from `specs[i]`.
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not less than [`Compiled::len`].
+    pub fn kernel(&self, i: usize) -> &Kernel {
+        &self.kernels[i]
+    }
+
+    /// All kernels, in the order of the specs.
+    pub fn kernels(&self) -> &[Kernel] {
+        &self.kernels
+    }
+
+    /// Number of kernels.
+    pub fn len(&self) -> usize {
+        self.kernels.len()
+    }
+
+    /// True when compiled from no specs.
+    pub fn is_empty(&self) -> bool {
+        self.kernels.is_empty()
+    }
+}

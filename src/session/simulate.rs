@@ -1,0 +1,300 @@
+//! `simulate` and `export`: compile on first use, integrate from the
+//! initial state, keep the trajectory (also when the run fails), write CSV.
+
+use std::io::{IsTerminal, Write};
+use std::time::{Duration, Instant};
+
+use crate::numeric::ode::{Method, Options, StopReason};
+use crate::simulation::{CompiledSystem, MechanicalRhs, Simulation, simulate};
+use crate::syntax::ast::{self, Command, Expr};
+use crate::syntax::diagnostic::Diagnostic;
+
+use super::Session;
+use super::report::{Report, SimReport, Timing};
+
+/// Integration settings of one run, as given or defaulted.
+#[derive(Clone, Debug)]
+pub struct RunSettings {
+    /// Final time.
+    pub t_end: f64,
+    /// Output sampling interval.
+    pub dt: Option<f64>,
+    /// Integrator.
+    pub method: Method,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+}
+
+/// The integrator for a method named in the language.
+pub fn method_of(m: ast::Method) -> Method {
+    match m {
+        ast::Method::Dop853 => Method::Dop853,
+        ast::Method::Rk45 => Method::Dopri5,
+        ast::Method::Rk4 => Method::Rk4,
+        ast::Method::Verlet => Method::Verlet,
+        ast::Method::Gauss4 => Method::Gauss4,
+    }
+}
+
+impl Session {
+    /// Evaluates a constant command argument (`simulate 10`, `dt 0.01`).
+    pub(crate) fn constant(&mut self, e: &Expr, what: &str) -> Result<f64, Diagnostic> {
+        let params = self.parameter_values();
+        let system = self.system_mut().ok_or_else(|| Diagnostic::error(e.span, "no model is loaded"))?;
+        let v = system.model.lower_expression(e).map_err(|err| err.to_diagnostic())?;
+        let s = v.as_scalar().ok_or_else(|| Diagnostic::error(e.span, format!("{what} must be a number")))?;
+        let x = system.model.eval_constant(s, &params);
+        if !x.is_finite() {
+            return Err(Diagnostic::error(e.span, format!("{what} must be a finite constant")));
+        }
+        Ok(x)
+    }
+
+    /// The compiled kernels, compiled on first use after the model changed,
+    /// with the current parameter values.
+    pub fn compiled(&mut self) -> Result<&CompiledSystem, Diagnostic> {
+        let params = self.parameter_values();
+        if self.compiled.is_none() {
+            let start = Instant::now();
+            let system = self.system.as_mut().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
+            let c = CompiledSystem::compile(system, params.clone())
+                .map_err(|e| Diagnostic::error_unlocated(e.to_string()))?;
+            self.timing.compile = start.elapsed().as_secs_f64();
+            self.compiled = Some(c);
+        }
+        let c = self.compiled.as_mut().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
+        c.params = params;
+        Ok(c)
+    }
+
+    /// Runs `simulate` with explicit settings (also used by `mech simulate`).
+    pub fn run_simulation(
+        &mut self,
+        settings: &RunSettings,
+        span: Option<crate::syntax::span::Span>,
+    ) -> Result<Report, Diagnostic> {
+        let located = |msg: String| match span {
+            Some(s) => Diagnostic::error(s, msg),
+            None => Diagnostic::error_unlocated(msg),
+        };
+        let (q, v) = self.initial_state().ok_or_else(|| located("no model is loaded".into()))?;
+        let mut y0 = q;
+        y0.extend(v);
+        let mut options = Options::new(0.0, settings.t_end).with_tolerances(settings.rtol, settings.atol);
+        if let Some(dt) = settings.dt {
+            options = options.with_dt(dt);
+        }
+        self.compiled()?;
+        let compiled = self.compiled.as_ref().ok_or_else(|| located("no model is loaded".into()))?;
+        let start = Instant::now();
+        let mut progress = Progress::new(settings.t_end);
+        let sim = simulate(compiled, &y0, settings.method, &options, &mut |t| progress.step(t))
+            .map_err(|e| located(format!("cannot start the simulation: {e}")))?;
+        progress.finish();
+        self.timing.integrate = start.elapsed().as_secs_f64();
+        let report = sim_report(compiled, &sim, settings, self.timing.clone());
+        self.last_run = Some(sim);
+        Ok(Report::Simulation(report))
+    }
+
+    pub(crate) fn simulate_command(&mut self, s: &ast::Simulate, cmd: &Command) -> Result<Report, Diagnostic> {
+        if s.canonical {
+            return Err(Diagnostic::error(cmd.span, "`simulate … canonical` is not supported yet"));
+        }
+        let t_end = self.constant(&s.t_end, "the final time")?;
+        if t_end < 0.0 {
+            return Err(Diagnostic::error(s.t_end.span, "the final time must not be negative"));
+        }
+        let mut positive = |e: &Option<Expr>, what: &str, default: Option<f64>| -> Result<Option<f64>, Diagnostic> {
+            match e {
+                None => Ok(default),
+                Some(e) => {
+                    let x = self.constant(e, what)?;
+                    if x > 0.0 {
+                        Ok(Some(x))
+                    } else {
+                        Err(Diagnostic::error(e.span, format!("{what} must be positive")))
+                    }
+                }
+            }
+        };
+        let dt = positive(&s.dt, "`dt`", None)?;
+        let rtol = positive(&s.rtol, "`rtol`", Some(1e-9))?.unwrap_or(1e-9);
+        let atol = positive(&s.atol, "`atol`", Some(1e-9))?.unwrap_or(1e-9);
+        let method = s.method.map_or(Method::Dop853, |(m, _)| method_of(m));
+        if method == Method::Verlet && !self.mass_matrix_is_constant() {
+            let span = s.method.map_or(cmd.span, |(_, sp)| sp);
+            return Err(Diagnostic::error(
+                span,
+                "`verlet` needs a separable system (constant mass matrix, forces independent of velocities)",
+            )
+            .with_hint("use `method gauss4` for a symplectic method on general conservative systems"));
+        }
+        self.run_simulation(&RunSettings { t_end, dt, method, rtol, atol }, Some(cmd.span))
+    }
+
+    /// M constant and F independent of velocities and time (Störmer–Verlet's
+    /// requirement), decided by random evaluation.
+    fn mass_matrix_is_constant(&mut self) -> bool {
+        let Some(system) = self.system.as_mut() else { return false };
+        let model = &mut system.model;
+        let mut moving: Vec<crate::symbolic::SymbolId> = model.coords.iter().flat_map(|c| [c.q, c.velocity]).collect();
+        moving.push(model.time);
+        let velocities: Vec<crate::symbolic::SymbolId> = model.coords.iter().map(|c| c.velocity).collect();
+        let mut rng = crate::symbolic::identity::Rng::new(3);
+        let mut zero = |arena: &mut crate::symbolic::ExprArena, e, s| {
+            let d = arena.diff(e, s);
+            crate::symbolic::identity::is_identically_zero(arena, d, &mut |_, r| r.uniform(-2.0, 2.0), &mut rng)
+        };
+        let m_const = system.mass_matrix.iter().all(|&m| moving.iter().all(|&s| zero(&mut model.arena, m, s)));
+        let f_no_v = system.forcing.iter().all(|&f| velocities.iter().all(|&s| zero(&mut model.arena, f, s)));
+        m_const && f_no_v
+    }
+
+    /// `export "file.csv" [exprs]`: the last trajectory with a header row.
+    pub(crate) fn export(&mut self, file: &ast::StrLit, exprs: &[Expr]) -> Result<Report, Diagnostic> {
+        let Some(sim) = self.last_run.clone() else {
+            return Err(
+                Diagnostic::error(file.span, "there is no trajectory to export").with_hint("run `simulate T` first")
+            );
+        };
+        let text = self.trajectory_csv(&sim, exprs)?;
+        std::fs::write(&file.value, text)
+            .map_err(|e| Diagnostic::error(file.span, format!("cannot write `{}`: {e}", file.value)))?;
+        Ok(Report::Wrote { path: file.value.clone(), what: format!("{} samples", sim.outcome.trajectory.len()) })
+    }
+
+    /// The trajectory as CSV: `t`, every `q`, every `q'`, then `exprs`.
+    pub fn trajectory_csv(&mut self, sim: &Simulation, exprs: &[Expr]) -> Result<String, Diagnostic> {
+        let mut columns = Vec::with_capacity(exprs.len());
+        let system = self.system.as_mut().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
+        for e in exprs {
+            let v = system.model.lower_expression(e).map_err(|err| err.to_diagnostic())?;
+            let s = v.as_scalar().ok_or_else(|| {
+                Diagnostic::error(e.span, "an exported column must be a scalar")
+                    .with_hint("export components, e.g. `r.x, r.y`")
+            })?;
+            columns.push((s, e));
+        }
+        let compiled = self.compiled()?.clone();
+        let system = self.system.as_ref().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
+        let model = &system.model;
+        let mut header: Vec<String> = vec!["t".into()];
+        header.extend((0..2 * compiled.n).map(|i| compiled.state_name(i)));
+        for (_, e) in &columns {
+            header.push(source_text(&self.sources, e).replace(',', ";"));
+        }
+        let mut out = header.join(",") + "\n";
+        let mut rhs = MechanicalRhs::new(&compiled);
+        let mut acc = vec![0.0; compiled.n];
+        for (t, y) in sim.outcome.trajectory.iter() {
+            let mut row: Vec<String> = vec![format!("{t}")];
+            row.extend(y.iter().map(|x| format!("{x}")));
+            if !columns.is_empty() {
+                let have_acc = rhs.accelerations(t, y, &mut acc).is_ok();
+                for (c, e) in &columns {
+                    let value = crate::symbolic::eval::eval(&model.arena, *c, &mut |s| {
+                        if s == model.time {
+                            return t;
+                        }
+                        if let Some(i) = model.params.iter().position(|p| p.symbol == s) {
+                            return compiled.params[i];
+                        }
+                        for (i, co) in model.coords.iter().enumerate() {
+                            if s == co.q {
+                                return y[i];
+                            }
+                            if s == co.velocity {
+                                return y[compiled.n + i];
+                            }
+                            if s == co.acceleration && have_acc {
+                                return acc[i];
+                            }
+                        }
+                        f64::NAN
+                    });
+                    if !value.is_finite() {
+                        return Err(Diagnostic::error(
+                            e.span,
+                            format!("this expression is undefined on the trajectory at t = {t}"),
+                        ));
+                    }
+                    row.push(format!("{value}"));
+                }
+            }
+            out.push_str(&row.join(","));
+            out.push('\n');
+        }
+        Ok(out)
+    }
+}
+
+fn source_text(sources: &crate::syntax::source::Sources, e: &Expr) -> String {
+    sources.get(e.span.source).text.get(e.span.range()).unwrap_or("expr").trim().to_string()
+}
+
+fn sim_report(compiled: &CompiledSystem, sim: &Simulation, settings: &RunSettings, timing: Timing) -> SimReport {
+    let traj = &sim.outcome.trajectory;
+    let (t, y) = traj.last().map_or((0.0, &[][..]), |(t, y)| (t, y));
+    let state = y.iter().enumerate().map(|(i, &v)| (compiled.state_name(i), v)).collect();
+    let stop = match &sim.outcome.stop {
+        StopReason::Reached => None,
+        StopReason::NonFinite { t, component } => Some(format!(
+            "the motion blew up: `{}` became infinite or undefined just after t = {t}",
+            compiled.state_name(*component)
+        )),
+        other => Some(other.to_string()),
+    };
+    SimReport {
+        t_end: settings.t_end,
+        t,
+        method: sim.method.name().to_string(),
+        rtol: settings.rtol,
+        atol: settings.atol,
+        state,
+        steps: sim.outcome.steps,
+        rhs_evals: sim.outcome.rhs_evals,
+        samples: traj.len(),
+        energy: sim.energy.clone(),
+        timing,
+        stop,
+    }
+}
+
+/// A progress line on stderr for runs longer than a second, when stderr is a terminal.
+struct Progress {
+    start: Instant,
+    t_end: f64,
+    last: Instant,
+    shown: bool,
+    enabled: bool,
+}
+
+impl Progress {
+    fn new(t_end: f64) -> Progress {
+        let now = Instant::now();
+        Progress { start: now, t_end, last: now, shown: false, enabled: std::io::stderr().is_terminal() }
+    }
+
+    fn step(&mut self, t: f64) -> bool {
+        if self.enabled
+            && self.start.elapsed() > Duration::from_secs(1)
+            && self.last.elapsed() > Duration::from_millis(200)
+        {
+            self.last = Instant::now();
+            self.shown = true;
+            let pct = if self.t_end > 0.0 { 100.0 * t / self.t_end } else { 100.0 };
+            eprint!("\rsimulating: t = {t:.3} of {} ({pct:.0}%)", self.t_end);
+            let _ = std::io::stderr().flush();
+        }
+        !crate::session::interrupt::requested()
+    }
+
+    fn finish(&self) {
+        if self.shown {
+            eprint!("\r\x1b[K");
+        }
+    }
+}

@@ -1,0 +1,625 @@
+//! The parser: a text becomes an [`Ast`] with a [`Span`] on every node, or
+//! [`Diagnostics`] with one located error per bad statement.
+//!
+//! The language itself is documented once, in `grammar/mech.pest` (and so on
+//! [`Rule`]). Parsing has three steps:
+//! 1. the layout pre-pass (`layout.rs`) blanks comments and continued
+//!    newlines byte for byte, splits the text into statements, and rejects
+//!    unbalanced or absurdly deep brackets before pest runs;
+//! 2. pest parses each statement; its errors become house-style messages
+//!    (`messages.rs`);
+//! 3. this file lowers the pairs: one `lower_<rule>` function per grammar
+//!    rule builds the typed AST. Rules that only group alternatives are
+//!    lowered where they are matched, keyword-only commands (`eom`, …) in
+//!    `Lower::lower_line`, and keyword and punctuation tokens are skipped.
+
+mod expr;
+mod layout;
+mod messages;
+
+use std::ops::Range;
+
+use pest::Parser as _;
+use pest::iterators::Pair;
+
+use super::ast::{
+    Assign, Ast, Command, CommandKind, CoordDef, Energy, Expr, Ident, Item, ItemKind, Method, Orientation, ParamDef,
+    PlotKind, SearchRange, Simulate, Stmt, StrLit,
+};
+use super::diagnostic::{Diagnostic, Diagnostics};
+use super::source::{SourceId, Sources};
+use super::span::Span;
+use layout::Layout;
+use messages::{closest, keyword, syntax_error};
+
+pub use generated::{MechParser, Rule};
+
+/// The pest binding, in its own module because pest's generated
+/// `Rule::all_rules` has no doc comment (every rule's doc comes from the grammar).
+mod generated {
+    #![allow(missing_docs)]
+
+    /// The pest parser generated from `grammar/mech.pest`. Its [`Rule`] enum
+    /// carries the grammar's documentation; use [`super::parse`] rather than this.
+    #[derive(pest_derive::Parser)]
+    #[grammar = "../grammar/mech.pest"]
+    pub struct MechParser;
+}
+
+/// The most brackets and bars that may be open at once, and the longest run
+/// of unary minuses.
+pub const MAX_NESTING: usize = 256;
+
+/// The deepest expression tree accepted (a sum of n terms is n levels deep).
+pub const MAX_EXPR_DEPTH: usize = 1024;
+
+/// Stack size of the parsing thread: the deepest input allowed needs about
+/// 6 MiB in a debug build.
+pub const PARSE_STACK: usize = 64 << 20;
+
+/// The nesting limit when parsing has to run on the caller's stack.
+pub const FALLBACK_NESTING: usize = 32;
+
+/// Parses the source `id` into statements, reporting every bad statement.
+///
+/// Empty text (or only comments) gives an empty [`Ast`]. The result never
+/// holds warnings: either the text parses, or the errors are returned.
+///
+/// pest and the lowering recurse once per bracket level, so the work runs on
+/// a thread with a [`PARSE_STACK`]-byte stack: [`MAX_NESTING`] levels then fit
+/// whatever the caller's own stack. If no thread can be started, it runs on
+/// the caller's stack with the nesting limit cut to [`FALLBACK_NESTING`].
+pub fn parse(sources: &Sources, id: SourceId) -> Result<Ast, Diagnostics> {
+    let text = sources.get(id).text.as_str();
+    std::thread::scope(|scope| {
+        let worker = std::thread::Builder::new().name("mech-parse".into()).stack_size(PARSE_STACK);
+        match worker.spawn_scoped(scope, || parse_text(text, id, MAX_NESTING)) {
+            Ok(handle) => handle.join().unwrap_or_else(|_| {
+                let message = "internal error: the parser failed on this text";
+                Err(Diagnostic::error(Span::new(id, 0, 0), message)
+                    .with_hint("this is a bug in mech; please report it")
+                    .into())
+            }),
+            Err(_) => parse_text(text, id, FALLBACK_NESTING),
+        }
+    })
+}
+
+/// [`parse`] on the current thread, allowing `max_nesting` open brackets.
+fn parse_text(text: &str, id: SourceId, max_nesting: usize) -> Result<Ast, Diagnostics> {
+    let layout = Layout::new(text, id, max_nesting);
+    let mut diagnostics = Diagnostics::new();
+    let mut stmts = Vec::new();
+    for statement in layout.statements {
+        let result = match statement.problem {
+            Some(problem) => Err(problem),
+            None => parse_statement(&layout.text, statement.range, id),
+        };
+        match result {
+            Ok(Some(stmt)) => stmts.push(stmt),
+            Ok(None) => {}
+            Err(diagnostic) => diagnostics.push(diagnostic),
+        }
+    }
+    if diagnostics.is_empty() { Ok(Ast { stmts }) } else { Err(diagnostics) }
+}
+
+/// The statement keywords (reserved names).
+const STATEMENT_KEYWORDS: &[&str] = &[
+    "param",
+    "coord",
+    "let",
+    "fn",
+    "use",
+    "particle",
+    "gravity",
+    "body",
+    "constraint",
+    "force",
+    "dissipation",
+    "init",
+];
+
+/// The command keywords (reserved names).
+const COMMAND_KEYWORDS: &[&str] = &[
+    "eom",
+    "lagrangian",
+    "hamiltonian",
+    "momenta",
+    "conserved",
+    "equilibria",
+    "modes",
+    "simulate",
+    "plot",
+    "animate",
+    "set",
+    "export",
+    "print",
+];
+
+/// Parses one statement (a range of the blanked text) with pest and lowers it.
+fn parse_statement(text: &str, range: Range<usize>, id: SourceId) -> Result<Option<Stmt>, Diagnostic> {
+    let piece = &text[range.clone()];
+    match MechParser::parse(Rule::line, piece) {
+        Ok(mut pairs) => {
+            let line = pairs.next().expect("grammar: a successful parse yields one `line`");
+            Lower { id, base: range.start }.lower_line(line)
+        }
+        Err(error) => Err(syntax_error(&error, piece, range.start, id)),
+    }
+}
+
+// ---------------------------------------------------------------- lowering
+
+/// Lowers the pairs of one statement; `base` is the statement's offset in the text.
+struct Lower {
+    /// The source the statement is in.
+    id: SourceId,
+    /// Byte offset of the parsed piece in the whole text.
+    base: usize,
+}
+
+/// Result of lowering one rule.
+type Lowered<T> = Result<T, Diagnostic>;
+
+/// Whether a rule is a keyword or punctuation token, skipped when lowering.
+fn is_token(rule: Rule) -> bool {
+    use Rule as R;
+    keyword(rule).is_some()
+        || matches!(rule, R::eq | R::comma | R::colon | R::lparen | R::rparen | R::bar | R::dotdot | R::pow_op | R::EOI)
+}
+
+/// The meaningful children of a pair (tokens skipped).
+fn parts<'i>(pair: Pair<'i, Rule>) -> impl Iterator<Item = Pair<'i, Rule>> {
+    pair.into_inner().filter(|child| !is_token(child.as_rule()))
+}
+
+/// The next child, which the grammar guarantees (`invariant` says why).
+fn child<'i>(parts: &mut impl Iterator<Item = Pair<'i, Rule>>, invariant: &'static str) -> Pair<'i, Rule> {
+    parts.next().expect(invariant)
+}
+
+/// What a reserved name is, for the error on defining it.
+fn reserved_meaning(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "t" => "is time",
+        "pi" => "is the constant π",
+        "T" => "is the kinetic energy",
+        "V" => "is the potential energy",
+        "L" => "is the Lagrangian",
+        _ if STATEMENT_KEYWORDS.contains(&name) => "starts a statement",
+        _ if COMMAND_KEYWORDS.contains(&name) => "is a command",
+        _ => return None,
+    })
+}
+
+/// Records an option of `simulate` or `animate`, refusing a second one.
+fn once(seen: &mut Vec<(String, Span)>, option: &Pair<'_, Rule>, span: Span) -> Lowered<()> {
+    let word = option.as_str().split_whitespace().next().unwrap_or_default().to_string();
+    if let Some((_, first)) = seen.iter().find(|(seen_word, _)| *seen_word == word) {
+        return Err(Diagnostic::error(span, format!("`{word}` is given twice"))
+            .with_label(*first, "first given here")
+            .with_hint("give each option at most once"));
+    }
+    seen.push((word, span));
+    Ok(())
+}
+
+impl Lower {
+    /// The span of a pair in the whole text, without the whitespace pest's
+    /// implicit skipping may leave at its end (blanked comments and newlines
+    /// are spaces by now).
+    fn span(&self, pair: &Pair<'_, Rule>) -> Span {
+        let start = self.base + pair.as_span().start();
+        Span::new(self.id, start, start + pair.as_str().trim_end_matches([' ', '\t', '\r']).len())
+    }
+
+    /// An error for a pair the grammar should not have produced here.
+    fn internal(&self, pair: &Pair<'_, Rule>) -> Diagnostic {
+        Diagnostic::error(
+            self.span(pair),
+            format!("internal error: unexpected {:?} in the syntax tree", pair.as_rule()),
+        )
+        .with_hint("this is a bug in mech; please report it")
+    }
+
+    /// `line`: a statement, a command, or nothing.
+    fn lower_line(&self, pair: Pair<'_, Rule>) -> Lowered<Option<Stmt>> {
+        let Some(stmt) = parts(pair).next() else { return Ok(None) };
+        let span = self.span(&stmt);
+        let item = |kind| Ok(Some(Stmt::Item(Item { kind, span })));
+        let command = |kind| Ok(Some(Stmt::Command(Command { kind, span })));
+        match stmt.as_rule() {
+            Rule::param_stmt => item(self.lower_param_stmt(stmt)?),
+            Rule::coord_stmt => item(self.lower_coord_stmt(stmt)?),
+            Rule::let_stmt => item(self.lower_let_stmt(stmt)?),
+            Rule::fn_stmt => item(self.lower_fn_stmt(stmt)?),
+            Rule::use_stmt => item(self.lower_use_stmt(stmt)),
+            Rule::energy_stmt => item(self.lower_energy_stmt(stmt)?),
+            Rule::particle_stmt => item(self.lower_particle_stmt(stmt)?),
+            Rule::gravity_stmt => item(ItemKind::Gravity(self.lower_single_expr(stmt)?)),
+            Rule::body_stmt => item(self.lower_body_stmt(stmt)?),
+            Rule::constraint_stmt => item(self.lower_constraint_stmt(stmt)?),
+            Rule::force_stmt => item(self.lower_force_stmt(stmt)?),
+            Rule::dissipation_stmt => item(ItemKind::Dissipation(self.lower_single_expr(stmt)?)),
+            Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
+            Rule::eom_cmd => command(CommandKind::Eom),
+            Rule::lagrangian_cmd => command(CommandKind::Lagrangian),
+            Rule::hamiltonian_cmd => command(CommandKind::Hamiltonian),
+            Rule::momenta_cmd => command(CommandKind::Momenta),
+            Rule::conserved_cmd => command(CommandKind::Conserved),
+            Rule::equilibria_cmd => command(self.lower_equilibria_cmd(stmt)?),
+            Rule::modes_cmd => {
+                command(CommandKind::Modes(parts(stmt).next().map(|e| self.lower_value(e)).transpose()?))
+            }
+            Rule::simulate_cmd => command(CommandKind::Simulate(self.lower_simulate_cmd(stmt)?)),
+            Rule::plot_cmd => command(self.lower_plot_cmd(stmt)?),
+            Rule::animate_cmd => command(self.lower_animate_cmd(stmt)?),
+            Rule::set_cmd => command(CommandKind::Set(self.lower_assigns(stmt)?)),
+            Rule::export_cmd => command(self.lower_export_cmd(stmt)?),
+            Rule::print_cmd => command(CommandKind::Print(self.lower_single_expr(stmt)?)),
+            _ => Err(self.internal(&stmt)),
+        }
+    }
+
+    /// The one expression of `gravity`, `dissipation`, `print` and the like.
+    fn lower_single_expr(&self, pair: Pair<'_, Rule>) -> Lowered<Expr> {
+        self.lower_value(child(&mut parts(pair), "grammar: this statement has one expression"))
+    }
+
+    /// `ident` where a statement defines a name: reserved names are refused.
+    fn lower_defined_ident(&self, pair: Pair<'_, Rule>) -> Lowered<Ident> {
+        let ident = self.lower_ident(&pair);
+        match reserved_meaning(&ident.name) {
+            Some(meaning) => Err(Diagnostic::error(ident.span, format!("`{}` is a reserved name", ident.name))
+                .with_hint(format!("`{}` {meaning}; choose another name", ident.name))),
+            None => Ok(ident),
+        }
+    }
+
+    /// `ident` (also `call_head`): a name as written.
+    fn lower_ident(&self, pair: &Pair<'_, Rule>) -> Ident {
+        Ident { name: pair.as_str().to_string(), span: self.span(pair) }
+    }
+
+    /// `string`: the contents without quotes.
+    fn lower_string(&self, pair: Pair<'_, Rule>) -> StrLit {
+        let span = self.span(&pair);
+        let body = child(&mut pair.into_inner(), "grammar: a string has a body");
+        StrLit { value: body.as_str().to_string(), span }
+    }
+
+    /// `param_stmt`.
+    fn lower_param_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        parts(pair).map(|def| self.lower_param_def(def)).collect::<Lowered<_>>().map(ItemKind::Param)
+    }
+
+    /// `param_def`: `m = 1`.
+    fn lower_param_def(&self, pair: Pair<'_, Rule>) -> Lowered<ParamDef> {
+        let mut parts = parts(pair);
+        let name = self.lower_defined_ident(child(&mut parts, "grammar: param_def starts with a name"))?;
+        let value = self.lower_value(child(&mut parts, "grammar: param_def has a value"))?;
+        Ok(ParamDef { name, value })
+    }
+
+    /// `coord_stmt`.
+    fn lower_coord_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        parts(pair).map(|def| self.lower_coord_def(def)).collect::<Lowered<_>>().map(ItemKind::Coord)
+    }
+
+    /// `coord_def`: `theta` or `theta: angle`.
+    fn lower_coord_def(&self, pair: Pair<'_, Rule>) -> Lowered<CoordDef> {
+        let mut parts = parts(pair);
+        let name = self.lower_defined_ident(child(&mut parts, "grammar: coord_def starts with a name"))?;
+        let angle = parts.next().map(|kind| self.lower_coord_kind(&kind)).transpose()?.is_some();
+        Ok(CoordDef { name, angle })
+    }
+
+    /// `coord_kind`: only `angle` is known.
+    fn lower_coord_kind(&self, pair: &Pair<'_, Rule>) -> Lowered<()> {
+        if pair.as_str() == "angle" {
+            return Ok(());
+        }
+        Err(Diagnostic::error(self.span(pair), format!("unknown coordinate kind `{}`", pair.as_str()))
+            .with_hint("the only kind is `angle` (2π-periodic); write just the name for any other coordinate"))
+    }
+
+    /// `let_stmt`.
+    fn lower_let_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair);
+        let name = self.lower_defined_ident(child(&mut parts, "grammar: let names a value"))?;
+        let value = self.lower_value(child(&mut parts, "grammar: let has a value"))?;
+        Ok(ItemKind::Let { name, value })
+    }
+
+    /// `fn_stmt`.
+    fn lower_fn_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair).peekable();
+        let name = self.lower_defined_ident(child(&mut parts, "grammar: fn has a name"))?;
+        let params = match parts.next_if(|p| p.as_rule() == Rule::fn_params) {
+            Some(list) => self.lower_fn_params(list)?,
+            None => Vec::new(),
+        };
+        let body = self.lower_value(child(&mut parts, "grammar: fn has a body"))?;
+        Ok(ItemKind::Fn { name, params, body })
+    }
+
+    /// `fn_params`.
+    fn lower_fn_params(&self, pair: Pair<'_, Rule>) -> Lowered<Vec<Ident>> {
+        parts(pair).map(|param| self.lower_defined_ident(param)).collect()
+    }
+
+    /// `use_stmt`.
+    fn lower_use_stmt(&self, pair: Pair<'_, Rule>) -> ItemKind {
+        ItemKind::Use(self.lower_string(child(&mut parts(pair), "grammar: use has a path")))
+    }
+
+    /// `energy_stmt`.
+    fn lower_energy_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair);
+        let target = child(&mut parts, "grammar: energy_stmt starts with T, V or L");
+        let which = self.lower_energy_target(&target)?;
+        let value = self.lower_value(child(&mut parts, "grammar: energy_stmt has a value"))?;
+        Ok(ItemKind::Energy { which, target_span: self.span(&target), value })
+    }
+
+    /// `energy_target`.
+    fn lower_energy_target(&self, pair: &Pair<'_, Rule>) -> Lowered<Energy> {
+        match pair.as_str() {
+            "T" => Ok(Energy::Kinetic),
+            "V" => Ok(Energy::Potential),
+            "L" => Ok(Energy::Lagrangian),
+            _ => Err(self.internal(pair)),
+        }
+    }
+
+    /// `particle_stmt`.
+    fn lower_particle_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair);
+        let name = self.lower_defined_ident(child(&mut parts, "grammar: particle has a name"))?;
+        let mass = self.lower_value(child(&mut parts, "grammar: particle has a mass"))?;
+        let position = self.lower_value(child(&mut parts, "grammar: particle has a position"))?;
+        Ok(ItemKind::Particle { name, mass, position })
+    }
+
+    /// `body_stmt`.
+    fn lower_body_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair);
+        let name = self.lower_defined_ident(child(&mut parts, "grammar: body has a name"))?;
+        let mass = self.lower_value(child(&mut parts, "grammar: body has a mass"))?;
+        let position = self.lower_value(child(&mut parts, "grammar: body has a position"))?;
+        let inertia = self.lower_value(child(&mut parts, "grammar: body has an inertia"))?;
+        let orientation = child(&mut parts, "grammar: body ends with angle or euler");
+        let orientation = match orientation.as_rule() {
+            Rule::body_angle => self.lower_body_angle(orientation)?,
+            Rule::body_euler => self.lower_body_euler(orientation)?,
+            _ => return Err(self.internal(&orientation)),
+        };
+        Ok(ItemKind::Body { name, mass, position, inertia, orientation })
+    }
+
+    /// `body_angle`.
+    fn lower_body_angle(&self, pair: Pair<'_, Rule>) -> Lowered<Orientation> {
+        Ok(Orientation::Angle(self.lower_single_expr(pair)?))
+    }
+
+    /// `body_euler`.
+    fn lower_body_euler(&self, pair: Pair<'_, Rule>) -> Lowered<Orientation> {
+        let mut parts = parts(pair);
+        let mut angle = || self.lower_value(child(&mut parts, "grammar: euler has three angles"));
+        Ok(Orientation::Euler(Box::new([angle()?, angle()?, angle()?])))
+    }
+
+    /// `constraint_stmt`: the name is the leading `ident`, if any.
+    fn lower_constraint_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair).peekable();
+        let name = parts.next_if(|p| p.as_rule() == Rule::ident).map(|p| self.lower_defined_ident(p)).transpose()?;
+        let lhs = self.lower_value(child(&mut parts, "grammar: constraint has a left-hand side"))?;
+        let rhs = self.lower_value(child(&mut parts, "grammar: constraint has a right-hand side"))?;
+        Ok(ItemKind::Constraint { name, lhs, rhs })
+    }
+
+    /// `force_stmt`.
+    fn lower_force_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let form = child(&mut parts(pair), "grammar: force is `on` or `at`");
+        match form.as_rule() {
+            Rule::force_on => self.lower_force_on(form),
+            Rule::force_at => self.lower_force_at(form),
+            _ => Err(self.internal(&form)),
+        }
+    }
+
+    /// `force_on`.
+    fn lower_force_on(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair);
+        let coord = self.lower_ident(&child(&mut parts, "grammar: force on names a coordinate"));
+        let value = self.lower_value(child(&mut parts, "grammar: force on has a value"))?;
+        Ok(ItemKind::ForceOn { coord, value })
+    }
+
+    /// `force_at`.
+    fn lower_force_at(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair);
+        let point = self.lower_value(child(&mut parts, "grammar: force at has a point"))?;
+        let force = self.lower_value(child(&mut parts, "grammar: force at has a force"))?;
+        Ok(ItemKind::ForceAt { point, force })
+    }
+
+    /// The `assign` list of `init_stmt` and `set_cmd`.
+    fn lower_assigns(&self, pair: Pair<'_, Rule>) -> Lowered<Vec<Assign>> {
+        parts(pair).map(|assign| self.lower_assign(assign)).collect()
+    }
+
+    /// `assign`: `theta = 0.3` or `theta' = 0`.
+    fn lower_assign(&self, pair: Pair<'_, Rule>) -> Lowered<Assign> {
+        let mut parts = parts(pair).peekable();
+        let name = self.lower_ident(&child(&mut parts, "grammar: assign starts with a name"));
+        let velocity = parts.next_if(|p| p.as_rule() == Rule::velocity_mark).is_some();
+        let value = self.lower_value(child(&mut parts, "grammar: assign has a value"))?;
+        Ok(Assign { name, velocity, value })
+    }
+
+    /// `equilibria_cmd`.
+    fn lower_equilibria_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let (mut ranges, mut momenta) = (Vec::new(), Vec::new());
+        for arg in parts(pair) {
+            match arg.as_rule() {
+                Rule::search_range => ranges.push(self.lower_search_range(arg)?),
+                Rule::fixed_momentum => momenta.push(self.lower_fixed_momentum(arg)?),
+                _ => return Err(self.internal(&arg)),
+            }
+        }
+        Ok(CommandKind::Equilibria { ranges, momenta })
+    }
+
+    /// `search_range`: `x in -5..5`.
+    fn lower_search_range(&self, pair: Pair<'_, Rule>) -> Lowered<SearchRange> {
+        let mut parts = parts(pair);
+        let coord = self.lower_ident(&child(&mut parts, "grammar: a range names a coordinate"));
+        let from = self.lower_value(child(&mut parts, "grammar: a range has a start"))?;
+        let to = self.lower_value(child(&mut parts, "grammar: a range has an end"))?;
+        Ok(SearchRange { coord, from, to })
+    }
+
+    /// `fixed_momentum`: `p_phi = 2`.
+    fn lower_fixed_momentum(&self, pair: Pair<'_, Rule>) -> Lowered<Assign> {
+        let mut parts = parts(pair);
+        let name = self.lower_ident(&child(&mut parts, "grammar: a held momentum has a name"));
+        let value = self.lower_value(child(&mut parts, "grammar: a held momentum has a value"))?;
+        Ok(Assign { name, velocity: false, value })
+    }
+
+    /// `simulate_cmd`, with its options in any order, each at most once.
+    fn lower_simulate_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<Simulate> {
+        let mut parts = parts(pair);
+        let t_end = self.lower_value(child(&mut parts, "grammar: simulate has an end time"))?;
+        let mut simulate = Simulate { t_end, dt: None, method: None, rtol: None, atol: None, canonical: false };
+        let mut seen = Vec::new();
+        for option in parts {
+            once(&mut seen, &option, self.span(&option))?;
+            match option.as_rule() {
+                Rule::sim_dt => simulate.dt = Some(self.lower_single_expr(option)?),
+                Rule::sim_rtol => simulate.rtol = Some(self.lower_single_expr(option)?),
+                Rule::sim_atol => simulate.atol = Some(self.lower_single_expr(option)?),
+                Rule::sim_method => simulate.method = Some(self.lower_sim_method(option)?),
+                Rule::canonical_flag => simulate.canonical = true,
+                _ => return Err(self.internal(&option)),
+            }
+        }
+        Ok(simulate)
+    }
+
+    /// `sim_method`: one of the integrators.
+    fn lower_sim_method(&self, pair: Pair<'_, Rule>) -> Lowered<(Method, Span)> {
+        let name = child(&mut parts(pair), "grammar: method has a name");
+        let span = self.span(&name);
+        let method = match name.as_str() {
+            "dop853" => Method::Dop853,
+            "rk45" => Method::Rk45,
+            "rk4" => Method::Rk4,
+            "verlet" => Method::Verlet,
+            "gauss4" => Method::Gauss4,
+            other => {
+                let methods = ["dop853", "rk45", "rk4", "verlet", "gauss4"];
+                let mut diagnostic = Diagnostic::error(span, format!("unknown integrator `{other}`"));
+                if let Some(near) = closest(other, &methods) {
+                    diagnostic = diagnostic.with_hint(format!("did you mean `{near}`?"));
+                }
+                return Err(diagnostic.with_hint("the methods are `dop853`, `rk45`, `rk4`, `verlet` and `gauss4`"));
+            }
+        };
+        Ok((method, span))
+    }
+
+    /// `plot_cmd`: what to draw, and where.
+    fn lower_plot_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let mut parts = parts(pair);
+        let form = child(&mut parts, "grammar: plot says what to draw");
+        let kind = match form.as_rule() {
+            Rule::plot_series => self.lower_plot_series(form)?,
+            Rule::plot_phase => self.lower_plot_phase(form),
+            Rule::plot_potential => self.lower_plot_potential(form)?,
+            Rule::plot_modes => PlotKind::Modes,
+            _ => return Err(self.internal(&form)),
+        };
+        let to = parts.next().map(|file| self.lower_plot_file(file));
+        Ok(CommandKind::Plot { kind, to })
+    }
+
+    /// `plot_series`: expressions, then an optional `plot_against`.
+    fn lower_plot_series(&self, pair: Pair<'_, Rule>) -> Lowered<PlotKind> {
+        let (mut exprs, mut against) = (Vec::new(), None);
+        for part in parts(pair) {
+            match part.as_rule() {
+                Rule::expr => exprs.push(self.lower_value(part)?),
+                Rule::plot_against => against = Some(self.lower_plot_against(part)?),
+                _ => return Err(self.internal(&part)),
+            }
+        }
+        Ok(PlotKind::Series { exprs, against })
+    }
+
+    /// `plot_against`: `vs x`.
+    fn lower_plot_against(&self, pair: Pair<'_, Rule>) -> Lowered<Expr> {
+        self.lower_single_expr(pair)
+    }
+
+    /// `plot_phase`: `phase theta [grid]`.
+    fn lower_plot_phase(&self, pair: Pair<'_, Rule>) -> PlotKind {
+        let mut parts = parts(pair);
+        let coord = self.lower_ident(&child(&mut parts, "grammar: plot phase names a coordinate"));
+        let grid = parts.next().is_some_and(|flag| flag.as_rule() == Rule::grid_flag);
+        PlotKind::Phase { coord, grid }
+    }
+
+    /// `plot_potential`: `potential r [from a to b]`.
+    fn lower_plot_potential(&self, pair: Pair<'_, Rule>) -> Lowered<PlotKind> {
+        let mut parts = parts(pair);
+        let coord = self.lower_ident(&child(&mut parts, "grammar: plot potential names a coordinate"));
+        let (from, to) = match parts.next() {
+            Some(range) => {
+                let (from, to) = self.lower_plot_range(range)?;
+                (Some(from), Some(to))
+            }
+            None => (None, None),
+        };
+        Ok(PlotKind::Potential { coord, from, to })
+    }
+
+    /// `plot_range`: `from a to b`.
+    fn lower_plot_range(&self, pair: Pair<'_, Rule>) -> Lowered<(Expr, Expr)> {
+        let mut parts = parts(pair);
+        let from = self.lower_value(child(&mut parts, "grammar: a plot range has a start"))?;
+        let to = self.lower_value(child(&mut parts, "grammar: a plot range has an end"))?;
+        Ok((from, to))
+    }
+
+    /// `plot_file`: `to "out.png"`.
+    fn lower_plot_file(&self, pair: Pair<'_, Rule>) -> StrLit {
+        self.lower_string(child(&mut parts(pair), "grammar: plot_file has a string"))
+    }
+
+    /// `animate_cmd`, with its options in any order, each at most once.
+    fn lower_animate_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let mut parts = parts(pair);
+        let file = self.lower_string(child(&mut parts, "grammar: animate has a file"));
+        let (mut fps, mut duration, mut seen) = (None, None, Vec::new());
+        for option in parts {
+            once(&mut seen, &option, self.span(&option))?;
+            match option.as_rule() {
+                Rule::anim_fps => fps = Some(self.lower_single_expr(option)?),
+                Rule::anim_duration => duration = Some(self.lower_single_expr(option)?),
+                _ => return Err(self.internal(&option)),
+            }
+        }
+        Ok(CommandKind::Animate { file, fps, duration })
+    }
+
+    /// `export_cmd`: a file, then extra columns.
+    fn lower_export_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let mut parts = parts(pair);
+        let file = self.lower_string(child(&mut parts, "grammar: export has a file"));
+        let exprs = parts.map(|e| self.lower_value(e)).collect::<Lowered<_>>()?;
+        Ok(CommandKind::Export { file, exprs })
+    }
+}

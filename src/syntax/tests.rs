@@ -1,0 +1,841 @@
+//! Tests of the syntax stage: every statement and command form, precedence,
+//! layout (comments, continuation), spans, errors, rendering, and fuzzing.
+//!
+//! Trees are compared as compact S-expressions (see [`show`]), so each case is
+//! one line of data.
+
+use std::time::{Duration, Instant};
+
+use proptest::prelude::*;
+
+use super::ast::{Ast, BinOp, CommandKind, Energy, Expr, ExprKind, ItemKind, Orientation, PlotKind, Stmt};
+use super::diagnostic::{Diagnostic, Diagnostics};
+use super::parse;
+use super::render::{render, render_plain_location};
+use super::source::{SourceId, Sources};
+use super::span::Span;
+
+// ------------------------------------------------------------------ helpers
+
+/// Parses `text` as the file `test.mech`.
+fn parse_text(text: &str) -> (Sources, SourceId, Result<Ast, Diagnostics>) {
+    let mut sources = Sources::new();
+    let id = sources.add("test.mech", text);
+    let result = parse(&sources, id);
+    (sources, id, result)
+}
+
+/// Parses `text`, which must be valid, and shows it.
+fn shown(text: &str) -> String {
+    match parse_text(text) {
+        (_, _, Ok(ast)) => show(&ast),
+        (sources, _, Err(diagnostics)) => panic!("{text:?} should parse:\n{}", render(&sources, &diagnostics, false)),
+    }
+}
+
+/// Shows the expression `text` (parsed as `print text`).
+fn shown_expr(text: &str) -> String {
+    let statement = shown(&format!("print {text}"));
+    statement.strip_prefix("(print ").and_then(|s| s.strip_suffix(')')).unwrap_or(&statement).to_string()
+}
+
+/// The errors of `text`, each as `LINE:COL-LINE:COL message`.
+fn errors(text: &str) -> Vec<String> {
+    let (sources, _, result) = parse_text(text);
+    let Err(diagnostics) = result else { panic!("{text:?} should not parse") };
+    diagnostics.0.iter().map(|d| format!("{} {}", span_text(&sources, d), d.message)).collect()
+}
+
+/// `LINE:COL-LINE:COL` of a diagnostic's span.
+fn span_text(sources: &Sources, diagnostic: &Diagnostic) -> String {
+    let span = diagnostic.span.expect("parser diagnostics are located");
+    let (l1, c1) = sources.line_col(span.source, span.start as usize);
+    let (l2, c2) = sources.line_col(span.source, span.end as usize);
+    format!("{l1}:{c1}-{l2}:{c2}")
+}
+
+/// A whole AST, one statement per line.
+fn show(ast: &Ast) -> String {
+    ast.stmts.iter().map(show_stmt).collect::<Vec<_>>().join("\n")
+}
+
+/// One statement as an S-expression.
+fn show_stmt(stmt: &Stmt) -> String {
+    let e = show_expr;
+    let list = |exprs: &[Expr]| exprs.iter().map(e).collect::<Vec<_>>().join(" ");
+    let assigns = |assigns: &[super::ast::Assign]| {
+        let shown: Vec<_> = assigns
+            .iter()
+            .map(|a| format!("({} {} {})", if a.velocity { "='" } else { "=" }, a.name.name, e(&a.value)))
+            .collect();
+        shown.join(" ")
+    };
+    let opt = |key: &str, value: &Option<Expr>| value.as_ref().map_or(String::new(), |v| format!(" {key}={}", e(v)));
+    match stmt {
+        Stmt::Item(item) => match &item.kind {
+            ItemKind::Param(defs) => {
+                let defs: Vec<_> = defs.iter().map(|d| format!("(= {} {})", d.name.name, e(&d.value))).collect();
+                format!("(param {})", defs.join(" "))
+            }
+            ItemKind::Coord(defs) => {
+                let defs: Vec<_> =
+                    defs.iter().map(|d| format!("{}{}", d.name.name, if d.angle { ":angle" } else { "" })).collect();
+                format!("(coord {})", defs.join(" "))
+            }
+            ItemKind::Let { name, value } => format!("(let {} {})", name.name, e(value)),
+            ItemKind::Fn { name, params, body } => {
+                let params: Vec<_> = params.iter().map(|p| p.name.as_str()).collect();
+                format!("(fn {} ({}) {})", name.name, params.join(" "), e(body))
+            }
+            ItemKind::Use(path) => format!("(use {:?})", path.value),
+            ItemKind::Energy { which, value, .. } => {
+                let which = match which {
+                    Energy::Kinetic => "T",
+                    Energy::Potential => "V",
+                    Energy::Lagrangian => "L",
+                };
+                format!("({which} {})", e(value))
+            }
+            ItemKind::Particle { name, mass, position } => {
+                format!("(particle {} {} {})", name.name, e(mass), e(position))
+            }
+            ItemKind::Gravity(g) => format!("(gravity {})", e(g)),
+            ItemKind::Body { name, mass, position, inertia, orientation } => {
+                let orientation = match orientation {
+                    Orientation::Angle(a) => format!("(angle {})", e(a)),
+                    Orientation::Euler(angles) => format!("(euler {})", list(&angles[..])),
+                };
+                format!("(body {} {} {} {} {orientation})", name.name, e(mass), e(position), e(inertia))
+            }
+            ItemKind::Constraint { name, lhs, rhs } => {
+                let name = name.as_ref().map_or("_", |n| n.name.as_str());
+                format!("(constraint {name} {} {})", e(lhs), e(rhs))
+            }
+            ItemKind::ForceOn { coord, value } => format!("(force-on {} {})", coord.name, e(value)),
+            ItemKind::ForceAt { point, force } => format!("(force-at {} {})", e(point), e(force)),
+            ItemKind::Dissipation(r) => format!("(dissipation {})", e(r)),
+            ItemKind::Init(values) => format!("(init {})", assigns(values)),
+        },
+        Stmt::Command(command) => match &command.kind {
+            CommandKind::Eom => "(eom)".into(),
+            CommandKind::Lagrangian => "(lagrangian)".into(),
+            CommandKind::Hamiltonian => "(hamiltonian)".into(),
+            CommandKind::Momenta => "(momenta)".into(),
+            CommandKind::Conserved => "(conserved)".into(),
+            CommandKind::Equilibria { ranges, momenta } => {
+                let mut parts: Vec<_> =
+                    ranges.iter().map(|r| format!("(in {} {} {})", r.coord.name, e(&r.from), e(&r.to))).collect();
+                if !momenta.is_empty() {
+                    parts.push(assigns(momenta));
+                }
+                format!("(equilibria{})", parts.iter().map(|p| format!(" {p}")).collect::<String>())
+            }
+            CommandKind::Modes(n) => format!("(modes{})", n.as_ref().map_or(String::new(), |n| format!(" {}", e(n)))),
+            CommandKind::Simulate(s) => {
+                let method = s.method.map_or(String::new(), |(m, _)| format!(" method={m:?}"));
+                let canonical = if s.canonical { " canonical" } else { "" };
+                format!(
+                    "(simulate {}{}{method}{}{}{canonical})",
+                    e(&s.t_end),
+                    opt("dt", &s.dt),
+                    opt("rtol", &s.rtol),
+                    opt("atol", &s.atol)
+                )
+            }
+            CommandKind::Plot { kind, to } => {
+                let kind = match kind {
+                    PlotKind::Series { exprs, against } => format!("(series {}{})", list(exprs), opt("vs", against)),
+                    PlotKind::Phase { coord, grid } => {
+                        format!("(phase {}{})", coord.name, if *grid { " grid" } else { "" })
+                    }
+                    PlotKind::Potential { coord, from, to } => {
+                        format!("(potential {}{}{})", coord.name, opt("from", from), opt("to", to))
+                    }
+                    PlotKind::Modes => "modes".into(),
+                };
+                let to = to.as_ref().map_or(String::new(), |f| format!(" to={:?}", f.value));
+                format!("(plot {kind}{to})")
+            }
+            CommandKind::Animate { file, fps, duration } => {
+                format!("(animate {:?}{}{})", file.value, opt("fps", fps), opt("duration", duration))
+            }
+            CommandKind::Set(values) => format!("(set {})", assigns(values)),
+            CommandKind::Export { file, exprs } => {
+                format!("(export {:?}{})", file.value, exprs.iter().map(|x| format!(" {}", e(x))).collect::<String>())
+            }
+            CommandKind::Print(x) => format!("(print {})", e(x)),
+        },
+    }
+}
+
+/// One expression as an S-expression.
+fn show_expr(expr: &Expr) -> String {
+    match &expr.kind {
+        ExprKind::Number { text, .. } => text.clone(),
+        ExprKind::Name(name) => name.clone(),
+        ExprKind::Neg(inner) => format!("(neg {})", show_expr(inner)),
+        ExprKind::Binary(op, lhs, rhs) => {
+            let op = match op {
+                BinOp::Add => "+",
+                BinOp::Sub => "-",
+                BinOp::Mul => "*",
+                BinOp::Div => "/",
+                BinOp::Pow => "^",
+            };
+            format!("({op} {} {})", show_expr(lhs), show_expr(rhs))
+        }
+        ExprKind::Call { func, args } => {
+            format!("({}{})", func.name, args.iter().map(|a| format!(" {}", show_expr(a))).collect::<String>())
+        }
+        ExprKind::Vector(items) => {
+            format!("(vec{})", items.iter().map(|a| format!(" {}", show_expr(a))).collect::<String>())
+        }
+        ExprKind::Component(inner, axis) => format!("(. {} {})", show_expr(inner), format!("{axis:?}").to_lowercase()),
+        ExprKind::Abs(inner) => format!("(abs {})", show_expr(inner)),
+        ExprKind::Prime(inner, order) => format!("({} {})", "'".repeat(*order as usize), show_expr(inner)),
+    }
+}
+
+/// Every expression node directly in a statement.
+fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
+    let mut out = Vec::new();
+    match stmt {
+        Stmt::Item(item) => match &item.kind {
+            ItemKind::Param(defs) => out.extend(defs.iter().map(|d| &d.value)),
+            ItemKind::Let { value, .. } | ItemKind::Energy { value, .. } | ItemKind::ForceOn { value, .. } => {
+                out.push(value)
+            }
+            ItemKind::Fn { body, .. } => out.push(body),
+            ItemKind::Particle { mass, position, .. } => out.extend([mass, position]),
+            ItemKind::Gravity(x) | ItemKind::Dissipation(x) => out.push(x),
+            ItemKind::Body { mass, position, inertia, orientation, .. } => {
+                out.extend([mass, position, inertia]);
+                match orientation {
+                    Orientation::Angle(a) => out.push(a),
+                    Orientation::Euler(angles) => out.extend(angles.iter()),
+                }
+            }
+            ItemKind::Constraint { lhs, rhs, .. } => out.extend([lhs, rhs]),
+            ItemKind::ForceAt { point, force } => out.extend([point, force]),
+            ItemKind::Init(values) => out.extend(values.iter().map(|a| &a.value)),
+            ItemKind::Coord(_) | ItemKind::Use(_) => {}
+        },
+        Stmt::Command(command) => match &command.kind {
+            CommandKind::Print(x) => out.push(x),
+            CommandKind::Plot { kind: PlotKind::Series { exprs, against }, .. } => {
+                out.extend(exprs.iter().chain(against.iter()))
+            }
+            CommandKind::Set(values) => out.extend(values.iter().map(|a| &a.value)),
+            CommandKind::Simulate(s) => {
+                out.extend([Some(&s.t_end), s.dt.as_ref(), s.rtol.as_ref()].into_iter().flatten())
+            }
+            _ => {}
+        },
+    }
+    out
+}
+
+/// The children of an expression node.
+fn children(expr: &Expr) -> Vec<&Expr> {
+    match &expr.kind {
+        ExprKind::Number { .. } | ExprKind::Name(_) => vec![],
+        ExprKind::Neg(x) | ExprKind::Component(x, _) | ExprKind::Abs(x) | ExprKind::Prime(x, _) => vec![x],
+        ExprKind::Binary(_, a, b) => vec![a, b],
+        ExprKind::Call { args, .. } | ExprKind::Vector(args) => args.iter().collect(),
+    }
+}
+
+/// A model using every statement and command form, for span and fuzz tests.
+const CORPUS: &str = r#"# A double pendulum and friends.
+param m = 1, l = 2.5, g = 9.81   # constants
+coord theta: angle, x, θ: angle
+let r = l*(sin(theta), -cos(theta))
+fn polar(r, phi) = r*(cos(phi), sin(phi))
+use "stdlib/bodies"
+T = 1/2*m*|r'|^2 +
+    1/2*x'^2
+V = -m*g*r.y + 1/2*(x -
+    1)^2
+particle bob mass m at r
+gravity (0, -g)
+body rod mass m at (x, 0) inertia m*l^2/12 angle θ
+body top mass m at (0, 0, x) inertia (1, 2, 3) euler (theta, θ, x)
+constraint rod: x^2 + θ^2 = l^2
+constraint x' = l*θ'
+force on theta -0.1*theta'
+force at r (0, -2*r.y')
+dissipation 1/2*0.3*x'^2
+init theta = pi/4, theta' = 0,
+     x = 1e-3
+eom
+lagrangian
+hamiltonian
+momenta
+conserved
+equilibria x in -5..5, θ in 0..2
+equilibria p_phi = 2
+modes 2
+simulate 10 dt 0.01 method dop853 rtol 1e-9 atol 1e-9 canonical
+plot theta, x'' vs t to "out.png"
+plot phase theta grid
+plot potential x from 0 to 3 to "v.png"
+plot modes
+animate "f.gif" fps 30 duration 5
+set g = 1.62, theta' = 0
+export "run.csv" theta, |r|
+print (sin(theta)^2 + cos(theta)^2)'
+"#;
+
+// ------------------------------------------------------------- statements
+
+#[test]
+fn statement_forms() {
+    let cases = [
+        ("param m = 1, l = 2.5, g = 9.81", "(param (= m 1) (= l 2.5) (= g 9.81))"),
+        ("param g = pi^2", "(param (= g (^ pi 2)))"),
+        ("coord theta: angle, x", "(coord theta:angle x)"),
+        ("coord x", "(coord x)"),
+        ("let r = l*(sin(theta), -cos(theta))", "(let r (* l (vec (sin theta) (neg (cos theta)))))"),
+        ("let phi = omega*t", "(let phi (* omega t))"),
+        ("fn polar(r, phi) = r*(cos(phi), sin(phi))", "(fn polar (r phi) (* r (vec (cos phi) (sin phi))))"),
+        ("fn one() = 1", "(fn one () 1)"),
+        ("use \"stdlib/bodies\"", "(use \"stdlib/bodies\")"),
+        ("T = 1/2*m*|r'|^2", "(T (* (* (/ 1 2) m) (^ (abs (' r)) 2)))"),
+        ("V = 1/2*k*x^2", "(V (* (* (/ 1 2) k) (^ x 2)))"),
+        ("L = T - V", "(L (- T V))"),
+        ("particle bob mass m at r", "(particle bob m r)"),
+        ("particle p mass m1 + m2 at (x, y)", "(particle p (+ m1 m2) (vec x y))"),
+        ("gravity (0, -g)", "(gravity (vec 0 (neg g)))"),
+        ("body rod mass M at c inertia I angle phi", "(body rod M c I (angle phi))"),
+        (
+            "body top mass M at c inertia (I1, I2, I3) euler (phi, theta, psi)",
+            "(body top M c (vec I1 I2 I3) (euler phi theta psi))",
+        ),
+        ("constraint rod: x^2 + y^2 = l^2", "(constraint rod (+ (^ x 2) (^ y 2)) (^ l 2))"),
+        ("constraint x' = a*phi'", "(constraint _ (' x) (* a (' phi)))"),
+        ("constraint roll: x' = a*phi'", "(constraint roll (' x) (* a (' phi)))"),
+        ("force on theta -b*theta'", "(force-on theta (* (neg b) (' theta)))"),
+        ("force at r (0, -k*r.y')", "(force-at r (vec 0 (* (neg k) (' (. r y)))))"),
+        ("dissipation 1/2*c*x'^2", "(dissipation (* (* (/ 1 2) c) (^ (' x) 2)))"),
+        ("init theta = 0.3, theta' = 0", "(init (= theta 0.3) (=' theta 0))"),
+        ("init theta = pi/4", "(init (= theta (/ pi 4)))"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(shown(text), expected, "{text}");
+    }
+}
+
+#[test]
+fn command_forms() {
+    let cases = [
+        ("eom", "(eom)"),
+        ("lagrangian", "(lagrangian)"),
+        ("hamiltonian", "(hamiltonian)"),
+        ("momenta", "(momenta)"),
+        ("conserved", "(conserved)"),
+        ("equilibria", "(equilibria)"),
+        ("equilibria x in -5..5, y in 0..2", "(equilibria (in x (neg 5) 5) (in y 0 2))"),
+        ("equilibria x in 0.5..1.5", "(equilibria (in x 0.5 1.5))"),
+        ("equilibria p_phi = 2", "(equilibria (= p_phi 2))"),
+        ("equilibria r in 0..a, p_phi = 2", "(equilibria (in r 0 a) (= p_phi 2))"),
+        ("modes", "(modes)"),
+        ("modes 2", "(modes 2)"),
+        ("simulate 10", "(simulate 10)"),
+        (
+            "simulate 10 dt 0.01 method dop853 rtol 1e-9 atol 1e-9 canonical",
+            "(simulate 10 dt=0.01 method=Dop853 rtol=1e-9 atol=1e-9 canonical)",
+        ),
+        ("simulate 2*pi canonical method gauss4 dt 0.1", "(simulate (* 2 pi) dt=0.1 method=Gauss4 canonical)"),
+        ("simulate 1 method rk45", "(simulate 1 method=Rk45)"),
+        ("simulate 1 method rk4", "(simulate 1 method=Rk4)"),
+        ("simulate 1 method verlet", "(simulate 1 method=Verlet)"),
+        ("plot theta", "(plot (series theta))"),
+        ("plot theta, x vs t to \"out.png\"", "(plot (series theta x vs=t) to=\"out.png\")"),
+        ("plot x'' vs x", "(plot (series ('' x) vs=x))"),
+        ("plot theta to \"a.svg\"", "(plot (series theta) to=\"a.svg\")"),
+        ("plot phase theta", "(plot (phase theta))"),
+        ("plot phase theta grid to \"p.png\"", "(plot (phase theta grid) to=\"p.png\")"),
+        ("plot potential r", "(plot (potential r))"),
+        ("plot potential r from 0 to 3", "(plot (potential r from=0 to=3))"),
+        ("plot potential r from 0 to 3 to \"f.png\"", "(plot (potential r from=0 to=3) to=\"f.png\")"),
+        ("plot potential r to \"f.png\"", "(plot (potential r) to=\"f.png\")"),
+        ("plot modes", "(plot modes)"),
+        ("plot modes to \"m.png\"", "(plot modes to=\"m.png\")"),
+        ("animate \"f.gif\"", "(animate \"f.gif\")"),
+        ("animate \"f.gif\" fps 30 duration 5", "(animate \"f.gif\" fps=30 duration=5)"),
+        ("animate \"f.gif\" duration 5 fps 30", "(animate \"f.gif\" fps=30 duration=5)"),
+        ("set g = 1.62", "(set (= g 1.62))"),
+        ("set g = 1.62, theta' = 0", "(set (= g 1.62) (=' theta 0))"),
+        ("export \"run.csv\"", "(export \"run.csv\")"),
+        ("export \"run.csv\" e1, e2", "(export \"run.csv\" e1 e2)"),
+        ("print |v|", "(print (abs v))"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(shown(text), expected, "{text}");
+    }
+}
+
+#[test]
+fn contextual_words_are_not_swallowed() {
+    let cases = [
+        ("param at = 1, mass = 2, to = 3", "(param (= at 1) (= mass 2) (= to 3))"),
+        ("particle p mass mass at at", "(particle p mass at)"),
+        ("simulate dt dt dt", "(simulate dt dt=dt)"),
+        ("plot to vs vs to \"f.png\"", "(plot (series to vs=vs) to=\"f.png\")"),
+        ("plot potential r from from to to to \"f\"", "(plot (potential r from=from to=to) to=\"f\")"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(shown(text), expected, "{text}");
+    }
+}
+
+// ------------------------------------------------------------ expressions
+
+#[test]
+fn precedence_and_associativity() {
+    let cases = [
+        ("-x^2", "(neg (^ x 2))"),
+        ("a^b^c", "(^ a (^ b c))"),
+        ("2^-x", "(^ 2 (neg x))"),
+        ("2^-x^2", "(^ 2 (neg (^ x 2)))"),
+        ("-2^-x^2", "(neg (^ 2 (neg (^ x 2))))"),
+        ("a-b-c", "(- (- a b) c)"),
+        ("a/b*c", "(* (/ a b) c)"),
+        ("a+b*c", "(+ a (* b c))"),
+        ("a*b^c", "(* a (^ b c))"),
+        ("a - -b", "(- a (neg b))"),
+        ("a*-b", "(* a (neg b))"),
+        ("--x", "(neg (neg x))"),
+        ("(a+b)*c", "(* (+ a b) c)"),
+        ("(a)", "a"),
+        ("((a))", "a"),
+        ("(a, b)", "(vec a b)"),
+        ("(a,b,c)", "(vec a b c)"),
+        ("-(a, b)", "(neg (vec a b))"),
+        ("r.x", "(. r x)"),
+        ("r.y'", "(' (. r y))"),
+        ("r2.x'", "(' (. r2 x))"),
+        ("r'.x", "(. (' r) x)"),
+        ("x'", "(' x)"),
+        ("x''", "('' x)"),
+        ("x'^2", "(^ (' x) 2)"),
+        ("(a+b)'", "(' (+ a b))"),
+        ("|v|", "(abs v)"),
+        ("|v|'", "(' (abs v))"),
+        ("|a| + |b|", "(+ (abs a) (abs b))"),
+        ("||a| - |b||", "(abs (- (abs a) (abs b)))"),
+        ("|-x|^2", "(^ (abs (neg x)) 2)"),
+        ("f(a, b)", "(f a b)"),
+        ("atan2(y, x)", "(atan2 y x)"),
+        ("dot(u, cross(v, w))", "(dot u (cross v w))"),
+        ("sin(x)^2", "(^ (sin x) 2)"),
+        ("θ + φ*ω'", "(+ θ (* φ (' ω)))"),
+        ("_x1", "_x1"),
+        ("6.674e-11", "6.674e-11"),
+        ("1E+3", "1E+3"),
+        ("2*pi*t", "(* (* 2 pi) t)"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(shown_expr(text), expected, "{text}");
+    }
+}
+
+#[test]
+fn numbers_keep_their_text_and_value() {
+    let (_, _, result) = parse_text("print 6.674e-11");
+    let ast = result.expect("parses");
+    let Stmt::Command(command) = &ast.stmts[0] else { panic!("a command") };
+    let CommandKind::Print(expr) = &command.kind else { panic!("print") };
+    assert_eq!(expr.kind, ExprKind::Number { text: "6.674e-11".into(), value: 6.674e-11 });
+    assert_eq!(shown("equilibria x in -5..5"), "(equilibria (in x (neg 5) 5))");
+    assert_eq!(shown("print 1e-999"), "(print 1e-999)");
+}
+
+#[test]
+fn spans_are_exact_source_text() {
+    let (sources, id, result) = parse_text(CORPUS);
+    let ast = result.expect("the corpus parses");
+    let text = &sources.get(id).text;
+    let mut checked = 0;
+    for stmt in &ast.stmts {
+        let mut pending = stmt_exprs(stmt);
+        while let Some(expr) = pending.pop() {
+            let written = &text[expr.span.range()];
+            assert_eq!(written, written.trim(), "span of {} has surrounding whitespace", show_expr(expr));
+            let again = shown_expr(written);
+            assert_eq!(again, show_expr(expr), "span text {written:?} does not reparse to its node");
+            pending.extend(children(expr));
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "only {checked} nodes checked");
+    let first = &ast.stmts[0];
+    let Stmt::Item(item) = first else { panic!("param is an item") };
+    assert_eq!(&text[item.span.range()], "param m = 1, l = 2.5, g = 9.81");
+}
+
+#[test]
+fn ident_string_and_target_spans() {
+    let text = "T = x\nuse \"a b\"\nlet θ = 1";
+    let (sources, _, result) = parse_text(text);
+    let ast = result.expect("parses");
+    let Stmt::Item(item) = &ast.stmts[0] else { panic!() };
+    let ItemKind::Energy { target_span, .. } = &item.kind else { panic!() };
+    assert_eq!(&text[target_span.range()], "T");
+    let Stmt::Item(item) = &ast.stmts[1] else { panic!() };
+    let ItemKind::Use(path) = &item.kind else { panic!() };
+    assert_eq!((&text[path.span.range()], path.value.as_str()), ("\"a b\"", "a b"));
+    let Stmt::Item(item) = &ast.stmts[2] else { panic!() };
+    let ItemKind::Let { name, .. } = &item.kind else { panic!() };
+    assert_eq!(&text[name.span.range()], "θ");
+    assert_eq!(render_plain_location(&sources, name.span), "test.mech:3:5");
+}
+
+// ----------------------------------------------------------------- layout
+
+#[test]
+fn layout_comments_and_continuation() {
+    let cases = [
+        ("", ""),
+        ("\n\n   \n", ""),
+        ("# only a comment\n  # another", ""),
+        ("eom # trailing comment", "(eom)"),
+        ("eom\r\nmodes\r\n", "(eom)\n(modes)"),
+        ("\u{feff}eom\n", "(eom)"),
+        ("let r = (a,\n  b)", "(let r (vec a b))"),
+        ("let r = (a, # first\n  # a comment line\n\n  b)", "(let r (vec a b))"),
+        ("let s = a +\n  b", "(let s (+ a b))"),
+        ("let s = a -   # minus\n  b", "(let s (- a b))"),
+        ("let s = a *\n\n b", "(let s (* a b))"),
+        ("let s = a ^\n b", "(let s (^ a b))"),
+        ("let s = a /\n b", "(let s (/ a b))"),
+        ("param a = 1,\n  b = 2", "(param (= a 1) (= b 2))"),
+        ("plot theta,\n x", "(plot (series theta x))"),
+        ("let f = sin(\n x)", "(let f (sin x))"),
+        ("let s = a\nlet u = b", "(let s a)\n(let u b)"),
+        ("use \"#not a comment\"", "(use \"#not a comment\")"),
+        ("use \"(\"\neom", "(use \"(\")\n(eom)"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(shown(text), expected, "{text:?}");
+    }
+}
+
+#[test]
+fn bars_do_not_continue_a_line() {
+    assert_eq!(
+        errors("let n = |v\n| + 1"),
+        ["1:11-1:11 expected an operator or `|` after `v`", "2:1-2:2 expected a statement or a command, found `|`"]
+    );
+}
+
+#[test]
+fn a_keyword_line_ends_an_unclosed_bracket_or_operator() {
+    assert_eq!(errors("let r = (a,\nlet s = 1"), ["1:9-1:10 unclosed `(`"]);
+    assert_eq!(errors("let r = a +\nprint r"), ["1:12-1:12 expected an expression after `+`"]);
+}
+
+// ----------------------------------------------------------------- errors
+
+#[test]
+fn every_bad_statement_gets_its_own_error() {
+    let text = "param m =\ncoord x\nlet = 3\neom\nsimulate\nplot x vs";
+    assert_eq!(
+        errors(text),
+        [
+            "1:10-1:10 expected an expression after `=`",
+            "3:5-3:6 expected a name, found `=`",
+            "5:9-5:9 expected an expression after `simulate`",
+            "6:10-6:10 expected an expression after `vs`",
+        ]
+    );
+}
+
+#[test]
+fn error_messages_and_spans() {
+    let cases = [
+        ("let y = x +", "1:12-1:12 expected an expression after `+`"),
+        ("x = 3", "1:1-1:2 expected a statement or a command, found `x`"),
+        ("paramm m = 1", "1:1-1:7 expected a statement or a command, found `paramm`"),
+        ("particle bob mas m at r", "1:14-1:17 expected `mass`, found `mas`"),
+        ("let r = (1, 2", "1:9-1:10 unclosed `(`"),
+        ("let q = 1)", "1:10-1:11 unmatched `)`"),
+        ("use \"abc", "1:5-1:6 unclosed string"),
+        ("use abc", "1:5-1:8 expected a string in double quotes, found `abc`"),
+        ("simulate 10 method rk5", "1:20-1:23 unknown integrator `rk5`"),
+        ("simulate 10 dt 1 dt 2", "1:18-1:22 `dt` is given twice"),
+        ("animate \"a.gif\" fps 1 fps 2", "1:23-1:28 `fps` is given twice"),
+        ("let y = 2x", "1:10-1:11 expected an operator or end of line, found `x`"),
+        ("let z = .5", "1:9-1:10 expected an expression, found `.`"),
+        ("coord x: length", "1:10-1:16 unknown coordinate kind `length`"),
+        ("let w = 1e999", "1:9-1:14 number `1e999` is too large"),
+        ("let v = r.w", "1:10-1:12 unknown component `.w`"),
+        ("let v = x'''", "1:10-1:13 too many primes: 3 time derivatives"),
+        ("let a = (1, 2, 3, 4)", "1:9-1:21 a vector has 2 or 3 components, found 4"),
+        ("plot phase", "1:11-1:11 expected a name after `phase`"),
+        ("eom x", "1:5-1:6 expected end of line, found `x`"),
+        ("fn f x = 1", "1:6-1:7 expected `(`, found `x`"),
+        ("body b mass m at c inertia I", "1:29-1:29 expected an operator, `angle` or `euler` after `I`"),
+        ("body b mass m at c inertia I euler (a, b)", "1:41-1:42 expected an operator or `,`, found `)`"),
+        ("init x'' = 0", "1:8-1:9 expected `=`, found `'`"),
+        ("let r = x '", "1:11-1:12 expected an operator or end of line, found `'`"),
+        ("let r = r .x", "1:11-1:12 expected an operator or end of line, found `.`"),
+        ("print \u{c}", "1:7-1:8 expected an expression, found `\\u{c}`"),
+        ("print \u{a0}x", "1:7-1:8 expected an expression, found `\\u{a0}`"),
+        ("equilibria x in 0...5", "1:20-1:21 expected an expression, found `.`"),
+        ("simulate 1 method", "1:18-1:18 expected a name after `method`"),
+        ("plot potential r from 0 to \"f.png\"", "1:28-1:35 expected an expression, found a string"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(errors(text), [expected], "{text:?}");
+    }
+}
+
+#[test]
+fn errors_carry_hints() {
+    let cases = [
+        ("x = 3", "to define `x`, write `let x = …` or `param x = …`"),
+        ("paramm m = 1", "did you mean `param`?"),
+        ("particle bob mas m at r", "did you mean `mass`?"),
+        ("let y = 2x", "there is no implicit multiplication: write `*` between factors"),
+        ("let z = .5", "write a digit before the point: `0.5`, not `.5`"),
+        ("simulate 10 method rk5", "the methods are `dop853`, `rk45`, `rk4`, `verlet` and `gauss4`"),
+        ("param L = 1", "`L` is the Lagrangian; choose another name"),
+        ("let r = (1, 2", "add the missing `)`"),
+        ("print f (x)", "to call `f`, write `(` right after the name"),
+        (
+            "force at r -(0, 1)",
+            "`force at` reads a point, then a force; a force that starts with `-` needs parentheses",
+        ),
+    ];
+    for (text, hint) in cases {
+        let (_, _, result) = parse_text(text);
+        let diagnostics = result.expect_err("does not parse");
+        assert!(diagnostics.0[0].hints.iter().any(|h| h == hint), "{text:?}: {:?}", diagnostics.0[0].hints);
+    }
+}
+
+#[test]
+fn reserved_names_cannot_be_defined() {
+    let cases = [
+        ("param L = 1", "1:7-1:8 `L` is a reserved name"),
+        ("coord t", "1:7-1:8 `t` is a reserved name"),
+        ("let pi = 3", "1:5-1:7 `pi` is a reserved name"),
+        ("fn f(T) = T", "1:6-1:7 `T` is a reserved name"),
+        ("fn V(x) = x", "1:4-1:5 `V` is a reserved name"),
+        ("particle plot mass m at r", "1:10-1:14 `plot` is a reserved name"),
+        ("body let mass m at r inertia 1 angle a", "1:6-1:9 `let` is a reserved name"),
+        ("constraint eom: x = 1", "1:12-1:15 `eom` is a reserved name"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(errors(text), [expected], "{text:?}");
+    }
+    assert_eq!(shown("let V1 = T + V + L + pi + t"), "(let V1 (+ (+ (+ (+ T V) L) pi) t))");
+}
+
+#[test]
+fn absurd_nesting_is_rejected_quickly_without_overflow() {
+    let n = 100_000;
+    let cases = [
+        ("(".repeat(n), "1:9-1:10 unclosed `(`"),
+        (format!("{}x{}", "(".repeat(n), ")".repeat(n)), "1:265-1:266 expression is nested too deeply"),
+        (format!("{}x", "-".repeat(n)), "1:265-1:266 expression is nested too deeply"),
+        ("|".repeat(n), "1:265-1:266 expression is nested too deeply"),
+        (format!("{}x{}", "|(".repeat(n), ")|".repeat(n)), "1:265-1:266 expression is nested too deeply"),
+        (format!("{}1", "1+".repeat(n)), "1:9-1:2058 expression is nested too deeply"),
+        (format!("x{}", ".x".repeat(n)), "1:9-1:2058 expression is nested too deeply"),
+    ];
+    for (body, expected) in cases {
+        let start = Instant::now();
+        let found = errors(&format!("let a = {body}"));
+        assert_eq!(found, [expected]);
+        assert!(start.elapsed() < Duration::from_secs(5), "took {:?}", start.elapsed());
+    }
+    let power = errors(&format!("let a = {}2", "x^".repeat(n)));
+    assert!(power[0].ends_with("expression is nested too deeply"), "{power:?}");
+}
+
+#[test]
+fn nesting_up_to_the_limit_parses() {
+    let deep = format!("print {}x{}", "(".repeat(256), ")".repeat(256));
+    assert_eq!(shown(&deep), "(print x)");
+    // Parsing runs on its own big stack, so even a tiny caller stack is enough.
+    let mixed = format!("print {}x{}", "|f((".repeat(85), "))|".repeat(85));
+    let on_small_stack = std::thread::Builder::new().stack_size(64 << 10).spawn(move || parse_text(&mixed).2.is_ok());
+    assert!(on_small_stack.expect("spawns").join().expect("no panic"));
+    let calls = format!("print {}x{}", "f(".repeat(200), ")".repeat(200));
+    assert!(shown(&calls).starts_with("(print (f (f"));
+    let bars = format!("print {}x{}", "|".repeat(200), "|".repeat(200));
+    assert!(shown(&bars).starts_with("(print (abs (abs"));
+    let minuses = format!("print {}x", "- ".repeat(256));
+    assert!(shown(&minuses).starts_with("(print (neg (neg"));
+    let sum = format!("print {}1", "1+".repeat(1000));
+    assert!(shown(&sum).starts_with("(print (+ (+"));
+}
+
+// -------------------------------------------------------------- rendering
+
+#[test]
+fn render_shows_location_underline_labels_and_hints() {
+    let (sources, _, result) = parse_text("param m = 1\nsimulate 10 dt 1 dt 2\n");
+    let diagnostics = result.expect_err("does not parse");
+    let plain = render(&sources, &diagnostics, false);
+    assert!(plain.starts_with("error: `dt` is given twice\n"), "{plain}");
+    assert!(plain.contains("test.mech:2:18"), "{plain}");
+    assert!(plain.contains("simulate 10 dt 1 dt 2"), "{plain}");
+    assert!(plain.contains("first given here"), "{plain}");
+    assert!(plain.contains('─') && plain.contains('┬'), "no underline: {plain}");
+    assert!(plain.contains("\nhint: give each option at most once\n"), "{plain}");
+    assert!(!plain.contains('\u{1b}'), "colour escapes without colour: {plain:?}");
+    assert!(render(&sources, &diagnostics, true).contains('\u{1b}'));
+}
+
+#[test]
+fn render_columns_count_characters() {
+    let (sources, _, result) = parse_text("let θφ = 1 +\n");
+    let diagnostics = result.expect_err("does not parse");
+    let plain = render(&sources, &diagnostics, false);
+    let span = diagnostics.0[0].span.expect("located");
+    assert_eq!(render_plain_location(&sources, span), "test.mech:1:13");
+    assert!(plain.contains("test.mech:1:13"), "{plain}");
+}
+
+#[test]
+fn render_warnings_unlocated_and_other_sources() {
+    let mut sources = Sources::new();
+    let a = sources.add("a.mech", "let x = 1\n");
+    let b = sources.add("stdlib/b.mech", "let x = 2\u{2028}let y = 3\n");
+    let warning = Diagnostic::warning(Span::new(a, 4, 5), "`x` is never used")
+        .with_label(Span::new(b, 4, 5), "also defined here")
+        .with_hint("remove it");
+    let unlocated = Diagnostic::error_unlocated("no coordinate").with_hint("add `coord x`");
+    let at_end = Diagnostic::error(Span::new(b, 22, 22), "at the end");
+    let text = render(&sources, &Diagnostics(vec![warning, unlocated, at_end]), false);
+    assert!(text.starts_with("warning: `x` is never used\n"), "{text}");
+    assert!(text.contains("a.mech:1:5") && text.contains("stdlib/b.mech:1:5"), "{text}");
+    assert!(text.contains("error: no coordinate\nhint: add `coord x`\n"), "{text}");
+    assert!(text.contains("stdlib/b.mech:1:20"), "{text}");
+}
+
+// ---------------------------------------------------------------- fuzzing
+
+/// Parses and renders arbitrary text, checking it neither panics nor dawdles
+/// and that every diagnostic points inside the text.
+fn survives(text: &str) -> Result<(), TestCaseError> {
+    let start = Instant::now();
+    let (sources, _, result) = parse_text(text);
+    if let Err(diagnostics) = &result {
+        prop_assert!(!diagnostics.is_empty());
+        for diagnostic in &diagnostics.0 {
+            let span = diagnostic.span.expect("parser diagnostics are located");
+            prop_assert!(span.start <= span.end && span.end as usize <= text.len());
+            prop_assert!(text.is_char_boundary(span.start as usize) && text.is_char_boundary(span.end as usize));
+        }
+        render(&sources, diagnostics, false);
+    }
+    prop_assert!(start.elapsed() < Duration::from_secs(2), "took {:?}", start.elapsed());
+    Ok(())
+}
+
+/// Fragments that make random texts look like `mech`.
+const TOKENS: &[&str] = &[
+    "param ",
+    "coord ",
+    "let ",
+    "fn ",
+    "use ",
+    "T = ",
+    "particle ",
+    "body ",
+    "constraint ",
+    "force on ",
+    "force at ",
+    "init ",
+    "simulate ",
+    "plot ",
+    "equilibria ",
+    "set ",
+    "export ",
+    "print ",
+    "mass ",
+    "at ",
+    "inertia ",
+    "angle ",
+    "euler ",
+    "in ",
+    "vs ",
+    "to ",
+    "from ",
+    "dt ",
+    "method ",
+    "phase ",
+    "potential ",
+    "x",
+    "θ",
+    "r",
+    "1",
+    "2.5",
+    "1e-3",
+    "1e999",
+    "(",
+    ")",
+    "|",
+    ",",
+    "+",
+    "-",
+    "*",
+    "/",
+    "^",
+    "'",
+    ".x",
+    "..",
+    "=",
+    ":",
+    "\"f.png\"",
+    "\"",
+    "#",
+    "\n",
+    " ",
+    "\t",
+    "\r",
+    "f(",
+    "sin(",
+    "é",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
+        survives(&String::from_utf8_lossy(&bytes))?;
+    }
+
+    #[test]
+    fn random_token_soup_never_panics(picks in proptest::collection::vec(0..TOKENS.len(), 0..60)) {
+        let text: String = picks.iter().map(|&i| TOKENS[i]).collect();
+        survives(&text)?;
+    }
+
+    #[test]
+    fn mutated_programs_never_panic(
+        edits in proptest::collection::vec((0..CORPUS.len(), 0..TOKENS.len(), 0..3usize), 1..8)
+    ) {
+        let mut text = CORPUS.to_string();
+        for (at, token, kind) in edits {
+            let at = text.floor_char_boundary(at.min(text.len()));
+            match kind {
+                0 => text.insert_str(at, TOKENS[token]),
+                1 => {
+                    let end = text.ceil_char_boundary((at + token % 5 + 1).min(text.len()));
+                    text.replace_range(at..end, "");
+                }
+                _ => {
+                    let end = text.ceil_char_boundary((at + 1).min(text.len()));
+                    text.replace_range(at..end, TOKENS[token]);
+                }
+            }
+        }
+        survives(&text)?;
+    }
+}
