@@ -548,7 +548,11 @@ impl Builder {
             }
             None => {
                 if kinetic.is_empty() && potential.is_empty() {
-                    if n > 0 {
+                    // An energy statement that failed to lower has been reported already.
+                    let attempted = items.iter().any(|i| {
+                        matches!(i.kind, ItemKind::Energy { .. } | ItemKind::Particle { .. } | ItemKind::Body { .. })
+                    });
+                    if n > 0 && !attempted {
                         report(ModelError::NoLagrangian { span: first_span });
                     }
                     return None;

@@ -1,0 +1,65 @@
+//! Docs that cannot rot: every ```mech block in README.md and docs/*.md
+//! runs as a script without error, and every example file runs as written.
+
+use std::path::Path;
+
+use super::support::run;
+
+/// The ```mech blocks of a markdown file.
+fn mech_blocks(text: &str) -> Vec<String> {
+    let mut blocks = Vec::new();
+    let mut current: Option<String> = None;
+    for line in text.lines() {
+        match (&mut current, line.trim_start()) {
+            (None, l) if l.starts_with("```mech") => current = Some(String::new()),
+            (Some(_), l) if l.starts_with("```") => blocks.extend(current.take()),
+            (Some(b), _) => {
+                b.push_str(line);
+                b.push('\n');
+            }
+            (None, _) => {}
+        }
+    }
+    blocks
+}
+
+#[test]
+fn every_mech_snippet_in_the_docs_runs() {
+    let mut files = vec![Path::new("README.md").to_path_buf()];
+    if let Ok(dir) = std::fs::read_dir("docs") {
+        files.extend(dir.flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|e| e == "md")));
+    }
+    let mut count = 0;
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("readable");
+        for block in mech_blocks(&text) {
+            count += 1;
+            if let Err(e) = run(&block) {
+                panic!("a snippet in {} fails:\n{block}\n{e}", f.display());
+            }
+        }
+    }
+    assert!(count >= 3, "expected mech snippets in the docs, found {count}");
+}
+
+#[test]
+fn every_example_runs_as_written() {
+    let mut n = 0;
+    for entry in std::fs::read_dir("examples").expect("examples/").flatten() {
+        let path = entry.path();
+        if path.extension().is_none_or(|e| e != "mech") {
+            continue;
+        }
+        n += 1;
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_mech")).arg("run").arg(&path).output().expect("runs");
+        assert!(out.status.success(), "{} failed:\n{}", path.display(), String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(!text.trim().is_empty(), "{} printed nothing", path.display());
+        assert!(
+            !text.contains("NaN") && !text.contains("inf"),
+            "{} printed a non-finite number:\n{text}",
+            path.display()
+        );
+    }
+    assert!(n >= 2);
+}
