@@ -94,3 +94,56 @@ fn printed_equations_parse_back_to_equal_values() {
         }
     }
 }
+
+/// Random expression source over `x`, `y`, `x'`, numbers and functions.
+fn expr_source() -> impl Strategy<Value = String> {
+    let leaf = prop_oneof![
+        Just("x".to_string()),
+        Just("y".to_string()),
+        Just("x'".to_string()),
+        (1u32..20, 1u32..5).prop_map(|(n, d)| if d == 1 { n.to_string() } else { format!("{n}/{d}") }),
+        (1u32..999).prop_map(|n| format!("0.{n}")),
+    ];
+    leaf.prop_recursive(4, 40, 3, |inner| {
+        prop_oneof![
+            (inner.clone(), inner.clone(), 0usize..4)
+                .prop_map(|(a, b, op)| format!("({a} {} {b})", ["+", "-", "*", "/"][op])),
+            (inner.clone(), -3i32..4)
+                .prop_map(|(a, k)| format!("({a})^{}", if k < 0 { format!("({k})") } else { k.to_string() })),
+            (inner.clone(), 0usize..7)
+                .prop_map(|(a, f)| format!("{}({a})", ["sin", "cos", "atan", "tanh", "exp", "sinh", "abs"][f])),
+            inner.clone().prop_map(|a| format!("sqrt(1 + ({a})^2)")),
+            inner.prop_map(|a| format!("-{a}")),
+        ]
+    })
+}
+
+fn lower_print(session_src: &str, expr: &str) -> Option<(mech::derive::System, mech::symbolic::ExprId)> {
+    let mut sys = super::support::derive(session_src);
+    let mut sources = mech::syntax::source::Sources::new();
+    let id = sources.add("p.mech", format!("print {expr}\n"));
+    let ast = mech::syntax::parse(&sources, id).ok()?;
+    let mech::syntax::ast::Stmt::Command(cmd) = &ast.stmts[0] else { return None };
+    let mech::syntax::ast::CommandKind::Print(e) = &cmd.kind else { return None };
+    let value = sys.model.lower_expression(e).ok()?;
+    let s = value.as_scalar()?;
+    Some((sys, s))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    #[test]
+    fn printing_parses_back_to_an_equal_expression(src in expr_source(), px in -1.5f64..1.5, py in -1.5f64..1.5, pv in -1.5f64..1.5) {
+        let model = "coord x, y\nL = 1/2*(x'^2 + y'^2)";
+        let (sys, e) = lower_print(model, &src).expect("generated source is valid");
+        let printed = sys.model.arena.to_text(e);
+        let (sys2, e2) = lower_print(model, &printed).unwrap_or_else(|| panic!("`{printed}` (from `{src}`) does not parse back"));
+        let state = super::support::State {
+            values: [("x", px), ("y", py), ("x'", pv), ("y'", 0.0), ("t", 0.0)].iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+        };
+        let (a, b) = (state.eval(&sys, e), state.eval(&sys2, e2));
+        prop_assume!(a.is_finite() && a.abs() < 1e8);
+        prop_assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "`{}` = {} but printed `{}` = {}", src, a, printed, b);
+    }
+}
