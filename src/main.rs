@@ -1,7 +1,7 @@
 //! The `mech` command line: argument parsing, reading files, and printing
 //! reports and diagnostics. All behaviour lives in the library's session.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -106,12 +106,12 @@ fn main() -> ExitCode {
             };
             let report = session.execute(&cmd)?;
             if latex {
-                print!("{}", text::eom_latex(&report).unwrap_or_default());
+                emit(&text::eom_latex(&report).unwrap_or_default());
                 Ok(())
             } else if json {
                 print_json(&report)
             } else {
-                print!("{}", text::render(&report));
+                emit(&text::render(&report));
                 Ok(())
             }
         }),
@@ -185,11 +185,11 @@ fn run(session: &mut Session, path: &Path, sets: &[String], as_json: bool) -> Re
                 Err(e) => json_error = Some(Diagnostic::error_unlocated(e.to_string())),
             }
         } else {
-            print!("{}", text::render(&report));
+            emit(&text::render(&report));
         }
     });
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"outputs": outputs})).unwrap_or_default());
+        emitln(&serde_json::to_string_pretty(&serde_json::json!({"outputs": outputs})).unwrap_or_default());
     }
     result?;
     match json_error {
@@ -200,7 +200,7 @@ fn run(session: &mut Session, path: &Path, sets: &[String], as_json: bool) -> Re
 
 fn print_json(report: &Report) -> Result<(), Diagnostics> {
     let v = json::render(report).map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(e.to_string())))?;
-    println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    emitln(&serde_json::to_string_pretty(&v).unwrap_or_default());
     Ok(())
 }
 
@@ -250,10 +250,24 @@ fn simulate(session: &mut Session, path: &Path, args: SimulateArgs) -> Result<()
     if args.json {
         print_json(&report)?;
     } else {
-        print!("{}", text::render(&report));
+        emit(&text::render(&report));
     }
     match report.failure() {
         Some(message) => Err(usage(format!("{message} (the trajectory up to that point is kept)"))),
         None => Ok(()),
     }
+}
+
+/// Writes to stdout; a closed pipe (`mech run … | head`) ends the program
+/// quietly instead of panicking.
+fn emit(text: &str) {
+    let mut out = std::io::stdout().lock();
+    if out.write_all(text.as_bytes()).and_then(|()| out.flush()).is_err() {
+        std::process::exit(0);
+    }
+}
+
+fn emitln(text: &str) {
+    emit(text);
+    emit("\n");
 }

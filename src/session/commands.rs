@@ -107,7 +107,7 @@ fn solved_accelerations(system: &mut System) -> Option<Vec<ExprId>> {
             let p = ar.mul2(m[0], m[3]);
             let q = ar.mul2(m[1], m[2]);
             let det = ar.sub(p, q);
-            let det = ar.simplify(det);
+            let det = ar.expand(det);
             let det = ar.factor_terms(det);
             let a1 = ar.mul2(f[0], m[3]);
             let b1 = ar.mul2(m[1], f[1]);
@@ -115,8 +115,8 @@ fn solved_accelerations(system: &mut System) -> Option<Vec<ExprId>> {
             let a2 = ar.mul2(m[0], f[1]);
             let b2 = ar.mul2(m[2], f[0]);
             let n2 = ar.sub(a2, b2);
-            let n1 = ar.simplify(n1);
-            let n2 = ar.simplify(n2);
+            let n1 = ar.expand(n1);
+            let n2 = ar.expand(n2);
             let (n1, n2) = (ar.factor_terms(n1), ar.factor_terms(n2));
             return Some(vec![ar.div(n1, det), ar.div(n2, det)]);
         }

@@ -16,8 +16,27 @@ const MAX_EXPANDED_TERMS: usize = 48;
 const MAX_EXPANDED_POWER: i64 = 4;
 
 impl ExprArena {
-    /// A more readable equal expression.
+    /// A more readable equal expression: the smaller (as a tree) of the
+    /// expression with the trigonometric rules applied as it stands, and
+    /// the fully expanded one with them applied. So `(k - m*w^2)^2` stays
+    /// as it is, while `(a cos θ)^2 + (a sin θ)^2` collapses to `a^2`.
     pub fn simplify(&mut self, e: ExprId) -> ExprId {
+        let mut memo: HashMap<ExprId, ExprId> = HashMap::new();
+        for id in self.topological_order(&[e]) {
+            let rebuilt = self.rebuild(id, &|c| memo.get(&c).copied().unwrap_or(c), &HashMap::new());
+            let tidy = self.trig_rewrite(rebuilt);
+            memo.insert(id, tidy);
+        }
+        let kept = memo.get(&e).copied().unwrap_or(e);
+        let expanded = self.expand(e);
+        let mut sizes = HashMap::new();
+        if self.tree_size(expanded, &mut sizes) < self.tree_size(kept, &mut sizes) { expanded } else { kept }
+    }
+
+    /// Expands products of sums everywhere (within the size limits) and
+    /// applies the trigonometric rules: the form to take common factors
+    /// out of (`factor_terms`).
+    pub fn expand(&mut self, e: ExprId) -> ExprId {
         let mut memo: HashMap<ExprId, ExprId> = HashMap::new();
         for id in self.topological_order(&[e]) {
             let rebuilt = self.rebuild(id, &|c| memo.get(&c).copied().unwrap_or(c), &HashMap::new());
@@ -26,6 +45,19 @@ impl ExprArena {
             memo.insert(id, tidy);
         }
         memo.get(&e).copied().unwrap_or(e)
+    }
+
+    /// Size of the expression written out as a tree (shared nodes counted
+    /// each time they appear), memoised in `sizes`.
+    fn tree_size(&self, e: ExprId, sizes: &mut HashMap<ExprId, usize>) -> usize {
+        for id in self.topological_order(&[e]) {
+            if sizes.contains_key(&id) {
+                continue;
+            }
+            let s = 1 + self.node(id).children().iter().map(|c| sizes.get(c).copied().unwrap_or(1)).sum::<usize>();
+            sizes.insert(id, s);
+        }
+        sizes.get(&e).copied().unwrap_or(1)
     }
 
     /// Distributes a product over sums in its factors (and small integer
