@@ -28,6 +28,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Start the interactive REPL, optionally loading a file first (also what `mech` alone does).
+    Repl {
+        /// A .mech file to load (`:reload` reads it again).
+        file: Option<PathBuf>,
+    },
     /// Execute a file's statements and commands in order.
     Run {
         /// The .mech file.
@@ -91,10 +96,8 @@ fn main() -> ExitCode {
     let colour = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
     let mut session = Session::new(Mode::Script);
     let result = match cli.command {
-        None => {
-            eprintln!("the REPL is not available yet; try `mech run FILE`");
-            return ExitCode::from(2);
-        }
+        None => return mech::repl::run(None),
+        Some(Cmd::Repl { file }) => return mech::repl::run(file),
         Some(Cmd::Run { file, set, json }) => run(&mut session, &file, &set, json),
         Some(Cmd::Check { file }) => load_model(&mut session, &file).map(|()| {
             eprintln!("{}: ok", file.display());

@@ -15,7 +15,7 @@ use super::ty::{Ty, Value, common_length, dot};
 pub const RESERVED: &[&str] = &["t", "pi", "L", "T", "V"];
 
 /// Functions built into the language besides the table in `symbolic::func`.
-const BUILTINS: &[&str] = &["sqrt", "dot", "cross"];
+pub const BUILTINS: &[&str] = &["sqrt", "dot", "cross"];
 
 /// What a name stands for.
 #[derive(Clone, Debug)]

@@ -21,7 +21,7 @@ use crate::syntax::source::{SourceId, Sources};
 use crate::syntax::span::Span;
 
 pub use error::ModelError;
-pub use lower::{Binding, Lowerer, Scope};
+pub use lower::{BUILTINS, Binding, Lowerer, Scope};
 pub use ty::Value;
 
 /// Loads the text behind a `use` path that is not in the embedded stdlib.

@@ -14,6 +14,9 @@ use super::report::{ConservedReport, EomReport, EomRow, MomentumRow, Report};
 /// Runs one command.
 pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnostic> {
     let not_yet = |what: &str| Err(Diagnostic::error(cmd.span, format!("`{what}` is not supported yet")));
+    if let (None, Some(reason)) = (session.system(), session.incomplete()) {
+        return Err(incomplete_model(cmd, reason));
+    }
     match &cmd.kind {
         CommandKind::Set(assigns) => return set(session, assigns, cmd),
         CommandKind::Print(e) => return print(session, e),
@@ -43,6 +46,18 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
             Err(Diagnostic::error(cmd.span, "internal error: command dispatched twice (a bug in mech)"))
         }
     }
+}
+
+/// The error for a command given while the model typed so far is not
+/// complete: what is missing, and the hints of the model stage.
+fn incomplete_model(cmd: &Command, reason: &crate::syntax::diagnostic::Diagnostics) -> Diagnostic {
+    let first = reason.0.first();
+    let what = first.map_or("it is not finished", |d| d.message.as_str());
+    let mut d = Diagnostic::error(cmd.span, format!("the model is not complete yet: {what}"));
+    for hint in first.map(|d| d.hints.clone()).unwrap_or_default() {
+        d = d.with_hint(hint);
+    }
+    d
 }
 
 /// Simplified text of an expression.

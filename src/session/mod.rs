@@ -76,6 +76,9 @@ pub struct Session {
     last_run: Option<crate::simulation::Simulation>,
     /// Seconds spent per stage, for `timing` in JSON.
     timing: report::Timing,
+    /// In the REPL, why the statements so far do not make a model yet (no
+    /// coordinate, no Lagrangian, a coordinate without kinetic energy).
+    incomplete: Option<Diagnostics>,
 }
 
 impl Session {
@@ -92,6 +95,7 @@ impl Session {
             compiled: None,
             last_run: None,
             timing: report::Timing::default(),
+            incomplete: None,
         }
     }
 
@@ -149,20 +153,85 @@ impl Session {
         if new.is_empty() {
             return Ok(());
         }
+        let interactive = self.mode == Mode::Interactive;
         let mut items = self.items.clone();
+        let mut redefined = Vec::new();
         for item in new {
-            if self.mode == Mode::Interactive {
+            if interactive {
                 replace_redefinition(&mut items, &item);
+                redefined.extend(overridden_by(&item));
             }
             items.push(item);
         }
         let start = std::time::Instant::now();
-        let system = derive_items(&items, &mut self.sources)?;
+        let derived = match Model::build_items(&items, &mut self.sources, &mut FileLoader) {
+            Ok(model) => System::derive(model).map_err(|e| {
+                let unfinished = matches!(e, crate::derive::DeriveError::SingularMassMatrix { .. });
+                (Diagnostics::from(e.to_diagnostic()), unfinished)
+            }),
+            // In the REPL a real error is reported alone: that the model is
+            // unfinished too is a consequence, not news.
+            Err(d) if interactive => {
+                let error = crate::syntax::diagnostic::Severity::Error;
+                if d.0.iter().any(|e| e.severity == error && !is_unfinished(e)) {
+                    Err((Diagnostics(d.0.into_iter().filter(|e| !is_unfinished(e)).collect()), false))
+                } else {
+                    Err((d, true))
+                }
+            }
+            Err(d) => Err((d, false)),
+        };
         self.timing.derive = start.elapsed().as_secs_f64();
+        match derived {
+            Ok(system) => {
+                self.system = Some(system);
+                self.incomplete = None;
+            }
+            // A model typed line by line is incomplete for a while: keep its
+            // statements and say why when a command needs the model.
+            Err((d, true)) if interactive => {
+                self.system = None;
+                self.incomplete = Some(d);
+            }
+            Err((d, _)) => return Err(d),
+        }
+        // A value given anew in a statement replaces one given with `set`.
+        for (name, velocity) in redefined {
+            self.param_overrides.remove(&name);
+            self.init_overrides.remove(&(name, velocity));
+        }
         self.items = items;
-        self.system = Some(system);
         self.compiled = None;
         Ok(())
+    }
+
+    /// In the REPL, why the statements typed so far are not a complete
+    /// model yet (`None` when they are, or when there are none).
+    pub fn incomplete(&self) -> Option<&Diagnostics> {
+        self.incomplete.as_ref()
+    }
+
+    /// The names the model defines (coordinates, parameters, `let`s, `fn`s,
+    /// multipliers…), sorted; from the statements alone while the model is
+    /// incomplete. For completion in the REPL.
+    pub fn names(&self) -> Vec<String> {
+        if let Some(system) = &self.system {
+            return system.model.names();
+        }
+        let mut names: Vec<String> = Vec::new();
+        for item in &self.items {
+            match &item.kind {
+                ItemKind::Param(defs) => names.extend(defs.iter().map(|d| d.name.name.clone())),
+                ItemKind::Coord(defs) => names.extend(defs.iter().map(|d| d.name.name.clone())),
+                ItemKind::Let { name, .. } | ItemKind::Fn { name, .. } | ItemKind::Particle { name, .. } => {
+                    names.push(name.name.clone())
+                }
+                _ => {}
+            }
+        }
+        names.sort();
+        names.dedup();
+        names
     }
 
     /// Loads the model statements of `ast` only (the CLI shortcuts ignore commands).
@@ -256,6 +325,7 @@ impl Session {
     /// Forgets the model (for `:reload`).
     pub fn clear_model(&mut self) {
         self.items.clear();
+        self.incomplete = None;
         self.system = None;
         self.compiled = None;
         self.last_run = None;
@@ -267,10 +337,36 @@ impl Session {
     }
 }
 
+/// Every function an expression may call, for completion in the REPL.
+pub fn function_names() -> impl Iterator<Item = &'static str> {
+    crate::symbolic::func::FUNCTIONS.iter().map(|f| f.name).chain(crate::model::BUILTINS.iter().copied())
+}
+
 /// Builds and derives a model from statements.
 fn derive_items(items: &[Item], sources: &mut Sources) -> Result<System, Diagnostics> {
     let model = Model::build_items(items, sources, &mut FileLoader)?;
     System::derive(model).map_err(|e| Diagnostics::from(e.to_diagnostic()))
+}
+
+/// True when an error of building the model says only that it is not
+/// finished (no coordinate, no Lagrangian yet): what a model typed line by
+/// line goes through before it is complete. The model stage reports these
+/// as diagnostics, so they are recognised by their errors' messages.
+fn is_unfinished(d: &crate::syntax::diagnostic::Diagnostic) -> bool {
+    use crate::model::ModelError;
+    let unfinished =
+        [ModelError::NoCoordinates { span: None }.to_string(), ModelError::NoLagrangian { span: None }.to_string()];
+    unfinished.contains(&d.message)
+}
+
+/// The parameters and initial values an item gives (name, is a velocity),
+/// whose `set` overrides it replaces in the REPL.
+fn overridden_by(item: &Item) -> Vec<(String, bool)> {
+    match &item.kind {
+        ItemKind::Param(defs) => defs.iter().map(|d| (d.name.name.clone(), false)).collect(),
+        ItemKind::Init(assigns) => assigns.iter().map(|a| (a.name.name.clone(), a.velocity)).collect(),
+        _ => Vec::new(),
+    }
 }
 
 /// In the REPL, a new `L`/`T`/`V`, parameter or `coord` of the same name

@@ -30,6 +30,7 @@ use super::diagnostic::{Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};
 use super::span::Span;
 use layout::Layout;
+pub use layout::ends_inside_statement;
 use messages::{closest, keyword, syntax_error};
 
 pub use generated::{MechParser, Rule};
@@ -105,7 +106,7 @@ fn parse_text(text: &str, id: SourceId, max_nesting: usize) -> Result<Ast, Diagn
 }
 
 /// The statement keywords (reserved names).
-const STATEMENT_KEYWORDS: &[&str] = &[
+pub const STATEMENT_KEYWORDS: &[&str] = &[
     "param",
     "coord",
     "let",
@@ -121,7 +122,7 @@ const STATEMENT_KEYWORDS: &[&str] = &[
 ];
 
 /// The command keywords (reserved names).
-const COMMAND_KEYWORDS: &[&str] = &[
+pub const COMMAND_KEYWORDS: &[&str] = &[
     "eom",
     "lagrangian",
     "hamiltonian",

@@ -40,6 +40,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("analysis", &["numeric", "jit", "derive", "symbolic", "model", "syntax"]),
     ("simulation", &["numeric", "jit", "derive", "symbolic", "model", "syntax"]),
     ("plot", &["numeric"]),
+    ("repl", &["session", "syntax"]),
 ];
 
 #[test]

@@ -120,6 +120,48 @@ impl Layout {
     }
 }
 
+/// Whether `text` stops in the middle of a statement, by the same rules
+/// that join lines: a `(` is still open, or the last line ends in a binary
+/// operator or a comma (comments and strings aside). A line that starts with
+/// a statement or command keyword starts afresh, as in [`Layout::new`]. The
+/// REPL asks for another line while this holds.
+pub fn ends_inside_statement(text: &str) -> bool {
+    let bytes = text.as_bytes();
+    let (mut open, mut last) = (0usize, None::<u8>);
+    let (mut in_string, mut in_comment) = (false, false);
+    for (i, &byte) in bytes.iter().enumerate() {
+        if byte == b'\n' {
+            let continues = open > 0 || matches!(last, Some(b'+' | b'-' | b'*' | b'/' | b'^' | b','));
+            if !continues || starts_statement(&bytes[i + 1..]) {
+                (open, last) = (0, None);
+            }
+            (in_string, in_comment) = (false, false);
+            continue;
+        }
+        if in_comment {
+            continue;
+        }
+        if in_string {
+            in_string = byte != b'"';
+            last = Some(byte);
+            continue;
+        }
+        match byte {
+            b' ' | b'\t' | b'\r' => continue,
+            b'#' => {
+                in_comment = true;
+                continue;
+            }
+            b'"' => in_string = true,
+            b'(' => open += 1,
+            b')' => open = open.saturating_sub(1),
+            _ => {}
+        }
+        last = Some(byte);
+    }
+    !in_string && (open > 0 || matches!(last, Some(b'+' | b'-' | b'*' | b'/' | b'^' | b',')))
+}
+
 impl Nesting {
     /// The state at the start of a statement.
     fn new(limit: usize) -> Nesting {

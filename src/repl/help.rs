@@ -1,0 +1,368 @@
+//! The one table of everything a user can type at the start of a line —
+//! model statements, commands (SPEC §4) and the REPL's own `:` commands —
+//! with a usage line, a summary and an example each. `:help` is generated
+//! from it, the `:` commands are parsed with it, and completion offers its
+//! names, so the three cannot disagree.
+
+use std::fmt::Write;
+
+/// What kind of line an entry starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A model statement (SPEC §2): it changes the model.
+    Statement,
+    /// A command (SPEC §4): it asks the model a question or runs it.
+    Command,
+    /// A command of the REPL itself, written with a leading `:`.
+    Repl(ReplCommand),
+    /// A help topic that is not something to type (`:help keys`).
+    Topic,
+}
+
+/// The REPL's own commands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReplCommand {
+    /// `:load FILE`: start afresh from a file.
+    Load,
+    /// `:reload`: read the last loaded file again.
+    Reload,
+    /// `:help [topic]`.
+    Help,
+    /// `:quit`.
+    Quit,
+}
+
+/// One row of the table.
+#[derive(Debug)]
+pub struct Entry {
+    /// The word that starts the line (`:load` with its colon).
+    pub name: &'static str,
+    /// What it is.
+    pub kind: Kind,
+    /// The forms it takes.
+    pub usage: &'static str,
+    /// What it does, in one or two sentences.
+    pub summary: &'static str,
+    /// Lines that work as written (after the model lines of the example).
+    pub example: &'static str,
+}
+
+/// Every statement, command, `:` command and topic, in the order `:help` lists them.
+pub static ENTRIES: &[Entry] = &[
+    // Model statements (SPEC §2).
+    Entry {
+        name: "param",
+        kind: Kind::Statement,
+        usage: "param NAME = VALUE, …",
+        summary: "Named constants, changeable later with `set`. Typing `param g = …` again replaces the old value.",
+        example: "param m = 1, l = 2.5, g = 9.81",
+    },
+    Entry {
+        name: "coord",
+        kind: Kind::Statement,
+        usage: "coord NAME[: angle], …",
+        summary: "The generalized coordinates; `: angle` marks a 2π-periodic one. `x'` is the velocity of `x`.",
+        example: "coord theta: angle, x",
+    },
+    Entry {
+        name: "let",
+        kind: Kind::Statement,
+        usage: "let NAME = EXPR",
+        summary: "A named scalar or vector expression, inlined where it is used.",
+        example: "let r = l*(sin(theta), -cos(theta))",
+    },
+    Entry {
+        name: "fn",
+        kind: Kind::Statement,
+        usage: "fn NAME(ARG, …) = EXPR",
+        summary: "A pure function, inlined at each call.",
+        example: "fn polar(r, phi) = r*(cos(phi), sin(phi))",
+    },
+    Entry {
+        name: "use",
+        kind: Kind::Statement,
+        usage: "use \"PATH\"",
+        summary: "Reads the statements of another .mech file (the standard library, or a path relative to the file).",
+        example: "use \"stdlib/coords\"",
+    },
+    Entry {
+        name: "L",
+        kind: Kind::Statement,
+        usage: "L = EXPR   (or T = EXPR, V = EXPR)",
+        summary: "The Lagrangian, or the kinetic and potential energies (then L = T - V). A new `L`, `T` or `V` replaces the old one.",
+        example: "L = 1/2*m*l^2*theta'^2 + m*g*l*cos(theta)",
+    },
+    Entry {
+        name: "particle",
+        kind: Kind::Statement,
+        usage: "particle NAME mass EXPR at POINT",
+        summary: "A point mass at a position given in the coordinates; adds 1/2*m*|r'|^2 to T.",
+        example: "particle bob mass m at l*(sin(theta), -cos(theta))",
+    },
+    Entry {
+        name: "gravity",
+        kind: Kind::Statement,
+        usage: "gravity VECTOR",
+        summary: "A uniform field acting on every particle and body.",
+        example: "gravity (0, -g)",
+    },
+    Entry {
+        name: "body",
+        kind: Kind::Statement,
+        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)",
+        summary: "A rigid body: planar (moment of inertia and angle) or 3-D (principal moments, z-x-z Euler angles).",
+        example: "body rod mass m at l/2*(sin(theta), -cos(theta)) inertia m*l^2/12 angle theta",
+    },
+    Entry {
+        name: "constraint",
+        kind: Kind::Statement,
+        usage: "constraint [NAME:] EXPR = EXPR",
+        summary: "A holonomic constraint, or one linear in the velocities; its multiplier is named NAME (or lambda1, …).",
+        example: "constraint rod: x^2 + y^2 = l^2",
+    },
+    Entry {
+        name: "force",
+        kind: Kind::Statement,
+        usage: "force on COORD EXPR   |   force at POINT VECTOR",
+        summary: "A generalized force on one coordinate, or a force applied at a point.",
+        example: "force on theta -0.1*theta'",
+    },
+    Entry {
+        name: "dissipation",
+        kind: Kind::Statement,
+        usage: "dissipation EXPR",
+        summary: "A Rayleigh dissipation function R: the force on q is -∂R/∂q'.",
+        example: "dissipation 1/2*0.1*theta'^2",
+    },
+    Entry {
+        name: "init",
+        kind: Kind::Statement,
+        usage: "init NAME = VALUE, NAME' = VALUE, …",
+        summary: "The initial state; values not given are 0.",
+        example: "init theta = 0.5, theta' = 0",
+    },
+    // Commands (SPEC §4).
+    Entry {
+        name: "eom",
+        kind: Kind::Command,
+        usage: "eom",
+        summary: "The equations of motion M(q) q'' = F(q, q', t), one per coordinate.",
+        example: "eom",
+    },
+    Entry {
+        name: "lagrangian",
+        kind: Kind::Command,
+        usage: "lagrangian",
+        summary: "L(q, q', t), simplified.",
+        example: "lagrangian",
+    },
+    Entry {
+        name: "hamiltonian",
+        kind: Kind::Command,
+        usage: "hamiltonian",
+        summary: "H(q, p, t), the Legendre transform of L.",
+        example: "hamiltonian",
+    },
+    Entry {
+        name: "momenta",
+        kind: Kind::Command,
+        usage: "momenta",
+        summary: "The conjugate momenta p = ∂L/∂q'; those of cyclic coordinates are marked conserved.",
+        example: "momenta",
+    },
+    Entry {
+        name: "conserved",
+        kind: Kind::Command,
+        usage: "conserved",
+        summary: "The energy function h and whether it is conserved, and the conserved momenta.",
+        example: "conserved",
+    },
+    Entry {
+        name: "equilibria",
+        kind: Kind::Command,
+        usage: "equilibria [COORD in A..B, …] [p_COORD = VALUE, …]",
+        summary: "Every equilibrium found, with its stability and small-oscillation frequencies (steady motions when a momentum is held).",
+        example: "equilibria",
+    },
+    Entry {
+        name: "modes",
+        kind: Kind::Command,
+        usage: "modes [N]",
+        summary: "The normal modes about equilibrium N (default: the first stable one).",
+        example: "modes",
+    },
+    Entry {
+        name: "simulate",
+        kind: Kind::Command,
+        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A]",
+        summary: "Integrates from the initial state to time T. Ctrl-C stops a long run and keeps what was computed.",
+        example: "simulate 10 dt 0.01",
+    },
+    Entry {
+        name: "plot",
+        kind: Kind::Command,
+        usage: "plot EXPR, … [vs EXPR] [to \"FILE\"]   |   plot phase COORD   |   plot potential COORD [from A to B]",
+        summary: "Draws expressions of the last trajectory, a phase portrait, or the potential.",
+        example: "plot theta vs t to \"theta.png\"",
+    },
+    Entry {
+        name: "animate",
+        kind: Kind::Command,
+        usage: "animate \"FILE.gif\" [fps N] [duration S]",
+        summary: "An animation of the last trajectory.",
+        example: "animate \"run.gif\" fps 30",
+    },
+    Entry {
+        name: "set",
+        kind: Kind::Command,
+        usage: "set NAME = VALUE, NAME' = VALUE, …",
+        summary: "Changes a parameter or an initial value (a velocity with `'`).",
+        example: "set g = 1.62, theta' = 0.1",
+    },
+    Entry {
+        name: "export",
+        kind: Kind::Command,
+        usage: "export \"FILE.csv\" [EXPR, …]",
+        summary: "Writes the last trajectory as CSV: t, every q and q', then the expressions asked for.",
+        example: "export \"run.csv\" cos(theta)",
+    },
+    Entry {
+        name: "print",
+        kind: Kind::Command,
+        usage: "print EXPR",
+        summary: "An expression, simplified, and its value at the initial state.",
+        example: "print sqrt(g/l)",
+    },
+    // The REPL's own commands.
+    Entry {
+        name: ":load",
+        kind: Kind::Repl(ReplCommand::Load),
+        usage: ":load FILE",
+        summary: "Starts afresh from a .mech file (its statements and commands run in order). On an error the session stays as it was.",
+        example: ":load examples/pendulum.mech",
+    },
+    Entry {
+        name: ":reload",
+        kind: Kind::Repl(ReplCommand::Reload),
+        usage: ":reload",
+        summary: "Reads the file of the last `:load` again, forgetting what was typed since.",
+        example: ":reload",
+    },
+    Entry {
+        name: ":help",
+        kind: Kind::Repl(ReplCommand::Help),
+        usage: ":help [TOPIC]",
+        summary: "This list, or the details of one statement, command or topic.",
+        example: ":help simulate",
+    },
+    Entry {
+        name: ":quit",
+        kind: Kind::Repl(ReplCommand::Quit),
+        usage: ":quit",
+        summary: "Leaves the REPL (so does Ctrl-D on an empty line).",
+        example: ":quit",
+    },
+    // Topics.
+    Entry {
+        name: "keys",
+        kind: Kind::Topic,
+        usage: ":help keys",
+        summary: "Tab completes commands, keywords and the model's names; Up and Down recall earlier lines (kept across sessions); \
+                  a line with an open `(` or ending in an operator or comma continues on the next; Ctrl-C cancels the line, \
+                  or stops a running simulation; Ctrl-D on an empty line quits.",
+        example: "let r = l*(sin(theta),\n        -cos(theta))",
+    },
+    Entry {
+        name: "expressions",
+        kind: Kind::Topic,
+        usage: ":help expressions",
+        summary: "`+ - * / ^`, vectors (a, b) and (a, b, c), components r.x r.y r.z, dot, cross, |v|, \
+                  sin cos tan asin acos atan atan2 sinh cosh tanh exp log sqrt abs, pi, time t, \
+                  x' (a velocity) and e' (the time derivative of any expression).",
+        example: "print dot((1, 2), (3, 4)) + sqrt(2)",
+    },
+];
+
+/// The entry a `:help` topic names: `simulate`, `:load` or `load`, `T`/`V`.
+pub fn find(topic: &str) -> Option<&'static Entry> {
+    let topic = topic.trim();
+    let topic = if topic == "T" || topic == "V" { "L" } else { topic };
+    ENTRIES
+        .iter()
+        .find(|e| e.name == topic)
+        .or_else(|| ENTRIES.iter().find(|e| matches!(e.kind, Kind::Repl(_)) && e.name[1..] == *topic))
+}
+
+/// The `:` command a word names: exact, or an unambiguous prefix (`:q`).
+pub fn repl_command(word: &str) -> Option<ReplCommand> {
+    let commands = || {
+        ENTRIES.iter().filter_map(|e| match e.kind {
+            Kind::Repl(c) => Some((e.name, c)),
+            _ => None,
+        })
+    };
+    if let Some((_, c)) = commands().find(|(name, _)| *name == word) {
+        return Some(c);
+    }
+    let mut matching = commands().filter(|(name, _)| word.len() > 1 && name.starts_with(word));
+    match (matching.next(), matching.next()) {
+        (Some((_, c)), None) => Some(c),
+        _ => None,
+    }
+}
+
+/// The names of every `:` command, for suggestions.
+pub fn repl_command_names() -> impl Iterator<Item = &'static str> {
+    ENTRIES.iter().filter(|e| matches!(e.kind, Kind::Repl(_))).map(|e| e.name)
+}
+
+/// Styling for help text: headings and names in bold when colour is on.
+pub struct Style {
+    /// Whether to emit ANSI escapes.
+    pub colour: bool,
+}
+
+impl Style {
+    /// `text` in bold (or as is).
+    pub fn bold(&self, text: &str) -> String {
+        if self.colour { format!("\x1b[1m{text}\x1b[0m") } else { text.to_string() }
+    }
+
+    /// `text` dimmed (or as is).
+    pub fn dim(&self, text: &str) -> String {
+        if self.colour { format!("\x1b[2m{text}\x1b[0m") } else { text.to_string() }
+    }
+}
+
+/// `:help` with no topic: every entry with its summary, grouped by kind.
+pub fn overview(style: &Style) -> String {
+    let mut out = String::new();
+    let groups: [(&str, fn(Kind) -> bool); 4] = [
+        ("Model statements", |k| k == Kind::Statement),
+        ("Commands", |k| k == Kind::Command),
+        ("REPL commands", |k| matches!(k, Kind::Repl(_))),
+        ("More help", |k| k == Kind::Topic),
+    ];
+    let width = ENTRIES.iter().map(|e| e.name.chars().count()).max().unwrap_or(0);
+    for (heading, wanted) in groups {
+        let _ = writeln!(out, "{}", style.bold(&format!("{heading}:")));
+        for e in ENTRIES.iter().filter(|e| wanted(e.kind)) {
+            let first_sentence = e.summary.split(". ").next().unwrap_or(e.summary).trim_end_matches('.');
+            let _ = writeln!(out, "  {:width$}  {first_sentence}", e.name);
+        }
+    }
+    let _ = writeln!(out, "Type `:help NAME` for the forms of one and an example.");
+    out
+}
+
+/// `:help NAME`: usage, summary and example of one entry.
+pub fn detail(entry: &Entry, style: &Style) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "{}", style.bold(entry.usage));
+    let _ = writeln!(out, "  {}", entry.summary);
+    let _ = writeln!(out, "{}", style.bold("example:"));
+    for line in entry.example.lines() {
+        let _ = writeln!(out, "  {line}");
+    }
+    out
+}
