@@ -5,6 +5,7 @@
 mod cli;
 mod derive;
 mod diagnostics;
+mod repl;
 mod robustness;
 mod support;
 mod tidy;
