@@ -34,7 +34,8 @@ fn sampler(model: &Model) -> impl FnMut(SymbolId, &mut Rng) -> f64 + '_ {
     }
 }
 
-fn zero(model: &Model, e: ExprId, seed: u64) -> bool {
+/// True when `e` vanishes at random states (parameters positive).
+pub(super) fn zero(model: &Model, e: ExprId, seed: u64) -> bool {
     let mut rng = Rng::new(seed);
     let mut sample = sampler(model);
     is_identically_zero(&model.arena, e, &mut sample, &mut rng)

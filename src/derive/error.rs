@@ -16,6 +16,27 @@ pub enum DeriveError {
         /// The statement defining L (or the first energy).
         span: Span,
     },
+    /// L is not quadratic in the velocities, so p = ∂L/∂q' is not linear in
+    /// q' and the Legendre transform is not a linear solve.
+    #[error("the Lagrangian is not quadratic in the velocities ({}), so the momenta cannot be solved for them", velocities.join(", "))]
+    NotQuadratic {
+        /// The velocities that appear beyond second order.
+        velocities: Vec<String>,
+        /// The statement defining L (or the first energy).
+        span: Span,
+    },
+    /// A momentum name `p_<coord>` is already used by the model.
+    #[error("`{name}` already names something else, but the Hamiltonian needs it for the momentum of `{coord}`")]
+    MomentumNameTaken {
+        /// The momentum name.
+        name: String,
+        /// The coordinate it belongs to.
+        coord: String,
+        /// Where the name is defined.
+        span: Span,
+        /// Where the coordinate is declared.
+        coord_span: Span,
+    },
 }
 
 impl DeriveError {
@@ -32,6 +53,18 @@ impl DeriveError {
                     "these velocities appear only in a combination; use that combination as one coordinate".to_string()
                 };
                 Diagnostic::error(*span, self.to_string()).with_hint(hint)
+            }
+            DeriveError::NotQuadratic { span, .. } => Diagnostic::error(*span, self.to_string()).with_hint(
+                "`hamiltonian` and `simulate … canonical` need L = 1/2 q'·M(q) q' + b(q)·q' - V(q); \
+                 `eom` and `simulate` without `canonical` still work",
+            ),
+            DeriveError::MomentumNameTaken { name, coord, span, coord_span } => {
+                let mut d = Diagnostic::error(*span, self.to_string())
+                    .with_hint(format!("rename `{name}`: `p_{coord}` is the momentum conjugate to `{coord}`"));
+                if coord_span != span {
+                    d = d.with_label(*coord_span, format!("the coordinate `{coord}` is declared here"));
+                }
+                d
             }
         }
     }

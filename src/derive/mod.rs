@@ -9,11 +9,13 @@
 pub mod conservation;
 pub mod error;
 pub mod euler_lagrange;
+pub mod hamiltonian;
 
 use crate::model::Model;
 use crate::symbolic::ExprId;
 
 pub use error::DeriveError;
+pub use hamiltonian::Hamiltonian;
 
 /// The derived equations of motion and conservation facts of a model.
 #[derive(Clone, Debug)]

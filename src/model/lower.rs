@@ -79,6 +79,11 @@ impl Scope {
         self.bindings.get(name).map(|(b, _)| b)
     }
 
+    /// Where a name was defined.
+    pub fn span(&self, name: &str) -> Option<Span> {
+        self.bindings.get(name).map(|(_, s)| *s)
+    }
+
     /// Every defined name.
     pub fn names(&self) -> impl Iterator<Item = &str> {
         self.bindings.keys().map(String::as_str)

@@ -230,6 +230,11 @@ impl Model {
         self.scope.set_known(name, value, span);
     }
 
+    /// Where a name in scope was defined.
+    pub fn binding_span(&self, name: &str) -> Option<Span> {
+        self.scope.span(name)
+    }
+
     /// Every name in scope (for completion).
     pub fn names(&self) -> Vec<String> {
         let mut v: Vec<String> = self.scope.names().map(str::to_string).collect();

@@ -19,6 +19,7 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         CommandKind::Print(e) => return print(session, e),
         CommandKind::Simulate(s) => return session.simulate_command(s, cmd),
         CommandKind::Export { file, exprs } => return session.export(file, exprs),
+        CommandKind::Hamiltonian => return session.hamiltonian_command(cmd.span),
         _ => {}
     }
     let params = session.parameter_values();
@@ -34,12 +35,15 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         }
         CommandKind::Momenta => Ok(Report::Momenta(momenta(system))),
         CommandKind::Conserved => Ok(Report::Conserved(conserved(system))),
-        CommandKind::Hamiltonian => not_yet("hamiltonian"),
         CommandKind::Equilibria { .. } => not_yet("equilibria"),
         CommandKind::Modes(_) => not_yet("modes"),
         CommandKind::Plot { .. } => not_yet("plot"),
         CommandKind::Animate { .. } => not_yet("animate"),
-        CommandKind::Set(_) | CommandKind::Print(_) | CommandKind::Simulate(_) | CommandKind::Export { .. } => {
+        CommandKind::Set(_)
+        | CommandKind::Print(_)
+        | CommandKind::Simulate(_)
+        | CommandKind::Export { .. }
+        | CommandKind::Hamiltonian => {
             Err(Diagnostic::error(cmd.span, "internal error: command dispatched twice (a bug in mech)"))
         }
     }
@@ -191,12 +195,14 @@ fn set(session: &mut Session, assigns: &[crate::syntax::ast::Assign], cmd: &Comm
 fn print(session: &mut Session, e: &crate::syntax::ast::Expr) -> Result<Report, Diagnostic> {
     let params = session.parameter_values();
     let state = session.initial_state();
+    let momenta = session.hamiltonian.as_ref().map_or_else(Vec::new, |h| h.momenta.clone());
     let system = session.system_mut().ok_or_else(|| Diagnostic::error(e.span, "no model is loaded"))?;
     let value = system.model.lower_expression(e).map_err(|err| err.to_diagnostic())?;
     let comps = value.components();
     let exprs: Vec<String> = comps.iter().map(|&c| text(&mut system.model.arena, c)).collect();
     let values = state.map(|(q, v)| {
-        let point = StatePoint::new(system, &params, &q, &v);
+        let mut point = StatePoint::new(system, &params, &q, &v);
+        point.add_momenta(system, &momenta);
         comps.iter().map(|&c| point.value(system, c)).collect::<Vec<f64>>()
     });
     let value = values.filter(|vs| vs.iter().all(|x| x.is_finite()));
@@ -229,6 +235,14 @@ impl StatePoint {
             values.insert(c.acceleration, acc.as_ref().map_or(f64::NAN, |a| a[i]));
         }
         StatePoint { values }
+    }
+
+    /// Gives the momentum symbols `p_q` their values p = ∂L/∂q' at this state.
+    fn add_momenta(&mut self, system: &System, momenta: &[SymbolId]) {
+        for (&p, &expr) in momenta.iter().zip(&system.momenta) {
+            let v = self.value(system, expr);
+            self.values.insert(p, v);
+        }
     }
 
     fn value(&self, system: &System, e: ExprId) -> f64 {

@@ -4,6 +4,7 @@
 //! last trajectory; [`Session::run_source`] executes a text statement by
 //! statement and returns one [`Report`] per command.
 
+pub mod canonical;
 pub mod commands;
 pub mod interrupt;
 pub mod output;
@@ -74,6 +75,10 @@ pub struct Session {
     compiled: Option<crate::simulation::CompiledSystem>,
     /// The last simulation, kept also when it stopped early.
     last_run: Option<crate::simulation::Simulation>,
+    /// The Hamiltonian of the current system (derived on first use).
+    hamiltonian: Option<crate::derive::Hamiltonian>,
+    /// Its canonical kernels (compiled on first use).
+    compiled_hamiltonian: Option<crate::simulation::CompiledHamiltonian>,
     /// Seconds spent per stage, for `timing` in JSON.
     timing: report::Timing,
 }
@@ -91,6 +96,8 @@ impl Session {
             loaded: Vec::new(),
             compiled: None,
             last_run: None,
+            hamiltonian: None,
+            compiled_hamiltonian: None,
             timing: report::Timing::default(),
         }
     }
@@ -162,6 +169,8 @@ impl Session {
         self.items = items;
         self.system = Some(system);
         self.compiled = None;
+        self.hamiltonian = None;
+        self.compiled_hamiltonian = None;
         Ok(())
     }
 
@@ -182,6 +191,8 @@ impl Session {
             // Derive nothing: the model stage says what is missing.
             let system = derive_items(&items, &mut self.sources)?;
             self.system = Some(system);
+            self.hamiltonian = None;
+            self.compiled_hamiltonian = None;
             return Ok(());
         }
         self.take_items(items)
@@ -259,6 +270,8 @@ impl Session {
         self.system = None;
         self.compiled = None;
         self.last_run = None;
+        self.hamiltonian = None;
+        self.compiled_hamiltonian = None;
     }
 
     /// The last simulation, if any.

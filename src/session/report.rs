@@ -101,6 +101,54 @@ pub struct SimReport {
     pub timing: Timing,
     /// Why the run stopped early, if it did.
     pub stop: Option<String>,
+    /// Integrated in phase space (q, p): the state holds momenta.
+    pub canonical: bool,
+}
+
+/// One pair of Hamilton's equations.
+#[derive(Clone, Debug)]
+pub struct CanonicalRow {
+    /// The coordinate q_a.
+    pub coord: String,
+    /// Its momentum `p_<coord>`.
+    pub momentum: String,
+    /// q_a' = ∂H/∂p_a in mech syntax (exact form only; the structured form
+    /// solves M q' = p − b).
+    pub coordinate_rate: Option<String>,
+    /// p_a' in mech syntax: over (q, p, t) in the exact form, over (q, q', t)
+    /// at q' = M⁻¹(p − b) in the structured form.
+    pub momentum_rate: String,
+}
+
+/// The `hamiltonian` report.
+#[derive(Clone, Debug)]
+pub struct HamiltonianReport {
+    /// Coordinate names.
+    pub coordinates: Vec<String>,
+    /// Momentum names `p_<coord>`.
+    pub momenta: Vec<String>,
+    /// H(q, p, t) in mech syntax, in the exact form.
+    pub hamiltonian: Option<String>,
+    /// H in LaTeX, in the exact form.
+    pub latex: Option<String>,
+    /// M(q, t) of the velocity map p = M q' + b.
+    pub mass_matrix: Vec<Vec<String>>,
+    /// b(q, t) of the velocity map.
+    pub offset: Vec<String>,
+    /// V_eff(q, t) = −L at q' = 0.
+    pub effective_potential: String,
+    /// The blocks of coupled coordinates.
+    pub blocks: Vec<Vec<String>>,
+    /// The size limit of a block inverted symbolically.
+    pub max_exact_block: usize,
+    /// Hamilton's equations, one pair per coordinate.
+    pub equations: Vec<CanonicalRow>,
+    /// H = T(p) + V(q, t).
+    pub separable: bool,
+    /// Störmer–Verlet applies to `simulate … canonical`.
+    pub verlet: bool,
+    /// H is conserved.
+    pub energy_conserved: bool,
 }
 
 /// What a command produced.
@@ -117,6 +165,8 @@ pub enum Report {
     },
     /// `momenta`.
     Momenta(Vec<MomentumRow>),
+    /// `hamiltonian`.
+    Hamiltonian(HamiltonianReport),
     /// `conserved`.
     Conserved(ConservedReport),
     /// `print expr`.

@@ -5,7 +5,8 @@ use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
 use crate::numeric::ode::{Method, Options, StopReason};
-use crate::simulation::{CompiledSystem, MechanicalRhs, Simulation, simulate};
+use crate::simulation::{CanonicalRhs, CompiledSystem, MechanicalRhs, Simulation, StateVariables, simulate};
+use crate::symbolic::SymbolId;
 use crate::syntax::ast::{self, Command, Expr};
 use crate::syntax::diagnostic::Diagnostic;
 
@@ -94,15 +95,12 @@ impl Session {
             .map_err(|e| located(format!("cannot start the simulation: {e}")))?;
         progress.finish();
         self.timing.integrate = start.elapsed().as_secs_f64();
-        let report = sim_report(compiled, &sim, settings, self.timing.clone());
+        let report = sim_report(&|i| compiled.state_name(i), &sim, settings, self.timing.clone(), false);
         self.last_run = Some(sim);
         Ok(Report::Simulation(report))
     }
 
     pub(crate) fn simulate_command(&mut self, s: &ast::Simulate, cmd: &Command) -> Result<Report, Diagnostic> {
-        if s.canonical {
-            return Err(Diagnostic::error(cmd.span, "`simulate … canonical` is not supported yet"));
-        }
         let t_end = self.constant(&s.t_end, "the final time")?;
         if t_end < 0.0 {
             return Err(Diagnostic::error(s.t_end.span, "the final time must not be negative"));
@@ -123,6 +121,10 @@ impl Session {
         let dt = positive(&s.dt, "`dt`", None)?;
         let rtol = positive(&s.rtol, "`rtol`", Some(1e-9))?.unwrap_or(1e-9);
         let atol = positive(&s.atol, "`atol`", Some(1e-9))?.unwrap_or(1e-9);
+        if s.canonical {
+            let method = self.canonical_method(s, dt, cmd.span)?;
+            return self.run_canonical(&RunSettings { t_end, dt, method, rtol, atol }, Some(cmd.span));
+        }
         let method = s.method.map_or(Method::Dop853, |(m, _)| method_of(m));
         if method == Method::Verlet && !self.mass_matrix_is_constant() {
             let span = s.method.map_or(cmd.span, |(_, sp)| sp);
@@ -166,7 +168,10 @@ impl Session {
         Ok(Report::Wrote { path: file.value.clone(), what: format!("{} samples", sim.outcome.trajectory.len()) })
     }
 
-    /// The trajectory as CSV: `t`, every `q`, every `q'`, then `exprs`.
+    /// The trajectory as CSV: `t`, every `q`, every `q'` (every `p_q` for a
+    /// canonical run), then `exprs`. Expressions may use q, q', q'' and,
+    /// once the Hamiltonian is derived, the momenta `p_q`, whichever
+    /// variables the run integrated.
     pub fn trajectory_csv(&mut self, sim: &Simulation, exprs: &[Expr]) -> Result<String, Diagnostic> {
         let mut columns = Vec::with_capacity(exprs.len());
         let system = self.system.as_mut().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
@@ -179,42 +184,75 @@ impl Session {
             columns.push((s, e));
         }
         let compiled = self.compiled()?.clone();
+        let canonical = match sim.variables {
+            StateVariables::Momenta => Some(self.compiled_hamiltonian(None)?.clone()),
+            StateVariables::Velocities => None,
+        };
+        let momenta: Vec<SymbolId> = self.hamiltonian.as_ref().map_or_else(Vec::new, |h| h.momenta.clone());
         let system = self.system.as_ref().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
         let model = &system.model;
+        let n = compiled.n;
         let mut header: Vec<String> = vec!["t".into()];
-        header.extend((0..2 * compiled.n).map(|i| compiled.state_name(i)));
+        header
+            .extend((0..2 * n).map(|i| canonical.as_ref().map_or_else(|| compiled.state_name(i), |c| c.state_name(i))));
         for (_, e) in &columns {
             header.push(source_text(&self.sources, e).replace(',', ";"));
         }
+        let needs_momenta =
+            canonical.is_none() && columns.iter().any(|(c, _)| model.arena.depends_on_any(*c, &momenta));
         let mut out = header.join(",") + "\n";
         let mut rhs = MechanicalRhs::new(&compiled);
-        let mut acc = vec![0.0; compiled.n];
+        let mut canonical_rhs = canonical.as_ref().map(CanonicalRhs::new);
+        let mut acc = vec![0.0; n];
+        let mut lagrangian = vec![0.0; 2 * n];
+        let mut p = vec![f64::NAN; n];
         for (t, y) in sim.outcome.trajectory.iter() {
             let mut row: Vec<String> = vec![format!("{t}")];
             row.extend(y.iter().map(|x| format!("{x}")));
             if !columns.is_empty() {
-                let have_acc = rhs.accelerations(t, y, &mut acc).is_ok();
-                for (c, e) in &columns {
-                    let value = crate::symbolic::eval::eval(&model.arena, *c, &mut |s| {
-                        if s == model.time {
-                            return t;
+                lagrangian[..n].copy_from_slice(&y[..n]);
+                let have_velocities = match canonical_rhs.as_mut() {
+                    Some(c) => {
+                        p.copy_from_slice(&y[n..]);
+                        c.velocities(t, y, &mut lagrangian[n..]).is_ok()
+                    }
+                    None => {
+                        lagrangian[n..].copy_from_slice(&y[n..]);
+                        true
+                    }
+                };
+                let have_acc = have_velocities && rhs.accelerations(t, &lagrangian, &mut acc).is_ok();
+                let value_of = |s: SymbolId, p: &[f64]| {
+                    if s == model.time {
+                        return t;
+                    }
+                    if let Some(i) = model.params.iter().position(|q| q.symbol == s) {
+                        return compiled.params[i];
+                    }
+                    if let Some(i) = momenta.iter().position(|&m| m == s) {
+                        return p[i];
+                    }
+                    for (i, co) in model.coords.iter().enumerate() {
+                        if s == co.q {
+                            return lagrangian[i];
                         }
-                        if let Some(i) = model.params.iter().position(|p| p.symbol == s) {
-                            return compiled.params[i];
+                        if s == co.velocity && have_velocities {
+                            return lagrangian[n + i];
                         }
-                        for (i, co) in model.coords.iter().enumerate() {
-                            if s == co.q {
-                                return y[i];
-                            }
-                            if s == co.velocity {
-                                return y[compiled.n + i];
-                            }
-                            if s == co.acceleration && have_acc {
-                                return acc[i];
-                            }
+                        if s == co.acceleration && have_acc {
+                            return acc[i];
                         }
-                        f64::NAN
+                    }
+                    f64::NAN
+                };
+                if needs_momenta {
+                    let no_momenta = vec![f64::NAN; n];
+                    p = crate::symbolic::eval::eval_many(&model.arena, &system.momenta, &mut |s| {
+                        value_of(s, &no_momenta)
                     });
+                }
+                for (c, e) in &columns {
+                    let value = crate::symbolic::eval::eval(&model.arena, *c, &mut |s| value_of(s, &p));
                     if !value.is_finite() {
                         return Err(Diagnostic::error(
                             e.span,
@@ -235,15 +273,22 @@ fn source_text(sources: &crate::syntax::source::Sources, e: &Expr) -> String {
     sources.get(e.span.source).text.get(e.span.range()).unwrap_or("expr").trim().to_string()
 }
 
-fn sim_report(compiled: &CompiledSystem, sim: &Simulation, settings: &RunSettings, timing: Timing) -> SimReport {
+/// The report of a run, with `state_name(i)` naming state component `i`.
+pub(crate) fn sim_report(
+    state_name: &dyn Fn(usize) -> String,
+    sim: &Simulation,
+    settings: &RunSettings,
+    timing: Timing,
+    canonical: bool,
+) -> SimReport {
     let traj = &sim.outcome.trajectory;
     let (t, y) = traj.last().map_or((0.0, &[][..]), |(t, y)| (t, y));
-    let state = y.iter().enumerate().map(|(i, &v)| (compiled.state_name(i), v)).collect();
+    let state = y.iter().enumerate().map(|(i, &v)| (state_name(i), v)).collect();
     let stop = match &sim.outcome.stop {
         StopReason::Reached => None,
         StopReason::NonFinite { t, component } => Some(format!(
             "the motion blew up: `{}` became infinite or undefined just after t = {t}",
-            compiled.state_name(*component)
+            state_name(*component)
         )),
         other => Some(other.to_string()),
     };
@@ -260,11 +305,12 @@ fn sim_report(compiled: &CompiledSystem, sim: &Simulation, settings: &RunSetting
         energy: sim.energy.clone(),
         timing,
         stop,
+        canonical,
     }
 }
 
 /// A progress line on stderr for runs longer than a second, when stderr is a terminal.
-struct Progress {
+pub(crate) struct Progress {
     start: Instant,
     t_end: f64,
     last: Instant,
@@ -273,12 +319,12 @@ struct Progress {
 }
 
 impl Progress {
-    fn new(t_end: f64) -> Progress {
+    pub(crate) fn new(t_end: f64) -> Progress {
         let now = Instant::now();
         Progress { start: now, t_end, last: now, shown: false, enabled: std::io::stderr().is_terminal() }
     }
 
-    fn step(&mut self, t: f64) -> bool {
+    pub(crate) fn step(&mut self, t: f64) -> bool {
         if self.enabled
             && self.start.elapsed() > Duration::from_secs(1)
             && self.last.elapsed() > Duration::from_millis(200)
@@ -292,7 +338,7 @@ impl Progress {
         !crate::session::interrupt::requested()
     }
 
-    fn finish(&self) {
+    pub(crate) fn finish(&self) {
         if self.shown {
             eprint!("\r\x1b[K");
         }

@@ -26,6 +26,18 @@ pub struct Simulation {
     pub energy: Option<EnergyStats>,
     /// The method used.
     pub method: Method,
+    /// What the second half of each state holds.
+    pub variables: StateVariables,
+}
+
+/// The second half of a state: velocities (a Lagrangian run, y = (q, q'))
+/// or momenta (a canonical run, y = (q, p)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StateVariables {
+    /// y = (q, q').
+    Velocities,
+    /// y = (q, p).
+    Momenta,
 }
 
 /// Integrates `system` from `y0 = (q, q')`.
@@ -39,7 +51,7 @@ pub fn simulate(
     let mut rhs = MechanicalRhs::new(system);
     let outcome = ode::integrate(&mut rhs, method, y0, options, monitor)?;
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
-    Ok(Simulation { outcome, energy, method })
+    Ok(Simulation { outcome, energy, method, variables: StateVariables::Velocities })
 }
 
 fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStats> {

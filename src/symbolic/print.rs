@@ -255,10 +255,20 @@ impl Printer<'_> {
     }
 }
 
-/// `theta1'` → `\dot{\theta}_{1}`, `x''` → `\ddot{x}`, `omega` → `\omega`.
+/// `theta1'` → `\dot{\theta}_{1}`, `x''` → `\ddot{x}`, `omega` → `\omega`,
+/// `p_theta` → `p_{\theta}`.
 pub fn latex_symbol(name: &str) -> String {
     let primes = name.chars().rev().take_while(|&c| c == '\'').count();
     let base = &name[..name.len() - primes];
+    if let Some((head, tail)) = base.split_once('_').filter(|(h, t)| !h.is_empty() && !t.is_empty()) {
+        let s = format!("{}_{{{}}}", latex_symbol(head), latex_symbol(tail));
+        return match primes {
+            0 => s,
+            1 => format!("\\dot{{{s}}}"),
+            2 => format!("\\ddot{{{s}}}"),
+            _ => format!("{s}^{{({primes})}}"),
+        };
+    }
     let digits_at = base.find(|c: char| c.is_ascii_digit()).filter(|&i| i > 0);
     let (stem, sub) = match digits_at {
         Some(i) if base[i..].chars().all(|c| c.is_ascii_digit()) => (&base[..i], Some(&base[i..])),

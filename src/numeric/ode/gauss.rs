@@ -38,7 +38,9 @@ const DIVERGENCE_GRACE: usize = 3;
 /// How far the change may grow above the smallest change so far before the
 /// iteration counts as diverging. The change is not monotone even when the
 /// iteration converges: for `q'' = -q` it updates positions and velocities
-/// on alternate iterations.
+/// on alternate iterations, and when one of them is near zero (a momentum
+/// starting at rest) its relative change alone can jump by more than this
+/// factor, so divergence needs two consecutive iterations above the bound.
 const DIVERGENCE_GROWTH: f64 = 10.0;
 
 /// The work buffers and the previous step's stages.
@@ -98,6 +100,7 @@ impl FixedStepper for Gauss4 {
         let n = y.len();
         self.initial_guess(h);
         let mut smallest_change = f64::INFINITY;
+        let mut growing = 0;
         let mut converged = false;
         for iteration in 1..=MAX_ITERATIONS {
             for (s, c_s) in C.iter().enumerate() {
@@ -125,7 +128,8 @@ impl FixedStepper for Gauss4 {
                 converged = true;
                 break;
             }
-            let diverging = iteration > DIVERGENCE_GRACE && change > DIVERGENCE_GROWTH * smallest_change;
+            growing = if change > DIVERGENCE_GROWTH * smallest_change { growing + 1 } else { 0 };
+            let diverging = iteration > DIVERGENCE_GRACE && growing >= 2;
             if diverging || !change.is_finite() {
                 return Err(StepFailure::NotConverged { iterations: iteration });
             }

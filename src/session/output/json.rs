@@ -57,6 +57,30 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
             }
             json!({"momenta": m})
         }
+        Report::Hamiltonian(h) => {
+            let mut equations = Map::new();
+            for r in &h.equations {
+                if let Some(rate) = &r.coordinate_rate {
+                    equations.insert(format!("{}'", r.coord), json!(rate));
+                }
+                equations.insert(format!("{}'", r.momentum), json!(r.momentum_rate));
+            }
+            json!({
+                "form": if h.hamiltonian.is_some() { "exact" } else { "structured" },
+                "hamiltonian": h.hamiltonian,
+                "latex": h.latex,
+                "coordinates": h.coordinates,
+                "momenta": h.momenta,
+                "mass_matrix": h.mass_matrix,
+                "b": h.offset,
+                "effective_potential": h.effective_potential,
+                "blocks": h.blocks,
+                "equations": equations,
+                "separable": h.separable,
+                "verlet": h.verlet,
+                "conserved": h.energy_conserved,
+            })
+        }
         Report::Conserved(c) => {
             let momenta: Map<String, Value> =
                 c.momenta.iter().map(|m| (format!("p_{}", m.coord), json!(m.expr))).collect();
@@ -107,6 +131,9 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
         "timing".into(),
         json!({"parse": t.parse, "derive": t.derive, "compile": t.compile, "integrate": t.integrate}),
     );
+    if s.canonical {
+        doc.insert("canonical".into(), json!(true));
+    }
     if let Some(stop) = &s.stop {
         doc.insert("stopped".into(), json!(stop));
     }

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::super::report::Report;
+use super::super::report::{HamiltonianReport, Report};
 
 /// Formats a number for tables: up to 6 significant digits, no `-0`.
 pub fn number(x: f64) -> String {
@@ -55,6 +55,7 @@ pub fn render(report: &Report) -> String {
                 let _ = writeln!(out, "{name:width$} = {}{note}", r.expr);
             }
         }
+        Report::Hamiltonian(h) => hamiltonian(&mut out, h),
         Report::Conserved(c) => {
             if c.energy_conserved {
                 let _ = writeln!(out, "energy h = {}   (conserved)", c.energy);
@@ -96,9 +97,10 @@ pub fn render(report: &Report) -> String {
             let ms = |x: f64| format!("{:.2} ms", 1e3 * x);
             let _ = writeln!(
                 out,
-                "simulated t = 0 → {} with {} (rtol {:e}, atol {:e}): {} steps, {} right-hand sides, {}",
+                "simulated t = 0 → {} with {}{} (rtol {:e}, atol {:e}): {} steps, {} right-hand sides, {}",
                 number(s.t),
                 s.method,
+                if s.canonical { " in phase space (q, p)" } else { "" },
                 s.rtol,
                 s.atol,
                 s.steps,
@@ -110,7 +112,8 @@ pub fn render(report: &Report) -> String {
             if let Some(e) = &s.energy {
                 let _ = writeln!(
                     out,
-                    "  energy: {} → {} (max relative drift {:.1e})",
+                    "  {}: {} → {} (max relative drift {:.1e})",
+                    if s.canonical { "H" } else { "energy" },
                     number(e.initial),
                     number(e.final_),
                     e.max_rel_drift
@@ -122,6 +125,52 @@ pub fn render(report: &Report) -> String {
         }
     }
     out
+}
+
+/// The `hamiltonian` report: H, or its structured form with M, b and
+/// V_eff, then Hamilton's equations.
+fn hamiltonian(out: &mut String, h: &HamiltonianReport) {
+    let rows = |m: &[Vec<String>]| m.iter().map(|r| format!("({})", r.join(", "))).collect::<Vec<_>>().join(", ");
+    match &h.hamiltonian {
+        Some(text) => {
+            let _ = writeln!(out, "H = {text}");
+        }
+        None => {
+            let largest = h.blocks.iter().map(Vec::len).max().unwrap_or(0);
+            let _ = writeln!(
+                out,
+                "H = 1/2*(p - b)·M^-1·(p - b) + V_eff   (structured: {largest} coupled coordinates, more than {} for an explicit inverse)",
+                h.max_exact_block
+            );
+            let _ = writeln!(out, "  p = ({})", h.momenta.join(", "));
+            let _ = writeln!(out, "  M = ({})", rows(&h.mass_matrix));
+            let _ = writeln!(out, "  b = ({})", h.offset.join(", "));
+            let _ = writeln!(out, "  V_eff = {}", h.effective_potential);
+        }
+    }
+    let width = h.momenta.iter().map(|p| p.chars().count()).max().unwrap_or(0) + 1;
+    if h.hamiltonian.is_some() {
+        let _ = writeln!(out, "Hamilton's equations:");
+    } else {
+        let _ = writeln!(out, "Hamilton's equations (q' solves M q' = p - b at each step):");
+        let _ = writeln!(out, "  {:width$} = M^-1 (p - b)", "q'");
+    }
+    for r in &h.equations {
+        if let Some(rate) = &r.coordinate_rate {
+            let _ = writeln!(out, "  {:width$} = {rate}", format!("{}'", r.coord));
+        }
+    }
+    for r in &h.equations {
+        let _ = writeln!(out, "  {:width$} = {}", format!("{}'", r.momentum), r.momentum_rate);
+    }
+    let conserved = if h.energy_conserved { "H is conserved" } else { "H is not conserved" };
+    if h.verlet {
+        let _ = writeln!(out, "{conserved}; H = T(p) + V(q) is separable (Störmer–Verlet applies: `method verlet`)");
+    } else if h.separable {
+        let _ = writeln!(out, "{conserved}; H is separable, but velocity-dependent forces rule out Störmer–Verlet");
+    } else {
+        let _ = writeln!(out, "{conserved}; H is not separable (use `method gauss4` for a symplectic run)");
+    }
 }
 
 /// Equations of motion as a LaTeX `aligned` block.
