@@ -247,6 +247,15 @@ fn completion_offers_commands_keywords_and_the_models_names() {
     assert_eq!(words("simulate 10 method rk"), ["rk4", "rk45"]);
     assert_eq!(words(":help mo"), ["modes", "momenta"]);
     assert!(words("print zz").is_empty());
+    // Hints: the rest of a command's form after its name, the rest of a unique keyword.
+    use rustyline::hint::{Hint, Hinter};
+    let hint = |line: &str| helper.hint(line, line.len(), &ctx).map(|h| h.display().to_string());
+    assert_eq!(
+        hint("simulate ").as_deref(),
+        Some("T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A]")
+    );
+    assert_eq!(hint("lagr").as_deref(), Some("angian"));
+    assert_eq!(hint("print th"), None);
 }
 
 #[test]
@@ -343,6 +352,23 @@ impl Tmux {
     fn wait_for_text(&self, text: &str) -> String {
         self.wait_for(&format!("`{text}`"), |s| s.contains(text))
     }
+
+    /// Waits until `text` is on the screen and a fresh prompt follows it
+    /// (keys that arrive together with the Ctrl-C or Enter that ends a
+    /// line may be dropped with it, so the next line waits for the prompt).
+    fn wait_for_prompt_after(&self, text: &str) -> String {
+        self.wait_for(&format!("`{text}` and a prompt"), |s| {
+            let last = s.lines().rev().find(|l| !l.is_empty()).unwrap_or("");
+            s.contains(text) && last == "mech>"
+        })
+    }
+
+    /// Types a line, presses Enter and waits for `answer` and the next prompt.
+    fn enter(&self, line: &str, answer: &str) -> String {
+        self.text(line);
+        self.keys(&["Enter"]);
+        self.wait_for_prompt_after(answer)
+    }
 }
 
 impl Drop for Tmux {
@@ -370,45 +396,33 @@ fn a_session_through_a_real_terminal() {
         format!("env MECH_HISTORY='{}' '{}'; echo EXITED $?; sleep 5", history.display(), env!("CARGO_BIN_EXE_mech"));
     let started = tmux.run(&["new-session", "-d", "-s", "T", "-x", "120", "-y", "50", &command]);
     assert!(started.status.success(), "tmux new-session: {}", String::from_utf8_lossy(&started.stderr));
-    tmux.wait_for_text("mech>");
-    for (line, answer) in [(PENDULUM[0], "defined parameter m"), (PENDULUM[1], "defined coordinate theta")] {
-        tmux.text(line);
-        tmux.keys(&["Enter"]);
-        tmux.wait_for_text(answer);
-    }
+    tmux.wait_for_prompt_after("mech");
+    tmux.enter(PENDULUM[0], "defined parameter m");
+    tmux.enter(PENDULUM[1], "defined coordinate theta");
     // Tab completes `the` to the coordinate's name.
     tmux.text("L = 1/2*m*l^2*the");
     tmux.keys(&["Tab"]);
     tmux.wait_for_text("mech> L = 1/2*m*l^2*theta");
-    tmux.text("'^2 + m*g*l*cos(theta)");
-    tmux.keys(&["Enter"]);
-    tmux.wait_for_text("defined L");
-    tmux.text(PENDULUM[3]);
-    tmux.keys(&["Enter"]);
-    tmux.wait_for_text("defined initial state");
+    tmux.enter("'^2 + m*g*l*cos(theta)", "defined L");
+    tmux.enter(PENDULUM[3], "defined initial state");
     // Ctrl-C cancels a half-typed line.
     tmux.text("print nonsense_name");
     tmux.keys(&["C-c"]);
-    tmux.text("print sqrt(g/l)");
-    tmux.keys(&["Enter"]);
-    let screen = tmux.wait_for_text("sqrt(g/l) = 2.214723");
+    tmux.wait_for_prompt_after("mech> print nonsense_name");
+    let screen = tmux.enter("print sqrt(g/l)", "sqrt(g/l) = 2.214723");
     assert!(!screen.contains("unknown name `nonsense_name`"), "the cancelled line ran:\n{screen}");
     // A line with an open bracket continues on the next one.
     tmux.text("print (sqrt(g/l),");
     tmux.keys(&["Enter"]);
-    tmux.text("2*pi*sqrt(l/g))");
-    tmux.keys(&["Enter"]);
-    tmux.wait_for_text("= (2.214723, 2.837007)");
+    tmux.enter("2*pi*sqrt(l/g))", "= (2.214723, 2.837007)");
     // Ctrl-C stops a long simulation, which keeps what it computed.
     tmux.text("simulate 1e9");
     tmux.keys(&["Enter"]);
     std::thread::sleep(Duration::from_millis(200));
     tmux.keys(&["C-c"]);
-    tmux.wait_for_text("interrupted at t = ");
+    tmux.wait_for_prompt_after("interrupted at t = ");
     let csv = dir.join("run.csv");
-    tmux.text(&format!("export \"{}\"", csv.display()));
-    tmux.keys(&["Enter"]);
-    tmux.wait_for_text("samples)");
+    tmux.enter(&format!("export \"{}\"", csv.display()), "samples)");
     let rows = std::fs::read_to_string(&csv).expect("the kept trajectory is exported").lines().count();
     assert!(rows > 100, "the interrupted run kept its samples ({rows} rows)");
     tmux.text(":quit");
