@@ -302,7 +302,7 @@ pub enum CanonicalError {
     /// Störmer–Verlet was asked for a Hamiltonian it does not apply to.
     #[error("Störmer–Verlet needs a separable Hamiltonian H = T(p) + V(q) and forces free of velocities")]
     NotSeparable,
-    /// M is singular at the initial state.
+    /// M is singular (or undefined) at the initial state.
     #[error("{0}")]
     Singular(RhsError),
 }
@@ -317,20 +317,26 @@ pub fn simulate_canonical(
     monitor: &mut dyn Monitor,
 ) -> Result<Simulation, CanonicalError> {
     let n = system.n;
+    if y0.len() != 2 * n {
+        return Err(SetupError::DimensionMismatch { expected: 2 * n, found: y0.len() }.into());
+    }
+    if method == Method::Verlet && !system.verlet_applies {
+        return Err(CanonicalError::NotSeparable);
+    }
+    // Where M is singular the velocities, and Hamilton's equations, are undefined.
+    let mut vars = vec![options.t0];
+    vars.extend_from_slice(&y0[..n]);
+    let mut map = vec![0.0; n * n + n];
+    system.velocity_map.call(&vars, &system.params, &mut map);
+    let mut v0 = map[n * n..].iter().zip(&y0[n..]).map(|(b, p)| p - b).collect::<Vec<f64>>();
+    let mut factors = map[..n * n].to_vec();
+    let regular = map.iter().all(|x| x.is_finite())
+        && solve_in_place(&mut factors, &mut v0, n, &mut vec![0.0; n * n], &mut vec![0; n]).is_ok();
+    if !regular {
+        return Err(CanonicalError::Singular(singular(system, y0)));
+    }
     let outcome = if method == Method::Verlet {
-        if !system.verlet_applies {
-            return Err(CanonicalError::NotSeparable);
-        }
-        if y0.len() != 2 * n {
-            return Err(SetupError::DimensionMismatch { expected: 2 * n, found: y0.len() }.into());
-        }
-        let mut vars = vec![options.t0];
-        vars.extend_from_slice(&y0[..n]);
-        let mut map = vec![0.0; n * n + n];
-        system.velocity_map.call(&vars, &system.params, &mut map);
-        let mut canonical = CanonicalRhs::new(system);
-        let mut v0 = vec![0.0; n];
-        canonical.velocities(options.t0, y0, &mut v0).map_err(CanonicalError::Singular)?;
+        let canonical = CanonicalRhs::new(system);
         let mut rhs = VerletRhs {
             canonical,
             mass: map[..n * n].to_vec(),

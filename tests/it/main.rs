@@ -5,6 +5,7 @@
 mod cli;
 mod derive;
 mod diagnostics;
+mod hamiltonian;
 mod robustness;
 mod support;
 mod tidy;

@@ -163,13 +163,21 @@ fn hamiltonian(out: &mut String, h: &HamiltonianReport) {
     for r in &h.equations {
         let _ = writeln!(out, "  {:width$} = {}", format!("{}'", r.momentum), r.momentum_rate);
     }
-    let conserved = if h.energy_conserved { "H is conserved" } else { "H is not conserved" };
-    if h.verlet {
-        let _ = writeln!(out, "{conserved}; H = T(p) + V(q) is separable (Störmer–Verlet applies: `method verlet`)");
-    } else if h.separable {
-        let _ = writeln!(out, "{conserved}; H is separable, but velocity-dependent forces rule out Störmer–Verlet");
+    let _ = if h.energy_conserved {
+        writeln!(out, "H is conserved")
     } else {
-        let _ = writeln!(out, "{conserved}; H is not separable (use `method gauss4` for a symplectic run)");
+        writeln!(out, "H is not conserved (forces, dissipation or an explicit dependence on t)")
+    };
+    let _ = if h.verlet {
+        writeln!(out, "H = T(p) + V(q) is separable: Störmer–Verlet applies (`method verlet`)")
+    } else if h.separable {
+        writeln!(out, "H is separable, but a velocity-dependent force rules out Störmer–Verlet")
+    } else {
+        writeln!(out, "H is not separable (its kinetic part depends on the coordinates): `method gauss4` is symplectic")
+    };
+    if h.energy_conserved {
+        let method = if h.verlet { "verlet" } else { "gauss4" };
+        let _ = writeln!(out, "`simulate T dt DT canonical` integrates with {method}");
     }
 }
 
