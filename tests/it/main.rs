@@ -6,6 +6,7 @@ mod cli;
 mod derive;
 mod diagnostics;
 mod docs;
+mod hamiltonian;
 mod repl;
 mod robustness;
 mod support;
