@@ -55,6 +55,28 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// List the equilibria (or, with cyclic coordinates, the steady motions), their stability and frequencies.
+    Equilibria {
+        /// The .mech file.
+        file: PathBuf,
+        /// Change a parameter or initial value (NAME=VALUE; repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Print JSON (SPEC §6).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the normal modes about the first stable equilibrium (or steady motion).
+    Modes {
+        /// The .mech file.
+        file: PathBuf,
+        /// Change a parameter or initial value (NAME=VALUE; repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Print JSON (SPEC §6).
+        #[arg(long)]
+        json: bool,
+    },
     /// Integrate the equations of motion from the initial state.
     Simulate {
         /// The .mech file.
@@ -115,6 +137,8 @@ fn main() -> ExitCode {
                 Ok(())
             }
         }),
+        Some(Cmd::Equilibria { file, set, json }) => analysis(&mut session, &file, &set, json, false),
+        Some(Cmd::Modes { file, set, json }) => analysis(&mut session, &file, &set, json, true),
         Some(Cmd::Simulate { file, t_end, dt, method, rtol, atol, csv, set, json }) => {
             simulate(&mut session, &file, SimulateArgs { t_end, dt, method, rtol, atol, csv, set, json })
         }
@@ -202,6 +226,24 @@ fn print_json(report: &Report) -> Result<(), Diagnostics> {
     let v = json::render(report).map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(e.to_string())))?;
     println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     Ok(())
+}
+
+/// `mech equilibria` and `mech modes`: the default search of the model, ignoring the file's commands.
+fn analysis(session: &mut Session, path: &Path, sets: &[String], as_json: bool, modes: bool) -> Result<(), Diagnostics> {
+    load_model(session, path)?;
+    apply_sets(session, sets)?;
+    let settings = mech::session::analysis::SearchSettings::default();
+    let report = if modes {
+        Report::Modes(session.modes_report(&settings, None, None)?)
+    } else {
+        Report::Equilibria(session.equilibria_report(&settings, None)?)
+    };
+    if as_json {
+        print_json(&report)
+    } else {
+        print!("{}", text::render(&report));
+        Ok(())
+    }
 }
 
 struct SimulateArgs {

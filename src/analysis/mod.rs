@@ -11,23 +11,32 @@
 //! - [`linearize`] and [`analyze`]: K = −∂F/∂q, C = −∂F/∂q' and M at an
 //!   equilibrium → [`StabilityAnalysis`] (eigenvalues, [`Stability`],
 //!   frequencies);
-//! - [`normal_modes`]: → [`NormalModes`] (frequencies and shapes).
+//! - [`normal_modes`]: → [`NormalModes`] (frequencies and shapes);
+//! - [`reduce`]: Routh reduction by the cyclic coordinates, whose equilibria
+//!   are the model's steady motions ([`Reduction`]).
+//!
+//! [`CompiledMechanics`] is the trait's implementation for a derived model:
+//! the kernels JIT-compiled from its symbolic M, F and forcing Jacobians.
 //!
 //! Errors are [`AnalysisError`]; nothing here panics on user input.
 
+pub mod compiled;
 pub mod equilibria;
 pub mod modes;
 pub mod stability;
+pub mod steady;
 pub mod system;
 
 #[cfg(test)]
 mod tests;
 
+pub use compiled::CompiledMechanics;
 pub use equilibria::{
     Continuum, ContinuumBranch, CoordRange, Equilibrium, EquilibriumSet, SearchOptions, find_equilibria,
 };
 pub use modes::{Mode, ModeKind, NormalModes, RealMode, normal_modes, normal_modes_of};
 pub use stability::{LinearMethod, Linearization, Stability, StabilityAnalysis, analyze, linearize};
+pub use steady::{Reduction, ReductionError, reduce, reducible_coordinates};
 pub use system::MechanicalSystem;
 
 use crate::numeric::eigen::EigenError;

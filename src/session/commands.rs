@@ -19,6 +19,8 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         CommandKind::Print(e) => return print(session, e),
         CommandKind::Simulate(s) => return session.simulate_command(s, cmd),
         CommandKind::Export { file, exprs } => return session.export(file, exprs),
+        CommandKind::Equilibria { ranges, momenta } => return session.equilibria_command(ranges, momenta, cmd),
+        CommandKind::Modes(number) => return session.modes_command(number, cmd),
         _ => {}
     }
     let params = session.parameter_values();
@@ -35,11 +37,14 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         CommandKind::Momenta => Ok(Report::Momenta(momenta(system))),
         CommandKind::Conserved => Ok(Report::Conserved(conserved(system))),
         CommandKind::Hamiltonian => not_yet("hamiltonian"),
-        CommandKind::Equilibria { .. } => not_yet("equilibria"),
-        CommandKind::Modes(_) => not_yet("modes"),
         CommandKind::Plot { .. } => not_yet("plot"),
         CommandKind::Animate { .. } => not_yet("animate"),
-        CommandKind::Set(_) | CommandKind::Print(_) | CommandKind::Simulate(_) | CommandKind::Export { .. } => {
+        CommandKind::Set(_)
+        | CommandKind::Print(_)
+        | CommandKind::Simulate(_)
+        | CommandKind::Export { .. }
+        | CommandKind::Equilibria { .. }
+        | CommandKind::Modes(_) => {
             Err(Diagnostic::error(cmd.span, "internal error: command dispatched twice (a bug in mech)"))
         }
     }

@@ -4,6 +4,7 @@
 //! last trajectory; [`Session::run_source`] executes a text statement by
 //! statement and returns one [`Report`] per command.
 
+pub mod analysis;
 pub mod commands;
 pub mod interrupt;
 pub mod output;
@@ -76,6 +77,8 @@ pub struct Session {
     last_run: Option<crate::simulation::Simulation>,
     /// Seconds spent per stage, for `timing` in JSON.
     timing: report::Timing,
+    /// Compiled analysis kernels and the last `equilibria` settings.
+    analysis: analysis::AnalysisCache,
 }
 
 impl Session {
@@ -92,6 +95,7 @@ impl Session {
             compiled: None,
             last_run: None,
             timing: report::Timing::default(),
+            analysis: analysis::AnalysisCache::default(),
         }
     }
 
@@ -162,6 +166,7 @@ impl Session {
         self.items = items;
         self.system = Some(system);
         self.compiled = None;
+        self.analysis = analysis::AnalysisCache::default();
         Ok(())
     }
 
@@ -259,6 +264,7 @@ impl Session {
         self.system = None;
         self.compiled = None;
         self.last_run = None;
+        self.analysis = analysis::AnalysisCache::default();
     }
 
     /// The last simulation, if any.

@@ -103,6 +103,62 @@ pub struct SimReport {
     pub stop: Option<String>,
 }
 
+/// One equilibrium (or steady motion) in an `equilibria` report.
+#[derive(Clone, Debug)]
+pub struct EquilibriumRow {
+    /// The configuration (searched coordinates), stability, eigenvalues and frequencies.
+    pub point: crate::analysis::Equilibrium,
+    /// The cyclic velocities of a steady motion, in the order of
+    /// [`EquilibriaReport::cyclic`] (empty without cyclic coordinates).
+    pub velocities: Vec<f64>,
+}
+
+/// A family (continuum) of equilibria in an `equilibria` report.
+#[derive(Clone, Debug)]
+pub struct FamilyRow {
+    /// The family: a representative point, its free coordinates and tangent directions.
+    pub branch: crate::analysis::ContinuumBranch,
+    /// The cyclic velocities at the representative (empty without cyclic coordinates).
+    pub velocities: Vec<f64>,
+}
+
+/// The `equilibria` report: equilibria, or steady motions when the model
+/// has cyclic coordinates (their momenta held fixed).
+#[derive(Clone, Debug)]
+pub struct EquilibriaReport {
+    /// The coordinates searched (the non-cyclic ones), in order.
+    pub coordinates: Vec<String>,
+    /// The cyclic coordinates reduced away (empty for plain equilibria).
+    pub cyclic: Vec<String>,
+    /// The momentum held for each cyclic coordinate.
+    pub momenta: Vec<f64>,
+    /// Isolated equilibria, numbered from 1 in this order (stable first).
+    pub points: Vec<EquilibriumRow>,
+    /// Families of equilibria, numbered after the points.
+    pub families: Vec<FamilyRow>,
+    /// Configurations with F = 0 where the mass matrix is singular (coordinate singularities).
+    pub singular: Vec<Vec<f64>>,
+}
+
+/// The `modes` report: normal modes about one equilibrium or steady motion.
+#[derive(Clone, Debug)]
+pub struct ModesReport {
+    /// The equilibrium's number in the `equilibria` list (1-based).
+    pub number: usize,
+    /// Whether the equilibrium is the representative of a family.
+    pub on_family: bool,
+    /// The coordinates of the (reduced) system, in order.
+    pub coordinates: Vec<String>,
+    /// The cyclic coordinates reduced away (empty for plain equilibria).
+    pub cyclic: Vec<String>,
+    /// The momentum held for each cyclic coordinate.
+    pub momenta: Vec<f64>,
+    /// The cyclic velocities of the steady motion.
+    pub velocities: Vec<f64>,
+    /// The modes, with the equilibrium configuration.
+    pub modes: crate::analysis::NormalModes,
+}
+
 /// What a command produced.
 #[derive(Clone, Debug)]
 pub enum Report {
@@ -132,6 +188,10 @@ pub enum Report {
     Defined(String),
     /// `simulate`.
     Simulation(SimReport),
+    /// `equilibria`.
+    Equilibria(EquilibriaReport),
+    /// `modes`.
+    Modes(ModesReport),
     /// A file was written (`export`, `plot`).
     Wrote {
         /// Path.

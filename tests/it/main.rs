@@ -2,6 +2,7 @@
 //! machine). Each module tests one boundary; `support` is the single place
 //! the library's API is called from.
 
+mod analysis;
 mod cli;
 mod derive;
 mod diagnostics;

@@ -4,7 +4,8 @@
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
-use super::super::report::Report;
+use super::super::report::{EquilibriaReport, ModesReport, Report};
+use crate::analysis::{Equilibrium, Stability};
 
 /// A non-finite number met while writing JSON.
 #[derive(Debug, thiserror::Error)]
@@ -78,6 +79,8 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         }
         Report::Defined(what) => json!({"defined": what}),
         Report::Simulation(s) => simulation(s)?,
+        Report::Equilibria(e) => equilibria(e)?,
+        Report::Modes(m) => modes(m)?,
         Report::Wrote { path, what } => json!({"wrote": path, "contents": what}),
     })
 }
@@ -110,5 +113,132 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
     if let Some(stop) = &s.stop {
         doc.insert("stopped".into(), json!(stop));
     }
+    Ok(Value::Object(doc))
+}
+
+/// `{"name": value, …}` from names and finite values.
+fn named(names: impl IntoIterator<Item = String>, values: &[f64], what: &str) -> Result<Value, NonFinite> {
+    let mut m = Map::new();
+    for (name, &v) in names.into_iter().zip(values) {
+        let value = finite(v, &format!("{what} {name}"))?;
+        m.insert(name, value);
+    }
+    Ok(Value::Object(m))
+}
+
+/// The SPEC §6 word for a stability class.
+fn stability(s: Stability) -> &'static str {
+    match s {
+        Stability::Stable => "stable",
+        Stability::Unstable => "unstable",
+        Stability::Marginal => "marginal",
+    }
+}
+
+/// The fields of one equilibrium: `q`, `stability`, `eigenvalues`, `frequencies`.
+fn equilibrium_fields(coordinates: &[String], p: &Equilibrium) -> Result<Map<String, Value>, NonFinite> {
+    let mut doc = Map::new();
+    doc.insert("q".into(), named(coordinates.iter().cloned(), &p.q, "coordinate")?);
+    doc.insert("stability".into(), json!(stability(p.stability)));
+    let eigenvalues = p
+        .eigenvalues
+        .iter()
+        .map(|&(re, im)| Ok(json!([finite(re, "eigenvalue")?, finite(im, "eigenvalue")?])))
+        .collect::<Result<Vec<Value>, NonFinite>>()?;
+    doc.insert("eigenvalues".into(), Value::Array(eigenvalues));
+    let frequencies = p.frequencies.iter().map(|&w| finite(w, "frequency")).collect::<Result<Vec<_>, _>>()?;
+    doc.insert("frequencies".into(), Value::Array(frequencies));
+    Ok(doc)
+}
+
+/// Adds `momenta` and `velocities` of a steady motion (nothing without cyclic coordinates).
+fn steady_fields(
+    doc: &mut Map<String, Value>,
+    cyclic: &[String],
+    momenta: &[f64],
+    velocities: &[f64],
+) -> Result<(), NonFinite> {
+    if cyclic.is_empty() {
+        return Ok(());
+    }
+    doc.insert("momenta".into(), named(cyclic.iter().map(|c| format!("p_{c}")), momenta, "momentum")?);
+    doc.insert("velocities".into(), named(cyclic.iter().map(|c| format!("{c}'")), velocities, "velocity")?);
+    Ok(())
+}
+
+/// `{"equilibria": [...]}`, plus `continuum` and `singular` when there are any.
+fn equilibria(e: &EquilibriaReport) -> Result<Value, NonFinite> {
+    let mut points = Vec::with_capacity(e.points.len());
+    for row in &e.points {
+        let mut doc = equilibrium_fields(&e.coordinates, &row.point)?;
+        steady_fields(&mut doc, &e.cyclic, &e.momenta, &row.velocities)?;
+        points.push(Value::Object(doc));
+    }
+    let mut top = Map::new();
+    top.insert("equilibria".into(), Value::Array(points));
+    if !e.families.is_empty() {
+        let mut families = Vec::with_capacity(e.families.len());
+        for family in &e.families {
+            let b = &family.branch;
+            let mut doc = equilibrium_fields(&e.coordinates, &b.representative)?;
+            let free: Vec<&String> = b.free_coords.iter().filter_map(|&a| e.coordinates.get(a)).collect();
+            doc.insert("free".into(), json!(free));
+            let tangent =
+                b.tangent.iter().map(|t| named(e.coordinates.iter().cloned(), t, "tangent")).collect::<Result<_, _>>()?;
+            doc.insert("tangent".into(), Value::Array(tangent));
+            steady_fields(&mut doc, &e.cyclic, &e.momenta, &family.velocities)?;
+            families.push(Value::Object(doc));
+        }
+        top.insert("continuum".into(), Value::Array(families));
+    }
+    if !e.singular.is_empty() {
+        let singular = e
+            .singular
+            .iter()
+            .map(|q| Ok(json!({"q": named(e.coordinates.iter().cloned(), q, "coordinate")?})))
+            .collect::<Result<Vec<Value>, NonFinite>>()?;
+        top.insert("singular".into(), Value::Array(singular));
+    }
+    Ok(Value::Object(top))
+}
+
+/// `{"equilibrium": {...}, "modes": [...]}` (SPEC §6), plus steady-motion and non-oscillating parts.
+fn modes(m: &ModesReport) -> Result<Value, NonFinite> {
+    let names = || m.coordinates.iter().cloned();
+    let mut doc = Map::new();
+    doc.insert("equilibrium".into(), named(names(), &m.modes.equilibrium, "coordinate")?);
+    let mut modes = Vec::with_capacity(m.modes.modes.len());
+    for md in &m.modes.modes {
+        let mut mode = Map::new();
+        mode.insert("omega".into(), finite(md.omega, "omega")?);
+        mode.insert("frequency".into(), finite(md.frequency, "frequency")?);
+        let period = match md.period {
+            Some(p) => finite(p, "period")?,
+            None => Value::Null,
+        };
+        mode.insert("period".into(), period);
+        mode.insert("shape".into(), named(names(), &md.shape, "shape")?);
+        if md.quadrature.iter().any(|&x| x != 0.0) {
+            mode.insert("quadrature".into(), named(names(), &md.quadrature, "quadrature")?);
+        }
+        if md.damping_rate != 0.0 {
+            mode.insert("damping_rate".into(), finite(md.damping_rate, "damping rate")?);
+        }
+        if let Some(family) = md.family {
+            mode.insert("degenerate_family".into(), json!(family));
+        }
+        modes.push(Value::Object(mode));
+    }
+    doc.insert("modes".into(), Value::Array(modes));
+    if !m.modes.real_modes.is_empty() {
+        let real = m
+            .modes
+            .real_modes
+            .iter()
+            .map(|r| Ok(json!({"exponent": finite(r.exponent, "exponent")?, "shape": named(names(), &r.shape, "shape")?})))
+            .collect::<Result<Vec<Value>, NonFinite>>()?;
+        doc.insert("non_oscillating".into(), Value::Array(real));
+    }
+    steady_fields(&mut doc, &m.cyclic, &m.momenta, &m.velocities)?;
     Ok(Value::Object(doc))
 }

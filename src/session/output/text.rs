@@ -2,7 +2,8 @@
 
 use std::fmt::Write;
 
-use super::super::report::Report;
+use super::super::report::{EquilibriaReport, ModesReport, Report};
+use crate::analysis::{ModeKind, Stability};
 
 /// Formats a number for tables: up to 6 significant digits, no `-0`.
 pub fn number(x: f64) -> String {
@@ -120,6 +121,8 @@ pub fn render(report: &Report) -> String {
         Report::Wrote { path, what } => {
             let _ = writeln!(out, "wrote {path} ({what})");
         }
+        Report::Equilibria(e) => equilibria(&mut out, e),
+        Report::Modes(m) => modes(&mut out, m),
     }
     out
 }
@@ -129,4 +132,265 @@ pub fn eom_latex(report: &Report) -> Option<String> {
     let Report::Eom(e) = report else { return None };
     let rows: Vec<String> = e.rows.iter().map(|r| r.latex.replacen(" = ", " &= ", 1)).collect();
     Some(format!("\\begin{{aligned}}\n{}\n\\end{{aligned}}\n", rows.join(" \\\\\n")))
+}
+
+/// The word for a stability class.
+pub fn stability_word(s: Stability) -> &'static str {
+    match s {
+        Stability::Stable => "stable",
+        Stability::Unstable => "unstable",
+        Stability::Marginal => "marginal",
+    }
+}
+
+/// Writes rows as a left-aligned table indented by two spaces, columns two spaces apart.
+fn table(out: &mut String, header: &[String], rows: &[Vec<String>]) {
+    let columns = header.len();
+    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    for row in rows {
+        for (w, cell) in widths.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    for row in std::iter::once(header).chain(rows.iter().map(|r| r.as_slice())) {
+        let mut line = String::from(" ");
+        for (i, cell) in row.iter().enumerate().take(columns) {
+            let pad = widths[i] - cell.chars().count();
+            line.push(' ');
+            line.push_str(cell);
+            if i + 1 < columns {
+                line.push_str(&" ".repeat(pad + 1));
+            }
+        }
+        let _ = writeln!(out, "{}", line.trim_end());
+    }
+}
+
+/// `(a, b, c)` of formatted numbers (no parentheses for one).
+fn tuple(values: &[f64]) -> String {
+    let parts: Vec<String> = values.iter().map(|&x| number(x)).collect();
+    if parts.len() == 1 { parts[0].clone() } else { format!("({})", parts.join(", ")) }
+}
+
+/// `x = 1, y = 2`.
+fn assignments(names: &[String], values: &[f64]) -> String {
+    names.iter().zip(values).map(|(n, &v)| format!("{n} = {}", number(v))).collect::<Vec<_>>().join(", ")
+}
+
+/// The held momenta and cyclic velocities of a steady motion, e.g. `phi' = 2 (p_phi = 1.5)`.
+fn steady_part(cyclic: &[String], momenta: &[f64], velocities: &[f64]) -> String {
+    cyclic
+        .iter()
+        .zip(momenta)
+        .zip(velocities)
+        .map(|((c, &p), &v)| format!("{c}' = {}, p_{c} = {}", number(v), number(p)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The largest real part of the eigenvalues (the growth rate of an unstable equilibrium).
+fn growth_rate(eigenvalues: &[(f64, f64)]) -> f64 {
+    eigenvalues.iter().fold(0.0_f64, |acc, &(re, _)| acc.max(re))
+}
+
+/// Text of an `equilibria` report.
+fn equilibria(out: &mut String, e: &EquilibriaReport) {
+    let steady = !e.cyclic.is_empty();
+    let count = e.points.len() + e.families.len();
+    let noun = match (steady, count) {
+        (false, 1) => "equilibrium",
+        (false, _) => "equilibria",
+        (true, 1) => "steady motion",
+        (true, _) => "steady motions",
+    };
+    let held = if steady {
+        let held: Vec<String> = e.cyclic.iter().zip(&e.momenta).map(|(c, &p)| format!("p_{c} = {}", number(p))).collect();
+        let verb = if e.cyclic.len() == 1 { "is" } else { "are" };
+        format!(" with {} held fixed ({} {verb} cyclic)", held.join(", "), e.cyclic.join(", "))
+    } else {
+        String::new()
+    };
+    if steady && e.coordinates.is_empty() {
+        let velocities = e.points.first().map(|p| p.velocities.as_slice()).unwrap_or(&[]);
+        let _ = writeln!(
+            out,
+            "every coordinate is cyclic: the one steady motion is uniform, {}",
+            steady_part(&e.cyclic, &e.momenta, velocities)
+        );
+        return;
+    }
+    if count == 0 {
+        let _ = writeln!(out, "no {noun} found{held} (searched {})", e.coordinates.join(", "));
+        if !e.singular.is_empty() {
+            singular(out, e);
+        }
+        return;
+    }
+    let _ = writeln!(out, "{count} {noun} of {}{held}:", e.coordinates.join(", "));
+    if !e.points.is_empty() {
+        let any_unstable = e.points.iter().any(|p| p.point.stability == Stability::Unstable);
+        let mut header = vec!["#".to_string()];
+        header.extend(e.coordinates.iter().cloned());
+        header.extend(e.cyclic.iter().map(|c| format!("{c}'")));
+        header.push("stability".into());
+        header.push("ω (rad/s)".into());
+        if any_unstable {
+            header.push("growth rate (1/s)".into());
+        }
+        let rows: Vec<Vec<String>> = e
+            .points
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                let p = &row.point;
+                let mut cells = vec![format!("{}", i + 1)];
+                cells.extend(p.q.iter().map(|&x| number(x)));
+                cells.extend(row.velocities.iter().map(|&v| number(v)));
+                cells.push(stability_word(p.stability).into());
+                let omegas: Vec<String> = p.frequencies.iter().map(|&w| number(w)).collect();
+                cells.push(if omegas.is_empty() { "-".into() } else { omegas.join(", ") });
+                if any_unstable {
+                    cells.push(if p.stability == Stability::Unstable {
+                        number(growth_rate(&p.eigenvalues))
+                    } else {
+                        String::new()
+                    });
+                }
+                cells
+            })
+            .collect();
+        table(out, &header, &rows);
+    }
+    if e.points.iter().any(|p| p.point.stability == Stability::Marginal) {
+        let _ = writeln!(
+            out,
+            "marginal: a zero (or repeated) frequency, so linear analysis cannot decide stability; \
+             the frequencies listed are the non-zero ones"
+        );
+    }
+    for (k, family) in e.families.iter().enumerate() {
+        let b = &family.branch;
+        let p = &b.representative;
+        let free: Vec<String> = b.free_coords.iter().filter_map(|&a| e.coordinates.get(a).cloned()).collect();
+        let directions: Vec<String> = b.tangent.iter().map(|t| tuple(t)).collect();
+        let omegas: Vec<String> = p.frequencies.iter().map(|&w| number(w)).collect();
+        let _ = writeln!(
+            out,
+            "{}  a continuum of equilibria, not isolated points: {} can vary (along {}) through {}{}; {}{}",
+            e.points.len() + k + 1,
+            free.join(", "),
+            directions.join(" and "),
+            assignments(&e.coordinates, &p.q),
+            if steady { format!(" with {}", steady_part(&e.cyclic, &e.momenta, &family.velocities)) } else { String::new() },
+            stability_word(p.stability),
+            if omegas.is_empty() { String::new() } else { format!(", ω = {} rad/s", omegas.join(", ")) },
+        );
+    }
+    if !e.singular.is_empty() {
+        singular(out, e);
+    }
+}
+
+/// The note on equilibria where the mass matrix is singular.
+fn singular(out: &mut String, e: &EquilibriaReport) {
+    let points: Vec<String> = e.singular.iter().map(|q| assignments(&e.coordinates, q)).collect();
+    let _ = writeln!(
+        out,
+        "also at rest at {}, where the mass matrix is singular (a coordinate singularity): \
+         its stability cannot be computed in these coordinates",
+        points.join("; ")
+    );
+}
+
+/// Text of a `modes` report.
+fn modes(out: &mut String, m: &ModesReport) {
+    let nm = &m.modes;
+    let what = match (m.cyclic.is_empty(), m.on_family) {
+        (true, false) => "equilibrium",
+        (true, true) => "the representative point of the family",
+        (false, false) => "steady motion",
+        (false, true) => "the representative steady motion of the family",
+    };
+    let mut place = assignments(&m.coordinates, &nm.equilibrium);
+    if !m.cyclic.is_empty() {
+        place = format!("{place}; {}", steady_part(&m.cyclic, &m.momenta, &m.velocities));
+    }
+    let _ = writeln!(out, "normal modes about {what} {} ({place}):", m.number);
+    if nm.modes.is_empty() && nm.real_modes.is_empty() {
+        let _ = writeln!(out, "  none");
+        return;
+    }
+    if !nm.modes.is_empty() {
+        let damped = nm.modes.iter().any(|md| md.damping_rate != 0.0);
+        let quadrature = nm.modes.iter().any(|md| md.quadrature.iter().any(|&x| x != 0.0));
+        let mut header: Vec<String> =
+            vec!["mode".into(), "ω (rad/s)".into(), "f (Hz)".into(), "period (s)".into()];
+        if damped {
+            header.push("decay rate (1/s)".into());
+        }
+        let names = if m.coordinates.len() == 1 { m.coordinates[0].clone() } else { format!("({})", m.coordinates.join(", ")) };
+        header.push(format!("shape {names}"));
+        if quadrature {
+            header.push("quadrature".into());
+        }
+        let rows: Vec<Vec<String>> = nm
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(i, md)| {
+                let mut cells = vec![
+                    format!("{}", i + 1),
+                    number(md.omega),
+                    number(md.frequency),
+                    md.period.map_or("-".to_string(), number),
+                ];
+                if damped {
+                    cells.push(number(md.damping_rate));
+                }
+                cells.push(tuple(&md.shape));
+                if quadrature {
+                    cells.push(tuple(&md.quadrature));
+                }
+                cells
+            })
+            .collect();
+        table(out, &header, &rows);
+    }
+    // Degenerate families: consecutive modes with the same family index.
+    let mut k = 0;
+    while k < nm.modes.len() {
+        let Some(family) = nm.modes[k].family else {
+            k += 1;
+            continue;
+        };
+        let end = (k..nm.modes.len()).find(|&j| nm.modes[j].family != Some(family)).unwrap_or(nm.modes.len());
+        let members: Vec<String> = (k + 1..=end).map(|j| j.to_string()).collect();
+        let zero = nm.modes[k].kind == ModeKind::ZeroFrequency;
+        let _ = writeln!(
+            out,
+            "modes {} share {}: a degenerate family (every combination of their shapes is a mode; \
+             the shapes shown are one basis)",
+            members.join(", "),
+            if zero { "ω = 0".to_string() } else { format!("ω = {}", number(nm.modes[k].omega)) }
+        );
+        k = end;
+    }
+    for (i, md) in nm.modes.iter().enumerate() {
+        if md.kind == ModeKind::ZeroFrequency {
+            let _ = writeln!(
+                out,
+                "mode {} has zero frequency: free motion along its shape (no restoring force, no period)",
+                i + 1
+            );
+        }
+    }
+    for r in &nm.real_modes {
+        let (kind, verb) = if r.exponent > 0.0 { ("unstable", "grows") } else { ("overdamped", "decays") };
+        let _ = writeln!(
+            out,
+            "{kind} direction {}: {verb} as e^(λt) with λ = {} 1/s, without oscillating",
+            tuple(&r.shape),
+            number(r.exponent)
+        );
+    }
 }

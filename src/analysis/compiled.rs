@@ -1,0 +1,271 @@
+//! A derived [`System`] JIT-compiled into a [`MechanicalSystem`]: the
+//! kernels the analyses need (M, F and the forcing Jacobians ∂F/∂q, ∂F/∂q'),
+//! differentiated symbolically and compiled with Cranelift.
+//!
+//! The analyses are for autonomous systems, so time is set to 0 before
+//! anything is differentiated (a model such as the bead on a spinning hoop
+//! writes `t` but does not depend on it: ∂L/∂t ≡ 0). Two sets of kernels are
+//! compiled:
+//! - **static** kernels over q alone, with q' = 0 substituted before
+//!   differentiating: F(q, 0), ∂F/∂q and ∂F/∂q' at q' = 0. They are what the
+//!   equilibrium search and the linearization call, thousands of times, and
+//!   are much smaller than the general ones (the velocity terms vanish);
+//! - **general** kernels over (q, q'): F and its two Jacobians anywhere, used
+//!   when a caller asks at a non-zero velocity. They are compiled on first
+//!   use, so an analysis that only looks at rest pays nothing for them.
+//!
+//! The mass matrix is evaluated at q' = 0 (for a Lagrangian quadratic in the
+//! velocities it does not depend on them).
+
+use std::collections::HashMap;
+
+use crate::derive::System;
+use crate::jit::{self, JitError, Kernel, KernelSpec};
+use crate::symbolic::{ExprArena, ExprId, SymbolId};
+
+use super::system::MechanicalSystem;
+
+/// The compiled kernels of one autonomous system, with parameter values baked in at call time.
+pub struct CompiledMechanics {
+    /// The number of coordinates.
+    n: usize,
+    /// The coordinate names, in order.
+    names: Vec<String>,
+    /// Which coordinates are angles.
+    angles: Vec<bool>,
+    /// The natural size of each non-angle coordinate.
+    scales: Vec<f64>,
+    /// The parameter values, in declaration order.
+    params: Vec<f64>,
+    /// M(q) at q' = 0, n×n row-major, over vars [q].
+    mass: Kernel,
+    /// F(q, 0), over vars [q].
+    static_forcing: Kernel,
+    /// [∂F/∂q, ∂F/∂q'] at q' = 0 (2n² outputs), over vars [q].
+    static_jacobians: Kernel,
+    /// The symbolic inputs of the general kernels, kept until they are compiled.
+    general_source: Option<GeneralSource>,
+    /// F(q, q') and [∂F/∂q, ∂F/∂q'], over vars [q, q'], once compiled.
+    general: Option<(Kernel, Kernel)>,
+    /// Scratch for the variables of a general kernel call.
+    vars: Vec<f64>,
+    /// Scratch for both Jacobians (2n²).
+    jacobian_scratch: Vec<f64>,
+}
+
+/// What the general kernels are compiled from.
+struct GeneralSource {
+    /// The arena holding the expressions below.
+    arena: ExprArena,
+    /// [q, q'] symbols.
+    vars: Vec<SymbolId>,
+    /// Parameter symbols.
+    params: Vec<SymbolId>,
+    /// F with t = 0.
+    forcing: Vec<ExprId>,
+    /// ∂F/∂q then ∂F/∂q', row-major, with t = 0.
+    jacobians: Vec<ExprId>,
+}
+
+impl CompiledMechanics {
+    /// Differentiates and compiles the kernels of `system` (which must be
+    /// autonomous: time is set to 0), with parameter values `params` in
+    /// declaration order and `scales` the natural size of each coordinate.
+    ///
+    /// # Errors
+    ///
+    /// A [`JitError`] when Cranelift cannot compile the kernels (a bug in
+    /// mech or an unsupported host).
+    pub fn compile(system: &System, params: Vec<f64>, scales: Vec<f64>) -> Result<CompiledMechanics, JitError> {
+        let model = &system.model;
+        let n = system.n_coords();
+        let mut arena = model.arena.clone();
+        let qs: Vec<SymbolId> = model.coords.iter().map(|c| c.q).collect();
+        let vs: Vec<SymbolId> = model.coords.iter().map(|c| c.velocity).collect();
+        let param_symbols: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
+
+        // Time is set to 0 everywhere; the velocities additionally for the static kernels.
+        let zero = arena.zero();
+        let no_time: HashMap<SymbolId, ExprId> = HashMap::from([(model.time, zero)]);
+        let mut at_rest = no_time.clone();
+        at_rest.extend(vs.iter().map(|&v| (v, zero)));
+
+        let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| arena.substitute(m, &at_rest)).collect();
+        let forcing: Vec<ExprId> = system.forcing.iter().map(|&f| arena.substitute(f, &no_time)).collect();
+        let static_forcing: Vec<ExprId> = system.forcing.iter().map(|&f| arena.substitute(f, &at_rest)).collect();
+        let static_jacobians = static_jacobians(system, &mut arena, &static_forcing, &at_rest);
+        let specs = [
+            KernelSpec { name: "mass_matrix_at_rest", vars: &qs, params: &param_symbols, outputs: &mass },
+            KernelSpec { name: "forcing_at_rest", vars: &qs, params: &param_symbols, outputs: &static_forcing },
+            KernelSpec {
+                name: "forcing_jacobians_at_rest",
+                vars: &qs,
+                params: &param_symbols,
+                outputs: &static_jacobians,
+            },
+        ];
+        let compiled = jit::compile(&arena, &specs)?;
+
+        let mut vars = qs.clone();
+        vars.extend(&vs);
+        let general_source =
+            GeneralSource { arena, vars, params: param_symbols, forcing, jacobians: Vec::new() };
+        Ok(CompiledMechanics {
+            n,
+            names: model.coords.iter().map(|c| c.name.clone()).collect(),
+            angles: model.coords.iter().map(|c| c.angle).collect(),
+            scales,
+            params,
+            mass: compiled.kernel(0).clone(),
+            static_forcing: compiled.kernel(1).clone(),
+            static_jacobians: compiled.kernel(2).clone(),
+            general_source: Some(general_source),
+            general: None,
+            vars: vec![0.0; 2 * n],
+            jacobian_scratch: vec![0.0; 2 * n * n],
+        })
+    }
+
+    /// The coordinate names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Replaces the parameter values (declaration order) and the coordinate
+    /// scales; nothing is recompiled.
+    pub fn set_values(&mut self, params: Vec<f64>, scales: Vec<f64>) {
+        self.params = params;
+        self.scales = scales;
+    }
+
+    /// Compiles the general kernels on first use; false if that fails.
+    fn ensure_general(&mut self) -> bool {
+        if self.general.is_none() {
+            let Some(mut source) = self.general_source.take() else { return false };
+            let mut jacobians = Vec::with_capacity(2 * self.n * self.n);
+            let (qs, vs) = source.vars.split_at(self.n);
+            for &f in &source.forcing {
+                for &q in qs {
+                    jacobians.push(source.arena.diff(f, q));
+                }
+            }
+            for &f in &source.forcing {
+                for &v in vs {
+                    jacobians.push(source.arena.diff(f, v));
+                }
+            }
+            source.jacobians = jacobians;
+            let specs = [
+                KernelSpec { name: "forcing", vars: &source.vars, params: &source.params, outputs: &source.forcing },
+                KernelSpec {
+                    name: "forcing_jacobians",
+                    vars: &source.vars,
+                    params: &source.params,
+                    outputs: &source.jacobians,
+                },
+            ];
+            let Ok(compiled) = jit::compile(&source.arena, &specs) else { return false };
+            self.general = Some((compiled.kernel(0).clone(), compiled.kernel(1).clone()));
+        }
+        true
+    }
+
+    /// Fills the scratch variables with [q, q'].
+    fn load_vars(&mut self, q: &[f64], qd: &[f64]) {
+        self.vars[..self.n].copy_from_slice(q);
+        self.vars[self.n..].copy_from_slice(qd);
+    }
+}
+
+impl MechanicalSystem for CompiledMechanics {
+    fn n_coords(&self) -> usize {
+        self.n
+    }
+
+    fn is_angle(&self, a: usize) -> bool {
+        self.angles.get(a).copied().unwrap_or(false)
+    }
+
+    fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]) {
+        self.mass.call(q, &self.params, out);
+    }
+
+    fn forcing(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        if qd.iter().all(|&v| v == 0.0) {
+            self.static_forcing.call(q, &self.params, out);
+            return;
+        }
+        self.load_vars(q, qd);
+        self.ensure_general();
+        match &self.general {
+            Some((forcing, _)) => forcing.call(&self.vars, &self.params, out),
+            None => out.fill(f64::NAN),
+        }
+    }
+
+    fn forcing_jacobians(&mut self, q: &[f64], qd: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]) {
+        let n2 = self.n * self.n;
+        let mut both = std::mem::take(&mut self.jacobian_scratch);
+        if qd.iter().all(|&v| v == 0.0) {
+            self.static_jacobians.call(q, &self.params, &mut both);
+        } else {
+            self.load_vars(q, qd);
+            self.ensure_general();
+            match &self.general {
+                Some((_, jacobians)) => jacobians.call(&self.vars, &self.params, &mut both),
+                None => both.fill(f64::NAN),
+            }
+        }
+        dfdq.copy_from_slice(&both[..n2]);
+        dfdqd.copy_from_slice(&both[n2..]);
+        self.jacobian_scratch = both;
+    }
+
+    fn scale(&self, a: usize) -> f64 {
+        self.scales.get(a).copied().unwrap_or(1.0)
+    }
+}
+
+/// [∂F/∂q, ∂F/∂q'] at q' = 0 and t = 0, row-major, from the parts of F
+/// rather than from F itself (whose velocity terms make it much larger).
+///
+/// With F_a = ∂L/∂q_a − Σ_b (∂p_a/∂q_b) q_b' − ∂p_a/∂t + Q_a − ∂R/∂q_a'
+/// (the definition of [`System::forcing`]) and p_a = ∂L/∂q_a', at q' = 0
+///
+/// ∂F_a/∂q_c' = ∂p_c/∂q_a − ∂p_a/∂q_c − ∂M_ac/∂t + ∂Q_a/∂q_c' − ∂²R/∂q_a'∂q_c',
+///
+/// where p, Q and R may be set to rest before differentiating by q (the
+/// first two terms are the gyroscopic coupling, the last two damping).
+/// ∂F/∂q at rest is the derivative of F(q, 0) itself.
+fn static_jacobians(
+    system: &System,
+    arena: &mut ExprArena,
+    static_forcing: &[ExprId],
+    at_rest: &HashMap<SymbolId, ExprId>,
+) -> Vec<ExprId> {
+    let model = &system.model;
+    let n = system.n_coords();
+    let qs: Vec<SymbolId> = model.coords.iter().map(|c| c.q).collect();
+    let vs: Vec<SymbolId> = model.coords.iter().map(|c| c.velocity).collect();
+    let mut out = Vec::with_capacity(2 * n * n);
+    for &f0 in static_forcing {
+        for &q in &qs {
+            out.push(arena.diff(f0, q));
+        }
+    }
+    let momenta_at_rest: Vec<ExprId> = system.momenta.iter().map(|&p| arena.substitute(p, at_rest)).collect();
+    let dissipation_rates: Vec<ExprId> = vs.iter().map(|&v| arena.diff(model.dissipation, v)).collect();
+    for a in 0..n {
+        for c in 0..n {
+            let gyroscopic_ca = arena.diff(momenta_at_rest[c], qs[a]);
+            let gyroscopic_ac = arena.diff(momenta_at_rest[a], qs[c]);
+            let mass_rate = arena.diff(system.mass(a, c), model.time);
+            let force_rate = arena.diff(model.forces[a], vs[c]);
+            let damping = arena.diff(dissipation_rates[a], vs[c]);
+            let terms = [gyroscopic_ca, arena.neg(gyroscopic_ac), arena.neg(mass_rate), force_rate, arena.neg(damping)];
+            let sum = arena.add(&terms);
+            out.push(arena.substitute(sum, at_rest));
+        }
+    }
+    out
+}
