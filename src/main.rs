@@ -229,7 +229,13 @@ fn print_json(report: &Report) -> Result<(), Diagnostics> {
 }
 
 /// `mech equilibria` and `mech modes`: the default search of the model, ignoring the file's commands.
-fn analysis(session: &mut Session, path: &Path, sets: &[String], as_json: bool, modes: bool) -> Result<(), Diagnostics> {
+fn analysis(
+    session: &mut Session,
+    path: &Path,
+    sets: &[String],
+    as_json: bool,
+    modes: bool,
+) -> Result<(), Diagnostics> {
     load_model(session, path)?;
     apply_sets(session, sets)?;
     let settings = mech::session::analysis::SearchSettings::default();

@@ -108,8 +108,7 @@ impl CompiledMechanics {
 
         let mut vars = qs.clone();
         vars.extend(&vs);
-        let general_source =
-            GeneralSource { arena, vars, params: param_symbols, forcing, jacobians: Vec::new() };
+        let general_source = GeneralSource { arena, vars, params: param_symbols, forcing, jacobians: Vec::new() };
         Ok(CompiledMechanics {
             n,
             names: model.coords.iter().map(|c| c.name.clone()).collect(),

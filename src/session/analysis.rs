@@ -120,7 +120,12 @@ impl Session {
         let Some(mechanics) = prepared.mechanics.as_mut() else {
             // Every coordinate is cyclic: the one steady motion is uniform motion.
             let velocities = prepared.reduction.as_ref().map(|r| r.velocities_at(&[], &params)).unwrap_or_default();
-            let point = Equilibrium { q: Vec::new(), stability: Stability::Stable, eigenvalues: Vec::new(), frequencies: Vec::new() };
+            let point = Equilibrium {
+                q: Vec::new(),
+                stability: Stability::Stable,
+                eigenvalues: Vec::new(),
+                frequencies: Vec::new(),
+            };
             return Ok(EquilibriaReport {
                 coordinates: Vec::new(),
                 cyclic: prepared.cyclic.clone(),
@@ -186,16 +191,19 @@ impl Session {
         let mut rng = Rng::new(17);
         let lagrangian_steady = is_identically_zero(&model.arena, rate, &mut |_, r| r.uniform(0.5, 2.0), &mut rng);
         let what = if lagrangian_steady { "a force depends on t" } else { "L depends on t" };
-        let message = format!(
-            "`{command}` needs a model that does not depend on time explicitly, but {what}: \
-             a driven system has no equilibria (states at rest that stay at rest) or steady motions"
-        );
+        let message = format!("`{command}` needs a model without explicit time dependence, but {what}");
         let lagrangian_span = model.lagrangian_span;
         let diagnostic = match span {
-            Some(s) => Diagnostic::error(s, message).with_label(lagrangian_span, "the model is defined here"),
+            Some(s) if !lagrangian_steady => {
+                Diagnostic::error(s, message).with_label(lagrangian_span, "the Lagrangian")
+            }
+            Some(s) => Diagnostic::error(s, message),
             None => Diagnostic::error(lagrangian_span, message),
         };
-        Err(diagnostic.with_hint("follow its motion with `simulate T` instead"))
+        Err(diagnostic.with_hint(
+            "a driven system has no equilibria or steady motions (states that stay put); \
+             follow its motion with `simulate T` instead",
+        ))
     }
 
     /// The names of the coordinates reduced away for steady motions.
@@ -288,10 +296,12 @@ impl Session {
             let reduction = if cyclic_indices.is_empty() {
                 None
             } else {
-                Some(analysis::reduce(system, &cyclic_indices, momenta).map_err(|e| match e {
-                    analysis::ReductionError::Derive(d) => d.to_diagnostic(),
-                    other => located(span, other.to_string())
-                        .with_hint("steady motions need a Lagrangian quadratic in the cyclic velocities"),
+                Some(analysis::reduce(system, &cyclic_indices, momenta).map_err(|e| {
+                    match e {
+                        analysis::ReductionError::Derive(d) => d.to_diagnostic(),
+                        other => located(span, other.to_string())
+                            .with_hint("steady motions need a Lagrangian quadratic in the cyclic velocities"),
+                    }
                 })?)
             };
             let searched: Option<&System> = match &reduction {
@@ -305,7 +315,8 @@ impl Session {
                 ),
                 None => None,
             };
-            let coordinates = searched.map(|s| s.model.coords.iter().map(|c| c.name.clone()).collect()).unwrap_or_default();
+            let coordinates =
+                searched.map(|s| s.model.coords.iter().map(|c| c.name.clone()).collect()).unwrap_or_default();
             let cyclic = cyclic_indices.iter().map(|&c| system.model.coords[c].name.clone()).collect();
             self.timing.compile = start.elapsed().as_secs_f64();
             self.analysis.prepared = Some(Prepared { key, reduction, mechanics, coordinates, cyclic });
@@ -343,7 +354,8 @@ fn coordinate_scales(params: &[f64], init: impl Iterator<Item = f64>) -> Vec<f64
 /// Packages a search result with the steady-motion velocities.
 fn report_of(prepared: &Prepared, set: EquilibriumSet, momenta: Vec<f64>, params: &[f64]) -> EquilibriaReport {
     let velocities = |q: &[f64]| prepared.reduction.as_ref().map(|r| r.velocities_at(q, params)).unwrap_or_default();
-    let points = set.points.into_iter().map(|point| EquilibriumRow { velocities: velocities(&point.q), point }).collect();
+    let points =
+        set.points.into_iter().map(|point| EquilibriumRow { velocities: velocities(&point.q), point }).collect();
     let families = set
         .continuum
         .map(|c| {
@@ -379,7 +391,11 @@ fn choose_equilibrium(
         }
     };
     let stability = |i: usize| {
-        if i < n_points { report.points[i].point.stability } else { report.families[i - n_points].branch.representative.stability }
+        if i < n_points {
+            report.points[i].point.stability
+        } else {
+            report.families[i - n_points].branch.representative.stability
+        }
     };
     if let Some((n, number_span)) = number {
         if n > total {

@@ -183,8 +183,11 @@ fn equilibria(e: &EquilibriaReport) -> Result<Value, NonFinite> {
             let mut doc = equilibrium_fields(&e.coordinates, &b.representative)?;
             let free: Vec<&String> = b.free_coords.iter().filter_map(|&a| e.coordinates.get(a)).collect();
             doc.insert("free".into(), json!(free));
-            let tangent =
-                b.tangent.iter().map(|t| named(e.coordinates.iter().cloned(), t, "tangent")).collect::<Result<_, _>>()?;
+            let tangent = b
+                .tangent
+                .iter()
+                .map(|t| named(e.coordinates.iter().cloned(), t, "tangent"))
+                .collect::<Result<_, _>>()?;
             doc.insert("tangent".into(), Value::Array(tangent));
             steady_fields(&mut doc, &e.cyclic, &e.momenta, &family.velocities)?;
             families.push(Value::Object(doc));
@@ -235,7 +238,9 @@ fn modes(m: &ModesReport) -> Result<Value, NonFinite> {
             .modes
             .real_modes
             .iter()
-            .map(|r| Ok(json!({"exponent": finite(r.exponent, "exponent")?, "shape": named(names(), &r.shape, "shape")?})))
+            .map(|r| {
+                Ok(json!({"exponent": finite(r.exponent, "exponent")?, "shape": named(names(), &r.shape, "shape")?}))
+            })
             .collect::<Result<Vec<Value>, NonFinite>>()?;
         doc.insert("non_oscillating".into(), Value::Array(real));
     }

@@ -197,14 +197,15 @@ fn growth_rate(eigenvalues: &[(f64, f64)]) -> f64 {
 fn equilibria(out: &mut String, e: &EquilibriaReport) {
     let steady = !e.cyclic.is_empty();
     let count = e.points.len() + e.families.len();
-    let noun = match (steady, count) {
+    let noun = match (steady, e.points.len()) {
         (false, 1) => "equilibrium",
         (false, _) => "equilibria",
         (true, 1) => "steady motion",
         (true, _) => "steady motions",
     };
     let held = if steady {
-        let held: Vec<String> = e.cyclic.iter().zip(&e.momenta).map(|(c, &p)| format!("p_{c} = {}", number(p))).collect();
+        let held: Vec<String> =
+            e.cyclic.iter().zip(&e.momenta).map(|(c, &p)| format!("p_{c} = {}", number(p))).collect();
         let verb = if e.cyclic.len() == 1 { "is" } else { "are" };
         format!(" with {} held fixed ({} {verb} cyclic)", held.join(", "), e.cyclic.join(", "))
     } else {
@@ -226,8 +227,8 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
         }
         return;
     }
-    let _ = writeln!(out, "{count} {noun} of {}{held}:", e.coordinates.join(", "));
     if !e.points.is_empty() {
+        let _ = writeln!(out, "{} {noun} of {}{held}:", e.points.len(), e.coordinates.join(", "));
         let any_unstable = e.points.iter().any(|p| p.point.stability == Stability::Unstable);
         let mut header = vec!["#".to_string()];
         header.extend(e.coordinates.iter().cloned());
@@ -268,6 +269,10 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
              the frequencies listed are the non-zero ones"
         );
     }
+    if !e.families.is_empty() {
+        let kind = if steady { "steady motions" } else { "equilibria" };
+        let _ = writeln!(out, "a continuum of {kind} (a family, not isolated points){held}:");
+    }
     for (k, family) in e.families.iter().enumerate() {
         let b = &family.branch;
         let p = &b.representative;
@@ -276,12 +281,16 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
         let omegas: Vec<String> = p.frequencies.iter().map(|&w| number(w)).collect();
         let _ = writeln!(
             out,
-            "{}  a continuum of equilibria, not isolated points: {} can vary (along {}) through {}{}; {}{}",
+            "  {}  {}{} and every point from there along {} in ({}): {}{}",
             e.points.len() + k + 1,
-            free.join(", "),
-            directions.join(" and "),
             assignments(&e.coordinates, &p.q),
-            if steady { format!(" with {}", steady_part(&e.cyclic, &e.momenta, &family.velocities)) } else { String::new() },
+            if steady {
+                format!(" ({})", steady_part(&e.cyclic, &e.momenta, &family.velocities))
+            } else {
+                String::new()
+            },
+            directions.join(" and "),
+            free.join(", "),
             stability_word(p.stability),
             if omegas.is_empty() { String::new() } else { format!(", ω = {} rad/s", omegas.join(", ")) },
         );
@@ -305,17 +314,13 @@ fn singular(out: &mut String, e: &EquilibriaReport) {
 /// Text of a `modes` report.
 fn modes(out: &mut String, m: &ModesReport) {
     let nm = &m.modes;
-    let what = match (m.cyclic.is_empty(), m.on_family) {
-        (true, false) => "equilibrium",
-        (true, true) => "the representative point of the family",
-        (false, false) => "steady motion",
-        (false, true) => "the representative steady motion of the family",
-    };
+    let what = if m.cyclic.is_empty() { "equilibrium" } else { "steady motion" };
+    let family = if m.on_family { ", a point of a continuum" } else { "" };
     let mut place = assignments(&m.coordinates, &nm.equilibrium);
     if !m.cyclic.is_empty() {
         place = format!("{place}; {}", steady_part(&m.cyclic, &m.momenta, &m.velocities));
     }
-    let _ = writeln!(out, "normal modes about {what} {} ({place}):", m.number);
+    let _ = writeln!(out, "normal modes about {what} {} ({place}){family}:", m.number);
     if nm.modes.is_empty() && nm.real_modes.is_empty() {
         let _ = writeln!(out, "  none");
         return;
@@ -323,12 +328,12 @@ fn modes(out: &mut String, m: &ModesReport) {
     if !nm.modes.is_empty() {
         let damped = nm.modes.iter().any(|md| md.damping_rate != 0.0);
         let quadrature = nm.modes.iter().any(|md| md.quadrature.iter().any(|&x| x != 0.0));
-        let mut header: Vec<String> =
-            vec!["mode".into(), "ω (rad/s)".into(), "f (Hz)".into(), "period (s)".into()];
+        let mut header: Vec<String> = vec!["mode".into(), "ω (rad/s)".into(), "f (Hz)".into(), "period (s)".into()];
         if damped {
             header.push("decay rate (1/s)".into());
         }
-        let names = if m.coordinates.len() == 1 { m.coordinates[0].clone() } else { format!("({})", m.coordinates.join(", ")) };
+        let names =
+            if m.coordinates.len() == 1 { m.coordinates[0].clone() } else { format!("({})", m.coordinates.join(", ")) };
         header.push(format!("shape {names}"));
         if quadrature {
             header.push("quadrature".into());
