@@ -23,6 +23,8 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         CommandKind::Simulate(s) => return session.simulate_command(s, cmd),
         CommandKind::Export { file, exprs } => return session.export(file, exprs),
         CommandKind::Hamiltonian => return session.hamiltonian_command(cmd.span),
+        CommandKind::Equilibria { ranges, momenta } => return session.equilibria_command(ranges, momenta, cmd),
+        CommandKind::Modes(number) => return session.modes_command(number, cmd),
         _ => {}
     }
     let params = session.parameter_values();
@@ -38,15 +40,15 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         }
         CommandKind::Momenta => Ok(Report::Momenta(momenta(system))),
         CommandKind::Conserved => Ok(Report::Conserved(conserved(system))),
-        CommandKind::Equilibria { .. } => not_yet("equilibria"),
-        CommandKind::Modes(_) => not_yet("modes"),
         CommandKind::Plot { .. } => not_yet("plot"),
         CommandKind::Animate { .. } => not_yet("animate"),
         CommandKind::Set(_)
         | CommandKind::Print(_)
         | CommandKind::Simulate(_)
         | CommandKind::Export { .. }
-        | CommandKind::Hamiltonian => {
+        | CommandKind::Hamiltonian
+        | CommandKind::Equilibria { .. }
+        | CommandKind::Modes(_) => {
             Err(Diagnostic::error(cmd.span, "internal error: command dispatched twice (a bug in mech)"))
         }
     }

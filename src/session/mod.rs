@@ -4,6 +4,7 @@
 //! last trajectory; [`Session::run_source`] executes a text statement by
 //! statement and returns one [`Report`] per command.
 
+pub mod analysis;
 pub mod canonical;
 pub mod commands;
 pub mod interrupt;
@@ -84,6 +85,8 @@ pub struct Session {
     /// In the REPL, why the statements so far do not make a model yet (no
     /// coordinate, no Lagrangian, a coordinate without kinetic energy).
     incomplete: Option<Diagnostics>,
+    /// Compiled analysis kernels and the last `equilibria` settings.
+    analysis: analysis::AnalysisCache,
 }
 
 impl Session {
@@ -103,6 +106,7 @@ impl Session {
             compiled_hamiltonian: None,
             timing: report::Timing::default(),
             incomplete: None,
+            analysis: analysis::AnalysisCache::default(),
         }
     }
 
@@ -211,6 +215,7 @@ impl Session {
         self.compiled = None;
         self.hamiltonian = None;
         self.compiled_hamiltonian = None;
+        self.analysis = analysis::AnalysisCache::default();
         Ok(())
     }
 
@@ -342,6 +347,7 @@ impl Session {
         self.last_run = None;
         self.hamiltonian = None;
         self.compiled_hamiltonian = None;
+        self.analysis = analysis::AnalysisCache::default();
     }
 
     /// The last simulation, if any.
