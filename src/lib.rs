@@ -6,6 +6,7 @@ pub mod derive;
 pub mod jit;
 pub mod model;
 pub mod numeric;
+pub mod plot;
 pub mod session;
 pub mod simulation;
 pub mod symbolic;

@@ -19,6 +19,10 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         CommandKind::Print(e) => return print(session, e),
         CommandKind::Simulate(s) => return session.simulate_command(s, cmd),
         CommandKind::Export { file, exprs } => return session.export(file, exprs),
+        CommandKind::Plot { kind, to } => return session.plot_command(kind, to, cmd),
+        CommandKind::Animate { file, fps, duration } => {
+            return session.animate_command(file, fps.as_ref(), duration.as_ref(), cmd);
+        }
         _ => {}
     }
     let params = session.parameter_values();
@@ -37,9 +41,12 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         CommandKind::Hamiltonian => not_yet("hamiltonian"),
         CommandKind::Equilibria { .. } => not_yet("equilibria"),
         CommandKind::Modes(_) => not_yet("modes"),
-        CommandKind::Plot { .. } => not_yet("plot"),
-        CommandKind::Animate { .. } => not_yet("animate"),
-        CommandKind::Set(_) | CommandKind::Print(_) | CommandKind::Simulate(_) | CommandKind::Export { .. } => {
+        CommandKind::Set(_)
+        | CommandKind::Print(_)
+        | CommandKind::Simulate(_)
+        | CommandKind::Export { .. }
+        | CommandKind::Plot { .. }
+        | CommandKind::Animate { .. } => {
             Err(Diagnostic::error(cmd.span, "internal error: command dispatched twice (a bug in mech)"))
         }
     }

@@ -4,9 +4,12 @@
 //! last trajectory; [`Session::run_source`] executes a text statement by
 //! statement and returns one [`Report`] per command.
 
+mod animate;
 pub mod commands;
 pub mod interrupt;
 pub mod output;
+mod plot;
+mod portrait;
 pub mod report;
 pub mod simulate;
 
@@ -76,6 +79,8 @@ pub struct Session {
     last_run: Option<crate::simulation::Simulation>,
     /// Seconds spent per stage, for `timing` in JSON.
     timing: report::Timing,
+    /// Plots written under default names (`plot1.png`, `plot2.png`, …).
+    plots_written: usize,
 }
 
 impl Session {
@@ -92,6 +97,7 @@ impl Session {
             compiled: None,
             last_run: None,
             timing: report::Timing::default(),
+            plots_written: 0,
         }
     }
 

@@ -231,7 +231,8 @@ impl Session {
     }
 }
 
-fn source_text(sources: &crate::syntax::source::Sources, e: &Expr) -> String {
+/// The source text of an expression (for labels and headers).
+pub(crate) fn source_text(sources: &crate::syntax::source::Sources, e: &Expr) -> String {
     sources.get(e.span.source).text.get(e.span.range()).unwrap_or("expr").trim().to_string()
 }
 

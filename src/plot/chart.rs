@@ -1,0 +1,253 @@
+//! Drawing a [`Figure`]: one Cartesian chart with a caption, labelled axes,
+//! a light grid, the series (clipped to the chart), marked points with
+//! labels, and a legend when more than one series is labelled.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::font::{FAMILY, ensure_registered};
+use super::{
+    FIGURE_SIZE, Figure, Format, MarkerKind, PlotError, Series, Stroke, check_parent, draw_error, padded_range,
+};
+
+/// The colours of data curves, in order (the "tab10" palette).
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// The colour of [`Stroke::Faint`] curves.
+pub const FAINT: RGBColor = RGBColor(170, 178, 190);
+/// The colour of [`Stroke::Highlight`] curves.
+pub const HIGHLIGHT: RGBColor = RGBColor(178, 24, 43);
+
+/// Writes a figure to `path`: PNG, or SVG when the name ends in `.svg`.
+pub fn write_figure(figure: &Figure, path: &Path) -> Result<(), PlotError> {
+    let format = Format::for_path(path)?;
+    check_parent(path)?;
+    ensure_registered()?;
+    let io = |e: String| PlotError::Io { path: path.display().to_string(), reason: e };
+    match format {
+        Format::Png => {
+            let root = BitMapBackend::new(path, FIGURE_SIZE).into_drawing_area();
+            draw_figure(&root, figure)?;
+            root.present().map_err(|e| io(e.to_string()))
+        }
+        Format::Svg => {
+            let root = SVGBackend::new(path, FIGURE_SIZE).into_drawing_area();
+            draw_figure(&root, figure)?;
+            root.present().map_err(|e| io(e.to_string()))
+        }
+    }
+}
+
+/// The ranges a figure is drawn over: as given, or fitted to the data.
+pub fn figure_ranges(figure: &Figure) -> Result<((f64, f64), (f64, f64)), PlotError> {
+    let points = || figure.series.iter().flat_map(|s| s.paths.iter().flatten());
+    let x = match figure.x_range {
+        Some(r) => Some(r),
+        None => padded_range(points().map(|p| p.0).chain(figure.markers.iter().map(|m| m.x)), 0.03),
+    };
+    let y = match figure.y_range {
+        Some(r) => Some(r),
+        None => padded_range(points().map(|p| p.1).chain(figure.markers.iter().map(|m| m.y)), 0.06),
+    };
+    match (x, y) {
+        (Some(x), Some(y)) if x.0 < x.1 && y.0 < y.1 => Ok((x, y)),
+        _ => Err(PlotError::Empty(format!("`{}` has no finite point", figure.title))),
+    }
+}
+
+/// Draws a figure onto a drawing area of any backend.
+pub fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure) -> Result<(), PlotError> {
+    let ((x0, x1), (y0, y1)) = figure_ranges(figure)?;
+    root.fill(&WHITE).map_err(draw_error)?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(&figure.title, (FAMILY, 24))
+        .margin(18)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_error)?;
+    let x_ticks = move |v: &f64| tick_label(*v, x1 - x0);
+    let y_ticks = move |v: &f64| tick_label(*v, y1 - y0);
+    chart
+        .configure_mesh()
+        .x_desc(figure.x_label.as_str())
+        .y_desc(figure.y_label.as_str())
+        .x_label_formatter(&x_ticks)
+        .y_label_formatter(&y_ticks)
+        .axis_desc_style((FAMILY, 18))
+        .label_style((FAMILY, 14))
+        .max_light_lines(4)
+        .light_line_style(RGBColor(240, 240, 240))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()
+        .map_err(draw_error)?;
+    let bounds = Bounds { x0, x1, y0, y1 };
+    let mut next_colour = 0;
+    let mut legend_entries = 0;
+    for series in &figure.series {
+        let style = match series.stroke {
+            Stroke::Data => {
+                let c = PALETTE[next_colour % PALETTE.len()];
+                next_colour += 1;
+                c.stroke_width(2)
+            }
+            Stroke::Faint => FAINT.stroke_width(1),
+            Stroke::Highlight => HIGHLIGHT.stroke_width(2),
+        };
+        let pieces = clipped_paths(series, &bounds);
+        let annotation =
+            chart.draw_series(pieces.into_iter().map(|p| PathElement::new(p, style))).map_err(draw_error)?;
+        if let Some(label) = &series.label {
+            legend_entries += 1;
+            annotation.label(label.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+        }
+    }
+    for m in &figure.markers {
+        if !(bounds.contains(m.x, m.y)) {
+            continue;
+        }
+        let colour = match m.kind {
+            MarkerKind::Stable => RGBColor(20, 20, 20),
+            MarkerKind::Unstable => HIGHLIGHT,
+            MarkerKind::Neutral => RGBColor(90, 90, 90),
+        };
+        // Labels go right of the point, or left of it near the right edge.
+        let font = (FAMILY, 15).into_font().color(&colour);
+        let label = if m.x > x0 + 0.7 * (x1 - x0) {
+            Text::new(m.label.clone(), (-9, -20), font.pos(Pos::new(HPos::Right, VPos::Top)))
+        } else {
+            Text::new(m.label.clone(), (9, -20), font)
+        };
+        let element = EmptyElement::at((m.x, m.y));
+        let drawn = match m.kind {
+            MarkerKind::Stable => {
+                chart.draw_series(std::iter::once(element + Circle::new((0, 0), 5, colour.filled()) + label))
+            }
+            MarkerKind::Unstable => chart.draw_series(std::iter::once(
+                element
+                    + Circle::new((0, 0), 6, WHITE.filled())
+                    + Circle::new((0, 0), 6, colour.stroke_width(2))
+                    + label,
+            )),
+            MarkerKind::Neutral => chart
+                .draw_series(std::iter::once(element + Rectangle::new([(-4, -4), (4, 4)], colour.filled()) + label)),
+        };
+        drawn.map_err(draw_error)?;
+    }
+    if legend_entries > 1 {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FAMILY, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .draw()
+            .map_err(draw_error)?;
+    }
+    Ok(())
+}
+
+/// A tick label: six significant digits at most, trailing zeros dropped,
+/// and a plain `0` for values that are zero up to rounding (no `-0.0`).
+pub fn tick_label(v: f64, span: f64) -> String {
+    if v.abs() <= 1e-9 * span.abs() {
+        return "0".into();
+    }
+    super::modes::significant(v, 6)
+}
+
+/// A rectangle in data coordinates.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Bounds {
+    pub x0: f64,
+    pub x1: f64,
+    pub y0: f64,
+    pub y1: f64,
+}
+
+impl Bounds {
+    fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
+    }
+}
+
+/// The polylines of a series cut to the chart rectangle (plotters does not
+/// clip lines to the plotting area) and broken at non-finite points.
+pub(crate) fn clipped_paths(series: &Series, b: &Bounds) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    for path in &series.paths {
+        let mut current: Vec<(f64, f64)> = Vec::new();
+        let finish = |current: &mut Vec<(f64, f64)>, out: &mut Vec<Vec<(f64, f64)>>| {
+            if current.len() >= 2 {
+                out.push(std::mem::take(current));
+            } else {
+                current.clear();
+            }
+        };
+        for w in path.windows(2) {
+            let (p, q) = (w[0], w[1]);
+            if !(p.0.is_finite() && p.1.is_finite() && q.0.is_finite() && q.1.is_finite()) {
+                finish(&mut current, &mut out);
+                continue;
+            }
+            match clip_segment(p, q, b) {
+                Some((a, c)) => {
+                    if current.last() != Some(&a) {
+                        finish(&mut current, &mut out);
+                        current.push(a);
+                    }
+                    current.push(c);
+                }
+                None => finish(&mut current, &mut out),
+            }
+        }
+        finish(&mut current, &mut out);
+    }
+    out
+}
+
+/// Liang–Barsky clipping of the segment p→q to the rectangle.
+fn clip_segment(p: (f64, f64), q: (f64, f64), b: &Bounds) -> Option<((f64, f64), (f64, f64))> {
+    let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+    let mut t0: f64 = 0.0;
+    let mut t1: f64 = 1.0;
+    for (den, num) in [(-dx, p.0 - b.x0), (dx, b.x1 - p.0), (-dy, p.1 - b.y0), (dy, b.y1 - p.1)] {
+        if den == 0.0 {
+            if num < 0.0 {
+                return None;
+            }
+        } else {
+            let r = num / den;
+            if den < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    if t0 > t1 {
+        return None;
+    }
+    let at = |t: f64| {
+        if t == 0.0 {
+            p
+        } else if t == 1.0 {
+            q
+        } else {
+            (p.0 + t * dx, p.1 + t * dy)
+        }
+    };
+    Some((at(t0), at(t1)))
+}

@@ -1,0 +1,408 @@
+//! `plot phase q [grid]` and `plot potential q [from a to b]`.
+//!
+//! - `plot phase q`: q' against q along the last trajectory, its start marked.
+//! - `plot phase q grid`, one coordinate and h conserved: level sets of the
+//!   energy function h(q, q') over a window around the trajectory (one
+//!   period for an angle, the trajectory wrapped into it), the separatrices
+//!   (the levels through the unstable equilibria, found as the maxima of
+//!   h(q, 0)) highlighted, and the equilibria marked.
+//! - `plot phase q grid`, otherwise: a family of trajectories started on an
+//!   ellipse around the last one (only q and q' of the plotted coordinate
+//!   changed), integrated over the same time span with the same method.
+//! - `plot potential q`: V along q, the other coordinates at their initial
+//!   values, t = 0; when the model gives L directly, −L at zero velocities.
+//!   Stationary points (roots of ∂V/∂q) are marked stable (minimum) or
+//!   unstable (maximum) — stability along this coordinate alone.
+
+use std::f64::consts::PI;
+
+use crate::numeric::ode::Options;
+use crate::plot::contour::{Grid, level_sets};
+use crate::plot::{Figure, Marker, MarkerKind, Series, Stroke, padded_range};
+use crate::simulation::{CompiledSystem, Simulation, simulate};
+use crate::symbolic::ExprId;
+use crate::syntax::ast::{Expr, Ident};
+use crate::syntax::diagnostic::Diagnostic;
+use crate::syntax::span::Span;
+
+use super::Session;
+use super::plot::{Evaluator, MIN_POINTS, Samples, no_model};
+
+/// Samples along q for equilibria and potentials.
+const LINE_SAMPLES: usize = 801;
+/// Grid of the level-set portrait (q × q').
+const GRID: (usize, usize) = (241, 181);
+/// Trajectories in a family portrait.
+const FAMILY: usize = 8;
+
+impl Session {
+    /// The index of a coordinate named in a plot command.
+    fn plot_coordinate(&self, coord: &Ident) -> Result<usize, Diagnostic> {
+        let system = self.system.as_ref().ok_or_else(|| no_model(coord.span))?;
+        system.model.coord_index(&coord.name).ok_or_else(|| {
+            let names: Vec<String> = system.model.coords.iter().map(|c| format!("`{}`", c.name)).collect();
+            Diagnostic::error(coord.span, format!("`{}` is not a coordinate", coord.name))
+                .with_hint(format!("the coordinates are {}", names.join(", ")))
+        })
+    }
+
+    /// `plot phase q [grid]`.
+    pub(crate) fn phase_figure(
+        &mut self,
+        coord: &Ident,
+        grid: bool,
+        span: Span,
+    ) -> Result<(Figure, String), Diagnostic> {
+        let c = self.plot_coordinate(coord)?;
+        let (sim, compiled) = self.run_for_plot(span)?;
+        let system = self.system.as_ref().ok_or_else(|| no_model(span))?;
+        let angle = system.model.coords[c].angle;
+        let n = compiled.n;
+        let samples = Samples::from_run(&sim, &compiled, MIN_POINTS);
+        let path: Vec<(f64, f64)> =
+            (0..samples.len()).map(|k| (samples.state(k)[c], samples.state(k)[n + c])).collect();
+        let name = &coord.name;
+        let mut figure = Figure::new(format!("phase portrait of {name}"), name.clone(), format!("{name}'"));
+        if !grid {
+            figure.markers.push(Marker {
+                x: path[0].0,
+                y: path[0].1,
+                label: "start".into(),
+                kind: MarkerKind::Neutral,
+            });
+            figure.series.push(Series::data("last run", path));
+            return Ok((figure, format!("phase portrait of {name}, {} points", samples.len())));
+        }
+        if n == 1 && system.energy_conserved {
+            let what = energy_portrait(&mut figure, &compiled, &path, angle);
+            return Ok((figure, what));
+        }
+        let family = trajectory_family(&sim, &compiled, &samples, c);
+        let count = family.len();
+        figure.series.push(Series { label: Some("nearby starts".into()), paths: family, stroke: Stroke::Faint });
+        figure.markers.push(Marker { x: path[0].0, y: path[0].1, label: "start".into(), kind: MarkerKind::Neutral });
+        figure.series.push(Series::data("last run", path));
+        Ok((figure, format!("phase portrait of {name} with {count} nearby trajectories")))
+    }
+
+    /// `plot potential q [from a to b]`.
+    pub(crate) fn potential_figure(
+        &mut self,
+        coord: &Ident,
+        range: Option<(&Expr, &Expr)>,
+        span: Span,
+    ) -> Result<(Figure, String), Diagnostic> {
+        let c = self.plot_coordinate(coord)?;
+        let range = match range {
+            Some((a, b)) => {
+                let lo = self.constant(a, "the start of the range")?;
+                let hi = self.constant(b, "the end of the range")?;
+                if lo >= hi {
+                    return Err(Diagnostic::error(b.span, format!("the range {lo} to {hi} is empty"))
+                        .with_hint("write `from LOW to HIGH`"));
+                }
+                Some((lo, hi))
+            }
+            None => None,
+        };
+        let params = self.parameter_values();
+        let (q0, _) = self.initial_state().ok_or_else(|| no_model(span))?;
+        let traj_range = self
+            .last_run
+            .as_ref()
+            .filter(|sim| sim.outcome.trajectory.dim == 2 * q0.len())
+            .and_then(|sim| padded_range(sim.outcome.trajectory.iter().map(|(_, y)| y[c]), 0.5));
+        let system = self.system.as_mut().ok_or_else(|| no_model(span))?;
+        let model = &mut system.model;
+        let n = model.coords.len();
+        let q_symbol = model.coords[c].q;
+        let angle = model.coords[c].angle;
+        let (v_expr, v_label) = match (model.potential, model.kinetic) {
+            (Some(v), _) => (v, "V"),
+            (None, Some(_)) => (model.arena.zero(), "V"),
+            (None, None) => {
+                let rest: std::collections::HashMap<_, _> =
+                    model.coords.iter().map(|co| co.velocity).map(|v| (v, model.arena.zero())).collect();
+                let l0 = model.arena.substitute(model.lagrangian, &rest);
+                (model.arena.neg(l0), "−L at rest")
+            }
+        };
+        let dv = model.arena.diff(v_expr, q_symbol);
+        let d2v = model.arena.diff(dv, q_symbol);
+        let (lo, hi) = range.unwrap_or_else(|| {
+            if angle {
+                (-1.25 * PI, 1.25 * PI)
+            } else {
+                traj_range.unwrap_or((q0[c] - q0[c].abs().max(1.0), q0[c] + q0[c].abs().max(1.0)))
+            }
+        });
+        let eval = Evaluator::new(model, &params);
+        let arena = &model.arena;
+        let mut y = q0.clone();
+        y.extend(std::iter::repeat_n(0.0, n));
+        let mut at = |e: ExprId, q: f64| {
+            y[c] = q;
+            eval.value(arena, e, 0.0, &y, &[])
+        };
+        let qs: Vec<f64> = (0..LINE_SAMPLES).map(|k| lo + (hi - lo) * k as f64 / (LINE_SAMPLES - 1) as f64).collect();
+        let vs: Vec<f64> = qs.iter().map(|&q| at(v_expr, q)).collect();
+        if vs.iter().all(|v| !v.is_finite()) {
+            return Err(Diagnostic::error(
+                span,
+                format!("{v_label} is undefined for {} from {lo} to {hi}", coord.name),
+            )
+            .with_hint("choose another range with `from A to B`"));
+        }
+        let ds: Vec<f64> = qs.iter().map(|&q| at(dv, q)).collect();
+        let curvature_scale = qs.iter().map(|&q| at(d2v, q).abs()).filter(|x| x.is_finite()).fold(0.0, f64::max);
+        let mut markers = Vec::new();
+        let mut zeros = 0;
+        for k in 0..LINE_SAMPLES - 1 {
+            let root = if ds[k] == 0.0 {
+                zeros += 1;
+                Some(qs[k])
+            } else if ds[k] * ds[k + 1] < 0.0 {
+                Some(bisect(&mut |q| at(dv, q), qs[k], qs[k + 1]))
+            } else {
+                None
+            };
+            let Some(q) = root else { continue };
+            let (v, curvature) = (at(v_expr, q), at(d2v, q));
+            if !v.is_finite() || !curvature.is_finite() {
+                continue;
+            }
+            let kind = if curvature > 1e-9 * curvature_scale {
+                MarkerKind::Stable
+            } else if curvature < -1e-9 * curvature_scale {
+                MarkerKind::Unstable
+            } else {
+                MarkerKind::Neutral
+            };
+            let word = match kind {
+                MarkerKind::Stable => "stable",
+                MarkerKind::Unstable => "unstable",
+                MarkerKind::Neutral => "flat",
+            };
+            markers.push(Marker { x: q, y: v, label: format!("{word} ({} = {})", coord.name, short(q)), kind });
+        }
+        if zeros > 10 {
+            // ∂V/∂q vanishes on a whole stretch: no isolated stationary points to mark.
+            markers.clear();
+        }
+        let held: Vec<String> =
+            (0..n).filter(|&i| i != c).map(|i| format!("{} = {}", model.coords[i].name, short(q0[i]))).collect();
+        let mut title = format!("{v_label} along {}", coord.name);
+        if !held.is_empty() {
+            title += &format!(" ({} held)", held.join(", "));
+        }
+        let mut figure = Figure::new(title, coord.name.clone(), v_label);
+        figure.x_range = Some((lo, hi));
+        figure.y_range = robust_range(&vs, &markers);
+        let stable = markers.iter().filter(|m| m.kind == MarkerKind::Stable).count();
+        let unstable = markers.iter().filter(|m| m.kind == MarkerKind::Unstable).count();
+        figure.markers = markers;
+        figure.series.push(Series::data(v_label, qs.into_iter().zip(vs).collect()));
+        let what = format!("{v_label} along {}, {stable} stable and {unstable} unstable stationary points", coord.name);
+        Ok((figure, what))
+    }
+}
+
+/// The vertical range of a curve that may blow up (−1/r near 0): the full
+/// range, unless the extreme 2 % of the values stretch it tenfold.
+fn robust_range(values: &[f64], markers: &[Marker]) -> Option<(f64, f64)> {
+    let mut finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    finite.sort_by(f64::total_cmp);
+    let full = padded_range(finite.iter().copied().chain(markers.iter().map(|m| m.y)), 0.08)?;
+    let k = finite.len() / 50;
+    let (p_lo, p_hi) = (finite[k], finite[finite.len() - 1 - k]);
+    if (full.1 - full.0) > 10.0 * (p_hi - p_lo) && p_hi > p_lo {
+        padded_range([p_lo, p_hi].into_iter().chain(markers.iter().map(|m| m.y)), 0.3)
+    } else {
+        Some(full)
+    }
+}
+
+/// A number for a label: 4 significant digits.
+fn short(x: f64) -> String {
+    if x.abs() < 1e-9 { "0".into() } else { crate::plot::modes::significant(x, 4) }
+}
+
+/// A root of f in [a, b], where f(a) and f(b) have opposite signs.
+fn bisect(f: &mut dyn FnMut(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let fa = f(a);
+    for _ in 0..80 {
+        let m = 0.5 * (a + b);
+        let fm = f(m);
+        if fm == 0.0 {
+            return m;
+        }
+        if (fm < 0.0) == (fa < 0.0) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The extremum of f in [a, b] (a maximum when `max`) by golden-section search.
+fn golden(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64, max: bool) -> f64 {
+    let g = |x: f64| if max { -f(x) } else { f(x) };
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut gc, mut gd) = (g(c), g(d));
+    for _ in 0..100 {
+        if gc < gd {
+            b = d;
+            d = c;
+            gd = gc;
+            c = b - r * (b - a);
+            gc = g(c);
+        } else {
+            a = c;
+            c = d;
+            gc = gd;
+            d = a + r * (b - a);
+            gd = g(d);
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// Level sets of h for a one-coordinate conservative system; returns the report text.
+fn energy_portrait(figure: &mut Figure, compiled: &CompiledSystem, path: &[(f64, f64)], angle: bool) -> String {
+    let h = |q: f64, v: f64| compiled.energy_at(0.0, &[q, v], &mut Vec::with_capacity(3));
+    let traj_q = padded_range(path.iter().map(|p| p.0), 0.3).unwrap_or((-1.0, 1.0));
+    let (q_lo, q_hi) = if angle { (-1.15 * PI, 1.15 * PI) } else { traj_q };
+    // Equilibria: the extrema of h(q, 0) inside the window.
+    let qs: Vec<f64> = (0..LINE_SAMPLES).map(|k| q_lo + (q_hi - q_lo) * k as f64 / (LINE_SAMPLES - 1) as f64).collect();
+    let hs: Vec<f64> = qs.iter().map(|&q| h(q, 0.0)).collect();
+    let rest = |q: f64| h(q, 0.0);
+    let mut equilibria: Vec<(f64, bool)> = Vec::new();
+    for k in 1..LINE_SAMPLES - 1 {
+        let (a, b, c) = (hs[k - 1], hs[k], hs[k + 1]);
+        if !(a.is_finite() && b.is_finite() && c.is_finite()) {
+            continue;
+        }
+        if b > a && b >= c {
+            equilibria.push((golden(&rest, qs[k - 1], qs[k + 1], true), true));
+        } else if b < a && b <= c {
+            equilibria.push((golden(&rest, qs[k - 1], qs[k + 1], false), false));
+        }
+    }
+    let mut separatrix_levels: Vec<f64> = Vec::new();
+    for &(q, unstable) in &equilibria {
+        let level = rest(q);
+        if unstable && !separatrix_levels.iter().any(|l| (l - level).abs() <= 1e-9 * level.abs().max(1.0)) {
+            separatrix_levels.push(level);
+        }
+    }
+    // Velocity window: the trajectory's, and high enough to show every separatrix over the wells.
+    let mut v_max = path.iter().fold(0.0_f64, |m, p| m.max(p.1.abs()));
+    for &level in &separatrix_levels {
+        for &(q, unstable) in &equilibria {
+            if !unstable && rest(q) < level {
+                if let Some(v) = speed_at_level(&h, q, level) {
+                    v_max = v_max.max(v);
+                }
+            }
+        }
+    }
+    let v_max = if v_max > 0.0 { 1.25 * v_max } else { 1.0 };
+    let grid = Grid::sample((q_lo, q_hi), (-v_max, v_max), GRID, &mut |q, v| h(q, v));
+    let finite = || grid.z.iter().copied().filter(|z| z.is_finite());
+    let (z_lo, z_hi) = (finite().fold(f64::INFINITY, f64::min), finite().fold(f64::NEG_INFINITY, f64::max));
+    let mut levels = Vec::new();
+    if z_lo < z_hi {
+        // Evenly spaced in √(h − h_min), so the curves are evenly spaced in q'.
+        for k in 1..14 {
+            let level = z_lo + (z_hi - z_lo) * (k as f64 / 14.0).powi(2);
+            if separatrix_levels.iter().all(|s| (s - level).abs() > 0.01 * (z_hi - z_lo)) {
+                levels.push(level);
+            }
+        }
+    }
+    let faint: Vec<Vec<(f64, f64)>> = levels.iter().flat_map(|&l| level_sets(&grid, l)).collect();
+    figure.series.push(Series { label: Some("h = const".into()), paths: faint, stroke: Stroke::Faint });
+    let separatrices: Vec<Vec<(f64, f64)>> = separatrix_levels.iter().flat_map(|&l| level_sets(&grid, l)).collect();
+    if !separatrices.is_empty() {
+        figure.series.push(Series { label: Some("separatrix".into()), paths: separatrices, stroke: Stroke::Highlight });
+    }
+    let trajectory = if angle { wrapped(path) } else { vec![path.to_vec()] };
+    figure.series.push(Series { label: Some("last run".into()), paths: trajectory, stroke: Stroke::Data });
+    for &(q, unstable) in &equilibria {
+        let (kind, label) = if unstable { (MarkerKind::Unstable, "unstable") } else { (MarkerKind::Stable, "stable") };
+        figure.markers.push(Marker { x: q, y: 0.0, label: label.into(), kind });
+    }
+    figure.x_range = Some((q_lo, q_hi));
+    figure.y_range = Some((-v_max, v_max));
+    format!(
+        "level sets of h, {} separatrix level{}, {} equilibria",
+        separatrix_levels.len(),
+        if separatrix_levels.len() == 1 { "" } else { "s" },
+        equilibria.len()
+    )
+}
+
+/// The speed v > 0 with h(q, v) = level, when h(q, 0) < level.
+fn speed_at_level(h: &dyn Fn(f64, f64) -> f64, q: f64, level: f64) -> Option<f64> {
+    let mut hi = 1.0;
+    for _ in 0..60 {
+        if h(q, hi) > level {
+            return Some(bisect(&mut |v| h(q, v) - level, 0.0, hi));
+        }
+        hi *= 2.0;
+    }
+    None
+}
+
+/// An angle's path wrapped into (−π, π], broken where it wraps.
+fn wrapped(path: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    let wrap = |q: f64| {
+        let r = (q + PI).rem_euclid(2.0 * PI) - PI;
+        if r <= -PI { r + 2.0 * PI } else { r }
+    };
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for &(q, v) in path {
+        let w = wrap(q);
+        if let Some(&(last, _)) = out.last().and_then(|p| p.last()) {
+            if (w - last).abs() > PI {
+                out.push(Vec::new());
+            }
+        }
+        if let Some(p) = out.last_mut() {
+            p.push((w, v));
+        }
+    }
+    out
+}
+
+/// Trajectories started on an ellipse around the last run in the (q_c, q_c') plane.
+fn trajectory_family(sim: &Simulation, compiled: &CompiledSystem, samples: &Samples, c: usize) -> Vec<Vec<(f64, f64)>> {
+    let n = compiled.n;
+    let len = samples.len();
+    let (t0, t1) = (samples.t[0], samples.t[len - 1]);
+    if t1 <= t0 {
+        return Vec::new();
+    }
+    let range = |i: usize| {
+        let (lo, hi) = (0..len)
+            .map(|k| samples.state(k)[i])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        ((lo + hi) / 2.0, if hi > lo { 0.45 * (hi - lo) } else { 0.5 })
+    };
+    let ((qc, rq), (vc, rv)) = (range(c), range(n + c));
+    let options = Options::new(t0, t1).with_dt((t1 - t0) / 600.0).with_tolerances(1e-8, 1e-8).with_max_steps(200_000);
+    let mut family = Vec::new();
+    for k in 0..FAMILY {
+        let phi = 2.0 * PI * (k as f64 + 0.5) / FAMILY as f64;
+        let mut y0 = samples.state(0).to_vec();
+        y0[c] = qc + rq * phi.cos();
+        y0[n + c] = vc + rv * phi.sin();
+        let mut keep_going = |_t: f64| !super::interrupt::requested();
+        if let Ok(run) = simulate(compiled, &y0, sim.method, &options, &mut keep_going) {
+            family.push(run.outcome.trajectory.iter().map(|(_, y)| (y[c], y[n + c])).collect());
+        }
+    }
+    family
+}
