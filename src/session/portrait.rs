@@ -77,6 +77,9 @@ impl Session {
             let what = energy_portrait(&mut figure, &compiled, &path, angle);
             return Ok((figure, what));
         }
+        // The window is the last run's (the family may wander off, as chaotic ones do).
+        figure.x_range = padded_range(path.iter().map(|p| p.0), 0.35);
+        figure.y_range = padded_range(path.iter().map(|p| p.1), 0.35);
         let family = trajectory_family(&sim, &compiled, &samples, c);
         let count = family.len();
         figure.series.push(Series { label: Some("nearby starts".into()), paths: family, stroke: Stroke::Faint });
@@ -198,11 +201,25 @@ impl Session {
         let mut figure = Figure::new(title, coord.name.clone(), v_label);
         figure.x_range = Some((lo, hi));
         figure.y_range = robust_range(&vs, &markers);
-        let stable = markers.iter().filter(|m| m.kind == MarkerKind::Stable).count();
-        let unstable = markers.iter().filter(|m| m.kind == MarkerKind::Unstable).count();
+        let list = |kind: MarkerKind, word: &str| {
+            let at: Vec<String> = markers.iter().filter(|m| m.kind == kind).map(|m| short(m.x)).collect();
+            (!at.is_empty()).then(|| format!("{word} at {} = {}", coord.name, at.join(", ")))
+        };
+        let found: Vec<String> = [
+            list(MarkerKind::Stable, "stable"),
+            list(MarkerKind::Unstable, "unstable"),
+            list(MarkerKind::Neutral, "flat"),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let what = if found.is_empty() {
+            format!("{v_label} along {}, no stationary point", coord.name)
+        } else {
+            format!("{v_label} along {}; {}", coord.name, found.join("; "))
+        };
         figure.markers = markers;
         figure.series.push(Series::data(v_label, qs.into_iter().zip(vs).collect()));
-        let what = format!("{v_label} along {}, {stable} stable and {unstable} unstable stationary points", coord.name);
         Ok((figure, what))
     }
 }

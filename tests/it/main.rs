@@ -5,6 +5,7 @@
 mod cli;
 mod derive;
 mod diagnostics;
+mod plot;
 mod robustness;
 mod support;
 mod tidy;

@@ -1,0 +1,408 @@
+//! Plots and animations: each kind is written for an example model and the
+//! file is checked — header, dimensions, and that the drawn pixels are
+//! where the data says (decoded PNG and GIF frames) — plus the errors a
+//! user can cause.
+
+use std::path::PathBuf;
+
+use mech::session::Report;
+
+use crate::support::{errors, run};
+
+/// A fresh folder for one test's files.
+fn temp_dir(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mech-plot-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+const PENDULUM: &str = "param m = 1, l = 1, g = 9.81
+coord theta: angle
+particle bob mass m at l*(sin(theta), -cos(theta))
+gravity (0, -g)
+init theta = 0.5, theta' = 0
+";
+
+const DOUBLE_PENDULUM: &str = "param m1 = 1, m2 = 1, l1 = 1, l2 = 1, g = 9.81
+coord theta1: angle, theta2: angle
+let r1 = l1*(sin(theta1), -cos(theta1))
+let r2 = r1 + l2*(sin(theta2), -cos(theta2))
+particle bob1 mass m1 at r1
+particle bob2 mass m2 at r2
+gravity (0, -g)
+init theta1 = 0.5, theta2 = 0.5
+";
+
+/// The `what` of every file a script wrote, by path.
+fn written(reports: &[Report]) -> Vec<(String, String)> {
+    reports
+        .iter()
+        .filter_map(|r| match r {
+            Report::Wrote { path, what } => Some((path.clone(), what.clone())),
+            _ => None,
+        })
+        .collect()
+}
+
+fn decode_png(path: &PathBuf) -> image::RgbImage {
+    let bytes = std::fs::read(path).expect("the PNG exists");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).expect("decodes").to_rgb8()
+}
+
+/// Whether a pixel is (anti-aliased) `colour` over white at half strength or
+/// more, off that blend by less than `tolerance` (grey text and grid lines are
+/// further off than 4 from the tinted level-set colour).
+fn is_colour(p: [u8; 3], colour: [u8; 3], tolerance: f64) -> bool {
+    let w = [255.0 - p[0] as f64, 255.0 - p[1] as f64, 255.0 - p[2] as f64];
+    let c = [255.0 - colour[0] as f64, 255.0 - colour[1] as f64, 255.0 - colour[2] as f64];
+    let cc: f64 = c.iter().map(|x| x * x).sum();
+    let a = (w[0] * c[0] + w[1] * c[1] + w[2] * c[2]) / cc;
+    let off: f64 = (0..3).map(|i| (w[i] - a * c[i]).powi(2)).sum::<f64>().sqrt();
+    a > 0.5 && off < tolerance
+}
+
+/// The pixels of one colour, as (column, row).
+fn pixels_of(img: &image::RgbImage, colour: [u8; 3]) -> Vec<(u32, u32)> {
+    let tolerance = if colour == LEVEL_SET { 4.0 } else { 25.0 };
+    img.enumerate_pixels().filter(|(_, _, p)| is_colour(p.0, colour, tolerance)).map(|(x, y, _)| (x, y)).collect()
+}
+
+/// The mean row of the pixels in each column that has any.
+fn column_means(pixels: &[(u32, u32)]) -> Vec<(f64, f64)> {
+    let mut by_column: std::collections::BTreeMap<u32, (f64, f64)> = Default::default();
+    for &(x, y) in pixels {
+        let e = by_column.entry(x).or_default();
+        e.0 += y as f64;
+        e.1 += 1.0;
+    }
+    by_column.into_iter().map(|(x, (sum, count))| (x as f64, sum / count)).collect()
+}
+
+const FIRST_SERIES: [u8; 3] = [31, 119, 180];
+const SEPARATRIX: [u8; 3] = [178, 24, 43];
+const LEVEL_SET: [u8; 3] = [170, 178, 190];
+
+#[test]
+fn a_straight_line_is_drawn_straight_and_rising() {
+    let dir = temp_dir("line");
+    let file = dir.join("line.png");
+    let reports = run(&format!("{PENDULUM}simulate 2\nplot 2*t to \"{}\"\n", file.display())).expect("runs");
+    assert_eq!(written(&reports)[0].0, file.display().to_string());
+    let img = decode_png(&file);
+    assert_eq!(img.dimensions(), (800, 560));
+    let means = column_means(&pixels_of(&img, FIRST_SERIES));
+    let (c0, c1) = (means[0].0, means[means.len() - 1].0);
+    assert!(c1 - c0 > 600.0, "the line spans most of the width: columns {c0}..{c1}");
+    // Least squares row = a + b·column: every column's mean row within 1.5 px of the fit.
+    let n = means.len() as f64;
+    let (sx, sy) = means.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
+    let (mx, my) = (sx / n, sy / n);
+    let sxy: f64 = means.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = means.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let b = sxy / sxx;
+    let worst = means.iter().map(|p| (p.1 - (my + b * (p.0 - mx))).abs()).fold(0.0, f64::max);
+    assert!(worst < 1.5, "largest deviation from a straight line: {worst} px");
+    assert!(b < -0.3, "the line rises to the right (slope {b} rows per column)");
+}
+
+#[test]
+fn a_cosine_is_drawn_where_the_data_says() {
+    // x(t) = cos(t) for a unit oscillator started at x = 1 at rest; two periods.
+    let src = "param k = 1\ncoord x\nT = 1/2*x'^2\nV = 1/2*k*x^2\ninit x = 1\nsimulate 4*pi\n";
+    let dir = temp_dir("cosine");
+    let file = dir.join("x.png");
+    run(&format!("{src}plot x to \"{}\"\n", file.display())).expect("runs");
+    let img = decode_png(&file);
+    let means = column_means(&pixels_of(&img, FIRST_SERIES));
+    let (c0, c1) = (means[0].0, means[means.len() - 1].0);
+    let (top, bottom) = means.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    // Calibrate the axes from the curve's own extent: column c0 is t = 0, c1 is t = 4π;
+    // the top row is x = 1, the bottom row x = -1.
+    let t_end = 4.0 * std::f64::consts::PI;
+    let mut checked = 0;
+    for &(c, row) in &means {
+        let t = (c - c0) / (c1 - c0) * t_end;
+        let x = 1.0 - 2.0 * (row - top) / (bottom - top);
+        // Allow 1.5 px of error in either direction: 1.5 px of height, plus the
+        // change of the curve over 1.5 columns where it is steep.
+        let per_column = t_end / (c1 - c0);
+        let tol = 1.5 * 2.0 / (bottom - top) + 1.5 * per_column * t.sin().abs();
+        assert!((x - t.cos()).abs() < tol, "t = {t:.3}: drawn at x = {x:.4}, data cos(t) = {:.4}", t.cos());
+        checked += 1;
+    }
+    assert!(checked > 600, "{checked} columns checked");
+}
+
+#[test]
+fn svg_plots_are_vector_files_with_a_legend() {
+    let dir = temp_dir("svg");
+    let file = dir.join("both.svg");
+    let reports = run(&format!("{PENDULUM}simulate 3\nplot theta, theta' to \"{}\"\n", file.display())).expect("runs");
+    assert!(written(&reports)[0].1.contains("theta, theta'"), "{:?}", written(&reports));
+    let text = std::fs::read_to_string(&file).expect("the SVG exists");
+    assert!(text.starts_with("<svg"), "{}", &text[..60.min(text.len())]);
+    assert!(text.contains("width=\"800\" height=\"560\""));
+    // Two data curves (and their two legend samples) in the first two palette colours.
+    assert!(text.matches("stroke=\"#1F77B4\"").count() >= 2, "first series and its legend sample");
+    assert!(text.matches("stroke=\"#FF7F0E\"").count() >= 2, "second series and its legend sample");
+    assert!(text.contains("<polyline"));
+    // Text is kept as text: the legend names both series.
+    assert!(text.contains(">\ntheta&apos;\n<"), "legend entry (SVG escapes the prime)");
+    assert!(text.matches("<text").count() > 10, "caption, axis labels, ticks and legend");
+}
+
+#[test]
+fn paths_of_points_and_energies_are_plotted_from_lets_and_accelerations() {
+    let dir = temp_dir("lets");
+    let path = dir.join("path.png");
+    let energy = dir.join("energy.png");
+    let accel = dir.join("acc.png");
+    let reports = run(&format!(
+        "{DOUBLE_PENDULUM}simulate 3\nplot r2.y vs r2.x to \"{}\"\nplot T + V, T, V to \"{}\"\nplot theta1'' to \"{}\"\n",
+        path.display(),
+        energy.display(),
+        accel.display()
+    ))
+    .expect("runs");
+    assert_eq!(written(&reports).len(), 3);
+    for file in [&path, &energy, &accel] {
+        let img = decode_png(file);
+        assert_eq!(img.dimensions(), (800, 560));
+        assert!(pixels_of(&img, FIRST_SERIES).len() > 1000, "{} has a drawn curve", file.display());
+    }
+    // T + V is conserved: its curve (the first series) is one horizontal line,
+    // apart from the legend sample in the top right corner.
+    let img = decode_png(&energy);
+    let rows: Vec<u32> = pixels_of(&img, FIRST_SERIES).into_iter().filter(|&(x, _)| x < 600).map(|(_, y)| y).collect();
+    let (lo, hi) = (rows.iter().min().copied().unwrap_or(0), rows.iter().max().copied().unwrap_or(0));
+    assert!(hi - lo <= 2, "the energy is drawn flat: rows {lo}..{hi}");
+}
+
+#[test]
+fn phase_portraits_of_the_pendulum() {
+    let dir = temp_dir("phase");
+    let plain = dir.join("phase.png");
+    let grid = dir.join("grid.png");
+    let reports = run(&format!(
+        "{PENDULUM}simulate 3\nplot phase theta to \"{}\"\nplot phase theta grid to \"{}\"\n",
+        plain.display(),
+        grid.display()
+    ))
+    .expect("runs");
+    let wrote = written(&reports);
+    // h(θ, 0) = −mgl cos θ over (−1.15π, 1.15π): a minimum at 0, maxima at ±π, one separatrix level.
+    assert_eq!(wrote[1].1, "level sets of h, 1 separatrix level, 3 equilibria");
+    // The small-amplitude orbit is a closed curve: most columns it covers are crossed twice.
+    let img = decode_png(&plain);
+    let pixels = pixels_of(&img, FIRST_SERIES);
+    let mut columns: std::collections::BTreeMap<u32, Vec<u32>> = Default::default();
+    for (x, y) in pixels {
+        columns.entry(x).or_default().push(y);
+    }
+    let crossed_twice =
+        columns.values().filter(|rows| rows.iter().max().unwrap_or(&0) - rows.iter().min().unwrap_or(&0) > 20).count();
+    assert!(crossed_twice as f64 > 0.9 * columns.len() as f64, "{crossed_twice} of {} columns", columns.len());
+    // The separatrix reaches θ' = ±2√(g/l) and the window ±1.25 times that, so the
+    // separatrix spans 1/1.25 of the height the level sets fill (left of the legend).
+    let img = decode_png(&grid);
+    let extent = |colour| {
+        let rows: Vec<u32> = pixels_of(&img, colour).into_iter().filter(|&(x, _)| x < 600).map(|(_, y)| y).collect();
+        let (lo, hi) = (rows.iter().min().copied().unwrap_or(0), rows.iter().max().copied().unwrap_or(0));
+        f64::from(hi - lo)
+    };
+    let ratio = extent(SEPARATRIX) / extent(LEVEL_SET);
+    assert!((ratio - 0.8).abs() < 0.02, "separatrix height / window height = {ratio}");
+}
+
+#[test]
+fn phase_grid_of_a_damped_oscillator_is_a_family_of_trajectories() {
+    let dir = temp_dir("damped");
+    let file = dir.join("damped.png");
+    let src = "coord x\nT = 1/2*x'^2\nV = 2*x^2\ndissipation 1/5*x'^2\ninit x = 1\nsimulate 10\n";
+    let reports = run(&format!("{src}plot phase x grid to \"{}\"\n", file.display())).expect("runs");
+    assert_eq!(written(&reports)[0].1, "phase portrait of x with 8 nearby trajectories");
+    let img = decode_png(&file);
+    assert!(pixels_of(&img, LEVEL_SET).len() > 2000, "the family is drawn");
+}
+
+#[test]
+fn potentials_mark_their_stationary_points() {
+    let dir = temp_dir("potential");
+    let pendulum = dir.join("v.png");
+    let well = dir.join("well.svg");
+    let reports = run(&format!("{PENDULUM}plot potential theta to \"{}\"\n", pendulum.display())).expect("runs");
+    assert_eq!(written(&reports)[0].1, "V along theta; stable at theta = 0; unstable at theta = -3.142, 3.142");
+    assert_eq!(decode_png(&pendulum).dimensions(), (800, 560));
+    // A double well V = (x² − 1)², other coordinates held: minima at ±1, a maximum at 0.
+    let src = "coord x, y\nT = 1/2*(x'^2 + y'^2)\nV = (x^2 - 1)^2 + y^2\ninit y = 0.5\n";
+    let reports = run(&format!("{src}plot potential x from -2 to 2 to \"{}\"\n", well.display())).expect("runs");
+    assert_eq!(written(&reports)[0].1, "V along x; stable at x = -1, 1; unstable at x = 0");
+    let text = std::fs::read_to_string(&well).expect("the SVG exists");
+    assert!(text.contains("unstable (x = 0)") && text.contains("stable (x = -1)"), "labels are drawn");
+    assert!(text.contains("V along x (y = 0.5 held)"), "the title says what is held");
+}
+
+#[test]
+fn mode_panels_are_drawn_one_per_mode() {
+    use mech::analysis::{MechanicalSystem, normal_modes};
+    use mech::plot::{ModePanel, write_modes};
+    // The double pendulum linearized at rest: M = [[2, 1], [1, 1]], K = diag(2g, g).
+    struct Linear;
+    impl MechanicalSystem for Linear {
+        fn n_coords(&self) -> usize {
+            2
+        }
+        fn is_angle(&self, _: usize) -> bool {
+            true
+        }
+        fn mass_matrix(&mut self, _: &[f64], out: &mut [f64]) {
+            out.copy_from_slice(&[2.0, 1.0, 1.0, 1.0]);
+        }
+        fn forcing(&mut self, q: &[f64], _: &[f64], out: &mut [f64]) {
+            out[0] = -2.0 * 9.81 * q[0];
+            out[1] = -9.81 * q[1];
+        }
+        fn forcing_jacobians(&mut self, _: &[f64], _: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]) {
+            dfdq.copy_from_slice(&[-2.0 * 9.81, 0.0, 0.0, -9.81]);
+            dfdqd.fill(0.0);
+        }
+        fn scale(&self, _: usize) -> f64 {
+            1.0
+        }
+    }
+    let modes = normal_modes(&mut Linear, &[0.0, 0.0]).expect("modes");
+    let panels: Vec<ModePanel> =
+        modes.modes.iter().map(|m| ModePanel { omega: m.omega, shape: m.shape.clone() }).collect();
+    let omega = |s: f64| (9.81 * (2.0 + s * 2f64.sqrt())).sqrt();
+    assert!((panels[0].omega - omega(-1.0)).abs() < 1e-9 && (panels[1].omega - omega(1.0)).abs() < 1e-9);
+    let dir = temp_dir("modes");
+    let file = dir.join("modes.png");
+    let names = vec!["theta1".to_string(), "theta2".to_string()];
+    write_modes("normal modes", &names, &panels, &file).expect("written");
+    let img = decode_png(&file);
+    assert_eq!(img.dimensions(), (840, 390), "two panels side by side under a title");
+    // Mode 1 swings both bobs the same way (two bars up); mode 2 in opposition (one bar down, red).
+    let down = pixels_of(&img, SEPARATRIX);
+    assert!(down.len() > 500 && down.iter().all(|&(x, _)| x >= 420), "the only negative bar is in panel 2");
+    let up = pixels_of(&img, FIRST_SERIES);
+    assert!(up.iter().any(|&(x, _)| x < 420) && up.iter().any(|&(x, _)| x >= 420), "positive bars in both panels");
+    // The SVG version titles each panel with its frequency.
+    let svg = dir.join("modes.svg");
+    write_modes("normal modes", &names, &panels, &svg).expect("written");
+    let text = std::fs::read_to_string(&svg).expect("the SVG exists");
+    assert!(text.contains("mode 1: ω = 2.397 rad/s") && text.contains("mode 2: ω = 5.787 rad/s"), "titles");
+}
+
+/// The frames of a GIF composed onto a white canvas, with their delays.
+fn gif_frames(path: &PathBuf) -> ((usize, usize), Vec<(Vec<u8>, u16)>) {
+    let bytes = std::fs::read(path).expect("the GIF exists");
+    assert_eq!(&bytes[..6], b"GIF89a", "GIF signature");
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options.read_info(&bytes[..]).expect("decodes");
+    let (w, h) = (decoder.width() as usize, decoder.height() as usize);
+    let mut canvas = vec![255u8; w * h * 4];
+    let mut frames = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().expect("a frame") {
+        let (fw, left, top) = (frame.width as usize, frame.left as usize, frame.top as usize);
+        for y in 0..frame.height as usize {
+            for x in 0..fw {
+                let s = (y * fw + x) * 4;
+                let t = ((y + top) * w + x + left) * 4;
+                canvas[t..t + 4].copy_from_slice(&frame.buffer[s..s + 4]);
+            }
+        }
+        frames.push((canvas.clone(), frame.delay));
+    }
+    ((w, h), frames)
+}
+
+/// The centroid (column, row) of the pixels of exactly one colour in an RGBA frame.
+fn centroid(rgba: &[u8], w: usize, colour: [u8; 3]) -> (f64, f64) {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+    for (i, p) in rgba.chunks_exact(4).enumerate() {
+        if p[..3] == colour {
+            sx += (i % w) as f64;
+            sy += (i / w) as f64;
+            n += 1.0;
+        }
+    }
+    assert!(n > 100.0, "a disc of colour {colour:?} is drawn ({n} pixels)");
+    (sx / n, sy / n)
+}
+
+#[test]
+fn animations_draw_the_chain_at_the_simulated_angles() {
+    let dir = temp_dir("animate");
+    let file = dir.join("dp.gif");
+    let reports = run(&format!("{DOUBLE_PENDULUM}simulate 1\nanimate \"{}\" fps 10\n", file.display())).expect("runs");
+    let Some(Report::Simulation(sim)) = reports.first() else { panic!("a simulation report first") };
+    let theta2_end = sim.state.iter().find(|(n, _)| n == "theta2").map(|s| s.1).expect("theta2");
+    assert_eq!(written(&reports)[0].1, "animation, 11 frames at 10 fps, t = 0 to 1 s");
+    let ((w, h), frames) = gif_frames(&file);
+    assert_eq!(w, 600);
+    assert!((300..=800).contains(&h), "height {h}");
+    assert_eq!(frames.len(), 11);
+    assert!(frames.iter().all(|f| f.1 == 10), "10 hundredths of a second per frame");
+    // Bob 1 is blue, bob 2 orange; the axes have equal scales, so the rod between
+    // them makes the angle θ2 with the downward vertical, and keeps its length.
+    let (blue, orange) = ([0, 102, 204], [255, 102, 0]);
+    let rod = |frame: &[u8]| {
+        let (a, b) = (centroid(frame, w, blue), centroid(frame, w, orange));
+        let (dx, down) = (b.0 - a.0, b.1 - a.1);
+        (dx.atan2(down), dx.hypot(down))
+    };
+    let (angle0, length0) = rod(&frames[0].0);
+    let (angle1, length1) = rod(&frames[10].0);
+    assert!((angle0 - 0.5).abs() < 0.03, "θ2(0) drawn as {angle0}");
+    assert!((angle1 - theta2_end).abs() < 0.03, "θ2(1) drawn as {angle1}, simulated {theta2_end}");
+    assert!((length0 - length1).abs() < 1.5 && length0 > 60.0, "the rod is {length0} px, then {length1} px");
+}
+
+#[test]
+fn undefined_expressions_and_missing_trajectories_are_located_errors() {
+    let (_, text) = errors(&format!("{PENDULUM}simulate 1\nplot log(-1 - theta^2)\n"));
+    assert!(text.contains("this expression is undefined on the trajectory at t = 0"), "{text}");
+    assert!(text.contains("bad.mech:7:6"), "points at the expression: {text}");
+    let (_, text) = errors(&format!("{PENDULUM}plot theta\n"));
+    assert!(text.contains("there is no trajectory to plot yet") && text.contains("simulate"), "{text}");
+    let (_, text) = errors(&format!("{DOUBLE_PENDULUM}simulate 1\nplot r2\n"));
+    assert!(text.contains("must be a scalar") && text.contains("r.y vs r.x"), "{text}");
+    let (_, text) = errors(&format!("{PENDULUM}simulate 1\nplot theta to \"out.jpg\"\n"));
+    assert!(text.contains("`.png` or `.svg`") && text.contains("bad.mech:7:15"), "{text}");
+    let (_, text) = errors(&format!("{PENDULUM}simulate 1\nplot phase phi\n"));
+    assert!(text.contains("`phi` is not a coordinate") && text.contains("`theta`"), "{text}");
+    let (_, text) = errors(&format!("{PENDULUM}simulate 1\nanimate \"a.gif\" duration 5\n"));
+    assert!(text.contains("the last run covers only 1 s"), "{text}");
+    let (_, text) = errors(&format!("{PENDULUM}simulate 1\nanimate \"a.png\"\n"));
+    assert!(text.contains("GIF"), "{text}");
+    let missing = std::env::temp_dir().join("mech-no-such-folder").join("x.png");
+    let (_, text) = errors(&format!("{PENDULUM}simulate 1\nplot theta to \"{}\"\n", missing.display()));
+    assert!(text.contains("does not exist"), "{text}");
+}
+
+#[test]
+fn default_file_names_are_numbered_and_printed() {
+    let dir = temp_dir("defaults");
+    let script = dir.join("p.mech");
+    std::fs::write(
+        &script,
+        format!("{PENDULUM}simulate 1\nplot theta\nplot theta'\nplot phase theta\nplot potential theta\n"),
+    )
+    .expect("script");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mech"))
+        .arg("run")
+        .arg(&script)
+        .current_dir(&dir)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    for name in ["plot1.png", "plot2.png", "phase_theta.png", "potential_theta.png"] {
+        assert!(stdout.contains(&format!("wrote {name} (")), "{name} is reported: {stdout}");
+        assert!(dir.join(name).is_file(), "{name} is written in the working folder");
+    }
+}
