@@ -107,6 +107,7 @@ fn draw_modes<DB: DrawingBackend>(
             .y_label_formatter(&|v: &f64| super::chart::tick_label(*v, 2.4))
             .axis_desc_style((FAMILY, 15))
             .label_style((FAMILY, 13))
+            .max_light_lines(4)
             .light_line_style(RGBColor(240, 240, 240))
             .bold_line_style(RGBColor(220, 220, 220))
             .draw()

@@ -26,6 +26,9 @@ use super::report::Report;
 /// A trajectory plot needs at least this many points; stored samples are
 /// interpolated to reach it.
 pub const MIN_POINTS: usize = 1500;
+/// A trajectory plot draws at most this many points; longer runs are
+/// thinned to every k-th sample (the last one kept).
+pub const MAX_POINTS: usize = 20_000;
 
 impl Session {
     /// Runs `plot …`.
@@ -61,9 +64,43 @@ impl Session {
                 write(&figure, &file, to, cmd.span)?;
                 Ok(Report::Wrote { path: file, what })
             }
+            // Wired once `modes` works for models: compute the modes about the
+            // equilibrium `modes` would choose, then `self.write_mode_shapes(…)`.
             PlotKind::Modes => Err(Diagnostic::error(cmd.span, "`plot modes` is not supported yet")
-                .with_hint("normal modes are computed once `modes` is available for models")),
+                .with_hint("it draws the modes that the `modes` command computes, which models do not have yet")),
         }
+    }
+
+    /// Writes normal-mode shapes to `file` (PNG, or SVG for `.svg`): one
+    /// panel per oscillation or zero-frequency mode, titled with ω, under a
+    /// title naming the equilibrium. Non-oscillating (unstable or overdamped)
+    /// directions are counted in the report but not drawn.
+    pub fn write_mode_shapes(
+        &self,
+        modes: &crate::analysis::NormalModes,
+        coordinates: &[String],
+        file: &str,
+        span: Option<Span>,
+    ) -> Result<Report, Diagnostic> {
+        let panels: Vec<crate::plot::ModePanel> =
+            modes.modes.iter().map(|m| crate::plot::ModePanel { omega: m.omega, shape: m.shape.clone() }).collect();
+        let at: Vec<String> = coordinates
+            .iter()
+            .zip(&modes.equilibrium)
+            .map(|(c, q)| {
+                format!("{c} = {}", crate::plot::modes::significant(if q.abs() < 1e-12 { 0.0 } else { *q }, 4))
+            })
+            .collect();
+        let title = format!("normal modes about {}", at.join(", "));
+        crate::plot::write_modes(&title, coordinates, &panels, Path::new(file)).map_err(|e| match span {
+            Some(span) => plot_error(e, span),
+            None => Diagnostic::error_unlocated(e.to_string()),
+        })?;
+        let mut what = format!("{} mode shape{}", panels.len(), if panels.len() == 1 { "" } else { "s" });
+        if !modes.real_modes.is_empty() {
+            what += &format!(", {} non-oscillating direction(s) not drawn", modes.real_modes.len());
+        }
+        Ok(Report::Wrote { path: file.to_string(), what })
     }
 
     /// The file a plot goes to: as given (checked for a known extension), or `default`.
@@ -256,6 +293,9 @@ impl Samples {
     pub(crate) fn from_run(sim: &Simulation, compiled: &CompiledSystem, min_points: usize) -> Samples {
         let stored = Samples::stored(sim, compiled);
         let len = stored.len();
+        if len > MAX_POINTS {
+            return stored.thinned(len.div_ceil(MAX_POINTS));
+        }
         if len < 2 || len >= min_points {
             return stored;
         }
@@ -296,6 +336,16 @@ impl Samples {
                 a.fill(f64::NAN);
             }
             out.push(t, y, &a);
+        }
+        out
+    }
+
+    /// Every `stride`-th sample, and the last.
+    fn thinned(&self, stride: usize) -> Samples {
+        let mut out = Samples { n: self.n, t: Vec::new(), y: Vec::new(), acc: Vec::new() };
+        let last = self.len() - 1;
+        for k in (0..self.len()).filter(|&k| k % stride == 0 || k == last) {
+            out.push(self.t[k], self.state(k), self.acc(k));
         }
         out
     }

@@ -9,12 +9,29 @@ use mech::session::Report;
 
 use crate::support::{errors, run};
 
-/// A fresh folder for one test's files.
-fn temp_dir(test: &str) -> PathBuf {
+/// A fresh folder for one test's files, removed when the test passes (kept
+/// for a look when it fails).
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+fn temp_dir(test: &str) -> TempDir {
     let dir = std::env::temp_dir().join(format!("mech-plot-{}-{test}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+    TempDir(dir)
 }
 
 const PENDULUM: &str = "param m = 1, l = 1, g = 9.81
@@ -288,11 +305,14 @@ fn mode_panels_are_drawn_one_per_mode() {
     assert!(down.len() > 500 && down.iter().all(|&(x, _)| x >= 420), "the only negative bar is in panel 2");
     let up = pixels_of(&img, FIRST_SERIES);
     assert!(up.iter().any(|&(x, _)| x < 420) && up.iter().any(|&(x, _)| x >= 420), "positive bars in both panels");
-    // The SVG version titles each panel with its frequency.
+    // Through the session: the SVG names the equilibrium and titles each panel with its frequency.
     let svg = dir.join("modes.svg");
-    write_modes("normal modes", &names, &panels, &svg).expect("written");
+    let session = mech::session::Session::new(mech::session::Mode::Script);
+    let report = session.write_mode_shapes(&modes, &names, &svg.display().to_string(), None).expect("written");
+    assert!(matches!(report, Report::Wrote { ref what, .. } if what == "2 mode shapes"), "{report:?}");
     let text = std::fs::read_to_string(&svg).expect("the SVG exists");
-    assert!(text.contains("mode 1: ω = 2.397 rad/s") && text.contains("mode 2: ω = 5.787 rad/s"), "titles");
+    assert!(text.contains("normal modes about theta1 = 0, theta2 = 0"), "title");
+    assert!(text.contains("mode 1: ω = 2.397 rad/s") && text.contains("mode 2: ω = 5.787 rad/s"), "panel titles");
 }
 
 /// The frames of a GIF composed onto a white canvas, with their delays.
@@ -395,7 +415,7 @@ fn default_file_names_are_numbered_and_printed() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_mech"))
         .arg("run")
         .arg(&script)
-        .current_dir(&dir)
+        .current_dir(&dir.0)
         .env("NO_COLOR", "1")
         .output()
         .expect("runs");
@@ -404,5 +424,46 @@ fn default_file_names_are_numbered_and_printed() {
     for name in ["plot1.png", "plot2.png", "phase_theta.png", "potential_theta.png"] {
         assert!(stdout.contains(&format!("wrote {name} (")), "{name} is reported: {stdout}");
         assert!(dir.join(name).is_file(), "{name} is written in the working folder");
+    }
+}
+
+#[test]
+fn the_scripts_in_docs_plot_md_run_and_print_what_they_claim() {
+    let text = std::fs::read_to_string("docs/plot.md").expect("docs/plot.md");
+    let mut blocks: Vec<String> = Vec::new();
+    let mut current: Option<String> = None;
+    for line in text.lines() {
+        match (&mut current, line.trim_start()) {
+            (None, l) if l.starts_with("```text") => current = Some(String::new()),
+            (Some(_), l) if l.starts_with("```") => blocks.extend(current.take()),
+            (Some(b), _) => {
+                b.push_str(line);
+                b.push('\n');
+            }
+            (None, _) => {}
+        }
+    }
+    assert!(blocks.len() >= 5, "{} scripts found", blocks.len());
+    let dir = temp_dir("docs");
+    for (k, block) in blocks.iter().enumerate() {
+        let script = dir.join(&format!("doc{k}.mech"));
+        std::fs::write(&script, block).expect("script");
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_mech"))
+            .arg("run")
+            .arg(&script)
+            .current_dir(&dir.0)
+            .env("NO_COLOR", "1")
+            .output()
+            .expect("runs");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{block}\n{stdout}{}", String::from_utf8_lossy(&out.stderr));
+        // A comment `# wrote …` is what the command prints.
+        for claim in block.lines().filter_map(|l| l.split_once("# wrote ").map(|(_, c)| c.trim())) {
+            assert!(
+                stdout.contains(&format!("wrote {claim}")),
+                "the docs claim `wrote {claim}`, mech printed:\n{stdout}"
+            );
+        }
+        assert!(stdout.contains("wrote "), "block {k} writes a file:\n{stdout}");
     }
 }
