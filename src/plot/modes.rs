@@ -28,6 +28,9 @@ pub const PANEL_SIZE: (u32, u32) = (420, 340);
 /// panels, at most three per row, under a title.
 pub fn write_modes(title: &str, coords: &[String], panels: &[ModePanel], path: &Path) -> Result<(), PlotError> {
     let format = Format::for_path(path)?;
+    if coords.is_empty() {
+        return Err(PlotError::Empty("a mode shape needs at least one coordinate".into()));
+    }
     if panels.is_empty() {
         return Err(PlotError::Empty("there is no mode to draw".into()));
     }
@@ -67,12 +70,22 @@ pub fn mode_title(k: usize, omega: f64) -> String {
     }
 }
 
-/// `x` with `digits` significant digits, without trailing zeros.
+/// `x` with `digits` significant digits, without trailing zeros; in
+/// scientific notation (`1.5e-7`) below 1e-4 and from 1e6 on.
 pub fn significant(x: f64, digits: usize) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
     let magnitude = x.abs().log10().floor() as i32;
+    if !(-4..6).contains(&magnitude) {
+        let s = format!("{x:.prec$e}", prec = digits.saturating_sub(1));
+        return match s.split_once('e') {
+            Some((mantissa, exponent)) if mantissa.contains('.') => {
+                format!("{}e{exponent}", mantissa.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
+        };
+    }
     let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
     let s = format!("{x:.decimals$}");
     if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }

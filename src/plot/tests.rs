@@ -103,4 +103,6 @@ fn numbers_keep_significant_digits() {
     assert_eq!(significant(3.0, 4), "3");
     assert_eq!(significant(1234.7, 3), "1235");
     assert_eq!(significant(0.00123456, 3), "0.00123");
+    assert_eq!(significant(-1.5e300, 6), "-1.5e300");
+    assert_eq!(significant(2.0e-7, 4), "2e-7");
 }

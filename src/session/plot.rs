@@ -299,7 +299,7 @@ impl Samples {
         if len < 2 || len >= min_points {
             return stored;
         }
-        let per_interval = (min_points.div_ceil(len - 1)).clamp(1, 64);
+        let per_interval = min_points.div_ceil(len - 1).max(1);
         let n = stored.n;
         let mut out = Samples { n, t: Vec::new(), y: Vec::new(), acc: Vec::new() };
         let mut rhs = MechanicalRhs::new(compiled);

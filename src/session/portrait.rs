@@ -230,6 +230,9 @@ fn robust_range(values: &[f64], markers: &[Marker]) -> Option<(f64, f64)> {
     let mut finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
     finite.sort_by(f64::total_cmp);
     let full = padded_range(finite.iter().copied().chain(markers.iter().map(|m| m.y)), 0.08)?;
+    if finite.is_empty() {
+        return Some(full);
+    }
     let k = finite.len() / 50;
     let (p_lo, p_hi) = (finite[k], finite[finite.len() - 1 - k]);
     if (full.1 - full.0) > 10.0 * (p_hi - p_lo) && p_hi > p_lo {
@@ -354,10 +357,11 @@ fn energy_portrait(figure: &mut Figure, compiled: &CompiledSystem, path: &[(f64,
     figure.x_range = Some((q_lo, q_hi));
     figure.y_range = Some((-v_max, v_max));
     format!(
-        "level sets of h, {} separatrix level{}, {} equilibria",
+        "level sets of h, {} separatrix level{}, {} equilibri{}",
         separatrix_levels.len(),
         if separatrix_levels.len() == 1 { "" } else { "s" },
-        equilibria.len()
+        equilibria.len(),
+        if equilibria.len() == 1 { "um" } else { "a" }
     )
 }
 
