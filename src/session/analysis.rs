@@ -33,7 +33,7 @@ pub struct SearchSettings {
 #[derive(Default)]
 pub(crate) struct AnalysisCache {
     /// The settings of the last `equilibria` command (used by `modes`).
-    settings: SearchSettings,
+    pub(crate) settings: SearchSettings,
     /// The compiled (possibly reduced) system.
     prepared: Option<Prepared>,
 }

@@ -13,7 +13,6 @@ use super::report::{ConservedReport, EomReport, EomRow, MomentumRow, Report};
 
 /// Runs one command.
 pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnostic> {
-    let not_yet = |what: &str| Err(Diagnostic::error(cmd.span, format!("`{what}` is not supported yet")));
     if let (None, Some(reason)) = (session.system(), session.incomplete()) {
         return Err(incomplete_model(cmd, reason));
     }
@@ -25,6 +24,10 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         CommandKind::Hamiltonian => return session.hamiltonian_command(cmd.span),
         CommandKind::Equilibria { ranges, momenta } => return session.equilibria_command(ranges, momenta, cmd),
         CommandKind::Modes(number) => return session.modes_command(number, cmd),
+        CommandKind::Plot { kind, to } => return session.plot_command(kind, to, cmd),
+        CommandKind::Animate { file, fps, duration } => {
+            return session.animate_command(file, fps.as_ref(), duration.as_ref(), cmd);
+        }
         _ => {}
     }
     let params = session.parameter_values();
@@ -40,15 +43,15 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         }
         CommandKind::Momenta => Ok(Report::Momenta(momenta(system))),
         CommandKind::Conserved => Ok(Report::Conserved(conserved(system))),
-        CommandKind::Plot { .. } => not_yet("plot"),
-        CommandKind::Animate { .. } => not_yet("animate"),
         CommandKind::Set(_)
         | CommandKind::Print(_)
         | CommandKind::Simulate(_)
         | CommandKind::Export { .. }
         | CommandKind::Hamiltonian
         | CommandKind::Equilibria { .. }
-        | CommandKind::Modes(_) => {
+        | CommandKind::Modes(_)
+        | CommandKind::Plot { .. }
+        | CommandKind::Animate { .. } => {
             Err(Diagnostic::error(cmd.span, "internal error: command dispatched twice (a bug in mech)"))
         }
     }

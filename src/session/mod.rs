@@ -6,9 +6,12 @@
 
 pub mod analysis;
 pub mod canonical;
+mod animate;
 pub mod commands;
 pub mod interrupt;
 pub mod output;
+mod plot;
+mod portrait;
 pub mod report;
 pub mod simulate;
 
@@ -87,6 +90,8 @@ pub struct Session {
     incomplete: Option<Diagnostics>,
     /// Compiled analysis kernels and the last `equilibria` settings.
     analysis: analysis::AnalysisCache,
+    /// Plots written under default names (`plot1.png`, `plot2.png`, …).
+    plots_written: usize,
 }
 
 impl Session {
@@ -107,6 +112,7 @@ impl Session {
             timing: report::Timing::default(),
             incomplete: None,
             analysis: analysis::AnalysisCache::default(),
+            plots_written: 0,
         }
     }
 

@@ -8,6 +8,7 @@ mod derive;
 mod diagnostics;
 mod docs;
 mod hamiltonian;
+mod plot;
 mod repl;
 mod robustness;
 mod support;
