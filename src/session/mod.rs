@@ -5,8 +5,8 @@
 //! statement and returns one [`Report`] per command.
 
 pub mod analysis;
-pub mod canonical;
 mod animate;
+pub mod canonical;
 pub mod commands;
 pub mod interrupt;
 pub mod output;

@@ -7,6 +7,7 @@ mod cli;
 mod derive;
 mod diagnostics;
 mod docs;
+mod examples;
 mod hamiltonian;
 mod plot;
 mod repl;
