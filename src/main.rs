@@ -253,7 +253,13 @@ fn simulate(session: &mut Session, path: &Path, args: SimulateArgs) -> Result<()
         print!("{}", text::render(&report));
     }
     match report.failure() {
-        Some(message) => Err(usage(format!("{message} (the trajectory up to that point is kept)"))),
+        Some(message) => {
+            let kept = match &args.csv {
+                Some(csv) => format!("the trajectory up to that point is in `{}`", csv.display()),
+                None => "`--csv FILE` writes the trajectory up to that point".to_string(),
+            };
+            Err(usage(format!("{message} ({kept})")))
+        }
         None => Ok(()),
     }
 }

@@ -73,13 +73,25 @@ pub(super) fn emit_kernel(
         vars: buffers[0],
         params: buffers[1],
     };
+    // Each output is stored as soon as its node is computed rather than all
+    // at the end: a value then stays live only while later nodes use it,
+    // which spares spills around calls (every `f64` register is
+    // caller-saved) and work for the register allocator.
+    let mut stores: Vec<(ExprId, usize)> = outputs.iter().enumerate().map(|(index, &id)| (id, index)).collect();
+    stores.sort_unstable();
+    let mut next_store = 0;
     for &id in &plan.order {
         let value = emitter.node(arena, &plan.layout, id)?;
         emitter.values[id.index()] = Some(value);
+        while let Some(&(output, index)) = stores.get(next_store)
+            && output == id
+        {
+            emitter.builder.ins().store(OUTPUT_FLAGS, value, buffers[2], slot_offset(index)?);
+            next_store += 1;
+        }
     }
-    for (index, &output) in outputs.iter().enumerate() {
-        let value = emitter.value(output)?;
-        emitter.builder.ins().store(OUTPUT_FLAGS, value, buffers[2], slot_offset(index)?);
+    if next_store != stores.len() {
+        return Err(JitError::Internal("an output was not among the kernel's nodes".to_string()));
     }
     emitter.builder.ins().return_(&[]);
     let config = emitter.module.target_config();

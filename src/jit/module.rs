@@ -38,9 +38,11 @@ use crate::symbolic::func::{self, FUNCTIONS, Func, Implementation};
 ///   every page so a too-small thread stack faults on its guard page instead
 ///   of being jumped over, and need no `__cranelift_probestack` symbol.
 ///
-/// The IR verifier stays on (Cranelift's default): it costs roughly a fifth
-/// of the compile time of a large kernel and turns an emission bug into a
-/// [`JitError::Codegen`] instead of wrong machine code.
+/// The IR verifier ([`VERIFY`]) turns an emission bug into a
+/// [`JitError::Codegen`] instead of wrong machine code, but costs about a
+/// third of the compile time of a large kernel (the 20-link chain), so it
+/// runs where emission bugs are hunted: debug builds and this crate's own
+/// unit tests, whose random DAGs exercise every node kind.
 const FLAGS: &[(&str, &str)] = &[
     ("opt_level", "speed"),
     ("use_colocated_libcalls", "false"),
@@ -48,6 +50,9 @@ const FLAGS: &[(&str, &str)] = &[
     ("enable_probestack", "true"),
     ("probestack_strategy", "inline"),
 ];
+
+/// Whether Cranelift verifies the IR of every kernel (see [`FLAGS`]).
+const VERIFY: bool = cfg!(any(test, debug_assertions));
 
 /// A host function that generated code may call.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -253,7 +258,8 @@ impl Drop for CodeMemory {
 /// The host's ISA with [`FLAGS`]; the only place flags are set.
 fn native_isa() -> Result<OwnedTargetIsa, JitError> {
     let mut flags = settings::builder();
-    for &(name, value) in FLAGS {
+    let verifier = ("enable_verifier", if VERIFY { "true" } else { "false" });
+    for &(name, value) in FLAGS.iter().chain([&verifier]) {
         flags.set(name, value).map_err(|error| JitError::Internal(format!("flag {name}={value}: {error}")))?;
     }
     let isa_builder = cranelift_native::builder().map_err(|message| JitError::UnsupportedHost(message.to_string()))?;

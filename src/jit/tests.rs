@@ -314,12 +314,14 @@ fn large_expression_compiles_and_matches() {
     let mut rng = Rng(0x0001_a29e);
     let mut fixture = Fixture::new();
     let leaves = fixture.symbol_leaves();
-    let pool = tame_dag(&mut rng, &mut fixture.arena, &leaves, 72_000);
+    // Deep enough (a chain of thousands of nodes) that a recursive emitter
+    // would overflow a test thread's stack; no larger, to keep the suite fast.
+    let pool = tame_dag(&mut rng, &mut fixture.arena, &leaves, 30_000);
     let mut outputs: Vec<ExprId> = pool[pool.len() - 200..].to_vec();
     outputs.extend((0..300).map(|_| rng.pick(&pool)));
     let spec = fixture.spec("large", &outputs);
     let n_nodes = fixture.arena.topological_order(&outputs).len();
-    assert!(n_nodes > 50_000, "only {n_nodes} reachable nodes");
+    assert!(n_nodes > 20_000, "only {n_nodes} reachable nodes");
     let compiled = compile(&fixture.arena, &[spec]).expect("a large kernel compiles");
     let mut n_finite = 0;
     for _ in 0..3 {

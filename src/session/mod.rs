@@ -115,32 +115,41 @@ impl Session {
                     .with_hint("a model declares `coord …` and `L = …` (or particles); see examples/pendulum.mech"),
             ));
         }
+        // A simulation that stops early fails its command, but the commands
+        // after it still run (so `export` and `plot` can show what went
+        // wrong); the failures are returned at the end.
+        let mut failures = Diagnostics::new();
+        let with_failures = |failures: &Diagnostics, mut errors: Diagnostics| {
+            errors.0.splice(0..0, failures.0.iter().cloned());
+            errors
+        };
         let mut pending: Vec<Item> = Vec::new();
         for stmt in ast.stmts {
             match stmt {
                 Stmt::Item(item) => pending.push(item),
                 Stmt::Command(cmd) => {
-                    self.take_items(std::mem::take(&mut pending))?;
-                    let report = self.execute(&cmd)?;
+                    self.take_items(std::mem::take(&mut pending)).map_err(|e| with_failures(&failures, e))?;
+                    let report = self.execute(&cmd).map_err(|e| with_failures(&failures, e))?;
                     let failure = report.failure().map(str::to_string);
                     on_report(self, report);
                     if let Some(message) = failure {
-                        return Err(Diagnostics::from(
-                            crate::syntax::diagnostic::Diagnostic::error(cmd.span, message)
-                                .with_hint("the trajectory up to that point is kept (`export` writes it)"),
-                        ));
+                        failures.push(
+                            crate::syntax::diagnostic::Diagnostic::error(cmd.span, message).with_hint(
+                                "the trajectory up to that point is kept: `export` writes it, `plot` shows it",
+                            ),
+                        );
                     }
                 }
             }
         }
         if !pending.is_empty() {
             let described = describe(&pending);
-            self.take_items(pending)?;
+            self.take_items(pending).map_err(|e| with_failures(&failures, e))?;
             if self.mode == Mode::Interactive {
                 on_report(self, Report::Defined(described));
             }
         }
-        Ok(())
+        if failures.is_empty() { Ok(()) } else { Err(failures) }
     }
 
     /// Adds model statements (replacing redefinitions in interactive mode)

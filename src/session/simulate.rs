@@ -86,15 +86,22 @@ impl Session {
         if let Some(dt) = settings.dt {
             options = options.with_dt(dt);
         }
+        let reused = self.compiled.is_some();
         self.compiled()?;
+        let mut timing = self.timing.clone();
+        if reused {
+            // No time went into compiling for this run.
+            timing.compile = 0.0;
+        }
         let compiled = self.compiled.as_ref().ok_or_else(|| located("no model is loaded".into()))?;
         let start = Instant::now();
         let mut progress = Progress::new(settings.t_end);
         let sim = simulate(compiled, &y0, settings.method, &options, &mut |t| progress.step(t))
             .map_err(|e| located(format!("cannot start the simulation: {e}")))?;
         progress.finish();
-        self.timing.integrate = start.elapsed().as_secs_f64();
-        let report = sim_report(compiled, &sim, settings, self.timing.clone());
+        timing.integrate = start.elapsed().as_secs_f64();
+        self.timing.integrate = timing.integrate;
+        let report = sim_report(compiled, &sim, &y0, settings, timing);
         self.last_run = Some(sim);
         Ok(Report::Simulation(report))
     }
@@ -235,18 +242,17 @@ fn source_text(sources: &crate::syntax::source::Sources, e: &Expr) -> String {
     sources.get(e.span.source).text.get(e.span.range()).unwrap_or("expr").trim().to_string()
 }
 
-fn sim_report(compiled: &CompiledSystem, sim: &Simulation, settings: &RunSettings, timing: Timing) -> SimReport {
+fn sim_report(
+    compiled: &CompiledSystem,
+    sim: &Simulation,
+    y0: &[f64],
+    settings: &RunSettings,
+    timing: Timing,
+) -> SimReport {
     let traj = &sim.outcome.trajectory;
     let (t, y) = traj.last().map_or((0.0, &[][..]), |(t, y)| (t, y));
     let state = y.iter().enumerate().map(|(i, &v)| (compiled.state_name(i), v)).collect();
-    let stop = match &sim.outcome.stop {
-        StopReason::Reached => None,
-        StopReason::NonFinite { t, component } => Some(format!(
-            "the motion blew up: `{}` became infinite or undefined just after t = {t}",
-            compiled.state_name(*component)
-        )),
-        other => Some(other.to_string()),
-    };
+    let stop = stop_message(compiled, &sim.outcome.stop, y0, y);
     SimReport {
         t_end: settings.t_end,
         t,
@@ -261,6 +267,53 @@ fn sim_report(compiled: &CompiledSystem, sim: &Simulation, settings: &RunSetting
         timing,
         stop,
     }
+}
+
+/// Why a run stopped early, in physics words naming the quantity at fault
+/// and the time reached; `None` when it reached the final time.
+fn stop_message(compiled: &CompiledSystem, stop: &StopReason, y0: &[f64], y: &[f64]) -> Option<String> {
+    let name = |i: usize| compiled.state_name(i);
+    Some(match stop {
+        StopReason::Reached => return None,
+        StopReason::NonFinite { t, component } => format!(
+            "`{}` became infinite or undefined in the step after t = {} (the equations of motion are singular there)",
+            name(*component),
+            time_text(*t)
+        ),
+        StopReason::StepSizeTooSmall { t, h } => {
+            // The component that grew most from its initial size.
+            let growth = |i: usize| y[i].abs() / (1.0 + y0.get(i).map_or(0.0, |v| v.abs()));
+            match (0..y.len()).max_by(|&a, &b| growth(a).total_cmp(&growth(b))) {
+                Some(i) if growth(i) > 1e3 => format!(
+                    "the motion blows up near t = {}: `{}` has grown to {:.3e} and the step size fell to {h:.1e}",
+                    time_text(*t),
+                    name(i),
+                    y[i]
+                ),
+                _ => format!(
+                    "the step size fell to {h:.1e} at t = {}: the equations of motion are singular there, \
+                     or too stiff for an explicit method",
+                    time_text(*t)
+                ),
+            }
+        }
+        StopReason::RhsFailed { t, message } => format!("{message} (in the step after t = {})", time_text(*t)),
+        StopReason::Interrupted { t } => format!("interrupted at t = {}", time_text(*t)),
+        StopReason::TooManySteps { t } => format!(
+            "the run took too many steps and stopped at t = {} (the motion may be very fast or singular there)",
+            time_text(*t)
+        ),
+        StopReason::NotConverged { t, iterations } => format!(
+            "the implicit stage equations did not converge in {iterations} iterations in the step after t = {} \
+             (use a smaller `dt`, or `method dop853`)",
+            time_text(*t)
+        ),
+    })
+}
+
+/// A time for messages: six decimals in the usual range, else scientific.
+fn time_text(t: f64) -> String {
+    if t == 0.0 || (1e-3..1e6).contains(&t.abs()) { format!("{t:.6}") } else { format!("{t:.6e}") }
 }
 
 /// A progress line on stderr for runs longer than a second, when stderr is a terminal.

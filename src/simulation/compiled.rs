@@ -5,7 +5,8 @@ use crate::derive::System;
 use crate::jit::{self, JitError, Kernel, KernelSpec};
 use crate::symbolic::{ExprId, SymbolId};
 
-/// Native kernels of a system: M(t, q), F(t, q, q') and h(t, q, q').
+/// Native kernels of a system: M(t, q) and F(t, q, q') together, and the
+/// energy function h(t, q, q').
 ///
 /// Every kernel reads `vars = [t, q_1..q_n, q_1'..q_n']` and the
 /// parameter buffer in declaration order.
@@ -15,20 +16,47 @@ pub struct CompiledSystem {
     pub n: usize,
     /// Coordinate names (for messages).
     pub coord_names: Vec<String>,
-    /// M, row-major n×n.
-    pub mass: Kernel,
-    /// F, n outputs.
-    pub forcing: Kernel,
+    /// M and F in one kernel: outputs `0..n²` are M row-major, outputs
+    /// `n²..n² + n` are F. One kernel instead of two means the
+    /// subexpressions M and F share (the sines and cosines of the angles)
+    /// are computed once per right-hand side, and one call instead of two.
+    pub dynamics: Kernel,
     /// The energy function h, one output.
     pub energy: Kernel,
     /// Current parameter values.
     pub params: Vec<f64>,
     /// Whether h is conserved.
     pub energy_conserved: bool,
+    /// The expressions compiled, in the arena of the system given to
+    /// [`CompiledSystem::compile`] (equal in value to the derived ones; the
+    /// kernels compute exactly what `symbolic::eval` computes for these).
+    pub exprs: CompiledExprs,
+}
+
+/// The expressions behind the kernels of a [`CompiledSystem`].
+#[derive(Clone, Debug)]
+pub struct CompiledExprs {
+    /// The symbols of the `vars` buffer: `[t, q_1..q_n, q_1'..q_n']`.
+    pub vars: Vec<SymbolId>,
+    /// The symbols of the parameter buffer.
+    pub params: Vec<SymbolId>,
+    /// M, row-major n×n.
+    pub mass: Vec<ExprId>,
+    /// F, n entries.
+    pub forcing: Vec<ExprId>,
+    /// h.
+    pub energy: ExprId,
 }
 
 impl CompiledSystem {
     /// Compiles M, F and h of a system, with the given parameter values.
+    ///
+    /// The expressions are compiled as derived, not simplified: the
+    /// simplifier's `cos a cos b + sin a sin b = cos(a − b)` adds a libm
+    /// call per pair of angles where the fused kernel already has the sine
+    /// and cosine of every angle (the n-link chain's right-hand side took
+    /// 1.3× longer at n = 5 and 2× at n = 10 with M simplified), and
+    /// simplifying F takes far longer than compiling it (n = 20).
     pub fn compile(system: &mut System, params: Vec<f64>) -> Result<CompiledSystem, JitError> {
         let model = &system.model;
         let mut vars: Vec<SymbolId> = vec![model.time];
@@ -36,24 +64,24 @@ impl CompiledSystem {
         vars.extend(model.coords.iter().map(|c| c.velocity));
         let param_symbols: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
         let n = model.coords.len();
-        // The readability simplifier also removes work (sin² + cos² = 1).
-        let mass: Vec<ExprId> =
-            system.mass_matrix.clone().into_iter().map(|m| system.model.arena.simplify(m)).collect();
+        let mass: Vec<ExprId> = system.mass_matrix.clone();
+        let forcing = system.forcing.clone();
+        let mut dynamics = mass.clone();
+        dynamics.extend(&forcing);
         let energy = [system.energy];
         let specs = [
-            KernelSpec { name: "mass_matrix", vars: &vars, params: &param_symbols, outputs: &mass },
-            KernelSpec { name: "forcing", vars: &vars, params: &param_symbols, outputs: &system.forcing },
+            KernelSpec { name: "dynamics", vars: &vars, params: &param_symbols, outputs: &dynamics },
             KernelSpec { name: "energy", vars: &vars, params: &param_symbols, outputs: &energy },
         ];
         let compiled = jit::compile(&system.model.arena, &specs)?;
         Ok(CompiledSystem {
             n,
             coord_names: system.model.coords.iter().map(|c| c.name.clone()).collect(),
-            mass: compiled.kernel(0).clone(),
-            forcing: compiled.kernel(1).clone(),
-            energy: compiled.kernel(2).clone(),
+            dynamics: compiled.kernel(0).clone(),
+            energy: compiled.kernel(1).clone(),
             params,
             energy_conserved: system.energy_conserved,
+            exprs: CompiledExprs { vars, params: param_symbols, mass, forcing, energy: system.energy },
         })
     }
 
@@ -62,11 +90,10 @@ impl CompiledSystem {
         if i < self.n { self.coord_names[i].clone() } else { format!("{}'", self.coord_names[i - self.n]) }
     }
 
-    /// h at `(t, y)`.
-    pub fn energy_at(&self, t: f64, y: &[f64], vars: &mut Vec<f64>) -> f64 {
-        vars.clear();
-        vars.push(t);
-        vars.extend_from_slice(y);
+    /// h at `(t, y)`; `vars` is scratch space of length `1 + 2n`.
+    pub fn energy_at(&self, t: f64, y: &[f64], vars: &mut [f64]) -> f64 {
+        vars[0] = t;
+        vars[1..].copy_from_slice(y);
         let mut out = [0.0];
         self.energy.call(vars, &self.params, &mut out);
         out[0]

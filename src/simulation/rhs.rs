@@ -10,7 +10,8 @@ use super::compiled::CompiledSystem;
 pub struct MechanicalRhs<'a> {
     system: &'a CompiledSystem,
     vars: Vec<f64>,
-    mass: Vec<f64>,
+    /// The outputs of the dynamics kernel: M (n²) then F (n).
+    terms: Vec<f64>,
     backup: Vec<f64>,
     pivots: Vec<usize>,
 }
@@ -22,7 +23,7 @@ impl<'a> MechanicalRhs<'a> {
         MechanicalRhs {
             system,
             vars: vec![0.0; 1 + 2 * n],
-            mass: vec![0.0; n * n],
+            terms: vec![0.0; n * n + n],
             backup: vec![0.0; n * n],
             pivots: vec![0; n],
         }
@@ -33,9 +34,10 @@ impl<'a> MechanicalRhs<'a> {
         let n = self.system.n;
         self.vars[0] = t;
         self.vars[1..].copy_from_slice(y);
-        self.system.mass.call(&self.vars, &self.system.params, &mut self.mass);
-        self.system.forcing.call(&self.vars, &self.system.params, acc);
-        solve_in_place(&mut self.mass, acc, n, &mut self.backup, &mut self.pivots).map_err(|_| {
+        self.system.dynamics.call(&self.vars, &self.system.params, &mut self.terms);
+        let (mass, forcing) = self.terms.split_at_mut(n * n);
+        acc.copy_from_slice(forcing);
+        solve_in_place(mass, acc, n, &mut self.backup, &mut self.pivots).map_err(|_| {
             let at: Vec<String> = (0..n).map(|i| format!("{} = {:.6}", self.system.coord_names[i], y[i])).collect();
             RhsError::new(format!(
                 "the mass matrix is singular at {} (the coordinates are degenerate there)",

@@ -42,8 +42,10 @@ pub fn simulate(
     Ok(Simulation { outcome, energy, method })
 }
 
+/// h over the samples; `None` when it is undefined somewhere on them (a
+/// run that blew up), so no non-finite number is ever reported.
 fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStats> {
-    let mut vars = Vec::with_capacity(1 + 2 * system.n);
+    let mut vars = vec![0.0; 1 + 2 * system.n];
     let traj = &outcome.trajectory;
     let initial = system.energy_at(traj.t[0], traj.state(0), &mut vars);
     let mut max_rel_drift: f64 = 0.0;
@@ -54,5 +56,9 @@ fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStat
         max_rel_drift = max_rel_drift.max((h - initial).abs() / scale);
         last = h;
     }
-    (initial.is_finite() && last.is_finite()).then_some(EnergyStats { initial, final_: last, max_rel_drift })
+    [initial, last, max_rel_drift].iter().all(|x| x.is_finite()).then_some(EnergyStats {
+        initial,
+        final_: last,
+        max_rel_drift,
+    })
 }

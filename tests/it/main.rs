@@ -5,6 +5,8 @@
 mod cli;
 mod derive;
 mod diagnostics;
+mod jit_vs_eval;
 mod robustness;
+mod simulate;
 mod support;
 mod tidy;

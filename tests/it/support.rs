@@ -102,3 +102,70 @@ pub fn check_equations(system: &System, mass: impl Fn(&State) -> Vec<Vec<f64>>, 
         }
     }
 }
+
+/// The source of a planar chain of `n` point masses `m` on massless rods
+/// `l` under gravity `g` (coordinates `q1..qn`, angles from the downward
+/// vertical), every angle 0.5 rad at rest: the model of
+/// `tests/data/reference/reference_states.json`.
+pub fn chain_source(n: usize) -> String {
+    let mut src = String::from("param m = 1, l = 1, g = 9.81\ncoord ");
+    src += &(1..=n).map(|i| format!("q{i}: angle")).collect::<Vec<_>>().join(", ");
+    src += "\nlet r1 = l*(sin(q1), -cos(q1))\n";
+    for i in 2..=n {
+        src += &format!("let r{i} = r{} + l*(sin(q{i}), -cos(q{i}))\n", i - 1);
+    }
+    for i in 1..=n {
+        src += &format!("particle b{i} mass m at r{i}\n");
+    }
+    src += "gravity (0, -g)\ninit ";
+    src += &(1..=n).map(|i| format!("q{i} = 0.5")).collect::<Vec<_>>().join(", ");
+    src += "\n";
+    src
+}
+
+/// Runs the `mech` binary from the crate root: (exit code, stdout, stderr).
+pub fn mech_cli(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mech"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("the mech binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A fresh path `name` in a temporary directory private to this test
+/// process (the file is not created).
+pub fn temp_path(name: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("mech-it-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name).display().to_string()
+}
+
+/// Loads a model (statements only) under a source name (a path, so `use`
+/// resolves next to it), derives it and compiles it as `simulate` does.
+/// The returned system holds the expressions the kernels were compiled from.
+pub fn compile(name: &str, src: &str) -> (System, mech::simulation::CompiledSystem) {
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source(name, src);
+    if let Err(d) = session.load_model_only(id) {
+        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+    }
+    let params = session.parameter_values();
+    let mut system = session.system().expect("derived").clone();
+    let compiled =
+        mech::simulation::CompiledSystem::compile(&mut system, params).unwrap_or_else(|e| panic!("{name}: {e}"));
+    (system, compiled)
+}
+
+/// The reference evaluator on several roots, with symbol values from a map.
+pub fn eval_many(system: &System, roots: &[ExprId], values: &HashMap<SymbolId, f64>) -> Vec<f64> {
+    let arena = &system.model.arena;
+    mech::symbolic::eval::eval_many(arena, roots, &mut |s| {
+        *values.get(&s).unwrap_or_else(|| panic!("no value for `{}`", arena.symbol_name(s)))
+    })
+}
