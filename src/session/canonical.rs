@@ -182,7 +182,7 @@ impl Session {
             })?;
         progress.finish();
         self.timing.integrate = start.elapsed().as_secs_f64();
-        let report = sim_report(&|i| compiled.state_name(i), &sim, settings, self.timing.clone(), true);
+        let report = sim_report(&|i| compiled.state_name(i), &sim, &y0, settings, self.timing.clone(), true);
         self.last_run = Some(sim);
         Ok(Report::Simulation(report))
     }

@@ -291,7 +291,7 @@ fn golden(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64, max: bool) -> f64 {
 
 /// Level sets of h for a one-coordinate conservative system; returns the report text.
 fn energy_portrait(figure: &mut Figure, compiled: &CompiledSystem, path: &[(f64, f64)], angle: bool) -> String {
-    let h = |q: f64, v: f64| compiled.energy_at(0.0, &[q, v], &mut Vec::with_capacity(3));
+    let h = |q: f64, v: f64| compiled.energy_at(0.0, &[q, v], &mut [0.0; 3]);
     let traj_q = padded_range(path.iter().map(|p| p.0), 0.3).unwrap_or((-1.0, 1.0));
     let (q_lo, q_hi) = if angle { (-1.15 * PI, 1.15 * PI) } else { traj_q };
     // Equilibria: the extrema of h(q, 0) inside the window.
