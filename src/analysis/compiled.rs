@@ -61,8 +61,10 @@ struct GeneralSource {
     vars: Vec<SymbolId>,
     /// Parameter symbols.
     params: Vec<SymbolId>,
-    /// F with t = 0.
+    /// F (with t, until the general kernels are compiled; then with t = 0).
     forcing: Vec<ExprId>,
+    /// The substitution t → 0.
+    no_time: HashMap<SymbolId, ExprId>,
     /// ∂F/∂q then ∂F/∂q', row-major, with t = 0.
     jacobians: Vec<ExprId>,
 }
@@ -91,7 +93,6 @@ impl CompiledMechanics {
         at_rest.extend(vs.iter().map(|&v| (v, zero)));
 
         let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| arena.substitute(m, &at_rest)).collect();
-        let forcing: Vec<ExprId> = system.forcing.iter().map(|&f| arena.substitute(f, &no_time)).collect();
         let static_forcing: Vec<ExprId> = system.forcing.iter().map(|&f| arena.substitute(f, &at_rest)).collect();
         let static_jacobians = static_jacobians(system, &mut arena, &static_forcing, &at_rest);
         let specs = [
@@ -108,7 +109,14 @@ impl CompiledMechanics {
 
         let mut vars = qs.clone();
         vars.extend(&vs);
-        let general_source = GeneralSource { arena, vars, params: param_symbols, forcing, jacobians: Vec::new() };
+        let general_source = GeneralSource {
+            arena,
+            vars,
+            params: param_symbols,
+            forcing: system.forcing.clone(),
+            no_time,
+            jacobians: Vec::new(),
+        };
         Ok(CompiledMechanics {
             n,
             names: model.coords.iter().map(|c| c.name.clone()).collect(),
@@ -141,6 +149,7 @@ impl CompiledMechanics {
     fn ensure_general(&mut self) -> bool {
         if self.general.is_none() {
             let Some(mut source) = self.general_source.take() else { return false };
+            source.forcing = source.forcing.iter().map(|&f| source.arena.substitute(f, &source.no_time)).collect();
             let mut jacobians = Vec::with_capacity(2 * self.n * self.n);
             let (qs, vs) = source.vars.split_at(self.n);
             for &f in &source.forcing {

@@ -87,13 +87,15 @@ pub enum ReductionError {
 /// not depend on it). Decided by random evaluation.
 pub fn reducible_coordinates(system: &System) -> Vec<usize> {
     let model = &system.model;
+    let candidates: Vec<usize> = (0..model.coords.len()).filter(|&c| system.cyclic[c]).collect();
+    if candidates.is_empty() {
+        return Vec::new();
+    }
     let mut arena = model.arena.clone();
     let params: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
     let mut result = Vec::new();
-    for (c, coord) in model.coords.iter().enumerate() {
-        if !system.cyclic[c] {
-            continue;
-        }
+    for c in candidates {
+        let coord = &model.coords[c];
         let mut rates: Vec<ExprId> = model.forces.iter().map(|&f| arena.diff(f, coord.q)).collect();
         rates.push(arena.diff(model.dissipation, coord.q));
         rates.push(arena.diff(model.dissipation, coord.velocity));

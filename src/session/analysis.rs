@@ -50,6 +50,11 @@ struct Prepared {
     coordinates: Vec<String>,
     /// The names of the cyclic coordinates.
     cyclic: Vec<String>,
+    /// The parameter values and coordinate scales the kernels were last given, bit for bit.
+    values: Vec<u64>,
+    /// The last search: its options, the `values` it ran with, and its result
+    /// (so that `modes` after `equilibria` does not search again).
+    last_search: Option<(SearchOptions, Vec<u64>, EquilibriumSet)>,
 }
 
 impl Session {
@@ -141,7 +146,14 @@ impl Session {
                 options = options.with_range(a, *lo, *hi);
             }
         }
-        let set = analysis::find_equilibria(mechanics, &options).map_err(|e| analysis_error(span, &e))?;
+        let set = match &prepared.last_search {
+            Some((o, values, set)) if *o == options && *values == prepared.values => set.clone(),
+            _ => {
+                let set = analysis::find_equilibria(mechanics, &options).map_err(|e| analysis_error(span, &e))?;
+                prepared.last_search = Some((options, prepared.values.clone(), set.clone()));
+                set
+            }
+        };
         Ok(report_of(prepared, set, momenta, &params))
     }
 
@@ -319,7 +331,15 @@ impl Session {
                 searched.map(|s| s.model.coords.iter().map(|c| c.name.clone()).collect()).unwrap_or_default();
             let cyclic = cyclic_indices.iter().map(|&c| system.model.coords[c].name.clone()).collect();
             self.timing.compile = start.elapsed().as_secs_f64();
-            self.analysis.prepared = Some(Prepared { key, reduction, mechanics, coordinates, cyclic });
+            self.analysis.prepared = Some(Prepared {
+                key,
+                reduction,
+                mechanics,
+                coordinates,
+                cyclic,
+                values: Vec::new(),
+                last_search: None,
+            });
         }
         let system = self.system.as_ref().ok_or_else(|| located(span, "no model is loaded"))?;
         let prepared = self.analysis.prepared.as_mut().ok_or_else(|| located(span, "no model is loaded"))?;
@@ -328,6 +348,7 @@ impl Session {
             None => (0..system.n_coords()).collect(),
         };
         let scales = coordinate_scales(&params, kept.iter().map(|&a| init_q[a]));
+        prepared.values = params.iter().chain(&scales).map(|x| x.to_bits()).collect();
         if let Some(m) = prepared.mechanics.as_mut() {
             m.set_values(params, scales);
         }

@@ -1,0 +1,65 @@
+//! Equilibria and normal modes of the 10-link pendulum, from source text to
+//! the `modes` report, and the same split by stage: derivation, compilation
+//! of the analysis kernels, and the search with the modes.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use mech::analysis::{CompiledMechanics, SearchOptions, find_equilibria, normal_modes};
+use mech::session::{Mode, Report, Session};
+
+/// The planar chain of n links (unit masses and rods, angles from the downward vertical).
+fn n_link(n: usize) -> String {
+    let mut s = String::from("param m = 1, l = 1, g = 9.81\ncoord ");
+    s += &(1..=n).map(|i| format!("theta{i}: angle")).collect::<Vec<_>>().join(", ");
+    s += "\nlet r1 = l*(sin(theta1), -cos(theta1))\n";
+    for i in 2..=n {
+        s += &format!("let r{i} = r{} + l*(sin(theta{i}), -cos(theta{i}))\n", i - 1);
+    }
+    for i in 1..=n {
+        s += &format!("particle bob{i} mass m at r{i}\n");
+    }
+    s + "gravity (0, -g)\n"
+}
+
+/// Runs a script and returns the number of reports.
+fn run_script(text: &str) -> usize {
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("bench.mech", text);
+    let mut reports: Vec<Report> = Vec::new();
+    session.run_source(id, &mut |_, r| reports.push(r)).expect("the script runs");
+    reports.len()
+}
+
+fn analysis(c: &mut Criterion) {
+    let model = n_link(10);
+    let script = format!("{model}equilibria\nmodes\n");
+    c.bench_function("10-link pendulum: source to equilibria + modes", |b| b.iter(|| run_script(black_box(&script))));
+
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("bench.mech", model.clone());
+    c.bench_function("10-link pendulum: parse and derive", |b| {
+        b.iter(|| {
+            let mut s = Session::new(Mode::Script);
+            let id = s.add_source("bench.mech", black_box(model.clone()));
+            s.load_model_only(id).expect("derives");
+        })
+    });
+    session.load_model_only(id).expect("derives");
+    let system = session.system().expect("derived").clone();
+    let params = session.parameter_values();
+    c.bench_function("10-link pendulum: compile analysis kernels", |b| {
+        b.iter(|| CompiledMechanics::compile(black_box(&system), params.clone(), vec![1.0; 10]).expect("compiles"))
+    });
+    let mut compiled = CompiledMechanics::compile(&system, params, vec![1.0; 10]).expect("compiles");
+    c.bench_function("10-link pendulum: search and modes", |b| {
+        b.iter(|| {
+            let set = find_equilibria(&mut compiled, &SearchOptions::default()).expect("search");
+            let q = set.first_stable().expect("the hanging chain").q.clone();
+            normal_modes(&mut compiled, &q).expect("modes")
+        })
+    });
+}
+
+criterion_group!(benches, analysis);
+criterion_main!(benches);
