@@ -22,7 +22,7 @@ pub struct Facts {
 
 /// Random values for symbols: parameters positive (lengths, masses), the
 /// rest of either sign.
-fn sampler(model: &Model) -> impl FnMut(SymbolId, &mut Rng) -> f64 + '_ {
+pub(super) fn sampler(model: &Model) -> impl FnMut(SymbolId, &mut Rng) -> f64 + '_ {
     move |s, rng| {
         if model.params.iter().any(|p| p.symbol == s) {
             rng.uniform(0.5, 2.0)

@@ -16,6 +16,48 @@ pub enum DeriveError {
         /// The statement defining L (or the first energy).
         span: Span,
     },
+    /// A constraint whose row ∂g/∂q (or ∂c/∂q') vanishes identically.
+    #[error("the constraint `{name}` does not involve the coordinates")]
+    ConstraintWithoutCoordinates {
+        /// The multiplier's name.
+        name: String,
+        /// The constraint statement.
+        span: Span,
+    },
+    /// A constraint with velocities that is not linear in them.
+    #[error("the constraint `{name}` is not linear in the velocities")]
+    NonlinearVelocityConstraint {
+        /// The multiplier's name.
+        name: String,
+        /// The constraint statement.
+        span: Span,
+    },
+    /// Constraints whose rows are linearly dependent at every state.
+    #[error(
+        "the constraints {} {} at every state",
+        list(names),
+        if *contradictory { "contradict each other" } else { "are redundant: their rows are linearly dependent" }
+    )]
+    DependentConstraints {
+        /// The constraints involved.
+        names: Vec<String>,
+        /// True when they cannot hold together; false when one follows from the others.
+        contradictory: bool,
+        /// The last of them.
+        span: Span,
+        /// The others.
+        others: Vec<Span>,
+    },
+}
+
+/// `a`, `` `a` and `b` ``, `` `a`, `b` and `c` ``.
+fn list(names: &[String]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    match quoted.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+    }
 }
 
 impl DeriveError {
@@ -32,6 +74,21 @@ impl DeriveError {
                     "these velocities appear only in a combination; use that combination as one coordinate".to_string()
                 };
                 Diagnostic::error(*span, self.to_string()).with_hint(hint)
+            }
+            DeriveError::ConstraintWithoutCoordinates { span, .. } => Diagnostic::error(*span, self.to_string())
+                .with_hint("a constraint relates coordinates (`x^2 + y^2 = l^2`); a fixed value belongs in `param`"),
+            DeriveError::NonlinearVelocityConstraint { span, .. } => Diagnostic::error(*span, self.to_string())
+                .with_hint("velocity constraints must have the form A(q, t)·q' + b(q, t) = 0 (e.g. `x' = r*phi'`)"),
+            DeriveError::DependentConstraints { span, others, contradictory, .. } => {
+                let mut d = Diagnostic::error(*span, self.to_string());
+                for &o in others {
+                    d = d.with_label(o, "this constraint restricts the same direction");
+                }
+                d.with_hint(if *contradictory {
+                    "constraints on the same direction must agree; correct or remove one of them"
+                } else {
+                    "one of these follows from the others; remove it"
+                })
             }
         }
     }

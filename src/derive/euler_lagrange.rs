@@ -1,10 +1,12 @@
-//! Euler–Lagrange equations: momenta, mass matrix and forcing.
+//! Euler–Lagrange equations: momenta, mass matrix and forcing (and the
+//! constraint rows, from `constraints`).
 
 use crate::model::Model;
 use crate::symbolic::{ExprId, SymbolId};
 
 use super::System;
 use super::conservation;
+use super::constraints;
 use super::error::DeriveError;
 
 /// Derives M, F, p and h (see [`System`]).
@@ -50,7 +52,9 @@ pub fn derive(mut model: Model) -> Result<System, DeriveError> {
     let energy = arena.add(&h_terms);
 
     conservation::check_mass_matrix(&model, &mass_matrix)?;
-    let facts = conservation::facts(&mut model);
+    let mut facts = conservation::facts(&mut model);
+    let constraints = constraints::derive_constraints(&mut model)?;
+    constraints::adjust_facts(&mut model, &constraints, &mut facts);
     Ok(System {
         model,
         momenta,
@@ -60,5 +64,6 @@ pub fn derive(mut model: Model) -> Result<System, DeriveError> {
         autonomous: facts.autonomous,
         energy_conserved: facts.energy_conserved,
         cyclic: facts.cyclic,
+        constraints,
     })
 }

@@ -1,18 +1,21 @@
 //! The derivation stage: Euler–Lagrange equations in the form
 //! M(q, t) q'' = F(q, q', t), never inverting M; momenta, the energy
-//! function, and which quantities are conserved.
+//! function, and which quantities are conserved; constraints become rows of
+//! G q'' = γ with one multiplier each ([`constraints`]).
 //!
 //! Entry point: [`System::derive`]. Identities (autonomy, cyclic
 //! coordinates, singular M) are decided by random evaluation, not by the
 //! simplifier.
 
 pub mod conservation;
+pub mod constraints;
 pub mod error;
 pub mod euler_lagrange;
 
 use crate::model::Model;
 use crate::symbolic::ExprId;
 
+pub use constraints::{ConstraintKind, ConstraintRow};
 pub use error::DeriveError;
 
 /// The derived equations of motion and conservation facts of a model.
@@ -34,6 +37,9 @@ pub struct System {
     pub energy_conserved: bool,
     /// Per coordinate: ∂L/∂q_a ≡ 0 with no force on it, so p_a is conserved.
     pub cyclic: Vec<bool>,
+    /// Constraint rows G q'' = γ, one per constraint (empty when unconstrained).
+    /// With them the equations are M q'' = F + Gᵀλ.
+    pub constraints: Vec<ConstraintRow>,
 }
 
 impl System {
@@ -45,6 +51,11 @@ impl System {
     /// Number of coordinates.
     pub fn n_coords(&self) -> usize {
         self.model.coords.len()
+    }
+
+    /// Number of constraints (and multipliers).
+    pub fn n_constraints(&self) -> usize {
+        self.constraints.len()
     }
 
     /// Entry M_ab.

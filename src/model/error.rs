@@ -143,6 +143,14 @@ pub enum ModelError {
         /// Where.
         span: Span,
     },
+    /// A constraint multiplier used inside the model, where it is not known.
+    #[error("the multiplier `{name}` cannot appear in the model")]
+    MultiplierInModel {
+        /// The multiplier's name.
+        name: String,
+        /// The expression that uses it.
+        span: Span,
+    },
     /// Language that parses but whose meaning arrives in a later version.
     #[error("{what} is not supported yet")]
     NotSupported {
@@ -192,16 +200,22 @@ impl ModelError {
                 None => Diagnostic::error_unlocated(message),
             }
             .with_hint("give `L = …`, or `T`/`V`, or `particle … mass … at …`"),
-            ModelError::Acceleration { span, .. } => {
-                located(*span).with_hint("L depends on coordinates, velocities and t only")
-            }
+            ModelError::Acceleration { span, place } => located(*span).with_hint(if place == "a constraint" {
+                "a constraint relates coordinates (`x^2 + y^2 = l^2`) or, linearly, velocities (`x' = a*phi'`)"
+            } else {
+                "L depends on coordinates, velocities and t only"
+            }),
             ModelError::NotConstant { span, .. } => located(*span),
             ModelError::NotACoordinate { span, .. } => located(*span),
             ModelError::Cycle { span, .. } => located(*span),
-            ModelError::Use { span, .. } => {
-                located(*span).with_hint("stdlib files are `stdlib/coords`; other paths are relative to the file")
-            }
+            ModelError::Use { span, .. } => located(*span).with_hint(
+                "stdlib files are `stdlib/coords` and `stdlib/bodies`; other paths are relative to the file",
+            ),
             ModelError::NonFinite { span, .. } => located(*span),
+            ModelError::MultiplierInModel { span, .. } => located(*span).with_hint(
+                "a multiplier is the constraint force found while solving the motion; use it in commands \
+                 (`print`, `export`) after the model",
+            ),
             ModelError::NotSupported { span, .. } => located(*span),
         }
     }

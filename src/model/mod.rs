@@ -1,12 +1,14 @@
 //! The model stage: names resolved, expressions typed and lowered into the
 //! symbolic arena, particles and gravity turned into `T` and `V`, and the
-//! Lagrangian, generalized forces, dissipation and initial state collected
-//! into one [`Model`].
+//! Lagrangian, generalized forces, dissipation, constraints and initial
+//! state collected into one [`Model`]. Rigid bodies are lowered in
+//! [`bodies`].
 //!
 //! Entry point: [`Model::build`] over the model statements of an AST. The
 //! stage reads no files: `use` goes through the embedded stdlib or a
 //! [`SourceLoader`] the caller provides.
 
+pub mod bodies;
 pub mod error;
 pub mod lower;
 pub mod stdlib;
@@ -20,6 +22,7 @@ use crate::syntax::diagnostic::{Diagnostic, Diagnostics};
 use crate::syntax::source::{SourceId, Sources};
 use crate::syntax::span::Span;
 
+pub use bodies::RigidBody;
 pub use error::ModelError;
 pub use lower::{Binding, Lowerer, Scope};
 pub use ty::Value;
@@ -81,6 +84,23 @@ pub struct Point {
     pub position: Vec<ExprId>,
 }
 
+/// A constraint `lhs = rhs` on the motion, with its Lagrange multiplier.
+///
+/// Holonomic when `function` involves no velocity; otherwise a velocity
+/// constraint, which must be linear in the velocities (checked by `derive`).
+#[derive(Clone, Debug)]
+pub struct Constraint {
+    /// The multiplier's name: the constraint's name, or `lambdaK` for the
+    /// K-th constraint (counting from 1) when it has none.
+    pub name: String,
+    /// The multiplier's symbol (it may appear in commands, never in the model).
+    pub multiplier: SymbolId,
+    /// `lhs − rhs`, which vanishes on every allowed motion.
+    pub function: ExprId,
+    /// The statement.
+    pub span: Span,
+}
+
 /// Initial position and velocity expressions of one coordinate (constants).
 #[derive(Clone, Debug, Default)]
 pub struct Initial {
@@ -115,6 +135,10 @@ pub struct Model {
     pub init: Vec<Initial>,
     /// Particles.
     pub points: Vec<Point>,
+    /// Rigid bodies.
+    pub bodies: Vec<RigidBody>,
+    /// Constraints, in declaration order.
+    pub constraints: Vec<Constraint>,
     /// The span of the statement that defines the Lagrangian (for later errors).
     pub lagrangian_span: Span,
     /// Warnings found while building (never errors).
@@ -307,6 +331,8 @@ struct Builder {
     scope: Scope,
     coords: Vec<Coord>,
     params: Vec<(Ident, Expr)>,
+    /// Multipliers of the constraints, in order: (name, symbol).
+    multipliers: Vec<(String, SymbolId)>,
 }
 
 impl Builder {
@@ -348,6 +374,17 @@ impl Builder {
                 ItemKind::Fn { name, params, body } => {
                     self.scope.define(name, Binding::Fn { params: params.clone(), body: Box::new(body.clone()) })
                 }
+                ItemKind::Constraint { name, .. } => {
+                    // The K-th constraint's multiplier is `lambdaK` unless named.
+                    let ident = name.clone().unwrap_or_else(|| Ident {
+                        name: format!("lambda{}", self.multipliers.len() + 1),
+                        span: item.span,
+                    });
+                    let symbol = self.arena.symbol(&ident.name);
+                    self.multipliers.push((ident.name.clone(), symbol));
+                    let value = Value::Scalar(self.arena.sym(symbol));
+                    self.scope.define(&ident, Binding::Known(value))
+                }
                 _ => Ok(()),
             };
             if let Err(e) = result {
@@ -372,6 +409,7 @@ impl Builder {
             let mut later: Vec<SymbolId> = param_symbols[i..].to_vec();
             later.push(time);
             later.extend(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]));
+            later.extend(self.multipliers.iter().map(|(_, s)| *s));
             if let Some(bad) = non_constant(lw.arena, def, &later) {
                 report(ModelError::NotConstant {
                     what: format!("parameter `{}`", name.name),
@@ -394,16 +432,30 @@ impl Builder {
         let mut point_forces: Vec<(Vec<ExprId>, Vec<ExprId>, Span)> = Vec::new();
         let mut dissipation: Vec<ExprId> = Vec::new();
         let mut init: Vec<Initial> = vec![Initial::default(); n];
-        let dynamic: Vec<SymbolId> =
-            std::iter::once(time).chain(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration])).collect();
+        let dynamic: Vec<SymbolId> = std::iter::once(time)
+            .chain(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
+            .chain(self.multipliers.iter().map(|(_, s)| *s))
+            .collect();
         let accelerations: Vec<SymbolId> = self.coords.iter().map(|c| c.acceleration).collect();
+        let multipliers = self.multipliers.clone();
+        // Multipliers are unknowns of the motion: known in commands, never in the model.
+        let no_multiplier = |arena: &ExprArena, e: ExprId, span: Span| match multipliers
+            .iter()
+            .find(|(_, s)| arena.depends_on(e, *s))
+        {
+            Some((name, _)) => Err(ModelError::MultiplierInModel { name: name.clone(), span }),
+            None => Ok(()),
+        };
         let no_acceleration = |arena: &ExprArena, e: ExprId, place: &str, span: Span| {
             if arena.depends_on_any(e, &accelerations) {
                 Err(ModelError::Acceleration { place: place.to_string(), span })
             } else {
-                Ok(())
+                no_multiplier(arena, e, span)
             }
         };
+        let mut bodies: Vec<RigidBody> = Vec::new();
+        let mut constraints: Vec<Constraint> = Vec::new();
+        let mut constraint_count = 0;
 
         for item in items {
             let r: Result<(), ModelError> = (|| {
@@ -443,7 +495,9 @@ impl Builder {
                             Value::Scalar(x) => vec![x],
                         };
                         no_acceleration(lw.arena, m, "a mass", mass.span)?;
-                        no_acceleration(lw.arena, r[0], "a position", position.span)?;
+                        for &c in &r {
+                            no_acceleration(lw.arena, c, "a position", position.span)?;
+                        }
                         let rates = lw.rates.clone();
                         let v: Vec<ExprId> = r.iter().map(|&c| lw.arena.chain(c, &rates)).collect();
                         let v2 = ty::dot(lw.arena, &v, &v);
@@ -460,7 +514,11 @@ impl Builder {
                                 previous: *prev,
                             });
                         }
-                        gravity = Some((lw.lower_vector(g)?, item.span));
+                        let field = lw.lower_vector(g)?;
+                        for &c in &field {
+                            no_acceleration(lw.arena, c, "a gravitational field", g.span)?;
+                        }
+                        gravity = Some((field, item.span));
                     }
                     ItemKind::ForceOn { coord, value } => {
                         let Some(Binding::Coord { index, .. }) = lw.scope.get(&coord.name).cloned() else {
@@ -475,6 +533,9 @@ impl Builder {
                         let f = lw.lower_vector(force)?;
                         for &c in &f {
                             no_acceleration(lw.arena, c, "a force", force.span)?;
+                        }
+                        for &c in &r {
+                            no_acceleration(lw.arena, c, "a position", point.span)?;
                         }
                         point_forces.push((r, f, item.span));
                     }
@@ -506,11 +567,37 @@ impl Builder {
                             }
                         }
                     }
-                    ItemKind::Body { .. } => {
-                        return Err(ModelError::NotSupported { what: "`body` (rigid bodies)".into(), span: item.span });
+                    ItemKind::Body { name, mass, position, inertia, orientation } => {
+                        let stmt = bodies::BodyStmt { name, mass, position, inertia, orientation, span: item.span };
+                        let body = bodies::lower_body(&mut lw, &stmt, &accelerations)?;
+                        for (&e, span) in std::iter::once(&body.mass)
+                            .map(|e| (e, mass.span))
+                            .chain(body.centre.iter().map(|e| (e, position.span)))
+                            .chain(body.inertia.iter().map(|e| (e, inertia.span)))
+                        {
+                            no_multiplier(lw.arena, e, span)?;
+                        }
+                        let rates = lw.rates.clone();
+                        let t = body.kinetic_energy(lw.arena, &rates);
+                        no_multiplier(lw.arena, t, item.span)?;
+                        kinetic.push(t);
+                        first_energy_source.get_or_insert((format!("body `{}`", name.name), item.span));
+                        bodies.push(body);
                     }
-                    ItemKind::Constraint { .. } => {
-                        return Err(ModelError::NotSupported { what: "`constraint`".into(), span: item.span });
+                    ItemKind::Constraint { lhs, rhs, .. } => {
+                        // Count first, so a constraint that fails to lower keeps the numbering.
+                        let k = constraint_count;
+                        constraint_count += 1;
+                        let l = lw.lower_scalar(lhs)?;
+                        let r = lw.lower_scalar(rhs)?;
+                        no_acceleration(lw.arena, l, "a constraint", lhs.span)?;
+                        no_acceleration(lw.arena, r, "a constraint", rhs.span)?;
+                        let function = lw.arena.sub(l, r);
+                        let (name, multiplier) = multipliers.get(k).cloned().ok_or(ModelError::NotSupported {
+                            what: "a constraint that was not declared (a bug in mech)".into(),
+                            span: item.span,
+                        })?;
+                        constraints.push(Constraint { name, multiplier, function, span: item.span });
                     }
                     ItemKind::Let { name, .. } => {
                         // Lower every `let` once so its errors are reported even if unused.
@@ -526,11 +613,15 @@ impl Builder {
             }
         }
 
-        // Gravity acts on every particle: V -= m g·r.
+        // Gravity acts on every particle and every body's centre of mass: V -= m g·r.
         if let Some((g, _)) = &gravity {
-            for p in &points {
-                let gr = ty::dot(lw.arena, g, &p.position);
-                let term = lw.arena.mul(&[p.mass, gr]);
+            let masses = points.iter().map(|p| (p.mass, &p.position)).chain(bodies.iter().map(|b| (b.mass, &b.centre)));
+            let mut terms = Vec::new();
+            for (mass, position) in masses {
+                let gr = ty::dot(lw.arena, g, position);
+                terms.push(lw.arena.mul(&[mass, gr]));
+            }
+            for term in terms {
                 potential.push(lw.arena.neg(term));
             }
         }
@@ -594,6 +685,8 @@ impl Builder {
             dissipation,
             init,
             points,
+            bodies,
+            constraints,
             lagrangian_span,
             warnings: Diagnostics::new(),
             scope: self.scope,

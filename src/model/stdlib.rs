@@ -2,7 +2,10 @@
 //! "stdlib/coords"` works wherever mech is installed.
 
 /// `(path without extension, text)` of every stdlib file.
-pub static STDLIB: &[(&str, &str)] = &[("stdlib/coords", include_str!("../../stdlib/coords.mech"))];
+pub static STDLIB: &[(&str, &str)] = &[
+    ("stdlib/coords", include_str!("../../stdlib/coords.mech")),
+    ("stdlib/bodies", include_str!("../../stdlib/bodies.mech")),
+];
 
 /// The embedded text of a stdlib path (`stdlib/coords` or `stdlib/coords.mech`).
 pub fn embedded(path: &str) -> Option<(&'static str, &'static str)> {

@@ -9,7 +9,7 @@ use crate::syntax::ast::{Command, CommandKind};
 use crate::syntax::diagnostic::Diagnostic;
 
 use super::Session;
-use super::report::{ConservedReport, EomReport, EomRow, MomentumRow, Report};
+use super::report::{ConservedReport, ConstraintReport, EomReport, EomRow, MomentumRow, Report};
 
 /// Runs one command.
 pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnostic> {
@@ -51,11 +51,13 @@ fn text(arena: &mut ExprArena, e: ExprId) -> String {
     arena.to_text(s)
 }
 
-/// The `eom` report: rows Σ_b M_ab q_b'' = F_a, solved for n ≤ 2.
+/// The `eom` report: rows Σ_b M_ab q_b'' = F_a (+ Σ_k G_ka λ_k with
+/// constraints, which are listed as rows of G q'' = γ), solved for n ≤ 2
+/// when unconstrained.
 pub fn eom(system: &mut System, params: &[f64]) -> EomReport {
     let n = system.n_coords();
     let accelerations: Vec<SymbolId> = system.model.coords.iter().map(|c| c.acceleration).collect();
-    let solved = solved_accelerations(system);
+    let solved = if system.constraints.is_empty() { solved_accelerations(system) } else { None };
     let arena = &mut system.model.arena;
     let mut rows = Vec::with_capacity(n);
     for a in 0..n {
@@ -67,7 +69,13 @@ pub fn eom(system: &mut System, params: &[f64]) -> EomReport {
             .collect();
         let lhs = arena.add(&terms);
         let lhs = arena.simplify(lhs);
-        let rhs = arena.simplify(system.forcing[a]);
+        let mut forces = vec![system.forcing[a]];
+        for c in &system.constraints {
+            let lambda = arena.sym(c.multiplier);
+            forces.push(arena.mul2(c.row[a], lambda));
+        }
+        let rhs = arena.add(&forces);
+        let rhs = arena.simplify(rhs);
         rows.push(EomRow {
             coord: system.model.coords[a].name.clone(),
             lhs: arena.to_text(lhs),
@@ -84,7 +92,20 @@ pub fn eom(system: &mut System, params: &[f64]) -> EomReport {
         rows,
         mass_matrix,
         forcing,
-        constraints: Vec::new(),
+        constraints: system
+            .constraints
+            .iter()
+            .map(|c| ConstraintReport {
+                name: c.name.clone(),
+                kind: match c.kind {
+                    crate::derive::ConstraintKind::Holonomic => "holonomic",
+                    crate::derive::ConstraintKind::Velocity => "velocity",
+                },
+                function: text(arena, c.function),
+                row: c.row.iter().map(|&g| text(arena, g)).collect(),
+                gamma: text(arena, c.gamma),
+            })
+            .collect(),
         cyclic: cyclic_names(system),
         autonomous: system.autonomous,
     }
@@ -187,29 +208,50 @@ fn set(session: &mut Session, assigns: &[crate::syntax::ast::Assign], cmd: &Comm
     Ok(Report::Set(done))
 }
 
-/// `print expr`: the simplified expression and its value at the current state.
+/// `print expr`: the simplified expression and its value at the current
+/// state (moved onto the constraints, with its multipliers, when the model
+/// has constraints).
 fn print(session: &mut Session, e: &crate::syntax::ast::Expr) -> Result<Report, Diagnostic> {
     let params = session.parameter_values();
-    let state = session.initial_state();
+    let constrained = session.system().is_some_and(|s| !s.constraints.is_empty());
+    let (state, dynamics) = if constrained {
+        match session.consistent_initial_state() {
+            Ok((y, _)) => {
+                let dynamics = session.constrained_dynamics(&y);
+                let n = y.len() / 2;
+                (Some((y[..n].to_vec(), y[n..].to_vec())), dynamics)
+            }
+            Err(_) => (None, None),
+        }
+    } else {
+        (session.initial_state(), None)
+    };
     let system = session.system_mut().ok_or_else(|| Diagnostic::error(e.span, "no model is loaded"))?;
     let value = system.model.lower_expression(e).map_err(|err| err.to_diagnostic())?;
     let comps = value.components();
     let exprs: Vec<String> = comps.iter().map(|&c| text(&mut system.model.arena, c)).collect();
     let values = state.map(|(q, v)| {
-        let point = StatePoint::new(system, &params, &q, &v);
+        let point = StatePoint::new(system, &params, &q, &v, dynamics.as_ref());
         comps.iter().map(|&c| point.value(system, c)).collect::<Vec<f64>>()
     });
     let value = values.filter(|vs| vs.iter().all(|x| x.is_finite()));
     Ok(Report::Print { expr: exprs, value })
 }
 
-/// Values of every symbol at one state, accelerations included (from M q'' = F).
+/// Values of every symbol at one state, accelerations included (from M q'' = F,
+/// or given with the multipliers for a constrained system).
 struct StatePoint {
     values: std::collections::HashMap<SymbolId, f64>,
 }
 
 impl StatePoint {
-    fn new(system: &System, params: &[f64], q: &[f64], v: &[f64]) -> StatePoint {
+    fn new(
+        system: &System,
+        params: &[f64],
+        q: &[f64],
+        v: &[f64],
+        dynamics: Option<&(Vec<f64>, Vec<f64>)>,
+    ) -> StatePoint {
         let model = &system.model;
         let mut values = std::collections::HashMap::new();
         values.insert(model.time, 0.0);
@@ -219,6 +261,15 @@ impl StatePoint {
         for (i, c) in model.coords.iter().enumerate() {
             values.insert(c.q, q[i]);
             values.insert(c.velocity, v[i]);
+        }
+        if let Some((acc, lambda)) = dynamics {
+            for (c, &a) in model.coords.iter().zip(acc) {
+                values.insert(c.acceleration, a);
+            }
+            for (c, &l) in system.constraints.iter().zip(lambda) {
+                values.insert(c.multiplier, l);
+            }
+            return StatePoint { values };
         }
         let n = model.coords.len();
         let lookup = |vals: &std::collections::HashMap<SymbolId, f64>, s| vals.get(&s).copied().unwrap_or(f64::NAN);

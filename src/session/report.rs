@@ -16,6 +16,21 @@ pub struct EomRow {
     pub solved: Option<String>,
 }
 
+/// One constraint in the `eom` report: a row of G q'' = γ.
+#[derive(Clone, Debug)]
+pub struct ConstraintReport {
+    /// The multiplier's name.
+    pub name: String,
+    /// `holonomic` or `velocity`.
+    pub kind: &'static str,
+    /// The constraint as `lhs - rhs` (zero on every allowed motion), in mech syntax.
+    pub function: String,
+    /// The row G_k· (one entry per coordinate), in mech syntax.
+    pub row: Vec<String>,
+    /// γ_k, in mech syntax.
+    pub gamma: String,
+}
+
 /// The `eom` report.
 #[derive(Clone, Debug)]
 pub struct EomReport {
@@ -29,8 +44,8 @@ pub struct EomReport {
     pub mass_matrix: Vec<Vec<String>>,
     /// F_a as strings.
     pub forcing: Vec<String>,
-    /// Constraint rows as strings.
-    pub constraints: Vec<String>,
+    /// Constraint rows; the equations read M q'' = F + Gᵀλ.
+    pub constraints: Vec<ConstraintReport>,
     /// Names of cyclic coordinates.
     pub cyclic: Vec<String>,
     /// ∂L/∂t ≡ 0.
@@ -101,6 +116,12 @@ pub struct SimReport {
     pub timing: Timing,
     /// Why the run stopped early, if it did.
     pub stop: Option<String>,
+    /// The multipliers at the final state, by name (constrained systems).
+    pub multipliers: Vec<(String, f64)>,
+    /// The largest constraint residuals over the samples, (|g|, |ġ or c|).
+    pub constraint_residual: Option<(f64, f64)>,
+    /// What was changed to make the run possible (an initial state moved onto the constraints).
+    pub warnings: Vec<String>,
 }
 
 /// What a command produced.

@@ -1,11 +1,15 @@
 //! `simulate` and `export`: compile on first use, integrate from the
-//! initial state, keep the trajectory (also when the run fails), write CSV.
+//! initial state (moved onto the constraints first, with a warning, when the
+//! model has them), keep the trajectory (also when the run fails), write CSV
+//! (state, multipliers, requested expressions).
 
 use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
+use crate::derive::System;
 use crate::numeric::ode::{Method, Options, StopReason};
-use crate::simulation::{CompiledSystem, MechanicalRhs, Simulation, simulate};
+use crate::simulation::constrained::ProjectionError;
+use crate::simulation::{CompiledSystem, ConstrainedRhs, MechanicalRhs, Simulation, simulate};
 use crate::syntax::ast::{self, Command, Expr};
 use crate::syntax::diagnostic::Diagnostic;
 
@@ -79,9 +83,10 @@ impl Session {
             Some(s) => Diagnostic::error(s, msg),
             None => Diagnostic::error_unlocated(msg),
         };
-        let (q, v) = self.initial_state().ok_or_else(|| located("no model is loaded".into()))?;
-        let mut y0 = q;
-        y0.extend(v);
+        if self.system.is_none() {
+            return Err(located("no model is loaded".into()));
+        }
+        let (y0, warnings) = self.consistent_initial_state()?;
         let mut options = Options::new(0.0, settings.t_end).with_tolerances(settings.rtol, settings.atol);
         if let Some(dt) = settings.dt {
             options = options.with_dt(dt);
@@ -94,7 +99,8 @@ impl Session {
             .map_err(|e| located(format!("cannot start the simulation: {e}")))?;
         progress.finish();
         self.timing.integrate = start.elapsed().as_secs_f64();
-        let report = sim_report(compiled, &sim, settings, self.timing.clone());
+        let mut report = sim_report(compiled, &sim, settings, self.timing.clone());
+        report.warnings = warnings;
         self.last_run = Some(sim);
         Ok(Report::Simulation(report))
     }
@@ -124,6 +130,15 @@ impl Session {
         let rtol = positive(&s.rtol, "`rtol`", Some(1e-9))?.unwrap_or(1e-9);
         let atol = positive(&s.atol, "`atol`", Some(1e-9))?.unwrap_or(1e-9);
         let method = s.method.map_or(Method::Dop853, |(m, _)| method_of(m));
+        let constrained = self.system.as_ref().is_some_and(|s| !s.constraints.is_empty());
+        if method == Method::Verlet && constrained {
+            let span = s.method.map_or(cmd.span, |(_, sp)| sp);
+            return Err(Diagnostic::error(
+                span,
+                "`verlet` cannot integrate constraints (the constraint forces depend on the velocities)",
+            )
+            .with_hint("use `method gauss4` for a symplectic method, or the default `dop853`"));
+        }
         if method == Method::Verlet && !self.mass_matrix_is_constant() {
             let span = s.method.map_or(cmd.span, |(_, sp)| sp);
             return Err(Diagnostic::error(
@@ -166,7 +181,54 @@ impl Session {
         Ok(Report::Wrote { path: file.value.clone(), what: format!("{} samples", sim.outcome.trajectory.len()) })
     }
 
-    /// The trajectory as CSV: `t`, every `q`, every `q'`, then `exprs`.
+    /// The initial state (q, q') with `set` overrides applied and, when the
+    /// model has constraints, moved onto them; with a warning for each move.
+    pub fn consistent_initial_state(&mut self) -> Result<(Vec<f64>, Vec<String>), Diagnostic> {
+        let (q, v) = self.initial_state().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
+        let mut y0 = q;
+        y0.extend(v);
+        if self.system.as_ref().is_none_or(|s| s.constraints.is_empty()) {
+            return Ok((y0, Vec::new()));
+        }
+        self.compiled()?;
+        let (Some(compiled), Some(system)) = (self.compiled.as_ref(), self.system.as_ref()) else {
+            return Err(Diagnostic::error_unlocated("no model is loaded"));
+        };
+        let Some(mut rhs) = ConstrainedRhs::new(compiled) else { return Ok((y0, Vec::new())) };
+        let projection = rhs.consistent_initial_state(0.0, &y0).map_err(|e| projection_error(system, &e))?;
+        let mut warnings = Vec::new();
+        if !projection.changes.is_empty() {
+            let moved: Vec<String> = projection
+                .changes
+                .iter()
+                .map(|&(i, old, new)| {
+                    format!("{} {} → {}", compiled.state_name(i), super::output::text::number(old), precise(new))
+                })
+                .collect();
+            warnings.push(format!(
+                "the initial state did not satisfy the constraints and was moved onto them: {}",
+                moved.join(", ")
+            ));
+        }
+        Ok((projection.state, warnings))
+    }
+
+    /// q'' and λ at a state of a constrained model (`None` when the model has
+    /// no constraints or they are singular there).
+    pub(crate) fn constrained_dynamics(&mut self, y: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+        if self.system.as_ref().is_none_or(|s| s.constraints.is_empty()) {
+            return None;
+        }
+        let compiled = self.compiled().ok()?;
+        let mut rhs = ConstrainedRhs::new(compiled)?;
+        let m = compiled.constraints.as_ref().map_or(0, |c| c.len());
+        let (mut acc, mut lambda) = (vec![0.0; compiled.n], vec![0.0; m]);
+        rhs.solve(0.0, y, &mut acc, &mut lambda).ok()?;
+        Some((acc, lambda))
+    }
+
+    /// The trajectory as CSV: `t`, every `q`, every `q'`, every multiplier
+    /// (constrained models), then `exprs`.
     pub fn trajectory_csv(&mut self, sim: &Simulation, exprs: &[Expr]) -> Result<String, Diagnostic> {
         let mut columns = Vec::with_capacity(exprs.len());
         let system = self.system.as_mut().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
@@ -183,21 +245,36 @@ impl Session {
         let model = &system.model;
         let mut header: Vec<String> = vec!["t".into()];
         header.extend((0..2 * compiled.n).map(|i| compiled.state_name(i)));
+        let multipliers = sim.multipliers.as_ref();
+        if let Some(track) = multipliers {
+            header.extend(track.names.iter().cloned());
+        }
         for (_, e) in &columns {
             header.push(source_text(&self.sources, e).replace(',', ";"));
         }
         let mut out = header.join(",") + "\n";
         let mut rhs = MechanicalRhs::new(&compiled);
+        let mut constrained = ConstrainedRhs::new(&compiled);
         let mut acc = vec![0.0; compiled.n];
-        for (t, y) in sim.outcome.trajectory.iter() {
+        let mut lambda = vec![0.0; system.constraints.len()];
+        for (i, (t, y)) in sim.outcome.trajectory.iter().enumerate() {
             let mut row: Vec<String> = vec![format!("{t}")];
             row.extend(y.iter().map(|x| format!("{x}")));
+            if let Some(track) = multipliers {
+                row.extend(track.at(i).iter().map(|x| format!("{x}")));
+            }
             if !columns.is_empty() {
-                let have_acc = rhs.accelerations(t, y, &mut acc).is_ok();
+                let have_acc = match &mut constrained {
+                    Some(c) => c.solve(t, y, &mut acc, &mut lambda).is_ok(),
+                    None => rhs.accelerations(t, y, &mut acc).is_ok(),
+                };
                 for (c, e) in &columns {
                     let value = crate::symbolic::eval::eval(&model.arena, *c, &mut |s| {
                         if s == model.time {
                             return t;
+                        }
+                        if let Some(k) = system.constraints.iter().position(|c| c.multiplier == s) {
+                            return if have_acc { lambda[k] } else { f64::NAN };
                         }
                         if let Some(i) = model.params.iter().position(|p| p.symbol == s) {
                             return compiled.params[i];
@@ -231,6 +308,38 @@ impl Session {
     }
 }
 
+/// A located error for an initial state that cannot be put on the constraints.
+fn projection_error(system: &System, e: &ProjectionError) -> Diagnostic {
+    let span = system.constraints.get(e.constraint()).map(|c| c.span);
+    let message = match e {
+        ProjectionError::Unsatisfiable { name, residual, .. } => {
+            format!("the constraint `{name}` cannot hold near the initial state (it is still off by {residual:.3e})")
+        }
+        ProjectionError::Singular { name, .. } => format!(
+            "the constraint `{name}` is singular at the initial state: its gradient vanishes or repeats another constraint's"
+        ),
+    };
+    let d = match span {
+        Some(s) => Diagnostic::error(s, message),
+        None => Diagnostic::error_unlocated(message),
+    };
+    d.with_hint(match e {
+        ProjectionError::Unsatisfiable { .. } => {
+            "give `init` values that satisfy the constraint (they are where the search for a consistent state starts)"
+        }
+        ProjectionError::Singular { .. } => {
+            "start from a regular point: give `init` values where the constraints are independent"
+        }
+    })
+}
+
+/// A value with enough digits to be reused in `init`.
+fn precise(x: f64) -> String {
+    let s = format!("{x:.10}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_string() } else { s.to_string() }
+}
+
 fn source_text(sources: &crate::syntax::source::Sources, e: &Expr) -> String {
     sources.get(e.span.source).text.get(e.span.range()).unwrap_or("expr").trim().to_string()
 }
@@ -260,6 +369,14 @@ fn sim_report(compiled: &CompiledSystem, sim: &Simulation, settings: &RunSetting
         energy: sim.energy.clone(),
         timing,
         stop,
+        multipliers: sim
+            .multipliers
+            .as_ref()
+            .filter(|m| !traj.is_empty() && m.values.len() == traj.len() * m.names.len())
+            .map(|m| m.names.iter().cloned().zip(m.at(traj.len() - 1).iter().copied()).collect())
+            .unwrap_or_default(),
+        constraint_residual: sim.multipliers.as_ref().map(|m| (m.max_position_residual, m.max_velocity_residual)),
+        warnings: Vec::new(),
     }
 }
 

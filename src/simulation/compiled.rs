@@ -25,6 +25,8 @@ pub struct CompiledSystem {
     pub params: Vec<f64>,
     /// Whether h is conserved.
     pub energy_conserved: bool,
+    /// The constraint kernels, when the system has constraints.
+    pub constraints: Option<super::constrained::CompiledConstraints>,
 }
 
 impl CompiledSystem {
@@ -46,6 +48,7 @@ impl CompiledSystem {
             KernelSpec { name: "energy", vars: &vars, params: &param_symbols, outputs: &energy },
         ];
         let compiled = jit::compile(&system.model.arena, &specs)?;
+        let constraints = super::constrained::CompiledConstraints::compile(system)?;
         Ok(CompiledSystem {
             n,
             coord_names: system.model.coords.iter().map(|c| c.name.clone()).collect(),
@@ -54,6 +57,7 @@ impl CompiledSystem {
             energy: compiled.kernel(2).clone(),
             params,
             energy_conserved: system.energy_conserved,
+            constraints,
         })
     }
 

@@ -1,12 +1,16 @@
 //! Simulation: the derived equations compiled to native kernels
 //! ([`CompiledSystem`]), the first-order right-hand side y' = (q', M⁻¹F)
 //! solved without allocation ([`MechanicalRhs`]), and whole runs with
-//! energy bookkeeping ([`simulate`]).
+//! energy bookkeeping ([`simulate`]); constrained systems solve a
+//! saddle-point system per call and are projected onto their constraints
+//! after each step ([`constrained`]).
 
 pub mod compiled;
+pub mod constrained;
 pub mod rhs;
 pub mod run;
 
 pub use compiled::CompiledSystem;
+pub use constrained::{CompiledConstraints, ConstrainedRhs, MultiplierTrack};
 pub use rhs::MechanicalRhs;
 pub use run::{EnergyStats, Simulation, simulate};

@@ -1,5 +1,6 @@
 //! A whole simulation: integrate from the initial state and track the
-//! energy function when it is conserved.
+//! energy function when it is conserved (constrained systems go through
+//! `constrained`).
 
 use crate::numeric::ode::{self, Method, Monitor, Options, Outcome, SetupError};
 
@@ -26,6 +27,8 @@ pub struct Simulation {
     pub energy: Option<EnergyStats>,
     /// The method used.
     pub method: Method,
+    /// The constraint multipliers at every sample (constrained systems only).
+    pub multipliers: Option<super::constrained::MultiplierTrack>,
 }
 
 /// Integrates `system` from `y0 = (q, q')`.
@@ -36,13 +39,16 @@ pub fn simulate(
     options: &Options,
     monitor: &mut dyn Monitor,
 ) -> Result<Simulation, SetupError> {
+    if let Some(rhs) = super::constrained::ConstrainedRhs::new(system) {
+        return super::constrained::simulate(rhs, y0, method, options, monitor);
+    }
     let mut rhs = MechanicalRhs::new(system);
     let outcome = ode::integrate(&mut rhs, method, y0, options, monitor)?;
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
-    Ok(Simulation { outcome, energy, method })
+    Ok(Simulation { outcome, energy, method, multipliers: None })
 }
 
-fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStats> {
+pub(super) fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStats> {
     let mut vars = Vec::with_capacity(1 + 2 * system.n);
     let traj = &outcome.trajectory;
     let initial = system.energy_at(traj.t[0], traj.state(0), &mut vars);

@@ -2,7 +2,9 @@
 //! machine). Each module tests one boundary; `support` is the single place
 //! the library's API is called from.
 
+mod bodies;
 mod cli;
+mod constraints;
 mod derive;
 mod diagnostics;
 mod robustness;

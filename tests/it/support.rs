@@ -31,6 +31,62 @@ pub fn run(src: &str) -> Result<Vec<Report>, String> {
     Ok(reports)
 }
 
+/// Runs a whole script and returns the session after it (holding the last
+/// trajectory) with the reports, panicking with the rendered diagnostics
+/// on error.
+pub fn session_after(src: &str) -> (Session, Vec<Report>) {
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("test.mech", src);
+    let mut reports = Vec::new();
+    if let Err(d) = session.run_source(id, &mut |_, r| reports.push(r)) {
+        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+    }
+    (session, reports)
+}
+
+/// The last simulation of a session.
+pub fn last_run(session: &Session) -> &mech::simulation::Simulation {
+    session.last_run().expect("the script simulates")
+}
+
+/// The complete elliptic integral of the first kind K(k), by the
+/// arithmetic–geometric mean.
+pub fn elliptic_k(k: f64) -> f64 {
+    let (mut a, mut b) = (1.0f64, (1.0 - k * k).sqrt());
+    // Quadratic convergence: a few steps reach rounding; then a and b may
+    // alternate in the last bit, so stop by count as well.
+    for _ in 0..40 {
+        if (a - b).abs() <= 4.0 * f64::EPSILON * a {
+            break;
+        }
+        (a, b) = (0.5 * (a + b), (a * b).sqrt());
+    }
+    std::f64::consts::PI / (2.0 * a)
+}
+
+/// The exact period of a pendulum-like motion θ'' = −ω0² sin θ released
+/// from rest at amplitude θ0: 4 K(sin(θ0/2)) / ω0.
+pub fn pendulum_period(omega0: f64, theta0: f64) -> f64 {
+    4.0 * elliptic_k((0.5 * theta0).sin()) / omega0
+}
+
+/// The mean period of a coordinate's oscillation in the last run: the time
+/// between its first and last downward zero crossings (linearly
+/// interpolated between samples) divided by the number of cycles between.
+pub fn measured_period(sim: &mech::simulation::Simulation, coord: usize) -> f64 {
+    let traj = &sim.outcome.trajectory;
+    let mut crossings = Vec::new();
+    for i in 1..traj.len() {
+        let (a, b) = (traj.state(i - 1)[coord], traj.state(i)[coord]);
+        if a > 0.0 && b <= 0.0 {
+            let (ta, tb) = (traj.t[i - 1], traj.t[i]);
+            crossings.push(ta + (tb - ta) * a / (a - b));
+        }
+    }
+    assert!(crossings.len() >= 2, "fewer than two crossings in the run");
+    (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64
+}
+
 /// The diagnostics of a script that must fail, with the session's sources.
 pub fn errors(src: &str) -> (Diagnostics, String) {
     let mut session = Session::new(Mode::Script);

@@ -82,6 +82,11 @@ pub(super) trait EmbeddedPair {
     /// Makes `f(t_new, y_new)` available as the next step's first stage.
     fn accept(&mut self, rhs: &mut Rhs<'_>, t_new: f64, y_new: &[f64]) -> Result<(), StepFailure>;
 
+    /// Called before [`EmbeddedPair::accept`] when the system's projection
+    /// moved `y_new` after the trial step: re-evaluates whatever stage was
+    /// taken at the old `y_new` and is reused as the next first stage.
+    fn refresh_end(&mut self, rhs: &mut Rhs<'_>, t_new: f64, y_new: &[f64]) -> Result<(), StepFailure>;
+
     /// Prepares the dense output of the accepted step of size `h` from
     /// `(t, y)` to `y_new`.
     fn prepare_dense(&mut self, rhs: &mut Rhs<'_>, t_h: [f64; 2], y: &[f64], y_new: &[f64]) -> Result<(), StepFailure>;
@@ -165,6 +170,13 @@ pub(super) fn run<P: EmbeddedPair>(run: &mut Run<'_>, pair: &mut P, y0: &[f64]) 
         }
 
         let t_new = if last { t_end } else { t + h };
+        let projected = run
+            .rhs
+            .project(t_new, &mut y_new)
+            .and_then(|changed| if changed { pair.refresh_end(&mut run.rhs, t_new, &y_new) } else { Ok(()) });
+        if let Err(failure) = projected {
+            return run.stop_early(t, &y, failure.stop_at(t));
+        }
         if let Err(failure) = finish_step(run, pair, [t, t_new, h], &y, &y_new, last) {
             return run.stop_early(t, &y, failure.stop_at(t));
         }
@@ -204,7 +216,10 @@ fn finish_step<P: EmbeddedPair>(
     if run.recorder.wants_dense(t_new) {
         pair.prepare_dense(&mut run.rhs, [t, h], y, y_new)?;
         run.recorder
-            .record_inside(t_new, |t_sample, out| pair.dense((t_sample - t) / h, out))
+            .record_inside(t_new, |t_sample, out| {
+                pair.dense((t_sample - t) / h, out);
+                run.rhs.project_sample(t_sample, out);
+            })
             .map_err(|component| StepFailure::NonFinite { component })?;
     }
     run.recorder.record_step_end(t_new, y_new, last);

@@ -96,6 +96,11 @@ impl EmbeddedPair for Dop853 {
         rhs.eval(t_new, y_new, &mut self.k[END_STAGE * n..(END_STAGE + 1) * n])
     }
 
+    fn refresh_end(&mut self, _rhs: &mut Rhs<'_>, _t_new: f64, _y_new: &[f64]) -> Result<(), StepFailure> {
+        // `accept` evaluates f(t_new, y_new) at the state it is given.
+        Ok(())
+    }
+
     fn prepare_dense(
         &mut self,
         rhs: &mut Rhs<'_>,

@@ -105,6 +105,11 @@ impl EmbeddedPair for Dopri5 {
         Ok(())
     }
 
+    fn refresh_end(&mut self, rhs: &mut Rhs<'_>, t_new: f64, y_new: &[f64]) -> Result<(), StepFailure> {
+        let n = y_new.len();
+        rhs.eval(t_new, y_new, &mut self.k[6 * n..])
+    }
+
     fn prepare_dense(
         &mut self,
         _rhs: &mut Rhs<'_>,

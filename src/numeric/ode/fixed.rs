@@ -65,12 +65,26 @@ pub(super) fn run(run: &mut Run<'_>, stepper: &mut dyn FixedStepper, y0: &[f64])
         if run.steps >= options.max_steps {
             return run.stop_early(t, &y, StopReason::TooManySteps { t });
         }
+        // A projected state needs its derivative afresh.
+        if stepper.uses_derivatives() && !f_valid {
+            if let Err(failure) = run.rhs.eval(t, &y, &mut f) {
+                return run.stop_early(t, &y, failure.stop_at(t));
+            }
+            f_valid = true;
+        }
         let at_end = i == n_steps;
         let t_new = if at_end { t_end } else { t0 + i as f64 * h };
         let h_i = t_new - t;
         let io = StepIo { y: &y, f: &f, y_new: &mut y_new, f_new: &mut f_new };
         let mut result = stepper.step(run, t, h_i, io).and_then(|()| check_finite(&y_new));
         let mut f_new_valid = stepper.uses_derivatives();
+        if result.is_ok() {
+            match run.rhs.project(t_new, &mut y_new) {
+                Ok(true) => f_new_valid = false,
+                Ok(false) => {}
+                Err(failure) => result = Err(failure),
+            }
+        }
         if result.is_ok() && run.recorder.wants_dense(t_new) {
             let states = [y.as_slice(), y_new.as_slice()];
             let derivatives = [f.as_mut_slice(), f_new.as_mut_slice()];
@@ -122,6 +136,9 @@ fn record_inside(
     let h = t_new - t;
     let ends = HermiteEnds { y_a: y, y_b: y_new, f_a: f, f_b: f_new };
     run.recorder
-        .record_inside(t_new, |t_sample, out| hermite((t_sample - t) / h, h, ends, out))
+        .record_inside(t_new, |t_sample, out| {
+            hermite((t_sample - t) / h, h, ends, out);
+            run.rhs.project_sample(t_sample, out);
+        })
         .map_err(|component| StepFailure::NonFinite { component })
 }

@@ -58,6 +58,21 @@ pub trait OdeSystem {
     /// singular mass matrix met at this state) stops the run with
     /// [`StopReason::RhsFailed`].
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError>;
+
+    /// Drift control: moves the accepted state `y` at time `t` back onto the
+    /// manifold the exact solution never leaves (for constrained mechanics,
+    /// the constraint manifold), in place, and says whether `y` changed.
+    ///
+    /// Every integrator calls it after each accepted step, before the step's
+    /// samples are recorded and before the next step starts from `y`; when it
+    /// changed `y`, the derivative at `y` is evaluated afresh. An error stops
+    /// the run with [`StopReason::RhsFailed`]. Samples interpolated inside a
+    /// step are projected too (an error there leaves the sample as
+    /// interpolated). The default changes nothing.
+    fn project(&mut self, t: f64, y: &mut [f64]) -> Result<bool, RhsError> {
+        let _ = (t, y);
+        Ok(false)
+    }
 }
 
 /// A failure of the right-hand side at one state; it stops the run.
@@ -554,6 +569,26 @@ impl Rhs<'_> {
     fn eval(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
         self.evals += 1;
         self.system.rhs(t, y, dy).map_err(StepFailure::Rhs)
+    }
+
+    /// Projects an interpolated sample onto the system's manifold, so that
+    /// samples inside a step satisfy the same invariants as the steps' ends.
+    /// A sample that is not finite, or whose projection fails, is left as
+    /// interpolated (the recorder then reports it or keeps it).
+    fn project_sample(&mut self, t: f64, y: &mut [f64]) {
+        if first_non_finite(y).is_none() {
+            let _ = self.system.project(t, y);
+        }
+    }
+
+    /// Projects an accepted state (see [`OdeSystem::project`]); true when it
+    /// changed, and then the state is checked to be finite.
+    fn project(&mut self, t: f64, y: &mut [f64]) -> Result<bool, StepFailure> {
+        let changed = self.system.project(t, y).map_err(StepFailure::Rhs)?;
+        if changed {
+            check_finite(y)?;
+        }
+        Ok(changed)
     }
 }
 

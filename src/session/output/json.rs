@@ -20,12 +20,21 @@ pub fn finite(x: f64, what: &str) -> Result<Value, NonFinite> {
 }
 
 #[derive(Serialize)]
+struct Constraint<'a> {
+    name: &'a str,
+    kind: &'a str,
+    function: &'a str,
+    row: &'a [String],
+    gamma: &'a str,
+}
+
+#[derive(Serialize)]
 struct Eom<'a> {
     coordinates: &'a [String],
     parameters: Map<String, Value>,
     mass_matrix: &'a [Vec<String>],
     forcing: &'a [String],
-    constraints: &'a [String],
+    constraints: Vec<Constraint<'a>>,
     cyclic: &'a [String],
     autonomous: bool,
 }
@@ -43,7 +52,17 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
                 parameters,
                 mass_matrix: &e.mass_matrix,
                 forcing: &e.forcing,
-                constraints: &e.constraints,
+                constraints: e
+                    .constraints
+                    .iter()
+                    .map(|c| Constraint {
+                        name: &c.name,
+                        kind: c.kind,
+                        function: &c.function,
+                        row: &c.row,
+                        gamma: &c.gamma,
+                    })
+                    .collect(),
                 cyclic: &e.cyclic,
                 autonomous: e.autonomous,
             })
@@ -101,6 +120,23 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
                 "max_rel_drift": finite(e.max_rel_drift, "energy drift")?,
             }),
         );
+    }
+    if !s.multipliers.is_empty() {
+        let mut multipliers = Map::new();
+        for (name, v) in &s.multipliers {
+            multipliers.insert(name.clone(), finite(*v, name)?);
+        }
+        doc.insert("multipliers".into(), Value::Object(multipliers));
+    }
+    if let Some((position, velocity)) = s.constraint_residual {
+        doc.insert(
+            "constraint_residual".into(),
+            json!({"position": finite(position, "constraint residual")?,
+                   "velocity": finite(velocity, "constraint residual")?}),
+        );
+    }
+    if !s.warnings.is_empty() {
+        doc.insert("warnings".into(), json!(s.warnings));
     }
     let t = &s.timing;
     doc.insert(

@@ -22,7 +22,11 @@ pub fn render(report: &Report) -> String {
     match report {
         Report::Eom(e) => {
             let width = e.rows.iter().map(|r| r.coord.chars().count()).max().unwrap_or(0);
-            let _ = writeln!(out, "equations of motion (M q'' = F):");
+            if e.constraints.is_empty() {
+                let _ = writeln!(out, "equations of motion (M q'' = F):");
+            } else {
+                let _ = writeln!(out, "equations of motion (M q'' = F + Gᵀλ):");
+            }
             for r in &e.rows {
                 let _ = writeln!(out, "  {:width$}:  {} = {}", r.coord, r.lhs, r.rhs);
             }
@@ -34,8 +38,12 @@ pub fn render(report: &Report) -> String {
                     }
                 }
             }
+            if !e.constraints.is_empty() {
+                let _ = writeln!(out, "constraints (rows of G q'' = γ; multiplier λ by name):");
+            }
             for c in &e.constraints {
-                let _ = writeln!(out, "  constraint: {c}");
+                let _ = writeln!(out, "  {} ({}): {} = 0", c.name, c.kind, c.function);
+                let _ = writeln!(out, "    G = [{}],  γ = {}", c.row.join(", "), c.gamma);
             }
             if !e.cyclic.is_empty() {
                 let _ = writeln!(out, "cyclic coordinates: {}", e.cyclic.join(", "));
@@ -107,6 +115,19 @@ pub fn render(report: &Report) -> String {
             );
             let state: Vec<String> = s.state.iter().map(|(n, v)| format!("{n} = {}", number(*v))).collect();
             let _ = writeln!(out, "  final state: {}", state.join(", "));
+            for w in &s.warnings {
+                let _ = writeln!(out, "  warning: {w}");
+            }
+            if !s.multipliers.is_empty() {
+                let m: Vec<String> = s.multipliers.iter().map(|(n, v)| format!("{n} = {}", number(*v))).collect();
+                let _ = writeln!(out, "  final multipliers: {}", m.join(", "));
+            }
+            if let Some((position, velocity)) = s.constraint_residual {
+                let _ = writeln!(
+                    out,
+                    "  constraint residual: max |g| = {position:.1e}, max |g'| = {velocity:.1e} over the samples"
+                );
+            }
             if let Some(e) = &s.energy {
                 let _ = writeln!(
                     out,

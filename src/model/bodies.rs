@@ -1,0 +1,173 @@
+//! Rigid bodies: a `body` statement lowered to its kinetic energy and its
+//! centre of mass (on which `gravity` acts).
+//!
+//! - Planar: `body NAME mass M at c inertia I angle phi` gives
+//!   T = ½ M |c'|² + ½ I φ'², with I the moment of inertia about the centre
+//!   of mass and φ the body's orientation in the plane (any scalar
+//!   expression: a coordinate, or a prescribed `omega*t`).
+//! - 3-D: `body NAME mass M at c inertia (I1, I2, I3) euler (phi, theta, psi)`
+//!   gives T = ½ M |c'|² + ½ Σ I_i ω_i², with I_i the principal moments about
+//!   the centre of mass and ω_i the body-frame angular velocity from z-x-z
+//!   Euler angles (see [`body_angular_velocity`]).
+
+use crate::symbolic::{ExprArena, ExprId, Func, Number, SymbolId};
+use crate::syntax::ast::{Expr, Ident, Orientation as AstOrientation};
+use crate::syntax::span::Span;
+
+use super::error::ModelError;
+use super::lower::Lowerer;
+use super::ty::{Value, dot};
+
+/// How a body's orientation is given.
+#[derive(Clone, Debug)]
+pub enum Orientation {
+    /// A planar body turned by `angle` about the normal to the plane.
+    Planar {
+        /// The orientation angle φ.
+        angle: ExprId,
+    },
+    /// A 3-D body oriented by z-x-z Euler angles.
+    Euler {
+        /// (φ, θ, ψ): precession, nutation, spin.
+        angles: [ExprId; 3],
+    },
+}
+
+/// A rigid body of the model.
+#[derive(Clone, Debug)]
+pub struct RigidBody {
+    /// The body's name.
+    pub name: String,
+    /// Its mass M.
+    pub mass: ExprId,
+    /// The position of its centre of mass.
+    pub centre: Vec<ExprId>,
+    /// The moment of inertia about the centre (planar: one entry) or the
+    /// three principal moments (I1, I2, I3) about the centre (3-D).
+    pub inertia: Vec<ExprId>,
+    /// Its orientation.
+    pub orientation: Orientation,
+    /// The statement that declares it.
+    pub span: Span,
+}
+
+impl RigidBody {
+    /// The body-frame angular velocity: `[φ']` for a planar body, `[ω1, ω2,
+    /// ω3]` for a 3-D body. `rates` are the `(symbol, rate)` pairs of d/dt.
+    pub fn angular_velocity(&self, arena: &mut ExprArena, rates: &[(SymbolId, ExprId)]) -> Vec<ExprId> {
+        match &self.orientation {
+            Orientation::Planar { angle } => vec![arena.chain(*angle, rates)],
+            Orientation::Euler { angles } => body_angular_velocity(arena, *angles, rates).to_vec(),
+        }
+    }
+
+    /// T = ½ M |c'|² + ½ Σ I_i ω_i².
+    pub fn kinetic_energy(&self, arena: &mut ExprArena, rates: &[(SymbolId, ExprId)]) -> ExprId {
+        let velocity: Vec<ExprId> = self.centre.iter().map(|&c| arena.chain(c, rates)).collect();
+        let speed2 = dot(arena, &velocity, &velocity);
+        let omega = self.angular_velocity(arena, rates);
+        let mut terms = vec![arena.mul2(self.mass, speed2)];
+        for (&moment, &w) in self.inertia.iter().zip(&omega) {
+            let w2 = arena.powi(w, 2);
+            terms.push(arena.mul2(moment, w2));
+        }
+        let twice = arena.add(&terms);
+        let half = arena.num(Number::ratio(1, 2));
+        arena.mul2(half, twice)
+    }
+}
+
+/// The body-frame angular velocity of z-x-z Euler angles (φ, θ, ψ):
+/// ω1 = φ' sinθ sinψ + θ' cosψ, ω2 = φ' sinθ cosψ − θ' sinψ,
+/// ω3 = φ' cosθ + ψ'. The map is singular where sin θ = 0.
+pub fn body_angular_velocity(
+    arena: &mut ExprArena,
+    [phi, theta, psi]: [ExprId; 3],
+    rates: &[(SymbolId, ExprId)],
+) -> [ExprId; 3] {
+    let dphi = arena.chain(phi, rates);
+    let dtheta = arena.chain(theta, rates);
+    let dpsi = arena.chain(psi, rates);
+    let (sin_theta, cos_theta) = (arena.call(Func::Sin, &[theta]), arena.call(Func::Cos, &[theta]));
+    let (sin_psi, cos_psi) = (arena.call(Func::Sin, &[psi]), arena.call(Func::Cos, &[psi]));
+    let a = arena.mul(&[dphi, sin_theta, sin_psi]);
+    let b = arena.mul2(dtheta, cos_psi);
+    let w1 = arena.add2(a, b);
+    let a = arena.mul(&[dphi, sin_theta, cos_psi]);
+    let b = arena.mul2(dtheta, sin_psi);
+    let w2 = arena.sub(a, b);
+    let a = arena.mul2(dphi, cos_theta);
+    let w3 = arena.add2(a, dpsi);
+    [w1, w2, w3]
+}
+
+/// The parts of a `body` statement, as written.
+pub(super) struct BodyStmt<'a> {
+    /// Its name.
+    pub name: &'a Ident,
+    /// `mass M`.
+    pub mass: &'a Expr,
+    /// `at c`.
+    pub position: &'a Expr,
+    /// `inertia I` or `inertia (I1, I2, I3)`.
+    pub inertia: &'a Expr,
+    /// `angle phi` or `euler (phi, theta, psi)`.
+    pub orientation: &'a AstOrientation,
+    /// The whole statement.
+    pub span: Span,
+}
+
+/// Lowers a `body` statement, checking that the inertia has the shape the
+/// orientation needs and that nothing depends on accelerations.
+pub(super) fn lower_body(
+    lw: &mut Lowerer<'_>,
+    stmt: &BodyStmt<'_>,
+    accelerations: &[SymbolId],
+) -> Result<RigidBody, ModelError> {
+    let no_acceleration = |arena: &ExprArena, es: &[ExprId], place: &str, span: Span| {
+        if es.iter().any(|&e| arena.depends_on_any(e, accelerations)) {
+            Err(ModelError::Acceleration { place: place.to_string(), span })
+        } else {
+            Ok(())
+        }
+    };
+    let mass = lw.lower_scalar(stmt.mass)?;
+    no_acceleration(lw.arena, &[mass], "a mass", stmt.mass.span)?;
+    let centre = lw.lower(stmt.position)?.components();
+    no_acceleration(lw.arena, &centre, "a position", stmt.position.span)?;
+    let inertia_value = lw.lower(stmt.inertia)?;
+    let (inertia, orientation) = match stmt.orientation {
+        AstOrientation::Angle(angle) => {
+            let Value::Scalar(moment) = inertia_value else {
+                return Err(ModelError::TypeMismatch {
+                    expected: "a scalar moment of inertia (a planar body turns about one axis)".into(),
+                    found: inertia_value.ty(),
+                    span: stmt.inertia.span,
+                });
+            };
+            let angle_expr = lw.lower_scalar(angle)?;
+            no_acceleration(lw.arena, &[angle_expr], "an orientation angle", angle.span)?;
+            (vec![moment], Orientation::Planar { angle: angle_expr })
+        }
+        AstOrientation::Euler(angles) => {
+            let moments = match &inertia_value {
+                Value::Vector(v) if v.len() == 3 => v.clone(),
+                other => {
+                    return Err(ModelError::TypeMismatch {
+                        expected: "three principal moments of inertia `(I1, I2, I3)`".into(),
+                        found: other.ty(),
+                        span: stmt.inertia.span,
+                    });
+                }
+            };
+            let mut lowered = [lw.arena.zero(); 3];
+            for (slot, angle) in lowered.iter_mut().zip(angles.iter()) {
+                *slot = lw.lower_scalar(angle)?;
+                no_acceleration(lw.arena, &[*slot], "an orientation angle", angle.span)?;
+            }
+            (moments, Orientation::Euler { angles: lowered })
+        }
+    };
+    no_acceleration(lw.arena, &inertia, "a moment of inertia", stmt.inertia.span)?;
+    Ok(RigidBody { name: stmt.name.name.clone(), mass, centre, inertia, orientation, span: stmt.span })
+}
