@@ -11,10 +11,13 @@
 //! - [`linearize`] and [`analyze`]: K = −∂F/∂q, C = −∂F/∂q' and M at an
 //!   equilibrium → [`StabilityAnalysis`] (eigenvalues, [`Stability`],
 //!   frequencies);
-//! - [`normal_modes`]: → [`NormalModes`] (frequencies and shapes).
+//! - [`normal_modes`]: → [`NormalModes`] (frequencies and shapes);
+//! - [`constrained`]: the same questions on a constraint manifold, by
+//!   projection onto its tangent space, over plain matrices.
 //!
 //! Errors are [`AnalysisError`]; nothing here panics on user input.
 
+pub mod constrained;
 pub mod equilibria;
 pub mod modes;
 pub mod stability;

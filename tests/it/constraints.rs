@@ -81,7 +81,7 @@ fn compiled(src: &str) -> CompiledSystem {
 }
 
 #[test]
-fn projection_keeps_the_residual_at_rounding_level_over_long_runs() {
+fn projection_keeps_the_residual_below_1e_12_over_long_runs() {
     let system = compiled(CARTESIAN);
     let mut rhs = ConstrainedRhs::new(&system).expect("constrained");
     let (theta0, w0, l) = (0.9f64, 0.5, 0.8);

@@ -125,7 +125,7 @@ pub fn render(report: &Report) -> String {
             if let Some((position, velocity)) = s.constraint_residual {
                 let _ = writeln!(
                     out,
-                    "  constraint residual: max |g| = {position:.1e}, max |g'| = {velocity:.1e} over the samples"
+                    "  constraint residual over the samples: positions {position:.1e}, velocities {velocity:.1e}"
                 );
             }
             if let Some(e) = &s.energy {
