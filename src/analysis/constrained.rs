@@ -116,7 +116,7 @@ pub struct ConstrainedModes {
 /// Builds the reduced problem at a configuration.
 pub fn reduce_to_manifold(point: &ManifoldPoint<'_>) -> Result<ReducedSystem, ManifoldError> {
     let n = point.n;
-    let m = if n == 0 { 0 } else { point.rows.len() / n };
+    let m = point.rows.len().checked_div(n).unwrap_or(0);
     check(point.mass, n * n, "mass matrix")?;
     check(point.forcing, n, "forcing")?;
     check(point.stiffness, n * n, "stiffness")?;
@@ -205,8 +205,11 @@ fn null_space(g: &DMatrix<f64>) -> Result<DMatrix<f64>, ManifoldError> {
 mod tests {
     use super::*;
 
+    /// Mass matrix, forcing, stiffness, rows and row Hessians at one point.
+    type PointData = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
     /// The Cartesian pendulum x² + y² = l² (mass m, gravity g) at (x, y).
-    fn pendulum(x: f64, y: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    fn pendulum(x: f64, y: f64) -> PointData {
         let (m, g) = (1.5, 9.81);
         let mass = vec![m, 0.0, 0.0, m];
         let forcing = vec![0.0, -m * g];

@@ -128,10 +128,9 @@ impl SaddleSolver {
         let multipliers = &mut self.schur_rhs[..m];
         cholesky_substitute(schur, multipliers, m);
         lambda.copy_from_slice(multipliers);
-        for k in 0..m {
-            let column = &self.scaled_rows[k * n..(k + 1) * n];
+        for (column, &l) in self.scaled_rows.chunks_exact(n.max(1)).zip(lambda.iter()) {
             for (a, &c) in acc.iter_mut().zip(column) {
-                *a += c * lambda[k];
+                *a += c * l;
             }
         }
         Ok(())
@@ -205,7 +204,7 @@ fn cholesky_factor(a: &mut [f64], n: usize) -> Result<(), usize> {
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > PIVOT_TOLERANCE * scale) {
+        if d.is_nan() || d <= PIVOT_TOLERANCE * scale {
             return Err(j);
         }
         #[allow(clippy::disallowed_methods)]

@@ -226,6 +226,8 @@ fn print(session: &mut Session, e: &crate::syntax::ast::Expr) -> Result<Report, 
     } else {
         (session.initial_state(), None)
     };
+    // Without the constraint forces the accelerations of a constrained model are unknown.
+    let state = if constrained && dynamics.is_none() { None } else { state };
     let system = session.system_mut().ok_or_else(|| Diagnostic::error(e.span, "no model is loaded"))?;
     let value = system.model.lower_expression(e).map_err(|err| err.to_diagnostic())?;
     let comps = value.components();

@@ -302,6 +302,14 @@ fn replace_redefinition(items: &mut Vec<Item>, new: &Item) {
             });
         }
         ItemKind::Gravity(_) => items.retain(|i| !matches!(i.kind, ItemKind::Gravity(_))),
+        ItemKind::Constraint { name: Some(name), .. } => {
+            let n = name.name.clone();
+            items.retain(|i| !matches!(&i.kind, ItemKind::Constraint { name: Some(old), .. } if old.name == n));
+        }
+        ItemKind::Body { name, .. } => {
+            let n = name.name.clone();
+            items.retain(|i| !matches!(&i.kind, ItemKind::Body { name: old, .. } if old.name == n));
+        }
         _ => {}
     }
 }
@@ -321,6 +329,9 @@ fn describe(items: &[Item]) -> String {
             }),
             ItemKind::Particle { name, .. } => names.push(format!("particle {}", name.name)),
             ItemKind::Init(_) => names.push("initial state".into()),
+            ItemKind::Body { name, .. } => names.push(format!("body {}", name.name)),
+            ItemKind::Constraint { name: Some(name), .. } => names.push(format!("constraint {}", name.name)),
+            ItemKind::Constraint { name: None, .. } => names.push("constraint".into()),
             _ => names.push("statement".into()),
         }
     }

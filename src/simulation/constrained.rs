@@ -404,7 +404,8 @@ impl<'a> ConstrainedRhs<'a> {
             let norm = g[k * n..(k + 1) * n].iter().map(|x| x * x).sum::<f64>();
             #[allow(clippy::disallowed_methods)]
             let norm = norm.sqrt();
-            !(self.velocities[k].abs() <= tolerance * norm.max(f64::MIN_POSITIVE))
+            let residual = self.velocities[k].abs();
+            residual.is_nan() || residual > tolerance * norm.max(f64::MIN_POSITIVE)
         });
         if !needed {
             return Ok(false);

@@ -682,3 +682,43 @@ fn method_names_round_trip() {
     assert_eq!(Method::from_name("dopri5"), Some(Method::Dopri5));
     assert_eq!(Method::from_name("euler"), None);
 }
+
+/// The oscillator with its energy x² + v² projected back to 1 after each step.
+struct ProjectedOscillator {
+    projections: usize,
+}
+
+impl OdeSystem for ProjectedOscillator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        Oscillator.rhs(t, y, dy)
+    }
+    fn project(&mut self, _t: f64, y: &mut [f64]) -> Result<bool, RhsError> {
+        self.projections += 1;
+        let norm = (y[0] * y[0] + y[1] * y[1]).sqrt();
+        y[0] /= norm;
+        y[1] /= norm;
+        Ok(true)
+    }
+}
+
+#[test]
+fn every_method_projects_steps_and_samples_and_stays_accurate() {
+    for method in [Method::Rk4, Method::Dopri5, Method::Dop853, Method::Gauss4, Method::Verlet] {
+        let mut system = ProjectedOscillator { projections: 0 };
+        let options = Options::new(0.0, 20.0).with_dt(0.1).with_step(0.01).with_tolerances(1e-10, 1e-10);
+        let options = if method.is_adaptive() { Options { step: None, ..options } } else { options };
+        let outcome = integrate(&mut system, method, &[1.0, 0.0], &options, &mut NoMonitor).expect("starts");
+        assert!(outcome.stop.is_reached(), "{method}: {:?}", outcome.stop);
+        assert!(system.projections >= outcome.steps, "{method}: every accepted step is projected");
+        for (t, y) in outcome.trajectory.iter() {
+            let radius = (y[0] * y[0] + y[1] * y[1]).sqrt();
+            assert!((radius - 1.0).abs() < 1e-15, "{method}: sample at t = {t} off the circle by {:e}", radius - 1.0);
+            let exact = oscillator_exact(t);
+            let tolerance = if method == Method::Verlet { 1e-3 } else { 1e-6 };
+            assert!((y[0] - exact[0]).abs() < tolerance, "{method}: x({t}) = {} vs {}", y[0], exact[0]);
+        }
+    }
+}
