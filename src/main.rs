@@ -1,7 +1,7 @@
 //! The `mech` command line: argument parsing, reading files, and printing
 //! reports and diagnostics. All behaviour lives in the library's session.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -28,6 +28,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Start the interactive REPL, optionally loading a file first (also what `mech` alone does).
+    Repl {
+        /// A .mech file to load (`:reload` reads it again).
+        file: Option<PathBuf>,
+    },
     /// Execute a file's statements and commands in order.
     Run {
         /// The .mech file.
@@ -51,6 +56,28 @@ enum Cmd {
         /// Print LaTeX.
         #[arg(long, conflicts_with = "json")]
         latex: bool,
+        /// Print JSON (SPEC §6).
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the equilibria (or, with cyclic coordinates, the steady motions), their stability and frequencies.
+    Equilibria {
+        /// The .mech file.
+        file: PathBuf,
+        /// Change a parameter or initial value (NAME=VALUE; repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Print JSON (SPEC §6).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the normal modes about the first stable equilibrium (or steady motion).
+    Modes {
+        /// The .mech file.
+        file: PathBuf,
+        /// Change a parameter or initial value (NAME=VALUE; repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
         /// Print JSON (SPEC §6).
         #[arg(long)]
         json: bool,
@@ -91,10 +118,8 @@ fn main() -> ExitCode {
     let colour = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
     let mut session = Session::new(Mode::Script);
     let result = match cli.command {
-        None => {
-            eprintln!("the REPL is not available yet; try `mech run FILE`");
-            return ExitCode::from(2);
-        }
+        None => return mech::repl::run(None),
+        Some(Cmd::Repl { file }) => return mech::repl::run(file),
         Some(Cmd::Run { file, set, json }) => run(&mut session, &file, &set, json),
         Some(Cmd::Check { file }) => load_model(&mut session, &file).map(|()| {
             eprintln!("{}: ok", file.display());
@@ -106,15 +131,17 @@ fn main() -> ExitCode {
             };
             let report = session.execute(&cmd)?;
             if latex {
-                print!("{}", text::eom_latex(&report).unwrap_or_default());
+                emit(&text::eom_latex(&report).unwrap_or_default());
                 Ok(())
             } else if json {
                 print_json(&report)
             } else {
-                print!("{}", text::render(&report));
+                emit(&text::render(&report));
                 Ok(())
             }
         }),
+        Some(Cmd::Equilibria { file, set, json }) => analysis(&mut session, &file, &set, json, false),
+        Some(Cmd::Modes { file, set, json }) => analysis(&mut session, &file, &set, json, true),
         Some(Cmd::Simulate { file, t_end, dt, method, rtol, atol, csv, set, json }) => {
             simulate(&mut session, &file, SimulateArgs { t_end, dt, method, rtol, atol, csv, set, json })
         }
@@ -185,11 +212,11 @@ fn run(session: &mut Session, path: &Path, sets: &[String], as_json: bool) -> Re
                 Err(e) => json_error = Some(Diagnostic::error_unlocated(e.to_string())),
             }
         } else {
-            print!("{}", text::render(&report));
+            emit(&text::render(&report));
         }
     });
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"outputs": outputs})).unwrap_or_default());
+        emitln(&serde_json::to_string_pretty(&serde_json::json!({"outputs": outputs})).unwrap_or_default());
     }
     result?;
     match json_error {
@@ -200,8 +227,32 @@ fn run(session: &mut Session, path: &Path, sets: &[String], as_json: bool) -> Re
 
 fn print_json(report: &Report) -> Result<(), Diagnostics> {
     let v = json::render(report).map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(e.to_string())))?;
-    println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    emitln(&serde_json::to_string_pretty(&v).unwrap_or_default());
     Ok(())
+}
+
+/// `mech equilibria` and `mech modes`: the default search of the model, ignoring the file's commands.
+fn analysis(
+    session: &mut Session,
+    path: &Path,
+    sets: &[String],
+    as_json: bool,
+    modes: bool,
+) -> Result<(), Diagnostics> {
+    load_model(session, path)?;
+    apply_sets(session, sets)?;
+    let settings = mech::session::analysis::SearchSettings::default();
+    let report = if modes {
+        Report::Modes(session.modes_report(&settings, None, None)?)
+    } else {
+        Report::Equilibria(session.equilibria_report(&settings, None)?)
+    };
+    if as_json {
+        print_json(&report)
+    } else {
+        print!("{}", text::render(&report));
+        Ok(())
+    }
 }
 
 struct SimulateArgs {
@@ -250,10 +301,24 @@ fn simulate(session: &mut Session, path: &Path, args: SimulateArgs) -> Result<()
     if args.json {
         print_json(&report)?;
     } else {
-        print!("{}", text::render(&report));
+        emit(&text::render(&report));
     }
     match report.failure() {
         Some(message) => Err(usage(format!("{message} (the trajectory up to that point is kept)"))),
         None => Ok(()),
     }
+}
+
+/// Writes to stdout; a closed pipe (`mech run … | head`) ends the program
+/// quietly instead of panicking.
+fn emit(text: &str) {
+    let mut out = std::io::stdout().lock();
+    if out.write_all(text.as_bytes()).and_then(|()| out.flush()).is_err() {
+        std::process::exit(0);
+    }
+}
+
+fn emitln(text: &str) {
+    emit(text);
+    emit("\n");
 }

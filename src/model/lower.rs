@@ -15,7 +15,7 @@ use super::ty::{Ty, Value, common_length, dot};
 pub const RESERVED: &[&str] = &["t", "pi", "L", "T", "V"];
 
 /// Functions built into the language besides the table in `symbolic::func`.
-const BUILTINS: &[&str] = &["sqrt", "dot", "cross"];
+pub const BUILTINS: &[&str] = &["sqrt", "dot", "cross"];
 
 /// What a name stands for.
 #[derive(Clone, Debug)]
@@ -77,6 +77,11 @@ impl Scope {
     /// The binding of a name.
     pub fn get(&self, name: &str) -> Option<&Binding> {
         self.bindings.get(name).map(|(b, _)| b)
+    }
+
+    /// Where a name was defined.
+    pub fn span(&self, name: &str) -> Option<Span> {
+        self.bindings.get(name).map(|(_, s)| *s)
     }
 
     /// Every defined name.

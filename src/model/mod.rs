@@ -24,7 +24,7 @@ use crate::syntax::span::Span;
 
 pub use bodies::RigidBody;
 pub use error::ModelError;
-pub use lower::{Binding, Lowerer, Scope};
+pub use lower::{BUILTINS, Binding, Lowerer, Scope};
 pub use ty::Value;
 
 /// Loads the text behind a `use` path that is not in the embedded stdlib.
@@ -252,6 +252,11 @@ impl Model {
     /// Makes a name known in this model's scope (multipliers, momenta).
     pub fn bind_known(&mut self, name: &str, value: Value, span: Span) {
         self.scope.set_known(name, value, span);
+    }
+
+    /// Where a name in scope was defined.
+    pub fn binding_span(&self, name: &str) -> Option<Span> {
+        self.scope.span(name)
     }
 
     /// Every name in scope (for completion).
@@ -639,7 +644,11 @@ impl Builder {
             }
             None => {
                 if kinetic.is_empty() && potential.is_empty() {
-                    if n > 0 {
+                    // An energy statement that failed to lower has been reported already.
+                    let attempted = items.iter().any(|i| {
+                        matches!(i.kind, ItemKind::Energy { .. } | ItemKind::Particle { .. } | ItemKind::Body { .. })
+                    });
+                    if n > 0 && !attempted {
                         report(ModelError::NoLagrangian { span: first_span });
                     }
                     return None;

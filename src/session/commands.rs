@@ -13,12 +13,21 @@ use super::report::{ConservedReport, ConstraintReport, EomReport, EomRow, Moment
 
 /// Runs one command.
 pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnostic> {
-    let not_yet = |what: &str| Err(Diagnostic::error(cmd.span, format!("`{what}` is not supported yet")));
+    if let (None, Some(reason)) = (session.system(), session.incomplete()) {
+        return Err(incomplete_model(cmd, reason));
+    }
     match &cmd.kind {
         CommandKind::Set(assigns) => return set(session, assigns, cmd),
         CommandKind::Print(e) => return print(session, e),
         CommandKind::Simulate(s) => return session.simulate_command(s, cmd),
         CommandKind::Export { file, exprs } => return session.export(file, exprs),
+        CommandKind::Hamiltonian => return session.hamiltonian_command(cmd.span),
+        CommandKind::Equilibria { ranges, momenta } => return session.equilibria_command(ranges, momenta, cmd),
+        CommandKind::Modes(number) => return session.modes_command(number, cmd),
+        CommandKind::Plot { kind, to } => return session.plot_command(kind, to, cmd),
+        CommandKind::Animate { file, fps, duration } => {
+            return session.animate_command(file, fps.as_ref(), duration.as_ref(), cmd);
+        }
         _ => {}
     }
     let params = session.parameter_values();
@@ -34,15 +43,30 @@ pub fn execute(session: &mut Session, cmd: &Command) -> Result<Report, Diagnosti
         }
         CommandKind::Momenta => Ok(Report::Momenta(momenta(system))),
         CommandKind::Conserved => Ok(Report::Conserved(conserved(system))),
-        CommandKind::Hamiltonian => not_yet("hamiltonian"),
-        CommandKind::Equilibria { .. } => not_yet("equilibria"),
-        CommandKind::Modes(_) => not_yet("modes"),
-        CommandKind::Plot { .. } => not_yet("plot"),
-        CommandKind::Animate { .. } => not_yet("animate"),
-        CommandKind::Set(_) | CommandKind::Print(_) | CommandKind::Simulate(_) | CommandKind::Export { .. } => {
+        CommandKind::Set(_)
+        | CommandKind::Print(_)
+        | CommandKind::Simulate(_)
+        | CommandKind::Export { .. }
+        | CommandKind::Hamiltonian
+        | CommandKind::Equilibria { .. }
+        | CommandKind::Modes(_)
+        | CommandKind::Plot { .. }
+        | CommandKind::Animate { .. } => {
             Err(Diagnostic::error(cmd.span, "internal error: command dispatched twice (a bug in mech)"))
         }
     }
+}
+
+/// The error for a command given while the model typed so far is not
+/// complete: what is missing, and the hints of the model stage.
+fn incomplete_model(cmd: &Command, reason: &crate::syntax::diagnostic::Diagnostics) -> Diagnostic {
+    let first = reason.0.first();
+    let what = first.map_or("it is not finished", |d| d.message.as_str());
+    let mut d = Diagnostic::error(cmd.span, format!("the model is not complete yet: {what}"));
+    for hint in first.map(|d| d.hints.clone()).unwrap_or_default() {
+        d = d.with_hint(hint);
+    }
+    d
 }
 
 /// Simplified text of an expression.
@@ -128,7 +152,7 @@ fn solved_accelerations(system: &mut System) -> Option<Vec<ExprId>> {
             let p = ar.mul2(m[0], m[3]);
             let q = ar.mul2(m[1], m[2]);
             let det = ar.sub(p, q);
-            let det = ar.simplify(det);
+            let det = ar.expand(det);
             let det = ar.factor_terms(det);
             let a1 = ar.mul2(f[0], m[3]);
             let b1 = ar.mul2(m[1], f[1]);
@@ -136,8 +160,8 @@ fn solved_accelerations(system: &mut System) -> Option<Vec<ExprId>> {
             let a2 = ar.mul2(m[0], f[1]);
             let b2 = ar.mul2(m[2], f[0]);
             let n2 = ar.sub(a2, b2);
-            let n1 = ar.simplify(n1);
-            let n2 = ar.simplify(n2);
+            let n1 = ar.expand(n1);
+            let n2 = ar.expand(n2);
             let (n1, n2) = (ar.factor_terms(n1), ar.factor_terms(n2));
             return Some(vec![ar.div(n1, det), ar.div(n2, det)]);
         }
@@ -228,12 +252,14 @@ fn print(session: &mut Session, e: &crate::syntax::ast::Expr) -> Result<Report, 
     };
     // Without the constraint forces the accelerations of a constrained model are unknown.
     let state = if constrained && dynamics.is_none() { None } else { state };
+    let momenta = session.hamiltonian.as_ref().map_or_else(Vec::new, |h| h.momenta.clone());
     let system = session.system_mut().ok_or_else(|| Diagnostic::error(e.span, "no model is loaded"))?;
     let value = system.model.lower_expression(e).map_err(|err| err.to_diagnostic())?;
     let comps = value.components();
     let exprs: Vec<String> = comps.iter().map(|&c| text(&mut system.model.arena, c)).collect();
     let values = state.map(|(q, v)| {
-        let point = StatePoint::new(system, &params, &q, &v, dynamics.as_ref());
+        let mut point = StatePoint::new(system, &params, &q, &v, dynamics.as_ref());
+        point.add_momenta(system, &momenta);
         comps.iter().map(|&c| point.value(system, c)).collect::<Vec<f64>>()
     });
     let value = values.filter(|vs| vs.iter().all(|x| x.is_finite()));
@@ -282,6 +308,14 @@ impl StatePoint {
             values.insert(c.acceleration, acc.as_ref().map_or(f64::NAN, |a| a[i]));
         }
         StatePoint { values }
+    }
+
+    /// Gives the momentum symbols `p_q` their values p = ∂L/∂q' at this state.
+    fn add_momenta(&mut self, system: &System, momenta: &[SymbolId]) {
+        for (&p, &expr) in momenta.iter().zip(&system.momenta) {
+            let v = self.value(system, expr);
+            self.values.insert(p, v);
+        }
     }
 
     fn value(&self, system: &System, e: ExprId) -> f64 {

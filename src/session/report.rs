@@ -116,12 +116,116 @@ pub struct SimReport {
     pub timing: Timing,
     /// Why the run stopped early, if it did.
     pub stop: Option<String>,
+    /// Integrated in phase space (q, p): the state holds momenta.
+    pub canonical: bool,
     /// The multipliers at the final state, by name (constrained systems).
     pub multipliers: Vec<(String, f64)>,
     /// The largest constraint residuals over the samples, (|g|, |ġ or c|).
     pub constraint_residual: Option<(f64, f64)>,
     /// What was changed to make the run possible (an initial state moved onto the constraints).
     pub warnings: Vec<String>,
+}
+
+/// One pair of Hamilton's equations.
+#[derive(Clone, Debug)]
+pub struct CanonicalRow {
+    /// The coordinate q_a.
+    pub coord: String,
+    /// Its momentum `p_<coord>`.
+    pub momentum: String,
+    /// q_a' = ∂H/∂p_a in mech syntax (exact form only; the structured form
+    /// solves M q' = p − b).
+    pub coordinate_rate: Option<String>,
+    /// p_a' in mech syntax: over (q, p, t) in the exact form, over (q, q', t)
+    /// at q' = M⁻¹(p − b) in the structured form.
+    pub momentum_rate: String,
+}
+
+/// The `hamiltonian` report.
+#[derive(Clone, Debug)]
+pub struct HamiltonianReport {
+    /// Coordinate names.
+    pub coordinates: Vec<String>,
+    /// Momentum names `p_<coord>`.
+    pub momenta: Vec<String>,
+    /// H(q, p, t) in mech syntax, in the exact form.
+    pub hamiltonian: Option<String>,
+    /// H in LaTeX, in the exact form.
+    pub latex: Option<String>,
+    /// M(q, t) of the velocity map p = M q' + b.
+    pub mass_matrix: Vec<Vec<String>>,
+    /// b(q, t) of the velocity map.
+    pub offset: Vec<String>,
+    /// V_eff(q, t) = −L at q' = 0.
+    pub effective_potential: String,
+    /// The blocks of coupled coordinates.
+    pub blocks: Vec<Vec<String>>,
+    /// The size limit of a block inverted symbolically.
+    pub max_exact_block: usize,
+    /// Hamilton's equations, one pair per coordinate.
+    pub equations: Vec<CanonicalRow>,
+    /// H = T(p) + V(q, t).
+    pub separable: bool,
+    /// Störmer–Verlet applies to `simulate … canonical`.
+    pub verlet: bool,
+    /// H is conserved.
+    pub energy_conserved: bool,
+}
+
+/// One equilibrium (or steady motion) in an `equilibria` report.
+#[derive(Clone, Debug)]
+pub struct EquilibriumRow {
+    /// The configuration (searched coordinates), stability, eigenvalues and frequencies.
+    pub point: crate::analysis::Equilibrium,
+    /// The cyclic velocities of a steady motion, in the order of
+    /// [`EquilibriaReport::cyclic`] (empty without cyclic coordinates).
+    pub velocities: Vec<f64>,
+}
+
+/// A family (continuum) of equilibria in an `equilibria` report.
+#[derive(Clone, Debug)]
+pub struct FamilyRow {
+    /// The family: a representative point, its free coordinates and tangent directions.
+    pub branch: crate::analysis::ContinuumBranch,
+    /// The cyclic velocities at the representative (empty without cyclic coordinates).
+    pub velocities: Vec<f64>,
+}
+
+/// The `equilibria` report: equilibria, or steady motions when the model
+/// has cyclic coordinates (their momenta held fixed).
+#[derive(Clone, Debug)]
+pub struct EquilibriaReport {
+    /// The coordinates searched (the non-cyclic ones), in order.
+    pub coordinates: Vec<String>,
+    /// The cyclic coordinates reduced away (empty for plain equilibria).
+    pub cyclic: Vec<String>,
+    /// The momentum held for each cyclic coordinate.
+    pub momenta: Vec<f64>,
+    /// Isolated equilibria, numbered from 1 in this order (stable first).
+    pub points: Vec<EquilibriumRow>,
+    /// Families of equilibria, numbered after the points.
+    pub families: Vec<FamilyRow>,
+    /// Configurations with F = 0 where the mass matrix is singular (coordinate singularities).
+    pub singular: Vec<Vec<f64>>,
+}
+
+/// The `modes` report: normal modes about one equilibrium or steady motion.
+#[derive(Clone, Debug)]
+pub struct ModesReport {
+    /// The equilibrium's number in the `equilibria` list (1-based).
+    pub number: usize,
+    /// Whether the equilibrium is the representative of a family.
+    pub on_family: bool,
+    /// The coordinates of the (reduced) system, in order.
+    pub coordinates: Vec<String>,
+    /// The cyclic coordinates reduced away (empty for plain equilibria).
+    pub cyclic: Vec<String>,
+    /// The momentum held for each cyclic coordinate.
+    pub momenta: Vec<f64>,
+    /// The cyclic velocities of the steady motion.
+    pub velocities: Vec<f64>,
+    /// The modes, with the equilibrium configuration.
+    pub modes: crate::analysis::NormalModes,
 }
 
 /// What a command produced.
@@ -138,6 +242,8 @@ pub enum Report {
     },
     /// `momenta`.
     Momenta(Vec<MomentumRow>),
+    /// `hamiltonian`.
+    Hamiltonian(HamiltonianReport),
     /// `conserved`.
     Conserved(ConservedReport),
     /// `print expr`.
@@ -153,6 +259,10 @@ pub enum Report {
     Defined(String),
     /// `simulate`.
     Simulation(SimReport),
+    /// `equilibria`.
+    Equilibria(EquilibriaReport),
+    /// `modes`.
+    Modes(ModesReport),
     /// A file was written (`export`, `plot`).
     Wrote {
         /// Path.

@@ -491,5 +491,5 @@ pub fn simulate(
         }
     };
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
-    Ok(Simulation { outcome, energy, method, multipliers })
+    Ok(Simulation { outcome, energy, method, variables: super::run::StateVariables::Velocities, multipliers })
 }

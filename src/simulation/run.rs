@@ -27,8 +27,20 @@ pub struct Simulation {
     pub energy: Option<EnergyStats>,
     /// The method used.
     pub method: Method,
+    /// What the second half of each state holds.
+    pub variables: StateVariables,
     /// The constraint multipliers at every sample (constrained systems only).
     pub multipliers: Option<super::constrained::MultiplierTrack>,
+}
+
+/// The second half of a state: velocities (a Lagrangian run, y = (q, q'))
+/// or momenta (a canonical run, y = (q, p)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StateVariables {
+    /// y = (q, q').
+    Velocities,
+    /// y = (q, p).
+    Momenta,
 }
 
 /// Integrates `system` from `y0 = (q, q')`.
@@ -45,7 +57,7 @@ pub fn simulate(
     let mut rhs = MechanicalRhs::new(system);
     let outcome = ode::integrate(&mut rhs, method, y0, options, monitor)?;
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
-    Ok(Simulation { outcome, energy, method, multipliers: None })
+    Ok(Simulation { outcome, energy, method, variables: StateVariables::Velocities, multipliers: None })
 }
 
 pub(super) fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStats> {

@@ -397,3 +397,25 @@ mod fuzz {
         }
     }
 }
+
+#[test]
+fn commands_that_cannot_honour_constraints_yet_refuse_them_with_located_errors() {
+    let cases: &[(&str, &str)] = &[
+        ("simulate 1 dt 0.1 canonical\n", "`canonical`"),
+        ("hamiltonian\n", "the Hamiltonian"),
+        ("equilibria\n", "`equilibria`"),
+        ("modes\n", "`modes`"),
+    ];
+    for &(command, words) in cases {
+        let src = format!("{CARTESIAN}{command}");
+        let (diagnostics, text) = errors(&src);
+        assert!(diagnostics.has_errors(), "no error for {command:?}");
+        assert!(text.contains("bad.mech:7:1"), "for {command:?} expected the command's location in:\n{text}");
+        assert!(
+            text.contains(&format!("constraints are not supported with {words}")),
+            "for {command:?} expected `{words}` in:\n{text}"
+        );
+        assert!(text.contains("the constraint `rod`"), "for {command:?} expected the constraint labelled in:\n{text}");
+        assert!(text.contains("hint:"), "for {command:?} expected a hint in:\n{text}");
+    }
+}

@@ -2,11 +2,16 @@
 //! machine). Each module tests one boundary; `support` is the single place
 //! the library's API is called from.
 
+mod analysis;
 mod bodies;
 mod cli;
 mod constraints;
 mod derive;
 mod diagnostics;
+mod docs;
+mod hamiltonian;
+mod plot;
+mod repl;
 mod robustness;
 mod support;
 mod tidy;
