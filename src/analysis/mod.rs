@@ -13,7 +13,9 @@
 //!   frequencies);
 //! - [`normal_modes`]: → [`NormalModes`] (frequencies and shapes);
 //! - [`reduce`]: Routh reduction by the cyclic coordinates, whose equilibria
-//!   are the model's steady motions ([`Reduction`]).
+//!   are the model's steady motions ([`Reduction`]);
+//! - [`constrained`]: the same questions on a constraint manifold, by
+//!   projection onto its tangent space, over plain matrices.
 //!
 //! [`CompiledMechanics`] is the trait's implementation for a derived model:
 //! the kernels JIT-compiled from its symbolic M, F and forcing Jacobians.
@@ -21,6 +23,7 @@
 //! Errors are [`AnalysisError`]; nothing here panics on user input.
 
 pub mod compiled;
+pub mod constrained;
 pub mod equilibria;
 pub mod modes;
 pub mod stability;

@@ -1,12 +1,14 @@
 //! The derivation stage: Euler–Lagrange equations in the form
 //! M(q, t) q'' = F(q, q', t), never inverting M; momenta, the energy
-//! function, and which quantities are conserved.
+//! function, and which quantities are conserved; constraints become rows of
+//! G q'' = γ with one multiplier each ([`constraints`]).
 //!
 //! Entry point: [`System::derive`]. Identities (autonomy, cyclic
 //! coordinates, singular M) are decided by random evaluation, not by the
 //! simplifier.
 
 pub mod conservation;
+pub mod constraints;
 pub mod error;
 pub mod euler_lagrange;
 pub mod hamiltonian;
@@ -14,6 +16,7 @@ pub mod hamiltonian;
 use crate::model::Model;
 use crate::symbolic::ExprId;
 
+pub use constraints::{ConstraintKind, ConstraintRow};
 pub use error::DeriveError;
 pub use hamiltonian::Hamiltonian;
 
@@ -36,6 +39,9 @@ pub struct System {
     pub energy_conserved: bool,
     /// Per coordinate: ∂L/∂q_a ≡ 0 with no force on it, so p_a is conserved.
     pub cyclic: Vec<bool>,
+    /// Constraint rows G q'' = γ, one per constraint (empty when unconstrained).
+    /// With them the equations are M q'' = F + Gᵀλ.
+    pub constraints: Vec<ConstraintRow>,
 }
 
 impl System {
@@ -47,6 +53,11 @@ impl System {
     /// Number of coordinates.
     pub fn n_coords(&self) -> usize {
         self.model.coords.len()
+    }
+
+    /// Number of constraints (and multipliers).
+    pub fn n_constraints(&self) -> usize {
+        self.constraints.len()
     }
 
     /// Entry M_ab.

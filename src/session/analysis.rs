@@ -166,6 +166,7 @@ impl Session {
         number: Option<(usize, Span)>,
         span: Option<Span>,
     ) -> Result<ModesReport, Diagnostic> {
+        self.require_autonomous(span, "modes")?;
         let report = self.equilibria_report(settings, span)?;
         let (index, q, on_family) = choose_equilibrium(&report, number, span)?;
         let velocities = if on_family {
@@ -190,8 +191,15 @@ impl Session {
         })
     }
 
-    /// Fails, saying so plainly, when the model depends on time explicitly.
+    /// Fails, saying so plainly, when the model has constraints (not yet
+    /// handled by the search) or depends on time explicitly.
     fn require_autonomous(&mut self, span: Option<Span>, command: &str) -> Result<(), Diagnostic> {
+        self.refuse_constraints(
+            span,
+            &format!("`{command}`"),
+            "the search does not yet restrict itself to the constraint manifold; \
+             `simulate T` integrates the constrained motion, or eliminate the constraint with coordinates that satisfy it",
+        )?;
         let system = self.system.as_mut().ok_or_else(|| {
             located(span, "no model is loaded").with_hint("declare coordinates and a Lagrangian first, or `:load FILE`")
         })?;

@@ -15,7 +15,7 @@ use crate::syntax::span::Span;
 
 use super::Session;
 use super::report::{CanonicalRow, HamiltonianReport, Report};
-use super::simulate::{Progress, RunSettings, method_of, sim_report};
+use super::simulate::{CANONICAL_HINT, Progress, RunSettings, method_of, sim_report};
 
 impl Session {
     /// The Hamiltonian of the loaded model, derived on first use (which
@@ -23,6 +23,7 @@ impl Session {
     /// command that needs it, for the error label.
     pub fn hamiltonian(&mut self, span: Option<Span>) -> Result<&Hamiltonian, Diagnostic> {
         if self.hamiltonian.is_none() {
+            self.refuse_constraints(span, "the Hamiltonian (`hamiltonian`, `canonical`)", CANONICAL_HINT)?;
             let system = self.system.as_mut().ok_or_else(|| no_model(span))?;
             let start = Instant::now();
             let h = Hamiltonian::derive(system).map_err(|e| {
@@ -158,6 +159,7 @@ impl Session {
             Some(s) => Diagnostic::error(s, msg),
             None => Diagnostic::error_unlocated(msg),
         };
+        self.refuse_constraints(span, "`canonical`", CANONICAL_HINT)?;
         let (q, v) = self.initial_state().ok_or_else(|| no_model(span))?;
         let mut options = Options::new(0.0, settings.t_end).with_tolerances(settings.rtol, settings.atol);
         if let Some(dt) = settings.dt {

@@ -1,17 +1,27 @@
 //! `simulate` and `export`: compile on first use, integrate from the
-//! initial state, keep the trajectory (also when the run fails), write CSV.
+//! initial state (moved onto the constraints first, with a warning, when the
+//! model has them), keep the trajectory (also when the run fails), write CSV
+//! (state, multipliers, requested expressions).
 
 use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
+use crate::derive::System;
 use crate::numeric::ode::{Method, Options, StopReason};
-use crate::simulation::{CanonicalRhs, CompiledSystem, MechanicalRhs, Simulation, StateVariables, simulate};
+use crate::simulation::constrained::ProjectionError;
+use crate::simulation::{
+    CanonicalRhs, CompiledSystem, ConstrainedRhs, MechanicalRhs, Simulation, StateVariables, simulate,
+};
 use crate::symbolic::SymbolId;
 use crate::syntax::ast::{self, Command, Expr};
 use crate::syntax::diagnostic::Diagnostic;
 
 use super::Session;
 use super::report::{Report, SimReport, Timing};
+
+/// The hint for `simulate … canonical` and `hamiltonian` on a constrained model.
+pub(crate) const CANONICAL_HINT: &str =
+    "`simulate T` without `canonical` integrates the constrained equations and reports the multipliers";
 
 /// Integration settings of one run, as given or defaulted.
 #[derive(Clone, Debug)]
@@ -80,9 +90,10 @@ impl Session {
             Some(s) => Diagnostic::error(s, msg),
             None => Diagnostic::error_unlocated(msg),
         };
-        let (q, v) = self.initial_state().ok_or_else(|| located("no model is loaded".into()))?;
-        let mut y0 = q;
-        y0.extend(v);
+        if self.system.is_none() {
+            return Err(located("no model is loaded".into()));
+        }
+        let (y0, warnings) = self.consistent_initial_state()?;
         let mut options = Options::new(0.0, settings.t_end).with_tolerances(settings.rtol, settings.atol);
         if let Some(dt) = settings.dt {
             options = options.with_dt(dt);
@@ -102,7 +113,8 @@ impl Session {
         progress.finish();
         timing.integrate = start.elapsed().as_secs_f64();
         self.timing.integrate = timing.integrate;
-        let report = sim_report(&|i| compiled.state_name(i), &sim, &y0, settings, timing, false);
+        let mut report = sim_report(&|i| compiled.state_name(i), &sim, &y0, settings, timing, false);
+        report.warnings = warnings;
         self.last_run = Some(sim);
         Ok(Report::Simulation(report))
     }
@@ -129,10 +141,20 @@ impl Session {
         let rtol = positive(&s.rtol, "`rtol`", Some(1e-9))?.unwrap_or(1e-9);
         let atol = positive(&s.atol, "`atol`", Some(1e-9))?.unwrap_or(1e-9);
         if s.canonical {
+            self.refuse_constraints(Some(cmd.span), "`canonical`", CANONICAL_HINT)?;
             let method = self.canonical_method(s, dt, cmd.span)?;
             return self.run_canonical(&RunSettings { t_end, dt, method, rtol, atol }, Some(cmd.span));
         }
         let method = s.method.map_or(Method::Dop853, |(m, _)| method_of(m));
+        let constrained = self.system.as_ref().is_some_and(|s| !s.constraints.is_empty());
+        if method == Method::Verlet && constrained {
+            let span = s.method.map_or(cmd.span, |(_, sp)| sp);
+            return Err(Diagnostic::error(
+                span,
+                "`verlet` cannot integrate constraints (the constraint forces depend on the velocities)",
+            )
+            .with_hint("use `method gauss4` for a symplectic method, or the default `dop853`"));
+        }
         if method == Method::Verlet && !self.mass_matrix_is_constant() {
             let span = s.method.map_or(cmd.span, |(_, sp)| sp);
             return Err(Diagnostic::error(
@@ -175,9 +197,74 @@ impl Session {
         Ok(Report::Wrote { path: file.value.clone(), what: format!("{} samples", sim.outcome.trajectory.len()) })
     }
 
+    /// The initial state (q, q') with `set` overrides applied and, when the
+    /// model has constraints, moved onto them; with a warning for each move.
+    pub fn consistent_initial_state(&mut self) -> Result<(Vec<f64>, Vec<String>), Diagnostic> {
+        let (q, v) = self.initial_state().ok_or_else(|| Diagnostic::error_unlocated("no model is loaded"))?;
+        let mut y0 = q;
+        y0.extend(v);
+        if self.system.as_ref().is_none_or(|s| s.constraints.is_empty()) {
+            return Ok((y0, Vec::new()));
+        }
+        self.compiled()?;
+        let (Some(compiled), Some(system)) = (self.compiled.as_ref(), self.system.as_ref()) else {
+            return Err(Diagnostic::error_unlocated("no model is loaded"));
+        };
+        let Some(mut rhs) = ConstrainedRhs::new(compiled) else { return Ok((y0, Vec::new())) };
+        let projection = rhs.consistent_initial_state(0.0, &y0).map_err(|e| projection_error(system, &e))?;
+        let mut warnings = Vec::new();
+        if !projection.changes.is_empty() {
+            let moved: Vec<String> = projection
+                .changes
+                .iter()
+                .map(|&(i, old, new)| {
+                    format!("{} {} → {}", compiled.state_name(i), super::output::text::number(old), precise(new))
+                })
+                .collect();
+            warnings.push(format!(
+                "the initial state did not satisfy the constraints and was moved onto them: {}",
+                moved.join(", ")
+            ));
+        }
+        Ok((projection.state, warnings))
+    }
+
+    /// q'' and λ at a state of a constrained model (`None` when the model has
+    /// no constraints or they are singular there).
+    pub(crate) fn constrained_dynamics(&mut self, y: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+        if self.system.as_ref().is_none_or(|s| s.constraints.is_empty()) {
+            return None;
+        }
+        let compiled = self.compiled().ok()?;
+        let mut rhs = ConstrainedRhs::new(compiled)?;
+        let m = compiled.constraints.as_ref().map_or(0, |c| c.len());
+        let (mut acc, mut lambda) = (vec![0.0; compiled.n], vec![0.0; m]);
+        rhs.solve(0.0, y, &mut acc, &mut lambda).ok()?;
+        Some((acc, lambda))
+    }
+
+    /// Fails with a located error when the model has constraints and `what`
+    /// (a command or option) cannot honour them yet: `span` is the command,
+    /// and the first constraint is labelled.
+    pub(crate) fn refuse_constraints(
+        &self,
+        span: Option<crate::syntax::span::Span>,
+        what: &str,
+        hint: &str,
+    ) -> Result<(), Diagnostic> {
+        let Some(first) = self.system.as_ref().and_then(|s| s.constraints.first()) else { return Ok(()) };
+        let message = format!("constraints are not supported with {what} yet");
+        let d = match span {
+            Some(s) => Diagnostic::error(s, message).with_label(first.span, format!("the constraint `{}`", first.name)),
+            None => Diagnostic::error(first.span, message),
+        };
+        Err(d.with_hint(hint))
+    }
+
     /// The trajectory as CSV: `t`, every `q`, every `q'` (every `p_q` for a
-    /// canonical run), then `exprs`. Expressions may use q, q', q'' and,
-    /// once the Hamiltonian is derived, the momenta `p_q`, whichever
+    /// canonical run), every multiplier (constrained runs), then `exprs`.
+    /// Expressions may use q, q', q'', the multipliers of a constrained run
+    /// and, once the Hamiltonian is derived, the momenta `p_q`, whichever
     /// variables the run integrated.
     pub fn trajectory_csv(&mut self, sim: &Simulation, exprs: &[Expr]) -> Result<String, Diagnostic> {
         let mut columns = Vec::with_capacity(exprs.len());
@@ -202,6 +289,10 @@ impl Session {
         let mut header: Vec<String> = vec!["t".into()];
         header
             .extend((0..2 * n).map(|i| canonical.as_ref().map_or_else(|| compiled.state_name(i), |c| c.state_name(i))));
+        let multipliers = sim.multipliers.as_ref();
+        if let Some(track) = multipliers {
+            header.extend(track.names.iter().cloned());
+        }
         for (_, e) in &columns {
             header.push(source_text(&self.sources, e).replace(',', ";"));
         }
@@ -210,12 +301,17 @@ impl Session {
         let mut out = header.join(",") + "\n";
         let mut rhs = MechanicalRhs::new(&compiled);
         let mut canonical_rhs = canonical.as_ref().map(CanonicalRhs::new);
+        let mut constrained = if canonical.is_none() { ConstrainedRhs::new(&compiled) } else { None };
         let mut acc = vec![0.0; n];
+        let mut lambda = vec![0.0; system.constraints.len()];
         let mut lagrangian = vec![0.0; 2 * n];
         let mut p = vec![f64::NAN; n];
-        for (t, y) in sim.outcome.trajectory.iter() {
+        for (i, (t, y)) in sim.outcome.trajectory.iter().enumerate() {
             let mut row: Vec<String> = vec![format!("{t}")];
             row.extend(y.iter().map(|x| format!("{x}")));
+            if let Some(track) = multipliers {
+                row.extend(track.at(i).iter().map(|x| format!("{x}")));
+            }
             if !columns.is_empty() {
                 lagrangian[..n].copy_from_slice(&y[..n]);
                 let have_velocities = match canonical_rhs.as_mut() {
@@ -228,10 +324,17 @@ impl Session {
                         true
                     }
                 };
-                let have_acc = have_velocities && rhs.accelerations(t, &lagrangian, &mut acc).is_ok();
+                let have_acc = have_velocities
+                    && match constrained.as_mut() {
+                        Some(c) => c.solve(t, &lagrangian, &mut acc, &mut lambda).is_ok(),
+                        None => rhs.accelerations(t, &lagrangian, &mut acc).is_ok(),
+                    };
                 let value_of = |s: SymbolId, p: &[f64]| {
                     if s == model.time {
                         return t;
+                    }
+                    if let Some(k) = system.constraints.iter().position(|c| c.multiplier == s) {
+                        return if have_acc { lambda[k] } else { f64::NAN };
                     }
                     if let Some(i) = model.params.iter().position(|q| q.symbol == s) {
                         return compiled.params[i];
@@ -276,6 +379,38 @@ impl Session {
     }
 }
 
+/// A located error for an initial state that cannot be put on the constraints.
+fn projection_error(system: &System, e: &ProjectionError) -> Diagnostic {
+    let span = system.constraints.get(e.constraint()).map(|c| c.span);
+    let message = match e {
+        ProjectionError::Unsatisfiable { name, residual, .. } => {
+            format!("the constraint `{name}` cannot hold near the initial state (it is still off by {residual:.3e})")
+        }
+        ProjectionError::Singular { name, .. } => format!(
+            "the constraint `{name}` is singular at the initial state: its gradient vanishes or repeats another constraint's"
+        ),
+    };
+    let d = match span {
+        Some(s) => Diagnostic::error(s, message),
+        None => Diagnostic::error_unlocated(message),
+    };
+    d.with_hint(match e {
+        ProjectionError::Unsatisfiable { .. } => {
+            "give `init` values that satisfy the constraint (they are where the search for a consistent state starts)"
+        }
+        ProjectionError::Singular { .. } => {
+            "start from a regular point: give `init` values where the constraints are independent"
+        }
+    })
+}
+
+/// A value with enough digits to be reused in `init`.
+fn precise(x: f64) -> String {
+    let s = format!("{x:.10}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_string() } else { s.to_string() }
+}
+
 /// The source text of an expression (for labels and headers).
 pub(crate) fn source_text(sources: &crate::syntax::source::Sources, e: &Expr) -> String {
     sources.get(e.span.source).text.get(e.span.range()).unwrap_or("expr").trim().to_string()
@@ -307,6 +442,14 @@ pub(crate) fn sim_report(
         energy: sim.energy.clone(),
         timing,
         stop,
+        multipliers: sim
+            .multipliers
+            .as_ref()
+            .filter(|m| !traj.is_empty() && m.values.len() == traj.len() * m.names.len())
+            .map(|m| m.names.iter().cloned().zip(m.at(traj.len() - 1).iter().copied()).collect())
+            .unwrap_or_default(),
+        constraint_residual: sim.multipliers.as_ref().map(|m| (m.max_position_residual, m.max_velocity_residual)),
+        warnings: Vec::new(),
         canonical,
     }
 }

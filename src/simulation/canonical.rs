@@ -361,7 +361,7 @@ pub fn simulate_canonical(
         ode::integrate(&mut rhs, method, y0, options, monitor)?
     };
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
-    Ok(Simulation { outcome, energy, method, variables: StateVariables::Momenta })
+    Ok(Simulation { outcome, energy, method, variables: StateVariables::Momenta, multipliers: None })
 }
 
 fn energy_stats(system: &CompiledHamiltonian, outcome: &Outcome) -> Option<EnergyStats> {

@@ -27,6 +27,8 @@ pub struct CompiledSystem {
     pub params: Vec<f64>,
     /// Whether h is conserved.
     pub energy_conserved: bool,
+    /// The constraint kernels, when the system has constraints.
+    pub constraints: Option<super::constrained::CompiledConstraints>,
     /// The expressions compiled, in the arena of the system given to
     /// [`CompiledSystem::compile`] (equal in value to the derived ones; the
     /// kernels compute exactly what `symbolic::eval` computes for these).
@@ -74,6 +76,7 @@ impl CompiledSystem {
             KernelSpec { name: "energy", vars: &vars, params: &param_symbols, outputs: &energy },
         ];
         let compiled = jit::compile(&system.model.arena, &specs)?;
+        let constraints = super::constrained::CompiledConstraints::compile(system)?;
         Ok(CompiledSystem {
             n,
             coord_names: system.model.coords.iter().map(|c| c.name.clone()).collect(),
@@ -82,6 +85,7 @@ impl CompiledSystem {
             params,
             energy_conserved: system.energy_conserved,
             exprs: CompiledExprs { vars, params: param_symbols, mass, forcing, energy: system.energy },
+            constraints,
         })
     }
 

@@ -1,5 +1,6 @@
 //! A whole simulation: integrate from the initial state and track the
-//! energy function when it is conserved.
+//! energy function when it is conserved (constrained systems go through
+//! `constrained`).
 
 use crate::numeric::ode::{self, Method, Monitor, Options, Outcome, SetupError};
 
@@ -28,6 +29,8 @@ pub struct Simulation {
     pub method: Method,
     /// What the second half of each state holds.
     pub variables: StateVariables,
+    /// The constraint multipliers at every sample (constrained systems only).
+    pub multipliers: Option<super::constrained::MultiplierTrack>,
 }
 
 /// The second half of a state: velocities (a Lagrangian run, y = (q, q'))
@@ -48,15 +51,18 @@ pub fn simulate(
     options: &Options,
     monitor: &mut dyn Monitor,
 ) -> Result<Simulation, SetupError> {
+    if let Some(rhs) = super::constrained::ConstrainedRhs::new(system) {
+        return super::constrained::simulate(rhs, y0, method, options, monitor);
+    }
     let mut rhs = MechanicalRhs::new(system);
     let outcome = ode::integrate(&mut rhs, method, y0, options, monitor)?;
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
-    Ok(Simulation { outcome, energy, method, variables: StateVariables::Velocities })
+    Ok(Simulation { outcome, energy, method, variables: StateVariables::Velocities, multipliers: None })
 }
 
 /// h over the samples; `None` when it is undefined somewhere on them (a
 /// run that blew up), so no non-finite number is ever reported.
-fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStats> {
+pub(super) fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option<EnergyStats> {
     let mut vars = vec![0.0; 1 + 2 * system.n];
     let traj = &outcome.trajectory;
     let initial = system.energy_at(traj.t[0], traj.state(0), &mut vars);

@@ -3,7 +3,9 @@
 //! the library's API is called from.
 
 mod analysis;
+mod bodies;
 mod cli;
+mod constraints;
 mod derive;
 mod diagnostics;
 mod docs;
