@@ -32,7 +32,10 @@
 //!    family in that direction. Such a family is reported once, as a
 //!    [`ContinuumBranch`] with a representative point (the point of the family
 //!    nearest q = 0 when the family is straight) and its tangent directions;
-//!    later points on it are dropped. Null directions without a family (an
+//!    later points on it are dropped. A one-dimensional family is traced
+//!    through the box by continuation (`trace`); when it is curved (a ring of
+//!    minima) its points are kept as a [`Curve`], the representative is the
+//!    traced point nearest q = 0, and later points near the curve are dropped. Null directions without a family (an
 //!    isolated degenerate point such as the minimum of x⁴) give an ordinary
 //!    point, deduplicated with the looser [`DEGENERATE_TOLERANCE`] because
 //!    Newton converges to it only linearly. At both, the nearly-null part of
@@ -55,7 +58,9 @@ use nalgebra::{DMatrix, DVector, SVD};
 
 use super::AnalysisError;
 use super::stability::{Linearization, SYMMETRY_TOLERANCE, Stability, StabilityAnalysis, analyze, linearize};
+use super::starts::{residual_scale, unit_sequence};
 use super::system::{MechanicalSystem, coordinate_difference, coordinate_scale, normalize_angle};
+use super::trace::{STEP, Trace, trace_family};
 use crate::numeric::newton::{self, NewtonOptions, NonlinearEquations};
 
 /// An equilibrium with its linear stability.
@@ -103,6 +108,18 @@ pub struct ContinuumBranch {
     /// Directions along which the family extends at the representative, in
     /// coordinate units, each max-abs normalized; their number is the family's dimension.
     pub tangent: Vec<Vec<f64>>,
+    /// For a curved one-dimensional family (a ring, an arc): points along it.
+    /// `None` for a straight family (a line or plane through the representative).
+    pub curve: Option<Curve>,
+}
+
+/// The traced shape of a curved one-dimensional family of equilibria.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// Points along the family in order, about a tenth of a coordinate scale apart.
+    pub points: Vec<Vec<f64>>,
+    /// Whether the family closes on itself (a ring) rather than leaving the search box.
+    pub closed: bool,
 }
 
 /// A closed search interval for one coordinate.
@@ -144,6 +161,9 @@ const BOX_MARGIN: f64 = 0.25;
 /// Singular values of the scaled Jacobian below this (relative to the largest, or
 /// to 1) are null: the directions of a continuum or of a degenerate point.
 pub const NULL_TOLERANCE: f64 = 1e-6;
+/// A point within this distance (max-norm, in coordinate scales) of a traced
+/// point of a curved family lies on it (the points are [`STEP`] apart).
+const CURVE_TOLERANCE: f64 = 0.6 * STEP;
 /// An eigenvalue with |λ|² below this times the reference ω² of the search box
 /// prompts a check of the Jacobian's null space.
 const SUSPICION_RATIO: f64 = 1e-4;
@@ -226,7 +246,7 @@ pub fn find_equilibria<S: MechanicalSystem + ?Sized>(
 }
 
 /// The search region, one interval per coordinate.
-struct SearchBox {
+pub(super) struct SearchBox {
     /// The per-coordinate intervals.
     coords: Vec<CoordBox>,
 }
@@ -278,8 +298,13 @@ impl SearchBox {
         self.coords.iter().zip(u).map(|(c, &t)| c.lo + t * (c.hi - c.lo)).collect()
     }
 
+    /// The natural size of each coordinate.
+    pub(super) fn scales(&self) -> Vec<f64> {
+        self.coords.iter().map(|c| c.scale).collect()
+    }
+
     /// Whether a (normalized) converged point is acceptable.
-    fn accepts(&self, q: &[f64]) -> bool {
+    pub(super) fn accepts(&self, q: &[f64]) -> bool {
         self.coords.iter().zip(q).all(|(c, &x)| {
             let width = c.hi - c.lo;
             if c.is_angle && !c.given {
@@ -297,7 +322,7 @@ impl SearchBox {
     }
 
     /// The max-norm distance of two points in coordinate scales, angles modulo 2π.
-    fn distance(&self, p: &[f64], q: &[f64]) -> f64 {
+    pub(super) fn distance(&self, p: &[f64], q: &[f64]) -> f64 {
         self.coords
             .iter()
             .zip(p.iter().zip(q))
@@ -305,7 +330,7 @@ impl SearchBox {
     }
 
     /// (p − q) in coordinate scales, angle differences wrapped into (−π, π].
-    fn scaled_difference(&self, p: &[f64], q: &[f64]) -> Vec<f64> {
+    pub(super) fn scaled_difference(&self, p: &[f64], q: &[f64]) -> Vec<f64> {
         self.coords
             .iter()
             .zip(p.iter().zip(q))
@@ -314,7 +339,7 @@ impl SearchBox {
     }
 
     /// Normalizes angles into (−π, π].
-    fn normalize(&self, q: &mut [f64]) {
+    pub(super) fn normalize(&self, q: &mut [f64]) {
         for (c, x) in self.coords.iter().zip(q.iter_mut()) {
             if c.is_angle {
                 *x = normalize_angle(*x);
@@ -328,7 +353,7 @@ impl SearchBox {
 }
 
 /// F(q, 0) with equation a divided by its residual scale, as a Newton system in q.
-struct StaticForcing<'s, S: ?Sized> {
+pub(super) struct StaticForcing<'s, S: ?Sized> {
     /// The system.
     system: &'s mut S,
     /// The scale of each equation.
@@ -347,7 +372,7 @@ impl<'s, S: MechanicalSystem + ?Sized> StaticForcing<'s, S> {
     }
 
     /// max |Fₐ(q, 0)| / scaleₐ, or infinity when F is not finite.
-    fn scaled_residual(&mut self, q: &[f64]) -> f64 {
+    pub(super) fn scaled_residual(&mut self, q: &[f64]) -> f64 {
         let mut out = vec![0.0; q.len()];
         self.residual(q, &mut out);
         out.iter().fold(0.0_f64, |acc, r| if r.is_finite() { acc.max(r.abs()) } else { f64::INFINITY })
@@ -419,6 +444,8 @@ struct Branch {
     analysis: StabilityAnalysis,
     /// Orthonormal tangent directions in coordinate scales.
     tangent: Vec<DVector<f64>>,
+    /// The traced points of a curved one-dimensional family.
+    curve: Option<Curve>,
 }
 
 impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
@@ -588,6 +615,9 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
 
     /// Whether `q` lies on `branch` (its offset across the branch is within the degenerate tolerance).
     fn on_branch(&self, branch: &Branch, q: &[f64]) -> bool {
+        if let Some(curve) = &branch.curve {
+            return curve.points.iter().any(|p| self.search_box.distance(p, q) <= CURVE_TOLERANCE);
+        }
         let mut delta = DVector::from_vec(self.search_box.scaled_difference(q, &branch.q));
         for t in &branch.tangent {
             let along = t.dot(&delta);
@@ -621,6 +651,12 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         if tangent.is_empty() {
             return Ok(None);
         }
+        if let [direction] = tangent.as_slice() {
+            let traced = trace_family(&mut self.equations, &self.search_box, &self.newton, q, direction);
+            if let Some(branch) = self.curved_branch(q, direction, traced)? {
+                return Ok(Some(branch));
+            }
+        }
         // The point of a straight family nearest the origin (angles as their normalized values).
         let mut scaled_q = DVector::from_fn(n, |a, _| {
             let c = &self.search_box.coords[a];
@@ -637,7 +673,43 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
             representative = q.to_vec();
         }
         let Some(analysis) = self.degenerate_analysis(&representative)? else { return Ok(None) };
-        Ok(Some(Branch { q: representative, analysis, tangent }))
+        Ok(Some(Branch { q: representative, analysis, tangent, curve: None }))
+    }
+
+    /// A curved family from its trace through `q`; `None` when the trace stays on
+    /// the line through `q` along `direction` (a straight family).
+    fn curved_branch(
+        &mut self,
+        q: &[f64],
+        direction: &DVector<f64>,
+        traced: Trace,
+    ) -> Result<Option<Branch>, AnalysisError> {
+        let straight = traced.points.iter().all(|p| {
+            let mut delta = DVector::from_vec(self.search_box.scaled_difference(p, q));
+            let along = direction.dot(&delta);
+            delta -= direction * along;
+            delta.amax() <= DEGENERATE_TOLERANCE
+        });
+        if straight {
+            return Ok(None);
+        }
+        // The representative: the traced point nearest the origin (angles as their normalized values).
+        let size = |p: &[f64]| -> f64 {
+            p.iter()
+                .zip(&self.search_box.coords)
+                .map(|(&x, c)| (normalize_angle_if(x, c.is_angle) / c.scale).powi(2))
+                .sum()
+        };
+        let nearest = traced.points.iter().min_by(|a, b| size(a).total_cmp(&size(b))).cloned();
+        let mut representative = nearest.unwrap_or_else(|| q.to_vec());
+        self.snap(&mut representative, SNAP_TOLERANCE);
+        let tangent = match self.null_structure(&representative) {
+            Some(null) if null.directions.len() == 1 => null.directions,
+            _ => vec![direction.clone()],
+        };
+        let Some(analysis) = self.degenerate_analysis(&representative)? else { return Ok(None) };
+        let curve = Curve { points: traced.points, closed: traced.closed };
+        Ok(Some(Branch { q: representative, analysis, tangent, curve: Some(curve) }))
     }
 
     /// Sorts and packages the results.
@@ -663,7 +735,12 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
                             v.iter().map(|x| x / pivot).collect()
                         })
                         .collect();
-                    ContinuumBranch { representative: equilibrium(b.q, b.analysis), free_coords, tangent }
+                    ContinuumBranch {
+                        representative: equilibrium(b.q, b.analysis),
+                        free_coords,
+                        tangent,
+                        curve: b.curve,
+                    }
                 })
                 .collect();
             let mut free_coords: Vec<usize> = branches.iter().flat_map(|b| b.free_coords.iter().copied()).collect();
@@ -677,6 +754,11 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
             singular,
         }
     }
+}
+
+/// An angle mapped into (−π, π]; any other coordinate as it is.
+fn normalize_angle_if(x: f64, is_angle: bool) -> f64 {
+    if is_angle { normalize_angle(x) } else { x }
 }
 
 /// Packages a configuration and its analysis.
@@ -697,61 +779,4 @@ fn order(p: &[f64], p_stability: Stability, q: &[f64], q_stability: Stability) -
 /// Lexicographic order of coordinate vectors.
 fn lexicographic(p: &[f64], q: &[f64]) -> std::cmp::Ordering {
     p.iter().zip(q).map(|(a, b)| a.total_cmp(b)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
-}
-
-/// The scale of each equation: the 90th percentile of |Fₐ(q, 0)| over the
-/// starts (the largest value when that percentile is 0), floored at 10⁻⁶ of
-/// the largest component's scale, or 1 when F vanishes at every start. A
-/// percentile rather than the maximum keeps a force that is singular somewhere
-/// in the box (1/r² near a point mass) from inflating every tolerance.
-fn residual_scale<S: MechanicalSystem + ?Sized>(system: &mut S, starts: &[Vec<f64>]) -> Vec<f64> {
-    let n = system.n_coords();
-    let zero_velocity = vec![0.0; n];
-    let mut out = vec![0.0; n];
-    let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(starts.len()); n];
-    for start in starts {
-        system.forcing(start, &zero_velocity, &mut out);
-        if out.iter().all(|f| f.is_finite()) {
-            for (column, f) in samples.iter_mut().zip(&out) {
-                column.push(f.abs());
-            }
-        }
-    }
-    let scale: Vec<f64> = samples
-        .iter_mut()
-        .map(|column| {
-            column.sort_by(f64::total_cmp);
-            let largest = column.last().copied().unwrap_or(0.0);
-            let percentile = column.get((column.len() * 9) / 10).copied().unwrap_or(largest);
-            if percentile > 0.0 { percentile } else { largest }
-        })
-        .collect();
-    let largest = scale.iter().fold(0.0_f64, |acc, &s| acc.max(s));
-    if largest == 0.0 {
-        return vec![1.0; n];
-    }
-    scale.iter().map(|&s| s.max(1e-6 * largest)).collect()
-}
-
-/// The first `count` points of the R_d low-discrepancy sequence in [0, 1)ⁿ,
-/// offset so that the first point is the centre (½, …, ½).
-fn unit_sequence(n: usize, count: usize) -> Vec<Vec<f64>> {
-    // φ_n is the positive root of x^{n+1} = x + 1 (the golden ratio for n = 1).
-    let mut phi = 2.0_f64;
-    for _ in 0..60 {
-        let mut power = 1.0;
-        for _ in 0..n {
-            power *= phi;
-        }
-        let value = power * phi - phi - 1.0;
-        let slope = (n as f64 + 1.0) * power - 1.0;
-        phi -= value / slope;
-    }
-    let mut alpha = Vec::with_capacity(n);
-    let mut a = 1.0;
-    for _ in 0..n {
-        a /= phi;
-        alpha.push(a);
-    }
-    (0..count).map(|k| alpha.iter().map(|&al| (0.5 + k as f64 * al).fract()).collect()).collect()
 }

@@ -24,15 +24,17 @@ pub mod compiled;
 pub mod equilibria;
 pub mod modes;
 pub mod stability;
+mod starts;
 pub mod steady;
 pub mod system;
+mod trace;
 
 #[cfg(test)]
 mod tests;
 
 pub use compiled::CompiledMechanics;
 pub use equilibria::{
-    Continuum, ContinuumBranch, CoordRange, Equilibrium, EquilibriumSet, SearchOptions, find_equilibria,
+    Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, find_equilibria,
 };
 pub use modes::{Mode, ModeKind, NormalModes, RealMode, normal_modes, normal_modes_of};
 pub use stability::{LinearMethod, Linearization, Stability, StabilityAnalysis, analyze, linearize};

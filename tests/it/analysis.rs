@@ -312,6 +312,30 @@ fn repeated_and_zero_frequencies_are_reported_as_such() {
 }
 
 #[test]
+fn a_ring_of_minima_is_one_curved_family() {
+    // The "Mexican hat" V = (x² + y² − 1)²: a maximum at the origin and a ring of minima at r = 1,
+    // across which ω² = V''(1)/m = 8.
+    let e = equilibria_of(
+        "param m = 1
+         coord x, y
+         L = 1/2*m*(x'^2 + y'^2) - (x^2 + y^2 - 1)^2",
+        "equilibria",
+    );
+    assert_eq!(e.points.len(), 1, "{e:?}");
+    assert_eq!((e.points[0].point.q.clone(), e.points[0].point.stability), (vec![0.0, 0.0], Stability::Unstable));
+    assert_eq!(e.families.len(), 1, "{e:?}");
+    let ring = &e.families[0].branch;
+    let radius = |p: &[f64]| p[0].hypot(p[1]);
+    assert_close(radius(&ring.representative.q), 1.0, 1e-9, "on the ring");
+    assert_eq!(ring.representative.stability, Stability::Marginal);
+    assert_close(ring.representative.frequencies[0], 8f64.sqrt(), 1e-9, "ω across the ring");
+    let curve = ring.curve.as_ref().expect("traced");
+    assert!(curve.closed);
+    assert!((50..=80).contains(&curve.points.len()), "about 2π/0.1 points: {}", curve.points.len());
+    assert!(curve.points.iter().all(|p| (radius(p) - 1.0).abs() < 1e-9));
+}
+
+#[test]
 fn damped_and_gyroscopic_equilibria_are_classified_from_the_first_order_system() {
     let damped = modes_of(
         "param m = 1, k = 4, c = 0.4

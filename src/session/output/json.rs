@@ -189,6 +189,14 @@ fn equilibria(e: &EquilibriaReport) -> Result<Value, NonFinite> {
                 .map(|t| named(e.coordinates.iter().cloned(), t, "tangent"))
                 .collect::<Result<_, _>>()?;
             doc.insert("tangent".into(), Value::Array(tangent));
+            if let Some(curve) = &b.curve {
+                let points = curve
+                    .points
+                    .iter()
+                    .map(|p| named(e.coordinates.iter().cloned(), p, "curve point"))
+                    .collect::<Result<Vec<_>, _>>()?;
+                doc.insert("curve".into(), json!({"closed": curve.closed, "points": points}));
+            }
             steady_fields(&mut doc, &e.cyclic, &e.momenta, &family.velocities)?;
             families.push(Value::Object(doc));
         }

@@ -279,18 +279,29 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
         let free: Vec<String> = b.free_coords.iter().filter_map(|&a| e.coordinates.get(a).cloned()).collect();
         let directions: Vec<String> = b.tangent.iter().map(|t| tuple(t)).collect();
         let omegas: Vec<String> = p.frequencies.iter().map(|&w| number(w)).collect();
+        let number_of = e.points.len() + k + 1;
+        let at = assignments(&e.coordinates, &p.q);
+        let motion = if steady {
+            format!(" ({})", steady_part(&e.cyclic, &e.momenta, &family.velocities))
+        } else {
+            String::new()
+        };
+        let place = match &b.curve {
+            Some(curve) => format!(
+                "{} through {at}{motion}, along {} there",
+                if curve.closed { "a closed curve" } else { "a curve" },
+                directions.join(" and ")
+            ),
+            None if free.len() == 1 && b.tangent.len() == 1 => format!("{at}{motion} and any other {}", free[0]),
+            None => format!(
+                "{at}{motion} and every point from there along {} in ({})",
+                directions.join(" and "),
+                free.join(", ")
+            ),
+        };
         let _ = writeln!(
             out,
-            "  {}  {}{} and every point from there along {} in ({}): {}{}",
-            e.points.len() + k + 1,
-            assignments(&e.coordinates, &p.q),
-            if steady {
-                format!(" ({})", steady_part(&e.cyclic, &e.momenta, &family.velocities))
-            } else {
-                String::new()
-            },
-            directions.join(" and "),
-            free.join(", "),
+            "  {number_of}  {place}: {}{}",
             stability_word(p.stability),
             if omegas.is_empty() { String::new() } else { format!(", ω = {} rad/s", omegas.join(", ")) },
         );
