@@ -93,7 +93,7 @@ impl CompiledMechanics {
         at_rest.extend(vs.iter().map(|&v| (v, zero)));
 
         let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| arena.substitute(m, &at_rest)).collect();
-        let static_forcing: Vec<ExprId> = system.forcing.iter().map(|&f| arena.substitute(f, &at_rest)).collect();
+        let static_forcing = static_forcing(system, &mut arena, &at_rest);
         let static_jacobians = static_jacobians(system, &mut arena, &static_forcing, &at_rest);
         let specs = [
             KernelSpec { name: "mass_matrix_at_rest", vars: &qs, params: &param_symbols, outputs: &mass },
@@ -232,6 +232,29 @@ impl MechanicalSystem for CompiledMechanics {
     fn scale(&self, a: usize) -> f64 {
         self.scales.get(a).copied().unwrap_or(1.0)
     }
+}
+
+/// F(q, 0) at t = 0 from the parts of F rather than from F itself (whose
+/// velocity terms make it much larger): with the definition of
+/// [`System::forcing`], at q' = 0
+///
+/// F_a = ∂L₀/∂q_a − ∂p_a/∂t + Q_a − ∂R/∂q_a',
+///
+/// where L₀ is L at rest (T₀ − V, small) and the last three terms are taken
+/// at rest after differentiating.
+fn static_forcing(system: &System, arena: &mut ExprArena, at_rest: &HashMap<SymbolId, ExprId>) -> Vec<ExprId> {
+    let model = &system.model;
+    let lagrangian_at_rest = arena.substitute(model.lagrangian, at_rest);
+    let mut out = Vec::with_capacity(system.n_coords());
+    for (a, coord) in model.coords.iter().enumerate() {
+        let potential_force = arena.diff(lagrangian_at_rest, coord.q);
+        let momentum_rate = arena.diff(system.momenta[a], model.time);
+        let dissipative = arena.diff(model.dissipation, coord.velocity);
+        let terms = [potential_force, arena.neg(momentum_rate), model.forces[a], arena.neg(dissipative)];
+        let sum = arena.add(&terms);
+        out.push(arena.substitute(sum, at_rest));
+    }
+    out
 }
 
 /// [∂F/∂q, ∂F/∂q'] at q' = 0 and t = 0, row-major, from the parts of F

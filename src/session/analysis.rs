@@ -166,6 +166,7 @@ impl Session {
         number: Option<(usize, Span)>,
         span: Option<Span>,
     ) -> Result<ModesReport, Diagnostic> {
+        self.require_autonomous(span, "modes")?;
         let report = self.equilibria_report(settings, span)?;
         let (index, q, on_family) = choose_equilibrium(&report, number, span)?;
         let velocities = if on_family {
@@ -303,7 +304,6 @@ impl Session {
         let (init_q, _) = self.initial_state().ok_or_else(|| located(span, "no model is loaded"))?;
         let system = self.system.as_ref().ok_or_else(|| located(span, "no model is loaded"))?;
         if self.analysis.prepared.as_ref().is_none_or(|p| p.key != key) {
-            let start = std::time::Instant::now();
             let cyclic_indices = analysis::reducible_coordinates(system);
             let reduction = if cyclic_indices.is_empty() {
                 None
@@ -330,7 +330,6 @@ impl Session {
             let coordinates =
                 searched.map(|s| s.model.coords.iter().map(|c| c.name.clone()).collect()).unwrap_or_default();
             let cyclic = cyclic_indices.iter().map(|&c| system.model.coords[c].name.clone()).collect();
-            self.timing.compile = start.elapsed().as_secs_f64();
             self.analysis.prepared = Some(Prepared {
                 key,
                 reduction,

@@ -406,6 +406,7 @@ fn compiled_kernels_match_finite_differences() {
          let s = w*t
          L = 1/2*m*(x'^2 + y'^2) + b*(x*y' - y*x')*(cos(s)^2 + sin(s)^2) - 1/2*k*(x^2 + x^4 + y^2)
          force on x -c*x'*y'
+         force on y b*x*(1 + x'^2)
          dissipation 1/2*c*(x'^2 + x'*y' + y'^2)",
     );
     assert!(system.autonomous);
@@ -415,6 +416,13 @@ fn compiled_kernels_match_finite_differences() {
     for (q, qd) in [([0.3, -0.2], [0.0, 0.0]), ([0.1, 0.5], [0.4, -0.7]), ([-0.6, 0.2], [1e-300, 0.0])] {
         let (mut dfdq, mut dfdqd) = (vec![0.0; n * n], vec![0.0; n * n]);
         compiled.forcing_jacobians(&q, &qd, &mut dfdq, &mut dfdqd);
+        // The kernels at rest (used at q' = 0) agree with the general ones next to rest.
+        let (mut at_rest, mut near_rest) = (vec![0.0; n], vec![0.0; n]);
+        compiled.forcing(&q, &[0.0, 0.0], &mut at_rest);
+        compiled.forcing(&q, &[1e-300, 0.0], &mut near_rest);
+        for a in 0..n {
+            assert_close(at_rest[a], near_rest[a], 1e-14, "F at rest");
+        }
         let h = 1e-6;
         for b in 0..n {
             let (mut plus, mut minus) = (vec![0.0; n], vec![0.0; n]);
