@@ -312,6 +312,30 @@ fn repeated_and_zero_frequencies_are_reported_as_such() {
 }
 
 #[test]
+fn a_ring_of_minima_is_one_curved_family() {
+    // The "Mexican hat" V = (x² + y² − 1)²: a maximum at the origin and a ring of minima at r = 1,
+    // across which ω² = V''(1)/m = 8.
+    let e = equilibria_of(
+        "param m = 1
+         coord x, y
+         L = 1/2*m*(x'^2 + y'^2) - (x^2 + y^2 - 1)^2",
+        "equilibria",
+    );
+    assert_eq!(e.points.len(), 1, "{e:?}");
+    assert_eq!((e.points[0].point.q.clone(), e.points[0].point.stability), (vec![0.0, 0.0], Stability::Unstable));
+    assert_eq!(e.families.len(), 1, "{e:?}");
+    let ring = &e.families[0].branch;
+    let radius = |p: &[f64]| p[0].hypot(p[1]);
+    assert_close(radius(&ring.representative.q), 1.0, 1e-9, "on the ring");
+    assert_eq!(ring.representative.stability, Stability::Marginal);
+    assert_close(ring.representative.frequencies[0], 8f64.sqrt(), 1e-9, "ω across the ring");
+    let curve = ring.curve.as_ref().expect("traced");
+    assert!(curve.closed);
+    assert!((50..=80).contains(&curve.points.len()), "about 2π/0.1 points: {}", curve.points.len());
+    assert!(curve.points.iter().all(|p| (radius(p) - 1.0).abs() < 1e-9));
+}
+
+#[test]
 fn damped_and_gyroscopic_equilibria_are_classified_from_the_first_order_system() {
     let damped = modes_of(
         "param m = 1, k = 4, c = 0.4
@@ -382,6 +406,7 @@ fn compiled_kernels_match_finite_differences() {
          let s = w*t
          L = 1/2*m*(x'^2 + y'^2) + b*(x*y' - y*x')*(cos(s)^2 + sin(s)^2) - 1/2*k*(x^2 + x^4 + y^2)
          force on x -c*x'*y'
+         force on y b*x*(1 + x'^2)
          dissipation 1/2*c*(x'^2 + x'*y' + y'^2)",
     );
     assert!(system.autonomous);
@@ -391,6 +416,13 @@ fn compiled_kernels_match_finite_differences() {
     for (q, qd) in [([0.3, -0.2], [0.0, 0.0]), ([0.1, 0.5], [0.4, -0.7]), ([-0.6, 0.2], [1e-300, 0.0])] {
         let (mut dfdq, mut dfdqd) = (vec![0.0; n * n], vec![0.0; n * n]);
         compiled.forcing_jacobians(&q, &qd, &mut dfdq, &mut dfdqd);
+        // The kernels at rest (used at q' = 0) agree with the general ones next to rest.
+        let (mut at_rest, mut near_rest) = (vec![0.0; n], vec![0.0; n]);
+        compiled.forcing(&q, &[0.0, 0.0], &mut at_rest);
+        compiled.forcing(&q, &[1e-300, 0.0], &mut near_rest);
+        for a in 0..n {
+            assert_close(at_rest[a], near_rest[a], 1e-14, "F at rest");
+        }
         let h = 1e-6;
         for b in 0..n {
             let (mut plus, mut minus) = (vec![0.0; n], vec![0.0; n]);
