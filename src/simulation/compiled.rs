@@ -1,6 +1,7 @@
 //! The kernels of one derived system, compiled once; parameter values live
 //! in a buffer beside them, so `set` takes effect without recompiling.
 
+use super::prepare::Preparer;
 use crate::derive::System;
 use crate::jit::{self, JitError, Kernel, KernelSpec};
 use crate::symbolic::{ExprId, SymbolId};
@@ -51,12 +52,15 @@ pub struct CompiledExprs {
 impl CompiledSystem {
     /// Compiles M, F and h of a system, with the given parameter values.
     ///
-    /// The expressions are compiled as derived, not simplified: the
-    /// simplifier's `cos a cos b + sin a sin b = cos(a − b)` adds a libm
-    /// call per pair of angles where the fused kernel already has the sine
-    /// and cosine of every angle (the n-link chain's right-hand side took
-    /// 1.3× longer at n = 5 and 2× at n = 10 with M simplified), and
-    /// simplifying F takes far longer than compiling it (n = 20).
+    /// M and F first go through [`Preparer`] (common factors taken out of
+    /// sums, and the like terms the Euler–Lagrange form leaves in F
+    /// cancelled: a third of F for mechanisms), h is compiled as derived.
+    /// The readability simplifier is not used: its `cos a cos b + sin a sin b
+    /// = cos(a − b)` adds a libm call per pair of angles where the fused
+    /// kernel already has the sine and cosine of every angle (the n-link
+    /// chain's right-hand side took 1.3× longer at n = 5 and 2× at n = 10
+    /// with M simplified), and simplifying F takes far longer than compiling
+    /// it.
     pub fn compile(system: &mut System, params: Vec<f64>) -> Result<CompiledSystem, JitError> {
         let model = &system.model;
         let mut vars: Vec<SymbolId> = vec![model.time];
@@ -64,11 +68,14 @@ impl CompiledSystem {
         vars.extend(model.coords.iter().map(|c| c.velocity));
         let param_symbols: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
         let n = model.coords.len();
-        let mass: Vec<ExprId> = system.mass_matrix.clone();
-        let forcing = system.forcing.clone();
+        let arena = &mut system.model.arena;
+        let mut preparer = Preparer::new();
+        let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| preparer.factor_sum_factors(arena, m)).collect();
+        let forcing: Vec<ExprId> = system.forcing.iter().map(|&f| preparer.cancel_terms(arena, f)).collect();
+        let energy_expr = system.energy;
         let mut dynamics = mass.clone();
         dynamics.extend(&forcing);
-        let energy = [system.energy];
+        let energy = [energy_expr];
         let specs = [
             KernelSpec { name: "dynamics", vars: &vars, params: &param_symbols, outputs: &dynamics },
             KernelSpec { name: "energy", vars: &vars, params: &param_symbols, outputs: &energy },
@@ -81,7 +88,7 @@ impl CompiledSystem {
             energy: compiled.kernel(1).clone(),
             params,
             energy_conserved: system.energy_conserved,
-            exprs: CompiledExprs { vars, params: param_symbols, mass, forcing, energy: system.energy },
+            exprs: CompiledExprs { vars, params: param_symbols, mass, forcing, energy: energy_expr },
         })
     }
 

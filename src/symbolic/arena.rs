@@ -6,6 +6,8 @@
 //! never removed or changed, so ids stay valid for the arena's lifetime.
 
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use super::node::{ExprId, Node};
 use super::symbol::SymbolId;
@@ -14,12 +16,61 @@ use super::symbol::SymbolId;
 #[derive(Debug, Clone, Default)]
 pub struct ExprArena {
     nodes: Vec<Node>,
-    memo: HashMap<Node, ExprId>,
+    memo: FastMap<Node, ExprId>,
     symbol_names: Vec<String>,
     symbol_memo: HashMap<String, SymbolId>,
     /// Per node, the set of symbols it depends on, as a bit set.
     free: Vec<Box<[u64]>>,
-    pub(super) diff_memo: HashMap<(ExprId, SymbolId), ExprId>,
+    pub(super) diff_memo: FastMap<(ExprId, SymbolId), ExprId>,
+}
+
+/// A hash map for the arena's memos, keyed by nodes and ids that mech
+/// builds itself (no untrusted keys, so no need for SipHash's resistance to
+/// collisions chosen by an attacker; hashing was a quarter of deriving).
+pub(super) type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+
+/// The multiply-rotate hash of rustc's `FxHasher`: a few cycles per word.
+#[derive(Clone, Copy, Default)]
+pub(super) struct FxHasher {
+    hash: u64,
+}
+
+impl FxHasher {
+    const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+
+    fn add(&mut self, word: u64) {
+        self.hash = (self.hash.rotate_left(5) ^ word).wrapping_mul(Self::SEED);
+    }
+}
+
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u8(&mut self, i: u8) {
+        self.add(u64::from(i));
+    }
+
+    fn write_u32(&mut self, i: u32) {
+        self.add(u64::from(i));
+    }
+
+    fn write_u64(&mut self, i: u64) {
+        self.add(i);
+    }
+
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.hash
+    }
 }
 
 impl ExprArena {
@@ -58,9 +109,11 @@ impl ExprArena {
     /// id; an equal node stored before keeps its id. Builders in `build.rs`
     /// are the only callers that construct compound nodes.
     pub fn intern(&mut self, node: Node) -> ExprId {
-        if let Some(&id) = self.memo.get(&node) {
-            return id;
-        }
+        let slot = match self.memo.entry(node) {
+            Entry::Occupied(entry) => return *entry.get(),
+            Entry::Vacant(slot) => slot,
+        };
+        let node = slot.key();
         debug_assert!(node.children().iter().all(|c| c.index() < self.nodes.len()));
         let id = ExprId(self.nodes.len() as u32);
         let free = match &node {
@@ -84,7 +137,7 @@ impl ExprArena {
         };
         self.free.push(free);
         self.nodes.push(node.clone());
-        self.memo.insert(node, id);
+        slot.insert(id);
         id
     }
 
