@@ -86,7 +86,11 @@ impl Preparer {
         if let Some(&f) = self.factored.get(&e) {
             return f;
         }
-        let f = if has_common_factor(arena, e) { arena.factor_terms(e) } else { e };
+        let f = match factor_common_nodes(arena, e) {
+            Some(f) => f,
+            None if has_common_factor(arena, e) => arena.factor_terms(e),
+            None => e,
+        };
         self.factored.insert(e, f);
         f
     }
@@ -113,6 +117,51 @@ impl Preparer {
             .collect();
         Some(pieces)
     }
+}
+
+/// The sum `e` with the factors that appear, as the same node, in every
+/// one of its terms taken out by removing them from each term's factor
+/// list (no division and no exponent arithmetic, unlike
+/// [`ExprArena::factor_terms`]); `None` when there is no such factor.
+fn factor_common_nodes(arena: &mut ExprArena, e: ExprId) -> Option<ExprId> {
+    let Node::Add(terms) = arena.node(e).clone() else { return None };
+    let factors_of = |arena: &ExprArena, t: ExprId| -> Vec<ExprId> {
+        match arena.node(t) {
+            Node::Mul(factors) => factors.to_vec(),
+            _ => vec![t],
+        }
+    };
+    let mut common: Vec<ExprId> = factors_of(arena, terms[0]);
+    common.retain(|&f| !matches!(arena.node(f), Node::Num(_)));
+    for &t in &terms[1..] {
+        if common.is_empty() {
+            return None;
+        }
+        let factors = factors_of(arena, t);
+        common.retain(|f| factors.contains(f));
+    }
+    if common.is_empty() {
+        return None;
+    }
+    let reduced: Vec<ExprId> = terms
+        .iter()
+        .map(|&t| {
+            let mut rest = factors_of(arena, t);
+            for f in &common {
+                if let Some(i) = rest.iter().position(|g| g == f) {
+                    rest.remove(i);
+                }
+            }
+            match rest.len() {
+                0 => arena.one(),
+                1 => rest[0],
+                _ => arena.mul(&rest),
+            }
+        })
+        .collect();
+    let inner = arena.add(&reduced);
+    common.push(inner);
+    Some(arena.mul(&common))
 }
 
 /// Whether some non-numeric base appears with a positive integer power in
