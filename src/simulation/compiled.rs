@@ -4,6 +4,7 @@
 use super::prepare::Preparer;
 use crate::derive::System;
 use crate::jit::{self, JitError, Kernel, KernelSpec};
+use crate::symbolic::identity::{Rng, is_identically_zero};
 use crate::symbolic::{ExprId, SymbolId};
 
 /// Native kernels of a system: M(t, q) and F(t, q, q') together, and the
@@ -54,7 +55,8 @@ impl CompiledSystem {
     ///
     /// M and F first go through [`Preparer`] (common factors taken out of
     /// sums, and the like terms the Euler–Lagrange form leaves in F
-    /// cancelled: a third of F for mechanisms), h is compiled as derived.
+    /// cancelled: a third of F for mechanisms); h is compiled as T + V
+    /// when that equals it (see [`energy_expression`]).
     /// The readability simplifier is not used: its `cos a cos b + sin a sin b
     /// = cos(a − b)` adds a libm call per pair of angles where the fused
     /// kernel already has the sine and cosine of every angle (the n-link
@@ -68,11 +70,11 @@ impl CompiledSystem {
         vars.extend(model.coords.iter().map(|c| c.velocity));
         let param_symbols: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
         let n = model.coords.len();
-        let arena = &mut system.model.arena;
         let mut preparer = Preparer::new();
+        let arena = &mut system.model.arena;
         let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| preparer.factor_sum_factors(arena, m)).collect();
         let forcing: Vec<ExprId> = system.forcing.iter().map(|&f| preparer.cancel_terms(arena, f)).collect();
-        let energy_expr = system.energy;
+        let energy_expr = energy_expression(system);
         let mut dynamics = mass.clone();
         dynamics.extend(&forcing);
         let energy = [energy_expr];
@@ -105,4 +107,18 @@ impl CompiledSystem {
         self.energy.call(vars, &self.params, &mut out);
         out[0]
     }
+}
+
+/// The energy function to compile: T + V when that equals h (T quadratic
+/// in the velocities, as for particles and bodies on fixed constraints),
+/// which is far smaller than h = Σ q_a' p_a − L as derived (a fifth of it
+/// for the planar chain); h itself otherwise.
+fn energy_expression(system: &mut System) -> ExprId {
+    let model = &mut system.model;
+    let (Some(kinetic), Some(potential)) = (model.kinetic, model.potential) else { return system.energy };
+    let total = model.arena.add2(kinetic, potential);
+    let difference = model.arena.sub(system.energy, total);
+    let mut rng = Rng::new(0x0e1e_4617);
+    let equal = is_identically_zero(&model.arena, difference, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng);
+    if equal { total } else { system.energy }
 }
