@@ -1,5 +1,6 @@
-//! Simulation: the derived equations compiled to native kernels
-//! ([`CompiledSystem`]), the first-order right-hand side y' = (q', M⁻¹F)
+//! Simulation: the derived equations, prepared for compiling
+//! ([`prepare`]) and compiled to native kernels ([`CompiledSystem`]), the
+//! first-order right-hand side y' = (q', M⁻¹F)
 //! solved without allocation ([`MechanicalRhs`]), and whole runs with
 //! energy bookkeeping ([`simulate`]); Hamilton's equations in phase space
 //! ([`canonical`]); constrained systems solve a saddle-point system per call
@@ -8,11 +9,12 @@
 pub mod canonical;
 pub mod compiled;
 pub mod constrained;
+pub mod prepare;
 pub mod rhs;
 pub mod run;
 
 pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical};
-pub use compiled::CompiledSystem;
+pub use compiled::{CompiledExprs, CompiledSystem};
 pub use constrained::{CompiledConstraints, ConstrainedRhs, MultiplierTrack};
 pub use rhs::MechanicalRhs;
 pub use run::{EnergyStats, Simulation, StateVariables, simulate};
