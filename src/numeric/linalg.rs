@@ -30,16 +30,30 @@ pub fn solve_in_place(
     lu_solve(a, b, n, pivots)
 }
 
+/// Relative pivot floor of the Cholesky attempt in [`solve_in_place`].
+const CHOLESKY_TOLERANCE: f64 = 1e-14;
+
 /// Cholesky factorisation and solve; false when `a` is not positive definite.
 fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    if cholesky_factor(a, n, CHOLESKY_TOLERANCE).is_err() {
+        return false;
+    }
+    cholesky_substitute(a, b, n);
+    true
+}
+
+/// In-place Cholesky factorisation of the symmetric n×n `a` (lower
+/// triangle used and overwritten). Fails with the column whose squared
+/// pivot is not above `tolerance` times the largest diagonal entry.
+pub fn cholesky_factor(a: &mut [f64], n: usize, tolerance: f64) -> Result<(), usize> {
     let scale = (0..n).map(|i| a[i * n + i].abs()).fold(0.0, f64::max);
     for j in 0..n {
         let mut d = a[j * n + j];
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > 1e-14 * scale) {
-            return false;
+        if d.is_nan() || d <= tolerance * scale {
+            return Err(j);
         }
         #[allow(clippy::disallowed_methods)]
         let d = d.sqrt();
@@ -52,21 +66,25 @@ fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
             a[i * n + j] = s / d;
         }
     }
+    Ok(())
+}
+
+/// Solves L Lᵀ x = b in place with the factor from [`cholesky_factor`].
+pub fn cholesky_substitute(l: &[f64], b: &mut [f64], n: usize) {
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
-            s -= a[i * n + k] * b[k];
+            s -= l[i * n + k] * b[k];
         }
-        b[i] = s / a[i * n + i];
+        b[i] = s / l[i * n + i];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
-            s -= a[k * n + i] * b[k];
+            s -= l[k * n + i] * b[k];
         }
-        b[i] = s / a[i * n + i];
+        b[i] = s / l[i * n + i];
     }
-    true
 }
 
 fn lu_solve(a: &mut [f64], b: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), SolveError> {

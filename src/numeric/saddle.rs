@@ -16,7 +16,7 @@
 //! ΔᵀMΔ with G Δ = r ([`SaddleSolver::min_norm_correction`]), the step of
 //! projecting a state onto the constraint manifold.
 
-use super::linalg::solve_in_place;
+use super::linalg::{cholesky_factor, cholesky_substitute, solve_in_place};
 
 /// Relative size below which a pivot counts as zero.
 const PIVOT_TOLERANCE: f64 = 1e-12;
@@ -104,7 +104,7 @@ impl SaddleSolver {
         assert!(m <= self.max_rows && rows.len() == m * n && lambda.len() == m, "saddle system dimensions");
         assert!(mass.len() == n * n && forcing.len() == n && acc.len() == n, "saddle system dimensions");
         self.factor.copy_from_slice(mass);
-        if cholesky_factor(&mut self.factor, n).is_err() {
+        if cholesky_factor(&mut self.factor, n, PIVOT_TOLERANCE).is_err() {
             return self.solve_full(mass, rows, forcing, gamma, acc, lambda);
         }
         acc.copy_from_slice(forcing);
@@ -124,7 +124,7 @@ impl SaddleSolver {
             self.schur_rhs[k] = gamma[k] - dot(row_k, acc);
         }
         let schur = &mut self.schur[..m * m];
-        cholesky_factor(schur, m).map_err(|row| SaddleError::DependentRow { row })?;
+        cholesky_factor(schur, m, PIVOT_TOLERANCE).map_err(|row| SaddleError::DependentRow { row })?;
         let multipliers = &mut self.schur_rhs[..m];
         cholesky_substitute(schur, multipliers, m);
         lambda.copy_from_slice(multipliers);
@@ -192,51 +192,6 @@ impl SaddleSolver {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// In-place Cholesky factorisation of the symmetric n×n `a` (lower
-/// triangle used and overwritten); on failure, the column whose pivot is
-/// not positive (relative to the largest diagonal entry).
-fn cholesky_factor(a: &mut [f64], n: usize) -> Result<(), usize> {
-    let scale = (0..n).map(|i| a[i * n + i].abs()).fold(0.0, f64::max);
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if d.is_nan() || d <= PIVOT_TOLERANCE * scale {
-            return Err(j);
-        }
-        #[allow(clippy::disallowed_methods)]
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
-    }
-    Ok(())
-}
-
-/// Solves LLᵀ x = b in place with the factor from [`cholesky_factor`].
-fn cholesky_substitute(l: &[f64], b: &mut [f64], n: usize) {
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
 }
 
 #[cfg(test)]

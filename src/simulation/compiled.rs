@@ -103,6 +103,12 @@ impl CompiledSystem {
         if i < self.n { self.coord_names[i].clone() } else { format!("{}'", self.coord_names[i - self.n]) }
     }
 
+    /// The configuration part of a state, for messages: `theta = 0.5, x = 1`.
+    pub fn configuration(&self, y: &[f64]) -> String {
+        let parts: Vec<String> = self.coord_names.iter().zip(y).map(|(c, q)| format!("{c} = {q:.6}")).collect();
+        parts.join(", ")
+    }
+
     /// h at `(t, y)`; `vars` is scratch space of length `1 + 2n`.
     pub fn energy_at(&self, t: f64, y: &[f64], vars: &mut [f64]) -> f64 {
         vars[0] = t;

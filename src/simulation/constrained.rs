@@ -183,8 +183,6 @@ pub struct ConstrainedRhs<'a> {
     vars: Vec<f64>,
     /// M then F, as the fused dynamics kernel writes them.
     terms: Vec<f64>,
-    mass: Vec<f64>,
-    forcing: Vec<f64>,
     /// G then γ, as the rows kernel writes them.
     rows: Vec<f64>,
     /// The holonomic rows of G.
@@ -207,8 +205,6 @@ impl<'a> ConstrainedRhs<'a> {
             constraints,
             vars: vec![0.0; 1 + 2 * n],
             terms: vec![0.0; n * n + n],
-            mass: vec![0.0; n * n],
-            forcing: vec![0.0; n],
             rows: vec![0.0; m * n + m],
             holonomic_rows: vec![0.0; mh * n],
             positions: vec![0.0; mh],
@@ -220,12 +216,11 @@ impl<'a> ConstrainedRhs<'a> {
         })
     }
 
-    /// M and F at the loaded `vars`, from the fused dynamics kernel.
-    fn load_dynamics(&mut self) {
-        let nn = self.system.n * self.system.n;
+    /// M and F at the loaded `vars` into `terms`, from the fused dynamics
+    /// kernel; returns n², where F starts.
+    fn load_dynamics(&mut self) -> usize {
         self.system.dynamics.call(&self.vars, &self.system.params, &mut self.terms);
-        self.mass.copy_from_slice(&self.terms[..nn]);
-        self.forcing.copy_from_slice(&self.terms[nn..]);
+        self.system.n * self.system.n
     }
 
     /// q'' and λ at (t, q, q'), written into `acc` (n) and `lambda` (m).
@@ -233,10 +228,10 @@ impl<'a> ConstrainedRhs<'a> {
         let (n, m) = (self.system.n, self.constraints.len());
         self.load(t, y);
         let params = &self.system.params;
-        self.load_dynamics();
+        let nn = self.load_dynamics();
         self.constraints.rows.call(&self.vars, params, &mut self.rows);
         let (g, gamma) = self.rows.split_at(m * n);
-        self.solver.solve(&self.mass, g, &self.forcing, gamma, acc, lambda).map_err(|e| self.rhs_error(e, y))
+        self.solver.solve(&self.terms[..nn], g, &self.terms[nn..], gamma, acc, lambda).map_err(|e| self.rhs_error(e, y))
     }
 
     /// max |g_k| over the holonomic constraints and max |velocity form| over
@@ -262,10 +257,10 @@ impl<'a> ConstrainedRhs<'a> {
         let mut lambda = vec![0.0; m];
         self.load(t, &state);
         let params = &self.system.params;
-        self.load_dynamics();
+        let nn = self.load_dynamics();
         self.constraints.rows.call(&self.vars, params, &mut self.rows);
         let (g, gamma) = self.rows.split_at(m * n);
-        if let Err(e) = self.solver.solve(&self.mass, g, &self.forcing, gamma, &mut acc, &mut lambda) {
+        if let Err(e) = self.solver.solve(&self.terms[..nn], g, &self.terms[nn..], gamma, &mut acc, &mut lambda) {
             return Err(self.singular(e));
         }
         let changes = y
@@ -305,7 +300,7 @@ impl<'a> ConstrainedRhs<'a> {
         self.vars[1..].copy_from_slice(y);
     }
 
-    /// Evaluates M, the holonomic rows and g at (t, y); returns the largest
+    /// Evaluates M (into `terms`), the holonomic rows and g at (t, y); returns the largest
     /// residual as a distance |g_k| / |∂g_k/∂q| and the index of its constraint.
     fn position_residual(&mut self, t: f64, y: &[f64]) -> (f64, usize) {
         let (n, m) = (self.system.n, self.constraints.len());
@@ -354,7 +349,7 @@ impl<'a> ConstrainedRhs<'a> {
             }
             let mh = self.constraints.holonomic.len();
             if let Err(e) = self.solver.min_norm_correction(
-                &self.mass,
+                &self.terms[..n * n],
                 &self.holonomic_rows[..mh * n],
                 &self.positions,
                 &mut self.delta,
@@ -404,7 +399,7 @@ impl<'a> ConstrainedRhs<'a> {
         let (n, m) = (self.system.n, self.constraints.len());
         self.load(t, y);
         let params = &self.system.params;
-        self.load_dynamics();
+        let nn = self.load_dynamics();
         self.constraints.rows.call(&self.vars, params, &mut self.rows);
         self.constraints.velocities.call(&self.vars, params, &mut self.velocities);
         let tolerance = RELATIVE_TOLERANCE * y[n..].iter().fold(1.0f64, |a, x| a.max(x.abs()));
@@ -419,7 +414,7 @@ impl<'a> ConstrainedRhs<'a> {
         if !needed {
             return Ok(false);
         }
-        if let Err(e) = self.solver.min_norm_correction(&self.mass, g, &self.velocities, &mut self.delta) {
+        if let Err(e) = self.solver.min_norm_correction(&self.terms[..nn], g, &self.velocities, &mut self.delta) {
             return Err(self.singular(e));
         }
         for (v, d) in y[n..].iter_mut().zip(&self.delta) {
@@ -437,18 +432,16 @@ impl<'a> ConstrainedRhs<'a> {
     }
 
     fn rhs_error(&self, e: SaddleError, y: &[f64]) -> RhsError {
-        let n = self.system.n;
-        let at: Vec<String> = (0..n).map(|i| format!("{} = {:.6}", self.system.coord_names[i], y[i])).collect();
+        let at = self.system.configuration(y);
         match e {
             SaddleError::DependentRow { row } => RhsError::new(format!(
                 "the constraint `{}` is singular at {} (its row depends on the other constraints there, \
                  so the constraint forces are not determined)",
-                self.constraints.names[row],
-                at.join(", ")
+                self.constraints.names[row], at
             )),
             SaddleError::Singular => RhsError::new(format!(
                 "the constrained equations are singular at {} (the coordinates are degenerate there)",
-                at.join(", ")
+                at
             )),
         }
     }

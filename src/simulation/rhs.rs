@@ -38,11 +38,8 @@ impl<'a> MechanicalRhs<'a> {
         let (mass, forcing) = self.terms.split_at_mut(n * n);
         acc.copy_from_slice(forcing);
         solve_in_place(mass, acc, n, &mut self.backup, &mut self.pivots).map_err(|_| {
-            let at: Vec<String> = (0..n).map(|i| format!("{} = {:.6}", self.system.coord_names[i], y[i])).collect();
-            RhsError::new(format!(
-                "the mass matrix is singular at {} (the coordinates are degenerate there)",
-                at.join(", ")
-            ))
+            let at = self.system.configuration(y);
+            RhsError::new(format!("the mass matrix is singular at {} (the coordinates are degenerate there)", at))
         })
     }
 }
