@@ -15,7 +15,9 @@
 //!   use, so an analysis that only looks at rest pays nothing for them.
 //!
 //! The mass matrix is evaluated at q' = 0 (for a Lagrangian quadratic in the
-//! velocities it does not depend on them).
+//! velocities it does not depend on them). A model with constraints also gets
+//! a kernel for its constraints at rest (values, rows and their derivatives),
+//! through which [`ConstrainedSystem`] is implemented.
 
 use std::collections::HashMap;
 
@@ -23,6 +25,7 @@ use crate::derive::System;
 use crate::jit::{self, JitError, Kernel, KernelSpec};
 use crate::symbolic::{ExprArena, ExprId, SymbolId};
 
+use super::constrained::{ConstrainedSystem, ConstraintLayout};
 use super::system::MechanicalSystem;
 
 /// The compiled kernels of one autonomous system, with parameter values baked in at call time.
@@ -47,6 +50,11 @@ pub struct CompiledMechanics {
     general_source: Option<GeneralSource>,
     /// F(q, q') and [∂F/∂q, ∂F/∂q'], over vars [q, q'], once compiled.
     general: Option<(Kernel, Kernel)>,
+    /// The constraints at rest in the layout of [`ConstraintLayout`], over
+    /// vars [q]; `None` without constraints.
+    constraints: Option<Kernel>,
+    /// The number of constraints.
+    n_constraints: usize,
     /// Scratch for the variables of a general kernel call.
     vars: Vec<f64>,
     /// Scratch for both Jacobians (2n²).
@@ -95,7 +103,8 @@ impl CompiledMechanics {
         let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| arena.substitute(m, &at_rest)).collect();
         let static_forcing = static_forcing(system, &mut arena, &at_rest);
         let static_jacobians = static_jacobians(system, &mut arena, &static_forcing, &at_rest);
-        let specs = [
+        let constraints = constraints_at_rest(system, &mut arena, &at_rest);
+        let mut specs = vec![
             KernelSpec { name: "mass_matrix_at_rest", vars: &qs, params: &param_symbols, outputs: &mass },
             KernelSpec { name: "forcing_at_rest", vars: &qs, params: &param_symbols, outputs: &static_forcing },
             KernelSpec {
@@ -105,6 +114,14 @@ impl CompiledMechanics {
                 outputs: &static_jacobians,
             },
         ];
+        if !constraints.is_empty() {
+            specs.push(KernelSpec {
+                name: "constraints_at_rest",
+                vars: &qs,
+                params: &param_symbols,
+                outputs: &constraints,
+            });
+        }
         let compiled = jit::compile(&arena, &specs)?;
 
         let mut vars = qs.clone();
@@ -128,6 +145,8 @@ impl CompiledMechanics {
             static_jacobians: compiled.kernel(2).clone(),
             general_source: Some(general_source),
             general: None,
+            constraints: (!constraints.is_empty()).then(|| compiled.kernel(3).clone()),
+            n_constraints: system.n_constraints(),
             vars: vec![0.0; 2 * n],
             jacobian_scratch: vec![0.0; 2 * n * n],
         })
@@ -232,6 +251,43 @@ impl MechanicalSystem for CompiledMechanics {
     fn scale(&self, a: usize) -> f64 {
         self.scales.get(a).copied().unwrap_or(1.0)
     }
+}
+
+impl ConstrainedSystem for CompiledMechanics {
+    fn n_constraints(&self) -> usize {
+        self.n_constraints
+    }
+
+    fn constraints_at_rest(&mut self, q: &[f64], out: &mut [f64]) {
+        match &self.constraints {
+            Some(kernel) => kernel.call(q, &self.params, out),
+            None => out.fill(f64::NAN),
+        }
+    }
+}
+
+/// The constraints at rest and t = 0 in the layout of [`ConstraintLayout`]:
+/// values (g, or c(q, 0)), their gradients, the rows G and their derivatives.
+fn constraints_at_rest(system: &System, arena: &mut ExprArena, at_rest: &HashMap<SymbolId, ExprId>) -> Vec<ExprId> {
+    let layout = ConstraintLayout { n: system.n_coords(), m: system.n_constraints() };
+    let qs: Vec<SymbolId> = system.model.coords.iter().map(|c| c.q).collect();
+    let zero = arena.zero();
+    let mut out = vec![zero; layout.len()];
+    for (k, constraint) in system.constraints.iter().enumerate() {
+        let value = arena.substitute(constraint.function, at_rest);
+        out[layout.value(k)] = value;
+        for (b, &q) in qs.iter().enumerate() {
+            out[layout.gradient(k, b)] = arena.diff(value, q);
+        }
+        for (a, &entry) in constraint.row.iter().enumerate() {
+            let entry = arena.substitute(entry, at_rest);
+            out[layout.row(k, a)] = entry;
+            for (b, &q) in qs.iter().enumerate() {
+                out[layout.row_derivative(k, a, b)] = arena.diff(entry, q);
+            }
+        }
+    }
+    out
 }
 
 /// F(q, 0) at t = 0 from the parts of F rather than from F itself (whose

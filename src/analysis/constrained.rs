@@ -1,285 +1,504 @@
-//! Equilibria and small oscillations on a constraint manifold, by
-//! projection onto its tangent space, over plain matrices.
+//! Equilibria and small oscillations on a constraint manifold.
 //!
-//! A constrained system M q'' = F + Gᵀλ, G q'' = γ is at rest at q when
-//! F(q, 0) + Gᵀλ = 0 for some λ, i.e. when the projected force Zᵀ F(q, 0)
-//! vanishes, Z being an orthonormal basis of the null space of G (the
-//! directions the constraints allow). Near such a point the allowed motions
-//! are q = q* + Z a + O(a²), and
+//! A constrained system M q'' = F + Gᵀλ, G q'' = γ is at rest at q when the
+//! constraints hold there (g_k(q) = 0 for a holonomic one; c_k(q, 0) = 0 for
+//! a velocity constraint) and F(q, 0) + Gᵀλ = 0 for some λ: the applied
+//! forces are balanced by constraint forces. [`OnManifold`] presents such a
+//! system to the ordinary analyses as a [`MechanicalSystem`] over the same
+//! coordinates, whose static "forcing" is the smooth residual
 //!
 //! ```text
-//! Zᵀ M Z a'' = −Zᵀ (K − Σ_k λ_k H_k) Z a,      K = −∂F/∂q,  H_k = ∂²g_k/∂q²
+//! r(q) = F + Gᵀ ν,    ν = λ − κ μ,    λ = −A G F,    μ = A v,    A = (G Gᵀ)⁻¹
 //! ```
 //!
-//! The curvature of a holonomic constraint enters through the multiplier
-//! (the pendulum's restoring force in Cartesian coordinates comes entirely
-//! from λ H). Velocity constraints contribute rows to G with H_k = 0; for an
-//! integrable one that is exact, and for a non-holonomic one it gives the
-//! linearized motion in the allowed directions.
+//! with v the constraint values. F + Gᵀλ = P F is the applied force
+//! projected onto the directions the constraints allow (P = I − GᵀAG), and
+//! −κ Gᵀ μ is κ times the Gauss–Newton step back to the manifold, so r = 0
+//! exactly at the equilibria on the manifold. κ (a stiffness: typical force
+//! per coordinate scale) only balances the two parts for the search's
+//! tolerances. The starts of the search are first placed on the manifold
+//! (Gauss–Newton steps on v = 0). The multi-start search, the deduplication and the detection
+//! of families then work unchanged: a velocity constraint leaves a family of
+//! equilibria along the directions it forbids at rest (the rolling cylinder
+//! rests at the bottom at every angle of its own).
 //!
-//! [`reduce_to_manifold`] builds the reduced problem at a point and
-//! [`constrained_modes`] solves it. Wiring them to models (the equilibrium
-//! search over the manifold, `equilibria` and `modes` for constrained
-//! models) is left to the session layer.
+//! The linearization is restricted to the allowed directions
+//! ([`MechanicalSystem::allowed_directions`]: Z, an orthonormal basis of the
+//! null space of G), where
+//!
+//! ```text
+//! Zᵀ M Z a'' + Zᵀ C Z a' + Zᵀ (K − Σ_k λ_k ∂G_k/∂q) Z a = 0,      K = −∂F/∂q
+//! ```
+//!
+//! and −Zᵀ ∂r/∂q Z is exactly that stiffness, because the other terms of ∂r/∂q
+//! lie in the row space of G. The curvature of a holonomic constraint enters
+//! through the multiplier (the pendulum's restoring force in Cartesian
+//! coordinates comes entirely from λ H). For a velocity constraint the same
+//! formula gives the linearized motion in the allowed directions.
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::numeric::eigen::{EigenError, generalized_symmetric_eigen};
+use super::AnalysisError;
+use super::system::{MechanicalSystem, coordinate_scale};
 
-/// Why the tangent-space reduction fails at a point.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ManifoldError {
-    /// The inputs do not have the shapes `n` and `m` imply.
-    #[error("expected {expected} entries for {what}, found {found}")]
-    Dimensions {
-        /// Which input.
-        what: &'static str,
-        /// Entries expected.
-        expected: usize,
-        /// Entries given.
-        found: usize,
-    },
-    /// A value is NaN or infinite.
-    #[error("the {what} is not finite")]
-    NonFinite {
-        /// Which input.
-        what: &'static str,
-    },
-    /// The rows of G are dependent at the point (the constraints are singular there).
-    #[error("the constraint rows are dependent here (rank {rank} of {rows})")]
-    DependentRows {
-        /// The numerical rank of G.
-        rank: usize,
-        /// The number of rows.
-        rows: usize,
-    },
-    /// The reduced mass matrix is singular: the coordinates are degenerate
-    /// at this point (Euler angles at θ = 0, polar coordinates at r = 0).
-    #[error("the mass matrix is singular on the constraint manifold here (the coordinates are degenerate)")]
-    SingularCoordinates,
-    /// An eigenvalue computation failed for another reason.
-    #[error("eigenvalue computation failed: {0}")]
-    Eigen(EigenError),
+/// A mechanical system with constraints, evaluated at rest.
+pub trait ConstrainedSystem: MechanicalSystem {
+    /// The number of constraints m.
+    fn n_constraints(&self) -> usize;
+    /// Writes the constraints at rest at `q` into `out`, in the layout of
+    /// [`ConstraintLayout`]: the values v (g_k(q), or c_k(q, 0) for a velocity
+    /// constraint), their gradients ∂v_k/∂q_b, the rows G_ka, and the row
+    /// derivatives ∂G_ka/∂q_b.
+    fn constraints_at_rest(&mut self, q: &[f64], out: &mut [f64]);
 }
 
-/// The data of a constrained system at one configuration (q' = 0), all
-/// row-major.
-#[derive(Clone, Copy, Debug)]
-pub struct ManifoldPoint<'a> {
+/// Where each part of [`ConstrainedSystem::constraints_at_rest`]'s output lies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ConstraintLayout {
     /// The number of coordinates n.
     pub n: usize,
-    /// M(q), n×n.
-    pub mass: &'a [f64],
-    /// F(q, 0), n entries.
-    pub forcing: &'a [f64],
-    /// K = −∂F/∂q at (q, 0), n×n.
-    pub stiffness: &'a [f64],
-    /// G(q), m×n.
-    pub rows: &'a [f64],
-    /// ∂²g_k/∂q², m blocks of n×n (zero blocks for velocity constraints).
-    pub row_hessians: &'a [f64],
+    /// The number of constraints m.
+    pub m: usize,
 }
 
-/// The reduced problem on the tangent space at one configuration.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ReducedSystem {
-    /// Z: n×(n − m), orthonormal columns spanning the null space of G.
-    pub basis: DMatrix<f64>,
-    /// λ with F + Gᵀλ as small as possible (least squares); at an
-    /// equilibrium, the constraint forces that hold the system at rest.
-    pub multipliers: Vec<f64>,
-    /// Zᵀ F(q, 0): zero exactly at an equilibrium on the manifold.
-    pub projected_force: Vec<f64>,
-    /// Zᵀ M Z.
-    pub mass: DMatrix<f64>,
-    /// Zᵀ (K − Σ λ_k H_k) Z, symmetrized.
-    pub stiffness: DMatrix<f64>,
-}
+impl ConstraintLayout {
+    /// The total length: m + 2mn + mn².
+    pub fn len(&self) -> usize {
+        self.m * (1 + 2 * self.n + self.n * self.n)
+    }
 
-impl ReducedSystem {
-    /// max |Zᵀ F|: how far the point is from an equilibrium on the manifold.
-    pub fn equilibrium_residual(&self) -> f64 {
-        self.projected_force.iter().fold(0.0, |a, x| a.max(x.abs()))
+    /// Whether there are no constraints.
+    pub fn is_empty(&self) -> bool {
+        self.m == 0
+    }
+
+    /// v_k at index k.
+    pub fn value(&self, k: usize) -> usize {
+        k
+    }
+
+    /// ∂v_k/∂q_b at this index.
+    pub fn gradient(&self, k: usize, b: usize) -> usize {
+        self.m + k * self.n + b
+    }
+
+    /// G_ka at this index.
+    pub fn row(&self, k: usize, a: usize) -> usize {
+        self.m * (1 + self.n) + k * self.n + a
+    }
+
+    /// ∂G_ka/∂q_b at this index.
+    pub fn row_derivative(&self, k: usize, a: usize, b: usize) -> usize {
+        self.m * (1 + 2 * self.n) + (k * self.n + a) * self.n + b
     }
 }
 
-/// Normal modes on the manifold: Zᵀ K Z a = ω² Zᵀ M Z a.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ConstrainedModes {
-    /// The eigenvalues ω² ascending (negative: an unstable direction).
-    pub omega_squared: Vec<f64>,
-    /// The shapes in the full coordinates (Z a), one per eigenvalue, each
-    /// normalized to a largest absolute entry of 1.
-    pub shapes: Vec<Vec<f64>>,
+/// The most Gauss–Newton steps taken to place a start on the manifold.
+const PLACEMENT_ITERATIONS: usize = 60;
+/// A start is on the manifold when max |v| is below this times |∂v/∂q| |q|.
+const PLACEMENT_TOLERANCE: f64 = 1e-12;
+
+/// A constrained system seen by the analyses: equilibria on the manifold,
+/// linearization in the allowed directions (see the module documentation).
+pub struct OnManifold<'s, S: ?Sized> {
+    /// The constrained system.
+    system: &'s mut S,
+    /// The shape of the constraint output.
+    layout: ConstraintLayout,
+    /// The stiffness that weighs the distance to the manifold against the forces.
+    kappa: f64,
+    /// Scratch for the constraint output.
+    constraints: Vec<f64>,
+    /// Scratch for ∂F/∂q and ∂F/∂q'.
+    jacobians: (Vec<f64>, Vec<f64>),
 }
 
-/// Builds the reduced problem at a configuration.
-pub fn reduce_to_manifold(point: &ManifoldPoint<'_>) -> Result<ReducedSystem, ManifoldError> {
-    let n = point.n;
-    let m = point.rows.len().checked_div(n).unwrap_or(0);
-    check(point.mass, n * n, "mass matrix")?;
-    check(point.forcing, n, "forcing")?;
-    check(point.stiffness, n * n, "stiffness")?;
-    check(point.rows, m * n, "constraint rows")?;
-    check(point.row_hessians, m * n * n, "constraint Hessians")?;
-    let g = DMatrix::from_row_slice(m, n, point.rows);
-    let basis = null_space(&g)?;
-    let mass = DMatrix::from_row_slice(n, n, point.mass);
-    let forcing = DVector::from_column_slice(point.forcing);
-    // λ minimising |F + Gᵀλ|: (G Gᵀ) λ = −G F.
-    let multipliers = if m == 0 {
-        DVector::zeros(0)
-    } else {
-        let ggt = &g * g.transpose();
-        ggt.lu().solve(&(-(&g * &forcing))).ok_or(ManifoldError::DependentRows { rank: m - 1, rows: m })?
-    };
-    let mut stiffness = DMatrix::from_row_slice(n, n, point.stiffness);
-    for k in 0..m {
-        let h = DMatrix::from_row_slice(n, n, &point.row_hessians[k * n * n..(k + 1) * n * n]);
-        stiffness -= h * multipliers[k];
+/// The parts of the residual at one configuration.
+struct Balance {
+    /// G, m×n.
+    rows: DMatrix<f64>,
+    /// (G Gᵀ)⁻¹.
+    inverse_gram: DMatrix<f64>,
+    /// ν = λ − κ μ.
+    nu: DVector<f64>,
+}
+
+impl<'s, S: ConstrainedSystem + ?Sized> OnManifold<'s, S> {
+    /// Wraps `system`; κ is set from the largest force found at q = 0 and one
+    /// coordinate scale from it along each coordinate, per coordinate scale.
+    pub fn new(system: &'s mut S) -> Self {
+        let n = system.n_coords();
+        let layout = ConstraintLayout { n, m: system.n_constraints() };
+        let scales: Vec<f64> = (0..n).map(|a| coordinate_scale(&*system, a)).collect();
+        let (mut force, mut probe, mut out) = (0.0_f64, vec![0.0; n], vec![0.0; n]);
+        let zero = vec![0.0; n];
+        for b in 0..=n {
+            for sign in [-1.0, 1.0] {
+                probe.fill(0.0);
+                if b < n {
+                    probe[b] = sign * scales[b];
+                }
+                system.forcing(&probe, &zero, &mut out);
+                force = out.iter().filter(|f| f.is_finite()).fold(force, |acc, f| acc.max(f.abs()));
+            }
+        }
+        let length = scales.iter().sum::<f64>() / n.max(1) as f64;
+        let kappa = if force > 0.0 { force / length } else { 1.0 / length };
+        OnManifold {
+            system,
+            layout,
+            kappa,
+            constraints: vec![0.0; layout.len()],
+            jacobians: (vec![0.0; n * n], vec![0.0; n * n]),
+        }
     }
-    let reduced_mass = basis.transpose() * &mass * &basis;
-    let reduced_stiffness = basis.transpose() * &stiffness * &basis;
-    let symmetric = |a: DMatrix<f64>| (&a + a.transpose()) * 0.5;
-    Ok(ReducedSystem {
-        projected_force: (basis.transpose() * &forcing).iter().copied().collect(),
-        multipliers: multipliers.iter().copied().collect(),
-        mass: symmetric(reduced_mass),
-        stiffness: symmetric(reduced_stiffness),
-        basis,
-    })
-}
 
-/// The normal modes of a reduced system (meaningful at an equilibrium).
-pub fn constrained_modes(reduced: &ReducedSystem) -> Result<ConstrainedModes, ManifoldError> {
-    let eigen = generalized_symmetric_eigen(&reduced.stiffness, &reduced.mass).map_err(|e| match e {
-        EigenError::NotPositiveDefinite { .. } => ManifoldError::SingularCoordinates,
-        other => ManifoldError::Eigen(other),
-    })?;
-    let shapes = (0..eigen.eigenvalues.len())
-        .map(|j| {
-            let shape = &reduced.basis * eigen.eigenvectors.column(j);
-            let largest = shape.iter().fold(0.0f64, |a, x| if x.abs() > a.abs() { *x } else { a });
-            shape.iter().map(|x| if largest != 0.0 { x / largest } else { *x }).collect()
-        })
-        .collect();
-    Ok(ConstrainedModes { omega_squared: eigen.eigenvalues, shapes })
-}
-
-fn check(values: &[f64], expected: usize, what: &'static str) -> Result<(), ManifoldError> {
-    if values.len() != expected {
-        return Err(ManifoldError::Dimensions { what, expected, found: values.len() });
+    /// Evaluates the constraints at `q` and solves for ν; `None` where the rows
+    /// are dependent or something is not finite.
+    fn balance(&mut self, q: &[f64], forcing: &[f64]) -> Option<Balance> {
+        let ConstraintLayout { n, m } = self.layout;
+        self.system.constraints_at_rest(q, &mut self.constraints);
+        if self.constraints.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        let rows = DMatrix::from_fn(m, n, |k, a| self.constraints[self.layout.row(k, a)]);
+        let inverse_gram = (&rows * rows.transpose()).try_inverse()?;
+        let values = DVector::from_fn(m, |k, _| self.constraints[self.layout.value(k)]);
+        let force = DVector::from_column_slice(forcing);
+        let lambda = -(&inverse_gram * (&rows * force));
+        let mu = &inverse_gram * values;
+        let nu = lambda - mu * self.kappa;
+        nu.iter().all(|x| x.is_finite()).then_some(Balance { rows, inverse_gram, nu })
     }
-    if values.iter().any(|x| !x.is_finite()) {
-        return Err(ManifoldError::NonFinite { what });
+
+    /// The Jacobian ∂r/∂q (row-major) from F, ∂F/∂q and the balance at q:
+    /// ∂r/∂q_b = ∂F/∂q_b + (∂G/∂q_b)ᵀ ν + Gᵀ ∂ν/∂q_b with
+    /// ∂ν/∂q_b = −A (∂G/∂q_b F + G ∂F/∂q_b + κ ∂v/∂q_b + (∂G/∂q_b Gᵀ + G ∂G/∂q_bᵀ) ν).
+    fn residual_jacobian(&self, forcing: &[f64], dfdq: &[f64], balance: &Balance, out: &mut [f64]) {
+        let ConstraintLayout { n, m } = self.layout;
+        let layout = self.layout;
+        let c = &self.constraints;
+        let force = DVector::from_column_slice(forcing);
+        for b in 0..n {
+            let d_rows = DMatrix::from_fn(m, n, |k, a| c[layout.row_derivative(k, a, b)]);
+            let d_force = DVector::from_fn(n, |a, _| dfdq[a * n + b]);
+            let d_values = DVector::from_fn(m, |k, _| c[layout.gradient(k, b)]);
+            let d_gram = &d_rows * balance.rows.transpose() + &balance.rows * d_rows.transpose();
+            let inner = &d_rows * &force + &balance.rows * &d_force + d_values * self.kappa + d_gram * &balance.nu;
+            let d_nu = -(&balance.inverse_gram * inner);
+            let column = d_force + d_rows.transpose() * &balance.nu + balance.rows.transpose() * d_nu;
+            for a in 0..n {
+                out[a * n + b] = column[a];
+            }
+        }
     }
-    Ok(())
 }
 
-/// An orthonormal basis of the null space of the m×n matrix `g` (m < n), from
-/// the SVD of `g` padded with zero rows to n×n; fails when `g` has rank below m.
-fn null_space(g: &DMatrix<f64>) -> Result<DMatrix<f64>, ManifoldError> {
+impl<S: ConstrainedSystem + ?Sized> MechanicalSystem for OnManifold<'_, S> {
+    fn n_coords(&self) -> usize {
+        self.layout.n
+    }
+
+    fn is_angle(&self, a: usize) -> bool {
+        self.system.is_angle(a)
+    }
+
+    fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]) {
+        self.system.mass_matrix(q, out);
+    }
+
+    /// The residual r: zero exactly at an equilibrium on the manifold (at a
+    /// non-zero velocity, the same projection of F(q, q')).
+    fn forcing(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        self.system.forcing(q, qd, out);
+        match self.balance(q, out) {
+            Some(balance) => {
+                let constraint_force = balance.rows.transpose() * &balance.nu;
+                for (r, f) in out.iter_mut().zip(constraint_force.iter()) {
+                    *r += f;
+                }
+            }
+            None => out.fill(f64::NAN),
+        }
+    }
+
+    fn forcing_jacobians(&mut self, q: &[f64], qd: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]) {
+        let n = self.layout.n;
+        let (mut jf, mut cf) = std::mem::take(&mut self.jacobians);
+        let mut forcing = vec![0.0; n];
+        self.system.forcing(q, qd, &mut forcing);
+        self.system.forcing_jacobians(q, qd, &mut jf, &mut cf);
+        match self.balance(q, &forcing) {
+            Some(balance) => {
+                self.residual_jacobian(&forcing, &jf, &balance, dfdq);
+                // ∂r/∂q' = P ∂F/∂q', P = I − Gᵀ A G.
+                let c = DMatrix::from_row_slice(n, n, &cf);
+                let projected = &c - balance.rows.transpose() * (&balance.inverse_gram * (&balance.rows * &c));
+                for a in 0..n {
+                    for b in 0..n {
+                        dfdqd[a * n + b] = projected[(a, b)];
+                    }
+                }
+            }
+            None => {
+                dfdq.fill(f64::NAN);
+                dfdqd.fill(f64::NAN);
+            }
+        }
+        self.jacobians = (jf, cf);
+    }
+
+    fn scale(&self, a: usize) -> f64 {
+        self.system.scale(a)
+    }
+
+    /// Gauss–Newton steps q ← q − (∂v/∂q)⁺ v onto the manifold v(q) = 0 (a
+    /// start far away lands near the closest point of the manifold); the
+    /// start is left as it was if they do not converge.
+    fn place_start(&mut self, q: &mut [f64]) {
+        let ConstraintLayout { n, m } = self.layout;
+        let mut x = DVector::from_column_slice(q);
+        for _ in 0..PLACEMENT_ITERATIONS {
+            self.system.constraints_at_rest(x.as_slice(), &mut self.constraints);
+            if self.constraints.iter().any(|c| !c.is_finite()) {
+                return;
+            }
+            let values = DVector::from_fn(m, |k, _| self.constraints[self.layout.value(k)]);
+            let gradients = DMatrix::from_fn(m, n, |k, b| self.constraints[self.layout.gradient(k, b)]);
+            let size = gradients.amax() * x.amax().max(1.0);
+            if values.amax() <= PLACEMENT_TOLERANCE * size.max(f64::MIN_POSITIVE) {
+                q.copy_from_slice(x.as_slice());
+                return;
+            }
+            let Ok(step) = gradients.svd(true, true).solve(&values, 1e-12) else { return };
+            x -= step;
+        }
+    }
+
+    fn allowed_directions(&mut self, q: &[f64]) -> Result<Option<DMatrix<f64>>, AnalysisError> {
+        let ConstraintLayout { n, m } = self.layout;
+        self.system.constraints_at_rest(q, &mut self.constraints);
+        if self.constraints.iter().any(|x| !x.is_finite()) {
+            return Err(AnalysisError::NonFinite { kernel: "constraint rows", q: q.to_vec() });
+        }
+        let rows = DMatrix::from_fn(m, n, |k, a| self.constraints[self.layout.row(k, a)]);
+        null_space(&rows).map(Some).ok_or_else(|| AnalysisError::DependentConstraints { q: q.to_vec() })
+    }
+}
+
+/// An orthonormal basis of the null space of the m×n matrix `g`, from the
+/// SVD of `g` padded with zero rows to n×n; `None` when `g` has rank below m.
+fn null_space(g: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let (m, n) = g.shape();
     if m == 0 {
-        return Ok(DMatrix::identity(n, n));
+        return Some(DMatrix::identity(n, n));
     }
     let mut padded = DMatrix::zeros(n.max(m), n);
     padded.view_mut((0, 0), (m, n)).copy_from(g);
     let svd = padded.svd(false, true);
-    let v_t = svd.v_t.ok_or(ManifoldError::Eigen(EigenError::NoConvergence { decomposition: "SVD" }))?;
+    let v_t = svd.v_t?;
     let largest = svd.singular_values.iter().fold(0.0f64, |a, &x| a.max(x));
     let tolerance = 1e-10 * largest.max(f64::MIN_POSITIVE);
-    let independent: Vec<usize> = (0..n).filter(|&i| svd.singular_values[i] > tolerance).collect();
-    if independent.len() < m {
-        return Err(ManifoldError::DependentRows { rank: independent.len(), rows: m });
+    let independent = (0..n).filter(|&i| svd.singular_values[i] > tolerance).count();
+    if independent < m {
+        return None;
     }
     let free: Vec<usize> = (0..n).filter(|&i| svd.singular_values[i] <= tolerance).collect();
     let mut basis = DMatrix::zeros(n, free.len());
     for (j, &i) in free.iter().enumerate() {
         basis.set_column(j, &v_t.row(i).transpose());
     }
-    Ok(basis)
+    Some(basis)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::{SearchOptions, Stability, find_equilibria, normal_modes};
 
-    /// Mass matrix, forcing, stiffness, rows and row Hessians at one point.
-    type PointData = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
-
-    /// The Cartesian pendulum x² + y² = l² (mass m, gravity g) at (x, y).
-    fn pendulum(x: f64, y: f64) -> PointData {
-        let (m, g) = (1.5, 9.81);
-        let mass = vec![m, 0.0, 0.0, m];
-        let forcing = vec![0.0, -m * g];
-        let stiffness = vec![0.0; 4];
-        let rows = vec![2.0 * x, 2.0 * y];
-        let hessians = vec![2.0, 0.0, 0.0, 2.0];
-        (mass, forcing, stiffness, rows, hessians)
+    /// A hand-written constrained system: M diagonal, F constant or linear,
+    /// constraints given by closures.
+    struct Hand {
+        /// Diagonal masses.
+        mass: Vec<f64>,
+        /// F(q) at rest.
+        forcing: fn(&[f64]) -> Vec<f64>,
+        /// ∂F/∂q at rest, row-major.
+        stiffness: fn(&[f64]) -> Vec<f64>,
+        /// Writes the constraint output.
+        constraints: fn(&[f64], &mut [f64]),
+        /// m.
+        m: usize,
+        /// Which coordinates are angles.
+        angles: Vec<bool>,
     }
 
-    fn reduced(x: f64, y: f64) -> ReducedSystem {
-        let (mass, forcing, stiffness, rows, hessians) = pendulum(x, y);
-        let point = ManifoldPoint {
-            n: 2,
-            mass: &mass,
-            forcing: &forcing,
-            stiffness: &stiffness,
-            rows: &rows,
-            row_hessians: &hessians,
-        };
-        reduce_to_manifold(&point).expect("regular")
+    impl MechanicalSystem for Hand {
+        fn n_coords(&self) -> usize {
+            self.mass.len()
+        }
+        fn is_angle(&self, a: usize) -> bool {
+            self.angles[a]
+        }
+        fn mass_matrix(&mut self, _q: &[f64], out: &mut [f64]) {
+            let n = self.mass.len();
+            out.fill(0.0);
+            for a in 0..n {
+                out[a * n + a] = self.mass[a];
+            }
+        }
+        fn forcing(&mut self, q: &[f64], _qd: &[f64], out: &mut [f64]) {
+            out.copy_from_slice(&(self.forcing)(q));
+        }
+        fn forcing_jacobians(&mut self, q: &[f64], _qd: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]) {
+            dfdq.copy_from_slice(&(self.stiffness)(q));
+            dfdqd.fill(0.0);
+        }
+        fn scale(&self, _a: usize) -> f64 {
+            2.0
+        }
+    }
+
+    impl ConstrainedSystem for Hand {
+        fn n_constraints(&self) -> usize {
+            self.m
+        }
+        fn constraints_at_rest(&mut self, q: &[f64], out: &mut [f64]) {
+            (self.constraints)(q, out);
+        }
+    }
+
+    const G: f64 = 9.81;
+    const L: f64 = 0.8;
+
+    /// A pendulum of mass 1.5 in Cartesian coordinates: x² + y² = L².
+    fn cartesian_pendulum() -> Hand {
+        Hand {
+            mass: vec![1.5, 1.5],
+            forcing: |_| vec![0.0, -1.5 * G],
+            stiffness: |_| vec![0.0; 4],
+            constraints: |q, out| {
+                let layout = ConstraintLayout { n: 2, m: 1 };
+                out[layout.value(0)] = q[0] * q[0] + q[1] * q[1] - L * L;
+                for a in 0..2 {
+                    out[layout.gradient(0, a)] = 2.0 * q[a];
+                    out[layout.row(0, a)] = 2.0 * q[a];
+                    for b in 0..2 {
+                        out[layout.row_derivative(0, a, b)] = if a == b { 2.0 } else { 0.0 };
+                    }
+                }
+            },
+            m: 1,
+            angles: vec![false, false],
+        }
     }
 
     #[test]
     fn a_cartesian_pendulum_rests_at_the_bottom_and_swings_with_g_over_l() {
-        let (l, g) = (0.8, 9.81);
-        let bottom = reduced(0.0, -l);
-        assert!(bottom.equilibrium_residual() < 1e-14);
-        // The rod holds the weight: 2λ(x, y) = −(0, −m g) at (0, −l), so λ = −m g/(2l).
-        assert!((bottom.multipliers[0] + 1.5 * g / (2.0 * l)).abs() < 1e-12, "{:?}", bottom.multipliers);
-        let modes = constrained_modes(&bottom).expect("modes");
-        assert_eq!(modes.omega_squared.len(), 1);
-        assert!((modes.omega_squared[0] - g / l).abs() < 1e-12, "{:?}", modes.omega_squared);
-        assert!((modes.shapes[0][0].abs() - 1.0).abs() < 1e-12 && modes.shapes[0][1].abs() < 1e-12);
-        // At the top the same frequency is imaginary: unstable.
-        let top = constrained_modes(&reduced(0.0, l)).expect("modes");
-        assert!((top.omega_squared[0] + g / l).abs() < 1e-12, "{:?}", top.omega_squared);
-        // Off the vertical the projected weight is not zero: not an equilibrium.
-        let side = reduced(l * 0.3f64.sin(), -l * 0.3f64.cos());
-        assert!((side.equilibrium_residual() - 1.5 * g * 0.3f64.sin()).abs() < 1e-12);
+        let mut pendulum = cartesian_pendulum();
+        let mut system = OnManifold::new(&mut pendulum);
+        let set = find_equilibria(&mut system, &SearchOptions::default()).expect("search");
+        assert!(set.continuum.is_none() && set.singular.is_empty(), "{set:?}");
+        assert_eq!(set.points.len(), 2, "{:?}", set.points);
+        let (bottom, top) = (&set.points[0], &set.points[1]);
+        assert_eq!(bottom.stability, Stability::Stable);
+        assert!(bottom.q[0].abs() < 1e-12 && (bottom.q[1] + L).abs() < 1e-12, "{:?}", bottom.q);
+        assert_eq!(bottom.frequencies.len(), 1);
+        assert!((bottom.frequencies[0] - (G / L).sqrt()).abs() < 1e-10, "{:?}", bottom.frequencies);
+        assert_eq!(bottom.eigenvalues.len(), 2);
+        assert_eq!(top.stability, Stability::Unstable);
+        assert!(top.q[0].abs() < 1e-12 && (top.q[1] - L).abs() < 1e-12, "{:?}", top.q);
+        let modes = normal_modes(&mut system, &bottom.q).expect("modes");
+        assert_eq!(modes.modes.len(), 1);
+        assert!((modes.modes[0].omega - (G / L).sqrt()).abs() < 1e-10);
+        // The swing is along x; its modal mass is the bob's.
+        assert_eq!(modes.modes[0].shape, vec![1.0, 0.0]);
+        assert!((modes.modes[0].mass_normalized[0] - 1.0 / 1.5f64.sqrt()).abs() < 1e-12);
     }
 
     #[test]
-    fn dependent_rows_and_degenerate_coordinates_are_errors() {
-        let (mass, forcing, stiffness, _, hessians) = pendulum(0.0, -1.0);
-        let rows = [0.0, 0.0];
-        let point = ManifoldPoint {
-            n: 2,
-            mass: &mass,
-            forcing: &forcing,
-            stiffness: &stiffness,
-            rows: &rows,
-            row_hessians: &hessians,
-        };
-        assert_eq!(reduce_to_manifold(&point), Err(ManifoldError::DependentRows { rank: 0, rows: 1 }));
-        // A mass matrix that vanishes along the allowed direction (x) is degenerate.
-        let degenerate = [0.0, 0.0, 0.0, 1.0];
-        let rows = [0.0, -2.0];
-        let point = ManifoldPoint { mass: &degenerate, rows: &rows, ..point };
-        let reduced = reduce_to_manifold(&point).expect("reduces");
-        assert_eq!(constrained_modes(&reduced), Err(ManifoldError::SingularCoordinates));
+    fn off_the_vertical_the_residual_is_the_tangential_weight() {
+        let mut pendulum = cartesian_pendulum();
+        let mut system = OnManifold::new(&mut pendulum);
+        let angle: f64 = 0.3;
+        let q = [L * angle.sin(), -L * angle.cos()];
+        let mut r = [0.0; 2];
+        system.forcing(&q, &[0.0; 2], &mut r);
+        let tangential = (r[0] * r[0] + r[1] * r[1]).sqrt();
+        assert!((tangential - 1.5 * G * angle.sin()).abs() < 1e-12, "{r:?}");
+        // The analytic Jacobian agrees with central differences off the manifold too.
+        let q = [0.3, -0.5];
+        let (mut jacobian, mut damping) = ([0.0; 4], [0.0; 4]);
+        system.forcing_jacobians(&q, &[0.0; 2], &mut jacobian, &mut damping);
+        for b in 0..2 {
+            let h = 1e-6;
+            let (mut plus, mut minus) = ([0.0; 2], [0.0; 2]);
+            let mut shifted = q;
+            shifted[b] += h;
+            system.forcing(&shifted, &[0.0; 2], &mut plus);
+            shifted[b] -= 2.0 * h;
+            system.forcing(&shifted, &[0.0; 2], &mut minus);
+            for a in 0..2 {
+                let difference = (plus[a] - minus[a]) / (2.0 * h);
+                assert!((jacobian[a * 2 + b] - difference).abs() < 1e-6 * (1.0 + difference.abs()), "{a}{b}");
+            }
+        }
+    }
+
+    /// A cylinder of mass 1 and radius 0.2 rolling inside one of radius 1:
+    /// coordinates (θ, φ), T = ½(R − r)²θ'² + ¼r²φ'², velocity constraint
+    /// (R − r)θ' + rφ' = 0.
+    fn rolling_cylinder() -> Hand {
+        Hand {
+            mass: vec![0.64, 0.02],
+            forcing: |q| vec![-G * 0.8 * q[0].sin(), 0.0],
+            stiffness: |q| vec![-G * 0.8 * q[0].cos(), 0.0, 0.0, 0.0],
+            constraints: |_, out| {
+                let layout = ConstraintLayout { n: 2, m: 1 };
+                out.fill(0.0);
+                out[layout.row(0, 0)] = 0.8;
+                out[layout.row(0, 1)] = 0.2;
+            },
+            m: 1,
+            angles: vec![true, true],
+        }
     }
 
     #[test]
-    fn without_constraints_the_reduction_is_the_identity() {
-        let mass = [2.0, 0.0, 0.0, 1.0];
-        let forcing = [0.0, 0.0];
-        let stiffness = [8.0, 0.0, 0.0, 4.0];
-        let point =
-            ManifoldPoint { n: 2, mass: &mass, forcing: &forcing, stiffness: &stiffness, rows: &[], row_hessians: &[] };
-        let modes = constrained_modes(&reduce_to_manifold(&point).expect("reduces")).expect("modes");
-        assert!((modes.omega_squared[0] - 4.0).abs() < 1e-12 && (modes.omega_squared[1] - 4.0).abs() < 1e-12);
+    fn a_velocity_constraint_leaves_a_family_with_the_rolling_frequency() {
+        let mut cylinder = rolling_cylinder();
+        let mut system = OnManifold::new(&mut cylinder);
+        let set = find_equilibria(&mut system, &SearchOptions::default()).expect("search");
+        let continuum = set.continuum.expect("a family along phi");
+        let stable: Vec<_> =
+            continuum.branches.iter().filter(|b| b.representative.stability == Stability::Stable).collect();
+        assert_eq!(stable.len(), 1, "{:?}", continuum.branches);
+        let bottom = &stable[0].representative;
+        assert!(bottom.q[0].abs() < 1e-12, "{:?}", bottom.q);
+        assert_eq!(stable[0].free_coords, vec![1]);
+        let omega_squared = 2.0 * G / (3.0 * 0.8);
+        assert!((bottom.frequencies[0] - omega_squared.sqrt()).abs() < 1e-10, "{:?}", bottom.frequencies);
+    }
+
+    #[test]
+    fn dependent_rows_are_an_error() {
+        let mut pendulum = cartesian_pendulum();
+        let mut system = OnManifold::new(&mut pendulum);
+        assert_eq!(
+            system.allowed_directions(&[0.0, 0.0]),
+            Err(AnalysisError::DependentConstraints { q: vec![0.0, 0.0] })
+        );
+        let mut r = [0.0; 2];
+        system.forcing(&[0.0, 0.0], &[0.0; 2], &mut r);
+        assert!(r.iter().all(|x| x.is_nan()));
+    }
+
+    #[test]
+    fn the_null_space_of_no_rows_is_everything() {
+        let basis = null_space(&DMatrix::zeros(0, 3)).expect("basis");
+        assert_eq!(basis, DMatrix::identity(3, 3));
+        let g = DMatrix::from_row_slice(1, 2, &[3.0, 4.0]);
+        let z = null_space(&g).expect("basis");
+        assert!((g * &z).amax() < 1e-15 && (z.norm() - 1.0).abs() < 1e-15);
     }
 }

@@ -8,7 +8,9 @@
 //! 2. **Starts.** A deterministic low-discrepancy set (the Kronecker
 //!    "R_d" sequence of Roberts, offset so that its first point is the centre
 //!    of the box, which is q = 0 for the default box), of
-//!    [`SearchOptions::default_starts`] points unless given.
+//!    [`SearchOptions::default_starts`] points unless given, each placed
+//!    where the system can be ([`MechanicalSystem::place_start`]: onto a
+//!    constraint manifold).
 //! 3. **Residual scale.** F(q, 0) is evaluated at every start; the 90th
 //!    percentile of |Fₐ| over the starts scales equation a (floored at 10⁻⁶
 //!    of the largest component), so every tolerance below is relative to the
@@ -223,7 +225,14 @@ pub fn find_equilibria<S: MechanicalSystem + ?Sized>(
     }
     let search_box = SearchBox::new(system, options)?;
     let n_starts = options.n_starts.unwrap_or_else(|| SearchOptions::default_starts(n)).max(1);
-    let starts: Vec<Vec<f64>> = unit_sequence(n, n_starts).iter().map(|u| search_box.point_at(u)).collect();
+    let starts: Vec<Vec<f64>> = unit_sequence(n, n_starts)
+        .iter()
+        .map(|u| {
+            let mut q = search_box.point_at(u);
+            system.place_start(&mut q);
+            q
+        })
+        .collect();
     let residual_scale = residual_scale(system, &starts);
     let mut search = Search {
         equations: StaticForcing::new(system, residual_scale),
@@ -518,8 +527,11 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
     /// Whether ∂F/∂q may be singular at this equilibrium: a zero eigenvalue, or an
     /// eigenvalue with |λ|² below [`SUSPICION_RATIO`] times the reference
     /// λ_ref = maxₐ scale(Fₐ) / (scale(qₐ) Mₐₐ), the size of ω² the search box implies.
+    /// On a constraint manifold (a basis of allowed directions) the Jacobian is
+    /// always checked: velocity constraints make families of equilibria along
+    /// directions the motion at rest cannot take.
     fn possibly_degenerate(&self, linearization: &Linearization, analysis: &StabilityAnalysis) -> bool {
-        if analysis.zero_eigenvalues > 0 {
+        if analysis.zero_eigenvalues > 0 || linearization.basis.is_some() {
             return true;
         }
         let reference = (0..linearization.q.len()).fold(0.0_f64, |acc, a| {

@@ -14,8 +14,9 @@
 //! - [`normal_modes`]: → [`NormalModes`] (frequencies and shapes);
 //! - [`reduce`]: Routh reduction by the cyclic coordinates, whose equilibria
 //!   are the model's steady motions ([`Reduction`]);
-//! - [`constrained`]: the same questions on a constraint manifold, by
-//!   projection onto its tangent space, over plain matrices.
+//! - [`constrained`]: the same questions on a constraint manifold
+//!   ([`OnManifold`]: the equilibria where the applied forces are balanced by
+//!   constraint forces, the linearization restricted to the allowed directions).
 //!
 //! [`CompiledMechanics`] is the trait's implementation for a derived model:
 //! the kernels JIT-compiled from its symbolic M, F and forcing Jacobians.
@@ -36,6 +37,7 @@ mod trace;
 mod tests;
 
 pub use compiled::CompiledMechanics;
+pub use constrained::{ConstrainedSystem, ConstraintLayout, OnManifold};
 pub use equilibria::{
     Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, find_equilibria,
 };
@@ -107,6 +109,13 @@ pub enum AnalysisError {
         residual: f64,
         /// The largest residual accepted there.
         tolerance: f64,
+    },
+    /// The constraint rows are linearly dependent at a configuration (the
+    /// constraints are singular there, as x² + y² = l² is at the origin).
+    #[error("the constraints are dependent at q = {q:?}")]
+    DependentConstraints {
+        /// The configuration.
+        q: Vec<f64>,
     },
     /// An eigenvalue computation failed for a reason other than the mass matrix.
     #[error("eigenvalue computation failed: {0}")]

@@ -115,15 +115,27 @@ pub fn normal_modes<S: MechanicalSystem + ?Sized>(system: &mut S, q: &[f64]) -> 
     normal_modes_of(&linearization)
 }
 
-/// Computes the normal modes of a linearization (which is assumed to be taken at an equilibrium).
+/// Computes the normal modes of a linearization (which is assumed to be
+/// taken at an equilibrium). With a basis of allowed directions Z, the modes
+/// are those of the restricted problem, and their shapes Z a are given in the
+/// full coordinates.
 pub fn normal_modes_of(linearization: &Linearization) -> Result<NormalModes, AnalysisError> {
-    let (mut modes, mut real_modes, method) = if linearization.is_natural() {
-        let (modes, real_modes) = natural_modes(linearization)?;
+    let restricted = linearization.restricted();
+    let (mut modes, mut real_modes, method) = if restricted.is_natural() {
+        let (modes, real_modes) = natural_modes(&restricted)?;
         (modes, real_modes, LinearMethod::Natural)
     } else {
-        let (modes, real_modes) = first_order_modes(linearization)?;
+        let (modes, real_modes) = first_order_modes(&restricted)?;
         (modes, real_modes, LinearMethod::FirstOrder)
     };
+    if let Some(basis) = &linearization.basis {
+        for mode in &mut modes {
+            *mode = lifted(mode, basis, &linearization.mass);
+        }
+        for mode in &mut real_modes {
+            mode.shape = max_abs_normalized((basis * DVector::from_column_slice(&mode.shape)).as_slice());
+        }
+    }
     modes.sort_by(|a, b| a.omega.total_cmp(&b.omega).then(a.damping_rate.total_cmp(&b.damping_rate)));
     renumber_families(&mut modes);
     real_modes.sort_by(|a, b| b.exponent.total_cmp(&a.exponent));
@@ -281,6 +293,16 @@ fn make_mode(
         quadrature,
         mass_normalized,
     }
+}
+
+/// A mode of the restricted problem (shape a) with its shape Z a in the
+/// full coordinates, normalized again, and its modal mass from the full M.
+fn lifted(mode: &Mode, basis: &DMatrix<f64>, mass: &DMatrix<f64>) -> Mode {
+    let complex = |v: &[f64]| basis * DVector::from_column_slice(v);
+    let (re, im) = (complex(&mode.shape), complex(&mode.quadrature));
+    let p = DVector::from_fn(re.len(), |a, _| Complex::new(re[a], im[a]));
+    let (shape, quadrature) = phase_normalized(&p);
+    make_mode(mode.omega, mode.damping_rate, mode.family, shape, quadrature, mass)
 }
 
 /// Renumbers family indices 0, 1, 2, … in order of first appearance.

@@ -75,6 +75,10 @@ pub enum LinearMethod {
 }
 
 /// The linearized equations M δq'' + C δq' + K δq = 0 about a configuration.
+///
+/// On a constraint manifold the motion is confined to the span of `basis`
+/// (δq = Z a); the equations that are analyzed are then those of a:
+/// Zᵀ M Z a'' + Zᵀ C Z a' + Zᵀ K Z a = 0 (see [`Linearization::restricted`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Linearization {
     /// The configuration q*.
@@ -85,6 +89,9 @@ pub struct Linearization {
     pub stiffness: DMatrix<f64>,
     /// C = −∂F/∂q' at (q*, 0).
     pub damping: DMatrix<f64>,
+    /// Z: orthonormal columns spanning the allowed directions, when the
+    /// system is constrained; `None` when every direction is allowed.
+    pub basis: Option<DMatrix<f64>>,
 }
 
 /// Eigenvalues, stability and frequencies of a linearization.
@@ -119,6 +126,24 @@ pub const DAMPING_TOLERANCE: f64 = 1e-12;
 pub const SYMMETRY_TOLERANCE: f64 = 1e-9;
 
 impl Linearization {
+    /// The linearization in the allowed directions: Zᵀ M Z, Zᵀ K Z (K
+    /// symmetrized when it is symmetric to round-off) and Zᵀ C Z, with no
+    /// basis; the linearization itself when there is no basis.
+    pub fn restricted(&self) -> Linearization {
+        let Some(z) = &self.basis else { return self.clone() };
+        let project = |a: &DMatrix<f64>| z.transpose() * a * z;
+        let symmetric = |a: DMatrix<f64>| (&a + a.transpose()) * 0.5;
+        let stiffness = project(&self.stiffness);
+        let symmetric_stiffness = (&stiffness - stiffness.transpose()).amax() <= SYMMETRY_TOLERANCE * stiffness.amax();
+        Linearization {
+            q: self.q.clone(),
+            mass: symmetric(project(&self.mass)),
+            stiffness: if symmetric_stiffness { symmetric(stiffness) } else { stiffness },
+            damping: project(&self.damping),
+            basis: None,
+        }
+    }
+
     /// Whether the natural route applies: C ≈ 0 (relative to √(‖K‖‖M‖), which has
     /// the units of C) and K symmetric to [`SYMMETRY_TOLERANCE`].
     pub fn is_natural(&self) -> bool {
@@ -168,11 +193,14 @@ pub fn linearize<S: MechanicalSystem + ?Sized>(system: &mut S, q: &[f64]) -> Res
     }
     let mass = eval_mass_matrix(system, q)?;
     let (dfdq, dfdqd) = eval_static_jacobians(system, q)?;
-    Ok(Linearization { q: q.to_vec(), mass, stiffness: -dfdq, damping: -dfdqd })
+    let basis = system.allowed_directions(q)?;
+    Ok(Linearization { q: q.to_vec(), mass, stiffness: -dfdq, damping: -dfdqd, basis })
 }
 
-/// Computes the eigenvalues, the stability class and the frequencies of a linearization.
+/// Computes the eigenvalues, the stability class and the frequencies of a
+/// linearization (restricted to its allowed directions, if it has a basis).
 pub fn analyze(linearization: &Linearization) -> Result<StabilityAnalysis, AnalysisError> {
+    let linearization = &linearization.restricted();
     if linearization.is_natural() { analyze_natural(linearization) } else { analyze_first_order(linearization) }
 }
 

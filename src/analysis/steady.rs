@@ -84,9 +84,15 @@ pub enum ReductionError {
 /// The coordinates that can be reduced away: cyclic (∂L/∂q_c ≡ 0, no force
 /// on q_c), with no dissipation through q_c', and with no force or
 /// dissipation anywhere depending on q_c (so that the reduced system does
-/// not depend on it). Decided by random evaluation.
+/// not depend on it). Decided by random evaluation. None when the model has
+/// constraints.
 pub fn reducible_coordinates(system: &System) -> Vec<usize> {
     let model = &system.model;
+    if system.n_constraints() > 0 {
+        // The reduced system would lose the constraints; a constrained model is
+        // analyzed on its constraint manifold instead.
+        return Vec::new();
+    }
     let candidates: Vec<usize> = (0..model.coords.len()).filter(|&c| system.cyclic[c]).collect();
     if candidates.is_empty() {
         return Vec::new();

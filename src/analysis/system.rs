@@ -26,6 +26,25 @@ pub trait MechanicalSystem {
     fn forcing_jacobians(&mut self, q: &[f64], qd: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]);
     /// A natural length/scale for non-angle coordinate a (from the parameters), used for the default search range.
     fn scale(&self, a: usize) -> f64;
+    /// Moves a start of the equilibrium search to a configuration the system
+    /// can take (onto a constraint manifold), so that the starts cover it
+    /// evenly; the default leaves `q` as it is.
+    fn place_start(&mut self, q: &mut [f64]) {
+        let _ = q;
+    }
+    /// The directions in which the system may move at rest at `q`: an n×k
+    /// matrix with orthonormal columns spanning the tangent space of a
+    /// constraint manifold, or `None` (the default) when every direction is
+    /// allowed. The linearization is restricted to these directions.
+    ///
+    /// # Errors
+    ///
+    /// [`AnalysisError::DependentConstraints`] when the constraints are
+    /// singular at `q`.
+    fn allowed_directions(&mut self, q: &[f64]) -> Result<Option<DMatrix<f64>>, AnalysisError> {
+        let _ = q;
+        Ok(None)
+    }
 }
 
 /// The natural size of coordinate `a`: 1 (radian) for an angle, otherwise

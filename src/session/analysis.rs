@@ -1,7 +1,9 @@
 //! `equilibria` and `modes` (SPEC §4): the model, or its Routh reduction
 //! when it has cyclic coordinates, compiled into a
 //! [`MechanicalSystem`](crate::analysis::MechanicalSystem), searched for
-//! equilibria (steady motions), and linearized for normal modes.
+//! equilibria (steady motions), and linearized for normal modes. A model
+//! with constraints is analyzed on its constraint manifold
+//! ([`OnManifold`](crate::analysis::OnManifold)).
 //!
 //! The compiled kernels are kept between commands until the model or a held
 //! momentum changes (parameters are passed at each call, so `set g = …`
@@ -9,7 +11,8 @@
 //! `equilibria` command, so that its numbering is the one printed.
 
 use crate::analysis::{
-    self, AnalysisError, CompiledMechanics, Equilibrium, EquilibriumSet, Reduction, SearchOptions, Stability,
+    self, AnalysisError, CompiledMechanics, ConstrainedSystem, Equilibrium, EquilibriumSet, MechanicalSystem,
+    OnManifold, Reduction, SearchOptions, Stability,
 };
 use crate::derive::System;
 use crate::symbolic::identity::{Rng, is_identically_zero};
@@ -149,7 +152,8 @@ impl Session {
         let set = match &prepared.last_search {
             Some((o, values, set)) if *o == options && *values == prepared.values => set.clone(),
             _ => {
-                let set = analysis::find_equilibria(mechanics, &options).map_err(|e| analysis_error(span, &e))?;
+                let set = on_manifold(mechanics, |system| analysis::find_equilibria(system, &options))
+                    .map_err(|e| analysis_error(span, &e))?;
                 prepared.last_search = Some((options, prepared.values.clone(), set.clone()));
                 set
             }
@@ -179,7 +183,8 @@ impl Session {
             return Err(located(span, "every coordinate is cyclic: no coordinate is left to oscillate")
                 .with_hint("the steady motion is uniform; `equilibria` shows its velocities"));
         };
-        let modes = analysis::normal_modes(mechanics, &q).map_err(|e| analysis_error(span, &e))?;
+        let modes = on_manifold(mechanics, |system| analysis::normal_modes(system, &q))
+            .map_err(|e| analysis_error(span, &e))?;
         Ok(ModesReport {
             number: index + 1,
             on_family,
@@ -191,15 +196,8 @@ impl Session {
         })
     }
 
-    /// Fails, saying so plainly, when the model has constraints (not yet
-    /// handled by the search) or depends on time explicitly.
+    /// Fails, saying so plainly, when the model depends on time explicitly.
     fn require_autonomous(&mut self, span: Option<Span>, command: &str) -> Result<(), Diagnostic> {
-        self.refuse_constraints(
-            span,
-            &format!("`{command}`"),
-            "the search does not yet restrict itself to the constraint manifold; \
-             `simulate T` integrates the constrained motion, or eliminate the constraint with coordinates that satisfy it",
-        )?;
         let system = self.system.as_mut().ok_or_else(|| {
             located(span, "no model is loaded").with_hint("declare coordinates and a Lagrangian first, or `:load FILE`")
         })?;
@@ -367,6 +365,13 @@ impl Session {
     }
 }
 
+/// Runs an analysis on the system as the analyses must see it: the compiled
+/// model itself, or, when it has constraints, the model on its constraint
+/// manifold.
+fn on_manifold<T>(mechanics: &mut CompiledMechanics, analysis: impl FnOnce(&mut dyn MechanicalSystem) -> T) -> T {
+    if mechanics.n_constraints() > 0 { analysis(&mut OnManifold::new(mechanics)) } else { analysis(mechanics) }
+}
+
 /// The natural size of each searched coordinate: the largest parameter
 /// magnitude, or the coordinate's initial value if that is larger, or 1.
 fn coordinate_scales(params: &[f64], init: impl Iterator<Item = f64>) -> Vec<f64> {
@@ -441,6 +446,25 @@ fn choose_equilibrium(
         .or_else(|| (0..total).find(|&i| stability(i) == Stability::Marginal));
     match chosen {
         Some(i) => Ok(at(i)),
+        None if total == 0 && !report.singular.is_empty() => {
+            let points: Vec<String> =
+                report.singular.iter().map(|q| super::output::text::assignments(&report.coordinates, q)).collect();
+            Err(located(
+                span,
+                format!(
+                    "the coordinates are singular at the only rest {} found ({}): the mass matrix is singular there, \
+                     so small motions about {} cannot be described in these coordinates",
+                    if points.len() == 1 { "point" } else { "points" },
+                    points.join("; "),
+                    if points.len() == 1 { "it" } else { "them" },
+                ),
+            )
+            .with_hint(
+                "choose coordinates that are regular there: z-x-z Euler angles are singular at theta = 0 and pi \
+                 (phi and psi then turn about the same axis), so measure the tilt from an axis the body does not \
+                 point along at rest; polar angles are singular at r = 0",
+            ))
+        }
         None if total == 0 => Err(located(span, "the model has no equilibrium to oscillate about")
             .with_hint("`equilibria` searches for them; give a range (`equilibria x in a..b`) to look elsewhere")),
         None => Err(located(span, "every equilibrium is unstable, so there is no default one for `modes`")

@@ -23,6 +23,7 @@ use crate::numeric::linalg::solve_in_place;
 use crate::numeric::ode::{self, Method, Monitor, OdeSystem, Options, Outcome, RhsError, SetupError};
 use crate::symbolic::{ExprId, SymbolId};
 
+use super::compiled::CompiledSystem;
 use super::run::{EnergyStats, Simulation, StateVariables};
 
 /// The canonical kernels of one Hamiltonian, with the parameter buffer.
@@ -218,7 +219,7 @@ impl<'a> CanonicalRhs<'a> {
 
 fn singular(system: &CompiledHamiltonian, y: &[f64]) -> RhsError {
     let at: Vec<String> = (0..system.n).map(|i| format!("{} = {:.6}", system.coord_names[i], y[i])).collect();
-    RhsError::new(format!("the mass matrix is singular at {} (the coordinates are degenerate there)", at.join(", ")))
+    RhsError::new(CompiledSystem::singular_message("the mass matrix", &at.join(", ")))
 }
 
 impl OdeSystem for CanonicalRhs<'_> {

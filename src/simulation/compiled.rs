@@ -103,6 +103,17 @@ impl CompiledSystem {
         if i < self.n { self.coord_names[i].clone() } else { format!("{}'", self.coord_names[i - self.n]) }
     }
 
+    /// The message for a state where the mass matrix (or the constrained
+    /// system) is singular: `what` is singular at the configuration, why, and
+    /// what to do.
+    pub fn singular_message(what: &str, configuration: &str) -> String {
+        format!(
+            "{what} is singular at {configuration}: the coordinates are degenerate there \
+             (z-x-z Euler angles at theta = 0 or pi, polar angles at r = 0); \
+             choose coordinates that stay regular along the motion"
+        )
+    }
+
     /// The configuration part of a state, for messages: `theta = 0.5, x = 1`.
     pub fn configuration(&self, y: &[f64]) -> String {
         let parts: Vec<String> = self.coord_names.iter().zip(y).map(|(c, q)| format!("{c} = {q:.6}")).collect();

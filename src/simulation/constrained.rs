@@ -439,10 +439,7 @@ impl<'a> ConstrainedRhs<'a> {
                  so the constraint forces are not determined)",
                 self.constraints.names[row], at
             )),
-            SaddleError::Singular => RhsError::new(format!(
-                "the constrained equations are singular at {} (the coordinates are degenerate there)",
-                at
-            )),
+            SaddleError::Singular => RhsError::new(CompiledSystem::singular_message("the constrained system", &at)),
         }
     }
 }

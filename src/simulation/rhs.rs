@@ -39,7 +39,7 @@ impl<'a> MechanicalRhs<'a> {
         acc.copy_from_slice(forcing);
         solve_in_place(mass, acc, n, &mut self.backup, &mut self.pivots).map_err(|_| {
             let at = self.system.configuration(y);
-            RhsError::new(format!("the mass matrix is singular at {} (the coordinates are degenerate there)", at))
+            RhsError::new(CompiledSystem::singular_message("the mass matrix", &at))
         })
     }
 }

@@ -400,12 +400,8 @@ mod fuzz {
 
 #[test]
 fn commands_that_cannot_honour_constraints_yet_refuse_them_with_located_errors() {
-    let cases: &[(&str, &str)] = &[
-        ("simulate 1 dt 0.1 canonical\n", "`canonical`"),
-        ("hamiltonian\n", "the Hamiltonian"),
-        ("equilibria\n", "`equilibria`"),
-        ("modes\n", "`modes`"),
-    ];
+    let cases: &[(&str, &str)] =
+        &[("simulate 1 dt 0.1 canonical\n", "`canonical`"), ("hamiltonian\n", "the Hamiltonian")];
     for &(command, words) in cases {
         let src = format!("{CARTESIAN}{command}");
         let (diagnostics, text) = errors(&src);

@@ -5,6 +5,7 @@
 mod analysis;
 mod bodies;
 mod cli;
+mod constrained_analysis;
 mod constraints;
 mod derive;
 mod diagnostics;

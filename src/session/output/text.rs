@@ -251,7 +251,7 @@ fn tuple(values: &[f64]) -> String {
 }
 
 /// `x = 1, y = 2`.
-fn assignments(names: &[String], values: &[f64]) -> String {
+pub(crate) fn assignments(names: &[String], values: &[f64]) -> String {
     names.iter().zip(values).map(|(n, &v)| format!("{n} = {}", number(v))).collect::<Vec<_>>().join(", ")
 }
 
