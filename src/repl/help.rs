@@ -201,8 +201,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "plot",
         kind: Kind::Command,
-        usage: "plot EXPR, … [vs EXPR] [to \"FILE\"]   |   plot phase COORD   |   plot potential COORD [from A to B]",
-        summary: "Draws expressions of the last trajectory, a phase portrait, or the potential.",
+        usage: "plot EXPR, … [vs EXPR] [to \"FILE\"]   |   plot phase COORD   |   plot potential COORD [from A to B] [, p_phi = P]",
+        summary: "Draws expressions of the last trajectory, a phase portrait, or the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates).",
         example: "plot theta vs t to \"theta.png\"",
     },
     Entry {

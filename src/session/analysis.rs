@@ -227,7 +227,7 @@ impl Session {
     }
 
     /// The names of the coordinates reduced away for steady motions.
-    fn cyclic_names(&self) -> Vec<String> {
+    pub(super) fn cyclic_names(&self) -> Vec<String> {
         let Some(system) = self.system.as_ref() else { return Vec::new() };
         analysis::reducible_coordinates(system).into_iter().map(|c| system.model.coords[c].name.clone()).collect()
     }
@@ -247,7 +247,7 @@ impl Session {
     }
 
     /// The cyclic coordinate named by `p_<coord> = …`.
-    fn held_momentum_coordinate(&self, assign: &Assign, cyclic: &[String]) -> Result<String, Diagnostic> {
+    pub(super) fn held_momentum_coordinate(&self, assign: &Assign, cyclic: &[String]) -> Result<String, Diagnostic> {
         let name = &assign.name.name;
         let coord = name.strip_prefix("p_").filter(|c| cyclic.iter().any(|x| x == c));
         match coord {
@@ -266,7 +266,11 @@ impl Session {
     }
 
     /// The momentum held for each cyclic coordinate: as given, else its value in the initial state.
-    fn held_momenta(&mut self, settings: &SearchSettings, span: Option<Span>) -> Result<Vec<f64>, Diagnostic> {
+    pub(super) fn held_momenta(
+        &mut self,
+        settings: &SearchSettings,
+        span: Option<Span>,
+    ) -> Result<Vec<f64>, Diagnostic> {
         let params = self.parameter_values();
         let (q, v) = self.initial_state().ok_or_else(|| located(span, "no model is loaded"))?;
         let system = self.system.as_ref().ok_or_else(|| located(span, "no model is loaded"))?;
@@ -312,17 +316,8 @@ impl Session {
         let system = self.system.as_ref().ok_or_else(|| located(span, "no model is loaded"))?;
         if self.analysis.prepared.as_ref().is_none_or(|p| p.key != key) {
             let cyclic_indices = analysis::reducible_coordinates(system);
-            let reduction = if cyclic_indices.is_empty() {
-                None
-            } else {
-                Some(analysis::reduce(system, &cyclic_indices, momenta).map_err(|e| {
-                    match e {
-                        analysis::ReductionError::Derive(d) => d.to_diagnostic(),
-                        other => located(span, other.to_string())
-                            .with_hint("steady motions need a Lagrangian quadratic in the cyclic velocities"),
-                    }
-                })?)
-            };
+            let reduction =
+                if cyclic_indices.is_empty() { None } else { Some(reduction(system, &cyclic_indices, momenta, span)?) };
             let searched: Option<&System> = match &reduction {
                 Some(r) => r.system.as_ref(),
                 None => Some(system),
@@ -365,6 +360,21 @@ impl Session {
     fn prepared(&mut self, span: Option<Span>) -> Result<&mut Prepared, Diagnostic> {
         self.analysis.prepared.as_mut().ok_or_else(|| located(span, "no model is loaded"))
     }
+}
+
+/// The Routh reduction of `system` by the coordinates `cyclic` with their
+/// momenta held at `momenta`, its failures as diagnostics at `span`.
+pub(super) fn reduction(
+    system: &System,
+    cyclic: &[usize],
+    momenta: &[f64],
+    span: Option<Span>,
+) -> Result<Reduction, Diagnostic> {
+    analysis::reduce(system, cyclic, momenta).map_err(|e| match e {
+        analysis::ReductionError::Derive(d) => d.to_diagnostic(),
+        other => located(span, other.to_string())
+            .with_hint("steady motions need a Lagrangian quadratic in the cyclic velocities"),
+    })
 }
 
 /// The natural size of each searched coordinate: the largest parameter
@@ -454,7 +464,7 @@ fn analysis_error(span: Option<Span>, error: &AnalysisError) -> Diagnostic {
 }
 
 /// An error at `span`, or unlocated.
-fn located(span: Option<Span>, message: impl Into<String>) -> Diagnostic {
+pub(super) fn located(span: Option<Span>, message: impl Into<String>) -> Diagnostic {
     match span {
         Some(s) => Diagnostic::error(s, message),
         None => Diagnostic::error_unlocated(message),

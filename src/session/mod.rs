@@ -12,6 +12,7 @@ pub mod interrupt;
 pub mod output;
 mod plot;
 mod portrait;
+mod potential;
 pub mod report;
 pub mod simulate;
 
@@ -24,6 +25,7 @@ use crate::syntax::ast::{Command, Energy, Item, ItemKind, Stmt};
 use crate::syntax::diagnostic::Diagnostics;
 use crate::syntax::source::{SourceId, Sources};
 
+pub use potential::{PotentialCurve, StationaryPoint};
 pub use report::Report;
 
 /// How redefinitions are treated.

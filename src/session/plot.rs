@@ -7,7 +7,7 @@
 //! samples, with cubic Hermite interpolation between them so that curves are
 //! smooth even when the integrator took long steps) and [`Evaluator`] (any
 //! expression of t, q, q', q'' and parameters at a sample). Phase portraits
-//! and potentials are in `portrait.rs`, animations in `animate.rs`.
+//! are in `portrait.rs`, potentials in `potential.rs`, animations in `animate.rs`.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -54,13 +54,13 @@ impl Session {
                 write(&figure, &file, to, cmd.span)?;
                 Ok(Report::Wrote { path: file, what })
             }
-            PlotKind::Potential { coord, from, to: end } => {
+            PlotKind::Potential { coord, from, to: end, momenta } => {
                 let file = self.plot_file(to, format!("potential_{}.png", coord.name), cmd.span)?;
                 let range = match (from, end) {
                     (Some(a), Some(b)) => Some((a, b)),
                     _ => None,
                 };
-                let (figure, what) = self.potential_figure(coord, range, cmd.span)?;
+                let (figure, what) = self.potential_figure(coord, range, momenta, cmd.span)?;
                 write(&figure, &file, to, cmd.span)?;
                 Ok(Report::Wrote { path: file, what })
             }

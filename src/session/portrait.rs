@@ -1,4 +1,4 @@
-//! `plot phase q [grid]` and `plot potential q [from a to b]`.
+//! `plot phase q [grid]` (`plot potential` is in `potential.rs`).
 //!
 //! - `plot phase q`: q' against q along the last trajectory, its start marked.
 //! - `plot phase q grid`, one coordinate and h conserved: level sets of the
@@ -9,10 +9,6 @@
 //! - `plot phase q grid`, otherwise: a family of trajectories started on an
 //!   ellipse around the last one (only q and q' of the plotted coordinate
 //!   changed), integrated over the same time span with the same method.
-//! - `plot potential q`: V along q, the other coordinates at their initial
-//!   values, t = 0; when the model gives L directly, −L at zero velocities.
-//!   Stationary points (roots of ∂V/∂q) are marked stable (minimum) or
-//!   unstable (maximum) — stability along this coordinate alone.
 
 use std::f64::consts::PI;
 
@@ -20,16 +16,15 @@ use crate::numeric::ode::Options;
 use crate::plot::contour::{Grid, level_sets};
 use crate::plot::{Figure, Marker, MarkerKind, Series, Stroke, padded_range};
 use crate::simulation::{CompiledSystem, Simulation, simulate};
-use crate::symbolic::ExprId;
-use crate::syntax::ast::{Expr, Ident};
+use crate::syntax::ast::Ident;
 use crate::syntax::diagnostic::Diagnostic;
 use crate::syntax::span::Span;
 
 use super::Session;
-use super::plot::{Evaluator, MIN_POINTS, Samples, no_model};
+use super::plot::{MIN_POINTS, Samples, no_model};
 
-/// Samples along q for equilibria and potentials.
-const LINE_SAMPLES: usize = 801;
+/// Samples along q for equilibria (here and in `plot potential`).
+pub(super) const LINE_SAMPLES: usize = 801;
 /// Grid of the level-set portrait (q × q').
 const GRID: (usize, usize) = (241, 181);
 /// Trajectories in a family portrait.
@@ -37,7 +32,7 @@ const FAMILY: usize = 8;
 
 impl Session {
     /// The index of a coordinate named in a plot command.
-    fn plot_coordinate(&self, coord: &Ident) -> Result<usize, Diagnostic> {
+    pub(super) fn plot_coordinate(&self, coord: &Ident) -> Result<usize, Diagnostic> {
         let system = self.system.as_ref().ok_or_else(|| no_model(coord.span))?;
         system.model.coord_index(&coord.name).ok_or_else(|| {
             let names: Vec<String> = system.model.coords.iter().map(|c| format!("`{}`", c.name)).collect();
@@ -87,168 +82,15 @@ impl Session {
         figure.series.push(Series::data("last run", path));
         Ok((figure, format!("phase portrait of {name} with {count} nearby trajectories")))
     }
-
-    /// `plot potential q [from a to b]`.
-    pub(crate) fn potential_figure(
-        &mut self,
-        coord: &Ident,
-        range: Option<(&Expr, &Expr)>,
-        span: Span,
-    ) -> Result<(Figure, String), Diagnostic> {
-        let c = self.plot_coordinate(coord)?;
-        let range = match range {
-            Some((a, b)) => {
-                let lo = self.constant(a, "the start of the range")?;
-                let hi = self.constant(b, "the end of the range")?;
-                if lo >= hi {
-                    return Err(Diagnostic::error(b.span, format!("the range {lo} to {hi} is empty"))
-                        .with_hint("write `from LOW to HIGH`"));
-                }
-                Some((lo, hi))
-            }
-            None => None,
-        };
-        let params = self.parameter_values();
-        let (q0, _) = self.initial_state().ok_or_else(|| no_model(span))?;
-        let traj_range = self
-            .last_run
-            .as_ref()
-            .filter(|sim| sim.outcome.trajectory.dim == 2 * q0.len())
-            .and_then(|sim| padded_range(sim.outcome.trajectory.iter().map(|(_, y)| y[c]), 0.5));
-        let system = self.system.as_mut().ok_or_else(|| no_model(span))?;
-        let model = &mut system.model;
-        let n = model.coords.len();
-        let q_symbol = model.coords[c].q;
-        let angle = model.coords[c].angle;
-        let (v_expr, v_label) = match (model.potential, model.kinetic) {
-            (Some(v), _) => (v, "V"),
-            (None, Some(_)) => (model.arena.zero(), "V"),
-            (None, None) => {
-                let rest: std::collections::HashMap<_, _> =
-                    model.coords.iter().map(|co| co.velocity).map(|v| (v, model.arena.zero())).collect();
-                let l0 = model.arena.substitute(model.lagrangian, &rest);
-                (model.arena.neg(l0), "−L at rest")
-            }
-        };
-        let dv = model.arena.diff(v_expr, q_symbol);
-        let d2v = model.arena.diff(dv, q_symbol);
-        let (lo, hi) = range.unwrap_or_else(|| {
-            if angle {
-                (-1.25 * PI, 1.25 * PI)
-            } else {
-                traj_range.unwrap_or((q0[c] - q0[c].abs().max(1.0), q0[c] + q0[c].abs().max(1.0)))
-            }
-        });
-        let eval = Evaluator::new(model, &params);
-        let arena = &model.arena;
-        let mut y = q0.clone();
-        y.extend(std::iter::repeat_n(0.0, n));
-        let mut at = |e: ExprId, q: f64| {
-            y[c] = q;
-            eval.value(arena, e, 0.0, &y, &[])
-        };
-        let qs: Vec<f64> = (0..LINE_SAMPLES).map(|k| lo + (hi - lo) * k as f64 / (LINE_SAMPLES - 1) as f64).collect();
-        let vs: Vec<f64> = qs.iter().map(|&q| at(v_expr, q)).collect();
-        if vs.iter().all(|v| !v.is_finite()) {
-            return Err(Diagnostic::error(
-                span,
-                format!("{v_label} is undefined for {} from {lo} to {hi}", coord.name),
-            )
-            .with_hint("choose another range with `from A to B`"));
-        }
-        let ds: Vec<f64> = qs.iter().map(|&q| at(dv, q)).collect();
-        let curvature_scale = qs.iter().map(|&q| at(d2v, q).abs()).filter(|x| x.is_finite()).fold(0.0, f64::max);
-        let mut markers = Vec::new();
-        let mut zeros = 0;
-        for k in 0..LINE_SAMPLES - 1 {
-            let root = if ds[k] == 0.0 {
-                zeros += 1;
-                Some(qs[k])
-            } else if ds[k] * ds[k + 1] < 0.0 {
-                Some(bisect(&mut |q| at(dv, q), qs[k], qs[k + 1]))
-            } else {
-                None
-            };
-            let Some(q) = root else { continue };
-            let (v, curvature) = (at(v_expr, q), at(d2v, q));
-            if !v.is_finite() || !curvature.is_finite() {
-                continue;
-            }
-            let kind = if curvature > 1e-9 * curvature_scale {
-                MarkerKind::Stable
-            } else if curvature < -1e-9 * curvature_scale {
-                MarkerKind::Unstable
-            } else {
-                MarkerKind::Neutral
-            };
-            let word = match kind {
-                MarkerKind::Stable => "stable",
-                MarkerKind::Unstable => "unstable",
-                MarkerKind::Neutral => "flat",
-            };
-            markers.push(Marker { x: q, y: v, label: format!("{word} ({} = {})", coord.name, short(q)), kind });
-        }
-        if zeros > 10 {
-            // ∂V/∂q vanishes on a whole stretch: no isolated stationary points to mark.
-            markers.clear();
-        }
-        let held: Vec<String> =
-            (0..n).filter(|&i| i != c).map(|i| format!("{} = {}", model.coords[i].name, short(q0[i]))).collect();
-        let mut title = format!("{v_label} along {}", coord.name);
-        if !held.is_empty() {
-            title += &format!(" ({} held)", held.join(", "));
-        }
-        let mut figure = Figure::new(title, coord.name.clone(), v_label);
-        figure.x_range = Some((lo, hi));
-        figure.y_range = robust_range(&vs, &markers);
-        let list = |kind: MarkerKind, word: &str| {
-            let at: Vec<String> = markers.iter().filter(|m| m.kind == kind).map(|m| short(m.x)).collect();
-            (!at.is_empty()).then(|| format!("{word} at {} = {}", coord.name, at.join(", ")))
-        };
-        let found: Vec<String> = [
-            list(MarkerKind::Stable, "stable"),
-            list(MarkerKind::Unstable, "unstable"),
-            list(MarkerKind::Neutral, "flat"),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
-        let what = if found.is_empty() {
-            format!("{v_label} along {}, no stationary point", coord.name)
-        } else {
-            format!("{v_label} along {}; {}", coord.name, found.join("; "))
-        };
-        figure.markers = markers;
-        figure.series.push(Series::data(v_label, qs.into_iter().zip(vs).collect()));
-        Ok((figure, what))
-    }
-}
-
-/// The vertical range of a curve that may blow up (−1/r near 0): the full
-/// range, unless the extreme 2 % of the values stretch it tenfold.
-fn robust_range(values: &[f64], markers: &[Marker]) -> Option<(f64, f64)> {
-    let mut finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    finite.sort_by(f64::total_cmp);
-    let full = padded_range(finite.iter().copied().chain(markers.iter().map(|m| m.y)), 0.08)?;
-    if finite.is_empty() {
-        return Some(full);
-    }
-    let k = finite.len() / 50;
-    let (p_lo, p_hi) = (finite[k], finite[finite.len() - 1 - k]);
-    if (full.1 - full.0) > 10.0 * (p_hi - p_lo) && p_hi > p_lo {
-        padded_range([p_lo, p_hi].into_iter().chain(markers.iter().map(|m| m.y)), 0.3)
-    } else {
-        Some(full)
-    }
 }
 
 /// A number for a label: 4 significant digits.
-fn short(x: f64) -> String {
+pub(super) fn short(x: f64) -> String {
     if x.abs() < 1e-9 { "0".into() } else { crate::plot::modes::significant(x, 4) }
 }
 
 /// A root of f in [a, b], where f(a) and f(b) have opposite signs.
-fn bisect(f: &mut dyn FnMut(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+pub(super) fn bisect(f: &mut dyn FnMut(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     let fa = f(a);
     for _ in 0..80 {
         let m = 0.5 * (a + b);

@@ -255,14 +255,16 @@ pub enum PlotKind {
         /// `grid`: a portrait of the flow, not only the last trajectory.
         grid: bool,
     },
-    /// `plot potential r [from a to b]`.
+    /// `plot potential r [from a to b] [, p_phi = 2, …]`.
     Potential {
-        /// The coordinate along which V is drawn.
+        /// The coordinate along which V (or the effective potential) is drawn.
         coord: Ident,
         /// Range start.
         from: Option<Expr>,
         /// Range end.
         to: Option<Expr>,
+        /// Held cyclic momenta `p_phi = 2`, as in `equilibria`.
+        momenta: Vec<Assign>,
     },
     /// `plot modes`.
     Modes,

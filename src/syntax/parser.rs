@@ -573,18 +573,22 @@ impl Lower {
         PlotKind::Phase { coord, grid }
     }
 
-    /// `plot_potential`: `potential r [from a to b]`.
+    /// `plot_potential`: `potential r [from a to b] [, p_phi = 2, …]`.
     fn lower_plot_potential(&self, pair: Pair<'_, Rule>) -> Lowered<PlotKind> {
         let mut parts = parts(pair);
         let coord = self.lower_ident(&child(&mut parts, "grammar: plot potential names a coordinate"));
-        let (from, to) = match parts.next() {
-            Some(range) => {
-                let (from, to) = self.lower_plot_range(range)?;
-                (Some(from), Some(to))
+        let (mut from, mut to, mut momenta) = (None, None, Vec::new());
+        for part in parts {
+            match part.as_rule() {
+                Rule::plot_range => {
+                    let (a, b) = self.lower_plot_range(part)?;
+                    (from, to) = (Some(a), Some(b));
+                }
+                Rule::fixed_momentum => momenta.push(self.lower_fixed_momentum(part)?),
+                _ => return Err(self.internal(&part)),
             }
-            None => (None, None),
-        };
-        Ok(PlotKind::Potential { coord, from, to })
+        }
+        Ok(PlotKind::Potential { coord, from, to, momenta })
     }
 
     /// `plot_range`: `from a to b`.

@@ -148,8 +148,9 @@ fn show_stmt(stmt: &Stmt) -> String {
                     PlotKind::Phase { coord, grid } => {
                         format!("(phase {}{})", coord.name, if *grid { " grid" } else { "" })
                     }
-                    PlotKind::Potential { coord, from, to } => {
-                        format!("(potential {}{}{})", coord.name, opt("from", from), opt("to", to))
+                    PlotKind::Potential { coord, from, to, momenta } => {
+                        let held = if momenta.is_empty() { String::new() } else { format!(" {}", assigns(momenta)) };
+                        format!("(potential {}{}{}{held})", coord.name, opt("from", from), opt("to", to))
                     }
                     PlotKind::Modes => "modes".into(),
                 };
@@ -359,6 +360,11 @@ fn command_forms() {
         ("plot potential r from 0 to 3", "(plot (potential r from=0 to=3))"),
         ("plot potential r from 0 to 3 to \"f.png\"", "(plot (potential r from=0 to=3) to=\"f.png\")"),
         ("plot potential r to \"f.png\"", "(plot (potential r) to=\"f.png\")"),
+        ("plot potential r, p_phi = 2", "(plot (potential r (= p_phi 2)))"),
+        (
+            "plot potential r from 0.2 to 5, p_phi = 2*a, p_psi = 0 to \"f.png\"",
+            "(plot (potential r from=0.2 to=5 (= p_phi (* 2 a)) (= p_psi 0)) to=\"f.png\")",
+        ),
         ("plot modes", "(plot modes)"),
         ("plot modes to \"m.png\"", "(plot modes to=\"m.png\")"),
         ("animate \"f.gif\"", "(animate \"f.gif\")"),

@@ -261,6 +261,151 @@ fn potentials_mark_their_stationary_points() {
     assert!(text.contains("V along x (y = 0.5 held)"), "the title says what is held");
 }
 
+/// A particle of mass m = 2 in V = −k/r, k = 3, started at r = 1 with
+/// φ' = 1.2: p_φ = m r² φ' = 2.4, and the circular orbit is at r₀ = p²/(m k).
+const KEPLER: &str = "use \"stdlib/coords\"
+param m = 2, k = 3
+coord r, phi: angle
+particle planet mass m at polar(r, phi)
+V = -k/r
+init r = 1, phi' = 1.2
+equilibria
+";
+
+/// The steady motions an `equilibria` command reported: (q, stable).
+fn steady_motions(reports: &[Report]) -> Vec<(Vec<f64>, bool)> {
+    let Some(Report::Equilibria(report)) = reports.iter().find(|r| matches!(r, Report::Equilibria(_))) else {
+        panic!("the script runs `equilibria`");
+    };
+    report
+        .points
+        .iter()
+        .map(|row| (row.point.q.clone(), row.point.stability == mech::analysis::Stability::Stable))
+        .collect()
+}
+
+#[test]
+fn effective_potentials_have_their_minimum_at_the_circular_orbit() {
+    use mech::plot::MarkerKind;
+    let (m, k) = (2.0, 3.0);
+    let (mut session, reports) = crate::support::session_after(KEPLER);
+    let curve = session.potential_curve("r", Some((0.0, 3.0)), &[]).expect("V_eff along r");
+    assert!(curve.effective && curve.label == "V_eff", "{curve:?}");
+    assert_eq!(curve.momenta.len(), 1);
+    let (name, p) = (&curve.momenta[0].0, curve.momenta[0].1);
+    assert_eq!(name, "phi");
+    assert!((p - 2.4).abs() < 1e-12, "p_phi held at its initial value, got {p}");
+    // One stationary point: the stable minimum at r₀ = p²/(m k), V_eff = −m k²/(2 p²).
+    let r0 = p * p / (m * k);
+    assert_eq!(curve.stationary.len(), 1, "{:?}", curve.stationary);
+    let s = curve.stationary[0];
+    assert_eq!(s.kind, MarkerKind::Stable);
+    assert!((s.q - r0).abs() < 1e-9 * r0, "minimum at r = {}, closed form {r0}", s.q);
+    assert!((s.value + m * k * k / (2.0 * p * p)).abs() < 1e-9, "V_eff(r0) = {}", s.value);
+    // It is the circular orbit `equilibria` found.
+    let steady = steady_motions(&reports);
+    assert_eq!(steady.len(), 1);
+    assert!((steady[0].0[0] - s.q).abs() < 1e-6 && steady[0].1, "{steady:?} vs {}", s.q);
+    // The curve is V − the centrifugal barrier p²/(2 m r²); r = 0 (M_φφ = 0) is left out, never NaN.
+    let points: Vec<(f64, f64)> = curve.pieces.iter().flatten().copied().collect();
+    assert_eq!(points.len(), 800, "every sample but r = 0");
+    for &(r, v) in &points {
+        let expected = -k / r + p * p / (2.0 * m * r * r);
+        assert!(
+            r > 0.0 && (v - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+            "V_eff({r}) = {v}, expected {expected}"
+        );
+    }
+    // A momentum given moves the orbit; with p = 0 V_eff is V, which has no stationary point.
+    let held = session.potential_curve("r", Some((0.2, 5.0)), &[("phi".into(), 3.0)]).expect("p_phi = 3");
+    assert_eq!(held.stationary.len(), 1);
+    assert!((held.stationary[0].q - 9.0 / (m * k)).abs() < 1e-9, "{:?}", held.stationary);
+    let free = session.potential_curve("r", Some((0.2, 5.0)), &[("phi".into(), 0.0)]).expect("p_phi = 0");
+    assert!(free.stationary.is_empty(), "{:?}", free.stationary);
+    assert!(free.pieces.iter().flatten().all(|&(r, v)| (v + k / r).abs() < 1e-12 * (k / r)), "V_eff = V at p = 0");
+    // The plot draws and labels it.
+    let dir = temp_dir("effective");
+    let (svg, png) = (dir.join("veff.svg"), dir.join("veff.png"));
+    let script = format!(
+        "{KEPLER}plot potential r from 0 to 3 to \"{}\"\nplot potential r from 0.2 to 5, p_phi = 3 to \"{}\"\n",
+        svg.display(),
+        png.display()
+    );
+    let files = written(&run(&script).expect("runs"));
+    assert_eq!(files[0].1, "V_eff along r with p_phi = 2.4; stable at r = 0.96");
+    assert_eq!(files[1].1, "V_eff along r with p_phi = 3; stable at r = 1.5");
+    let text = std::fs::read_to_string(&svg).expect("the SVG exists");
+    assert!(text.contains("effective potential V_eff along r (p_phi = 2.4 held)"), "the title names p_phi");
+    assert!(text.contains("stable (r = 0.96)") && !text.contains("NaN"), "the minimum is labelled");
+    assert_eq!(decode_png(&png).dimensions(), (800, 560));
+}
+
+#[test]
+fn effective_potentials_find_the_conical_pendulum_and_skip_the_poles() {
+    use mech::plot::MarkerKind;
+    // Started on the cone θ₀ = 60° with φ'² = g/(l cos θ₀); sin θ vanishes at 0 and ±π inside the range.
+    let src = "param m = 1, l = 1, g = 9.81
+coord theta: angle, phi: angle
+particle bob mass m at l*(sin(theta)*cos(phi), sin(theta)*sin(phi), -cos(theta))
+gravity (0, 0, -g)
+init theta = pi/3, phi' = sqrt(2*g/l)
+equilibria
+";
+    let (mut session, reports) = crate::support::session_after(src);
+    let curve = session.potential_curve("theta", None, &[]).expect("V_eff along theta");
+    let theta0 = std::f64::consts::FRAC_PI_3;
+    let found: Vec<(f64, MarkerKind)> = curve.stationary.iter().map(|s| (s.q, s.kind)).collect();
+    assert_eq!(found.len(), 2, "the cone at ±60°, no point at the poles: {found:?}");
+    for (&(q, kind), expected) in found.iter().zip([-theta0, theta0]) {
+        assert!((q - expected).abs() < 1e-9 && kind == MarkerKind::Stable, "{found:?}");
+    }
+    for (q, stable) in steady_motions(&reports) {
+        assert!(stable && found.iter().any(|f| (f.0 - q[0]).abs() < 1e-6), "steady motion at {q:?} not in {found:?}");
+    }
+    assert!(curve.pieces.iter().flatten().all(|p| p.1.is_finite()));
+    // With p_φ = 0 the reduced system is the plane pendulum.
+    let plane = session.potential_curve("theta", None, &[("phi".into(), 0.0)]).expect("p_phi = 0");
+    let kinds: Vec<(f64, MarkerKind)> = plane.stationary.iter().map(|s| (s.q, s.kind)).collect();
+    let pi = std::f64::consts::PI;
+    let expected = [(-pi, MarkerKind::Unstable), (0.0, MarkerKind::Stable), (pi, MarkerKind::Unstable)];
+    assert_eq!(kinds.len(), 3, "{kinds:?}");
+    for ((q, kind), (q_e, kind_e)) in kinds.iter().zip(expected) {
+        assert!((q - q_e).abs() < 1e-9 && *kind == kind_e, "{kinds:?}");
+    }
+}
+
+#[test]
+fn effective_potentials_hold_the_other_coordinates_and_need_no_t_and_v() {
+    // In 3-D with θ held at 1 the barrier is p²/(2 m r² sin²θ): r₀ = p²/(m k sin²θ).
+    let src = "param m = 1.5, k = 2
+coord r, theta: angle, phi: angle
+particle p mass m at r*(sin(theta)*cos(phi), sin(theta)*sin(phi), cos(theta))
+V = -k/r
+init r = 1, theta = 1, phi' = 1
+";
+    let (mut session, _) = crate::support::session_after(src);
+    let curve = session.potential_curve("r", Some((0.1, 3.0)), &[]).expect("V_eff along r");
+    let (m, k, s2) = (1.5, 2.0, 1f64.sin().powi(2));
+    let p = m * s2;
+    assert_eq!(curve.held, vec![("theta".to_string(), 1.0)]);
+    assert!((curve.momenta[0].1 - p).abs() < 1e-12);
+    let r0 = p * p / (m * k * s2);
+    assert!(
+        curve.stationary.len() == 1 && (curve.stationary[0].q - r0).abs() < 1e-9,
+        "{:?}, r0 = {r0}",
+        curve.stationary
+    );
+    let (_, text) = errors(&format!("{src}plot potential theta, p_phi = 1, p_r = 2\n"));
+    assert!(text.contains("`p_r` is not the momentum of a cyclic coordinate") && text.contains("`p_phi`"), "{text}");
+    let (_, text) = errors(&format!("{src}plot potential phi\n"));
+    assert!(text.contains("`phi` is cyclic") && text.contains("bad.mech:6:16"), "{text}");
+    // A Lagrangian given directly goes through the same reduction.
+    let src = "param m = 2, k = 3\ncoord r, phi: angle\nL = 1/2*m*(r'^2 + r^2*phi'^2) + k/r\ninit r = 1, phi' = 1.2\n";
+    let (mut session, _) = crate::support::session_after(src);
+    let curve = session.potential_curve("r", None, &[]).expect("V_eff from L");
+    assert!(curve.stationary.len() == 1 && (curve.stationary[0].q - 0.96).abs() < 1e-9, "{:?}", curve.stationary);
+}
+
 #[test]
 fn mode_panels_are_drawn_one_per_mode() {
     use mech::analysis::{MechanicalSystem, normal_modes};
