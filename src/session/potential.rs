@@ -5,7 +5,9 @@
 //!
 //! - Without cyclic coordinates: V along q, the other coordinates at their
 //!   initial values, t = 0; when the model gives L directly, −L at zero
-//!   velocities.
+//!   velocities; and V − T₀ (= −L at rest) when the kinetic energy has a part
+//!   T₀ without velocities (the centrifugal potential of a frame turned at a
+//!   given rate, as for the bead on a spinning hoop).
 //! - With cyclic coordinates (and no constraints): each cyclic momentum is
 //!   held at its value in the initial state, or as given (`p_phi = 2`,
 //!   exactly as in `equilibria`), the model is Routh-reduced
@@ -195,10 +197,15 @@ impl Session {
         let (sampled, label, held_momenta) = if cyclic.is_empty() {
             let system = self.system.as_mut().ok_or_else(|| located(at.command, "no model is loaded"))?;
             let model = &mut system.model;
+            // −L at rest is V − T₀; it differs from V when T has a part without
+            // velocities (a frame turned at a given rate, as for the bead on a
+            // spinning hoop), and then its stationary points are the equilibria.
+            let at_rest = minus_at_rest(model, model.lagrangian);
             let (v, label) = match (model.potential, model.kinetic) {
+                (Some(v), _) if differs(model, v, at_rest) => (at_rest, "V − T₀"),
                 (Some(v), _) => (v, "V"),
                 (None, Some(_)) => (model.arena.zero(), "V"),
-                (None, None) => (minus_at_rest(model, model.lagrangian), "−L at rest"),
+                (None, None) => (at_rest, "−L at rest"),
             };
             (sample(model, v, index, &mut state, &params, range), label, Vec::new())
         } else {
@@ -233,6 +240,13 @@ impl Session {
             stationary,
         })
     }
+}
+
+/// Whether `a` and `b` differ somewhere (decided by random evaluation).
+fn differs(model: &mut Model, a: ExprId, b: ExprId) -> bool {
+    let difference = model.arena.sub(a, b);
+    let mut rng = crate::symbolic::identity::Rng::new(31);
+    !crate::symbolic::identity::is_identically_zero(&model.arena, difference, &mut |_, r| r.uniform(0.5, 2.0), &mut rng)
 }
 
 /// −e at zero velocities: −L at rest, or −R at rest (the effective potential).

@@ -635,3 +635,32 @@ fn plot_modes_draws_the_normal_modes_of_the_model() {
     let img = image::load_from_memory(&bytes).expect("decodes");
     assert!(img.width() >= 400 && img.height() >= 200);
 }
+
+#[test]
+fn the_potential_of_a_bead_on_a_spinning_hoop_includes_the_centrifugal_part_and_has_its_equilibria() {
+    use mech::plot::MarkerKind;
+    let (a, w, g) = (1.0_f64, 4.0_f64, 9.81_f64);
+    let src = "param m = 1, a = 1, w = 4, g = 9.81
+coord theta: angle
+let phi = w*t
+particle bead mass m at a*(sin(theta)*cos(phi), sin(theta)*sin(phi), -cos(theta))
+gravity (0, 0, -g)
+init theta = 0.1
+";
+    let (mut session, _) = crate::support::session_after(src);
+    let curve = session.potential_curve("theta", Some((-3.0, 3.0)), &[]).expect("V - T0 along theta");
+    assert_eq!(curve.label, "V − T₀", "{curve:?}");
+    // V − T₀ = −m g a cos θ − ½ m a² w² sin² θ.
+    for &(theta, v) in curve.pieces.iter().flatten() {
+        let expected = -g * a * theta.cos() - 0.5 * a * a * w * w * theta.sin().powi(2);
+        assert!((v - expected).abs() < 1e-12, "at {theta}: {v} vs {expected}");
+    }
+    // Above w² = g/a the bottom is a maximum and the bead rides at cos θ0 = g/(a w²).
+    let theta0 = (g / (a * w * w)).acos();
+    let found: Vec<(f64, MarkerKind)> = curve.stationary.iter().map(|s| (s.q, s.kind)).collect();
+    let expected = [(-theta0, MarkerKind::Stable), (0.0, MarkerKind::Unstable), (theta0, MarkerKind::Stable)];
+    assert_eq!(found.len(), 3, "{found:?}");
+    for ((q, kind), (eq, ekind)) in found.iter().zip(expected) {
+        assert!((q - eq).abs() < 1e-9 && *kind == ekind, "{found:?}");
+    }
+}
