@@ -166,3 +166,24 @@ modes
     assert!(text.contains("phi = 0, theta = 0, psi = 0"), "{text}");
     assert!(text.contains("hint: choose coordinates that are regular there"), "{text}");
 }
+
+#[test]
+fn the_constraint_examples_report_their_equilibria_and_modes() {
+    let reports = |name: &str| {
+        let src = std::fs::read_to_string(format!("examples/{name}.mech")).expect("example exists");
+        run(&src).unwrap_or_else(|e| panic!("examples/{name}.mech fails:\n{e}"))
+    };
+    let g: f64 = 9.81;
+    let cartesian = reports("cartesian_pendulum");
+    let Some(Report::Equilibria(e)) = cartesian.iter().find(|r| matches!(r, Report::Equilibria(_))) else {
+        panic!("no equilibria report")
+    };
+    assert_eq!(e.points[0].point.q[0], 0.0);
+    assert_close(e.points[0].point.q[1], -1.0, 1e-12, "hanging at y = -l");
+    assert_close(e.points[0].point.frequencies[0], g.sqrt(), 1e-10, "omega = sqrt(g/l)");
+    let rolling = reports("rolling_cylinder");
+    let Some(Report::Modes(m)) = rolling.iter().find(|r| matches!(r, Report::Modes(_))) else {
+        panic!("no modes report")
+    };
+    assert_close(m.modes.modes[0].omega, (2.0 * g / (3.0 * 0.8)).sqrt(), 1e-10, "rolling frequency");
+}
