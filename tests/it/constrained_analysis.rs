@@ -127,14 +127,10 @@ gravity (0, -g)";
 
 #[test]
 fn a_rolling_cylinder_rests_at_the_bottom_at_any_spin_angle_and_oscillates_with_two_g_over_three_gaps() {
-    let src = "use \"stdlib/bodies\"
-param m = 1, r = 0.2, R = 1, g = 9.81
-coord theta: angle, phi: angle
-body wheel mass m at (R - r)*(sin(theta), -cos(theta)) inertia cylinder(m, r) angle phi
-gravity (0, -g)
-constraint roll: (R - r)*theta' = -r*phi'";
+    // The example's model and commands (`modes` among them), then `equilibria` and `modes`.
+    let src = std::fs::read_to_string("examples/rolling_cylinder.mech").expect("example exists");
     let (r, big_r, g): (f64, f64, f64) = (0.2, 1.0, 9.81);
-    let (equilibria, modes) = analyze(src);
+    let (equilibria, modes) = analyze(&src);
     // A velocity constraint does not fix phi: the equilibria are families along it.
     assert!(equilibria.points.is_empty(), "{equilibria:?}");
     assert_eq!(equilibria.families.len(), 2, "{equilibria:?}");
@@ -168,22 +164,13 @@ modes
 }
 
 #[test]
-fn the_constraint_examples_report_their_equilibria_and_modes() {
-    let reports = |name: &str| {
-        let src = std::fs::read_to_string(format!("examples/{name}.mech")).expect("example exists");
-        run(&src).unwrap_or_else(|e| panic!("examples/{name}.mech fails:\n{e}"))
-    };
-    let g: f64 = 9.81;
-    let cartesian = reports("cartesian_pendulum");
-    let Some(Report::Equilibria(e)) = cartesian.iter().find(|r| matches!(r, Report::Equilibria(_))) else {
+fn the_cartesian_pendulum_example_reports_its_equilibria() {
+    let src = std::fs::read_to_string("examples/cartesian_pendulum.mech").expect("example exists");
+    let reports = run(&src).unwrap_or_else(|e| panic!("examples/cartesian_pendulum.mech fails:\n{e}"));
+    let Some(Report::Equilibria(e)) = reports.iter().find(|r| matches!(r, Report::Equilibria(_))) else {
         panic!("no equilibria report")
     };
     assert_eq!(e.points[0].point.q[0], 0.0);
     assert_close(e.points[0].point.q[1], -1.0, 1e-12, "hanging at y = -l");
-    assert_close(e.points[0].point.frequencies[0], g.sqrt(), 1e-10, "omega = sqrt(g/l)");
-    let rolling = reports("rolling_cylinder");
-    let Some(Report::Modes(m)) = rolling.iter().find(|r| matches!(r, Report::Modes(_))) else {
-        panic!("no modes report")
-    };
-    assert_close(m.modes.modes[0].omega, (2.0 * g / (3.0 * 0.8)).sqrt(), 1e-10, "rolling frequency");
+    assert_close(e.points[0].point.frequencies[0], 9.81f64.sqrt(), 1e-10, "omega = sqrt(g/l)");
 }
