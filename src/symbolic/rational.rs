@@ -17,7 +17,8 @@ pub enum Number {
     Float(f64),
 }
 
-fn gcd(mut a: i64, mut b: i64) -> i64 {
+/// The greatest common divisor of |a| and |b|.
+pub(crate) fn gcd(mut a: i64, mut b: i64) -> i64 {
     a = a.abs();
     b = b.abs();
     while b != 0 {

@@ -103,6 +103,8 @@ fn expr_source() -> impl Strategy<Value = String> {
         Just("x'".to_string()),
         (1u32..20, 1u32..5).prop_map(|(n, d)| if d == 1 { n.to_string() } else { format!("{n}/{d}") }),
         (1u32..999).prop_map(|n| format!("0.{n}")),
+        Just("pi".to_string()),
+        (1u32..30, 1u32..14).prop_map(|(n, d)| format!("{n}*pi/{d}")),
     ];
     leaf.prop_recursive(4, 40, 3, |inner| {
         prop_oneof![
@@ -145,5 +147,37 @@ proptest! {
         let (a, b) = (state.eval(&sys, e), state.eval(&sys2, e2));
         prop_assume!(a.is_finite() && a.abs() < 1e8);
         prop_assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "`{}` = {} but printed `{}` = {}", src, a, printed, b);
+    }
+}
+
+#[test]
+fn multiples_of_pi_print_as_pi_and_parse_back_to_the_same_number() {
+    let model = "coord x\nL = 1/2*x'^2";
+    for (src, expected) in [
+        ("2*pi*x", "2*pi*x"),
+        ("pi/2", "pi/2"),
+        ("-pi*x", "-pi*x"),
+        ("x + 3*pi/4", "x + 3*pi/4"),
+        ("sin(pi*x/3)", "sin(pi*x/3)"),
+        ("2*pi/sqrt(x)", "2*pi/sqrt(x)"),
+    ] {
+        let (sys, e) = lower_print(model, src).expect("valid");
+        let printed = sys.model.arena.to_text(e);
+        assert_eq!(printed, expected, "from `{src}`");
+        let (sys2, e2) = lower_print(model, &printed).expect("parses back");
+        assert_eq!(sys.model.arena.to_text(e), sys2.model.arena.to_text(e2), "`{printed}` prints the same again");
+    }
+    // Every multiple p*pi/q written by a user prints with pi and parses back to within an ulp.
+    for p in 1..=24 {
+        for q in 1..=12 {
+            let src = format!("{p}*pi/{q}");
+            let (sys, e) = lower_print(model, &src).expect("valid");
+            let printed = sys.model.arena.to_text(e);
+            assert!(printed.contains("pi"), "`{src}` printed as `{printed}`");
+            let (sys2, e2) = lower_print(model, &printed).expect("parses back");
+            let value = |s: &mech::derive::System, e| s.model.arena.as_number(e).map_or(f64::NAN, |n| n.to_f64());
+            let (a, b) = (value(&sys, e), value(&sys2, e2));
+            assert!((a - b).abs() <= 4.0 * f64::EPSILON * a.abs(), "`{src}` = {a}, printed `{printed}` = {b}");
+        }
     }
 }
