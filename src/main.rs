@@ -5,7 +5,7 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 use mech::session::output::{json, text};
 use mech::session::{Mode, Report, Session};
@@ -20,7 +20,7 @@ use mech::syntax::span::Span;
 /// equations symbolically, compiles them to machine code and answers
 /// questions about the motion. Run without arguments for the REPL.
 #[derive(Parser)]
-#[command(name = "mech", version, about, long_about = None, propagate_version = true)]
+#[command(name = "mech", version, about, long_about = None, propagate_version = true, disable_help_subcommand = true)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Cmd>,
@@ -111,6 +111,11 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Explain a statement, command or topic of the language (`mech help` lists them all).
+    Help {
+        /// A statement, command, subcommand or topic: `body`, `simulate`, `run`, `expressions`.
+        topic: Option<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -120,6 +125,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => return mech::repl::run(None),
         Some(Cmd::Repl { file }) => return mech::repl::run(file),
+        Some(Cmd::Help { topic }) => return help(topic.as_deref()),
         Some(Cmd::Run { file, set, json }) => run(&mut session, &file, &set, json),
         Some(Cmd::Check { file }) => load_model(&mut session, &file).map(|()| {
             eprintln!("{}: ok", file.display());
@@ -151,6 +157,64 @@ fn main() -> ExitCode {
         Err(diagnostics) => {
             eprint!("{}", render(&session.sources, &diagnostics, colour));
             ExitCode::from(1)
+        }
+    }
+}
+
+/// `mech help [TOPIC]`: the REPL's help table (one text for both), with the
+/// subcommands listed first. A subcommand that is not in the table prints
+/// its `--help`; one that is (`simulate`) prints the entry and its
+/// command-line usage. An unknown topic is bad usage: exit status 2.
+fn help(topic: Option<&str>) -> ExitCode {
+    use mech::repl::help;
+    let style = help::Style { colour: std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none() };
+    let styled = |s: clap::builder::StyledStr| if style.colour { s.ansi().to_string() } else { s.to_string() };
+    let mut cli = Cli::command();
+    cli.build();
+    let subcommands: Vec<(String, String)> = cli
+        .get_subcommands()
+        .map(|c| (c.get_name().to_string(), c.get_about().map(ToString::to_string).unwrap_or_default()))
+        .collect();
+    let Some(topic) = topic.map(str::trim).filter(|t| !t.is_empty()) else {
+        let rows = subcommands.iter().map(|(name, about)| (name.as_str(), about.as_str())).collect();
+        emit(&help::overview_with(
+            &style,
+            &[("Command line (`mech COMMAND --help` for its options)", rows)],
+            "Run `mech help NAME` for the forms of one and an example.",
+        ));
+        return ExitCode::SUCCESS;
+    };
+    let subcommand = cli.find_subcommand_mut(topic);
+    match (help::find(topic), subcommand) {
+        (Some(entry), subcommand) => {
+            let mut text = help::detail(entry, &style);
+            if let Some(sub) = subcommand {
+                let usage = styled(sub.render_usage());
+                let usage = usage.trim_start_matches("Usage: ").trim_end();
+                text.push_str(&format!(
+                    "{}\n  {usage}\n  (`mech {topic} --help` for its options)\n",
+                    style.bold("command line:")
+                ));
+            }
+            emit(&text);
+            ExitCode::SUCCESS
+        }
+        (None, Some(sub)) => {
+            emit(&styled(sub.render_long_help()));
+            ExitCode::SUCCESS
+        }
+        (None, None) => {
+            let names: Vec<&str> = subcommands.iter().map(|(name, _)| name.as_str()).collect();
+            let near = help::suggestions(topic, &names);
+            let mut d = Diagnostic::error_unlocated(format!("there is no help on `{topic}`"));
+            d = if near.is_empty() {
+                d.with_hint("`mech help` lists every subcommand, statement, command and topic")
+            } else {
+                d.with_hint(format!("did you mean {}? `mech help` lists them all", help::or_list(&near)))
+            };
+            let colour = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            eprint!("{}", render(&mech::syntax::source::Sources::new(), &Diagnostics::from(d), colour));
+            ExitCode::from(2)
         }
     }
 }

@@ -336,6 +336,15 @@ impl Style {
 
 /// `:help` with no topic: every entry with its summary, grouped by kind.
 pub fn overview(style: &Style) -> String {
+    overview_with(style, &[], "Type `:help NAME` for the forms of one and an example.")
+}
+
+/// A group of extra lines for [`overview_with`]: a heading and (name, summary) rows.
+pub type Section<'a> = (&'a str, Vec<(&'a str, &'a str)>);
+
+/// The overview with `leading` sections before the table's own groups (the
+/// command line's subcommands for `mech help`) and `footer` as the last line.
+pub fn overview_with(style: &Style, leading: &[Section<'_>], footer: &str) -> String {
     let mut out = String::new();
     let groups: [(&str, fn(Kind) -> bool); 4] = [
         ("Model statements", |k| k == Kind::Statement),
@@ -343,16 +352,58 @@ pub fn overview(style: &Style) -> String {
         ("REPL commands", |k| matches!(k, Kind::Repl(_))),
         ("More help", |k| k == Kind::Topic),
     ];
-    let width = ENTRIES.iter().map(|e| e.name.chars().count()).max().unwrap_or(0);
+    let leading_names = leading.iter().flat_map(|(_, rows)| rows.iter().map(|(name, _)| *name));
+    let width = ENTRIES.iter().map(|e| e.name).chain(leading_names).map(|n| n.chars().count()).max().unwrap_or(0);
+    let first_sentence = |summary: &'static str| summary.split(". ").next().unwrap_or(summary).trim_end_matches('.');
+    let mut sections: Vec<(&str, Vec<(&str, &str)>)> = leading.to_vec();
     for (heading, wanted) in groups {
+        let rows = ENTRIES.iter().filter(|e| wanted(e.kind)).map(|e| (e.name, first_sentence(e.summary))).collect();
+        sections.push((heading, rows));
+    }
+    for (heading, rows) in sections {
         let _ = writeln!(out, "{}", style.bold(&format!("{heading}:")));
-        for e in ENTRIES.iter().filter(|e| wanted(e.kind)) {
-            let first_sentence = e.summary.split(". ").next().unwrap_or(e.summary).trim_end_matches('.');
-            let _ = writeln!(out, "  {:width$}  {first_sentence}", e.name);
+        for (name, summary) in rows {
+            let _ = writeln!(out, "  {name:width$}  {summary}");
         }
     }
-    let _ = writeln!(out, "Type `:help NAME` for the forms of one and an example.");
+    let _ = writeln!(out, "{footer}");
     out
+}
+
+/// The help topics closest to an unknown `topic`, best first (at most
+/// three): the table's names and `extra` ones (the command line's
+/// subcommands), by edit distance or because they start with `topic`.
+pub fn suggestions<'a>(topic: &str, extra: &[&'a str]) -> Vec<&'a str> {
+    use crate::syntax::diagnostic::edit_distance;
+    let topic = topic.trim().to_lowercase();
+    if topic.is_empty() {
+        return Vec::new();
+    }
+    let limit = (topic.chars().count() / 3).max(1);
+    let mut scored: Vec<(usize, &'a str)> = ENTRIES
+        .iter()
+        .map(|e| e.name)
+        .chain(extra.iter().copied())
+        .filter_map(|name| {
+            let bare = name.trim_start_matches(':').to_lowercase();
+            let distance = edit_distance(&topic, &bare);
+            let prefix = topic.chars().count() >= 2 && bare.starts_with(&topic);
+            (distance <= limit || prefix).then_some((if prefix { 0 } else { distance }, name))
+        })
+        .collect();
+    scored.sort();
+    scored.dedup_by(|a, b| a.1 == b.1);
+    scored.into_iter().take(3).map(|(_, name)| name).collect()
+}
+
+/// "`a`", "`a` or `b`", "`a`, `b` or `c`": suggestions for a hint.
+pub fn or_list(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    match quoted.as_slice() {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
 }
 
 /// `:help NAME`: usage, summary and example of one entry.

@@ -194,8 +194,17 @@ impl Repl {
                     let _ = write!(out, "{}", help::detail(entry, &style));
                 }
                 None => {
+                    let near = help::suggestions(argument, &[]);
+                    let hint = if near.is_empty() {
+                        "`:help` lists every statement, command and topic".to_string()
+                    } else {
+                        format!(
+                            "did you mean {}? `:help` lists every statement, command and topic",
+                            help::or_list(&near)
+                        )
+                    };
                     return Err(Diagnostic::error(argument_span, format!("there is no help on `{argument}`"))
-                        .with_hint("`:help` lists every statement, command and topic")
+                        .with_hint(hint)
                         .into());
                 }
             },

@@ -121,3 +121,20 @@ impl<T, E: std::fmt::Display> At<T> for Result<T, E> {
         self.map_err(|e| Diagnostic::error(span, e.to_string()))
     }
 }
+
+/// Levenshtein distance between two short words, in characters: the one
+/// measure behind every "did you mean" hint (keywords, names, help topics).
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
+}

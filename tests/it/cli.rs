@@ -96,3 +96,58 @@ fn run_executes_commands_in_order_and_set_overrides() {
     let (code, _, err) = mech(&["run", "examples/pendulum.mech", "--set", "nosuch=2"]);
     assert_eq!(code, 1, "{err}");
 }
+
+#[test]
+fn help_lists_subcommands_and_the_repl_table() {
+    let (code, out, err) = mech(&["help"]);
+    assert_eq!(code, 0, "{err}");
+    for name in ["run", "simulate", "body", "constraint", "conserved", ":load", "expressions"] {
+        assert!(out.lines().any(|l| l.trim_start().starts_with(name)), "`mech help` lists `{name}`:\n{out}");
+    }
+    for e in mech::repl::help::ENTRIES {
+        assert!(out.contains(e.name), "`mech help` lists `{}`", e.name);
+    }
+}
+
+#[test]
+fn help_on_a_topic_prints_the_repl_entry() {
+    let (code, out, _) = mech(&["help", "body"]);
+    assert_eq!(code, 0);
+    let entry = mech::repl::help::find("body").expect("an entry");
+    assert!(out.contains(entry.usage) && out.contains(entry.example), "{out}");
+    // A command that is also a subcommand shows both forms.
+    let (code, out, _) = mech(&["help", "simulate"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("simulate T [dt DT]") && out.contains("mech simulate [OPTIONS] --t-end <T> <FILE>"), "{out}");
+    // A subcommand with no entry prints its long help.
+    let (code, out, _) = mech(&["help", "run"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("Usage: mech run") && out.contains("--set"), "{out}");
+}
+
+#[test]
+fn help_on_an_unknown_topic_exits_2_with_suggestions() {
+    let (code, out, err) = mech(&["help", "simulat"]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty(), "{out}");
+    assert!(err.contains("no help on `simulat`") && err.contains("did you mean `simulate`"), "{err}");
+    let (code, _, err) = mech(&["help", "equilibrium"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`equilibria`"), "{err}");
+    let (code, _, err) = mech(&["help", "frobnicate"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no help on `frobnicate`") && !err.contains("did you mean"), "{err}");
+}
+
+#[test]
+fn clap_help_flags_still_work() {
+    let (code, out, _) = mech(&["--help"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("Usage: mech") && out.contains("help"), "{out}");
+    let (code, out, _) = mech(&["simulate", "--help"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("--t-end") && out.contains("--method"), "{out}");
+    let (code, out, _) = mech(&["--version"]);
+    assert_eq!(code, 0);
+    assert!(out.starts_with("mech "), "{out}");
+}

@@ -208,6 +208,8 @@ fn repl_commands_quit_help_and_reject_unknown_ones() {
     assert!(out.contains(":load FILE") && out.contains("example:"), "{out}");
     let (_, err) = type_line(&mut repl, ":help frobnicate");
     assert!(err.contains("no help on `frobnicate`"), "{err}");
+    let (_, err) = type_line(&mut repl, ":help simulat");
+    assert!(err.contains("did you mean `simulate`?"), "{err}");
 }
 
 #[test]

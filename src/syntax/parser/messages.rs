@@ -4,7 +4,7 @@
 
 use pest::error::{ErrorVariant, InputLocation};
 
-use super::super::diagnostic::Diagnostic;
+use super::super::diagnostic::{Diagnostic, edit_distance};
 use super::super::source::SourceId;
 use super::super::span::Span;
 use super::{COMMAND_KEYWORDS, Rule, STATEMENT_KEYWORDS};
@@ -268,20 +268,4 @@ pub(super) fn closest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str>
         .filter(|&(distance, _)| distance > 0 && distance <= limit)
         .min()
         .map(|(_, candidate)| candidate)
-}
-
-/// Levenshtein distance between two short words, in characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let substitution = diagonal + usize::from(ca != cb);
-            diagonal = row[j + 1];
-            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
-        }
-    }
-    row[b.len()]
 }
