@@ -13,14 +13,50 @@ use mech::syntax::diagnostic::{Diagnostic, Diagnostics};
 use mech::syntax::render::render;
 use mech::syntax::span::Span;
 
-/// mech — equations of motion, simulations and normal modes from a Lagrangian.
+/// What `mech --help` prints after the options.
+const AFTER_LONG_HELP: &str = "\
+Examples:
+  mech                                      start the REPL
+  mech run examples/double_pendulum.mech    derive, print and simulate as the file says
+  mech eom examples/pendulum.mech --latex   the equations of motion as LaTeX
+  mech simulate examples/kepler.mech --t-end 20 --dt 0.1 --csv orbit.csv
+  mech help body                            how to write a rigid body
+
+Exit status:
+  0  success
+  1  a problem in the model or a command, or a failed run (the message is on
+     stderr with FILE:LINE:COLUMN and the offending source underlined)
+  2  bad command-line usage, including `mech help` on an unknown topic
+
+Environment:
+  NO_COLOR      when set, no colour even on a terminal
+  MECH_HISTORY  the REPL's history file (default $XDG_DATA_HOME/mech/history,
+                else ~/.local/share/mech/history)
+
+Numbers carry no units: mech uses whatever consistent units the model's
+parameters are in (SI gives times in s and frequencies in rad/s).
+Documentation: README.md and docs/*.md in the source tree; `mech help TOPIC`
+for the language.";
+
+/// mech — equations of motion, simulations and normal modes from a Lagrangian
 ///
-/// A model file declares generalized coordinates, parameters and a
-/// Lagrangian (or T and V, or particles); mech derives the Euler–Lagrange
-/// equations symbolically, compiles them to machine code and answers
-/// questions about the motion. Run without arguments for the REPL.
+/// A model file declares generalized coordinates, parameters and a Lagrangian
+/// (or T and V, or particles and rigid bodies in a gravity field, with
+/// constraints, forces and dissipation); mech derives the Euler–Lagrange
+/// equations symbolically, compiles them to machine code and answers questions
+/// about the motion: the equations, conserved quantities, equilibria and their
+/// stability, normal modes, simulations. Run without arguments for the
+/// interactive REPL; `mech help` explains the language.
 #[derive(Parser)]
-#[command(name = "mech", version, about, long_about = None, propagate_version = true, disable_help_subcommand = true)]
+#[command(
+    name = "mech",
+    version,
+    propagate_version = true,
+    disable_help_subcommand = true,
+    verbatim_doc_comment,
+    after_help = "`mech help` lists the language's statements and commands; `--help` shows examples.",
+    after_long_help = AFTER_LONG_HELP
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Cmd>,
@@ -28,92 +64,209 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Start the interactive REPL, optionally loading a file first (also what `mech` alone does).
+    /// Start the interactive REPL, optionally loading a file first (also what `mech` alone does)
+    ///
+    /// Type model statements and commands one at a time, in the language of a .mech
+    /// file; each command answers at once. `:help` lists everything, Tab completes,
+    /// Up and Down recall history (kept across sessions), `:load FILE` and
+    /// `:reload` read files, `:quit` or Ctrl-D leaves, and Ctrl-C stops a long
+    /// simulation. With standard input from a pipe, lines are read plainly and the
+    /// exit status is 1 if any of them failed.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech repl examples/pendulum.mech     the REPL with a model loaded
+  printf 'coord x\\nL = 1/2*x'\"'\"'^2 - 1/2*x^2\\neom\\n' | mech repl"
+    )]
     Repl {
-        /// A .mech file to load (`:reload` reads it again).
+        /// A .mech file to load first; `:reload` reads it again after you edit it
         file: Option<PathBuf>,
     },
-    /// Execute a file's statements and commands in order.
+    /// Execute a file's statements and commands in order
+    ///
+    /// Every statement builds the model and every command (eom, conserved,
+    /// equilibria, modes, simulate, plot, export, …) prints its report on stdout as
+    /// it comes. A file with no commands just loads. The first error stops the run
+    /// with exit status 1; the reports before it are kept.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech run examples/bead_on_hoop.mech
+  mech run examples/pendulum.mech --set l=2 --set theta=0.3
+  mech run examples/kepler.mech --json > kepler.json"
+    )]
     Run {
-        /// The .mech file.
+        /// The .mech file
         file: PathBuf,
-        /// Change a parameter or initial value before running (NAME=VALUE; repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
+        /// Change a parameter, or an initial value (`theta=0.3`, `theta'=1`), before the first command
+        ///
+        /// Repeatable. The value is a plain number; a `set` command in the file still
+        /// changes it afterwards. An unknown name is an error.
+        #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
-        /// Print one JSON document with every command's output.
+        /// Print one JSON document, {"outputs": [...]}, with one entry per command
         #[arg(long)]
         json: bool,
     },
-    /// Parse, resolve and derive a model; report errors only.
+    /// Parse, resolve and derive a model; report errors only
+    ///
+    /// Reads the model statements (the file's commands are not run), resolves every
+    /// name, checks types and derives the equations of motion. Prints `FILE: ok` on
+    /// stderr and exits 0, or prints every error found and exits 1. Useful in
+    /// editors and scripts.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Example:
+  mech check model.mech && mech run model.mech"
+    )]
     Check {
-        /// The .mech file.
+        /// The .mech file
         file: PathBuf,
     },
-    /// Print the equations of motion M(q) q'' = F(q, q', t).
+    /// Print the equations of motion M(q) q'' = F(q, q', t)
+    ///
+    /// One equation per coordinate, simplified, followed (when the mass matrix
+    /// allows it symbolically) by the equations solved for the accelerations. The
+    /// file's commands are not run.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech eom examples/double_pendulum.mech
+  mech eom examples/pendulum.mech --latex > eom.tex
+  mech eom examples/pendulum.mech --json | jq .mass_matrix"
+    )]
     Eom {
-        /// The .mech file.
+        /// The .mech file
         file: PathBuf,
-        /// Print LaTeX.
-        #[arg(long, conflicts_with = "json")]
+        /// Print a LaTeX `aligned` block instead of text
+        #[arg(verbatim_doc_comment, long, conflicts_with = "json")]
         latex: bool,
-        /// Print JSON (SPEC §6).
+        /// Print JSON: coordinates, parameters, mass_matrix, forcing, autonomous, cyclic, constraints
         #[arg(long)]
         json: bool,
     },
-    /// List the equilibria (or, with cyclic coordinates, the steady motions), their stability and frequencies.
+    /// List the equilibria (or, with cyclic coordinates, the steady motions), their stability and frequencies
+    ///
+    /// Searches the whole configuration space with Newton's method from many
+    /// starting points: angles over one period, other coordinates over ±3 times the
+    /// largest parameter or initial value. Each equilibrium is printed with its
+    /// coordinates, its stability (stable, marginal, unstable), the angular
+    /// frequencies ω of small oscillations (rad/s when the parameters are SI) and,
+    /// when unstable, the growth rate (1/s). With cyclic coordinates, their momenta
+    /// are held at their initial values and the steady motions are listed. The
+    /// file's commands are not run; write `equilibria x in A..B` or `equilibria
+    /// p_phi = P` in a file to choose ranges or momenta.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech equilibria examples/double_pendulum.mech
+  mech equilibria examples/bead_on_hoop.mech --set w=5
+  mech equilibria examples/conical_pendulum.mech --json"
+    )]
     Equilibria {
-        /// The .mech file.
+        /// The .mech file
         file: PathBuf,
-        /// Change a parameter or initial value (NAME=VALUE; repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
+        /// Change a parameter or initial value before the search (NAME=VALUE; repeatable)
+        #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
-        /// Print JSON (SPEC §6).
+        /// Print JSON: {"equilibria": [...]}, each with q, stability, frequencies, eigenvalues
         #[arg(long)]
         json: bool,
     },
-    /// Print the normal modes about the first stable equilibrium (or steady motion).
+    /// Print the normal modes about the first stable equilibrium (or steady motion)
+    ///
+    /// Linearizes the equations of motion about the first stable equilibrium found
+    /// by the default search (the first marginal one if none is stable) and prints
+    /// each mode's angular frequency ω, frequency f = ω/2π, period and shape,
+    /// sorted by ω. Write `modes N` in a file to pick another equilibrium.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech modes examples/coupled_oscillators.mech
+  mech modes examples/chain.mech --set k=4 --json"
+    )]
     Modes {
-        /// The .mech file.
+        /// The .mech file
         file: PathBuf,
-        /// Change a parameter or initial value (NAME=VALUE; repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
+        /// Change a parameter or initial value before the analysis (NAME=VALUE; repeatable)
+        #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
-        /// Print JSON (SPEC §6).
+        /// Print JSON: {"equilibrium": ..., "modes": [...]}, each mode with its frequency and shape
         #[arg(long)]
         json: bool,
     },
-    /// Integrate the equations of motion from the initial state.
+    /// Integrate the equations of motion from the initial state
+    ///
+    /// Starts at t = 0 from the file's `init` (with any --set applied) and
+    /// integrates to --t-end, then prints the final state, the steps taken and,
+    /// when the energy is conserved, its drift. The file's commands are not run. A
+    /// run that blows up stops with exit status 1 and keeps the trajectory up to
+    /// that point (written by --csv). Times are in the model's units (s when the
+    /// parameters are SI).
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech simulate examples/pendulum.mech --t-end 10
+  mech simulate examples/double_pendulum.mech --t-end 30 --dt 0.01 --csv run.csv
+  mech simulate examples/kepler.mech --t-end 100 --method gauss4 --dt 0.01 --json"
+    )]
     Simulate {
-        /// The .mech file.
+        /// The .mech file
         file: PathBuf,
-        /// Final time.
-        #[arg(long = "t-end", value_name = "T")]
+        /// Final time (required); the run starts at t = 0
+        #[arg(verbatim_doc_comment, long = "t-end", value_name = "T")]
         t_end: f64,
-        /// Sampling interval of the stored trajectory (default: every step).
-        #[arg(long)]
+        /// Sampling interval of the stored trajectory [default: every accepted step]
+        ///
+        /// Adaptive methods sample their dense output, so DT does not change the steps
+        /// taken; fixed-step methods step by DT (default T/1000).
+        #[arg(verbatim_doc_comment, long, value_name = "DT")]
         dt: Option<f64>,
-        /// Integrator: dop853 (default), rk45, rk4, verlet, gauss4.
-        #[arg(long, default_value = "dop853")]
+        /// Integrator: dop853, rk45 (adaptive), rk4, verlet, gauss4 (fixed step; verlet and gauss4 symplectic)
+        ///
+        /// verlet needs a constant mass matrix and velocity-independent forces; gauss4
+        /// suits any conservative model over long times.
+        #[arg(verbatim_doc_comment, long, value_name = "M", default_value = "dop853")]
         method: String,
-        /// Relative tolerance (adaptive methods).
-        #[arg(long, default_value_t = 1e-9)]
+        /// Relative error tolerance per step of the adaptive methods
+        #[arg(verbatim_doc_comment, long, value_name = "R", default_value = "1e-9")]
         rtol: f64,
-        /// Absolute tolerance (adaptive methods).
-        #[arg(long, default_value_t = 1e-9)]
+        /// Absolute error tolerance per step of the adaptive methods (gauss4: its iteration floor)
+        #[arg(verbatim_doc_comment, long, value_name = "A", default_value = "1e-9")]
         atol: f64,
-        /// Write the trajectory to this CSV file.
-        #[arg(long, value_name = "OUT")]
+        /// Write the trajectory to this CSV file: t, every q, every q' (one row per sample)
+        #[arg(verbatim_doc_comment, long, value_name = "OUT")]
         csv: Option<PathBuf>,
-        /// Change a parameter or initial value (NAME=VALUE; repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
+        /// Change a parameter or initial value before the run (NAME=VALUE; repeatable)
+        #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
-        /// Print one JSON document (SPEC §6).
+        /// Print one JSON document: t, state, steps, rhs_evals, energy, timing
         #[arg(long)]
         json: bool,
     },
-    /// Explain a statement, command or topic of the language (`mech help` lists them all).
+    /// Explain a statement, command or topic of the language (the REPL's `:help`)
+    ///
+    /// Without TOPIC, lists the subcommands, every model statement, command, REPL
+    /// command and help topic with a one-line summary. With TOPIC, prints its forms
+    /// and an example; for a subcommand it prints the subcommand's --help. An
+    /// unknown TOPIC exits with status 2 and the closest topics suggested.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech help
+  mech help constraint
+  mech help expressions"
+    )]
     Help {
-        /// A statement, command, subcommand or topic: `body`, `simulate`, `run`, `expressions`.
+        /// A statement, command, subcommand or topic: `body`, `simulate`, `run`, `expressions`
         topic: Option<String>,
     },
 }

@@ -151,3 +151,54 @@ fn clap_help_flags_still_work() {
     assert_eq!(code, 0);
     assert!(out.starts_with("mech "), "{out}");
 }
+
+/// Every `mech …` line under "Examples:" in `mech --help` and each
+/// subcommand's `--help` runs as written (from a scratch folder, with
+/// `examples/` pointing at the repository's), so the help text cannot rot.
+#[test]
+fn every_example_in_the_help_text_runs() {
+    let (_, top, _) = mech(&["--help"]);
+    let subcommands: Vec<String> = top
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect();
+    assert!(subcommands.len() >= 8, "{top}");
+    let scratch = std::env::temp_dir().join(format!("mech-cli-help-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch dir");
+    let examples = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut ran = 0;
+    for sub in std::iter::once(None).chain(subcommands.iter().map(Some)) {
+        let args: Vec<&str> = sub.iter().map(|s| s.as_str()).chain(["--help"]).collect();
+        let (_, help, _) = mech(&args);
+        let lines = help.lines().skip_while(|l| !l.starts_with("Example")).skip(1).take_while(|l| l.starts_with("  "));
+        for line in lines {
+            // The command ends where a pipe, redirect or two-space comment starts.
+            let command = line.trim().split("  ").next().unwrap_or("");
+            let command = command.split(['|', '>', '&']).next().unwrap_or("").trim();
+            let words: Vec<String> = command
+                .split_whitespace()
+                .map(|w| match w.strip_prefix("examples/") {
+                    Some(file) => examples.join(file).display().to_string(),
+                    None => w.to_string(),
+                })
+                .collect();
+            if words.first().map(String::as_str) != Some("mech") || words.len() < 2 || command.contains("model.mech") {
+                continue;
+            }
+            let out = Command::new(env!("CARGO_BIN_EXE_mech"))
+                .args(&words[1..])
+                .current_dir(&scratch)
+                .env("NO_COLOR", "1")
+                .stdin(std::process::Stdio::null())
+                .output()
+                .expect("runs");
+            assert!(out.status.success(), "`{command}` failed:\n{}", String::from_utf8_lossy(&out.stderr));
+            ran += 1;
+        }
+    }
+    assert!(ran >= 15, "only {ran} examples found");
+    let _ = std::fs::remove_dir_all(&scratch);
+}
