@@ -58,7 +58,7 @@ impl CompiledSystem {
     /// M and F first go through [`Preparer`] (common factors taken out of
     /// sums, and the like terms the Euler–Lagrange form leaves in F
     /// cancelled: a third of F for mechanisms); h is compiled as T + V
-    /// when that equals it (see [`energy_expression`]).
+    /// when the two are identically equal (T quadratic in the velocities).
     /// The readability simplifier is not used: its `cos a cos b + sin a sin b
     /// = cos(a − b)` adds a libm call per pair of angles where the fused
     /// kernel already has the sine and cosine of every angle (the n-link

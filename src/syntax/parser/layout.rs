@@ -123,7 +123,7 @@ impl Layout {
 /// Whether `text` stops in the middle of a statement, by the same rules
 /// that join lines: a `(` is still open, or the last line ends in a binary
 /// operator or a comma (comments and strings aside). A line that starts with
-/// a statement or command keyword starts afresh, as in [`Layout::new`]. The
+/// a statement or command keyword starts afresh, as when the parser lays out lines. The
 /// REPL asks for another line while this holds.
 pub fn ends_inside_statement(text: &str) -> bool {
     let bytes = text.as_bytes();
