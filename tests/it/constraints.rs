@@ -419,3 +419,40 @@ fn commands_that_cannot_honour_constraints_yet_refuse_them_with_located_errors()
         assert!(text.contains("hint:"), "for {command:?} expected a hint in:\n{text}");
     }
 }
+
+/// A disk held upright, rolling without slipping on a plane: the velocity
+/// constraints x' = R psi' cos(phi), y' = R psi' sin(phi) (not integrable)
+/// keep the spin and the heading rate constant, so the centre runs round a
+/// circle of radius R psi'/phi', pushed by a friction force M (R psi') phi'
+/// towards its centre.
+#[test]
+fn an_upright_rolling_disk_runs_round_a_circle_of_radius_r_psi_dot_over_phi_dot() {
+    let (r, spin, turn) = (0.1f64, 10.0, 2.0);
+    let src = format!(
+        "use \"stdlib/bodies\"
+param M = 1, R = {r}
+coord x, y, phi: angle, psi: angle
+body disk mass M at (x, y, R) inertia disk_axes(M, R) euler (phi, -pi/2, psi)
+constraint ax: x' = R*psi'*cos(phi)
+constraint ay: y' = R*psi'*sin(phi)
+init psi' = {spin}, phi' = {turn}, x' = {}
+simulate 5 dt 0.01
+",
+        r * spin
+    );
+    let (session, reports) = session_after(&src);
+    let sim = last_run(&session);
+    let radius = r * spin / turn;
+    let traj = &sim.outcome.trajectory;
+    for i in 0..traj.len() {
+        let s = traj.state(i);
+        // Started at the origin heading along x and turning left: the circle's centre is (0, radius).
+        let distance = (s[0] * s[0] + (s[1] - radius).powi(2)).sqrt();
+        assert!((distance - radius).abs() < 1e-7, "t = {}: {distance} from the centre", traj.t[i]);
+        assert!((s[6] - turn).abs() < 1e-7 * turn && (s[7] - spin).abs() < 1e-7 * spin, "t = {}: {s:?}", traj.t[i]);
+    }
+    let Some(Report::Simulation(report)) = reports.last() else { panic!("the run reports") };
+    let force = report.multipliers.iter().map(|(_, v)| v * v).sum::<f64>().sqrt();
+    assert_close(force, r * spin * turn, 1e-7, "centripetal friction M v phi'");
+    assert!(sim.energy.as_ref().is_some_and(|e| e.max_rel_drift < 1e-8), "{:?}", sim.energy);
+}

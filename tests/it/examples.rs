@@ -3,7 +3,7 @@
 
 use mech::session::Report;
 
-use super::support::{assert_close, run};
+use super::support::{assert_close, last_run, run, session_after};
 
 fn reports(name: &str) -> Vec<Report> {
     let src = std::fs::read_to_string(format!("examples/{name}.mech")).expect("example exists");
@@ -123,4 +123,109 @@ fn damped_driven_amplitude() {
     let r = reports("damped_driven");
     let (m, k, c, f0, w) = (1.0f64, 4.0, 0.2, 1.0, 1.5);
     assert_close(printed(&r)[0], f0 / ((k - m * w * w).powi(2) + (c * w).powi(2)).sqrt(), 1e-12, "amplitude");
+}
+
+/// The times at which `value(state)` crosses zero downwards, linearly
+/// interpolated between the samples of the last run.
+fn downward_crossings(sim: &mech::simulation::Simulation, value: impl Fn(&[f64]) -> f64) -> Vec<f64> {
+    let traj = &sim.outcome.trajectory;
+    let mut crossings = Vec::new();
+    for i in 1..traj.len() {
+        let (a, b) = (value(traj.state(i - 1)), value(traj.state(i)));
+        if a > 0.0 && b <= 0.0 {
+            crossings.push(traj.t[i - 1] + (traj.t[i] - traj.t[i - 1]) * a / (a - b));
+        }
+    }
+    crossings
+}
+
+#[test]
+fn heavy_top_precesses_steadily_and_nutates_between_two_tilts() {
+    let src = std::fs::read_to_string("examples/heavy_top.mech").expect("example exists");
+    let (session, r) = session_after(&src);
+    let (m, rad, l, g, w3) = (0.5f64, 0.04, 0.03, 9.81, 150.0);
+    let theta0 = std::f64::consts::FRAC_PI_3;
+    let (i1, i3) = (m * rad * rad / 4.0, m * rad * rad / 2.0);
+    let a = i1 + m * l * l;
+    let (b, mgl) = (i3 * w3, m * g * l);
+    // p_phi, p_psi and h are conserved.
+    let conserved = r.iter().find_map(|r| match r {
+        Report::Conserved(c) => Some(c),
+        _ => None,
+    });
+    let conserved = conserved.expect("the example prints `conserved`");
+    assert!(conserved.energy_conserved);
+    let momenta: Vec<&str> = conserved.momenta.iter().map(|p| p.coord.as_str()).collect();
+    assert_eq!(momenta, ["phi", "psi"]);
+    assert!(conserved.momenta.iter().all(|p| p.conserved), "{:?}", conserved.momenta);
+    // Steady precession: M g l = phi' (I3 w3 - A phi' cos theta0), slow root,
+    // near the fast-top estimate M g l/(I3 w3).
+    let slow = (b - (b * b - 4.0 * a * mgl * theta0.cos()).sqrt()) / (2.0 * a * theta0.cos());
+    let p = printed(&r);
+    assert_close(p[0], slow, 1e-12, "slow precession rate");
+    assert_close(slow * (b - a * slow * theta0.cos()), mgl, 1e-12, "the steady-precession condition");
+    assert_close(p[1], mgl / b, 1e-12, "fast-top estimate");
+    assert!((slow - mgl / b).abs() < 0.02 * slow, "the estimate is within 2%");
+    // The search with p_phi and p_psi held finds the cone theta0 ...
+    let eq = equilibria(&r);
+    assert_eq!(eq.len(), 1, "{eq:?}");
+    assert_close(eq[0][0], theta0, 1e-9, "steady tilt");
+    // ... about which the axis nutates at Omega.
+    let omega = ((b / a - 2.0 * slow * theta0.cos()).powi(2) + (slow * theta0.sin()).powi(2)).sqrt();
+    assert_close(mode_frequencies(&r)[0], omega, 1e-7, "nutation frequency");
+    assert_close(p[2], omega, 1e-12, "printed nutation frequency");
+    // Released without precession, theta runs between theta0 and theta2,
+    // the root in (-1, 1) of 2 A M g l u^2 - b^2 u + b^2 cos theta0 - 2 A M g l = 0.
+    let k = a * mgl;
+    let (qa, qb, qc) = (2.0 * k, -b * b, b * b * theta0.cos() - 2.0 * k);
+    let u2 = (-qb - (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+    let theta2 = u2.acos();
+    assert_close(p[3], theta2, 1e-12, "printed lowest tilt");
+    let sim = last_run(&session);
+    let traj = &sim.outcome.trajectory;
+    let thetas: Vec<f64> = (0..traj.len()).map(|i| traj.state(i)[1]).collect();
+    let (lo, hi) = thetas.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &t| (lo.min(t), hi.max(t)));
+    assert!((lo - theta0).abs() < 1e-7, "highest tilt {lo} vs {theta0}");
+    assert!((hi - theta2).abs() < 2e-5, "lowest tilt {hi} vs {theta2}");
+    // The momenta stay at their initial values: p_psi = I3 w3, p_phi = I3 w3 cos theta0.
+    let s = final_state(&r);
+    let get = |n: &str| s.iter().find(|(k, _)| k == n).map(|v| v.1).expect("state");
+    let (th, ph, ps) = (get("theta"), get("phi'"), get("psi'"));
+    let w3_end = ps + ph * th.cos();
+    assert_close(i3 * w3_end, b, 1e-8, "p_psi");
+    assert_close(a * ph * th.sin().powi(2) + i3 * w3_end * th.cos(), b * theta0.cos(), 1e-8, "p_phi");
+    // On average it precesses at about M g l/(I3 w3).
+    let mean = get("phi") / 0.5;
+    assert!((mean - mgl / b).abs() < 0.03 * mgl / b, "mean precession {mean} vs {}", mgl / b);
+}
+
+#[test]
+fn a_fast_rolling_disk_stays_upright_and_wobbles_at_the_closed_form_rate() {
+    let src = std::fs::read_to_string("examples/rolling_disk.mech").expect("example exists");
+    let (session, r) = session_after(&src);
+    let (rad, g, w) = (0.1f64, 9.81, 20.0);
+    let p = printed(&r);
+    assert_close(p[0], (g / (3.0 * rad)).sqrt(), 1e-12, "slowest stable spin");
+    let omega = ((12.0 * w * w - 4.0 * g / rad) / 5.0).sqrt();
+    assert_close(p[1], omega, 1e-12, "printed wobble frequency");
+    let sim = last_run(&session);
+    // The lean theta - pi/2 oscillates with period 2 pi/Omega.
+    let crossings = downward_crossings(sim, |y| y[3] - std::f64::consts::FRAC_PI_2);
+    assert!(crossings.len() >= 8, "{crossings:?}");
+    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    assert_close(2.0 * std::f64::consts::PI / period, omega, 1e-5, "wobble frequency");
+    // It rolls on at speed R W, its spin unchanged, the energy conserved and
+    // the contact point at rest.
+    let s = final_state(&r);
+    let get = |n: &str| s.iter().find(|(k, _)| k == n).map(|v| v.1).expect("state");
+    assert_close(get("psi'"), -w, 1e-5, "spin");
+    assert_close(get("x"), 2.0 * rad * w, 1e-4, "distance rolled");
+    let energy = sim.energy.as_ref().expect("h is conserved");
+    assert!(energy.max_rel_drift < 1e-9, "{energy:?}");
+    let report = r.iter().rev().find_map(|r| match r {
+        Report::Simulation(s) => s.constraint_residual,
+        _ => None,
+    });
+    let (positions, velocities) = report.expect("a constrained run reports its residual");
+    assert!(positions < 1e-10 && velocities < 1e-10, "{positions} {velocities}");
 }
