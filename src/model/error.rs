@@ -208,9 +208,13 @@ impl ModelError {
             ModelError::NotConstant { span, .. } => located(*span),
             ModelError::NotACoordinate { span, .. } => located(*span),
             ModelError::Cycle { span, .. } => located(*span),
-            ModelError::Use { span, .. } => located(*span).with_hint(
-                "stdlib files are `stdlib/coords` and `stdlib/bodies`; other paths are relative to the file",
-            ),
+            ModelError::Use { span, .. } => {
+                let files: Vec<String> = super::stdlib::STDLIB.iter().map(|(name, _)| format!("`{name}`")).collect();
+                located(*span).with_hint(format!(
+                    "the stdlib files are {}; other paths are relative to the file",
+                    files.join(", ")
+                ))
+            }
             ModelError::NonFinite { span, .. } => located(*span),
             ModelError::MultiplierInModel { span, .. } => located(*span).with_hint(
                 "a multiplier is the constraint force found while solving the motion; use it in commands \

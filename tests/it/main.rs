@@ -16,5 +16,6 @@ mod plot;
 mod repl;
 mod robustness;
 mod simulate;
+mod stdlib;
 mod support;
 mod tidy;
