@@ -1,5 +1,6 @@
 //! Docs that cannot rot: every ```mech block in README.md and docs/*.md
-//! runs as a script without error, and every example file runs as written.
+//! runs as a script without error, the README's tour prints the output it
+//! shows, and every example file runs as written.
 
 use std::path::Path;
 
@@ -62,4 +63,37 @@ fn every_example_runs_as_written() {
         );
     }
     assert!(n >= 2);
+}
+
+/// The README's 30-second tour shows real output: its ```mech block, run
+/// with `mech run`, prints its ```text block (timings aside).
+#[test]
+fn the_readme_tour_prints_what_the_readme_shows() {
+    let readme = std::fs::read_to_string("README.md").expect("README.md");
+    let tour = &readme[readme.find("## A 30-second tour").expect("a tour section")..];
+    let block = |fence: &str| -> String {
+        let start = tour.find(fence).expect("a fenced block") + fence.len();
+        let body = &tour[start..];
+        let body = &body[body.find('\n').map_or(0, |i| i + 1)..];
+        body[..body.find("```").expect("a closing fence")].to_string()
+    };
+    let (source, shown) = (block("```mech"), block("```text"));
+    let dir = std::env::temp_dir().join(format!("mech-tour-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("tour.mech");
+    std::fs::write(&path, &source).expect("write");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mech")).arg("run").arg(&path).output().expect("runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // Wall-clock times differ from run to run: compare them as `N ms`.
+    let mask = |text: &str| -> String {
+        text.lines()
+            .map(|line| match line.rfind(", ") {
+                Some(i) if line.ends_with(" ms") => format!("{}, N ms", &line[..i]),
+                _ => line.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(mask(&String::from_utf8_lossy(&out.stdout)).trim_end(), mask(&shown).trim_end());
+    let _ = std::fs::remove_dir_all(&dir);
 }
