@@ -181,7 +181,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "equilibria",
         kind: Kind::Command,
         usage: "equilibria [COORD in A..B, …] [p_COORD = VALUE, …]",
-        summary: "Every equilibrium found, with its stability and small-oscillation frequencies (steady motions when a momentum is held).",
+        summary: "Every equilibrium found, with its stability and small-oscillation frequencies (steady motions when a momentum is held; on the constraint manifold when there are constraints).",
         example: "equilibria",
     },
     Entry {

@@ -1,9 +1,9 @@
 //! `equilibria` and `modes` (SPEC §4): the model, or its Routh reduction
 //! when it has cyclic coordinates, compiled into a
-//! [`MechanicalSystem`](crate::analysis::MechanicalSystem), searched for
+//! [`MechanicalSystem`], searched for
 //! equilibria (steady motions), and linearized for normal modes. A model
 //! with constraints is analyzed on its constraint manifold
-//! ([`OnManifold`](crate::analysis::OnManifold)).
+//! ([`OnManifold`]).
 //!
 //! The compiled kernels are kept between commands until the model or a held
 //! momentum changes (parameters are passed at each call, so `set g = …`
@@ -158,7 +158,9 @@ impl Session {
                 set
             }
         };
-        Ok(report_of(prepared, set, momenta, &params))
+        let system = self.system.as_ref().ok_or_else(|| located(span, "no model is loaded"))?;
+        let prepared = self.analysis.prepared.as_ref().ok_or_else(|| located(span, "no model is loaded"))?;
+        Ok(report_of(prepared, system, set, momenta, &params))
     }
 
     /// The normal modes about equilibrium `number` (1-based, with the span it
@@ -277,25 +279,7 @@ impl Session {
         for c in analysis::reducible_coordinates(system) {
             let name = &model.coords[c].name;
             let given = settings.momenta.iter().rev().find(|(n, _)| n == name).map(|(_, p)| *p);
-            let value = given.unwrap_or_else(|| {
-                crate::symbolic::eval::eval(&model.arena, system.momenta[c], &mut |s| {
-                    if s == model.time {
-                        return 0.0;
-                    }
-                    if let Some(i) = model.params.iter().position(|p| p.symbol == s) {
-                        return params[i];
-                    }
-                    for (i, coord) in model.coords.iter().enumerate() {
-                        if s == coord.q {
-                            return q[i];
-                        }
-                        if s == coord.velocity {
-                            return v[i];
-                        }
-                    }
-                    f64::NAN
-                })
-            });
+            let value = given.unwrap_or_else(|| momentum_at(system, c, &params, &q, &v));
             if !value.is_finite() {
                 return Err(located(span, format!("the momentum p_{name} is undefined in the initial state"))
                     .with_hint(format!("give it a value: `equilibria p_{name} = …`, or change `init`")));
@@ -393,9 +377,69 @@ fn coordinate_scales(params: &[f64], init: impl Iterator<Item = f64>) -> Vec<f64
     .collect()
 }
 
-/// Packages a search result with the steady-motion velocities.
-fn report_of(prepared: &Prepared, set: EquilibriumSet, momenta: Vec<f64>, params: &[f64]) -> EquilibriaReport {
+/// The momentum p_c = ∂L/∂q_c' of the full model at configuration `q` and velocities `v`, t = 0.
+fn momentum_at(system: &System, c: usize, params: &[f64], q: &[f64], v: &[f64]) -> f64 {
+    let model = &system.model;
+    crate::symbolic::eval::eval(&model.arena, system.momenta[c], &mut |s| {
+        if s == model.time {
+            return 0.0;
+        }
+        if let Some(i) = model.params.iter().position(|p| p.symbol == s) {
+            return params[i];
+        }
+        for (i, coord) in model.coords.iter().enumerate() {
+            if s == coord.q {
+                return q[i];
+            }
+            if s == coord.velocity {
+                return v[i];
+            }
+        }
+        f64::NAN
+    })
+}
+
+/// Whether a steady motion of the reduced system at `kept_q` with cyclic
+/// velocities `velocities` carries the held momenta. It does not where the
+/// coordinates are singular (z-x-z Euler angles at θ = 0, where φ and ψ turn
+/// about one axis): the cyclic velocities are then not determined by the
+/// momenta, and what the reduction gives for them does not reproduce them.
+fn carries_momenta(reduction: &Reduction, system: &System, params: &[f64], kept_q: &[f64], velocities: &[f64]) -> bool {
+    let n = system.n_coords();
+    let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
+    for (&a, &x) in reduction.kept.iter().zip(kept_q) {
+        q[a] = x;
+    }
+    for (&c, &w) in reduction.cyclic.iter().zip(velocities) {
+        v[c] = w;
+    }
+    reduction.cyclic.iter().zip(&reduction.momenta).all(|(&c, &held)| {
+        let p = momentum_at(system, c, params, &q, &v);
+        let size = held.abs().max(reduction.momenta.iter().fold(0.0_f64, |m, x| m.max(x.abs())));
+        p.is_finite() && (p - held).abs() <= MOMENTUM_TOLERANCE * size.max(f64::MIN_POSITIVE)
+    })
+}
+
+/// The relative mismatch of a held momentum above which a steady motion does not carry it.
+const MOMENTUM_TOLERANCE: f64 = 1e-6;
+
+/// Packages a search result with the steady-motion velocities; steady
+/// motions that do not carry the held momenta are coordinate singularities.
+fn report_of(
+    prepared: &Prepared,
+    system: &System,
+    mut set: EquilibriumSet,
+    momenta: Vec<f64>,
+    params: &[f64],
+) -> EquilibriaReport {
     let velocities = |q: &[f64]| prepared.reduction.as_ref().map(|r| r.velocities_at(q, params)).unwrap_or_default();
+    if let Some(reduction) = &prepared.reduction {
+        let (regular, singular): (Vec<_>, Vec<_>) = std::mem::take(&mut set.points)
+            .into_iter()
+            .partition(|p| carries_momenta(reduction, system, params, &p.q, &velocities(&p.q)));
+        set.points = regular;
+        set.singular.extend(singular.into_iter().map(|p| p.q));
+    }
     let points =
         set.points.into_iter().map(|point| EquilibriumRow { velocities: velocities(&point.q), point }).collect();
     let families = set

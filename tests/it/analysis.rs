@@ -536,3 +536,20 @@ mod cli {
         assert!(err.contains(&format!("{path}:3:1")), "{err}");
     }
 }
+
+#[test]
+fn a_steady_motion_at_the_euler_angle_singularity_is_listed_apart_not_as_a_motion() {
+    // The heavy top searched over every tilt: θ = 0 (where φ and ψ turn about
+    // one axis) gives no cyclic velocities that carry the held momenta.
+    let src = std::fs::read_to_string("examples/heavy_top.mech").expect("example exists");
+    let model: String = src.lines().take_while(|l| !l.starts_with("conserved")).map(|l| format!("{l}\n")).collect();
+    let e = equilibria_of(&model, "equilibria");
+    let theta0 = PI / 3.0;
+    assert_eq!(e.points.len(), 2, "{e:?}");
+    for (row, expected) in e.points.iter().zip([-theta0, theta0]) {
+        assert_close(row.point.q[0], expected, 1e-9, "steady tilt");
+        assert_eq!(row.point.stability, Stability::Stable);
+    }
+    assert_eq!(e.singular.len(), 1, "{e:?}");
+    assert!(e.singular[0][0].abs() < 1e-6, "{:?}", e.singular);
+}
