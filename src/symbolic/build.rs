@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use super::arena::ExprArena;
 use super::func::Func;
 use super::node::{ExprId, Node};
-use super::rational::Number;
+use super::rational::{Number, pi_multiple};
 use super::symbol::SymbolId;
 
 impl ExprArena {
@@ -244,6 +244,16 @@ impl ExprArena {
                     | Func::Sign => return self.zero(),
                     Func::Cos | Func::Cosh | Func::Exp => return self.one(),
                     _ => {}
+                }
+            }
+            if let (Func::Sin | Func::Cos, Some(Number::Float(x))) = (func, self.as_number(u)) {
+                // sin and cos of a multiple of π/2 are exact: cos(pi/2) is 0, not 6.1e-17.
+                if let Some((p, q @ (1 | 2))) = pi_multiple(x.abs()) {
+                    let quarter_turns = (p * (2 / q)).rem_euclid(4) as usize;
+                    let sine = [0, 1, 0, -1][quarter_turns] * if x < 0.0 { -1 } else { 1 };
+                    let cosine = [1, 0, -1, 0][quarter_turns];
+                    let value = if func == Func::Sin { sine } else { cosine };
+                    return self.num(Number::Rational(value, 1));
                 }
             }
             if let Some(minus_u) = self.negative_form(u) {

@@ -5,7 +5,7 @@
 
 use super::arena::ExprArena;
 use super::node::{ExprId, Node};
-use super::rational::Number;
+use super::rational::{Number, pi_multiple};
 
 /// Output syntax.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -66,7 +66,7 @@ impl Printer<'_> {
             Node::Add(ts) => (self.sum(ts), PREC_ADD),
             Node::Num(n) if n.is_negative() => (self.term(id), PREC_ADD),
             Node::Num(Number::Rational(_, d)) if *d != 1 => (self.term(id), PREC_MUL),
-            Node::Num(Number::Float(x)) if pi_multiple(*x).is_some() => (self.term(id), PREC_MUL),
+            Node::Num(Number::Float(x)) if pi_multiple(x.abs()).is_some() => (self.term(id), PREC_MUL),
             Node::Mul(_) => {
                 let s = self.term(id);
                 let prec = if s.starts_with('-') { PREC_ADD } else { PREC_MUL };
@@ -146,7 +146,7 @@ impl Printer<'_> {
                                 f.denominator.push(q.to_string());
                             }
                         }
-                        Number::Float(x) => match pi_multiple(x) {
+                        Number::Float(x) => match pi_multiple(x.abs()) {
                             Some((p, q)) => {
                                 if p != 1 {
                                     f.numerator.push(p.to_string());
@@ -265,23 +265,6 @@ impl Printer<'_> {
         }
         latex_symbol(name)
     }
-}
-
-/// (p, q) with p > 0 when the float |x| is (p/q)·π to within two ulps, for
-/// p ≤ 24 and q ≤ 12 in lowest terms (every order of folding the numbers of
-/// `p*pi/q` gives such a value): `2*pi` prints as `2*pi`, not
-/// 6.283185307179586, and the printed form parses back to within two ulps.
-fn pi_multiple(x: f64) -> Option<(i64, i64)> {
-    let x = x.abs();
-    for q in 1..=12_i64 {
-        for p in 1..=24_i64 {
-            let multiple = p as f64 / q as f64 * std::f64::consts::PI;
-            if super::rational::gcd(p, q) == 1 && (x - multiple).abs() <= 2.0 * f64::EPSILON * multiple {
-                return Some((p, q));
-            }
-        }
-    }
-    None
 }
 
 /// `theta1'` → `\dot{\theta}_{1}`, `x''` → `\ddot{x}`, `omega` → `\omega`,

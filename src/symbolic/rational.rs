@@ -27,6 +27,22 @@ pub(crate) fn gcd(mut a: i64, mut b: i64) -> i64 {
     a
 }
 
+/// (p, q) when the float x ≥ 0 is (p/q)·π to within two ulps, for
+/// 1 ≤ p ≤ 24 and q ≤ 12 in lowest terms (every order of folding the numbers of
+/// `p*pi/q` gives such a value): `2*pi` prints as `2*pi`, not
+/// 6.283185307179586, and the printed form parses back to within two ulps.
+pub(crate) fn pi_multiple(x: f64) -> Option<(i64, i64)> {
+    for q in 1..=12_i64 {
+        for p in 1..=24_i64 {
+            let multiple = p as f64 / q as f64 * std::f64::consts::PI;
+            if gcd(p, q) == 1 && (x - multiple).abs() <= 2.0 * f64::EPSILON * multiple {
+                return Some((p, q));
+            }
+        }
+    }
+    None
+}
+
 impl Number {
     /// Zero.
     pub const ZERO: Number = Number::Rational(0, 1);

@@ -151,7 +151,7 @@ proptest! {
 }
 
 #[test]
-fn multiples_of_pi_print_as_pi_and_parse_back_to_the_same_number() {
+fn multiples_of_pi_print_as_pi_fold_in_sin_and_cos_and_parse_back() {
     let model = "coord x\nL = 1/2*x'^2";
     for (src, expected) in [
         ("2*pi*x", "2*pi*x"),
@@ -160,6 +160,11 @@ fn multiples_of_pi_print_as_pi_and_parse_back_to_the_same_number() {
         ("x + 3*pi/4", "x + 3*pi/4"),
         ("sin(pi*x/3)", "sin(pi*x/3)"),
         ("2*pi/sqrt(x)", "2*pi/sqrt(x)"),
+        // sin and cos of multiples of π/2 are exact.
+        ("cos(pi/2)*x + sin(pi)", "0"),
+        ("sin(-pi/2)*x + cos(3*pi)", "-x - 1"),
+        ("sin(5*pi/2)*x", "x"),
+        ("cos(pi/3)*x", "x*cos(pi/3)"),
     ] {
         let (sys, e) = lower_print(model, src).expect("valid");
         let printed = sys.model.arena.to_text(e);
