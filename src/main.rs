@@ -157,16 +157,18 @@ Examples:
     /// coordinates, its stability (stable, marginal, unstable), the angular
     /// frequencies ω of small oscillations (rad/s when the parameters are SI) and,
     /// when unstable, the growth rate (1/s). With cyclic coordinates, their momenta
-    /// are held at their initial values and the steady motions are listed. The
-    /// file's commands are not run; write `equilibria x in A..B` or `equilibria
-    /// p_phi = P` in a file to choose ranges or momenta.
+    /// are held at their initial values and the steady motions are listed; with
+    /// constraints, the search and the frequencies are on the constraint manifold.
+    /// The file's commands are not run; write `equilibria x in A..B` or
+    /// `equilibria p_phi = P` in a file to choose ranges or momenta.
     #[command(
         verbatim_doc_comment,
         after_help = "\
 Examples:
   mech equilibria examples/double_pendulum.mech
   mech equilibria examples/bead_on_hoop.mech --set w=5
-  mech equilibria examples/conical_pendulum.mech --json"
+  mech equilibria examples/conical_pendulum.mech --json
+  mech equilibria examples/cartesian_pendulum.mech"
     )]
     Equilibria {
         /// The .mech file
