@@ -1,6 +1,8 @@
 //! Equilibria and normal modes of the 10-link pendulum, from source text to
 //! the `modes` report, and the same split by stage: derivation, compilation
-//! of the analysis kernels, and the search with the modes.
+//! of the analysis kernels, and the search with the modes. Then constrained
+//! analysis beside its baseline: the double pendulum in Cartesian coordinates
+//! with two rod constraints against the same pendulum in its two angles.
 
 use std::hint::black_box;
 
@@ -61,5 +63,38 @@ fn analysis(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, analysis);
+/// The double pendulum in its angles (unit masses and rods).
+const DOUBLE_ANGLES: &str = "param m = 1, l = 1, g = 9.81
+coord theta1: angle, theta2: angle
+let r1 = l*(sin(theta1), -cos(theta1))
+particle bob1 mass m at r1
+particle bob2 mass m at r1 + l*(sin(theta2), -cos(theta2))
+gravity (0, -g)
+equilibria
+modes
+";
+
+/// The same pendulum in the Cartesian positions of its bobs, held by two rods.
+const DOUBLE_CARTESIAN: &str = "param m = 1, l = 1, g = 9.81
+coord x1, y1, x2, y2
+particle bob1 mass m at (x1, y1)
+particle bob2 mass m at (x2, y2)
+gravity (0, -g)
+constraint upper: x1^2 + y1^2 = l^2
+constraint lower: (x2 - x1)^2 + (y2 - y1)^2 = l^2
+init x1 = 0.1, y1 = -0.9, x2 = 0.2, y2 = -1.9
+equilibria
+modes
+";
+
+fn constrained(c: &mut Criterion) {
+    c.bench_function("double pendulum in angles: source to equilibria + modes", |b| {
+        b.iter(|| run_script(black_box(DOUBLE_ANGLES)))
+    });
+    c.bench_function("double pendulum, Cartesian with 2 constraints: source to equilibria + modes", |b| {
+        b.iter(|| run_script(black_box(DOUBLE_CARTESIAN)))
+    });
+}
+
+criterion_group!(benches, analysis, constrained);
 criterion_main!(benches);

@@ -40,6 +40,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::AnalysisError;
 use super::system::{MechanicalSystem, coordinate_scale};
+use crate::numeric::linalg::{cholesky_factor, cholesky_substitute};
 
 /// A mechanical system with constraints, evaluated at rest.
 pub trait ConstrainedSystem: MechanicalSystem {
@@ -100,6 +101,10 @@ const PLACEMENT_TOLERANCE: f64 = 1e-12;
 
 /// A constrained system seen by the analyses: equilibria on the manifold,
 /// linearization in the allowed directions (see the module documentation).
+///
+/// The residual and its Jacobian are evaluated without allocating: the
+/// Gram matrix G Gᵀ is factored once per configuration (Cholesky) and
+/// applied by substitution.
 pub struct OnManifold<'s, S: ?Sized> {
     /// The constrained system.
     system: &'s mut S,
@@ -109,18 +114,16 @@ pub struct OnManifold<'s, S: ?Sized> {
     kappa: f64,
     /// Scratch for the constraint output.
     constraints: Vec<f64>,
-    /// Scratch for ∂F/∂q and ∂F/∂q'.
+    /// The Cholesky factor of G Gᵀ at the last configuration (m×m).
+    gram: Vec<f64>,
+    /// ν = λ − κ μ = −(G Gᵀ)⁻¹ (G F + κ v) at the last configuration.
+    nu: Vec<f64>,
+    /// Scratch of length m.
+    work: Vec<f64>,
+    /// Scratch for F, ∂F/∂q and ∂F/∂q'.
+    forcing: Vec<f64>,
+    /// Scratch for ∂F/∂q and ∂F/∂q' (n² each).
     jacobians: (Vec<f64>, Vec<f64>),
-}
-
-/// The parts of the residual at one configuration.
-struct Balance {
-    /// G, m×n.
-    rows: DMatrix<f64>,
-    /// (G Gᵀ)⁻¹.
-    inverse_gram: DMatrix<f64>,
-    /// ν = λ − κ μ.
-    nu: DVector<f64>,
 }
 
 impl<'s, S: ConstrainedSystem + ?Sized> OnManifold<'s, S> {
@@ -144,55 +147,107 @@ impl<'s, S: ConstrainedSystem + ?Sized> OnManifold<'s, S> {
         }
         let length = scales.iter().sum::<f64>() / n.max(1) as f64;
         let kappa = if force > 0.0 { force / length } else { 1.0 / length };
+        let m = layout.m;
         OnManifold {
             system,
             layout,
             kappa,
             constraints: vec![0.0; layout.len()],
+            gram: vec![0.0; m * m],
+            nu: vec![0.0; m],
+            work: vec![0.0; m],
+            forcing: vec![0.0; n],
             jacobians: (vec![0.0; n * n], vec![0.0; n * n]),
         }
     }
 
-    /// Evaluates the constraints at `q` and solves for ν; `None` where the rows
-    /// are dependent or something is not finite.
-    fn balance(&mut self, q: &[f64], forcing: &[f64]) -> Option<Balance> {
+    /// G_ka at the last configuration.
+    fn row(&self, k: usize, a: usize) -> f64 {
+        self.constraints[self.layout.row(k, a)]
+    }
+
+    /// ∂G_ka/∂q_b at the last configuration.
+    fn row_derivative(&self, k: usize, a: usize, b: usize) -> f64 {
+        self.constraints[self.layout.row_derivative(k, a, b)]
+    }
+
+    /// Evaluates the constraints at `q`, factors G Gᵀ and solves for ν;
+    /// false where the rows are dependent or something is not finite.
+    fn balance(&mut self, q: &[f64], forcing: &[f64]) -> bool {
         let ConstraintLayout { n, m } = self.layout;
         self.system.constraints_at_rest(q, &mut self.constraints);
         if self.constraints.iter().any(|x| !x.is_finite()) {
-            return None;
+            return false;
         }
-        let rows = DMatrix::from_fn(m, n, |k, a| self.constraints[self.layout.row(k, a)]);
-        let inverse_gram = (&rows * rows.transpose()).try_inverse()?;
-        let values = DVector::from_fn(m, |k, _| self.constraints[self.layout.value(k)]);
-        let force = DVector::from_column_slice(forcing);
-        let lambda = -(&inverse_gram * (&rows * force));
-        let mu = &inverse_gram * values;
-        let nu = lambda - mu * self.kappa;
-        nu.iter().all(|x| x.is_finite()).then_some(Balance { rows, inverse_gram, nu })
-    }
-
-    /// The Jacobian ∂r/∂q (row-major) from F, ∂F/∂q and the balance at q:
-    /// ∂r/∂q_b = ∂F/∂q_b + (∂G/∂q_b)ᵀ ν + Gᵀ ∂ν/∂q_b with
-    /// ∂ν/∂q_b = −A (∂G/∂q_b F + G ∂F/∂q_b + κ ∂v/∂q_b + (∂G/∂q_b Gᵀ + G ∂G/∂q_bᵀ) ν).
-    fn residual_jacobian(&self, forcing: &[f64], dfdq: &[f64], balance: &Balance, out: &mut [f64]) {
-        let ConstraintLayout { n, m } = self.layout;
-        let layout = self.layout;
-        let c = &self.constraints;
-        let force = DVector::from_column_slice(forcing);
-        for b in 0..n {
-            let d_rows = DMatrix::from_fn(m, n, |k, a| c[layout.row_derivative(k, a, b)]);
-            let d_force = DVector::from_fn(n, |a, _| dfdq[a * n + b]);
-            let d_values = DVector::from_fn(m, |k, _| c[layout.gradient(k, b)]);
-            let d_gram = &d_rows * balance.rows.transpose() + &balance.rows * d_rows.transpose();
-            let inner = &d_rows * &force + &balance.rows * &d_force + d_values * self.kappa + d_gram * &balance.nu;
-            let d_nu = -(&balance.inverse_gram * inner);
-            let column = d_force + d_rows.transpose() * &balance.nu + balance.rows.transpose() * d_nu;
-            for a in 0..n {
-                out[a * n + b] = column[a];
+        for k in 0..m {
+            for l in 0..m {
+                self.gram[k * m + l] = (0..n).map(|a| self.row(k, a) * self.row(l, a)).sum();
             }
         }
+        if cholesky_factor(&mut self.gram, m, GRAM_TOLERANCE).is_err() {
+            return false;
+        }
+        for k in 0..m {
+            let pushed: f64 = (0..n).map(|a| self.row(k, a) * forcing[a]).sum();
+            self.nu[k] = -(pushed + self.kappa * self.constraints[self.layout.value(k)]);
+        }
+        cholesky_substitute(&self.gram, &mut self.nu, m);
+        self.nu.iter().all(|x| x.is_finite())
+    }
+
+    /// The Jacobian ∂r/∂q (row-major) from F and ∂F/∂q, after [`Self::balance`]:
+    /// ∂r/∂q_b = ∂F/∂q_b + (∂G/∂q_b)ᵀ ν + Gᵀ ∂ν/∂q_b with
+    /// ∂ν/∂q_b = −A (∂G/∂q_b F + G ∂F/∂q_b + κ ∂v/∂q_b + (∂G/∂q_b Gᵀ + G ∂G/∂q_bᵀ) ν).
+    fn residual_jacobian(&mut self, forcing: &[f64], dfdq: &[f64], out: &mut [f64]) {
+        let ConstraintLayout { n, m } = self.layout;
+        let mut d_nu = std::mem::take(&mut self.work);
+        for b in 0..n {
+            for k in 0..m {
+                let mut inner = self.kappa * self.constraints[self.layout.gradient(k, b)];
+                for a in 0..n {
+                    inner += self.row_derivative(k, a, b) * forcing[a] + self.row(k, a) * dfdq[a * n + b];
+                }
+                for l in 0..m {
+                    let d_gram: f64 = (0..n)
+                        .map(|a| {
+                            self.row_derivative(k, a, b) * self.row(l, a)
+                                + self.row(k, a) * self.row_derivative(l, a, b)
+                        })
+                        .sum();
+                    inner += d_gram * self.nu[l];
+                }
+                d_nu[k] = -inner;
+            }
+            cholesky_substitute(&self.gram, &mut d_nu, m);
+            for a in 0..n {
+                let constraint: f64 =
+                    (0..m).map(|k| self.row_derivative(k, a, b) * self.nu[k] + self.row(k, a) * d_nu[k]).sum();
+                out[a * n + b] = dfdq[a * n + b] + constraint;
+            }
+        }
+        self.work = d_nu;
+    }
+
+    /// P c for each column c of the n×n row-major `matrix`, in place (P = I − Gᵀ A G), after [`Self::balance`].
+    fn project_columns(&mut self, matrix: &mut [f64]) {
+        let ConstraintLayout { n, m } = self.layout;
+        let mut w = std::mem::take(&mut self.work);
+        for b in 0..n {
+            for (k, w_k) in w.iter_mut().enumerate() {
+                *w_k = (0..n).map(|a| self.row(k, a) * matrix[a * n + b]).sum();
+            }
+            cholesky_substitute(&self.gram, &mut w, m);
+            for a in 0..n {
+                matrix[a * n + b] -= (0..m).map(|k| self.row(k, a) * w[k]).sum::<f64>();
+            }
+        }
+        self.work = w;
     }
 }
+
+/// Rows whose Gram matrix has a squared pivot below this (relative to its
+/// largest diagonal entry) are dependent.
+const GRAM_TOLERANCE: f64 = 1e-20;
 
 impl<S: ConstrainedSystem + ?Sized> MechanicalSystem for OnManifold<'_, S> {
     fn n_coords(&self) -> usize {
@@ -211,40 +266,34 @@ impl<S: ConstrainedSystem + ?Sized> MechanicalSystem for OnManifold<'_, S> {
     /// non-zero velocity, the same projection of F(q, q')).
     fn forcing(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
         self.system.forcing(q, qd, out);
-        match self.balance(q, out) {
-            Some(balance) => {
-                let constraint_force = balance.rows.transpose() * &balance.nu;
-                for (r, f) in out.iter_mut().zip(constraint_force.iter()) {
-                    *r += f;
-                }
+        let mut forcing = std::mem::take(&mut self.forcing);
+        forcing.copy_from_slice(out);
+        if self.balance(q, &forcing) {
+            let (n, m) = (self.layout.n, self.layout.m);
+            for a in 0..n {
+                out[a] += (0..m).map(|k| self.row(k, a) * self.nu[k]).sum::<f64>();
             }
-            None => out.fill(f64::NAN),
+        } else {
+            out.fill(f64::NAN);
         }
+        self.forcing = forcing;
     }
 
     fn forcing_jacobians(&mut self, q: &[f64], qd: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]) {
-        let n = self.layout.n;
         let (mut jf, mut cf) = std::mem::take(&mut self.jacobians);
-        let mut forcing = vec![0.0; n];
+        let mut forcing = std::mem::take(&mut self.forcing);
         self.system.forcing(q, qd, &mut forcing);
         self.system.forcing_jacobians(q, qd, &mut jf, &mut cf);
-        match self.balance(q, &forcing) {
-            Some(balance) => {
-                self.residual_jacobian(&forcing, &jf, &balance, dfdq);
-                // ∂r/∂q' = P ∂F/∂q', P = I − Gᵀ A G.
-                let c = DMatrix::from_row_slice(n, n, &cf);
-                let projected = &c - balance.rows.transpose() * (&balance.inverse_gram * (&balance.rows * &c));
-                for a in 0..n {
-                    for b in 0..n {
-                        dfdqd[a * n + b] = projected[(a, b)];
-                    }
-                }
-            }
-            None => {
-                dfdq.fill(f64::NAN);
-                dfdqd.fill(f64::NAN);
-            }
+        if self.balance(q, &forcing) {
+            self.residual_jacobian(&forcing, &jf, dfdq);
+            // ∂r/∂q' = P ∂F/∂q'.
+            dfdqd.copy_from_slice(&cf);
+            self.project_columns(dfdqd);
+        } else {
+            dfdq.fill(f64::NAN);
+            dfdqd.fill(f64::NAN);
         }
+        self.forcing = forcing;
         self.jacobians = (jf, cf);
     }
 
