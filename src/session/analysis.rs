@@ -1,8 +1,7 @@
 //! `equilibria` and `modes` (SPEC §4): the model, or its Routh reduction
-//! when it has cyclic coordinates, compiled into a
-//! [`MechanicalSystem`], searched for
-//! equilibria (steady motions), and linearized for normal modes. A model
-//! with constraints is analyzed on its constraint manifold
+//! when it has cyclic coordinates, compiled into a [`MechanicalSystem`],
+//! searched for equilibria (steady motions), and linearized for normal
+//! modes. A model with constraints is analyzed on its constraint manifold
 //! ([`OnManifold`]).
 //!
 //! The compiled kernels are kept between commands until the model or a held
