@@ -45,7 +45,9 @@ pub fn write_modes(title: &str, coords: &[String], panels: &[ModePanel], path: &
     ensure_registered()?;
     let cols = panels.len().min(3);
     let rows = panels.len().div_ceil(cols);
-    let size = (PANEL_SIZE.0 * cols as u32, PANEL_SIZE.1 * rows as u32 + 50);
+    // Wide enough for the title too (about 14 px a character at its 24 px size).
+    let title_width = 14 * title.chars().count() as u32 + 40;
+    let size = ((PANEL_SIZE.0 * cols as u32).max(title_width), PANEL_SIZE.1 * rows as u32 + 50);
     let io = |e: String| PlotError::Io { path: path.display().to_string(), reason: e };
     match format {
         Format::Png => {

@@ -209,15 +209,22 @@ impl Session {
         let rate = model.arena.diff(model.lagrangian, model.time);
         let mut rng = Rng::new(17);
         let lagrangian_steady = is_identically_zero(&model.arena, rate, &mut |_, r| r.uniform(0.5, 2.0), &mut rng);
-        let what = if lagrangian_steady { "a force depends on t" } else { "L depends on t" };
+        // A constraint that moves with time (a wire turned at a given rate).
+        let moving = system.constraints.iter().find(|c| {
+            let rate = model.arena.diff(c.function, model.time);
+            !is_identically_zero(&model.arena, rate, &mut |_, r| r.uniform(0.5, 2.0), &mut rng)
+        });
+        let (what, culprit) = match moving {
+            _ if !lagrangian_steady => ("L depends on t".to_string(), Some((model.lagrangian_span, "the Lagrangian"))),
+            Some(c) => (format!("the constraint `{}` depends on t", c.name), Some((c.span, "the constraint"))),
+            None => ("a force depends on t".to_string(), None),
+        };
         let message = format!("`{command}` needs a model without explicit time dependence, but {what}");
-        let lagrangian_span = model.lagrangian_span;
-        let diagnostic = match span {
-            Some(s) if !lagrangian_steady => {
-                Diagnostic::error(s, message).with_label(lagrangian_span, "the Lagrangian")
-            }
-            Some(s) => Diagnostic::error(s, message),
-            None => Diagnostic::error(lagrangian_span, message),
+        let diagnostic = match (span, culprit) {
+            (Some(s), Some((at, label))) => Diagnostic::error(s, message).with_label(at, label),
+            (Some(s), None) => Diagnostic::error(s, message),
+            (None, Some((at, _))) => Diagnostic::error(at, message),
+            (None, None) => Diagnostic::error(model.lagrangian_span, message),
         };
         Err(diagnostic.with_hint(
             "a driven system has no equilibria or steady motions (states that stay put); \

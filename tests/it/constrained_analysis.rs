@@ -174,3 +174,20 @@ fn the_cartesian_pendulum_example_reports_its_equilibria() {
     assert_close(e.points[0].point.q[1], -1.0, 1e-12, "hanging at y = -l");
     assert_close(e.points[0].point.frequencies[0], 9.81f64.sqrt(), 1e-10, "omega = sqrt(g/l)");
 }
+
+#[test]
+fn a_constraint_that_moves_with_time_is_named_when_equilibria_are_asked_for() {
+    let src = "param m = 1, w = 2
+coord x, y
+particle bead mass m at (x, y)
+constraint wire: y*cos(w*t) = x*sin(w*t)
+init x = 0.1
+equilibria
+";
+    let (diagnostics, text) = errors(src);
+    assert!(diagnostics.has_errors());
+    assert!(text.contains("bad.mech:6:1"), "{text}");
+    assert!(text.contains("the constraint `wire` depends on t"), "{text}");
+    assert!(text.contains("4 │ constraint wire"), "the constraint is shown:\n{text}");
+    assert!(text.contains("hint:"), "{text}");
+}
