@@ -112,6 +112,8 @@ pub struct OnManifold<'s, S: ?Sized> {
     layout: ConstraintLayout,
     /// The stiffness that weighs the distance to the manifold against the forces.
     kappa: f64,
+    /// The largest force found about q = 0 (see [`OnManifold::new`]).
+    force_scale: f64,
     /// Scratch for the constraint output.
     constraints: Vec<f64>,
     /// The Cholesky factor of G Gᵀ at the last configuration (m×m).
@@ -152,6 +154,7 @@ impl<'s, S: ConstrainedSystem + ?Sized> OnManifold<'s, S> {
             system,
             layout,
             kappa,
+            force_scale: force,
             constraints: vec![0.0; layout.len()],
             gram: vec![0.0; m * m],
             nu: vec![0.0; m],
@@ -228,6 +231,31 @@ impl<'s, S: ConstrainedSystem + ?Sized> OnManifold<'s, S> {
         self.work = d_nu;
     }
 
+    /// The multipliers λ = −(G Gᵀ)⁻¹ G F(q, 0): at an equilibrium on the
+    /// manifold, the constraint forces Gᵀλ that hold the system at rest (with
+    /// the sign convention M q'' = F + Gᵀλ); `None` where the constraints are
+    /// dependent or something is not finite. A constraint force below
+    /// [`ROUND_OFF_FORCE`] of the typical force is round-off, reported as 0.
+    pub fn constraint_forces(&mut self, q: &[f64]) -> Option<Vec<f64>> {
+        let ConstraintLayout { n, m } = self.layout;
+        let mut forcing = std::mem::take(&mut self.forcing);
+        self.system.forcing(q, &vec![0.0; n], &mut forcing);
+        let balanced = self.balance(q, &forcing);
+        let mut lambda: Vec<f64> = (0..m).map(|k| -(0..n).map(|a| self.row(k, a) * forcing[a]).sum::<f64>()).collect();
+        self.forcing = forcing;
+        if !balanced {
+            return None;
+        }
+        cholesky_substitute(&self.gram, &mut lambda, m);
+        for (k, l) in lambda.iter_mut().enumerate() {
+            let row_size = (0..n).map(|a| self.row(k, a).powi(2)).sum::<f64>().sqrt();
+            if l.abs() * row_size <= ROUND_OFF_FORCE * self.force_scale {
+                *l = 0.0;
+            }
+        }
+        lambda.iter().all(|x| x.is_finite()).then_some(lambda)
+    }
+
     /// P c for each column c of the n×n row-major `matrix`, in place (P = I − Gᵀ A G), after [`Self::balance`].
     fn project_columns(&mut self, matrix: &mut [f64]) {
         let ConstraintLayout { n, m } = self.layout;
@@ -244,6 +272,9 @@ impl<'s, S: ConstrainedSystem + ?Sized> OnManifold<'s, S> {
         self.work = w;
     }
 }
+
+/// A constraint force |λ_k G_k| below this times the typical force is round-off.
+pub const ROUND_OFF_FORCE: f64 = 1e-12;
 
 /// Rows whose Gram matrix has a squared pivot below this (relative to its
 /// largest diagonal entry) are dependent.
@@ -463,6 +494,18 @@ mod tests {
         // The swing is along x; its modal mass is the bob's.
         assert_eq!(modes.modes[0].shape, vec![1.0, 0.0]);
         assert!((modes.modes[0].mass_normalized[0] - 1.0 / 1.5f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_rod_holds_the_weight_at_the_bottom_and_pushes_it_up_at_the_top() {
+        let mut pendulum = cartesian_pendulum();
+        let mut system = OnManifold::new(&mut pendulum);
+        // The force on the bob is λ (2x, 2y): at (0, ∓L) it balances (0, −m g).
+        let bottom = system.constraint_forces(&[0.0, -L]).expect("regular");
+        assert!((bottom[0] + 1.5 * G / (2.0 * L)).abs() < 1e-12, "{bottom:?}");
+        let top = system.constraint_forces(&[0.0, L]).expect("regular");
+        assert!((top[0] - 1.5 * G / (2.0 * L)).abs() < 1e-12, "{top:?}");
+        assert_eq!(system.constraint_forces(&[0.0, 0.0]), None);
     }
 
     #[test]

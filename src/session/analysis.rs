@@ -137,7 +137,8 @@ impl Session {
                 coordinates: Vec::new(),
                 cyclic: prepared.cyclic.clone(),
                 momenta,
-                points: vec![EquilibriumRow { point, velocities }],
+                constraints: Vec::new(),
+                points: vec![EquilibriumRow { point, velocities, multipliers: Vec::new() }],
                 families: Vec::new(),
                 singular: Vec::new(),
             });
@@ -157,9 +158,10 @@ impl Session {
                 set
             }
         };
+        let forces = constraint_forces(mechanics, &set);
         let system = self.system.as_ref().ok_or_else(|| located(span, "no model is loaded"))?;
         let prepared = self.analysis.prepared.as_ref().ok_or_else(|| located(span, "no model is loaded"))?;
-        Ok(report_of(prepared, system, set, momenta, &params))
+        Ok(report_of(prepared, system, set, forces, momenta, &params))
     }
 
     /// The normal modes about equilibrium `number` (1-based, with the span it
@@ -260,7 +262,7 @@ impl Session {
             Some(c) if !assign.velocity => Ok(c.to_string()),
             _ => {
                 let hint = if cyclic.is_empty() {
-                    "this model has no cyclic coordinate, so no momentum can be held; `equilibria` finds its equilibria"
+                    "this model has no cyclic coordinate, so no momentum can be held; leave the `p_… = …` out"
                         .to_string()
                 } else {
                     format!("the conserved momenta are {}", list(cyclic.iter().map(|c| format!("p_{c}"))))
@@ -429,41 +431,61 @@ fn carries_momenta(reduction: &Reduction, system: &System, params: &[f64], kept_
 /// The relative mismatch of a held momentum above which a steady motion does not carry it.
 const MOMENTUM_TOLERANCE: f64 = 1e-6;
 
-/// Packages a search result with the steady-motion velocities; steady
-/// motions that do not carry the held momenta are coordinate singularities.
+/// The multipliers at each point of `set`, then at each family's
+/// representative (empty vectors without constraints, or where they are
+/// not determined).
+fn constraint_forces(mechanics: &mut CompiledMechanics, set: &EquilibriumSet) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let representatives: Vec<&[f64]> =
+        set.continuum.iter().flat_map(|c| c.branches.iter().map(|b| b.representative.q.as_slice())).collect();
+    if mechanics.n_constraints() == 0 {
+        return (vec![Vec::new(); set.points.len()], vec![Vec::new(); representatives.len()]);
+    }
+    let mut system = OnManifold::new(mechanics);
+    let mut at = |q: &[f64]| system.constraint_forces(q).unwrap_or_default();
+    let points = set.points.iter().map(|p| at(&p.q)).collect();
+    let families = representatives.into_iter().map(&mut at).collect();
+    (points, families)
+}
+
+/// Packages a search result with the steady-motion velocities and the
+/// multipliers at rest; steady motions that do not carry the held momenta
+/// are coordinate singularities.
 fn report_of(
     prepared: &Prepared,
     system: &System,
-    mut set: EquilibriumSet,
+    set: EquilibriumSet,
+    (point_forces, family_forces): (Vec<Vec<f64>>, Vec<Vec<f64>>),
     momenta: Vec<f64>,
     params: &[f64],
 ) -> EquilibriaReport {
     let velocities = |q: &[f64]| prepared.reduction.as_ref().map(|r| r.velocities_at(q, params)).unwrap_or_default();
-    if let Some(reduction) = &prepared.reduction {
-        let (regular, singular): (Vec<_>, Vec<_>) = std::mem::take(&mut set.points)
-            .into_iter()
-            .partition(|p| carries_momenta(reduction, system, params, &p.q, &velocities(&p.q)));
-        set.points = regular;
-        set.singular.extend(singular.into_iter().map(|p| p.q));
+    let mut singular = set.singular;
+    let mut points = Vec::with_capacity(set.points.len());
+    for (point, multipliers) in set.points.into_iter().zip(point_forces) {
+        let v = velocities(&point.q);
+        match &prepared.reduction {
+            Some(reduction) if !carries_momenta(reduction, system, params, &point.q, &v) => singular.push(point.q),
+            _ => points.push(EquilibriumRow { point, velocities: v, multipliers }),
+        }
     }
-    let points =
-        set.points.into_iter().map(|point| EquilibriumRow { velocities: velocities(&point.q), point }).collect();
-    let families = set
-        .continuum
-        .map(|c| {
-            c.branches
-                .into_iter()
-                .map(|branch| FamilyRow { velocities: velocities(&branch.representative.q), branch })
-                .collect()
+    let branches = set.continuum.map(|c| c.branches).unwrap_or_default();
+    let families = branches
+        .into_iter()
+        .zip(family_forces)
+        .map(|(branch, multipliers)| FamilyRow {
+            velocities: velocities(&branch.representative.q),
+            branch,
+            multipliers,
         })
-        .unwrap_or_default();
+        .collect();
     EquilibriaReport {
         coordinates: prepared.coordinates.clone(),
         cyclic: prepared.cyclic.clone(),
         momenta,
+        constraints: system.constraints.iter().map(|c| c.name.clone()).collect(),
         points,
         families,
-        singular: set.singular,
+        singular,
     }
 }
 

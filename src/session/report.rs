@@ -180,6 +180,10 @@ pub struct EquilibriumRow {
     /// The cyclic velocities of a steady motion, in the order of
     /// [`EquilibriaReport::cyclic`] (empty without cyclic coordinates).
     pub velocities: Vec<f64>,
+    /// The multipliers at rest, in the order of [`EquilibriaReport::constraints`]
+    /// (empty without constraints): the constraint forces Gᵀλ that hold the
+    /// system there, with M q'' = F + Gᵀλ.
+    pub multipliers: Vec<f64>,
 }
 
 /// A family (continuum) of equilibria in an `equilibria` report.
@@ -189,6 +193,8 @@ pub struct FamilyRow {
     pub branch: crate::analysis::ContinuumBranch,
     /// The cyclic velocities at the representative (empty without cyclic coordinates).
     pub velocities: Vec<f64>,
+    /// The multipliers at the representative (empty without constraints).
+    pub multipliers: Vec<f64>,
 }
 
 /// The `equilibria` report: equilibria, or steady motions when the model
@@ -201,6 +207,8 @@ pub struct EquilibriaReport {
     pub cyclic: Vec<String>,
     /// The momentum held for each cyclic coordinate.
     pub momenta: Vec<f64>,
+    /// The names of the constraints' multipliers (empty without constraints).
+    pub constraints: Vec<String>,
     /// Isolated equilibria, numbered from 1 in this order (stable first).
     pub points: Vec<EquilibriumRow>,
     /// Families of equilibria, numbered after the points.

@@ -56,6 +56,13 @@ fn a_cartesian_pendulum_has_the_equilibria_and_frequency_of_the_angle_form() {
     assert_eq!(cartesian.points[0].point.stability, Stability::Stable);
     assert_close(cartesian.points[0].point.frequencies[0], (g / l).sqrt(), 1e-10, "omega = sqrt(g/l)");
     assert_eq!(cartesian.points[1].point.stability, Stability::Unstable);
+    // The rod's multiplier at rest: the force rod·(2x, 2y) balances the weight, so
+    // −2 l rod = m g at the bottom (tension) and −m g at the top (compression).
+    let m = 1.3;
+    assert_eq!(cartesian.constraints, vec!["rod".to_string()]);
+    assert_close(cartesian.points[0].multipliers[0], -m * g / (2.0 * l), 1e-12, "tension at the bottom");
+    assert_close(cartesian.points[1].multipliers[0], m * g / (2.0 * l), 1e-12, "thrust at the top");
+    assert!(angle.constraints.is_empty() && angle.points[0].multipliers.is_empty());
     let omega = cartesian_modes.modes.modes[0].omega;
     assert_close(omega, angle_modes.modes.modes[0].omega, 1e-10, "mode frequency");
     // The bob swings sideways at the bottom.
@@ -190,4 +197,23 @@ equilibria
     assert!(text.contains("the constraint `wire` depends on t"), "{text}");
     assert!(text.contains("4 │ constraint wire"), "the constraint is shown:\n{text}");
     assert!(text.contains("hint:"), "{text}");
+}
+
+#[test]
+fn the_json_of_constrained_equilibria_carries_the_multipliers_at_rest() {
+    let dir = std::env::temp_dir().join(format!("mech-constrained-json-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let file = dir.join("cartesian.mech");
+    std::fs::write(&file, CARTESIAN).expect("writes");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mech"))
+        .args(["equilibria", "--json"])
+        .arg(&file)
+        .output()
+        .expect("mech runs");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&output.stdout).expect("JSON");
+    let bottom = &doc["equilibria"][0];
+    let rod = bottom["multipliers"]["rod"].as_f64().expect("the rod's multiplier");
+    assert_close(rod, -1.3 * 9.81 / (2.0 * 0.8), 1e-12, "tension at the bottom");
+    assert_close(bottom["q"]["y"].as_f64().expect("y"), -0.8, 1e-12, "y");
 }

@@ -235,6 +235,7 @@ fn equilibria(e: &EquilibriaReport) -> Result<Value, NonFinite> {
     for row in &e.points {
         let mut doc = equilibrium_fields(&e.coordinates, &row.point)?;
         steady_fields(&mut doc, &e.cyclic, &e.momenta, &row.velocities)?;
+        multiplier_field(&mut doc, &e.constraints, &row.multipliers)?;
         points.push(Value::Object(doc));
     }
     let mut top = Map::new();
@@ -261,6 +262,7 @@ fn equilibria(e: &EquilibriaReport) -> Result<Value, NonFinite> {
                 doc.insert("curve".into(), json!({"closed": curve.closed, "points": points}));
             }
             steady_fields(&mut doc, &e.cyclic, &e.momenta, &family.velocities)?;
+            multiplier_field(&mut doc, &e.constraints, &family.multipliers)?;
             families.push(Value::Object(doc));
         }
         top.insert("continuum".into(), Value::Array(families));
@@ -274,6 +276,14 @@ fn equilibria(e: &EquilibriaReport) -> Result<Value, NonFinite> {
         top.insert("singular".into(), Value::Array(singular));
     }
     Ok(Value::Object(top))
+}
+
+/// `"multipliers": {"rod": λ, …}` at rest, for a model with constraints.
+fn multiplier_field(doc: &mut Map<String, Value>, names: &[String], values: &[f64]) -> Result<(), NonFinite> {
+    if !names.is_empty() && names.len() == values.len() {
+        doc.insert("multipliers".into(), named(names.iter().cloned(), values, "multiplier")?);
+    }
+    Ok(())
 }
 
 /// `{"equilibrium": {...}, "modes": [...]}` (SPEC §6), plus steady-motion and non-oscillating parts.

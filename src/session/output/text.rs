@@ -311,6 +311,7 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
         let mut header = vec!["#".to_string()];
         header.extend(e.coordinates.iter().cloned());
         header.extend(e.cyclic.iter().map(|c| format!("{c}'")));
+        header.extend(e.constraints.iter().cloned());
         header.push("stability".into());
         header.push("ω (rad/s)".into());
         if any_unstable {
@@ -325,6 +326,9 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
                 let mut cells = vec![format!("{}", i + 1)];
                 cells.extend(p.q.iter().map(|&x| number(x)));
                 cells.extend(row.velocities.iter().map(|&v| number(v)));
+                cells.extend(
+                    (0..e.constraints.len()).map(|k| row.multipliers.get(k).map_or("-".into(), |&x| number(x))),
+                );
                 cells.push(stability_word(p.stability).into());
                 let omegas: Vec<String> = p.frequencies.iter().map(|&w| number(w)).collect();
                 cells.push(if omegas.is_empty() { "-".into() } else { omegas.join(", ") });
@@ -361,6 +365,8 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
         let at = assignments(&e.coordinates, &p.q);
         let motion = if steady {
             format!(" ({})", steady_part(&e.cyclic, &e.momenta, &family.velocities))
+        } else if !family.multipliers.is_empty() {
+            format!(" ({})", assignments(&e.constraints, &family.multipliers))
         } else {
             String::new()
         };
@@ -382,6 +388,14 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
             "  {number_of}  {place}: {}{}",
             stability_word(p.stability),
             if omegas.is_empty() { String::new() } else { format!(", ω = {} rad/s", omegas.join(", ")) },
+        );
+    }
+    if !e.constraints.is_empty() {
+        let _ = writeln!(
+            out,
+            "{}: the {} at rest, holding each equilibrium by the constraint forces Gᵀλ (M q'' = F + Gᵀλ)",
+            e.constraints.join(", "),
+            if e.constraints.len() == 1 { "multiplier" } else { "multipliers" }
         );
     }
     if !e.singular.is_empty() {
