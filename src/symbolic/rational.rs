@@ -18,7 +18,7 @@ pub enum Number {
 }
 
 /// The greatest common divisor of |a| and |b|.
-pub(crate) fn gcd(mut a: i64, mut b: i64) -> i64 {
+fn gcd(mut a: i64, mut b: i64) -> i64 {
     a = a.abs();
     b = b.abs();
     while b != 0 {
