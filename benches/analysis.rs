@@ -4,25 +4,15 @@
 //! analysis beside its baseline: the double pendulum in Cartesian coordinates
 //! with two rod constraints against the same pendulum in its two angles.
 
+mod common;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mech::analysis::{CompiledMechanics, SearchOptions, find_equilibria, normal_modes};
 use mech::session::{Mode, Report, Session};
 
-/// The planar chain of n links (unit masses and rods, angles from the downward vertical).
-fn n_link(n: usize) -> String {
-    let mut s = String::from("param m = 1, l = 1, g = 9.81\ncoord ");
-    s += &(1..=n).map(|i| format!("theta{i}: angle")).collect::<Vec<_>>().join(", ");
-    s += "\nlet r1 = l*(sin(theta1), -cos(theta1))\n";
-    for i in 2..=n {
-        s += &format!("let r{i} = r{} + l*(sin(theta{i}), -cos(theta{i}))\n", i - 1);
-    }
-    for i in 1..=n {
-        s += &format!("particle bob{i} mass m at r{i}\n");
-    }
-    s + "gravity (0, -g)\n"
-}
+use common::chain_source;
 
 /// Runs a script and returns the number of reports.
 fn run_script(text: &str) -> usize {
@@ -34,7 +24,7 @@ fn run_script(text: &str) -> usize {
 }
 
 fn analysis(c: &mut Criterion) {
-    let model = n_link(10);
+    let model = chain_source(10);
     let script = format!("{model}equilibria\nmodes\n");
     c.bench_function("10-link pendulum: source to equilibria + modes", |b| b.iter(|| run_script(black_box(&script))));
 

@@ -355,21 +355,13 @@ mod fuzz {
 
     use proptest::prelude::*;
 
-    use mech::session::{Mode, Session};
+    use crate::support::{mutate, run_quietly};
 
     const SEEDS: &[&str] = &[
         "param m = 1, l = 1, g = 9.81\ncoord x, y\nparticle bob mass m at (x, y)\ngravity (0, -g)\nconstraint rod: x^2 + y^2 = l^2\ninit x = 0.3, y = -0.9\neom\nprint rod\nsimulate 0.5\n",
         "use \"stdlib/bodies\"\nparam m = 1, r = 0.2, R = 1, g = 9.81\ncoord theta: angle, phi: angle\nbody w mass m at (R - r)*(sin(theta), -cos(theta)) inertia disk(m, r) angle phi\ngravity (0, -g)\nconstraint roll: (R - r)*theta' = -r*phi'\ninit theta = 0.1\nsimulate 0.5\n",
         "use \"stdlib/bodies\"\ncoord a: angle, b: angle, c: angle\nbody top mass 1 at (0, 0, cos(b)) inertia box_axes(1, 3, 2, 1) euler (a, b, c)\ngravity (0, 0, -9.81)\ninit b = 1, a' = 2, c' = 1\nsimulate 0.2\n",
     ];
-
-    fn run_quietly(src: &str) {
-        let mut session = Session::new(Mode::Script);
-        let id = session.add_source("fuzz.mech", src);
-        if let Err(d) = session.run_source(id, &mut |_, _| {}) {
-            let _ = mech::syntax::render::render(&session.sources, &d, false);
-        }
-    }
 
     proptest! {
         #![proptest_config(ProptestConfig { cases: 150, ..ProptestConfig::default() })]
@@ -379,19 +371,7 @@ mod fuzz {
             seed in 0..SEEDS.len(),
             edits in prop::collection::vec((any::<usize>(), any::<u8>(), 0u8..3), 1..5),
         ) {
-            let mut bytes = SEEDS[seed].as_bytes().to_vec();
-            const ALPHABET: &[u8] = b"()+-*/^,.'|:=\n #xyz019e\"";
-            for (pos, byte, op) in edits {
-                let pos = pos % (bytes.len() + 1);
-                let b = ALPHABET[byte as usize % ALPHABET.len()];
-                match op {
-                    0 => bytes.insert(pos, b),
-                    1 if pos < bytes.len() => { bytes.remove(pos); }
-                    _ if pos < bytes.len() => bytes[pos] = b,
-                    _ => {}
-                }
-            }
-            if let Ok(src) = String::from_utf8(bytes) {
+            if let Some(src) = mutate(SEEDS[seed], &edits) {
                 run_quietly(&src);
             }
         }

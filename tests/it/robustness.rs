@@ -5,39 +5,20 @@ use proptest::prelude::*;
 
 use mech::session::{Mode, Session};
 
+use super::support::{mutate, run_quietly};
+
 const SEEDS: &[&str] = &[
     "param m = 1, l = 1, g = 9.81\ncoord theta: angle\nparticle bob mass m at l*(sin(theta), -cos(theta))\ngravity (0, -g)\ninit theta = 0.5\neom\nconserved\n",
     "coord x, y\nparam q = 1, B = 2\nL = 1/2*(x'^2 + y'^2) + q*B/2*(x*y' - y*x')\nmomenta\nprint |(x, y)|\n",
     "use \"stdlib/coords\"\ncoord r, phi: angle\nparticle p mass 1 at polar(r, phi)\nV = -1/r\nlagrangian\n",
 ];
 
-fn run_quietly(src: &str) {
-    let mut session = Session::new(Mode::Script);
-    let id = session.add_source("fuzz.mech", src);
-    let result = session.run_source(id, &mut |_, _| {});
-    if let Err(d) = result {
-        let _ = mech::syntax::render::render(&session.sources, &d, false);
-    }
-}
-
 proptest! {
     #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_models_never_panic(seed in 0..SEEDS.len(), edits in prop::collection::vec((any::<usize>(), any::<u8>(), 0u8..3), 1..6)) {
-        let mut bytes = SEEDS[seed].as_bytes().to_vec();
-        const ALPHABET: &[u8] = b"()+-*/^,.'|:=\n #xyz019e\"";
-        for (pos, byte, op) in edits {
-            let pos = pos % (bytes.len() + 1);
-            let b = ALPHABET[byte as usize % ALPHABET.len()];
-            match op {
-                0 => bytes.insert(pos, b),
-                1 if pos < bytes.len() => { bytes.remove(pos); }
-                _ if pos < bytes.len() => bytes[pos] = b,
-                _ => {}
-            }
-        }
-        if let Ok(src) = String::from_utf8(bytes) {
+        if let Some(src) = mutate(SEEDS[seed], &edits) {
             run_quietly(&src);
         }
     }

@@ -225,3 +225,34 @@ pub fn eval_many(system: &System, roots: &[ExprId], values: &HashMap<SymbolId, f
         *values.get(&s).unwrap_or_else(|| panic!("no value for `{}`", arena.symbol_name(s)))
     })
 }
+
+/// A seed model with byte edits applied (insert, remove or replace one of a
+/// small alphabet of significant characters at a position), if the result is
+/// still UTF-8: the inputs of the "mutated models never panic" tests.
+pub fn mutate(seed: &str, edits: &[(usize, u8, u8)]) -> Option<String> {
+    const ALPHABET: &[u8] = b"()+-*/^,.'|:=\n #xyz019e\"";
+    let mut bytes = seed.as_bytes().to_vec();
+    for &(pos, byte, op) in edits {
+        let pos = pos % (bytes.len() + 1);
+        let b = ALPHABET[byte as usize % ALPHABET.len()];
+        match op {
+            0 => bytes.insert(pos, b),
+            1 if pos < bytes.len() => {
+                bytes.remove(pos);
+            }
+            _ if pos < bytes.len() => bytes[pos] = b,
+            _ => {}
+        }
+    }
+    String::from_utf8(bytes).ok()
+}
+
+/// Runs a script, rendering any diagnostics and discarding everything: for
+/// tests that only check that nothing panics.
+pub fn run_quietly(src: &str) {
+    let mut session = Session::new(Mode::Script);
+    let id = session.add_source("fuzz.mech", src);
+    if let Err(d) = session.run_source(id, &mut |_, _| {}) {
+        let _ = mech::syntax::render::render(&session.sources, &d, false);
+    }
+}
