@@ -17,7 +17,7 @@ impl ExprArena {
         if !self.depends_on(e, s) {
             return self.zero();
         }
-        if let Some(&d) = self.diff_memo.get(&(e, s)) {
+        if let Some(d) = self.known_derivative(e, s) {
             return d;
         }
         let d = match self.node(e).clone() {
@@ -60,7 +60,7 @@ impl ExprArena {
                 self.add(&terms)
             }
         };
-        self.diff_memo.insert((e, s), d);
+        self.remember_derivative(e, s, d);
         d
     }
 

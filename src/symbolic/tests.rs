@@ -244,3 +244,38 @@ proptest! {
         prop_assert!(close(v, w, 1e-8), "{} = {} but {} = {}", a.to_text(e), v, a.to_text(s), w);
     }
 }
+
+#[test]
+fn a_scratch_arena_over_a_frozen_base_shares_its_nodes_and_leaves_it_unchanged() {
+    let (mut a, x, y, sx, sy) = setup();
+    let s = a.call(Func::Sin, &[x]);
+    let e = a.mul(&[s, y]);
+    let de = a.diff(e, sx);
+    a.freeze();
+    let (nodes, symbols) = (a.len(), a.n_symbols());
+    let mut scratch = a.scratch();
+    // What the base holds is found, not stored again.
+    let s2 = scratch.call(Func::Sin, &[x]);
+    assert_eq!(scratch.mul(&[y, s2]), e);
+    assert_eq!(scratch.diff(e, sx), de);
+    assert_eq!(scratch.len(), nodes, "nothing new was stored");
+    // New nodes and symbols go into the scratch only, after the base's ids.
+    let sz = scratch.symbol("z");
+    assert_eq!(sz.index(), symbols);
+    assert_eq!(scratch.find_symbol("y"), Some(sy));
+    let z = scratch.sym(sz);
+    let f = scratch.add(&[e, z]);
+    assert!(f.index() >= nodes);
+    assert!(scratch.depends_on(f, sx) && scratch.depends_on(f, sz) && !scratch.depends_on(e, sz));
+    let df = scratch.diff(f, sy);
+    assert_eq!(at(&scratch, df, &[(sx, 0.3)]), 0.3f64.sin());
+    assert_eq!((a.len(), a.n_symbols()), (nodes, symbols), "the base is unchanged");
+    assert_eq!(a.find_symbol("z"), None);
+    // A scratch over a scratch sees both layers.
+    scratch.freeze();
+    let mut deeper = scratch.scratch();
+    let z2 = deeper.sym(sz);
+    assert_eq!(deeper.add(&[z2, e]), f);
+    assert_eq!(deeper.symbol_name(sz), "z");
+    assert_eq!(deeper.topological_order(&[f]).last(), Some(&f));
+}
