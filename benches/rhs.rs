@@ -24,7 +24,7 @@ use common::{HandChain, chain_source, derive};
 
 fn compiled_chain(n: usize) -> CompiledSystem {
     let (session, mut system) = derive(&chain_source(n));
-    CompiledSystem::compile(&mut system, session.parameter_values()).expect("the chain compiles")
+    CompiledSystem::compile(&system, session.parameter_values()).expect("the chain compiles")
 }
 
 fn initial_state(n: usize) -> Vec<f64> {
@@ -62,7 +62,7 @@ fn compile(c: &mut Criterion) {
     c.bench_function("compile/20", |b| {
         b.iter_batched(
             || system.clone(),
-            |mut system| CompiledSystem::compile(&mut system, params.clone()).expect("compiles"),
+            |system| CompiledSystem::compile(&system, params.clone()).expect("compiles"),
             BatchSize::LargeInput,
         )
     });

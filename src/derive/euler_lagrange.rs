@@ -55,6 +55,10 @@ pub fn derive(mut model: Model) -> Result<System, DeriveError> {
     let mut facts = conservation::facts(&mut model);
     let constraints = constraints::derive_constraints(&mut model)?;
     constraints::adjust_facts(&mut model, &constraints, &mut facts);
+    bind_momenta(&mut model, &momenta);
+    // The system is a value from here on: whatever needs new expressions
+    // (printing, compiling, the analyses) builds them in a scratch arena.
+    model.arena.freeze();
     Ok(System {
         model,
         momenta,
@@ -66,4 +70,18 @@ pub fn derive(mut model: Model) -> Result<System, DeriveError> {
         cyclic: facts.cyclic,
         constraints,
     })
+}
+
+/// Makes `p_<coord>` name the momentum ∂L/∂q' of each coordinate in
+/// commands (`print p_x`, `plot p_theta vs theta`), unless the model uses
+/// the name for something else.
+fn bind_momenta(model: &mut Model, momenta: &[ExprId]) {
+    for (a, &p) in momenta.iter().enumerate() {
+        let coord = &model.coords[a];
+        let name = format!("p_{}", coord.name);
+        if model.binding(&name).is_none() {
+            let span = coord.span;
+            model.bind_known(&name, crate::model::Value::Scalar(p), span);
+        }
+    }
 }

@@ -1,7 +1,10 @@
 //! Hamiltonian mechanics: the Legendre transform of a derived [`System`].
 //!
-//! The momenta p_a = ∂L/∂q_a' are new symbols `p_<coord>` interned in the
-//! model's arena (and bound in its scope, so commands can name them). For a
+//! The momenta p_a = ∂L/∂q_a' are new symbols `p_<coord>`, interned with
+//! every expression of the transform in the Hamiltonian's own arena, a
+//! scratch layer over the (frozen) system's: the system is not changed. (In
+//! commands, `p_<coord>` names the momentum ∂L/∂q' itself, bound when the
+//! system is derived.) For a
 //! Lagrangian quadratic in the velocities,
 //!
 //! ```text
@@ -43,7 +46,7 @@
 use std::collections::HashMap;
 
 use crate::model::{Binding, Value};
-use crate::symbolic::{ExprArena, ExprId, Node, Number, SymbolId};
+use crate::symbolic::{ExprArena, ExprId, Number, SymbolId};
 
 use super::System;
 use super::conservation::zero;
@@ -70,9 +73,13 @@ impl Default for TransformOptions {
 }
 
 /// The Hamiltonian of a system: the velocity map p = M q' + b, H, and
-/// Hamilton's equations. Every expression lives in the system's arena.
+/// Hamilton's equations. Every expression lives in [`Hamiltonian::arena`].
 #[derive(Clone, Debug)]
 pub struct Hamiltonian {
+    /// The arena of the expressions below: the system's, with the momentum
+    /// symbols and the transform's expressions added in a layer of its own
+    /// (every id of the system is valid in it).
+    pub arena: ExprArena,
     /// The momentum symbols `p_<coord>`, one per coordinate.
     pub momenta: Vec<SymbolId>,
     /// M(q, t), row-major n×n, symmetric (simplified for reading).
@@ -125,14 +132,15 @@ pub struct ExactHamiltonian {
 
 impl Hamiltonian {
     /// The Legendre transform of `system` with the default rule (exact up to
-    /// [`MAX_EXACT_BLOCK`] coupled coordinates). Binds `p_<coord>` in the
-    /// model's scope.
-    pub fn derive(system: &mut System) -> Result<Hamiltonian, DeriveError> {
+    /// [`MAX_EXACT_BLOCK`] coupled coordinates).
+    pub fn derive(system: &System) -> Result<Hamiltonian, DeriveError> {
         Hamiltonian::derive_with(system, TransformOptions::default())
     }
 
     /// As [`Hamiltonian::derive`], with explicit options.
-    pub fn derive_with(system: &mut System, options: TransformOptions) -> Result<Hamiltonian, DeriveError> {
+    pub fn derive_with(system: &System, options: TransformOptions) -> Result<Hamiltonian, DeriveError> {
+        // The transform builds in a scratch copy; the system stays as it is.
+        let system = &mut system.clone();
         let momenta = momentum_symbols(system)?;
         let n = system.n_coords();
         let model = &mut system.model;
@@ -181,13 +189,8 @@ impl Hamiltonian {
         };
         let separable = is_separable(system, &mass_matrix, &offset);
         let forces_velocity_free = forces_velocity_free(system);
-        let model = &mut system.model;
-        for (c, &p) in model.coords.clone().iter().zip(&momenta) {
-            let e = model.arena.sym(p);
-            let name = model.arena.symbol_name(p).to_string();
-            model.bind_known(&name, Value::Scalar(e), c.span);
-        }
         Ok(Hamiltonian {
+            arena: std::mem::take(&mut system.model.arena),
             momenta,
             mass_matrix,
             offset,
@@ -227,14 +230,12 @@ impl Hamiltonian {
 fn momentum_symbols(system: &mut System) -> Result<Vec<SymbolId>, DeriveError> {
     let model = &mut system.model;
     let mut out = Vec::with_capacity(model.coords.len());
-    for c in model.coords.clone() {
+    for (c, &momentum) in model.coords.clone().iter().zip(&system.momenta) {
         let name = format!("p_{}", c.name);
+        // Derivation binds the name to the momentum ∂L/∂q' unless it was taken.
         let ours = match model.binding(&name) {
             None => true,
-            Some(Binding::Known(Value::Scalar(e))) => {
-                matches!(model.arena.node(*e), Node::Sym(s) if Some(*s) == model.arena.find_symbol(&name))
-                    && model.params.iter().all(|p| p.name != name)
-            }
+            Some(Binding::Known(Value::Scalar(e))) => *e == momentum,
             Some(_) => false,
         };
         if !ours {

@@ -62,11 +62,11 @@ impl Session {
     /// `hamiltonian`: H (or its structured form) and Hamilton's equations.
     pub(crate) fn hamiltonian_command(&mut self, span: Span) -> Result<Report, Diagnostic> {
         self.hamiltonian(Some(span))?;
-        let (Some(system), Some(h)) = (self.system.as_mut(), self.hamiltonian.as_ref()) else {
+        let (Some(system), Some(h)) = (self.system.as_ref(), self.hamiltonian.as_ref()) else {
             return Err(no_model(Some(span)));
         };
         let n = system.n_coords();
-        let arena = &mut system.model.arena;
+        let arena = &mut h.arena.scratch();
         let coordinates: Vec<String> = system.model.coords.iter().map(|c| c.name.clone()).collect();
         let momenta: Vec<String> = h.momenta.iter().map(|&p| arena.symbol_name(p).to_string()).collect();
         let text = |e| arena.to_text(e);

@@ -102,7 +102,7 @@ impl CompiledHamiltonian {
                 specs.push(spec("energy", &tqv[..], &energy[..]));
             }
         }
-        let compiled = jit::compile(&model.arena, &specs)?;
+        let compiled = jit::compile(&hamiltonian.arena, &specs)?;
         let kernel = |i: usize| compiled.kernel(i).clone();
         let form = match &hamiltonian.form {
             HamiltonianForm::Exact(_) => CompiledForm::Exact { rates: kernel(2), hamiltonian: kernel(3) },
@@ -113,7 +113,7 @@ impl CompiledHamiltonian {
         Ok(CompiledHamiltonian {
             n,
             coord_names: model.coords.iter().map(|c| c.name.clone()).collect(),
-            momentum_names: hamiltonian.momenta.iter().map(|&p| model.arena.symbol_name(p).to_string()).collect(),
+            momentum_names: hamiltonian.momenta.iter().map(|&p| hamiltonian.arena.symbol_name(p).to_string()).collect(),
             form,
             momenta: kernel(0),
             velocity_map: kernel(1),

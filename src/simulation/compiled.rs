@@ -5,7 +5,7 @@ use super::prepare::Preparer;
 use crate::derive::System;
 use crate::jit::{self, JitError, Kernel, KernelSpec};
 use crate::symbolic::identity::{Rng, is_identically_zero};
-use crate::symbolic::{ExprId, SymbolId};
+use crate::symbolic::{ExprArena, ExprId, SymbolId};
 
 /// Native kernels of a system: M(t, q) and F(t, q, q') together, and the
 /// energy function h(t, q, q').
@@ -31,15 +31,18 @@ pub struct CompiledSystem {
     pub energy_conserved: bool,
     /// The constraint kernels, when the system has constraints.
     pub constraints: Option<super::constrained::CompiledConstraints>,
-    /// The expressions compiled, in the arena of the system given to
-    /// [`CompiledSystem::compile`] (equal in value to the derived ones; the
-    /// kernels compute exactly what `symbolic::eval` computes for these).
+    /// The expressions compiled, with the arena they live in (equal in
+    /// value to the derived ones; the kernels compute exactly what
+    /// `symbolic::eval` computes for these).
     pub exprs: CompiledExprs,
 }
 
 /// The expressions behind the kernels of a [`CompiledSystem`].
 #[derive(Clone, Debug)]
 pub struct CompiledExprs {
+    /// The arena of the expressions below: a scratch layer over the
+    /// system's, so every id of the system is valid in it too.
+    pub arena: ExprArena,
     /// The symbols of the `vars` buffer: `[t, q_1..q_n, q_1'..q_n']`.
     pub vars: Vec<SymbolId>,
     /// The symbols of the parameter buffer.
@@ -65,7 +68,7 @@ impl CompiledSystem {
     /// chain's right-hand side took 1.3× longer at n = 5 and 2× at n = 10
     /// with M simplified), and simplifying F takes far longer than compiling
     /// it.
-    pub fn compile(system: &mut System, params: Vec<f64>) -> Result<CompiledSystem, JitError> {
+    pub fn compile(system: &System, params: Vec<f64>) -> Result<CompiledSystem, JitError> {
         let model = &system.model;
         let mut vars: Vec<SymbolId> = vec![model.time];
         vars.extend(model.coords.iter().map(|c| c.q));
@@ -73,10 +76,11 @@ impl CompiledSystem {
         let param_symbols: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
         let n = model.coords.len();
         let mut preparer = Preparer::new();
-        let arena = &mut system.model.arena;
-        let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| preparer.factor_sum_factors(arena, m)).collect();
-        let forcing: Vec<ExprId> = system.forcing.iter().map(|&f| preparer.cancel_terms(arena, f)).collect();
-        let energy_expr = energy_expression(system);
+        let mut arena = system.model.arena.scratch();
+        let mass: Vec<ExprId> =
+            system.mass_matrix.iter().map(|&m| preparer.factor_sum_factors(&mut arena, m)).collect();
+        let forcing: Vec<ExprId> = system.forcing.iter().map(|&f| preparer.cancel_terms(&mut arena, f)).collect();
+        let energy_expr = energy_expression(system, &mut arena);
         let mut dynamics = mass.clone();
         dynamics.extend(&forcing);
         let energy = [energy_expr];
@@ -84,7 +88,7 @@ impl CompiledSystem {
             KernelSpec { name: "dynamics", vars: &vars, params: &param_symbols, outputs: &dynamics },
             KernelSpec { name: "energy", vars: &vars, params: &param_symbols, outputs: &energy },
         ];
-        let compiled = jit::compile(&system.model.arena, &specs)?;
+        let compiled = jit::compile(&arena, &specs)?;
         let constraints = super::constrained::CompiledConstraints::compile(system)?;
         Ok(CompiledSystem {
             n,
@@ -93,7 +97,7 @@ impl CompiledSystem {
             energy: compiled.kernel(1).clone(),
             params,
             energy_conserved: system.energy_conserved,
-            exprs: CompiledExprs { vars, params: param_symbols, mass, forcing, energy: energy_expr },
+            exprs: CompiledExprs { arena, vars, params: param_symbols, mass, forcing, energy: energy_expr },
             constraints,
         })
     }
@@ -134,12 +138,12 @@ impl CompiledSystem {
 /// in the velocities, as for particles and bodies on fixed constraints),
 /// which is far smaller than h = Σ q_a' p_a − L as derived (a fifth of it
 /// for the planar chain); h itself otherwise.
-fn energy_expression(system: &mut System) -> ExprId {
-    let model = &mut system.model;
+fn energy_expression(system: &System, arena: &mut ExprArena) -> ExprId {
+    let model = &system.model;
     let (Some(kinetic), Some(potential)) = (model.kinetic, model.potential) else { return system.energy };
-    let total = model.arena.add2(kinetic, potential);
-    let difference = model.arena.sub(system.energy, total);
+    let total = arena.add2(kinetic, potential);
+    let difference = arena.sub(system.energy, total);
     let mut rng = Rng::new(0x0e1e_4617);
-    let equal = is_identically_zero(&model.arena, difference, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng);
+    let equal = is_identically_zero(arena, difference, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng);
     if equal { total } else { system.energy }
 }

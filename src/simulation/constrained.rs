@@ -62,7 +62,7 @@ pub struct CompiledConstraints {
 
 impl CompiledConstraints {
     /// Compiles the constraint kernels of a system, or `None` when it has no constraints.
-    pub fn compile(system: &mut System) -> Result<Option<CompiledConstraints>, JitError> {
+    pub fn compile(system: &System) -> Result<Option<CompiledConstraints>, JitError> {
         if system.constraints.is_empty() {
             return Ok(None);
         }
@@ -71,7 +71,7 @@ impl CompiledConstraints {
         vars.extend(model.coords.iter().map(|c| c.q));
         vars.extend(model.coords.iter().map(|c| c.velocity));
         let params: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
-        let arena = &mut system.model.arena;
+        let mut arena = system.model.arena.scratch();
         let mut rows: Vec<ExprId> = Vec::new();
         for r in &system.constraints {
             rows.extend(r.row.iter().map(|&g| arena.simplify(g)));
@@ -87,7 +87,7 @@ impl CompiledConstraints {
             KernelSpec { name: "constraint_positions", vars: &vars, params: &params, outputs: &positions },
             KernelSpec { name: "constraint_velocities", vars: &vars, params: &params, outputs: &velocities },
         ];
-        let compiled = jit::compile(&system.model.arena, &specs)?;
+        let compiled = jit::compile(&arena, &specs)?;
         Ok(Some(CompiledConstraints {
             names: system.constraints.iter().map(|r| r.name.clone()).collect(),
             kinds: system.constraints.iter().map(|r| r.kind).collect(),

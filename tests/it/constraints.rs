@@ -75,9 +75,9 @@ impl OdeSystem for Unprojected<'_> {
 }
 
 fn compiled(src: &str) -> CompiledSystem {
-    let mut system = derive(src);
+    let system = derive(src);
     let params = system.model.parameter_values(&Default::default());
-    CompiledSystem::compile(&mut system, params).expect("compiles")
+    CompiledSystem::compile(&system, params).expect("compiles")
 }
 
 #[test]
@@ -293,7 +293,7 @@ fn export_writes_the_multipliers_and_expressions_of_them() {
 fn constraint_kernels_agree_with_the_evaluator() {
     let mut system = derive(CARTESIAN);
     let params = system.model.parameter_values(&Default::default());
-    let compiled = CompiledSystem::compile(&mut system, params.clone()).expect("compiles");
+    let compiled = CompiledSystem::compile(&system, params.clone()).expect("compiles");
     let kernels = compiled.constraints.as_ref().expect("constraint kernels");
     let mut rows: Vec<_> = Vec::new();
     for c in system.constraints.clone() {

@@ -44,7 +44,7 @@ fn random_phase_state(system: &System, h: &Hamiltonian, rng: &mut Rng) -> State 
     let mut s = State::random(system, rng);
     for (a, &p) in h.momenta.iter().enumerate() {
         let value = s.eval(system, system.momenta[a]);
-        s.values.insert(system.model.arena.symbol_name(p).to_string(), value);
+        s.values.insert(h.arena.symbol_name(p).to_string(), value);
     }
     s
 }
@@ -72,8 +72,8 @@ fn final_state(reports: &[Report], i: usize) -> HashMap<String, f64> {
 
 #[test]
 fn spring_on_a_table_has_the_closed_form_hamiltonian() {
-    let mut sys = derive(SPRING_ON_A_TABLE);
-    let h = Hamiltonian::derive(&mut sys).expect("quadratic L");
+    let sys = derive(SPRING_ON_A_TABLE);
+    let h = Hamiltonian::derive(&sys).expect("quadratic L");
     assert_eq!(h.blocks, vec![vec![0], vec![1]]);
     assert!(!h.separable && h.energy_conserved);
     let e = exact(&h);
@@ -83,12 +83,12 @@ fn spring_on_a_table_has_the_closed_form_hamiltonian() {
         let (m, k, a, r) = (s.get("m"), s.get("k"), s.get("a"), s.get("r"));
         let (pr, pphi) = (s.get("p_r"), s.get("p_phi"));
         let closed = pr * pr / (2.0 * m) + pphi * pphi / (2.0 * m * r * r) + 0.5 * k * (r - a).powi(2);
-        assert_close(s.eval(&sys, e.h), closed, 1e-12, "H");
+        assert_close(s.eval_in(&h.arena, e.h), closed, 1e-12, "H");
         // Hamilton's equations.
-        assert_close(s.eval(&sys, e.coordinate_rates[0]), pr / m, 1e-12, "r'");
-        assert_close(s.eval(&sys, e.coordinate_rates[1]), pphi / (m * r * r), 1e-12, "phi'");
-        assert_close(s.eval(&sys, e.momentum_rates[0]), pphi * pphi / (m * r.powi(3)) - k * (r - a), 1e-12, "p_r'");
-        assert_close(s.eval(&sys, e.momentum_rates[1]), 0.0, 1e-12, "p_phi'");
+        assert_close(s.eval_in(&h.arena, e.coordinate_rates[0]), pr / m, 1e-12, "r'");
+        assert_close(s.eval_in(&h.arena, e.coordinate_rates[1]), pphi / (m * r * r), 1e-12, "phi'");
+        assert_close(s.eval_in(&h.arena, e.momentum_rates[0]), pphi * pphi / (m * r.powi(3)) - k * (r - a), 1e-12, "p_r'");
+        assert_close(s.eval_in(&h.arena, e.momentum_rates[1]), 0.0, 1e-12, "p_phi'");
     }
 }
 
@@ -117,26 +117,26 @@ fn the_printed_hamiltonian_parses_back_to_its_value() {
 
 #[test]
 fn double_pendulum_hamiltonian_equals_the_energy_function() {
-    let mut sys = derive(DOUBLE_PENDULUM);
-    let h = Hamiltonian::derive(&mut sys).expect("quadratic L");
+    let sys = derive(DOUBLE_PENDULUM);
+    let h = Hamiltonian::derive(&sys).expect("quadratic L");
     assert_eq!(h.blocks, vec![vec![0, 1]], "the two angles are coupled through M");
     let e = exact(&h);
     let mut rng = Rng::new(12);
     for _ in 0..100 {
         let s = random_phase_state(&sys, &h, &mut rng);
-        assert_close(s.eval(&sys, e.h), s.eval(&sys, sys.energy), 1e-12, "H(q, p(q, q')) = h(q, q')");
+        assert_close(s.eval_in(&h.arena, e.h), s.eval_in(&h.arena, sys.energy), 1e-12, "H(q, p(q, q')) = h(q, q')");
         for (a, c) in sys.model.coords.iter().enumerate() {
             let v = s.get(&format!("{}'", c.name));
-            assert_close(s.eval(&sys, e.coordinate_rates[a]), v, 1e-12, "∂H/∂p = q'");
-            let lagrangian_rate = s.eval(&sys, h.momentum_rates_at_velocities[a]);
-            assert_close(s.eval(&sys, e.momentum_rates[a]), lagrangian_rate, 1e-11, "-∂H/∂q = ∂L/∂q");
+            assert_close(s.eval_in(&h.arena, e.coordinate_rates[a]), v, 1e-12, "∂H/∂p = q'");
+            let lagrangian_rate = s.eval_in(&h.arena, h.momentum_rates_at_velocities[a]);
+            assert_close(s.eval_in(&h.arena, e.momentum_rates[a]), lagrangian_rate, 1e-11, "-∂H/∂q = ∂L/∂q");
         }
     }
 }
 
 #[test]
 fn triple_pendulum_is_inverted_as_one_three_by_three_block() {
-    let mut sys = derive(
+    let sys = derive(
         "param m = 1.2, l = 0.9, g = 9.81
          coord a: angle, b: angle, c: angle
          let r1 = l*(sin(a), -cos(a))
@@ -147,24 +147,24 @@ fn triple_pendulum_is_inverted_as_one_three_by_three_block() {
          particle p3 mass m at r3
          gravity (0, -g)",
     );
-    let h = Hamiltonian::derive(&mut sys).expect("quadratic L");
+    let h = Hamiltonian::derive(&sys).expect("quadratic L");
     assert_eq!(h.blocks, vec![vec![0, 1, 2]]);
     let e = exact(&h);
     let mut rng = Rng::new(3);
     for _ in 0..50 {
         let s = random_phase_state(&sys, &h, &mut rng);
-        assert_close(s.eval(&sys, e.h), s.eval(&sys, sys.energy), 1e-11, "H = h");
+        assert_close(s.eval_in(&h.arena, e.h), s.eval_in(&h.arena, sys.energy), 1e-11, "H = h");
         for (a, c) in sys.model.coords.iter().enumerate() {
-            assert_close(s.eval(&sys, e.coordinate_rates[a]), s.get(&format!("{}'", c.name)), 1e-11, "q'");
+            assert_close(s.eval_in(&h.arena, e.coordinate_rates[a]), s.get(&format!("{}'", c.name)), 1e-11, "q'");
         }
     }
 }
 
 #[test]
 fn structured_form_gives_the_same_equations_as_the_exact_form() {
-    let mut sys = derive(DOUBLE_PENDULUM);
-    let exact_h = Hamiltonian::derive(&mut sys).expect("exact");
-    let structured_h = Hamiltonian::derive_with(&mut sys, TransformOptions { max_exact_block: 0 }).expect("structured");
+    let sys = derive(DOUBLE_PENDULUM);
+    let exact_h = Hamiltonian::derive(&sys).expect("exact");
+    let structured_h = Hamiltonian::derive_with(&sys, TransformOptions { max_exact_block: 0 }).expect("structured");
     assert!(matches!(structured_h.form, HamiltonianForm::Structured { largest_block: 2 }));
     let (ce, cs) = (compile(&sys, &exact_h), compile(&sys, &structured_h));
     let (mut re, mut rs) = (CanonicalRhs::new(&ce), CanonicalRhs::new(&cs));
@@ -185,8 +185,8 @@ fn structured_form_gives_the_same_equations_as_the_exact_form() {
 
 #[test]
 fn charged_particle_in_a_uniform_field() {
-    let mut sys = derive(CHARGED_PARTICLE);
-    let h = Hamiltonian::derive(&mut sys).expect("quadratic L");
+    let sys = derive(CHARGED_PARTICLE);
+    let h = Hamiltonian::derive(&sys).expect("quadratic L");
     let e = exact(&h);
     let mut rng = Rng::new(21);
     for _ in 0..50 {
@@ -194,7 +194,7 @@ fn charged_particle_in_a_uniform_field() {
         let (m, q, b, x, y) = (s.get("m"), s.get("q"), s.get("B"), s.get("x"), s.get("y"));
         let (ax, ay) = (-b * y / 2.0, b * x / 2.0);
         let (kx, ky) = (s.get("p_x") - q * ax, s.get("p_y") - q * ay);
-        assert_close(s.eval(&sys, e.h), (kx * kx + ky * ky) / (2.0 * m), 1e-12, "H = |p - qA|²/2m");
+        assert_close(s.eval_in(&h.arena, e.h), (kx * kx + ky * ky) / (2.0 * m), 1e-12, "H = |p - qA|²/2m");
     }
     assert!(!h.separable, "T depends on q through A");
 
@@ -237,14 +237,14 @@ fn a_driven_pendulum_has_a_time_dependent_velocity_map() {
                particle bob mass m at (A*cos(W*t) + l*sin(theta), -l*cos(theta))
                gravity (0, -g)
                init theta = 0.4";
-    let mut sys = derive(src);
-    let h = Hamiltonian::derive(&mut sys).expect("quadratic L");
+    let sys = derive(src);
+    let h = Hamiltonian::derive(&sys).expect("quadratic L");
     assert!(!h.separable && !h.energy_conserved);
     let e = exact(&h);
     let mut rng = Rng::new(4);
     for _ in 0..30 {
         let s = random_phase_state(&sys, &h, &mut rng);
-        assert_close(s.eval(&sys, e.h), s.eval(&sys, sys.energy), 1e-12, "H = h");
+        assert_close(s.eval_in(&h.arena, e.h), s.eval_in(&h.arena, sys.energy), 1e-12, "H = h");
     }
     let reports = run(&format!("{src}\nsimulate 5 canonical rtol 1e-12 atol 1e-12\nsimulate 5 rtol 1e-12 atol 1e-12"))
         .expect("runs");
@@ -285,16 +285,16 @@ fn four_coupled_coordinates_use_the_structured_form() {
 #[test]
 fn block_diagonal_mass_matrices_are_inverted_block_by_block() {
     // A double pendulum beside an independent cart: blocks {θ1, θ2} and {x}.
-    let mut sys = derive(&format!(
+    let sys = derive(&format!(
         "{DOUBLE_PENDULUM}\ncoord x\nparam M = 2, k = 3\nparticle cart mass M at (x, 5)\nV = 1/2*k*x^2"
     ));
-    let h = Hamiltonian::derive(&mut sys).expect("quadratic L");
+    let h = Hamiltonian::derive(&sys).expect("quadratic L");
     assert_eq!(h.blocks, vec![vec![0, 1], vec![2]]);
     let e = exact(&h);
     let mut rng = Rng::new(9);
     for _ in 0..30 {
         let s = random_phase_state(&sys, &h, &mut rng);
-        assert_close(s.eval(&sys, e.h), s.eval(&sys, sys.energy), 1e-12, "H = h");
+        assert_close(s.eval_in(&h.arena, e.h), s.eval_in(&h.arena, sys.energy), 1e-12, "H = h");
     }
 }
 
@@ -310,8 +310,8 @@ fn a_long_canonical_run_keeps_the_energy_bounded() {
                coord theta: angle
                particle bob mass m at l*(sin(theta), -cos(theta))
                gravity (0, -g)";
-    let mut sys = derive(src);
-    let h = Hamiltonian::derive(&mut sys).expect("quadratic L");
+    let sys = derive(src);
+    let h = Hamiltonian::derive(&sys).expect("quadratic L");
     assert!(h.separable && h.verlet_applies(), "H = p²/2ml² − mgl cos θ");
     let compiled = compile(&sys, &h);
     let period = 2.0 * std::f64::consts::PI * (1.0f64 / 9.81).sqrt();
@@ -424,8 +424,8 @@ fn gauss4_converges_from_a_momentum_at_rest() {
 
 #[test]
 fn canonical_kernels_jit_vs_eval() {
-    let mut sys = derive(DOUBLE_PENDULUM);
-    let h = Hamiltonian::derive(&mut sys).expect("quadratic L");
+    let sys = derive(DOUBLE_PENDULUM);
+    let h = Hamiltonian::derive(&sys).expect("quadratic L");
     let compiled = compile(&sys, &h);
     let mut rhs = CanonicalRhs::new(&compiled);
     let e = exact(&h);
@@ -436,11 +436,11 @@ fn canonical_kernels_jit_vs_eval() {
         let y = [s.get("theta1"), s.get("theta2"), s.get("p_theta1"), s.get("p_theta2")];
         use mech::numeric::ode::OdeSystem;
         rhs.rhs(s.get("t"), &y, &mut dy).expect("regular");
-        let expected: Vec<f64> = e.coordinate_rates.iter().chain(&e.momentum_rates).map(|&x| s.eval(&sys, x)).collect();
+        let expected: Vec<f64> = e.coordinate_rates.iter().chain(&e.momentum_rates).map(|&x| s.eval_in(&h.arena, x)).collect();
         for i in 0..4 {
             assert_eq!(dy[i].to_bits(), expected[i].to_bits(), "component {i}");
         }
-        assert_eq!(rhs.hamiltonian(s.get("t"), &y).unwrap().to_bits(), s.eval(&sys, e.h).to_bits(), "H");
+        assert_eq!(rhs.hamiltonian(s.get("t"), &y).unwrap().to_bits(), s.eval_in(&h.arena, e.h).to_bits(), "H");
     }
 }
 

@@ -113,7 +113,7 @@ fn evaluate(case: &Case, roots: &[ExprId], vars: &[f64], params: &[f64]) -> Vec<
         .zip(vars.iter().copied())
         .chain(exprs.params.iter().copied().zip(params.iter().copied()))
         .collect();
-    eval_many(&case.system, roots, &values)
+    eval_many(&case.compiled.exprs.arena, roots, &values)
 }
 
 fn same_bits(a: f64, b: f64) -> bool {

@@ -129,7 +129,12 @@ impl State {
 
     /// Evaluates a derived expression at this state.
     pub fn eval(&self, system: &System, e: ExprId) -> f64 {
-        let arena = &system.model.arena;
+        self.eval_in(&system.model.arena, e)
+    }
+
+    /// Evaluates an expression of `arena` (a Hamiltonian's, a compiled
+    /// system's) at this state.
+    pub fn eval_in(&self, arena: &mech::symbolic::ExprArena, e: ExprId) -> f64 {
         mech::symbolic::eval::eval(arena, e, &mut |s: SymbolId| {
             let name = arena.symbol_name(s);
             *self.values.get(name).unwrap_or_else(|| panic!("no value for `{name}`"))
@@ -212,15 +217,14 @@ pub fn compile(name: &str, src: &str) -> (System, mech::simulation::CompiledSyst
         panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
     }
     let params = session.parameter_values();
-    let mut system = session.system().expect("derived").clone();
+    let system = session.system().expect("derived").clone();
     let compiled =
-        mech::simulation::CompiledSystem::compile(&mut system, params).unwrap_or_else(|e| panic!("{name}: {e}"));
+        mech::simulation::CompiledSystem::compile(&system, params).unwrap_or_else(|e| panic!("{name}: {e}"));
     (system, compiled)
 }
 
-/// The reference evaluator on several roots, with symbol values from a map.
-pub fn eval_many(system: &System, roots: &[ExprId], values: &HashMap<SymbolId, f64>) -> Vec<f64> {
-    let arena = &system.model.arena;
+/// The reference evaluator on several roots of `arena`, with symbol values from a map.
+pub fn eval_many(arena: &mech::symbolic::ExprArena, roots: &[ExprId], values: &HashMap<SymbolId, f64>) -> Vec<f64> {
     mech::symbolic::eval::eval_many(arena, roots, &mut |s| {
         *values.get(&s).unwrap_or_else(|| panic!("no value for `{}`", arena.symbol_name(s)))
     })
