@@ -27,6 +27,7 @@ pub mod compiled;
 pub mod constrained;
 pub mod equilibria;
 pub mod modes;
+pub mod potential;
 pub mod stability;
 mod starts;
 pub mod steady;
@@ -40,6 +41,10 @@ pub use compiled::CompiledMechanics;
 pub use constrained::{ConstrainedSystem, ConstraintLayout, OnManifold};
 pub use equilibria::{
     Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, find_equilibria,
+};
+pub use potential::{
+    PotentialKind, SampledPotential, StationaryKind, StationaryPoint, effective_potential, sample_along,
+    static_potential,
 };
 pub use modes::{Mode, ModeKind, NormalModes, RealMode, normal_modes, normal_modes_of};
 pub use stability::{LinearMethod, Linearization, Stability, StabilityAnalysis, analyze, linearize};

@@ -1,6 +1,6 @@
 //! Errors of the derivation stage.
 
-use crate::syntax::diagnostic::Diagnostic;
+use crate::syntax::diagnostic::{Code, Diagnostic};
 use crate::syntax::span::Span;
 
 /// A model whose equations of motion cannot be formed.
@@ -82,8 +82,24 @@ fn list(names: &[String]) -> String {
 }
 
 impl DeriveError {
+    /// The stable code of this kind of error.
+    pub fn code(&self) -> Code {
+        Code(match self {
+            DeriveError::SingularMassMatrix { .. } => "singular-mass-matrix",
+            DeriveError::NotQuadratic { .. } => "not-quadratic",
+            DeriveError::MomentumNameTaken { .. } => "momentum-name-taken",
+            DeriveError::ConstraintWithoutCoordinates { .. } => "constraint-without-coordinates",
+            DeriveError::NonlinearVelocityConstraint { .. } => "nonlinear-velocity-constraint",
+            DeriveError::DependentConstraints { .. } => "dependent-constraints",
+        })
+    }
+
     /// The diagnostic for this error.
     pub fn to_diagnostic(&self) -> Diagnostic {
+        self.diagnostic().with_code(self.code())
+    }
+
+    fn diagnostic(&self) -> Diagnostic {
         match self {
             DeriveError::SingularMassMatrix { span, coords, .. } => {
                 let hint = if coords.len() == 1 {

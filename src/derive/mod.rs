@@ -12,6 +12,7 @@ pub mod constraints;
 pub mod error;
 pub mod euler_lagrange;
 pub mod hamiltonian;
+pub mod valuation;
 
 use crate::model::Model;
 use crate::symbolic::ExprId;
@@ -19,6 +20,7 @@ use crate::symbolic::ExprId;
 pub use constraints::{ConstraintKind, ConstraintRow};
 pub use error::DeriveError;
 pub use hamiltonian::Hamiltonian;
+pub use valuation::{Slot, StateValues, Valuation};
 
 /// The derived equations of motion and conservation facts of a model.
 #[derive(Clone, Debug)]

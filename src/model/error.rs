@@ -1,7 +1,7 @@
 //! Errors found while resolving and typing a model. Each carries its span
 //! and becomes a [`Diagnostic`] in the house style.
 
-use crate::syntax::diagnostic::{Diagnostic, edit_distance};
+use crate::syntax::diagnostic::{Code, Diagnostic, edit_distance};
 use crate::syntax::span::Span;
 
 use super::ty::Ty;
@@ -162,8 +162,40 @@ pub enum ModelError {
 }
 
 impl ModelError {
+    /// No coordinate is declared (a model typed line by line is unfinished).
+    pub const NO_COORDINATES: Code = Code("no-coordinates");
+    /// No Lagrangian, energy or particle is given yet.
+    pub const NO_LAGRANGIAN: Code = Code("no-lagrangian");
+
+    /// The stable code of this kind of error.
+    pub fn code(&self) -> Code {
+        Code(match self {
+            ModelError::UnknownName { .. } => "unknown-name",
+            ModelError::UnknownFunction { .. } => "unknown-function",
+            ModelError::Duplicate { .. } => "duplicate-name",
+            ModelError::Reserved { .. } => "reserved-name",
+            ModelError::TypeMismatch { .. } => "type-mismatch",
+            ModelError::Arity { .. } => "wrong-argument-count",
+            ModelError::LagrangianAndEnergies { .. } => "lagrangian-and-energies",
+            ModelError::NoCoordinates { .. } => return ModelError::NO_COORDINATES,
+            ModelError::NoLagrangian { .. } => return ModelError::NO_LAGRANGIAN,
+            ModelError::Acceleration { .. } => "acceleration-in-model",
+            ModelError::NotConstant { .. } => "not-constant",
+            ModelError::NotACoordinate { .. } => "not-a-coordinate",
+            ModelError::Cycle { .. } => "definition-cycle",
+            ModelError::Use { .. } => "use-failed",
+            ModelError::NonFinite { .. } => "not-finite",
+            ModelError::MultiplierInModel { .. } => "multiplier-in-model",
+            ModelError::NotSupported { .. } => "not-supported",
+        })
+    }
+
     /// The diagnostic for this error.
     pub fn to_diagnostic(&self) -> Diagnostic {
+        self.diagnostic().with_code(self.code())
+    }
+
+    fn diagnostic(&self) -> Diagnostic {
         let message = self.to_string();
         let located = |span: Span| Diagnostic::error(span, message.clone());
         match self {

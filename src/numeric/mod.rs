@@ -1,11 +1,13 @@
 //! Numerical algorithms over plain slices and traits, with no dependence on
 //! the rest of mech, so each is testable on hand-written systems: ODE
 //! integrators (`ode`), small dense solves (`linalg`), eigenproblems
-//! (`eigen`), Newton's method (`newton`) and the saddle-point systems of
-//! constrained mechanics (`saddle`).
+//! (`eigen`), Newton's method (`newton`), roots and extrema on a bracket
+//! (`roots`), and the saddle-point systems of constrained mechanics
+//! (`saddle`).
 
 pub mod eigen;
 pub mod linalg;
 pub mod newton;
 pub mod ode;
+pub mod roots;
 pub mod saddle;

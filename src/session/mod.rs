@@ -390,9 +390,7 @@ fn derive_items(items: &[Item], sources: &mut Sources) -> Result<System, Diagnos
 /// as diagnostics, so they are recognised by their errors' messages.
 fn is_unfinished(d: &crate::syntax::diagnostic::Diagnostic) -> bool {
     use crate::model::ModelError;
-    let unfinished =
-        [ModelError::NoCoordinates { span: None }.to_string(), ModelError::NoLagrangian { span: None }.to_string()];
-    unfinished.contains(&d.message)
+    d.code == Some(ModelError::NO_COORDINATES) || d.code == Some(ModelError::NO_LAGRANGIAN)
 }
 
 /// The parameters and initial values an item gives (name, is a velocity),

@@ -9,12 +9,15 @@
 pub mod canonical;
 pub mod compiled;
 pub mod constrained;
+pub mod portrait;
 pub mod prepare;
 pub mod rhs;
 pub mod run;
+pub mod samples;
 
 pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical};
 pub use compiled::{CompiledExprs, CompiledSystem};
 pub use constrained::{CompiledConstraints, ConstrainedRhs, MultiplierTrack};
 pub use rhs::MechanicalRhs;
 pub use run::{EnergyStats, Simulation, StateVariables, simulate};
+pub use samples::Samples;

@@ -22,11 +22,33 @@ pub struct Label {
     pub message: String,
 }
 
+/// A stable, machine-readable name for a kind of problem (`unknown-name`,
+/// `singular-mass-matrix`): what programs (the Python package, editors,
+/// the REPL deciding that a model is merely unfinished) match on, since
+/// messages may be reworded. Each stage's error type names its own codes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Code(pub &'static str);
+
+impl Code {
+    /// The code as text.
+    pub fn as_str(self) -> &'static str {
+        self.0
+    }
+}
+
+impl std::fmt::Display for Code {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
 /// One problem found in the input.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnostic {
     /// Error or warning.
     pub severity: Severity,
+    /// The kind of problem, when it has a stable code.
+    pub code: Option<Code>,
     /// The main location, when the problem has one.
     pub span: Option<Span>,
     /// The message: lowercase, no trailing period, in physics words.
@@ -42,6 +64,7 @@ impl Diagnostic {
     pub fn error(span: Span, message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             severity: Severity::Error,
+            code: None,
             span: Some(span),
             message: message.into(),
             labels: Vec::new(),
@@ -53,6 +76,7 @@ impl Diagnostic {
     pub fn error_unlocated(message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             severity: Severity::Error,
+            code: None,
             span: None,
             message: message.into(),
             labels: Vec::new(),
@@ -76,7 +100,37 @@ impl Diagnostic {
         self.hints.push(hint.into());
         self
     }
+
+    /// Sets the stable code.
+    pub fn with_code(mut self, code: Code) -> Diagnostic {
+        self.code = Some(code);
+        self
+    }
+
+    /// Puts an unlocated diagnostic at `span` (the command that failed); a
+    /// located one keeps its place.
+    pub fn located_at(mut self, span: Span) -> Diagnostic {
+        if self.span.is_none() {
+            self.span = Some(span);
+        }
+        self
+    }
 }
+
+/// The message (and hints), without the source location: what an error
+/// shows where the sources are not at hand (`Box<dyn Error>` in an
+/// embedding program). `syntax::render` shows it with the source.
+impl std::fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)?;
+        for hint in &self.hints {
+            write!(f, " (hint: {hint})")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Diagnostic {}
 
 /// Many diagnostics: stages report every error they find, not just the first.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -102,7 +156,30 @@ impl Diagnostics {
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
+
+    /// Whether some diagnostic has this code.
+    pub fn has_code(&self, code: Code) -> bool {
+        self.0.iter().any(|d| d.code == Some(code))
+    }
 }
+
+/// The errors, one per line, without source locations (see [`Diagnostic`]'s `Display`).
+impl std::fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (i, d) in self.0.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            match d.severity {
+                Severity::Error => write!(f, "error: {d}")?,
+                Severity::Warning => write!(f, "warning: {d}")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Diagnostics {}
 
 impl From<Diagnostic> for Diagnostics {
     fn from(d: Diagnostic) -> Diagnostics {

@@ -26,7 +26,7 @@ use super::ast::{
     Assign, Ast, Command, CommandKind, CoordDef, Energy, Expr, Ident, Item, ItemKind, Method, Orientation, ParamDef,
     PlotKind, SearchRange, Simulate, Stmt, StrLit,
 };
-use super::diagnostic::{Diagnostic, Diagnostics};
+use super::diagnostic::{Code, Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};
 use super::span::Span;
 use layout::Layout;
@@ -72,7 +72,7 @@ pub const FALLBACK_NESTING: usize = 32;
 /// the caller's stack with the nesting limit cut to [`FALLBACK_NESTING`].
 pub fn parse(sources: &Sources, id: SourceId) -> Result<Ast, Diagnostics> {
     let text = sources.get(id).text.as_str();
-    std::thread::scope(|scope| {
+    let parsed = std::thread::scope(|scope| {
         let worker = std::thread::Builder::new().name("mech-parse".into()).stack_size(PARSE_STACK);
         match worker.spawn_scoped(scope, || parse_text(text, id, MAX_NESTING)) {
             Ok(handle) => handle.join().unwrap_or_else(|_| {
@@ -83,8 +83,12 @@ pub fn parse(sources: &Sources, id: SourceId) -> Result<Ast, Diagnostics> {
             }),
             Err(_) => parse_text(text, id, FALLBACK_NESTING),
         }
-    })
+    });
+    parsed.map_err(|errors| Diagnostics(errors.0.into_iter().map(|d| d.with_code(SYNTAX)).collect()))
 }
+
+/// The code of every error of this stage: the text is not the language.
+pub const SYNTAX: Code = Code("syntax");
 
 /// [`parse`] on the current thread, allowing `max_nesting` open brackets.
 fn parse_text(text: &str, id: SourceId, max_nesting: usize) -> Result<Ast, Diagnostics> {

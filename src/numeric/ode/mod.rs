@@ -371,12 +371,55 @@ pub struct Outcome {
     pub rhs_evals: usize,
 }
 
-/// Watches a run; called after every accepted step.
+/// Watches a run: told when it begins and ends, and called after every
+/// accepted step. Progress displays and cancellation go through it; the
+/// integrators never print and read no global state.
 pub trait Monitor {
+    /// A run from `t0` to `t_end` begins.
+    fn begin(&mut self, _t0: f64, _t_end: f64) {}
+
     /// Called with the current time after each accepted step; return `false`
     /// to stop the run with [`StopReason::Interrupted`] (Ctrl-C, a progress
-    /// display's cancel button).
+    /// display's cancel button, a [`CancelToken`]).
     fn on_step(&mut self, t: f64) -> bool;
+
+    /// The run is over (reached its end, failed or was interrupted).
+    fn end(&mut self) {}
+}
+
+/// A cancellation flag shared between the code that runs a computation and
+/// whoever may want it stopped (another thread, a Ctrl-C handler): clones
+/// share one flag. As a [`Monitor`] it stops a run once cancelled; each
+/// session or embedder owns its own, so cancelling one stops no other.
+#[derive(Clone, Debug, Default)]
+pub struct CancelToken(std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl CancelToken {
+    /// A token that is not cancelled.
+    pub fn new() -> CancelToken {
+        CancelToken::default()
+    }
+
+    /// Asks every computation watching this token (or a clone) to stop.
+    pub fn cancel(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+
+    /// Whether [`CancelToken::cancel`] was called since the last reset.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::SeqCst)
+    }
+
+    /// Clears the flag before a new computation.
+    pub fn reset(&self) {
+        self.0.store(false, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+impl Monitor for CancelToken {
+    fn on_step(&mut self, _t: f64) -> bool {
+        !self.is_cancelled()
+    }
 }
 
 /// A monitor that never stops the run.
@@ -463,6 +506,7 @@ pub fn integrate(
 ) -> Result<Outcome, SetupError> {
     validate(system.dim(), method, y0, options)?;
     let recorder = Recorder::new(y0, options)?;
+    monitor.begin(options.t0, options.t_end);
     let mut run = Run { rhs: Rhs { system, evals: 0 }, monitor, recorder, options, steps: 0, rejected: 0 };
     let stop = if options.t_end == options.t0 {
         StopReason::Reached
@@ -475,6 +519,7 @@ pub fn integrate(
             Method::Dop853 => adaptive::run(&mut run, &mut dop853::Dop853::new(y0.len()), y0),
         }
     };
+    run.monitor.end();
     Ok(Outcome {
         trajectory: run.recorder.into_trajectory(),
         stop,
