@@ -34,6 +34,8 @@
 
 pub mod analysis;
 pub mod derive;
+pub mod engine;
+pub mod error;
 pub mod jit;
 pub mod model;
 pub mod numeric;
@@ -43,3 +45,6 @@ pub mod session;
 pub mod simulation;
 pub mod symbolic;
 pub mod syntax;
+
+pub use engine::Engine;
+pub use error::Error;

@@ -594,3 +594,22 @@ mod tests {
         assert!((g * &z).amax() < 1e-15 && (z.norm() - 1.0).abs() < 1e-15);
     }
 }
+
+/// The multipliers at rest (see [`OnManifold::constraint_forces`]) at each
+/// point of `set`, then at each family's representative: empty vectors for
+/// a system without constraints, or where they are not determined.
+pub fn multipliers_at_rest(
+    mechanics: &mut super::CompiledMechanics,
+    set: &super::EquilibriumSet,
+) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let representatives: Vec<&[f64]> =
+        set.continuum.iter().flat_map(|c| c.branches.iter().map(|b| b.representative.q.as_slice())).collect();
+    if mechanics.n_constraints() == 0 {
+        return (vec![Vec::new(); set.points.len()], vec![Vec::new(); representatives.len()]);
+    }
+    let mut system = OnManifold::new(mechanics);
+    let mut at = |q: &[f64]| system.constraint_forces(q).unwrap_or_default();
+    let points = set.points.iter().map(|p| at(&p.q)).collect();
+    let families = representatives.into_iter().map(&mut at).collect();
+    (points, families)
+}

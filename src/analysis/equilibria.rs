@@ -792,3 +792,15 @@ fn order(p: &[f64], p_stability: Stability, q: &[f64], q_stability: Stability) -
 fn lexicographic(p: &[f64], q: &[f64]) -> std::cmp::Ordering {
     p.iter().zip(q).map(|(a, b)| a.total_cmp(b)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
 }
+
+/// The natural size of each searched coordinate: the largest parameter
+/// magnitude, or the coordinate's initial value if that is larger, or 1
+/// (what [`SearchOptions`]' default region is scaled by).
+pub fn coordinate_scales(params: &[f64], init: impl Iterator<Item = f64>) -> Vec<f64> {
+    let largest = params.iter().filter(|p| p.is_finite()).fold(0.0_f64, |acc, p| acc.max(p.abs()));
+    init.map(|x| {
+        let s = if x.is_finite() { largest.max(x.abs()) } else { largest };
+        if s > 0.0 { s } else { 1.0 }
+    })
+    .collect()
+}

@@ -38,9 +38,10 @@ mod trace;
 mod tests;
 
 pub use compiled::CompiledMechanics;
-pub use constrained::{ConstrainedSystem, ConstraintLayout, OnManifold};
+pub use constrained::{ConstrainedSystem, ConstraintLayout, OnManifold, multipliers_at_rest};
 pub use equilibria::{
-    Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, find_equilibria,
+    Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, coordinate_scales,
+    find_equilibria,
 };
 pub use potential::{
     PotentialKind, SampledPotential, StationaryKind, StationaryPoint, effective_potential, sample_along,

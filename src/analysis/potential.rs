@@ -37,6 +37,18 @@ pub enum PotentialKind {
     Effective,
 }
 
+impl PotentialKind {
+    /// The potential's symbol, as plots label it: `V`, `V − T₀`, `−L at rest`, `V_eff`.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            PotentialKind::Potential => "V",
+            PotentialKind::RotatingFrame => "V − T₀",
+            PotentialKind::LagrangianAtRest => "−L at rest",
+            PotentialKind::Effective => "V_eff",
+        }
+    }
+}
+
 /// What a stationary point is along the coordinate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StationaryKind {

@@ -25,7 +25,7 @@
 
 use std::collections::HashMap;
 
-use crate::derive::{DeriveError, System};
+use crate::derive::{DeriveError, StateValues, System, Valuation};
 use crate::symbolic::identity::{Rng, is_identically_zero};
 use crate::symbolic::{ExprArena, ExprId, Number, SymbolId};
 
@@ -230,6 +230,36 @@ impl Reduction {
         })
     }
 }
+
+impl Reduction {
+    /// Whether a steady motion of the reduced system at `kept_q`, with cyclic
+    /// velocities `velocities`, carries the held momenta in the full
+    /// `system` (the one reduced). It does not where the coordinates are
+    /// singular (z-x-z Euler angles at θ = 0, where φ and ψ turn about one
+    /// axis): the cyclic velocities are then not determined by the momenta,
+    /// and what the reduction gives for them does not reproduce them.
+    pub fn carries_momenta(&self, system: &System, params: &[f64], kept_q: &[f64], velocities: &[f64]) -> bool {
+        let n = system.n_coords();
+        let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
+        for (&a, &x) in self.kept.iter().zip(kept_q) {
+            q[a] = x;
+        }
+        for (&c, &w) in self.cyclic.iter().zip(velocities) {
+            v[c] = w;
+        }
+        let valuation = Valuation::of(system);
+        let at = StateValues { t: 0.0, params, q: &q, v: &v, acc: None, multipliers: None };
+        let largest = self.momenta.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        self.cyclic.iter().zip(&self.momenta).all(|(&c, &held)| {
+            let p = valuation.eval(&system.model.arena, system.momenta[c], &at);
+            let size = held.abs().max(largest);
+            p.is_finite() && (p - held).abs() <= MOMENTUM_TOLERANCE * size.max(f64::MIN_POSITIVE)
+        })
+    }
+}
+
+/// The relative mismatch of a held momentum above which a steady motion does not carry it.
+const MOMENTUM_TOLERANCE: f64 = 1e-6;
 
 /// Whether `e` vanishes identically (random evaluation, parameters positive).
 fn vanishes(arena: &ExprArena, e: ExprId, params: &[SymbolId], seed: u64) -> bool {

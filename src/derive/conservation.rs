@@ -106,3 +106,55 @@ fn evaluate_matrix(
         crate::symbolic::eval::eval_many(arena, entries, &mut |s| *cache.entry(s).or_insert_with(|| value_of(s)));
     DMatrix::from_row_slice(n, n, &values)
 }
+
+/// Whether Störmer–Verlet applies to the equations of motion: M constant
+/// (free of q, q' and t) and F free of the velocities and t. Decided by
+/// random evaluation in a scratch arena; the system is not changed.
+pub fn separable(system: &super::System) -> bool {
+    let model = &system.model;
+    let mut arena = model.arena.scratch();
+    let mut moving: Vec<SymbolId> = model.coords.iter().flat_map(|c| [c.q, c.velocity]).collect();
+    moving.push(model.time);
+    let velocities: Vec<SymbolId> = model.coords.iter().map(|c| c.velocity).collect();
+    let mut rng = Rng::new(3);
+    let mut vanishes = |arena: &mut ExprArena, e, s| {
+        let d = arena.diff(e, s);
+        is_identically_zero(arena, d, &mut |_, r| r.uniform(-2.0, 2.0), &mut rng)
+    };
+    let mass_constant = system.mass_matrix.iter().all(|&m| moving.iter().all(|&s| vanishes(&mut arena, m, s)));
+    mass_constant && system.forcing.iter().all(|&f| velocities.iter().all(|&s| vanishes(&mut arena, f, s)))
+}
+
+/// What makes a non-autonomous system depend on time: L, else the first
+/// constraint that moves with t (by index), else a force. `None` for an
+/// autonomous system.
+pub fn time_dependence(system: &super::System) -> Option<TimeDependent> {
+    if system.autonomous {
+        return None;
+    }
+    let model = &system.model;
+    let mut arena = model.arena.scratch();
+    let mut rng = Rng::new(17);
+    let rate = arena.diff(model.lagrangian, model.time);
+    if !is_identically_zero(&arena, rate, &mut |_, r| r.uniform(0.5, 2.0), &mut rng) {
+        return Some(TimeDependent::Lagrangian);
+    }
+    for (k, c) in system.constraints.iter().enumerate() {
+        let rate = arena.diff(c.function, model.time);
+        if !is_identically_zero(&arena, rate, &mut |_, r| r.uniform(0.5, 2.0), &mut rng) {
+            return Some(TimeDependent::Constraint(k));
+        }
+    }
+    Some(TimeDependent::Force)
+}
+
+/// What in a model depends on time explicitly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimeDependent {
+    /// L depends on t.
+    Lagrangian,
+    /// Constraint `k` moves with t.
+    Constraint(usize),
+    /// A generalized force depends on t.
+    Force,
+}

@@ -12,6 +12,7 @@ pub mod constraints;
 pub mod error;
 pub mod euler_lagrange;
 pub mod hamiltonian;
+pub mod solved;
 pub mod valuation;
 
 use crate::model::Model;

@@ -214,10 +214,17 @@ impl Model {
     /// Parameter values in declaration order, each definition evaluated with
     /// the values before it, and `overrides` (from `set`) taking precedence.
     pub fn parameter_values(&self, overrides: &HashMap<String, f64>) -> Vec<f64> {
+        let by_index: Vec<Option<f64>> = self.params.iter().map(|p| overrides.get(&p.name).copied()).collect();
+        self.parameter_values_with(&by_index)
+    }
+
+    /// As [`Model::parameter_values`], with the values set given by index
+    /// (`None` where the definition applies).
+    pub fn parameter_values_with(&self, overrides: &[Option<f64>]) -> Vec<f64> {
         let mut values: Vec<f64> = Vec::with_capacity(self.params.len());
-        for p in &self.params {
-            let v = match overrides.get(&p.name) {
-                Some(&v) => v,
+        for (i, p) in self.params.iter().enumerate() {
+            let v = match overrides.get(i).copied().flatten() {
+                Some(v) => v,
                 None => {
                     let params = &self.params;
                     crate::symbolic::eval::eval(&self.arena, p.definition, &mut |s| {

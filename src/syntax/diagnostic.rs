@@ -199,6 +199,19 @@ impl<T, E: std::fmt::Display> At<T> for Result<T, E> {
     }
 }
 
+/// A number as messages and tables show it: up to 6 significant digits,
+/// scientific outside [1e-4, 1e6), never `-0`.
+pub fn format_number(x: f64) -> String {
+    let x = if x == 0.0 { 0.0 } else { x };
+    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-4) {
+        format!("{x:.6e}")
+    } else {
+        let s = format!("{x:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" { "0".to_string() } else { s.to_string() }
+    }
+}
+
 /// Levenshtein distance between two short words, in characters: the one
 /// measure behind every "did you mean" hint (keywords, names, help topics).
 pub fn edit_distance(a: &str, b: &str) -> usize {

@@ -1,0 +1,127 @@
+//! Expressions written in commands (`print`, `plot`, `export`, constant
+//! arguments): lowered in the model's scope into a scratch copy of the
+//! model, so that the frozen system never grows, and evaluated through the
+//! system's [`Valuation`](crate::derive::Valuation).
+
+use crate::Error;
+use crate::derive::StateValues;
+use crate::model::{Model, Value};
+use crate::symbolic::{ExprArena, ExprId, SymbolId};
+use crate::syntax::ast::Expr;
+
+use super::Engine;
+use super::error::EngineError;
+use super::report::PrintReport;
+
+/// Expressions lowered in the model's scope, in a scratch arena of their
+/// own (a layer over the system's).
+#[derive(Clone, Debug)]
+pub struct Expressions {
+    /// The arena the expressions live in.
+    pub arena: ExprArena,
+    /// Each expression's components: one for a scalar, two or three for a vector.
+    pub values: Vec<Vec<ExprId>>,
+}
+
+impl Expressions {
+    /// Whether expression `i` is a scalar.
+    pub fn is_scalar(&self, i: usize) -> bool {
+        self.values.get(i).is_some_and(|v| v.len() == 1)
+    }
+
+    /// The scalar expression `i`, if it is one.
+    pub fn scalar(&self, i: usize) -> Option<ExprId> {
+        self.values.get(i).filter(|v| v.len() == 1).map(|v| v[0])
+    }
+}
+
+impl Engine {
+    /// Lowers expressions written in commands in the model's scope (its
+    /// parameters, coordinates and their derivatives, `let`s, `fn`s,
+    /// multipliers and the momenta `p_<coord>`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] for an unknown name or a type error (located in
+    /// the expression), [`EngineError::NoModel`].
+    pub fn expressions(&self, exprs: &[&Expr]) -> Result<Expressions, Error> {
+        let mut model = self.scratch_model()?;
+        let mut values = Vec::with_capacity(exprs.len());
+        for e in exprs {
+            let value = model.lower_expression(e).map_err(|err| self.invalid(err.to_diagnostic().into()))?;
+            values.push(value.components());
+        }
+        Ok(Expressions { arena: model.arena, values })
+    }
+
+    /// The value of a constant written in a command (`simulate 10`, `dt
+    /// 0.01`, `set g = 1.62`): numbers, parameters, `pi`, functions.
+    /// `what` names the argument for the error messages.
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::expressions`]; [`EngineError::NotANumber`] for a vector,
+    /// [`EngineError::NotConstant`] for an expression of t or the state,
+    /// [`EngineError::NotFiniteConstant`] for NaN or an infinity.
+    pub fn constant(&self, e: &Expr, what: &str) -> Result<f64, Error> {
+        let mut model = self.scratch_model()?;
+        let value = model.lower_expression(e).map_err(|err| self.invalid(err.to_diagnostic().into()))?;
+        let Value::Scalar(s) = value else {
+            return Err(EngineError::NotANumber { what: what.to_string() }.into());
+        };
+        let dynamic: Vec<SymbolId> = std::iter::once(model.time)
+            .chain(model.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
+            .collect();
+        if model.arena.depends_on_any(s, &dynamic) {
+            return Err(EngineError::NotConstant.into());
+        }
+        let x = model.eval_constant(s, &self.parameter_values());
+        if !x.is_finite() {
+            return Err(EngineError::NotFiniteConstant { what: what.to_string() }.into());
+        }
+        Ok(x)
+    }
+
+    /// An expression and its value at the initial state (moved onto the
+    /// constraints, with its multipliers and accelerations, for a model
+    /// with constraints; the value is `None` where it is not finite).
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::expressions`].
+    pub fn print(&mut self, e: &Expr) -> Result<PrintReport, Error> {
+        let lowered = self.expressions(&[e])?;
+        let components = &lowered.values[0];
+        let mut arena = lowered.arena.clone();
+        let expr: Vec<String> = components
+            .iter()
+            .map(|&c| {
+                let s = arena.simplify(c);
+                arena.to_text(s)
+            })
+            .collect();
+        let value = self.state_at_start().ok().flatten().and_then(|start| {
+            let loaded = self.loaded().ok()?;
+            let n = start.q.len();
+            let params = self.parameter_values();
+            let at = StateValues {
+                t: 0.0,
+                params: &params,
+                q: &start.q,
+                v: &start.v,
+                acc: start.acc.as_deref(),
+                multipliers: start.multipliers.as_deref(),
+            };
+            debug_assert_eq!(n, loaded.system.n_coords());
+            let values: Vec<f64> = loaded.valuation.eval_many(&lowered.arena, components, &at);
+            values.iter().all(|x| x.is_finite()).then_some(values)
+        });
+        Ok(PrintReport { expr, value })
+    }
+
+    /// A scratch copy of the model: its scope, with an arena laid over the
+    /// frozen system's.
+    fn scratch_model(&self) -> Result<Model, EngineError> {
+        Ok(self.loaded()?.system.model.clone())
+    }
+}

@@ -1,0 +1,339 @@
+//! The engine: one model and everything known about it, behind typed
+//! methods that take plain values and return typed reports.
+//!
+//! An [`Engine`] owns the [`Sources`] its model came from, the derived
+//! [`System`] — frozen: a value after derivation, never changed, so that
+//! printing, compiling and the analyses build what they need in scratch
+//! arenas laid over it — the values given with [`Engine::set`] (resolved to
+//! parameter and coordinate indices once), one cache of what was derived
+//! from the system on demand (compiled kernels, the Hamiltonian, the
+//! analyses' reduced systems), replaced as a whole when the model changes,
+//! and the last trajectory.
+//!
+//! Its methods know nothing of commands or source spans: [`Engine::eom`],
+//! [`Engine::simulate`], [`Engine::equilibria`], [`Engine::modes`],
+//! [`Engine::potential`], … Long computations report progress to, and are
+//! cancelled through, the caller's [`Monitor`] (a [`CancelToken`], or a
+//! progress display). The engine never prints and reads no global state.
+//! The command language of scripts and the REPL ([`crate::session`]) is a
+//! thin layer over it.
+
+mod analysis;
+mod equations;
+pub mod error;
+mod expression;
+mod portrait;
+mod potential;
+pub mod report;
+mod run;
+pub mod settings;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::Error;
+use crate::derive::{System, Valuation};
+use crate::model::{Model, NoFiles, SourceLoader};
+use crate::simulation::Simulation;
+use crate::syntax::ast::{Item, Stmt};
+use crate::syntax::diagnostic::Diagnostics;
+use crate::syntax::source::{SourceId, Sources};
+
+pub use error::{ConstrainedFeature, EngineError, NoEquilibrium, TimeDependence, TrajectoryUse};
+pub use expression::Expressions;
+pub use portrait::{AnimationFrames, EnergyPortrait, Rod};
+pub use report::*;
+pub use settings::{PotentialSettings, RunSettings, SearchSettings};
+
+/// What a name given to [`Engine::set`] stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// Parameter `i`, in declaration order.
+    Parameter(usize),
+    /// The initial value of coordinate `i`.
+    Position(usize),
+    /// The initial velocity of coordinate `i`.
+    Velocity(usize),
+}
+
+/// One model and what is known about it (see the module documentation).
+#[derive(Default)]
+pub struct Engine {
+    /// Every text seen (files, the stdlib, REPL lines), for diagnostics.
+    sources: Sources,
+    /// The model, once one is loaded.
+    loaded: Option<Loaded>,
+    /// The last simulation, kept also when it stopped early (and across
+    /// model changes, as long as the number of coordinates is the same).
+    last_run: Option<Simulation>,
+    /// Seconds spent per stage, for `timing` in reports.
+    timing: Timing,
+}
+
+/// A loaded model: the frozen system, the values set, the derived cache.
+struct Loaded {
+    system: Arc<System>,
+    /// The slot of every symbol of the system.
+    valuation: Valuation,
+    /// Values given with `set`, by index.
+    values: SetValues,
+    /// Everything derived from the system on demand, dropped with it.
+    derived: Derived,
+}
+
+/// The values given with `set`: `None` where the model's own applies.
+#[derive(Clone, Debug, Default)]
+struct SetValues {
+    params: Vec<Option<f64>>,
+    positions: Vec<Option<f64>>,
+    velocities: Vec<Option<f64>>,
+}
+
+/// What is derived from a system on first use and kept until the model
+/// changes (then it is replaced as a whole, never reset piece by piece).
+#[derive(Default)]
+struct Derived {
+    compiled: Option<crate::simulation::CompiledSystem>,
+    hamiltonian: Option<crate::derive::Hamiltonian>,
+    compiled_hamiltonian: Option<crate::simulation::CompiledHamiltonian>,
+    analysis: analysis::Prepared,
+}
+
+impl Engine {
+    /// An engine with no model.
+    pub fn new() -> Engine {
+        Engine::default()
+    }
+
+    /// Loads a model from source text (`use` finds the embedded stdlib
+    /// only; see [`Engine::from_source_with`]). The text's commands, if any,
+    /// are ignored.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] for a text that is not a valid model (its
+    /// `Display` shows each error at `name:line:column` with the source
+    /// underlined), [`Error::Derive`] when the equations cannot be derived.
+    pub fn from_source(name: &str, text: &str) -> Result<Engine, Error> {
+        Engine::from_source_with(name, text, &mut NoFiles)
+    }
+
+    /// As [`Engine::from_source`], with `use` resolved by `loader`.
+    pub fn from_source_with(name: &str, text: &str, loader: &mut dyn SourceLoader) -> Result<Engine, Error> {
+        let mut engine = Engine::new();
+        let id = engine.sources.add(name, text);
+        engine.load_source(id, loader)?;
+        Ok(engine)
+    }
+
+    /// The sources seen so far.
+    pub fn sources(&self) -> &Sources {
+        &self.sources
+    }
+
+    /// Adds a text under a display name (a path, or `<repl:N>`).
+    pub fn add_source(&mut self, name: impl Into<String>, text: impl Into<String>) -> SourceId {
+        self.sources.add(name, text)
+    }
+
+    /// Parses source `id` and loads its model statements (commands are
+    /// ignored), replacing the model.
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::from_source`].
+    pub fn load_source(&mut self, id: SourceId, loader: &mut dyn SourceLoader) -> Result<(), Error> {
+        let start = Instant::now();
+        let ast = crate::syntax::parse(&self.sources, id).map_err(|d| self.invalid(d))?;
+        self.timing.parse = start.elapsed().as_secs_f64();
+        let items: Vec<Item> = ast
+            .stmts
+            .into_iter()
+            .filter_map(|s| match s {
+                Stmt::Item(i) => Some(i),
+                Stmt::Command(_) => None,
+            })
+            .collect();
+        self.load(&items, loader)
+    }
+
+    /// Builds and derives a model from statements and makes it the engine's,
+    /// keeping the values given with `set` whose names the new model still
+    /// has. On error the engine is left as it was.
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::from_source`].
+    pub fn load(&mut self, items: &[Item], loader: &mut dyn SourceLoader) -> Result<(), Error> {
+        let start = Instant::now();
+        let model = Model::build_items(items, &mut self.sources, loader).map_err(|d| self.invalid(d))?;
+        let system = System::derive(model)?;
+        self.timing.derive = start.elapsed().as_secs_f64();
+        let values = self.carried_values(&system);
+        self.loaded = Some(Loaded {
+            valuation: Valuation::of(&system),
+            system: Arc::new(system),
+            values,
+            derived: Derived::default(),
+        });
+        Ok(())
+    }
+
+    /// Forgets the model (and the last run).
+    pub fn clear(&mut self) {
+        self.loaded = None;
+        self.last_run = None;
+    }
+
+    /// The values set on the current model that the new `system` also has, by name.
+    fn carried_values(&self, system: &System) -> SetValues {
+        let model = &system.model;
+        let n = model.coords.len();
+        let mut values = SetValues {
+            params: vec![None; model.params.len()],
+            positions: vec![None; n],
+            velocities: vec![None; n],
+        };
+        let Some(old) = &self.loaded else { return values };
+        let old_model = &old.system.model;
+        for (p, &v) in old_model.params.iter().zip(&old.values.params) {
+            if let (Some(i), Some(v)) = (model.param_index(&p.name), v) {
+                values.params[i] = Some(v);
+            }
+        }
+        for (a, c) in old_model.coords.iter().enumerate() {
+            if let Some(i) = model.coord_index(&c.name) {
+                values.positions[i] = old.values.positions[a];
+                values.velocities[i] = old.values.velocities[a];
+            }
+        }
+        values
+    }
+
+    /// Model diagnostics as an [`Error::Invalid`], rendered against the sources.
+    pub(crate) fn invalid(&self, diagnostics: Diagnostics) -> Error {
+        let rendered = crate::syntax::render::render(&self.sources, &diagnostics, false);
+        Error::Invalid { diagnostics, rendered }
+    }
+
+    /// The derived system, if a model is loaded.
+    pub fn system(&self) -> Option<&System> {
+        self.loaded.as_ref().map(|l| l.system.as_ref())
+    }
+
+    /// The loaded model, or [`EngineError::NoModel`].
+    fn loaded(&self) -> Result<&Loaded, EngineError> {
+        self.loaded.as_ref().ok_or(EngineError::NoModel)
+    }
+
+    /// The loaded model, mutably, or [`EngineError::NoModel`].
+    fn loaded_mut(&mut self) -> Result<&mut Loaded, EngineError> {
+        self.loaded.as_mut().ok_or(EngineError::NoModel)
+    }
+
+    /// What a name stands for: a parameter, a coordinate (its initial
+    /// value) or, with a trailing `'`, a coordinate's initial velocity.
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::UnknownName`] for any other name, [`EngineError::NoModel`].
+    pub fn resolve(&self, name: &str) -> Result<Target, EngineError> {
+        let model = &self.loaded()?.system.model;
+        let unknown = || EngineError::UnknownName { name: name.to_string() };
+        match name.strip_suffix('\'') {
+            Some(base) => model.coord_index(base).map(Target::Velocity).ok_or_else(unknown),
+            None => model
+                .param_index(name)
+                .map(Target::Parameter)
+                .or_else(|| model.coord_index(name).map(Target::Position))
+                .ok_or_else(unknown),
+        }
+    }
+
+    /// Changes a parameter, or an initial value (`theta`, `theta'`); new
+    /// parameter values take effect without recompiling.
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::resolve`], and [`EngineError::NotFinite`] for NaN or an infinity.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<Target, EngineError> {
+        let target = self.resolve(name)?;
+        self.set_target(target, value)?;
+        Ok(target)
+    }
+
+    /// Sets a resolved target (see [`Engine::set`]).
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::NotFinite`], [`EngineError::NoModel`].
+    pub fn set_target(&mut self, target: Target, value: f64) -> Result<(), EngineError> {
+        if !value.is_finite() {
+            return Err(EngineError::NotFinite { value });
+        }
+        self.assign(target, Some(value))
+    }
+
+    /// Drops a value given with `set`, so that the model's own applies again.
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::NoModel`].
+    pub fn unset(&mut self, target: Target) -> Result<(), EngineError> {
+        self.assign(target, None)
+    }
+
+    fn assign(&mut self, target: Target, value: Option<f64>) -> Result<(), EngineError> {
+        let values = &mut self.loaded_mut()?.values;
+        let slot = match target {
+            Target::Parameter(i) => values.params.get_mut(i),
+            Target::Position(i) => values.positions.get_mut(i),
+            Target::Velocity(i) => values.velocities.get_mut(i),
+        };
+        if let Some(slot) = slot {
+            *slot = value;
+        }
+        Ok(())
+    }
+
+    /// The current parameter values in declaration order: the definitions,
+    /// each evaluated with the values before it, and values set taking
+    /// precedence (empty without a model).
+    pub fn parameter_values(&self) -> Vec<f64> {
+        let Some(loaded) = &self.loaded else { return Vec::new() };
+        loaded.system.model.parameter_values_with(&loaded.values.params)
+    }
+
+    /// The initial state (q, q'): `init` with the values set applied, as
+    /// written (not yet moved onto any constraints).
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::NoModel`].
+    pub fn initial_state(&self) -> Result<(Vec<f64>, Vec<f64>), EngineError> {
+        let loaded = self.loaded()?;
+        let model = &loaded.system.model;
+        let params = self.parameter_values();
+        let value = |e: Option<crate::symbolic::ExprId>, set: Option<f64>| {
+            set.unwrap_or_else(|| e.map_or(0.0, |e| model.eval_constant(e, &params)))
+        };
+        let q = model.init.iter().zip(&loaded.values.positions).map(|(i, &s)| value(i.position, s)).collect();
+        let v = model.init.iter().zip(&loaded.values.velocities).map(|(i, &s)| value(i.velocity, s)).collect();
+        Ok((q, v))
+    }
+
+    /// The last simulation, if any.
+    pub fn last_run(&self) -> Option<&Simulation> {
+        self.last_run.as_ref()
+    }
+
+    /// Seconds spent in each stage of the last derivation, compilation and run.
+    pub fn timing(&self) -> &Timing {
+        &self.timing
+    }
+
+    /// Records the time spent parsing (by a caller that parses itself).
+    pub fn record_parse_time(&mut self, seconds: f64) {
+        self.timing.parse = seconds;
+    }
+}

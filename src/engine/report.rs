@@ -1,0 +1,313 @@
+//! What the engine's methods return: typed reports of data (expressions
+//! as text in mech syntax, numbers, enums), rendered as text, JSON or CSV
+//! by `session::output` only.
+
+use crate::analysis::{PotentialKind, StationaryPoint};
+use crate::derive::ConstraintKind;
+use crate::numeric::ode::{Method, StopReason};
+
+/// One row of the equations of motion: Σ_b M_ab q_b'' = F_a.
+#[derive(Clone, Debug)]
+pub struct EomRow {
+    /// The coordinate this row belongs to.
+    pub coord: String,
+    /// Σ_b M_ab q_b'' in mech syntax.
+    pub lhs: String,
+    /// F_a in mech syntax.
+    pub rhs: String,
+    /// The same row in LaTeX.
+    pub latex: String,
+    /// q_a'' solved explicitly (one or two coordinates only).
+    pub solved: Option<String>,
+}
+
+/// One constraint in the `eom` report: a row of G q'' = γ.
+#[derive(Clone, Debug)]
+pub struct ConstraintReport {
+    /// The multiplier's name.
+    pub name: String,
+    /// Holonomic (on positions) or on velocities.
+    pub kind: ConstraintKind,
+    /// The constraint as `lhs - rhs` (zero on every allowed motion), in mech syntax.
+    pub function: String,
+    /// The row G_k· (one entry per coordinate), in mech syntax.
+    pub row: Vec<String>,
+    /// γ_k, in mech syntax.
+    pub gamma: String,
+}
+
+/// The `eom` report.
+#[derive(Clone, Debug)]
+pub struct EomReport {
+    /// Coordinate names.
+    pub coordinates: Vec<String>,
+    /// Parameter names and current values.
+    pub parameters: Vec<(String, f64)>,
+    /// Equations, one per coordinate.
+    pub rows: Vec<EomRow>,
+    /// M_ab as strings.
+    pub mass_matrix: Vec<Vec<String>>,
+    /// F_a as strings.
+    pub forcing: Vec<String>,
+    /// Constraint rows; the equations read M q'' = F + Gᵀλ.
+    pub constraints: Vec<ConstraintReport>,
+    /// Names of cyclic coordinates.
+    pub cyclic: Vec<String>,
+    /// ∂L/∂t ≡ 0.
+    pub autonomous: bool,
+}
+
+/// A momentum p_a.
+#[derive(Clone, Debug)]
+pub struct MomentumRow {
+    /// Coordinate.
+    pub coord: String,
+    /// p_a in mech syntax.
+    pub expr: String,
+    /// Conserved (the coordinate is cyclic).
+    pub conserved: bool,
+}
+
+/// The `conserved` report.
+#[derive(Clone, Debug)]
+pub struct ConservedReport {
+    /// The energy function h in mech syntax.
+    pub energy: String,
+    /// Whether h is conserved.
+    pub energy_conserved: bool,
+    /// Why not, when it is not.
+    pub reason: Option<NotConserved>,
+    /// Conserved momenta (cyclic coordinates).
+    pub momenta: Vec<MomentumRow>,
+}
+
+/// Why the energy function is not conserved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NotConserved {
+    /// L depends on t explicitly.
+    ExplicitTime,
+    /// Forces or dissipation do work on the system.
+    Work,
+}
+
+/// The `lagrangian` report.
+#[derive(Clone, Debug)]
+pub struct LagrangianReport {
+    /// L in mech syntax.
+    pub text: String,
+    /// L in LaTeX.
+    pub latex: String,
+}
+
+/// The `print` report: an expression and its value at a state.
+#[derive(Clone, Debug)]
+pub struct PrintReport {
+    /// The expression, simplified, in mech syntax (one per component).
+    pub expr: Vec<String>,
+    /// Its value at the state (one per component), if finite.
+    pub value: Option<Vec<f64>>,
+}
+
+/// Seconds spent in each stage of the last run (SPEC §6 `timing`).
+#[derive(Clone, Debug, Default)]
+pub struct Timing {
+    /// Parsing the source.
+    pub parse: f64,
+    /// Resolving the model and deriving the equations.
+    pub derive: f64,
+    /// JIT compilation.
+    pub compile: f64,
+    /// Integration.
+    pub integrate: f64,
+}
+
+/// The `simulate` report.
+#[derive(Clone, Debug)]
+pub struct SimReport {
+    /// Requested final time.
+    pub t_end: f64,
+    /// Time reached (equal to `t_end` unless the run failed).
+    pub t: f64,
+    /// The integrator.
+    pub method: Method,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Final state, by name (`q` and `q'`, or `q` and `p_q` in phase space).
+    pub state: Vec<(String, f64)>,
+    /// The initial state, in the order of `state`.
+    pub initial_state: Vec<f64>,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+    /// Stored samples.
+    pub samples: usize,
+    /// Energy bookkeeping when h is conserved.
+    pub energy: Option<crate::simulation::EnergyStats>,
+    /// Seconds per stage.
+    pub timing: Timing,
+    /// Why the run stopped: [`StopReason::Reached`] unless it stopped early.
+    pub stop: StopReason,
+    /// Integrated in phase space (q, p): the state holds momenta.
+    pub canonical: bool,
+    /// The multipliers at the final state, by name (constrained systems).
+    pub multipliers: Vec<(String, f64)>,
+    /// The largest constraint residuals over the samples, (|g|, |ġ or c|).
+    pub constraint_residual: Option<(f64, f64)>,
+    /// What was changed to make the run possible.
+    pub warnings: Vec<Warning>,
+}
+
+impl SimReport {
+    /// Whether the run stopped before its final time.
+    pub fn stopped_early(&self) -> bool {
+        !self.stop.is_reached()
+    }
+}
+
+/// Something changed to make a run possible.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Warning {
+    /// The initial state did not satisfy the constraints and was moved onto
+    /// them: each component changed, by name, from and to.
+    MovedOntoConstraints(Vec<(String, f64, f64)>),
+}
+
+/// One pair of Hamilton's equations.
+#[derive(Clone, Debug)]
+pub struct CanonicalRow {
+    /// The coordinate q_a.
+    pub coord: String,
+    /// Its momentum `p_<coord>`.
+    pub momentum: String,
+    /// q_a' = ∂H/∂p_a in mech syntax (exact form only; the structured form
+    /// solves M q' = p − b).
+    pub coordinate_rate: Option<String>,
+    /// p_a' in mech syntax: over (q, p, t) in the exact form, over (q, q', t)
+    /// at q' = M⁻¹(p − b) in the structured form.
+    pub momentum_rate: String,
+}
+
+/// The `hamiltonian` report.
+#[derive(Clone, Debug)]
+pub struct HamiltonianReport {
+    /// Coordinate names.
+    pub coordinates: Vec<String>,
+    /// Momentum names `p_<coord>`.
+    pub momenta: Vec<String>,
+    /// H(q, p, t) in mech syntax, in the exact form.
+    pub hamiltonian: Option<String>,
+    /// H in LaTeX, in the exact form.
+    pub latex: Option<String>,
+    /// M(q, t) of the velocity map p = M q' + b.
+    pub mass_matrix: Vec<Vec<String>>,
+    /// b(q, t) of the velocity map.
+    pub offset: Vec<String>,
+    /// V_eff(q, t) = −L at q' = 0.
+    pub effective_potential: String,
+    /// The blocks of coupled coordinates.
+    pub blocks: Vec<Vec<String>>,
+    /// The size limit of a block inverted symbolically.
+    pub max_exact_block: usize,
+    /// Hamilton's equations, one pair per coordinate.
+    pub equations: Vec<CanonicalRow>,
+    /// H = T(p) + V(q, t).
+    pub separable: bool,
+    /// Störmer–Verlet applies to `simulate … canonical`.
+    pub verlet: bool,
+    /// H is conserved.
+    pub energy_conserved: bool,
+}
+
+/// One equilibrium (or steady motion) in an `equilibria` report.
+#[derive(Clone, Debug)]
+pub struct EquilibriumRow {
+    /// The configuration (searched coordinates), stability, eigenvalues and frequencies.
+    pub point: crate::analysis::Equilibrium,
+    /// The cyclic velocities of a steady motion, in the order of
+    /// [`EquilibriaReport::cyclic`] (empty without cyclic coordinates).
+    pub velocities: Vec<f64>,
+    /// The multipliers at rest, in the order of [`EquilibriaReport::constraints`]
+    /// (empty without constraints): the constraint forces Gᵀλ that hold the
+    /// system there, with M q'' = F + Gᵀλ.
+    pub multipliers: Vec<f64>,
+}
+
+/// A family (continuum) of equilibria in an `equilibria` report.
+#[derive(Clone, Debug)]
+pub struct FamilyRow {
+    /// The family: a representative point, its free coordinates and tangent directions.
+    pub branch: crate::analysis::ContinuumBranch,
+    /// The cyclic velocities at the representative (empty without cyclic coordinates).
+    pub velocities: Vec<f64>,
+    /// The multipliers at the representative (empty without constraints).
+    pub multipliers: Vec<f64>,
+}
+
+/// The `equilibria` report: equilibria, or steady motions when the model
+/// has cyclic coordinates (their momenta held fixed).
+#[derive(Clone, Debug)]
+pub struct EquilibriaReport {
+    /// The coordinates searched (the non-cyclic ones), in order.
+    pub coordinates: Vec<String>,
+    /// The cyclic coordinates reduced away (empty for plain equilibria).
+    pub cyclic: Vec<String>,
+    /// The momentum held for each cyclic coordinate.
+    pub momenta: Vec<f64>,
+    /// The names of the constraints' multipliers (empty without constraints).
+    pub constraints: Vec<String>,
+    /// Isolated equilibria, numbered from 1 in this order (stable first).
+    pub points: Vec<EquilibriumRow>,
+    /// Families of equilibria, numbered after the points.
+    pub families: Vec<FamilyRow>,
+    /// Configurations with F = 0 where the mass matrix is singular (coordinate singularities).
+    pub singular: Vec<Vec<f64>>,
+}
+
+/// The `modes` report: normal modes about one equilibrium or steady motion.
+#[derive(Clone, Debug)]
+pub struct ModesReport {
+    /// The equilibrium's number in the `equilibria` list (1-based).
+    pub number: usize,
+    /// Whether the equilibrium is the representative of a family.
+    pub on_family: bool,
+    /// The coordinates of the (reduced) system, in order.
+    pub coordinates: Vec<String>,
+    /// The cyclic coordinates reduced away (empty for plain equilibria).
+    pub cyclic: Vec<String>,
+    /// The momentum held for each cyclic coordinate.
+    pub momenta: Vec<f64>,
+    /// The cyclic velocities of the steady motion.
+    pub velocities: Vec<f64>,
+    /// The modes, with the equilibrium configuration.
+    pub modes: crate::analysis::NormalModes,
+}
+
+/// A potential sampled along one coordinate, with its stationary points
+/// (what `plot potential` draws).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PotentialCurve {
+    /// The coordinate along which it is sampled.
+    pub coordinate: String,
+    /// What is sampled: V, V − T₀, −L at rest, or the effective potential.
+    pub kind: PotentialKind,
+    /// The held cyclic momenta: coordinate name (without `p_`) and value.
+    pub momenta: Vec<(String, f64)>,
+    /// The other non-cyclic coordinates, held at their initial values.
+    pub held: Vec<(String, f64)>,
+    /// The range sampled along the coordinate.
+    pub range: (f64, f64),
+    /// The curve as polylines of (q, value), broken where the value is not finite.
+    pub pieces: Vec<Vec<(f64, f64)>>,
+    /// The stationary points, in increasing q.
+    pub stationary: Vec<StationaryPoint>,
+}
+
+impl PotentialCurve {
+    /// Whether this is the effective potential of the Routh-reduced system.
+    pub fn effective(&self) -> bool {
+        self.kind == PotentialKind::Effective
+    }
+}

@@ -1,0 +1,81 @@
+//! The settings of the engine's requests, by name and value, with the
+//! defaults the language documents: [`RunSettings`] for `simulate`,
+//! [`SearchSettings`] for `equilibria` and `modes`, [`PotentialSettings`]
+//! for `plot potential`.
+
+use crate::numeric::ode::Method;
+
+/// Integration settings of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSettings {
+    /// Final time (the run starts at t = 0).
+    pub t_end: f64,
+    /// Output sampling interval (also the step of fixed-step methods);
+    /// `None`: every accepted step of an adaptive method.
+    pub dt: Option<f64>,
+    /// The integrator; `None`: DOP853, or for a canonical run with `dt` a
+    /// symplectic one (Störmer–Verlet when H is separable, Gauss4 otherwise).
+    pub method: Option<Method>,
+    /// Relative tolerance (default 1e-9).
+    pub rtol: f64,
+    /// Absolute tolerance (default 1e-9).
+    pub atol: f64,
+    /// Integrate Hamilton's equations in phase space (q, p).
+    pub canonical: bool,
+}
+
+impl RunSettings {
+    /// A run to `t_end` with the defaults.
+    pub fn new(t_end: f64) -> RunSettings {
+        RunSettings { t_end, dt: None, method: None, rtol: 1e-9, atol: 1e-9, canonical: false }
+    }
+
+    /// With a sampling interval.
+    pub fn with_dt(mut self, dt: f64) -> RunSettings {
+        self.dt = Some(dt);
+        self
+    }
+
+    /// With an integrator.
+    pub fn with_method(mut self, method: Method) -> RunSettings {
+        self.method = Some(method);
+        self
+    }
+
+    /// With tolerances.
+    pub fn with_tolerances(mut self, rtol: f64, atol: f64) -> RunSettings {
+        self.rtol = rtol;
+        self.atol = atol;
+        self
+    }
+
+    /// In phase space (q, p).
+    pub fn in_phase_space(mut self) -> RunSettings {
+        self.canonical = true;
+        self
+    }
+}
+
+/// The settings of an equilibrium search, by name (as given in an
+/// `equilibria` command); the default searches the default region with the
+/// momenta of the initial state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SearchSettings {
+    /// Search ranges: coordinate name, lower end, upper end.
+    pub ranges: Vec<(String, f64, f64)>,
+    /// Held momenta: cyclic coordinate name (without `p_`), value.
+    pub momenta: Vec<(String, f64)>,
+}
+
+/// What `plot potential` samples.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PotentialSettings {
+    /// The coordinate along which the potential is sampled.
+    pub coordinate: String,
+    /// The range; `None`: one period and a quarter for an angle, around the
+    /// last trajectory or the initial value otherwise.
+    pub range: Option<(f64, f64)>,
+    /// Held momenta: cyclic coordinate name (without `p_`), value; the
+    /// others as in the initial state.
+    pub momenta: Vec<(String, f64)>,
+}
