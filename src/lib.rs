@@ -2,33 +2,45 @@
 //!
 //! A model in the mech language (see `docs/language.md`) goes through five
 //! stages, each a plain value: source → [`syntax::ast::Ast`] →
-//! [`model::Model`] → [`derive::System`] (symbolic M(q,t) q'' = F) →
-//! compiled kernels ([`simulation::CompiledSystem`]) → simulations and
-//! analyses. [`session::Session`] runs whole scripts the way `mech run` does.
+//! [`model::Model`] → [`derive::System`] (symbolic M(q,t) q'' = F, frozen
+//! once derived) → compiled kernels ([`simulation::CompiledSystem`]) →
+//! simulations and analyses.
+//!
+//! [`Engine`] holds one model and answers with typed reports: the
+//! equations, simulations, equilibria, normal modes, potentials. Its errors
+//! are one type, [`Error`]. [`Session`] runs whole scripts (statements and
+//! commands) the way `mech run` and the REPL do, over an engine.
 //!
 //! ```
-//! use mech::session::{Mode, Report, Session};
+//! use mech::{CancelToken, Engine, RunSettings, SearchSettings};
 //!
-//! let mut session = Session::new(Mode::Script);
-//! let id = session.add_source(
+//! let mut engine = Engine::from_source(
 //!     "pendulum.mech",
 //!     "param m = 1, l = 2, g = 9.81
 //!      coord theta: angle
 //!      particle bob mass m at l*(sin(theta), -cos(theta))
 //!      gravity (0, -g)
-//!      eom",
-//! );
-//! let mut reports = Vec::new();
-//! session.run_source(id, &mut |_, r| reports.push(r)).expect("a valid model");
-//! let Report::Eom(eom) = &reports[0] else { panic!("eom prints the equations") };
+//!      init theta = 0.1",
+//! )?;
+//! let eom = engine.eom()?;
 //! assert_eq!(eom.rows[0].solved.as_deref(), Some("-g*sin(theta)/l"));
 //!
+//! // Small oscillations: ω = √(g/l).
+//! let modes = engine.modes(&SearchSettings::default(), None)?;
+//! assert!((modes.modes.modes[0].omega - (9.81f64 / 2.0).sqrt()).abs() < 1e-12);
+//!
+//! // A new parameter value takes effect without recompiling.
+//! engine.set("g", 1.62)?;
+//! let run = engine.simulate(&RunSettings::new(1.0), &mut CancelToken::new())?;
+//! assert!(run.stop.is_reached());
+//!
 //! // The derived system is a value: evaluate M at any state.
-//! let system = session.system().expect("derived");
+//! let system = engine.system().expect("derived");
 //! let m11 = mech::symbolic::eval::eval(&system.model.arena, system.mass(0, 0), &mut |s| {
 //!     match system.model.arena.symbol_name(s) { "m" => 1.0, "l" => 2.0, _ => 0.0 }
 //! });
 //! assert_eq!(m11, 4.0);
+//! # Ok::<(), mech::Error>(())
 //! ```
 #![warn(missing_docs)]
 
@@ -46,5 +58,12 @@ pub mod simulation;
 pub mod symbolic;
 pub mod syntax;
 
-pub use engine::Engine;
+pub use engine::{
+    ConservedReport, EomReport, EquilibriaReport, HamiltonianReport, ModesReport, PotentialCurve, PotentialSettings,
+    PrintReport, RunSettings, SearchSettings, SimReport, Target, Warning,
+};
+pub use engine::{Engine, EngineError};
 pub use error::Error;
+pub use numeric::ode::{CancelToken, Method, Monitor, NoMonitor, StopReason};
+pub use session::{FileLoader, Mode, Report, Session};
+pub use syntax::diagnostic::{Code, Diagnostic, Diagnostics};

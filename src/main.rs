@@ -5,8 +5,10 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{CommandFactory, Parser, Subcommand};
+use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 
+use mech::repl::progress::TerminalProgress;
+use mech::{Method, RunSettings, SearchSettings};
 use mech::session::output::{json, text};
 use mech::session::{Mode, Report, Session};
 use mech::syntax::diagnostic::{Diagnostic, Diagnostics};
@@ -98,17 +100,8 @@ Examples:
   mech run examples/kepler.mech --json > kepler.json"
     )]
     Run {
-        /// The .mech file
-        file: PathBuf,
-        /// Change a parameter, or an initial value (`theta=0.3`, `theta'=1`), before the first command
-        ///
-        /// Repeatable. The value is a plain number; a `set` command in the file still
-        /// changes it afterwards. An unknown name is an error.
-        #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// Print one JSON document, {"outputs": [...]}, with one entry per command
-        #[arg(long)]
-        json: bool,
+        #[command(flatten)]
+        model: ModelArgs,
     },
     /// Parse, resolve and derive a model; report errors only
     ///
@@ -140,14 +133,11 @@ Examples:
   mech eom examples/pendulum.mech --json | jq .mass_matrix"
     )]
     Eom {
-        /// The .mech file
-        file: PathBuf,
+        #[command(flatten)]
+        model: ModelArgs,
         /// Print a LaTeX `aligned` block instead of text
         #[arg(verbatim_doc_comment, long, conflicts_with = "json")]
         latex: bool,
-        /// Print JSON: coordinates, parameters, mass_matrix, forcing, autonomous, cyclic, constraints
-        #[arg(long)]
-        json: bool,
     },
     /// List the equilibria (or, with cyclic coordinates, the steady motions), their stability and frequencies
     ///
@@ -171,14 +161,8 @@ Examples:
   mech equilibria examples/cartesian_pendulum.mech"
     )]
     Equilibria {
-        /// The .mech file
-        file: PathBuf,
-        /// Change a parameter or initial value before the search (NAME=VALUE; repeatable)
-        #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// Print JSON: {"equilibria": [...]}, each with q, stability, frequencies, eigenvalues
-        #[arg(long)]
-        json: bool,
+        #[command(flatten)]
+        model: ModelArgs,
     },
     /// Print the normal modes about the first stable equilibrium (or steady motion)
     ///
@@ -194,14 +178,8 @@ Examples:
   mech modes examples/chain.mech --set k=4 --json"
     )]
     Modes {
-        /// The .mech file
-        file: PathBuf,
-        /// Change a parameter or initial value before the analysis (NAME=VALUE; repeatable)
-        #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// Print JSON: {"equilibrium": ..., "modes": [...]}, each mode with its frequency and shape
-        #[arg(long)]
-        json: bool,
+        #[command(flatten)]
+        model: ModelArgs,
     },
     /// Integrate the equations of motion from the initial state
     ///
@@ -220,8 +198,8 @@ Examples:
   mech simulate examples/kepler.mech --t-end 100 --method gauss4 --dt 0.01 --json"
     )]
     Simulate {
-        /// The .mech file
-        file: PathBuf,
+        #[command(flatten)]
+        model: ModelArgs,
         /// Final time (required); the run starts at t = 0
         #[arg(verbatim_doc_comment, long = "t-end", value_name = "T")]
         t_end: f64,
@@ -235,8 +213,8 @@ Examples:
         ///
         /// verlet needs a constant mass matrix and velocity-independent forces; gauss4
         /// suits any conservative model over long times.
-        #[arg(verbatim_doc_comment, long, value_name = "M", default_value = "dop853")]
-        method: String,
+        #[arg(verbatim_doc_comment, long, value_name = "M", value_enum, default_value_t = MethodArg::Dop853)]
+        method: MethodArg,
         /// Relative error tolerance per step of the adaptive methods
         #[arg(verbatim_doc_comment, long, value_name = "R", default_value = "1e-9")]
         rtol: f64,
@@ -246,12 +224,6 @@ Examples:
         /// Write the trajectory to this CSV file: t, every q, every q' (one row per sample)
         #[arg(verbatim_doc_comment, long, value_name = "OUT")]
         csv: Option<PathBuf>,
-        /// Change a parameter or initial value before the run (NAME=VALUE; repeatable)
-        #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// Print one JSON document: t, state, steps, rhs_evals, energy, timing
-        #[arg(long)]
-        json: bool,
     },
     /// Explain a statement, command or topic of the language (the REPL's `:help`)
     ///
@@ -273,6 +245,50 @@ Examples:
     },
 }
 
+/// What every subcommand that loads a model takes: the file, values to
+/// change, and whether to print JSON.
+#[derive(Args)]
+struct ModelArgs {
+    /// The .mech file
+    file: PathBuf,
+    /// Change a parameter, or an initial value (`theta=0.3`, `theta'=1`), before the first command
+    ///
+    /// Repeatable. The value is a plain number; a `set` command in the file still
+    /// changes it afterwards. An unknown name is an error.
+    #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Print one JSON document on stdout instead of text (`run`: {"outputs": [...]}, one entry per command)
+    #[arg(long)]
+    json: bool,
+}
+
+/// The integrators, as named on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Dormand–Prince 8(5,3), adaptive (the default).
+    Dop853,
+    /// Dormand–Prince 5(4), adaptive.
+    Rk45,
+    /// Classical Runge–Kutta 4, fixed step.
+    Rk4,
+    /// Störmer–Verlet, fixed step, symplectic (separable systems).
+    Verlet,
+    /// 2-stage Gauss–Legendre, fixed step, symplectic.
+    Gauss4,
+}
+
+impl MethodArg {
+    fn method(self) -> Method {
+        match self {
+            MethodArg::Dop853 => Method::Dop853,
+            MethodArg::Rk45 => Method::Dopri5,
+            MethodArg::Rk4 => Method::Rk4,
+            MethodArg::Verlet => Method::Verlet,
+            MethodArg::Gauss4 => Method::Gauss4,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let colour = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
@@ -281,36 +297,22 @@ fn main() -> ExitCode {
         None => return mech::repl::run(None),
         Some(Cmd::Repl { file }) => return mech::repl::run(file),
         Some(Cmd::Help { topic }) => return help(topic.as_deref()),
-        Some(Cmd::Run { file, set, json }) => run(&mut session, &file, &set, json),
+        Some(Cmd::Run { model }) => run(&mut session, &model),
         Some(Cmd::Check { file }) => load_model(&mut session, &file).map(|()| {
             eprintln!("{}: ok", file.display());
         }),
-        Some(Cmd::Eom { file, latex, json }) => load_model(&mut session, &file).and_then(|()| {
-            let cmd = mech::syntax::ast::Command {
-                kind: mech::syntax::ast::CommandKind::Eom,
-                span: Span::new(mech::syntax::source::SourceId(0), 0, 0),
-            };
-            let report = session.execute(&cmd)?;
-            if latex {
-                emit(&text::eom_latex(&report).unwrap_or_default());
-                Ok(())
-            } else if json {
-                print_json(&report)
-            } else {
-                emit(&text::render(&report));
-                Ok(())
-            }
-        }),
-        Some(Cmd::Equilibria { file, set, json }) => analysis(&mut session, &file, &set, json, false),
-        Some(Cmd::Modes { file, set, json }) => analysis(&mut session, &file, &set, json, true),
-        Some(Cmd::Simulate { file, t_end, dt, method, rtol, atol, csv, set, json }) => {
-            simulate(&mut session, &file, SimulateArgs { t_end, dt, method, rtol, atol, csv, set, json })
+        Some(Cmd::Eom { model, latex }) => eom(&mut session, &model, latex),
+        Some(Cmd::Equilibria { model }) => analysis(&mut session, &model, false),
+        Some(Cmd::Modes { model }) => analysis(&mut session, &model, true),
+        Some(Cmd::Simulate { model, t_end, dt, method, rtol, atol, csv }) => {
+            let settings = RunSettings { t_end, dt, method: Some(method.method()), rtol, atol, canonical: false };
+            simulate(&mut session, &model, settings, csv.as_deref())
         }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(diagnostics) => {
-            eprint!("{}", render(&session.sources, &diagnostics, colour));
+            eprint!("{}", render(session.sources(), &diagnostics, colour));
             ExitCode::from(1)
         }
     }
@@ -410,22 +412,23 @@ fn apply_sets(session: &mut Session, sets: &[String]) -> Result<(), Diagnostics>
             .ok()
             .filter(|v: &f64| v.is_finite())
             .ok_or_else(|| fail(format!("`--set {s}`: `{}` is not a finite number", value.trim())))?;
-        session.set_override(name.trim(), value).map_err(fail)?;
+        session.set_override(name.trim(), value)?;
     }
     Ok(())
 }
 
-fn run(session: &mut Session, path: &Path, sets: &[String], as_json: bool) -> Result<(), Diagnostics> {
-    let id = read_source(session, path)?;
-    if !sets.is_empty() {
+fn run(session: &mut Session, args: &ModelArgs) -> Result<(), Diagnostics> {
+    let id = read_source(session, &args.file)?;
+    if !args.set.is_empty() {
         session.load_model_only(id)?;
-        apply_sets(session, sets)?;
+        apply_sets(session, &args.set)?;
         session.clear_model();
     }
+    session.set_progress(Box::new(TerminalProgress::on_stderr()));
     let mut outputs: Vec<serde_json::Value> = Vec::new();
     let mut json_error: Option<Diagnostic> = None;
     let result = session.run_source(id, &mut |_, report: Report| {
-        if as_json {
+        if args.json {
             match json::render(&report) {
                 Ok(v) => outputs.push(v),
                 Err(e) => json_error = Some(Diagnostic::error_unlocated(e.to_string())),
@@ -434,7 +437,7 @@ fn run(session: &mut Session, path: &Path, sets: &[String], as_json: bool) -> Re
             emit(&text::render(&report));
         }
     });
-    if as_json {
+    if args.json {
         emitln(&serde_json::to_string_pretty(&serde_json::json!({"outputs": outputs})).unwrap_or_default());
     }
     result?;
@@ -444,91 +447,80 @@ fn run(session: &mut Session, path: &Path, sets: &[String], as_json: bool) -> Re
     }
 }
 
-fn print_json(report: &Report) -> Result<(), Diagnostics> {
-    let v = json::render(report).map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(e.to_string())))?;
-    emitln(&serde_json::to_string_pretty(&v).unwrap_or_default());
+/// `mech eom`: the equations as text, LaTeX or JSON.
+fn eom(session: &mut Session, args: &ModelArgs, latex: bool) -> Result<(), Diagnostics> {
+    load_model(session, &args.file)?;
+    apply_sets(session, &args.set)?;
+    let report = Report::Eom(session.engine().eom().map_err(|e| mech::Error::from(e).to_diagnostics(None))?);
+    if latex {
+        emit(&text::eom_latex(&report).unwrap_or_default());
+        Ok(())
+    } else {
+        print_report(&report, args.json)
+    }
+}
+
+/// Prints a report as JSON or text.
+fn print_report(report: &Report, as_json: bool) -> Result<(), Diagnostics> {
+    if as_json {
+        let v = json::render(report).map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(e.to_string())))?;
+        emitln(&serde_json::to_string_pretty(&v).unwrap_or_default());
+    } else {
+        emit(&text::render(report));
+    }
     Ok(())
 }
 
 /// `mech equilibria` and `mech modes`: the default search of the model, ignoring the file's commands.
-fn analysis(
-    session: &mut Session,
-    path: &Path,
-    sets: &[String],
-    as_json: bool,
-    modes: bool,
-) -> Result<(), Diagnostics> {
-    load_model(session, path)?;
-    apply_sets(session, sets)?;
-    let settings = mech::session::analysis::SearchSettings::default();
+fn analysis(session: &mut Session, args: &ModelArgs, modes: bool) -> Result<(), Diagnostics> {
+    load_model(session, &args.file)?;
+    apply_sets(session, &args.set)?;
+    let settings = SearchSettings::default();
+    let engine = session.engine_mut();
     let report = if modes {
-        Report::Modes(session.modes_report(&settings, None, None)?)
+        engine.modes(&settings, None).map(Report::Modes)
     } else {
-        Report::Equilibria(session.equilibria_report(&settings, None)?)
+        engine.equilibria(&settings).map(Report::Equilibria)
     };
-    if as_json {
-        print_json(&report)
-    } else {
-        print!("{}", text::render(&report));
-        Ok(())
-    }
-}
-
-struct SimulateArgs {
-    t_end: f64,
-    dt: Option<f64>,
-    method: String,
-    rtol: f64,
-    atol: f64,
-    csv: Option<PathBuf>,
-    set: Vec<String>,
-    json: bool,
+    print_report(&report.map_err(|e| e.to_diagnostics(None))?, args.json)
 }
 
 fn usage(message: String) -> Diagnostics {
     Diagnostics::from(Diagnostic::error_unlocated(message))
 }
 
-fn simulate(session: &mut Session, path: &Path, args: SimulateArgs) -> Result<(), Diagnostics> {
-    use mech::numeric::ode::Method;
-    let method = Method::from_name(&args.method).ok_or_else(|| {
-        usage(format!("unknown method `{}`: choose dop853, rk45, rk4, verlet or gauss4", args.method))
-    })?;
-    for (name, v) in [("--t-end", args.t_end), ("--rtol", args.rtol), ("--atol", args.atol)] {
+fn simulate(
+    session: &mut Session,
+    args: &ModelArgs,
+    settings: RunSettings,
+    csv: Option<&Path>,
+) -> Result<(), Diagnostics> {
+    for (name, v) in [("--t-end", settings.t_end), ("--rtol", settings.rtol), ("--atol", settings.atol)] {
         if !v.is_finite() || v < 0.0 || (name != "--t-end" && v == 0.0) {
             return Err(usage(format!("`{name} {v}` must be a positive finite number")));
         }
     }
-    if let Some(dt) = args.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
+    if let Some(dt) = settings.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
         return Err(usage(format!("`--dt {dt}` must be a positive finite number")));
     }
-    load_model(session, path)?;
+    load_model(session, &args.file)?;
     apply_sets(session, &args.set)?;
-    let settings = mech::session::simulate::RunSettings {
-        t_end: args.t_end,
-        dt: args.dt,
-        method,
-        rtol: args.rtol,
-        atol: args.atol,
-    };
-    let report = session.run_simulation(&settings, None)?;
-    if let Some(csv) = &args.csv {
-        let sim = session.last_run().cloned().ok_or_else(|| usage("no trajectory".into()))?;
-        let text = session.trajectory_csv(&sim, &[])?;
+    let mut progress = TerminalProgress::on_stderr();
+    let report =
+        session.engine_mut().simulate(&settings, &mut progress).map_err(|e| e.to_diagnostics(None))?;
+    if let Some(csv) = csv {
+        let text = session.trajectory_csv(&[])?;
         std::fs::write(csv, text).map_err(|e| usage(format!("cannot write `{}`: {e}", csv.display())))?;
     }
-    if args.json {
-        print_json(&report)?;
-    } else {
-        emit(&text::render(&report));
-    }
-    match report.failure() {
-        Some(message) => {
-            let kept = match &args.csv {
+    let report = Report::Simulation(report);
+    print_report(&report, args.json)?;
+    match report.stopped_run() {
+        Some(run) => {
+            let kept = match csv {
                 Some(csv) => format!("the trajectory up to that point is in `{}`", csv.display()),
                 None => "`--csv FILE` writes the trajectory up to that point".to_string(),
             };
-            Err(usage(format!("{message} ({kept})")))
+            Err(usage(format!("{} ({kept})", text::stop_failure(run))))
         }
         None => Ok(()),
     }

@@ -137,8 +137,13 @@ impl Engine {
         })
     }
 
-    /// Fails when the model depends on time explicitly, naming what does.
-    pub(super) fn require_autonomous(&self, command: &'static str) -> Result<(), EngineError> {
+    /// Fails when the model depends on time explicitly, naming what does
+    /// (`command` is what needs it, for the message).
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::NotAutonomous`], [`EngineError::NoModel`].
+    pub fn require_autonomous(&self, command: &'static str) -> Result<(), EngineError> {
         let system = &self.loaded()?.system;
         let cause = match time_dependence(system) {
             None => return Ok(()),
@@ -176,8 +181,12 @@ impl Engine {
         Ok(())
     }
 
-    /// Fails unless `name` is a coordinate that is searched (not cyclic).
-    pub(super) fn check_searchable(&self, name: &str, cyclic: &[String]) -> Result<(), EngineError> {
+    /// Fails unless `name` is a coordinate that is searched (not one of `cyclic`).
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::UnknownCoordinate`], [`EngineError::CyclicSearched`].
+    pub fn check_searchable(&self, name: &str, cyclic: &[String]) -> Result<(), EngineError> {
         let model = &self.loaded()?.system.model;
         if model.coord_index(name).is_none() {
             return Err(EngineError::UnknownCoordinate {

@@ -188,6 +188,15 @@ impl Engine {
         })
     }
 
+    /// Fails when the model has constraints, which `feature` cannot honour yet.
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::ConstraintsUnsupported`], [`EngineError::NoModel`].
+    pub fn refuse_constraints(&self, feature: ConstrainedFeature) -> Result<(), EngineError> {
+        refuse_constraints(self.loaded()?, feature)
+    }
+
     /// The Hamiltonian of the model, derived on first use and kept until the
     /// model changes; `feature` is what needs it (for the error on a model
     /// with constraints).

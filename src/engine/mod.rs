@@ -15,7 +15,7 @@
 //! [`Engine::potential`], … Long computations report progress to, and are
 //! cancelled through, the caller's [`Monitor`] (a [`CancelToken`], or a
 //! progress display). The engine never prints and reads no global state.
-//! The command language of scripts and the REPL ([`crate::session`]) is a
+//! The command language of scripts and the REPL (the `session` stage) is a
 //! thin layer over it.
 
 mod analysis;
@@ -25,7 +25,7 @@ mod expression;
 mod portrait;
 mod potential;
 pub mod report;
-mod run;
+pub mod run;
 pub mod settings;
 
 use std::sync::Arc;
@@ -43,6 +43,7 @@ pub use error::{ConstrainedFeature, EngineError, NoEquilibrium, TimeDependence, 
 pub use expression::Expressions;
 pub use portrait::{AnimationFrames, EnergyPortrait, Rod};
 pub use report::*;
+pub use run::TrajectoryTable;
 pub use settings::{PotentialSettings, RunSettings, SearchSettings};
 
 /// What a name given to [`Engine::set`] stands for.
@@ -68,6 +69,9 @@ pub struct Engine {
     last_run: Option<Simulation>,
     /// Seconds spent per stage, for `timing` in reports.
     timing: Timing,
+    /// Values set on a model that was cleared by [`Engine::clear_model`],
+    /// by name (`x'` for a velocity), for the next model to take up.
+    held_values: Vec<(String, f64)>,
 }
 
 /// A loaded model: the frozen system, the values set, the derived cache.
@@ -170,6 +174,7 @@ impl Engine {
         let system = System::derive(model)?;
         self.timing.derive = start.elapsed().as_secs_f64();
         let values = self.carried_values(&system);
+        self.held_values.clear();
         self.loaded = Some(Loaded {
             valuation: Valuation::of(&system),
             system: Arc::new(system),
@@ -179,13 +184,48 @@ impl Engine {
         Ok(())
     }
 
-    /// Forgets the model (and the last run).
+    /// Forgets the model, the values set and the last run.
     pub fn clear(&mut self) {
         self.loaded = None;
         self.last_run = None;
+        self.held_values.clear();
     }
 
-    /// The values set on the current model that the new `system` also has, by name.
+    /// Forgets the model but keeps the values set (for the next model that
+    /// has their names) and the last run: what a model typed line by line
+    /// goes through while it is not complete.
+    pub fn clear_model(&mut self) {
+        self.held_values = self.values_by_name();
+        self.loaded = None;
+    }
+
+    /// Drops the value set for `name` (`x'` for a velocity), if any, on the
+    /// model or held for the next one.
+    pub fn forget(&mut self, name: &str) {
+        self.held_values.retain(|(n, _)| n != name);
+        if let Ok(target) = self.resolve(name) {
+            let _ = self.assign(target, None);
+        }
+    }
+
+    /// The values set on the current model, by name (`x'` for a velocity),
+    /// or those held since [`Engine::clear_model`].
+    fn values_by_name(&self) -> Vec<(String, f64)> {
+        let Some(loaded) = &self.loaded else { return self.held_values.clone() };
+        let model = &loaded.system.model;
+        let values = &loaded.values;
+        let mut out = Vec::new();
+        for (p, v) in model.params.iter().zip(&values.params) {
+            out.extend(v.map(|v| (p.name.clone(), v)));
+        }
+        for (a, c) in model.coords.iter().enumerate() {
+            out.extend(values.positions[a].map(|v| (c.name.clone(), v)));
+            out.extend(values.velocities[a].map(|v| (format!("{}'", c.name), v)));
+        }
+        out
+    }
+
+    /// The values set so far that the new `system` also has, by name.
     fn carried_values(&self, system: &System) -> SetValues {
         let model = &system.model;
         let n = model.coords.len();
@@ -194,17 +234,20 @@ impl Engine {
             positions: vec![None; n],
             velocities: vec![None; n],
         };
-        let Some(old) = &self.loaded else { return values };
-        let old_model = &old.system.model;
-        for (p, &v) in old_model.params.iter().zip(&old.values.params) {
-            if let (Some(i), Some(v)) = (model.param_index(&p.name), v) {
-                values.params[i] = Some(v);
-            }
-        }
-        for (a, c) in old_model.coords.iter().enumerate() {
-            if let Some(i) = model.coord_index(&c.name) {
-                values.positions[i] = old.values.positions[a];
-                values.velocities[i] = old.values.velocities[a];
+        for (name, v) in self.values_by_name() {
+            match name.strip_suffix('\'') {
+                Some(base) => {
+                    if let Some(i) = model.coord_index(base) {
+                        values.velocities[i] = Some(v);
+                    }
+                }
+                None => {
+                    if let Some(i) = model.param_index(&name) {
+                        values.params[i] = Some(v);
+                    } else if let Some(i) = model.coord_index(&name) {
+                        values.positions[i] = Some(v);
+                    }
+                }
             }
         }
         values

@@ -206,3 +206,27 @@ pub fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> Option<(f64,
     }
     Some((lo - pad * width, hi + pad * width))
 }
+
+/// The vertical range of a curve that may blow up (−1/r or a centrifugal
+/// barrier near 0): the full range, unless the extreme 2 % of the values
+/// stretch it tenfold; then the middle half of the values widened by 75 %
+/// of its height each way (within the full range), and the marked points.
+pub fn robust_range(values: &[f64], markers: &[Marker]) -> Option<(f64, f64)> {
+    let mut finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    finite.sort_by(f64::total_cmp);
+    let full = padded_range(finite.iter().copied().chain(markers.iter().map(|m| m.y)), 0.08)?;
+    if finite.is_empty() {
+        return Some(full);
+    }
+    let len = finite.len();
+    let k = len / 50;
+    let (p_lo, p_hi) = (finite[k], finite[len - 1 - k]);
+    if (full.1 - full.0) <= 10.0 * (p_hi - p_lo) || p_hi <= p_lo {
+        return Some(full);
+    }
+    let (q1, q3) = (finite[len / 4], finite[(3 * len) / 4]);
+    let widen = 0.75 * (q3 - q1).max(1e-9 * q1.abs().max(q3.abs())).max(f64::MIN_POSITIVE);
+    let lo = (q1 - widen).max(finite[0]);
+    let hi = (q3 + widen).min(finite[len - 1]);
+    padded_range([lo, hi].into_iter().chain(markers.iter().map(|m| m.y)), 0.08)
+}

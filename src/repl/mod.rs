@@ -10,10 +10,12 @@
 
 pub mod help;
 pub mod helper;
+pub mod progress;
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rustyline::error::ReadlineError;
@@ -21,7 +23,8 @@ use rustyline::history::FileHistory;
 use rustyline::{CompletionType, Config, Editor};
 
 use crate::session::output::text;
-use crate::session::{Mode, Report, Session, interrupt};
+use crate::CancelToken;
+use crate::session::{Mode, Report, Session};
 use crate::syntax::diagnostic::{Diagnostic, Diagnostics};
 use crate::syntax::render::render;
 use crate::syntax::span::Span;
@@ -59,12 +62,30 @@ pub struct Repl {
     colours: Colours,
     /// How many inputs ended in an error.
     errors: usize,
+    /// Cancels the running input's long computations (shared by every
+    /// session `:load` starts, so Ctrl-C reaches the current one).
+    cancel: CancelToken,
 }
 
 impl Repl {
     /// An empty interactive session.
     pub fn new(colours: Colours) -> Repl {
-        Repl { session: Session::new(Mode::Interactive), inputs: 0, file: None, colours, errors: 0 }
+        let cancel = CancelToken::new();
+        let session = Repl::new_session(&cancel);
+        Repl { session, inputs: 0, file: None, colours, errors: 0, cancel }
+    }
+
+    /// A fresh interactive session watched by `cancel`, with a progress line.
+    fn new_session(cancel: &CancelToken) -> Session {
+        let mut session = Session::new(Mode::Interactive);
+        session.set_cancel_token(cancel.clone());
+        session.set_progress(Box::new(progress::TerminalProgress::on_stderr()));
+        session
+    }
+
+    /// The token that stops the running input's long computations.
+    pub fn cancel_token(&self) -> CancelToken {
+        self.cancel.clone()
     }
 
     /// The current session.
@@ -97,7 +118,7 @@ impl Repl {
         };
         if let Err(d) = result {
             self.errors += 1;
-            let _ = write!(err, "{}", render(&self.session.sources, &d, self.colours.err));
+            let _ = write!(err, "{}", render(self.session.sources(), &d, self.colours.err));
         }
         let _ = out.flush();
         Flow::Continue
@@ -116,8 +137,8 @@ impl Repl {
             Err((sources_of, d)) => {
                 self.errors += 1;
                 let sources = match &sources_of {
-                    Some(fresh) => &fresh.sources,
-                    None => &self.session.sources,
+                    Some(fresh) => fresh.sources(),
+                    None => self.session.sources(),
                 };
                 let _ = write!(err, "{}", render(sources, &d, self.colours.err));
                 let _ = writeln!(err, "the session is unchanged; fix the file and `:reload`");
@@ -137,7 +158,7 @@ impl Repl {
         let unreadable = |why: String| (None, Diagnostics::from(Diagnostic::error_unlocated(why)));
         let bytes = std::fs::read(path).map_err(|e| unreadable(format!("cannot read `{name}`: {e}")))?;
         let text = String::from_utf8(bytes).map_err(|_| unreadable(format!("`{name}` is not valid UTF-8")))?;
-        let mut fresh = Session::new(Mode::Interactive);
+        let mut fresh = Repl::new_session(&self.cancel);
         let id = fresh.add_source(name.clone(), text);
         let style = Style { colour: self.colours.out };
         let result = fresh.run_source(id, &mut |session, report| {
@@ -273,18 +294,16 @@ fn load_summary(session: &Session, name: &str) -> String {
     format!("loaded {name}: {}", parts.join("; "))
 }
 
-/// True while an input is being handled: Ctrl-C then interrupts it.
-static RUNNING: AtomicBool = AtomicBool::new(false);
-
-/// Installs the Ctrl-C handler (once per process). While an input runs, the
-/// first Ctrl-C asks long computations to stop and keep what they computed
-/// (`session::interrupt`), and a second one quits. At the prompt the line
-/// editor reads Ctrl-C itself, as a key; a Ctrl-C that still arrives as a
-/// signal there (input from a pipe) ends mech as it would without a handler.
-fn install_interrupt_handler() {
-    let _ = ctrlc::set_handler(|| {
-        if RUNNING.load(Ordering::SeqCst) && !interrupt::requested() {
-            interrupt::request();
+/// Installs the Ctrl-C handler (once per process, for this REPL). While
+/// an input runs (`running`), the first Ctrl-C cancels its long
+/// computations, which stop and keep what they computed, and a second one
+/// quits. At the prompt the line editor reads Ctrl-C itself, as a key; a
+/// Ctrl-C that still arrives as a signal there (input from a pipe) ends
+/// mech as it would without a handler.
+fn install_interrupt_handler(running: Arc<AtomicBool>, cancel: CancelToken) {
+    let _ = ctrlc::set_handler(move || {
+        if running.load(Ordering::SeqCst) && !cancel.is_cancelled() {
+            cancel.cancel();
         } else {
             std::process::exit(130);
         }
@@ -309,7 +328,13 @@ pub fn run(file: Option<PathBuf>) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    install_interrupt_handler();
+    let running = Arc::new(AtomicBool::new(false));
+    install_interrupt_handler(Arc::clone(&running), repl.cancel_token());
+    // Marks an input as running (Ctrl-C then cancels it) with a fresh token.
+    let start_input = |repl: &Repl| {
+        repl.cancel.reset();
+        running.store(true, Ordering::SeqCst);
+    };
     let history = if interactive { helper::history_path() } else { None };
     if let Some(path) = &history {
         if let Some(dir) = path.parent() {
@@ -327,10 +352,9 @@ pub fn run(file: Option<PathBuf>) -> ExitCode {
         );
     }
     if let Some(file) = file {
-        RUNNING.store(true, Ordering::SeqCst);
-        interrupt::clear();
+        start_input(&repl);
         repl.load(&file, &mut stdout, &mut stderr);
-        RUNNING.store(false, Ordering::SeqCst);
+        running.store(false, Ordering::SeqCst);
     }
     let mut history_warned = false;
     let prompt = ("mech> ", "\x1b[1;36mmech>\x1b[0m ");
@@ -349,10 +373,9 @@ pub fn run(file: Option<PathBuf>) -> ExitCode {
                         }
                     }
                 }
-                RUNNING.store(true, Ordering::SeqCst);
-                interrupt::clear();
+                start_input(&repl);
                 let flow = repl.handle(&line, &mut stdout, &mut stderr);
-                RUNNING.store(false, Ordering::SeqCst);
+                running.store(false, Ordering::SeqCst);
                 if flow == Flow::Quit {
                     break;
                 }

@@ -1,253 +1,16 @@
-//! What commands produce: typed reports, rendered as text or JSON by
-//! `output/`. Commands never print; they return one of these.
+//! What a command produces: one [`Report`], wrapping the engine's typed
+//! report, or saying what a model statement defined or which file a
+//! command wrote. Commands never print; `output` renders these.
 
-/// One row of the equations of motion: Σ_b M_ab q_b'' = F_a.
-#[derive(Clone, Debug)]
-pub struct EomRow {
-    /// The coordinate this row belongs to.
-    pub coord: String,
-    /// Σ_b M_ab q_b'' in mech syntax.
-    pub lhs: String,
-    /// F_a in mech syntax.
-    pub rhs: String,
-    /// The same row in LaTeX.
-    pub latex: String,
-    /// q_a'' solved explicitly (one or two coordinates only).
-    pub solved: Option<String>,
-}
-
-/// One constraint in the `eom` report: a row of G q'' = γ.
-#[derive(Clone, Debug)]
-pub struct ConstraintReport {
-    /// The multiplier's name.
-    pub name: String,
-    /// `holonomic` or `velocity`.
-    pub kind: &'static str,
-    /// The constraint as `lhs - rhs` (zero on every allowed motion), in mech syntax.
-    pub function: String,
-    /// The row G_k· (one entry per coordinate), in mech syntax.
-    pub row: Vec<String>,
-    /// γ_k, in mech syntax.
-    pub gamma: String,
-}
-
-/// The `eom` report.
-#[derive(Clone, Debug)]
-pub struct EomReport {
-    /// Coordinate names.
-    pub coordinates: Vec<String>,
-    /// Parameter names and current values.
-    pub parameters: Vec<(String, f64)>,
-    /// Equations, one per coordinate.
-    pub rows: Vec<EomRow>,
-    /// M_ab as strings.
-    pub mass_matrix: Vec<Vec<String>>,
-    /// F_a as strings.
-    pub forcing: Vec<String>,
-    /// Constraint rows; the equations read M q'' = F + Gᵀλ.
-    pub constraints: Vec<ConstraintReport>,
-    /// Names of cyclic coordinates.
-    pub cyclic: Vec<String>,
-    /// ∂L/∂t ≡ 0.
-    pub autonomous: bool,
-}
-
-/// A momentum p_a.
-#[derive(Clone, Debug)]
-pub struct MomentumRow {
-    /// Coordinate.
-    pub coord: String,
-    /// p_a in mech syntax.
-    pub expr: String,
-    /// Conserved (the coordinate is cyclic).
-    pub conserved: bool,
-}
-
-/// The `conserved` report.
-#[derive(Clone, Debug)]
-pub struct ConservedReport {
-    /// The energy function h in mech syntax.
-    pub energy: String,
-    /// Whether h is conserved.
-    pub energy_conserved: bool,
-    /// Why not, when it is not.
-    pub reason: Option<String>,
-    /// Conserved momenta (cyclic coordinates).
-    pub momenta: Vec<MomentumRow>,
-}
-
-/// Seconds spent in each stage of the last run (SPEC §6 `timing`).
-#[derive(Clone, Debug, Default)]
-pub struct Timing {
-    /// Parsing the source.
-    pub parse: f64,
-    /// Resolving the model and deriving the equations.
-    pub derive: f64,
-    /// JIT compilation.
-    pub compile: f64,
-    /// Integration.
-    pub integrate: f64,
-}
-
-/// The `simulate` report.
-#[derive(Clone, Debug)]
-pub struct SimReport {
-    /// Requested final time.
-    pub t_end: f64,
-    /// Time reached (equal to `t_end` unless the run failed).
-    pub t: f64,
-    /// Integrator name.
-    pub method: String,
-    /// Relative tolerance.
-    pub rtol: f64,
-    /// Absolute tolerance.
-    pub atol: f64,
-    /// Final state, by name (`q` and `q'`).
-    pub state: Vec<(String, f64)>,
-    /// Accepted steps.
-    pub steps: usize,
-    /// Right-hand-side evaluations.
-    pub rhs_evals: usize,
-    /// Stored samples.
-    pub samples: usize,
-    /// Energy bookkeeping when h is conserved.
-    pub energy: Option<crate::simulation::EnergyStats>,
-    /// Seconds per stage.
-    pub timing: Timing,
-    /// Why the run stopped early, if it did.
-    pub stop: Option<String>,
-    /// Integrated in phase space (q, p): the state holds momenta.
-    pub canonical: bool,
-    /// The multipliers at the final state, by name (constrained systems).
-    pub multipliers: Vec<(String, f64)>,
-    /// The largest constraint residuals over the samples, (|g|, |ġ or c|).
-    pub constraint_residual: Option<(f64, f64)>,
-    /// What was changed to make the run possible (an initial state moved onto the constraints).
-    pub warnings: Vec<String>,
-}
-
-/// One pair of Hamilton's equations.
-#[derive(Clone, Debug)]
-pub struct CanonicalRow {
-    /// The coordinate q_a.
-    pub coord: String,
-    /// Its momentum `p_<coord>`.
-    pub momentum: String,
-    /// q_a' = ∂H/∂p_a in mech syntax (exact form only; the structured form
-    /// solves M q' = p − b).
-    pub coordinate_rate: Option<String>,
-    /// p_a' in mech syntax: over (q, p, t) in the exact form, over (q, q', t)
-    /// at q' = M⁻¹(p − b) in the structured form.
-    pub momentum_rate: String,
-}
-
-/// The `hamiltonian` report.
-#[derive(Clone, Debug)]
-pub struct HamiltonianReport {
-    /// Coordinate names.
-    pub coordinates: Vec<String>,
-    /// Momentum names `p_<coord>`.
-    pub momenta: Vec<String>,
-    /// H(q, p, t) in mech syntax, in the exact form.
-    pub hamiltonian: Option<String>,
-    /// H in LaTeX, in the exact form.
-    pub latex: Option<String>,
-    /// M(q, t) of the velocity map p = M q' + b.
-    pub mass_matrix: Vec<Vec<String>>,
-    /// b(q, t) of the velocity map.
-    pub offset: Vec<String>,
-    /// V_eff(q, t) = −L at q' = 0.
-    pub effective_potential: String,
-    /// The blocks of coupled coordinates.
-    pub blocks: Vec<Vec<String>>,
-    /// The size limit of a block inverted symbolically.
-    pub max_exact_block: usize,
-    /// Hamilton's equations, one pair per coordinate.
-    pub equations: Vec<CanonicalRow>,
-    /// H = T(p) + V(q, t).
-    pub separable: bool,
-    /// Störmer–Verlet applies to `simulate … canonical`.
-    pub verlet: bool,
-    /// H is conserved.
-    pub energy_conserved: bool,
-}
-
-/// One equilibrium (or steady motion) in an `equilibria` report.
-#[derive(Clone, Debug)]
-pub struct EquilibriumRow {
-    /// The configuration (searched coordinates), stability, eigenvalues and frequencies.
-    pub point: crate::analysis::Equilibrium,
-    /// The cyclic velocities of a steady motion, in the order of
-    /// [`EquilibriaReport::cyclic`] (empty without cyclic coordinates).
-    pub velocities: Vec<f64>,
-    /// The multipliers at rest, in the order of [`EquilibriaReport::constraints`]
-    /// (empty without constraints): the constraint forces Gᵀλ that hold the
-    /// system there, with M q'' = F + Gᵀλ.
-    pub multipliers: Vec<f64>,
-}
-
-/// A family (continuum) of equilibria in an `equilibria` report.
-#[derive(Clone, Debug)]
-pub struct FamilyRow {
-    /// The family: a representative point, its free coordinates and tangent directions.
-    pub branch: crate::analysis::ContinuumBranch,
-    /// The cyclic velocities at the representative (empty without cyclic coordinates).
-    pub velocities: Vec<f64>,
-    /// The multipliers at the representative (empty without constraints).
-    pub multipliers: Vec<f64>,
-}
-
-/// The `equilibria` report: equilibria, or steady motions when the model
-/// has cyclic coordinates (their momenta held fixed).
-#[derive(Clone, Debug)]
-pub struct EquilibriaReport {
-    /// The coordinates searched (the non-cyclic ones), in order.
-    pub coordinates: Vec<String>,
-    /// The cyclic coordinates reduced away (empty for plain equilibria).
-    pub cyclic: Vec<String>,
-    /// The momentum held for each cyclic coordinate.
-    pub momenta: Vec<f64>,
-    /// The names of the constraints' multipliers (empty without constraints).
-    pub constraints: Vec<String>,
-    /// Isolated equilibria, numbered from 1 in this order (stable first).
-    pub points: Vec<EquilibriumRow>,
-    /// Families of equilibria, numbered after the points.
-    pub families: Vec<FamilyRow>,
-    /// Configurations with F = 0 where the mass matrix is singular (coordinate singularities).
-    pub singular: Vec<Vec<f64>>,
-}
-
-/// The `modes` report: normal modes about one equilibrium or steady motion.
-#[derive(Clone, Debug)]
-pub struct ModesReport {
-    /// The equilibrium's number in the `equilibria` list (1-based).
-    pub number: usize,
-    /// Whether the equilibrium is the representative of a family.
-    pub on_family: bool,
-    /// The coordinates of the (reduced) system, in order.
-    pub coordinates: Vec<String>,
-    /// The cyclic coordinates reduced away (empty for plain equilibria).
-    pub cyclic: Vec<String>,
-    /// The momentum held for each cyclic coordinate.
-    pub momenta: Vec<f64>,
-    /// The cyclic velocities of the steady motion.
-    pub velocities: Vec<f64>,
-    /// The modes, with the equilibrium configuration.
-    pub modes: crate::analysis::NormalModes,
-}
+pub use crate::engine::report::*;
 
 /// What a command produced.
 #[derive(Clone, Debug)]
 pub enum Report {
     /// `eom`.
     Eom(EomReport),
-    /// `lagrangian`: text and LaTeX.
-    Lagrangian {
-        /// L in mech syntax.
-        text: String,
-        /// L in LaTeX.
-        latex: String,
-    },
+    /// `lagrangian`.
+    Lagrangian(LagrangianReport),
     /// `momenta`.
     Momenta(Vec<MomentumRow>),
     /// `hamiltonian`.
@@ -255,38 +18,120 @@ pub enum Report {
     /// `conserved`.
     Conserved(ConservedReport),
     /// `print expr`.
-    Print {
-        /// The expression, simplified, in mech syntax (one per component).
-        expr: Vec<String>,
-        /// Its value at the current state (one per component), if finite.
-        value: Option<Vec<f64>>,
-    },
-    /// `set`.
+    Print(PrintReport),
+    /// `set`: each name (with `'` for a velocity) and its new value.
     Set(Vec<(String, f64)>),
-    /// A model statement was taken in (REPL feedback).
-    Defined(String),
+    /// Model statements were taken in (REPL feedback): what each defined.
+    Defined(Vec<Definition>),
     /// `simulate`.
     Simulation(SimReport),
     /// `equilibria`.
     Equilibria(EquilibriaReport),
     /// `modes`.
     Modes(ModesReport),
-    /// A file was written (`export`, `plot`).
+    /// A file was written (`export`, `plot`, `animate`).
     Wrote {
         /// Path.
         path: String,
         /// What it holds.
-        what: String,
+        content: Written,
     },
 }
 
 impl Report {
-    /// The failure a report carries (a simulation that stopped early): the
-    /// report is shown, then the command counts as failed.
-    pub fn failure(&self) -> Option<&str> {
+    /// The simulation a report carries when it stopped early: the report is
+    /// shown, then the command counts as failed.
+    pub fn stopped_run(&self) -> Option<&SimReport> {
         match self {
-            Report::Simulation(s) => s.stop.as_deref(),
+            Report::Simulation(s) if s.stopped_early() => Some(s),
             _ => None,
         }
     }
+}
+
+/// What one model statement defined.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Definition {
+    /// A parameter.
+    Parameter(String),
+    /// A coordinate.
+    Coordinate(String),
+    /// A `let`.
+    Let(String),
+    /// A `fn`.
+    Function(String),
+    /// The kinetic energy `T`.
+    Kinetic,
+    /// The potential energy `V`.
+    Potential,
+    /// The Lagrangian `L`.
+    Lagrangian,
+    /// A particle.
+    Particle(String),
+    /// A rigid body.
+    Body(String),
+    /// A constraint, by its multiplier's name when it was given one.
+    Constraint(Option<String>),
+    /// The initial state (`init`).
+    InitialState,
+    /// Any other statement (`gravity`, `force`, `use`, …).
+    Statement,
+}
+
+/// What a written file holds.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Written {
+    /// A trajectory as CSV, with this many samples.
+    Trajectory {
+        /// Samples (rows).
+        samples: usize,
+    },
+    /// A plot of expressions.
+    Series {
+        /// The figure's title.
+        title: String,
+        /// Points per curve.
+        points: usize,
+    },
+    /// A phase portrait of a coordinate along the last run.
+    PhasePath {
+        /// The coordinate.
+        coordinate: String,
+        /// Points on the path.
+        points: usize,
+    },
+    /// Level sets of h with their separatrices.
+    EnergyLevels {
+        /// The distinct separatrix levels drawn.
+        separatrix_levels: usize,
+        /// The equilibria marked.
+        equilibria: usize,
+    },
+    /// The last run with trajectories started around it.
+    Family {
+        /// The coordinate.
+        coordinate: String,
+        /// The nearby trajectories drawn.
+        count: usize,
+    },
+    /// A potential along a coordinate with its stationary points.
+    Potential(PotentialCurve),
+    /// Normal-mode shapes.
+    ModeShapes {
+        /// Panels drawn (oscillations and zero-frequency modes).
+        drawn: usize,
+        /// Non-oscillating directions counted but not drawn.
+        not_drawn: usize,
+    },
+    /// An animation.
+    Animation {
+        /// Frames.
+        frames: usize,
+        /// Frames per second (as GIF delays allow).
+        fps: f64,
+        /// The time of the first frame.
+        from: f64,
+        /// The time of the last frame.
+        to: f64,
+    },
 }

@@ -55,7 +55,7 @@ print roll
         );
         let reports = run(&src).unwrap_or_else(|e| panic!("{shape}: {e}"));
         let value = |i: usize| match &reports[i] {
-            Report::Print { value: Some(v), .. } => v[0],
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => v[0],
             other => panic!("{shape}: expected a value, got {other:?}"),
         };
         let acceleration = g * alpha.sin() / (1.0 + k);
@@ -147,7 +147,7 @@ fn stdlib_inertias_are_the_textbook_moments() {
     }
     let reports = run(&src).expect("runs");
     for ((call, expected), report) in cases.iter().zip(&reports) {
-        let Report::Print { value: Some(v), .. } = report else { panic!("{call}: no value") };
+        let Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) = report else { panic!("{call}: no value") };
         assert_eq!(v.len(), expected.len(), "{call}");
         for (a, b) in v.iter().zip(expected.iter()) {
             assert_close(*a, *b, 1e-14, call);

@@ -165,7 +165,7 @@ simulate 1.5 dt 0.01 rtol 1e-12 atol 1e-12
         })
         .expect("a simulation report");
     assert_eq!(warnings.len(), 1, "{warnings:?}");
-    assert!(warnings[0].contains("y' 0 → 0.36"), "{warnings:?}");
+    assert!(mech::session::output::text::warning(&warnings[0]).contains("y' 0 → 0.36"), "{warnings:?}");
     let Some(Report::Conserved(c)) = reports.first() else { panic!("conserved first") };
     assert!(!c.energy_conserved, "a moving constraint does work");
     let sim = last_run(&session);
@@ -196,7 +196,7 @@ simulate 1
     let Some(Report::Simulation(s)) = reports.last() else { panic!("a simulation report") };
     assert_eq!(s.warnings.len(), 1);
     for moved in ["x 1 →", "y -1.5 →", "x' 1 →", "y' 1 →"] {
-        assert!(s.warnings[0].contains(moved), "`{moved}` missing from {:?}", s.warnings);
+        assert!(mech::session::output::text::warning(&s.warnings[0]).contains(moved), "`{moved}` missing from {:?}", s.warnings);
     }
     let traj = &last_run(&session).outcome.trajectory;
     let y0 = traj.state(0);
@@ -249,7 +249,7 @@ fn eom_lists_the_constraint_rows_and_adds_the_constraint_forces() {
     assert_eq!(e.rows[1].rhs, "-g*m + 2*rod*y");
     assert!(e.rows.iter().all(|r| r.solved.is_none()), "no unconstrained solution is shown");
     let c = &e.constraints[0];
-    assert_eq!((c.name.as_str(), c.kind), ("rod", "holonomic"));
+    assert_eq!((c.name.as_str(), c.kind), ("rod", mech::derive::ConstraintKind::Holonomic));
     assert_eq!(c.function, "x^2 + y^2 - l^2");
     assert_eq!(c.row, ["2*x", "2*y"]);
     assert_eq!(c.gamma, "-2*x'^2 - 2*y'^2");
@@ -258,7 +258,7 @@ fn eom_lists_the_constraint_rows_and_adds_the_constraint_forces() {
     assert_eq!(json["constraints"][0]["row"][1], "2*y");
     let Report::Conserved(conserved) = &reports[1] else { panic!("conserved second") };
     assert!(conserved.energy_conserved, "a fixed rod does no work");
-    let Report::Print { value: Some(v), .. } = &reports[2] else { panic!("a printed value") };
+    let Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) = &reports[2] else { panic!("a printed value") };
     let (m, l, g, theta0, w0) = (1.3f64, 0.8, 9.81, 0.9f64, 0.5);
     assert_close(v[0], m * g * theta0.cos() + m * l * w0 * w0, 1e-12, "tension at the start");
     let text = mech::session::output::text::render(&reports[0]);
@@ -331,7 +331,7 @@ fn the_constraint_examples_run_as_written() {
     for file in ["examples/cartesian_pendulum.mech", "examples/rolling_cylinder.mech", "examples/tennis_racket.mech"] {
         let src = std::fs::read_to_string(file).expect("example exists");
         let reports = run(&src).unwrap_or_else(|e| panic!("{file}:\n{e}"));
-        assert!(reports.iter().any(|r| matches!(r, Report::Simulation(s) if s.stop.is_none())), "{file}");
+        assert!(reports.iter().any(|r| matches!(r, Report::Simulation(s) if s.stop.is_reached())), "{file}");
     }
 }
 

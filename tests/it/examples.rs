@@ -30,7 +30,7 @@ fn printed(reports: &[Report]) -> Vec<f64> {
     reports
         .iter()
         .filter_map(|r| match r {
-            Report::Print { value: Some(v), .. } => Some(v[0]),
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
             _ => None,
         })
         .collect()

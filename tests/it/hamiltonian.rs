@@ -102,7 +102,7 @@ fn the_printed_hamiltonian_parses_back_to_its_value() {
     let values: Vec<f64> = reports
         .iter()
         .filter_map(|r| match r {
-            Report::Print { value: Some(v), .. } => Some(v[0]),
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
             _ => None,
         })
         .collect();
@@ -343,7 +343,7 @@ fn a_long_canonical_run_keeps_the_energy_bounded() {
 fn gauss4_keeps_the_double_pendulum_hamiltonian() {
     let reports = run(&format!("{DOUBLE_PENDULUM}\nsimulate 20 dt 0.005 canonical")).expect("runs");
     let Some(Report::Simulation(s)) = reports.first() else { panic!("expected a simulation") };
-    assert_eq!(s.method, "gauss4", "a conservative non-separable H with a step gets Gauss4");
+    assert_eq!(s.method.name(), "gauss4", "a conservative non-separable H with a step gets Gauss4");
     let energy = s.energy.as_ref().expect("H is conserved");
     assert!(energy.max_rel_drift < 1e-9, "drift {}", energy.max_rel_drift);
 }

@@ -56,7 +56,7 @@ fn written(reports: &[Report]) -> Vec<(String, String)> {
     reports
         .iter()
         .filter_map(|r| match r {
-            Report::Wrote { path, what } => Some((path.clone(), what.clone())),
+            Report::Wrote { path, content } => Some((path.clone(), mech::session::output::text::written(content))),
             _ => None,
         })
         .collect()
@@ -286,11 +286,11 @@ fn steady_motions(reports: &[Report]) -> Vec<(Vec<f64>, bool)> {
 
 #[test]
 fn effective_potentials_have_their_minimum_at_the_circular_orbit() {
-    use mech::plot::MarkerKind;
+    use mech::analysis::StationaryKind;
     let (m, k) = (2.0, 3.0);
     let (mut session, reports) = crate::support::session_after(KEPLER);
-    let curve = session.potential_curve("r", Some((0.0, 3.0)), &[]).expect("V_eff along r");
-    assert!(curve.effective && curve.label == "V_eff", "{curve:?}");
+    let curve = potential(&mut session, "r", Some((0.0, 3.0)), &[]).expect("V_eff along r");
+    assert!(curve.effective() && curve.kind.symbol() == "V_eff", "{curve:?}");
     assert_eq!(curve.momenta.len(), 1);
     let (name, p) = (&curve.momenta[0].0, curve.momenta[0].1);
     assert_eq!(name, "phi");
@@ -299,7 +299,7 @@ fn effective_potentials_have_their_minimum_at_the_circular_orbit() {
     let r0 = p * p / (m * k);
     assert_eq!(curve.stationary.len(), 1, "{:?}", curve.stationary);
     let s = curve.stationary[0];
-    assert_eq!(s.kind, MarkerKind::Stable);
+    assert_eq!(s.kind, StationaryKind::Minimum);
     assert!((s.q - r0).abs() < 1e-9 * r0, "minimum at r = {}, closed form {r0}", s.q);
     assert!((s.value + m * k * k / (2.0 * p * p)).abs() < 1e-9, "V_eff(r0) = {}", s.value);
     // It is the circular orbit `equilibria` found.
@@ -317,10 +317,10 @@ fn effective_potentials_have_their_minimum_at_the_circular_orbit() {
         );
     }
     // A momentum given moves the orbit; with p = 0 V_eff is V, which has no stationary point.
-    let held = session.potential_curve("r", Some((0.2, 5.0)), &[("phi".into(), 3.0)]).expect("p_phi = 3");
+    let held = potential(&mut session, "r", Some((0.2, 5.0)), &[("phi".into(), 3.0)]).expect("p_phi = 3");
     assert_eq!(held.stationary.len(), 1);
     assert!((held.stationary[0].q - 9.0 / (m * k)).abs() < 1e-9, "{:?}", held.stationary);
-    let free = session.potential_curve("r", Some((0.2, 5.0)), &[("phi".into(), 0.0)]).expect("p_phi = 0");
+    let free = potential(&mut session, "r", Some((0.2, 5.0)), &[("phi".into(), 0.0)]).expect("p_phi = 0");
     assert!(free.stationary.is_empty(), "{:?}", free.stationary);
     assert!(free.pieces.iter().flatten().all(|&(r, v)| (v + k / r).abs() < 1e-12 * (k / r)), "V_eff = V at p = 0");
     // The plot draws and labels it.
@@ -342,7 +342,7 @@ fn effective_potentials_have_their_minimum_at_the_circular_orbit() {
 
 #[test]
 fn effective_potentials_find_the_conical_pendulum_and_skip_the_poles() {
-    use mech::plot::MarkerKind;
+    use mech::analysis::StationaryKind;
     // Started on the cone θ₀ = 60° with φ'² = g/(l cos θ₀); sin θ vanishes at 0 and ±π inside the range.
     let src = "param m = 1, l = 1, g = 9.81
 coord theta: angle, phi: angle
@@ -352,22 +352,22 @@ init theta = pi/3, phi' = sqrt(2*g/l)
 equilibria
 ";
     let (mut session, reports) = crate::support::session_after(src);
-    let curve = session.potential_curve("theta", None, &[]).expect("V_eff along theta");
+    let curve = potential(&mut session, "theta", None, &[]).expect("V_eff along theta");
     let theta0 = std::f64::consts::FRAC_PI_3;
-    let found: Vec<(f64, MarkerKind)> = curve.stationary.iter().map(|s| (s.q, s.kind)).collect();
+    let found: Vec<(f64, StationaryKind)> = curve.stationary.iter().map(|s| (s.q, s.kind)).collect();
     assert_eq!(found.len(), 2, "the cone at ±60°, no point at the poles: {found:?}");
     for (&(q, kind), expected) in found.iter().zip([-theta0, theta0]) {
-        assert!((q - expected).abs() < 1e-9 && kind == MarkerKind::Stable, "{found:?}");
+        assert!((q - expected).abs() < 1e-9 && kind == StationaryKind::Minimum, "{found:?}");
     }
     for (q, stable) in steady_motions(&reports) {
         assert!(stable && found.iter().any(|f| (f.0 - q[0]).abs() < 1e-6), "steady motion at {q:?} not in {found:?}");
     }
     assert!(curve.pieces.iter().flatten().all(|p| p.1.is_finite()));
     // With p_φ = 0 the reduced system is the plane pendulum.
-    let plane = session.potential_curve("theta", None, &[("phi".into(), 0.0)]).expect("p_phi = 0");
-    let kinds: Vec<(f64, MarkerKind)> = plane.stationary.iter().map(|s| (s.q, s.kind)).collect();
+    let plane = potential(&mut session, "theta", None, &[("phi".into(), 0.0)]).expect("p_phi = 0");
+    let kinds: Vec<(f64, StationaryKind)> = plane.stationary.iter().map(|s| (s.q, s.kind)).collect();
     let pi = std::f64::consts::PI;
-    let expected = [(-pi, MarkerKind::Unstable), (0.0, MarkerKind::Stable), (pi, MarkerKind::Unstable)];
+    let expected = [(-pi, StationaryKind::Maximum), (0.0, StationaryKind::Minimum), (pi, StationaryKind::Maximum)];
     assert_eq!(kinds.len(), 3, "{kinds:?}");
     for ((q, kind), (q_e, kind_e)) in kinds.iter().zip(expected) {
         assert!((q - q_e).abs() < 1e-9 && *kind == kind_e, "{kinds:?}");
@@ -384,7 +384,7 @@ V = -k/r
 init r = 1, theta = 1, phi' = 1
 ";
     let (mut session, _) = crate::support::session_after(src);
-    let curve = session.potential_curve("r", Some((0.1, 3.0)), &[]).expect("V_eff along r");
+    let curve = potential(&mut session, "r", Some((0.1, 3.0)), &[]).expect("V_eff along r");
     let (m, k, s2) = (1.5, 2.0, 1f64.sin().powi(2));
     let p = m * s2;
     assert_eq!(curve.held, vec![("theta".to_string(), 1.0)]);
@@ -402,7 +402,7 @@ init r = 1, theta = 1, phi' = 1
     // A Lagrangian given directly goes through the same reduction.
     let src = "param m = 2, k = 3\ncoord r, phi: angle\nL = 1/2*m*(r'^2 + r^2*phi'^2) + k/r\ninit r = 1, phi' = 1.2\n";
     let (mut session, _) = crate::support::session_after(src);
-    let curve = session.potential_curve("r", None, &[]).expect("V_eff from L");
+    let curve = potential(&mut session, "r", None, &[]).expect("V_eff from L");
     assert!(curve.stationary.len() == 1 && (curve.stationary[0].q - 0.96).abs() < 1e-9, "{:?}", curve.stationary);
 }
 
@@ -453,8 +453,8 @@ fn mode_panels_are_drawn_one_per_mode() {
     // Through the session: the SVG names the equilibrium and titles each panel with its frequency.
     let svg = dir.join("modes.svg");
     let session = mech::session::Session::new(mech::session::Mode::Script);
-    let report = session.write_mode_shapes(&modes, &names, &svg.display().to_string(), None).expect("written");
-    assert!(matches!(report, Report::Wrote { ref what, .. } if what == "2 mode shapes"), "{report:?}");
+    let report = session.write_mode_shapes(&modes, &names, &svg.display().to_string()).expect("written");
+    assert_eq!(mech::session::output::text::render(&report), format!("wrote {} (2 mode shapes)\n", svg.display()));
     let text = std::fs::read_to_string(&svg).expect("the SVG exists");
     assert!(text.contains("normal modes about theta1 = 0, theta2 = 0"), "title");
     assert!(text.contains("mode 1: ω = 2.397 rad/s") && text.contains("mode 2: ω = 5.787 rad/s"), "panel titles");
@@ -638,7 +638,7 @@ fn plot_modes_draws_the_normal_modes_of_the_model() {
 
 #[test]
 fn the_potential_of_a_bead_on_a_spinning_hoop_includes_the_centrifugal_part_and_has_its_equilibria() {
-    use mech::plot::MarkerKind;
+    use mech::analysis::StationaryKind;
     let (a, w, g) = (1.0_f64, 4.0_f64, 9.81_f64);
     let src = "param m = 1, a = 1, w = 4, g = 9.81
 coord theta: angle
@@ -648,8 +648,8 @@ gravity (0, 0, -g)
 init theta = 0.1
 ";
     let (mut session, _) = crate::support::session_after(src);
-    let curve = session.potential_curve("theta", Some((-3.0, 3.0)), &[]).expect("V - T0 along theta");
-    assert_eq!(curve.label, "V − T₀", "{curve:?}");
+    let curve = potential(&mut session, "theta", Some((-3.0, 3.0)), &[]).expect("V - T0 along theta");
+    assert_eq!(curve.kind.symbol(), "V − T₀", "{curve:?}");
     // V − T₀ = −m g a cos θ − ½ m a² w² sin² θ.
     for &(theta, v) in curve.pieces.iter().flatten() {
         let expected = -g * a * theta.cos() - 0.5 * a * a * w * w * theta.sin().powi(2);
@@ -657,10 +657,23 @@ init theta = 0.1
     }
     // Above w² = g/a the bottom is a maximum and the bead rides at cos θ0 = g/(a w²).
     let theta0 = (g / (a * w * w)).acos();
-    let found: Vec<(f64, MarkerKind)> = curve.stationary.iter().map(|s| (s.q, s.kind)).collect();
-    let expected = [(-theta0, MarkerKind::Stable), (0.0, MarkerKind::Unstable), (theta0, MarkerKind::Stable)];
+    let found: Vec<(f64, StationaryKind)> = curve.stationary.iter().map(|s| (s.q, s.kind)).collect();
+    let expected = [(-theta0, StationaryKind::Minimum), (0.0, StationaryKind::Maximum), (theta0, StationaryKind::Minimum)];
     assert_eq!(found.len(), 3, "{found:?}");
     for ((q, kind), (eq, ekind)) in found.iter().zip(expected) {
         assert!((q - eq).abs() < 1e-9 && *kind == ekind, "{found:?}");
     }
+}
+
+/// The potential along `coordinate` as `plot potential` draws it, with
+/// held momenta by cyclic coordinate name.
+fn potential(
+    session: &mut mech::session::Session,
+    coordinate: &str,
+    range: Option<(f64, f64)>,
+    momenta: &[(String, f64)],
+) -> Result<mech::engine::PotentialCurve, mech::Error> {
+    let settings =
+        mech::engine::PotentialSettings { coordinate: coordinate.into(), range, momenta: momenta.to_vec() };
+    session.engine_mut().potential(&settings)
 }

@@ -47,7 +47,7 @@ fn reports(session: &mut Session, n: usize, line: &str) -> Result<Vec<Report>, S
     let mut out = Vec::new();
     session
         .run_source(id, &mut |_, r| out.push(r))
-        .map_err(|d| mech::syntax::render::render(&session.sources, &d, false))?;
+        .map_err(|d| mech::syntax::render::render(session.sources(), &d, false))?;
     Ok(out)
 }
 
@@ -68,7 +68,7 @@ fn forcing_at(session: &Session, q: f64) -> f64 {
 /// The value a `print` report carries.
 fn printed(reports: &[Report]) -> f64 {
     match reports {
-        [Report::Print { value: Some(v), .. }] => v[0],
+        [Report::Print(mech::session::report::PrintReport { value: Some(v), .. })] => v[0],
         other => panic!("expected one printed value, got {other:?}"),
     }
 }

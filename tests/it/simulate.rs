@@ -88,7 +88,7 @@ fn check_chain_against_reference(n: usize) {
     let sims = simulations(&src);
     let sim = &sims[0];
     assert_eq!(sim.t, 10.0);
-    assert!(sim.stop.is_none(), "{:?}", sim.stop);
+    assert!(sim.stop.is_reached(), "{:?}", sim.stop);
     let expected = floats(&case["y_final_tight"]);
     for (name, want) in chain_state_names(n).iter().zip(expected) {
         let got = value(sim, name);
@@ -270,7 +270,8 @@ fn a_run_that_blows_up_names_the_quantity_and_the_time_and_keeps_the_trajectory(
     assert!(all.iter().all(|x| x.is_finite()));
     let t = v["t"].as_f64().expect("t");
     assert!((t - blow_up_time()).abs() < 1e-6, "stopped at t = {t}, blow-up at {}", blow_up_time());
-    assert!(v["stopped"].as_str().is_some_and(|s| s.contains("blows up")), "{v}");
+    assert!(v["stopped"]["message"].as_str().is_some_and(|s| s.contains("blows up")), "{v}");
+    assert_eq!(v["stopped"]["code"], "step-size-too-small", "{v}");
     assert!(err.contains("blows up") && err.contains("`x") && err.contains(&format!("t = {t:.6}")), "{err}");
     let (header, rows) = read_csv(&csv);
     assert_eq!(header, ["t", "x", "x'"]);
@@ -334,7 +335,7 @@ fn set_changes_results_without_recompiling() {
 #[test]
 fn defaults_are_dop853_at_1e_9_sampling_every_step() {
     let sim = simulations(&format!("{PENDULUM}simulate 1\n")).remove(0);
-    assert_eq!((sim.method.as_str(), sim.rtol, sim.atol), ("dop853", 1e-9, 1e-9));
+    assert_eq!((sim.method.name(), sim.rtol, sim.atol), ("dop853", 1e-9, 1e-9));
     assert_eq!(sim.samples, sim.steps + 1);
     let sim = simulations(&format!("{PENDULUM}simulate 1 dt 0.1\n")).remove(0);
     assert_eq!(sim.samples, 11);

@@ -81,7 +81,7 @@ fn printed(src: &str) -> Vec<Vec<f64>> {
     reports
         .into_iter()
         .filter_map(|r| match r {
-            Report::Print { value, .. } => Some(value.expect("a finite value")),
+            Report::Print(mech::session::report::PrintReport { value, .. }) => Some(value.expect("a finite value")),
             _ => None,
         })
         .collect()

@@ -15,7 +15,7 @@ pub fn derive(src: &str) -> System {
     let mut session = Session::new(Mode::Script);
     let id = session.add_source("test.mech", src);
     if let Err(d) = session.load_model_only(id) {
-        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+        panic!("{}", mech::syntax::render::render(session.sources(), &d, false));
     }
     session.system().expect("derived").clone()
 }
@@ -27,7 +27,7 @@ pub fn run(src: &str) -> Result<Vec<Report>, String> {
     let mut reports = Vec::new();
     session
         .run_source(id, &mut |_, r| reports.push(r))
-        .map_err(|d| mech::syntax::render::render(&session.sources, &d, false))?;
+        .map_err(|d| mech::syntax::render::render(session.sources(), &d, false))?;
     Ok(reports)
 }
 
@@ -39,7 +39,7 @@ pub fn session_after(src: &str) -> (Session, Vec<Report>) {
     let id = session.add_source("test.mech", src);
     let mut reports = Vec::new();
     if let Err(d) = session.run_source(id, &mut |_, r| reports.push(r)) {
-        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+        panic!("{}", mech::syntax::render::render(session.sources(), &d, false));
     }
     (session, reports)
 }
@@ -94,7 +94,7 @@ pub fn errors(src: &str) -> (Diagnostics, String) {
     match session.run_source(id, &mut |_, _| {}) {
         Ok(()) => panic!("expected an error for:\n{src}"),
         Err(d) => {
-            let text = mech::syntax::render::render(&session.sources, &d, false);
+            let text = mech::syntax::render::render(session.sources(), &d, false);
             (d, text)
         }
     }
@@ -214,7 +214,7 @@ pub fn compile(name: &str, src: &str) -> (System, mech::simulation::CompiledSyst
     let mut session = Session::new(Mode::Script);
     let id = session.add_source(name, src);
     if let Err(d) = session.load_model_only(id) {
-        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+        panic!("{}", mech::syntax::render::render(session.sources(), &d, false));
     }
     let params = session.parameter_values();
     let system = session.system().expect("derived").clone();
@@ -257,6 +257,6 @@ pub fn run_quietly(src: &str) {
     let mut session = Session::new(Mode::Script);
     let id = session.add_source("fuzz.mech", src);
     if let Err(d) = session.run_source(id, &mut |_, _| {}) {
-        let _ = mech::syntax::render::render(&session.sources, &d, false);
+        let _ = mech::syntax::render::render(session.sources(), &d, false);
     }
 }

@@ -1,6 +1,7 @@
 //! Codebase rules checked by a test: every source file starts with a `//!`
-//! doc comment, stages depend only on earlier stages, and no test is
-//! ignored or expected to panic.
+//! doc comment, stages depend only on earlier stages (inside the crate as
+//! `crate::…`, in the binary as `mech::…`), the session does no numerics,
+//! and no test is ignored or expected to panic.
 
 use std::path::Path;
 
@@ -40,45 +41,90 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("analysis", &["numeric", "jit", "derive", "symbolic", "model", "syntax"]),
     ("simulation", &["numeric", "jit", "derive", "symbolic", "model", "syntax"]),
     ("plot", &["numeric"]),
+    ("engine", &["syntax", "symbolic", "numeric", "model", "derive", "jit", "analysis", "simulation", "plot"]),
+    ("session", &["engine", "syntax", "symbolic", "numeric", "model", "derive", "analysis", "simulation", "plot"]),
     ("repl", &["session", "syntax"]),
 ];
 
+/// The stages (and the binary's name for the crate root's items).
+const STAGES: &[&str] = &[
+    "syntax",
+    "symbolic",
+    "numeric",
+    "model",
+    "derive",
+    "jit",
+    "analysis",
+    "simulation",
+    "plot",
+    "engine",
+    "session",
+    "repl",
+];
+
+/// The stage paths `text` uses that `allowed` does not include, as written with `prefix` (`crate::`, `mech::`).
+fn forbidden_uses(text: &str, stage: &str, allowed: &[&str], prefix: &str) -> Vec<String> {
+    STAGES
+        .iter()
+        .filter(|&&other| other != stage && !allowed.contains(&other))
+        .filter(|other| text.contains(&format!("{prefix}{other}")))
+        .map(|other| format!("{prefix}{other}"))
+        .collect()
+}
+
 #[test]
 fn stages_depend_only_on_earlier_stages() {
-    let stages = [
-        "syntax",
-        "symbolic",
-        "numeric",
-        "model",
-        "derive",
-        "jit",
-        "analysis",
-        "simulation",
-        "plot",
-        "session",
-        "repl",
-    ];
     for (stage, allowed) in ALLOWED {
         let dir = Path::new("src").join(stage);
-        if !dir.exists() {
-            continue;
-        }
+        assert!(dir.exists(), "the stage `{stage}` has a folder");
         let mut files = Vec::new();
         rust_files(&dir, &mut files);
         for f in files {
             let text = std::fs::read_to_string(&f).expect("utf-8");
-            for other in stages {
-                if other == *stage || allowed.contains(&other) {
-                    continue;
-                }
-                assert!(
-                    !text.contains(&format!("crate::{other}")),
-                    "{} (stage `{stage}`) uses `crate::{other}`",
-                    f.display()
-                );
-            }
+            let used = forbidden_uses(&text, stage, allowed, "crate::");
+            assert!(used.is_empty(), "{} (stage `{stage}`) uses {used:?}", f.display());
         }
     }
+}
+
+#[test]
+fn the_binary_is_arguments_and_printing_only() {
+    // `main.rs` reaches the library through its root re-exports, the
+    // session, the REPL and the renderer of diagnostics; never a stage.
+    let text = std::fs::read_to_string("src/main.rs").expect("utf-8");
+    let used = forbidden_uses(&text, "main", &["session", "repl", "syntax", "engine"], "mech::");
+    assert!(used.is_empty(), "src/main.rs uses {used:?}");
+    for numerics in ["nalgebra", "mech::numeric", "mech::analysis", "mech::simulation"] {
+        assert!(!text.contains(numerics), "src/main.rs uses {numerics}");
+    }
+}
+
+#[test]
+fn the_session_does_no_numerics() {
+    // The session parses commands and calls the engine: no root finding,
+    // interpolation, linear algebra or evaluation of expressions lives there.
+    let mut files = Vec::new();
+    rust_files(Path::new("src/session"), &mut files);
+    let mut lines = 0;
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("utf-8");
+        lines += text.lines().count();
+        for numerics in [
+            "nalgebra",
+            "numeric::roots",
+            "numeric::linalg",
+            "numeric::eigen",
+            "numeric::newton",
+            "bisect",
+            "golden_section",
+            "interpolate(",
+            "symbolic::eval",
+            "solve_in_place",
+        ] {
+            assert!(!text.contains(numerics), "{} does numerics: it uses `{numerics}`", f.display());
+        }
+    }
+    assert!(lines < 2600, "src/session has {lines} lines; move what is not the command language to its stage");
 }
 
 #[test]

@@ -58,7 +58,10 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
                     .iter()
                     .map(|c| Constraint {
                         name: &c.name,
-                        kind: c.kind,
+                        kind: match c.kind {
+                            crate::derive::ConstraintKind::Holonomic => "holonomic",
+                            crate::derive::ConstraintKind::Velocity => "velocity",
+                        },
                         function: &c.function,
                         row: &c.row,
                         gamma: &c.gamma,
@@ -69,7 +72,7 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
             })
             .unwrap_or(Value::Null)
         }
-        Report::Lagrangian { text, latex } => json!({"lagrangian": text, "latex": latex}),
+        Report::Lagrangian(l) => json!({"lagrangian": l.text, "latex": l.latex}),
         Report::Momenta(rows) => {
             let mut m = Map::new();
             for r in rows {
@@ -106,8 +109,9 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
                 c.momenta.iter().map(|m| (format!("p_{}", m.coord), json!(m.expr))).collect();
             json!({"energy": c.energy, "energy_conserved": c.energy_conserved, "momenta": momenta})
         }
-        Report::Print { expr, value } => {
-            let v = match value {
+        Report::Print(p) => {
+            let expr = &p.expr;
+            let v = match &p.value {
                 Some(vs) => Value::Array(vs.iter().map(|&x| finite(x, "value")).collect::<Result<_, _>>()?),
                 None => Value::Null,
             };
@@ -120,11 +124,11 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
             }
             json!({"set": m})
         }
-        Report::Defined(what) => json!({"defined": what}),
+        Report::Defined(what) => json!({"defined": super::text::defined(what)}),
         Report::Simulation(s) => simulation(s)?,
         Report::Equilibria(e) => equilibria(e)?,
         Report::Modes(m) => modes(m)?,
-        Report::Wrote { path, what } => json!({"wrote": path, "contents": what}),
+        Report::Wrote { path, content } => json!({"wrote": path, "contents": super::text::written(content)}),
     })
 }
 
@@ -163,7 +167,8 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
         );
     }
     if !s.warnings.is_empty() {
-        doc.insert("warnings".into(), json!(s.warnings));
+        let warnings: Vec<String> = s.warnings.iter().map(super::text::warning).collect();
+        doc.insert("warnings".into(), json!(warnings));
     }
     let t = &s.timing;
     doc.insert(
@@ -173,8 +178,9 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
     if s.canonical {
         doc.insert("canonical".into(), json!(true));
     }
-    if let Some(stop) = &s.stop {
-        doc.insert("stopped".into(), json!(stop));
+    if s.stopped_early() {
+        let stopped = json!({"code": super::text::stop_code(&s.stop), "message": super::text::stop_failure(s)});
+        doc.insert("stopped".into(), stopped);
     }
     Ok(Value::Object(doc))
 }

@@ -1,5 +1,8 @@
-//! Rendering reports: human-readable text, JSON (SPEC §6) and LaTeX. All
-//! formatting of command results lives here.
+//! Rendering reports: human-readable text and LaTeX (`text`), JSON (SPEC
+//! §6, `json`), CSV (`csv`) and figures (`figure`). All wording of command
+//! results lives here.
 
+pub mod csv;
+pub mod figure;
 pub mod json;
 pub mod text;

@@ -2,19 +2,18 @@
 
 use std::fmt::Write;
 
-use super::super::report::{EquilibriaReport, HamiltonianReport, ModesReport, Report};
-use crate::analysis::{ModeKind, Stability};
+use super::super::report::{
+    Definition, EquilibriaReport, HamiltonianReport, ModesReport, NotConserved, Report, SimReport, Warning, Written,
+};
+use super::figure::{short, stationary_word};
+use crate::analysis::{ModeKind, Stability, StationaryKind};
+use crate::derive::ConstraintKind;
+use crate::numeric::ode::StopReason;
+use crate::plot::modes::significant;
 
 /// Formats a number for tables: up to 6 significant digits, no `-0`.
 pub fn number(x: f64) -> String {
-    let x = if x == 0.0 { 0.0 } else { x };
-    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-4) {
-        format!("{x:.6e}")
-    } else {
-        let s = format!("{x:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s == "-0" { "0".to_string() } else { s.to_string() }
-    }
+    crate::syntax::diagnostic::format_number(x)
 }
 
 /// The report as text (ends with a newline unless empty).
@@ -43,7 +42,11 @@ pub fn render(report: &Report) -> String {
                 let _ = writeln!(out, "constraints (rows of G q'' = γ; multiplier λ by name):");
             }
             for c in &e.constraints {
-                let _ = writeln!(out, "  {} ({}): {} = 0", c.name, c.kind, c.function);
+                let kind = match c.kind {
+                    ConstraintKind::Holonomic => "holonomic",
+                    ConstraintKind::Velocity => "velocity",
+                };
+                let _ = writeln!(out, "  {} ({kind}): {} = 0", c.name, c.function);
                 let _ = writeln!(out, "    G = [{}],  γ = {}", c.row.join(", "), c.gamma);
             }
             if !e.cyclic.is_empty() {
@@ -53,8 +56,8 @@ pub fn render(report: &Report) -> String {
                 let _ = writeln!(out, "L depends on t explicitly (the system is not autonomous)");
             }
         }
-        Report::Lagrangian { text, .. } => {
-            let _ = writeln!(out, "L = {text}");
+        Report::Lagrangian(l) => {
+            let _ = writeln!(out, "L = {}", l.text);
         }
         Report::Momenta(rows) => {
             let width = rows.iter().map(|r| r.coord.chars().count()).max().unwrap_or(0) + 2;
@@ -69,7 +72,10 @@ pub fn render(report: &Report) -> String {
             if c.energy_conserved {
                 let _ = writeln!(out, "energy h = {}   (conserved)", c.energy);
             } else {
-                let reason = c.reason.as_deref().unwrap_or("");
+                let reason = match c.reason {
+                    Some(NotConserved::ExplicitTime) => "L depends on t explicitly",
+                    Some(NotConserved::Work) | None => "forces or dissipation do work on the system",
+                };
                 let _ = writeln!(out, "energy h = {}   (not conserved: {reason})", c.energy);
             }
             for m in &c.momenta {
@@ -79,7 +85,8 @@ pub fn render(report: &Report) -> String {
                 let _ = writeln!(out, "no cyclic coordinates");
             }
         }
-        Report::Print { expr, value } => {
+        Report::Print(p) => {
+            let (expr, value) = (&p.expr, &p.value);
             let shown = if expr.len() == 1 { expr[0].clone() } else { format!("({})", expr.join(", ")) };
             match value {
                 Some(v) if v.len() == 1 => {
@@ -100,7 +107,7 @@ pub fn render(report: &Report) -> String {
             }
         }
         Report::Defined(what) => {
-            let _ = writeln!(out, "{what}");
+            let _ = writeln!(out, "{}", defined(what));
         }
         Report::Simulation(s) => {
             let ms = |x: f64| format!("{:.2} ms", 1e3 * x);
@@ -108,7 +115,7 @@ pub fn render(report: &Report) -> String {
                 out,
                 "simulated t = 0 → {} with {}{} (rtol {:e}, atol {:e}): {} steps, {} right-hand sides, {}",
                 number(s.t),
-                s.method,
+                s.method.name(),
                 if s.canonical { " in phase space (q, p)" } else { "" },
                 s.rtol,
                 s.atol,
@@ -119,7 +126,7 @@ pub fn render(report: &Report) -> String {
             let state: Vec<String> = s.state.iter().map(|(n, v)| format!("{n} = {}", number(*v))).collect();
             let _ = writeln!(out, "  final state: {}", state.join(", "));
             for w in &s.warnings {
-                let _ = writeln!(out, "  warning: {w}");
+                let _ = writeln!(out, "  warning: {}", warning(w));
             }
             if !s.multipliers.is_empty() {
                 let m: Vec<String> = s.multipliers.iter().map(|(n, v)| format!("{n} = {}", number(*v))).collect();
@@ -142,8 +149,8 @@ pub fn render(report: &Report) -> String {
                 );
             }
         }
-        Report::Wrote { path, what } => {
-            let _ = writeln!(out, "wrote {path} ({what})");
+        Report::Wrote { path, content } => {
+            let _ = writeln!(out, "wrote {path} ({})", written(content));
         }
         Report::Equilibria(e) => equilibria(&mut out, e),
         Report::Modes(m) => modes(&mut out, m),
@@ -251,7 +258,7 @@ fn tuple(values: &[f64]) -> String {
 }
 
 /// `x = 1, y = 2`.
-pub(crate) fn assignments(names: &[String], values: &[f64]) -> String {
+fn assignments(names: &[String], values: &[f64]) -> String {
     names.iter().zip(values).map(|(n, &v)| format!("{n} = {}", number(v))).collect::<Vec<_>>().join(", ")
 }
 
@@ -500,5 +507,164 @@ fn modes(out: &mut String, m: &ModesReport) {
             tuple(&r.shape),
             number(r.exponent)
         );
+    }
+}
+
+/// What model statements defined: `defined parameter m, coordinate x`.
+pub fn defined(what: &[Definition]) -> String {
+    let names: Vec<String> = what
+        .iter()
+        .map(|d| match d {
+            Definition::Parameter(n) => format!("parameter {n}"),
+            Definition::Coordinate(n) => format!("coordinate {n}"),
+            Definition::Let(n) => format!("let {n}"),
+            Definition::Function(n) => format!("fn {n}"),
+            Definition::Kinetic => "T".into(),
+            Definition::Potential => "V".into(),
+            Definition::Lagrangian => "L".into(),
+            Definition::Particle(n) => format!("particle {n}"),
+            Definition::InitialState => "initial state".into(),
+            Definition::Body(n) => format!("body {n}"),
+            Definition::Constraint(Some(n)) => format!("constraint {n}"),
+            Definition::Constraint(None) => "constraint".into(),
+            Definition::Statement => "statement".into(),
+        })
+        .collect();
+    format!("defined {}", names.join(", "))
+}
+
+/// A warning of a run, in words.
+pub fn warning(w: &Warning) -> String {
+    match w {
+        Warning::MovedOntoConstraints(changes) => {
+            let moved: Vec<String> =
+                changes.iter().map(|(name, old, new)| format!("{name} {} → {}", number(*old), precise(*new))).collect();
+            format!("the initial state did not satisfy the constraints and was moved onto them: {}", moved.join(", "))
+        }
+    }
+}
+
+/// A value with enough digits to be reused in `init`.
+fn precise(x: f64) -> String {
+    let s = format!("{x:.10}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_string() } else { s.to_string() }
+}
+
+/// What a written file holds, in words.
+pub fn written(content: &Written) -> String {
+    match content {
+        Written::Trajectory { samples } => format!("{samples} samples"),
+        Written::Series { title, points } => format!("plot of {title}, {points} points"),
+        Written::PhasePath { coordinate, points } => format!("phase portrait of {coordinate}, {points} points"),
+        Written::EnergyLevels { separatrix_levels, equilibria } => format!(
+            "level sets of h, {separatrix_levels} separatrix level{}, {equilibria} equilibri{}",
+            if *separatrix_levels == 1 { "" } else { "s" },
+            if *equilibria == 1 { "um" } else { "a" }
+        ),
+        Written::Family { coordinate, count } => {
+            format!("phase portrait of {coordinate} with {count} nearby trajectories")
+        }
+        Written::Potential(curve) => {
+            let q = &curve.coordinate;
+            let label = curve.kind.symbol();
+            let momenta: Vec<String> = curve.momenta.iter().map(|(c, p)| format!("p_{c} = {}", short(*p))).collect();
+            let list = |kind: StationaryKind| {
+                let at: Vec<String> = curve.stationary.iter().filter(|s| s.kind == kind).map(|s| short(s.q)).collect();
+                (!at.is_empty()).then(|| format!("{} at {q} = {}", stationary_word(kind), at.join(", ")))
+            };
+            let found: Vec<String> = [StationaryKind::Minimum, StationaryKind::Maximum, StationaryKind::Inflection]
+                .into_iter()
+                .filter_map(list)
+                .collect();
+            let mut what = format!("{label} along {q}");
+            if !momenta.is_empty() {
+                what += &format!(" with {}", momenta.join(", "));
+            }
+            if found.is_empty() {
+                what += ", no stationary point";
+            } else {
+                what += &format!("; {}", found.join("; "));
+            }
+            what
+        }
+        Written::ModeShapes { drawn, not_drawn } => {
+            let mut what = format!("{drawn} mode shape{}", if *drawn == 1 { "" } else { "s" });
+            if *not_drawn > 0 {
+                what += &format!(", {not_drawn} non-oscillating direction(s) not drawn");
+            }
+            what
+        }
+        Written::Animation { frames, fps, from, to } => format!(
+            "animation, {frames} frames at {} fps, t = {} to {} s",
+            significant(*fps, 3),
+            significant(*from, 4),
+            significant(*to, 4)
+        ),
+    }
+}
+
+/// Why a run stopped early, in physics words naming the quantity at fault
+/// and the time reached (the message of the failed command).
+pub fn stop_failure(s: &SimReport) -> String {
+    stop_message(&s.stop, &s.state, &s.initial_state).unwrap_or_default()
+}
+
+/// Why a run stopped early; `None` when it reached the final time.
+pub fn stop_message(stop: &StopReason, state: &[(String, f64)], y0: &[f64]) -> Option<String> {
+    let name = |i: usize| state.get(i).map_or_else(|| format!("component {i}"), |(n, _)| n.clone());
+    Some(match stop {
+        StopReason::Reached => return None,
+        StopReason::NonFinite { t, component } => format!(
+            "`{}` became infinite or undefined in the step after t = {} (the equations of motion are singular there)",
+            name(*component),
+            time_text(*t)
+        ),
+        StopReason::StepSizeTooSmall { t, h } => {
+            // The component that grew most from its initial size.
+            let growth = |i: usize| state[i].1.abs() / (1.0 + y0.get(i).map_or(0.0, |v| v.abs()));
+            match (0..state.len()).max_by(|&a, &b| growth(a).total_cmp(&growth(b))) {
+                Some(i) if growth(i) > 1e3 => format!(
+                    "the motion blows up near t = {}: `{}` has grown to {:.3e} and the step size fell to {h:.1e}",
+                    time_text(*t),
+                    name(i),
+                    state[i].1
+                ),
+                _ => format!(
+                    "the step size fell to {h:.1e} at t = {}: the equations of motion are singular there, \
+                     or too stiff for an explicit method",
+                    time_text(*t)
+                ),
+            }
+        }
+        StopReason::RhsFailed { t, message } => format!("{message} (in the step after t = {})", time_text(*t)),
+        StopReason::Interrupted { t } => format!("interrupted at t = {}", time_text(*t)),
+        StopReason::TooManySteps { t } => format!(
+            "the run took too many steps and stopped at t = {} (the motion may be very fast or singular there)",
+            time_text(*t)
+        ),
+        StopReason::NotConverged { t, iterations } => format!(
+            "the implicit stage equations did not converge in {iterations} iterations in the step after t = {} \
+             (use a smaller `dt`, or `method dop853`)",
+            time_text(*t)
+        ),
+    })
+}
+
+/// A time for messages: six decimals in the usual range, else scientific.
+fn time_text(t: f64) -> String {
+    if t == 0.0 || (1e-3..1e6).contains(&t.abs()) { format!("{t:.6}") } else { format!("{t:.6e}") }
+}
+
+/// The stable code of a stop reason (JSON `"stopped": {"code": …}`).
+pub fn stop_code(stop: &StopReason) -> &'static str {
+    match stop {
+        StopReason::Reached => "reached",
+        StopReason::NonFinite { .. } => "non-finite",
+        StopReason::StepSizeTooSmall { .. } => "step-size-too-small",
+        StopReason::RhsFailed { .. } => "equations-failed",
+        StopReason::Interrupted { .. } => "interrupted",
+        StopReason::TooManySteps { .. } => "too-many-steps",
+        StopReason::NotConverged { .. } => "not-converged",
     }
 }

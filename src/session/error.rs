@@ -1,0 +1,154 @@
+//! What is wrong with a command as written, before the engine is asked:
+//! [`CommandError`], located at the part of the command at fault. (What the
+//! engine refuses is an [`crate::Error`], put at the command by the session.)
+
+use crate::syntax::diagnostic::{Code, Diagnostic};
+use crate::syntax::span::Span;
+
+/// A command that cannot run as written.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CommandError {
+    /// A command while the model typed so far is not complete.
+    #[error("the model is not complete yet: {what}")]
+    ModelNotComplete {
+        /// What is missing (the model stage's first message).
+        what: String,
+        /// The model stage's hints.
+        hints: Vec<String>,
+    },
+    /// A script file that holds nothing.
+    #[error("`{name}` is empty: no model to load")]
+    EmptyFile {
+        /// The file's name.
+        name: String,
+    },
+    /// `simulate` to a negative time.
+    #[error("the final time must not be negative")]
+    NegativeFinalTime,
+    /// An option that must be positive (`dt`, `rtol`, `atol`).
+    #[error("{what} must be positive")]
+    NotPositive {
+        /// The option.
+        what: String,
+    },
+    /// A search range whose ends are the wrong way round.
+    #[error("the range {lo}..{hi} for `{coordinate}` is empty")]
+    EmptySearchRange {
+        /// The coordinate.
+        coordinate: String,
+        /// The lower end written.
+        lo: f64,
+        /// The upper end written.
+        hi: f64,
+    },
+    /// A plot range whose ends are the wrong way round.
+    #[error("the range {lo} to {hi} is empty")]
+    EmptyPlotRange {
+        /// The lower end written.
+        lo: f64,
+        /// The upper end written.
+        hi: f64,
+    },
+    /// `modes N` with N not a positive whole number.
+    #[error("`{number}` is not an equilibrium number")]
+    NotAnEquilibriumNumber {
+        /// The number given.
+        number: f64,
+    },
+    /// A vector where a plotted expression must be a scalar.
+    #[error("a plotted expression must be a scalar, not a vector")]
+    PlottedVector,
+    /// A vector where an exported column must be a scalar.
+    #[error("an exported column must be a scalar")]
+    ExportedVector,
+    /// A vector where a value given with `set` must be a number.
+    #[error("expected a scalar value")]
+    SetVector,
+    /// `animate` to a file that is not a GIF.
+    #[error("an animation is written as a GIF, not `{path}`")]
+    NotAGif {
+        /// The file name given.
+        path: String,
+    },
+    /// `fps` out of range.
+    #[error("`fps` must be between 1 and 50, not {fps}")]
+    FramesPerSecond {
+        /// The rate given.
+        fps: f64,
+    },
+    /// `duration` not positive.
+    #[error("`duration` must be positive")]
+    DurationNotPositive,
+    /// A file could not be written.
+    #[error("cannot write `{path}`: {reason}")]
+    CannotWrite {
+        /// The file.
+        path: String,
+        /// What the system said.
+        reason: String,
+    },
+    /// A plot file name with an extension plots are not written in.
+    #[error("{0}")]
+    PlotFormat(crate::plot::PlotError),
+    /// A plot that could not be written or drawn.
+    #[error("{0}")]
+    Plot(#[from] crate::plot::PlotError),
+}
+
+impl CommandError {
+    /// The stable code of this kind of error.
+    pub fn code(&self) -> Code {
+        Code(match self {
+            CommandError::ModelNotComplete { .. } => "model-not-complete",
+            CommandError::EmptyFile { .. } => "empty-file",
+            CommandError::NegativeFinalTime | CommandError::NotPositive { .. } => "bad-option",
+            CommandError::EmptySearchRange { .. } | CommandError::EmptyPlotRange { .. } => "empty-range",
+            CommandError::NotAnEquilibriumNumber { .. } => "not-an-equilibrium-number",
+            CommandError::PlottedVector | CommandError::ExportedVector | CommandError::SetVector => "not-a-scalar",
+            CommandError::NotAGif { .. } | CommandError::FramesPerSecond { .. } | CommandError::DurationNotPositive => {
+                "bad-animation"
+            }
+            CommandError::CannotWrite { .. } => "cannot-write",
+            CommandError::PlotFormat(_) => "bad-plot-file",
+            CommandError::Plot(_) => "plot-failed",
+        })
+    }
+
+    /// The diagnostic at `span` (unlocated for an empty file).
+    pub fn at(&self, span: Span) -> Diagnostic {
+        let d = match self {
+            CommandError::EmptyFile { .. } => Diagnostic::error_unlocated(self.to_string()),
+            _ => Diagnostic::error(span, self.to_string()),
+        };
+        let mut d = d.with_code(self.code());
+        for hint in self.hints() {
+            d = d.with_hint(hint);
+        }
+        d
+    }
+
+    fn hints(&self) -> Vec<String> {
+        let hint = match self {
+            CommandError::ModelNotComplete { hints, .. } => return hints.clone(),
+            CommandError::EmptyFile { .. } => {
+                "a model declares `coord …` and `L = …` (or particles); see examples/pendulum.mech"
+            }
+            CommandError::EmptySearchRange { .. } => "write the lower end first, e.g. `x in -5..5`",
+            CommandError::EmptyPlotRange { .. } => "write `from LOW to HIGH`",
+            CommandError::NotAnEquilibriumNumber { .. } => {
+                "`modes N` takes the number printed by `equilibria` (1, 2, …)"
+            }
+            CommandError::PlottedVector => "plot components, e.g. `plot r.y vs r.x` for the path of a point",
+            CommandError::ExportedVector => "export components, e.g. `r.x, r.y`",
+            CommandError::NotAGif { .. } => "give a file name ending in `.gif`",
+            CommandError::FramesPerSecond { .. } => "GIF viewers do not show more than 50 frames per second",
+            CommandError::PlotFormat(_) => "write e.g. `to \"out.png\"` or `to \"out.svg\"`",
+            CommandError::Plot(crate::plot::PlotError::Io { .. }) => "check that the folder exists and is writable",
+            CommandError::Plot(crate::plot::PlotError::UnsupportedFormat { .. }) => {
+                "plots are `.png` or `.svg`; animations are `.gif`"
+            }
+            _ => return Vec::new(),
+        };
+        vec![hint.to_string()]
+    }
+}

@@ -1,0 +1,163 @@
+//! Figures from the engine's data: titles, labels, strokes and markers for
+//! `plot` (series, phase portraits, potentials, mode shapes) and `animate`.
+//! The data is computed by the engine; this only words and styles it.
+
+use crate::analysis::{NormalModes, StationaryKind};
+use crate::engine::{AnimationFrames, EnergyPortrait, PotentialCurve};
+use crate::plot::modes::significant;
+use crate::plot::{Anchor, Animation, Body, Figure, Link, Marker, MarkerKind, ModePanel, Series, Stroke, padded_range};
+
+/// A number for a label: 4 significant digits.
+pub fn short(x: f64) -> String {
+    if x.abs() < 1e-9 { "0".into() } else { significant(x, 4) }
+}
+
+/// `plot e1, e2 [vs x]`: one series per expression over a shared abscissa.
+pub fn series(labels: &[String], x_label: Option<&str>, xs: &[f64], columns: &[Vec<f64>]) -> Figure {
+    let x_name = x_label.unwrap_or("t").to_string();
+    let mut figure = Figure::new(labels.join(", "), x_name.clone(), labels.join(", "));
+    if x_label.is_some() {
+        figure.title = format!("{} vs {x_name}", labels.join(", "));
+    }
+    for (label, values) in labels.iter().zip(columns) {
+        figure.series.push(Series::data(label.clone(), xs.iter().copied().zip(values.iter().copied()).collect()));
+    }
+    figure
+}
+
+/// `plot phase q`: q' against q along the last run, its start marked.
+pub fn phase_path(name: &str, path: Vec<(f64, f64)>) -> Figure {
+    let mut figure = phase_figure(name);
+    if let Some(&(x, y)) = path.first() {
+        figure.markers.push(Marker { x, y, label: "start".into(), kind: MarkerKind::Neutral });
+    }
+    figure.series.push(Series::data("last run", path));
+    figure
+}
+
+/// `plot phase q grid` for one coordinate with h conserved: level sets,
+/// separatrices, the last run and the equilibria.
+pub fn energy_levels(name: &str, portrait: EnergyPortrait) -> Figure {
+    let mut figure = phase_figure(name);
+    figure.series.push(Series { label: Some("h = const".into()), paths: portrait.levels, stroke: Stroke::Faint });
+    if !portrait.separatrices.is_empty() {
+        figure.series.push(Series {
+            label: Some("separatrix".into()),
+            paths: portrait.separatrices,
+            stroke: Stroke::Highlight,
+        });
+    }
+    figure.series.push(Series { label: Some("last run".into()), paths: portrait.trajectory, stroke: Stroke::Data });
+    for &(q, unstable) in &portrait.equilibria {
+        let (kind, label) = if unstable { (MarkerKind::Unstable, "unstable") } else { (MarkerKind::Stable, "stable") };
+        figure.markers.push(Marker { x: q, y: 0.0, label: label.into(), kind });
+    }
+    figure.x_range = Some(portrait.q_range);
+    figure.y_range = Some((-portrait.v_max, portrait.v_max));
+    figure
+}
+
+/// `plot phase q grid` otherwise: the last run among trajectories started around it.
+pub fn family(name: &str, path: Vec<(f64, f64)>, family: Vec<Vec<(f64, f64)>>) -> Figure {
+    let mut figure = phase_figure(name);
+    // The window is the last run's (the family may wander off, as chaotic ones do).
+    figure.x_range = padded_range(path.iter().map(|p| p.0), 0.35);
+    figure.y_range = padded_range(path.iter().map(|p| p.1), 0.35);
+    figure.series.push(Series { label: Some("nearby starts".into()), paths: family, stroke: Stroke::Faint });
+    if let Some(&(x, y)) = path.first() {
+        figure.markers.push(Marker { x, y, label: "start".into(), kind: MarkerKind::Neutral });
+    }
+    figure.series.push(Series::data("last run", path));
+    figure
+}
+
+fn phase_figure(name: &str) -> Figure {
+    Figure::new(format!("phase portrait of {name}"), name.to_string(), format!("{name}'"))
+}
+
+/// `plot potential`: the curve, its stationary points marked, titled with what is held.
+pub fn potential(curve: &PotentialCurve) -> Figure {
+    let q = &curve.coordinate;
+    let label = curve.kind.symbol();
+    let markers: Vec<Marker> = curve
+        .stationary
+        .iter()
+        .map(|s| Marker {
+            x: s.q,
+            y: s.value,
+            label: format!("{} ({q} = {})", stationary_word(s.kind), short(s.q)),
+            kind: marker_kind(s.kind),
+        })
+        .collect();
+    let momenta = curve.momenta.iter().map(|(c, p)| format!("p_{c} = {}", short(*p)));
+    let held = curve.held.iter().map(|(c, x)| format!("{c} = {}", short(*x)));
+    let all_held: Vec<String> = momenta.chain(held).collect();
+    let mut title =
+        if curve.effective() { format!("effective potential {label} along {q}") } else { format!("{label} along {q}") };
+    if !all_held.is_empty() {
+        title += &format!(" ({} held)", all_held.join(", "));
+    }
+    let mut figure = Figure::new(title, q.clone(), label.to_string());
+    figure.x_range = Some(curve.range);
+    let values: Vec<f64> = curve.pieces.iter().flatten().map(|p| p.1).collect();
+    figure.y_range = crate::plot::robust_range(&values, &markers);
+    figure.markers = markers;
+    figure.series.push(Series { label: Some(label.to_string()), paths: curve.pieces.clone(), stroke: Stroke::Data });
+    figure
+}
+
+/// The label word of a stationary point.
+pub fn stationary_word(kind: StationaryKind) -> &'static str {
+    match kind {
+        StationaryKind::Minimum => "stable",
+        StationaryKind::Maximum => "unstable",
+        StationaryKind::Inflection => "flat",
+    }
+}
+
+/// How a stationary point is marked.
+fn marker_kind(kind: StationaryKind) -> MarkerKind {
+    match kind {
+        StationaryKind::Minimum => MarkerKind::Stable,
+        StationaryKind::Maximum => MarkerKind::Unstable,
+        StationaryKind::Inflection => MarkerKind::Neutral,
+    }
+}
+
+/// The title and panels of a mode-shape figure: one panel per oscillation
+/// or zero-frequency mode, titled with ω, under a title naming the equilibrium.
+pub fn mode_shapes(modes: &NormalModes, coordinates: &[String]) -> (String, Vec<ModePanel>) {
+    let panels = modes.modes.iter().map(|m| ModePanel { omega: m.omega, shape: m.shape.clone() }).collect();
+    let at: Vec<String> = coordinates
+        .iter()
+        .zip(&modes.equilibrium)
+        .map(|(c, q)| format!("{c} = {}", significant(if q.abs() < 1e-12 { 0.0 } else { *q }, 4)))
+        .collect();
+    (format!("normal modes about {}", at.join(", ")), panels)
+}
+
+/// The animation of the particles, with GIF frames `frame_delay` hundredths of a second apart.
+pub fn animation(frames: AnimationFrames, frame_delay: u16) -> Animation {
+    const AXES: [&str; 3] = ["x", "y", "z"];
+    let bodies = frames
+        .names
+        .iter()
+        .zip(&frames.relative_masses)
+        .map(|(name, &relative_mass)| Body { name: name.clone(), relative_mass })
+        .collect();
+    let links = frames
+        .rods
+        .iter()
+        .map(|r| Link { from: r.from.map_or(Anchor::Origin, Anchor::Body), to: r.to })
+        .collect();
+    Animation {
+        title: frames.names.join(", "),
+        x_label: AXES.get(frames.axes.0).copied().unwrap_or("x").into(),
+        y_label: AXES.get(frames.axes.1).copied().unwrap_or("y").into(),
+        bodies,
+        links,
+        times: frames.times,
+        positions: frames.positions,
+        frame_delay,
+    }
+}
