@@ -23,7 +23,7 @@ use mech::simulation::{CompiledSystem, MechanicalRhs, simulate};
 use common::{HandChain, chain_source, derive};
 
 fn compiled_chain(n: usize) -> CompiledSystem {
-    let (session, mut system) = derive(&chain_source(n));
+    let (session, system) = derive(&chain_source(n));
     CompiledSystem::compile(&system, session.parameter_values()).expect("the chain compiles")
 }
 

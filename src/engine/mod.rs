@@ -63,7 +63,7 @@ pub struct Engine {
     /// Every text seen (files, the stdlib, REPL lines), for diagnostics.
     sources: Sources,
     /// The model, once one is loaded.
-    loaded: Option<Loaded>,
+    loaded: Option<Box<Loaded>>,
     /// The last simulation, kept also when it stopped early (and across
     /// model changes, as long as the number of coordinates is the same).
     last_run: Option<Simulation>,
@@ -175,12 +175,12 @@ impl Engine {
         self.timing.derive = start.elapsed().as_secs_f64();
         let values = self.carried_values(&system);
         self.held_values.clear();
-        self.loaded = Some(Loaded {
+        self.loaded = Some(Box::new(Loaded {
             valuation: Valuation::of(&system),
             system: Arc::new(system),
             values,
             derived: Derived::default(),
-        });
+        }));
         Ok(())
     }
 
@@ -266,12 +266,12 @@ impl Engine {
 
     /// The loaded model, or [`EngineError::NoModel`].
     fn loaded(&self) -> Result<&Loaded, EngineError> {
-        self.loaded.as_ref().ok_or(EngineError::NoModel)
+        self.loaded.as_deref().ok_or(EngineError::NoModel)
     }
 
     /// The loaded model, mutably, or [`EngineError::NoModel`].
     fn loaded_mut(&mut self) -> Result<&mut Loaded, EngineError> {
-        self.loaded.as_mut().ok_or(EngineError::NoModel)
+        self.loaded.as_deref_mut().ok_or(EngineError::NoModel)
     }
 
     /// What a name stands for: a parameter, a coordinate (its initial

@@ -231,10 +231,10 @@ fn wrapped(path: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
     for &(q, v) in path {
         let w = wrap(q);
-        if let Some(&(last, _)) = out.last().and_then(|p| p.last()) {
-            if (w - last).abs() > PI {
-                out.push(Vec::new());
-            }
+        if let Some(&(last, _)) = out.last().and_then(|p| p.last())
+            && (w - last).abs() > PI
+        {
+            out.push(Vec::new());
         }
         if let Some(p) = out.last_mut() {
             p.push((w, v));

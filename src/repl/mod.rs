@@ -153,7 +153,7 @@ impl Repl {
         &mut self,
         path: &Path,
         out: &mut dyn Write,
-    ) -> Result<String, (Option<Session>, Diagnostics)> {
+    ) -> Result<String, (Option<Box<Session>>, Diagnostics)> {
         let name = path.display().to_string();
         let unreadable = |why: String| (None, Diagnostics::from(Diagnostic::error_unlocated(why)));
         let bytes = std::fs::read(path).map_err(|e| unreadable(format!("cannot read `{name}`: {e}")))?;
@@ -168,7 +168,7 @@ impl Repl {
             }
         });
         if let Err(d) = result {
-            return Err((Some(fresh), d));
+            return Err((Some(Box::new(fresh)), d));
         }
         fresh.loaded = vec![path.to_path_buf()];
         let summary = load_summary(&fresh, &name);

@@ -61,10 +61,11 @@ pub fn energy_landscape(compiled: &CompiledSystem, path: &[(f64, f64)], (q_lo, q
     let mut v_max = path.iter().fold(0.0_f64, |m, p| m.max(p.1.abs()));
     for &level in &separatrix_levels {
         for &(q, unstable) in &equilibria {
-            if !unstable && rest(q) < level {
-                if let Some(v) = speed_at_level(&h, q, level) {
-                    v_max = v_max.max(v);
-                }
+            if !unstable
+                && rest(q) < level
+                && let Some(v) = speed_at_level(&h, q, level)
+            {
+                v_max = v_max.max(v);
             }
         }
     }

@@ -97,6 +97,11 @@ impl Samples {
         self.t.len()
     }
 
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
     /// The state of sample `k`.
     pub fn state(&self, k: usize) -> &[f64] {
         &self.y[2 * self.n * k..2 * self.n * (k + 1)]

@@ -97,3 +97,20 @@ fn the_readme_tour_prints_what_the_readme_shows() {
     assert_eq!(mask(&String::from_utf8_lossy(&out.stdout)).trim_end(), mask(&shown).trim_end());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `examples/embed.rs`, which `cargo test` builds beside this test binary,
+/// runs as docs/library.md says: it simulates, changes g without
+/// recompiling, reads equilibria and modes, reports a refused name, and
+/// cancels a long run from another thread.
+#[test]
+fn the_embedding_example_runs() {
+    let deps = std::env::current_exe().expect("the test binary").parent().map(Path::to_path_buf).expect("its folder");
+    let example = deps.join("../examples/embed").with_extension(std::env::consts::EXE_EXTENSION);
+    let out = std::process::Command::new(&example).output().unwrap_or_else(|e| panic!("{}: {e}", example.display()));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}\n{text}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("(compiled in 0 s)"), "no recompilation for a new g:\n{text}");
+    assert!(text.contains("ω = 1.272792 rad/s (sqrt(g/l) = 1.272792)"), "{text}");
+    assert!(text.contains("refused: `lenght` is neither a parameter nor a coordinate"), "{text}");
+    assert!(text.contains("cancelled at t = "), "{text}");
+}

@@ -374,3 +374,38 @@ fn verlet_on_a_non_separable_model_is_a_located_error() {
     assert!(text.contains(&format!("bad.mech:{line}:19")), "{text}");
     assert!(text.contains("separable") && text.contains("gauss4"), "{text}");
 }
+
+/// Runs `simulate` in a script session on its own thread; returns the
+/// session's cancel token and the thread, which yields the run's report.
+fn simulate_in_thread(t_end: f64) -> (mech::CancelToken, std::thread::JoinHandle<SimReport>) {
+    let mut session = mech::Session::new(mech::Mode::Script);
+    let cancel = session.cancel_token();
+    let handle = std::thread::spawn(move || {
+        let id = session.add_source("long.mech", format!("{PENDULUM}simulate {t_end}\n"));
+        let mut reports = Vec::new();
+        // A cancelled run fails its command; the report is still delivered.
+        let _ = session.run_source(id, &mut |_, r| reports.push(r));
+        match reports.pop() {
+            Some(Report::Simulation(s)) => s,
+            other => panic!("expected a simulation report, got {other:?}"),
+        }
+    });
+    (cancel, handle)
+}
+
+#[test]
+fn two_sessions_in_one_process_are_cancelled_independently() {
+    // Session A integrates for a very long time and is cancelled from this
+    // thread; session B, running beside it, is not touched and reaches its end.
+    let (cancel_a, a) = simulate_in_thread(1e7);
+    let (_cancel_b, b) = simulate_in_thread(200.0);
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    cancel_a.cancel();
+    let (a, b) = (a.join().expect("session A"), b.join().expect("session B"));
+    assert!(matches!(a.stop, mech::StopReason::Interrupted { .. }), "A was cancelled: {:?}", a.stop);
+    assert!(a.t > 0.0 && a.t < 1e7 && a.samples > 1, "A keeps what it computed: t = {}, {} samples", a.t, a.samples);
+    assert!(b.stop.is_reached() && b.t == 200.0, "B ran to its end: {:?} at t = {}", b.stop, b.t);
+    // The pendulum's energy is kept over B's run, so it is a real run to t = 200.
+    let energy = b.energy.expect("h is conserved");
+    assert!(energy.max_rel_drift < 1e-6, "{energy:?}");
+}
