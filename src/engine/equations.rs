@@ -132,7 +132,9 @@ impl Engine {
     ///
     /// # Errors
     ///
-    /// As [`Engine::hamiltonian_of_model`].
+    /// [`EngineError::ConstraintsUnsupported`] for a model with constraints,
+    /// [`Error::Derive`] when L is not quadratic in the velocities or a
+    /// momentum name is taken.
     pub fn hamiltonian(&mut self) -> Result<HamiltonianReport, Error> {
         let h = self.hamiltonian_of_model(ConstrainedFeature::Hamiltonian)?;
         let system = self.loaded()?.system.as_ref();

@@ -13,7 +13,8 @@
 //! Its methods know nothing of commands or source spans: [`Engine::eom`],
 //! [`Engine::simulate`], [`Engine::equilibria`], [`Engine::modes`],
 //! [`Engine::potential`], … Long computations report progress to, and are
-//! cancelled through, the caller's [`Monitor`] (a [`CancelToken`], or a
+//! cancelled through, the caller's [`Monitor`](crate::Monitor) (a
+//! [`CancelToken`](crate::CancelToken), or a
 //! progress display). The engine never prints and reads no global state.
 //! The command language of scripts and the REPL (the `session` stage) is a
 //! thin layer over it.

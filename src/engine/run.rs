@@ -255,7 +255,9 @@ impl Engine {
     ///
     /// # Errors
     ///
-    /// As [`Engine::run_and_kernels`].
+    /// [`EngineError::NoTrajectory`] before any run, [`EngineError::EmptyTrajectory`],
+    /// [`EngineError::TrajectoryOutdated`] when the model changed its number of
+    /// coordinates since.
     pub fn samples(&mut self, min_points: usize, max_points: usize) -> Result<Samples, Error> {
         let (sim, compiled) = self.run_and_kernels(TrajectoryUse::Plot)?;
         Ok(Samples::from_run(&sim, &compiled, min_points, max_points))

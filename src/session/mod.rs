@@ -1,6 +1,6 @@
 //! The command language shared by script files and the REPL: a [`Session`]
 //! holds the model statements typed or loaded so far over an
-//! [`Engine`](crate::Engine), and [`Session::run_source`] executes a text
+//! [`Engine`], and [`Session::run_source`] executes a text
 //! statement by statement, returning one [`Report`] per command.
 //!
 //! The session is a thin layer: it parses, keeps the statements (replacing
