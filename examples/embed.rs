@@ -28,7 +28,10 @@ fn main() -> Result<(), Box<dyn Error>> {
     // On the Moon: a new parameter value takes effect without re-deriving or recompiling.
     engine.set("g", 1.62)?;
     let on_the_moon = engine.simulate(&settings, &mut CancelToken::new())?;
-    println!("on the Moon, after {} s: {:?} (compiled in {} s)", on_the_moon.t, on_the_moon.state, on_the_moon.timing.compile);
+    println!(
+        "on the Moon, after {} s: {:?} (compiled in {} s)",
+        on_the_moon.t, on_the_moon.state, on_the_moon.timing.compile
+    );
 
     for row in engine.equilibria(&SearchSettings::default())?.points {
         println!("equilibrium at {:?}: {:?}", row.point.q, row.point.stability);

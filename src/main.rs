@@ -8,12 +8,12 @@ use std::process::ExitCode;
 use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
 
 use mech::repl::progress::TerminalProgress;
-use mech::{Method, RunSettings, SearchSettings};
 use mech::session::output::{json, text};
 use mech::session::{Mode, Report, Session};
 use mech::syntax::diagnostic::{Diagnostic, Diagnostics};
 use mech::syntax::render::render;
 use mech::syntax::span::Span;
+use mech::{Method, RunSettings, SearchSettings};
 
 /// What `mech --help` prints after the options.
 const AFTER_LONG_HELP: &str = "\
@@ -506,8 +506,7 @@ fn simulate(
     load_model(session, &args.file)?;
     apply_sets(session, &args.set)?;
     let mut progress = TerminalProgress::on_stderr();
-    let report =
-        session.engine_mut().simulate(&settings, &mut progress).map_err(|e| e.to_diagnostics(None))?;
+    let report = session.engine_mut().simulate(&settings, &mut progress).map_err(|e| e.to_diagnostics(None))?;
     if let Some(csv) = csv {
         let text = session.trajectory_csv(&[])?;
         std::fs::write(csv, text).map_err(|e| usage(format!("cannot write `{}`: {e}", csv.display())))?;

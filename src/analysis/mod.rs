@@ -43,11 +43,11 @@ pub use equilibria::{
     Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, coordinate_scales,
     find_equilibria,
 };
+pub use modes::{Mode, ModeKind, NormalModes, RealMode, normal_modes, normal_modes_of};
 pub use potential::{
     PotentialKind, SampledPotential, StationaryKind, StationaryPoint, effective_potential, sample_along,
     static_potential,
 };
-pub use modes::{Mode, ModeKind, NormalModes, RealMode, normal_modes, normal_modes_of};
 pub use stability::{LinearMethod, Linearization, Stability, StabilityAnalysis, analyze, linearize};
 pub use steady::{Reduction, ReductionError, reduce, reducible_coordinates};
 pub use system::MechanicalSystem;

@@ -55,13 +55,14 @@ pub fn derive(mut model: Model) -> Result<System, DeriveError> {
     let mut facts = conservation::facts(&mut model);
     let constraints = constraints::derive_constraints(&mut model)?;
     constraints::adjust_facts(&mut model, &constraints, &mut facts);
-    bind_momenta(&mut model, &momenta);
+    let momentum_symbols = bind_momenta(&mut model);
     // The system is a value from here on: whatever needs new expressions
     // (printing, compiling, the analyses) builds them in a scratch arena.
     model.arena.freeze();
     Ok(System {
         model,
         momenta,
+        momentum_symbols,
         mass_matrix,
         forcing,
         energy,
@@ -72,16 +73,30 @@ pub fn derive(mut model: Model) -> Result<System, DeriveError> {
     })
 }
 
-/// Makes `p_<coord>` name the momentum ∂L/∂q' of each coordinate in
-/// commands (`print p_x`, `plot p_theta vs theta`), unless the model uses
-/// the name for something else.
-fn bind_momenta(model: &mut Model, momenta: &[ExprId]) {
-    for (a, &p) in momenta.iter().enumerate() {
-        let coord = &model.coords[a];
-        let name = format!("p_{}", coord.name);
-        if model.binding(&name).is_none() {
-            let span = coord.span;
-            model.bind_known(&name, crate::model::Value::Scalar(p), span);
+/// Gives each coordinate its momentum symbol `p_<coord>`, bound in the
+/// model's scope for commands (`print p_x`, `plot p_theta vs theta`, which
+/// evaluate it as ∂L/∂q'), unless the model uses the name for something else.
+fn bind_momenta(model: &mut Model) -> Vec<Option<SymbolId>> {
+    let mut symbols = Vec::with_capacity(model.coords.len());
+    for a in 0..model.coords.len() {
+        let (name, span) = (format!("p_{}", model.coords[a].name), model.coords[a].span);
+        let existing = model.arena.find_symbol(&name);
+        let ours = match model.binding(&name) {
+            // A model derived again from a derived one (a Routh reduction) has them already.
+            Some(crate::model::Binding::Known(crate::model::Value::Scalar(e))) => {
+                existing.is_some_and(|s| *model.arena.node(*e) == crate::symbolic::Node::Sym(s))
+            }
+            Some(_) => false,
+            None => existing.is_none(),
+        };
+        if !ours {
+            symbols.push(None);
+            continue;
         }
+        let s = model.arena.symbol(&name);
+        let e = model.arena.sym(s);
+        model.bind_known(&name, crate::model::Value::Scalar(e), span);
+        symbols.push(Some(s));
     }
+    symbols
 }

@@ -1,10 +1,9 @@
 //! Hamiltonian mechanics: the Legendre transform of a derived [`System`].
 //!
-//! The momenta p_a = ∂L/∂q_a' are new symbols `p_<coord>`, interned with
-//! every expression of the transform in the Hamiltonian's own arena, a
-//! scratch layer over the (frozen) system's: the system is not changed. (In
-//! commands, `p_<coord>` names the momentum ∂L/∂q' itself, bound when the
-//! system is derived.) For a
+//! The momenta p_a = ∂L/∂q_a' are the symbols `p_<coord>` the derivation
+//! created ([`System::momentum_symbols`]); every expression of the
+//! transform is interned in the Hamiltonian's own arena, a scratch layer
+//! over the (frozen) system's, so the system is not changed. For a
 //! Lagrangian quadratic in the velocities,
 //!
 //! ```text
@@ -45,7 +44,6 @@
 
 use std::collections::HashMap;
 
-use crate::model::{Binding, Value};
 use crate::symbolic::{ExprArena, ExprId, Number, SymbolId};
 
 use super::System;
@@ -230,19 +228,15 @@ impl Hamiltonian {
 fn momentum_symbols(system: &mut System) -> Result<Vec<SymbolId>, DeriveError> {
     let model = &mut system.model;
     let mut out = Vec::with_capacity(model.coords.len());
-    for (c, &momentum) in model.coords.clone().iter().zip(&system.momenta) {
-        let name = format!("p_{}", c.name);
-        // Derivation binds the name to the momentum ∂L/∂q' unless it was taken.
-        let ours = match model.binding(&name) {
-            None => true,
-            Some(Binding::Known(Value::Scalar(e))) => *e == momentum,
-            Some(_) => false,
-        };
-        if !ours {
+    for (c, &symbol) in model.coords.clone().iter().zip(&system.momentum_symbols) {
+        // Derivation gave each coordinate its momentum symbol `p_<coord>`
+        // unless the model uses the name for something else.
+        let Some(symbol) = symbol else {
+            let name = format!("p_{}", c.name);
             let span = model.binding_span(&name).unwrap_or(c.span);
             return Err(DeriveError::MomentumNameTaken { name, coord: c.name.clone(), span, coord_span: c.span });
-        }
-        out.push(model.arena.symbol(&name));
+        };
+        out.push(symbol);
     }
     Ok(out)
 }

@@ -16,7 +16,7 @@ pub mod solved;
 pub mod valuation;
 
 use crate::model::Model;
-use crate::symbolic::ExprId;
+use crate::symbolic::{ExprId, SymbolId};
 
 pub use constraints::{ConstraintKind, ConstraintRow};
 pub use error::DeriveError;
@@ -30,6 +30,10 @@ pub struct System {
     pub model: Model,
     /// p_a = ∂L/∂q_a'.
     pub momenta: Vec<ExprId>,
+    /// The symbol `p_<coord>` of each momentum, which commands use (`print
+    /// p_x`, `plot p_theta vs theta`) and the Hamiltonian is written in;
+    /// `None` where the model uses that name for something else.
+    pub momentum_symbols: Vec<Option<SymbolId>>,
     /// M_ab = ∂²L/∂q_a'∂q_b', row-major n×n (symmetric).
     pub mass_matrix: Vec<ExprId>,
     /// F_a = ∂L/∂q_a − Σ_b ∂²L/∂q_a'∂q_b q_b' − ∂²L/∂q_a'∂t + Q_a − ∂R/∂q_a'.

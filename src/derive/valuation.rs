@@ -24,6 +24,8 @@ pub enum Slot {
     Acceleration(usize),
     /// Multiplier λ_k of constraint `k`.
     Multiplier(usize),
+    /// Momentum p_i = ∂L/∂q_i', evaluated from the state.
+    Momentum(usize),
 }
 
 /// The values at one state: t, the parameters, q and q', and, when known,
@@ -55,21 +57,28 @@ impl StateValues<'_> {
             Slot::Velocity(i) => at(Some(self.v), i),
             Slot::Acceleration(i) => at(self.acc, i),
             Slot::Multiplier(k) => at(self.multipliers, k),
+            // Evaluated by the valuation from the momenta's expressions.
+            Slot::Momentum(_) => f64::NAN,
         }
     }
 }
 
-/// The slot of every symbol of a system, indexed by symbol (no search).
+/// The slot of every symbol of a system, indexed by symbol (no search),
+/// and the momenta's expressions, for the momentum symbols `p_<coord>`.
 #[derive(Clone, Debug, Default)]
 pub struct Valuation {
     slots: Vec<Option<Slot>>,
+    /// The momentum symbols that exist.
+    momentum_symbols: Vec<SymbolId>,
+    /// p_a = ∂L/∂q_a', one per coordinate.
+    momenta: Vec<ExprId>,
 }
 
 impl Valuation {
     /// The table of a derived system's symbols.
     pub fn of(system: &System) -> Valuation {
         let model = &system.model;
-        let mut table = Valuation { slots: vec![None; model.arena.n_symbols()] };
+        let mut table = Valuation { slots: vec![None; model.arena.n_symbols()], ..Valuation::default() };
         table.bind(model.time, Slot::Time);
         for (i, p) in model.params.iter().enumerate() {
             table.bind(p.symbol, Slot::Param(i));
@@ -82,6 +91,13 @@ impl Valuation {
         for (k, c) in system.constraints.iter().enumerate() {
             table.bind(c.multiplier, Slot::Multiplier(k));
         }
+        for (i, p) in system.momentum_symbols.iter().enumerate() {
+            if let Some(p) = *p {
+                table.bind(p, Slot::Momentum(i));
+                table.momentum_symbols.push(p);
+            }
+        }
+        table.momenta = system.momenta.clone();
         table
     }
 
@@ -104,11 +120,21 @@ impl Valuation {
 
     /// The value of `e` (of `arena`, the system's or a scratch over it) at a state.
     pub fn eval(&self, arena: &ExprArena, e: ExprId, at: &StateValues) -> f64 {
-        crate::symbolic::eval::eval(arena, e, &mut |s| self.value(s, at))
+        self.eval_many(arena, &[e], at)[0]
     }
 
-    /// The values of several expressions at a state, sharing their common parts.
+    /// The values of several expressions at a state, sharing their common
+    /// parts; the momenta are computed from the state when one is used.
     pub fn eval_many(&self, arena: &ExprArena, roots: &[ExprId], at: &StateValues) -> Vec<f64> {
-        crate::symbolic::eval::eval_many(arena, roots, &mut |s| self.value(s, at))
+        let uses_momenta = roots.iter().any(|&e| arena.depends_on_any(e, &self.momentum_symbols));
+        let momenta = if uses_momenta {
+            crate::symbolic::eval::eval_many(arena, &self.momenta, &mut |s| self.value(s, at))
+        } else {
+            Vec::new()
+        };
+        crate::symbolic::eval::eval_many(arena, roots, &mut |s| match self.slot(s) {
+            Some(Slot::Momentum(i)) => momenta.get(i).copied().unwrap_or(f64::NAN),
+            _ => self.value(s, at),
+        })
     }
 }

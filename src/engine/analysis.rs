@@ -12,8 +12,8 @@
 
 use crate::Error;
 use crate::analysis::{
-    self, CompiledMechanics, ConstrainedSystem, Equilibrium, EquilibriumSet, MechanicalSystem, OnManifold, Reduction, SearchOptions,
-    Stability,
+    self, CompiledMechanics, ConstrainedSystem, Equilibrium, EquilibriumSet, MechanicalSystem, OnManifold, Reduction,
+    SearchOptions, Stability,
 };
 use crate::derive::conservation::{TimeDependent, time_dependence};
 use crate::derive::{StateValues, System};
@@ -75,8 +75,12 @@ impl Engine {
         let Some(mechanics) = prepared.mechanics.as_mut() else {
             // Every coordinate is cyclic: the one steady motion is uniform motion.
             let velocities = prepared.reduction.as_ref().map(|r| r.velocities_at(&[], &params)).unwrap_or_default();
-            let point =
-                Equilibrium { q: Vec::new(), stability: Stability::Stable, eigenvalues: Vec::new(), frequencies: Vec::new() };
+            let point = Equilibrium {
+                q: Vec::new(),
+                stability: Stability::Stable,
+                eigenvalues: Vec::new(),
+                frequencies: Vec::new(),
+            };
             return Ok(EquilibriaReport {
                 coordinates: Vec::new(),
                 cyclic: prepared.cyclic.clone(),
@@ -115,6 +119,7 @@ impl Engine {
     /// there is no such equilibrium or no default one,
     /// [`EngineError::EveryCoordinateCyclic`] when no coordinate is left.
     pub fn modes(&mut self, settings: &SearchSettings, number: Option<usize>) -> Result<ModesReport, Error> {
+        self.require_autonomous("modes")?;
         let report = self.equilibria(settings)?;
         let (index, q, on_family) = choose_equilibrium(&report, number)?;
         let velocities = if on_family {
@@ -124,7 +129,9 @@ impl Engine {
         };
         let loaded = self.loaded.as_mut().ok_or(EngineError::NoModel)?;
         let prepared = loaded.derived.analysis.system.as_mut().ok_or(EngineError::NoModel)?;
-        let Some(mechanics) = prepared.mechanics.as_mut() else { return Err(EngineError::EveryCoordinateCyclic.into()) };
+        let Some(mechanics) = prepared.mechanics.as_mut() else {
+            return Err(EngineError::EveryCoordinateCyclic.into());
+        };
         let modes = on_manifold(mechanics, |system| analysis::normal_modes(system, &q))?;
         Ok(ModesReport {
             number: index + 1,
@@ -152,7 +159,7 @@ impl Engine {
                 let c = &system.constraints[k];
                 TimeDependence::Constraint(c.name.clone(), c.span)
             }
-            Some(TimeDependent::Force) => TimeDependence::Force,
+            Some(TimeDependent::Force) => TimeDependence::Force(system.model.lagrangian_span),
         };
         Err(EngineError::NotAutonomous { command, cause })
     }
@@ -211,8 +218,7 @@ impl Engine {
         for c in analysis::reducible_coordinates(system) {
             let name = &system.model.coords[c].name;
             let given = settings.momenta.iter().rev().find(|(n, _)| n == name).map(|(_, p)| *p);
-            let value =
-                given.unwrap_or_else(|| loaded.valuation.eval(&system.model.arena, system.momenta[c], &at));
+            let value = given.unwrap_or_else(|| loaded.valuation.eval(&system.model.arena, system.momenta[c], &at));
             if !value.is_finite() {
                 return Err(EngineError::UndefinedMomentum { coordinate: name.clone() });
             }
@@ -232,8 +238,11 @@ impl Engine {
         let analysis = &mut loaded.derived.analysis;
         if analysis.system.as_ref().is_none_or(|p| p.key != key) {
             let cyclic_indices = analysis::reducible_coordinates(system);
-            let reduction =
-                if cyclic_indices.is_empty() { None } else { Some(analysis::reduce(system, &cyclic_indices, momenta)?) };
+            let reduction = if cyclic_indices.is_empty() {
+                None
+            } else {
+                Some(analysis::reduce(system, &cyclic_indices, momenta)?)
+            };
             let searched: Option<&System> = match &reduction {
                 Some(r) => r.system.as_ref(),
                 None => Some(system),
@@ -301,7 +310,11 @@ fn report_of(
     let families = branches
         .into_iter()
         .zip(family_forces)
-        .map(|(branch, multipliers)| FamilyRow { velocities: velocities(&branch.representative.q), branch, multipliers })
+        .map(|(branch, multipliers)| FamilyRow {
+            velocities: velocities(&branch.representative.q),
+            branch,
+            multipliers,
+        })
         .collect();
     EquilibriaReport {
         coordinates: prepared.coordinates.clone(),
@@ -315,7 +328,10 @@ fn report_of(
 }
 
 /// The equilibrium `modes` is about: (index in points-then-families, q, on a family).
-fn choose_equilibrium(report: &EquilibriaReport, number: Option<usize>) -> Result<(usize, Vec<f64>, bool), EngineError> {
+fn choose_equilibrium(
+    report: &EquilibriaReport,
+    number: Option<usize>,
+) -> Result<(usize, Vec<f64>, bool), EngineError> {
     let n_points = report.points.len();
     let total = n_points + report.families.len();
     let at = |i: usize| -> (usize, Vec<f64>, bool) {

@@ -58,7 +58,8 @@ impl Engine {
                 solved: solved.as_ref().map(|s| arena.to_text(s[a])),
             });
         }
-        let mass_matrix = (0..n).map(|a| (0..n).map(|b| text(arena, system.mass_matrix[a * n + b])).collect()).collect();
+        let mass_matrix =
+            (0..n).map(|a| (0..n).map(|b| text(arena, system.mass_matrix[a * n + b])).collect()).collect();
         let forcing = system.forcing.iter().map(|&f| text(arena, f)).collect();
         let constraints = system
             .constraints

@@ -18,8 +18,9 @@ pub enum TimeDependence {
     Lagrangian(Span),
     /// A constraint moves with t (its multiplier's name and span).
     Constraint(String, Span),
-    /// A generalized force depends on t.
-    Force,
+    /// A generalized force depends on t (the span is the statement
+    /// defining L, the place to show when no force can be named).
+    Force(Span),
 }
 
 /// Something the engine cannot yet do for a model with constraints.
@@ -283,6 +284,7 @@ impl EngineError {
         match self {
             EngineError::NotAutonomous { cause: TimeDependence::Lagrangian(span), .. }
             | EngineError::NotAutonomous { cause: TimeDependence::Constraint(_, span), .. }
+            | EngineError::NotAutonomous { cause: TimeDependence::Force(span), .. }
             | EngineError::InconsistentInitialState { span, .. } => Some(*span),
             _ => None,
         }
@@ -373,11 +375,10 @@ impl EngineError {
             }
             EngineError::PotentialUndefined { .. } => "choose another range with `from A to B`".into(),
             EngineError::ConstraintsUnsupported {
-                feature: ConstrainedFeature::Hamiltonian | ConstrainedFeature::Canonical, ..
-            } => {
-                "`simulate T` without `canonical` integrates the constrained equations and reports the multipliers"
-                    .into()
-            }
+                feature: ConstrainedFeature::Hamiltonian | ConstrainedFeature::Canonical,
+                ..
+            } => "`simulate T` without `canonical` integrates the constrained equations and reports the multipliers"
+                .into(),
             EngineError::ConstraintsUnsupported { feature: ConstrainedFeature::HeldMomenta, .. } => {
                 "the effective potential ignores constraints; `plot potential` without `p_… = …` draws V".into()
             }
@@ -419,7 +420,7 @@ fn describe_time(cause: &TimeDependence) -> String {
     match cause {
         TimeDependence::Lagrangian(_) => "L depends on t".into(),
         TimeDependence::Constraint(name, _) => format!("the constraint `{name}` depends on t"),
-        TimeDependence::Force => "a force depends on t".into(),
+        TimeDependence::Force(_) => "a force depends on t".into(),
     }
 }
 

@@ -36,7 +36,7 @@ use crate::Error;
 use crate::derive::{System, Valuation};
 use crate::model::{Model, NoFiles, SourceLoader};
 use crate::simulation::Simulation;
-use crate::syntax::ast::{Item, Stmt};
+use crate::syntax::ast::Item;
 use crate::syntax::diagnostic::Diagnostics;
 use crate::syntax::source::{SourceId, Sources};
 
@@ -151,15 +151,7 @@ impl Engine {
         let start = Instant::now();
         let ast = crate::syntax::parse(&self.sources, id).map_err(|d| self.invalid(d))?;
         self.timing.parse = start.elapsed().as_secs_f64();
-        let items: Vec<Item> = ast
-            .stmts
-            .into_iter()
-            .filter_map(|s| match s {
-                Stmt::Item(i) => Some(i),
-                Stmt::Command(_) => None,
-            })
-            .collect();
-        self.load(&items, loader)
+        self.load(&ast.into_items(), loader)
     }
 
     /// Builds and derives a model from statements and makes it the engine's,
@@ -230,11 +222,8 @@ impl Engine {
     fn carried_values(&self, system: &System) -> SetValues {
         let model = &system.model;
         let n = model.coords.len();
-        let mut values = SetValues {
-            params: vec![None; model.params.len()],
-            positions: vec![None; n],
-            velocities: vec![None; n],
-        };
+        let mut values =
+            SetValues { params: vec![None; model.params.len()], positions: vec![None; n], velocities: vec![None; n] };
         for (name, v) in self.values_by_name() {
             match name.strip_suffix('\'') {
                 Some(base) => {

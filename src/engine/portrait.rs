@@ -168,7 +168,9 @@ impl Engine {
         let (t0, t1) = (samples.t[0], samples.t[samples.len() - 1]);
         let span = t1 - t0;
         let duration = match duration {
-            Some(d) if d > span * (1.0 + 1e-9) + 1e-12 => return Err(EngineError::AnimationTooLong { duration: span }.into()),
+            Some(d) if d > span * (1.0 + 1e-9) + 1e-12 => {
+                return Err(EngineError::AnimationTooLong { duration: span }.into());
+            }
             Some(d) => d,
             None => span.min(longest_default),
         };

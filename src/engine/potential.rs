@@ -20,8 +20,8 @@ use crate::Error;
 use crate::analysis::{self, PotentialKind};
 
 use super::Engine;
-use super::error::{ConstrainedFeature, EngineError};
 use super::equations::refuse_constraints;
+use super::error::{ConstrainedFeature, EngineError};
 use super::report::PotentialCurve;
 use super::settings::{PotentialSettings, SearchSettings};
 

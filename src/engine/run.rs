@@ -14,11 +14,11 @@ use crate::simulation::{
     StateVariables, simulate, simulate_canonical,
 };
 
+use super::Engine;
 use super::error::{ConstrainedFeature, EngineError, TrajectoryUse};
 use super::expression::Expressions;
 use super::report::{SimReport, Timing, Warning};
 use super::settings::RunSettings;
-use super::Engine;
 
 /// The initial state, on the constraints, with what is known there.
 pub(super) struct Start {
@@ -104,7 +104,11 @@ impl Engine {
         let Some(compiled) = loaded.derived.compiled.as_ref() else { return Err(EngineError::NoModel.into()) };
         let Some(mut rhs) = ConstrainedRhs::new(compiled) else { return Ok((y0, Vec::new())) };
         let projection = rhs.consistent_initial_state(0.0, &y0).map_err(|error| {
-            let span = loaded.system.constraints.get(error.constraint()).map_or(loaded.system.model.lagrangian_span, |c| c.span);
+            let span = loaded
+                .system
+                .constraints
+                .get(error.constraint())
+                .map_or(loaded.system.model.lagrangian_span, |c| c.span);
             EngineError::InconsistentInitialState { error, span }
         })?;
         let mut warnings = Vec::new();
@@ -130,7 +134,8 @@ impl Engine {
         let compiled = self.compiled()?;
         let m = compiled.constraints.as_ref().map_or(0, |c| c.len());
         let (mut acc, mut lambda) = (vec![0.0; n], vec![0.0; m]);
-        let solved = ConstrainedRhs::new(compiled).is_some_and(|mut rhs| rhs.solve(0.0, &y, &mut acc, &mut lambda).is_ok());
+        let solved =
+            ConstrainedRhs::new(compiled).is_some_and(|mut rhs| rhs.solve(0.0, &y, &mut acc, &mut lambda).is_ok());
         Ok(solved.then(|| Start { q: y[..n].to_vec(), v: y[n..].to_vec(), acc: Some(acc), multipliers: Some(lambda) }))
     }
 
@@ -196,7 +201,11 @@ impl Engine {
 
     /// Integrates Hamilton's equations from the initial state (its momenta
     /// from `init`'s q and q'), keeping the (q, p) trajectory.
-    fn simulate_in_phase_space(&mut self, settings: &RunSettings, monitor: &mut dyn Monitor) -> Result<SimReport, Error> {
+    fn simulate_in_phase_space(
+        &mut self,
+        settings: &RunSettings,
+        monitor: &mut dyn Monitor,
+    ) -> Result<SimReport, Error> {
         let h = self.hamiltonian_of_model(ConstrainedFeature::Canonical)?;
         let method = match settings.method {
             Some(Method::Verlet) if !h.verlet_applies() => {
@@ -204,7 +213,11 @@ impl Engine {
             }
             Some(method) => method,
             None if h.energy_conserved && settings.dt.is_some() => {
-                if h.verlet_applies() { Method::Verlet } else { Method::Gauss4 }
+                if h.verlet_applies() {
+                    Method::Verlet
+                } else {
+                    Method::Gauss4
+                }
             }
             None => Method::Dop853,
         };

@@ -257,12 +257,14 @@ impl ModelError {
     }
 }
 
-/// The closest of `candidates` to `name` by edit distance, if close enough.
+/// The closest of `candidates` to `name` by edit distance, if close enough
+/// (the first in alphabetical order among equally close ones, so the hint
+/// does not depend on the order names are stored in).
 pub fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
         let d = edit_distance(name, c);
-        if d <= (name.chars().count() / 3).max(1) && best.is_none_or(|(bd, _)| d < bd) {
+        if d <= (name.chars().count() / 3).max(1) && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
             best = Some((d, c));
         }
     }

@@ -320,14 +320,7 @@ fn expand_uses(
         };
         match crate::syntax::parse(sources, id) {
             Ok(ast) => {
-                let inner: Vec<Item> = ast
-                    .stmts
-                    .into_iter()
-                    .filter_map(|s| match s {
-                        Stmt::Item(i) => Some(i),
-                        Stmt::Command(_) => None,
-                    })
-                    .collect();
+                let inner = ast.into_items();
                 out.extend(expand_uses(&inner, sources, loader, errors, depth + 1).items);
             }
             Err(ds) => errors.0.extend(ds.0),

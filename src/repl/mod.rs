@@ -22,8 +22,8 @@ use rustyline::error::ReadlineError;
 use rustyline::history::FileHistory;
 use rustyline::{CompletionType, Config, Editor};
 
-use crate::session::output::text;
 use crate::CancelToken;
+use crate::session::output::text;
 use crate::session::{Mode, Report, Session};
 use crate::syntax::diagnostic::{Diagnostic, Diagnostics};
 use crate::syntax::render::render;

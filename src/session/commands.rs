@@ -86,14 +86,8 @@ impl Session {
         let dt = positive(self, &s.dt, "`dt`")?;
         let rtol = positive(self, &s.rtol, "`rtol`")?.unwrap_or(1e-9);
         let atol = positive(self, &s.atol, "`atol`")?.unwrap_or(1e-9);
-        let settings = RunSettings {
-            t_end,
-            dt,
-            method: s.method.map(|(m, _)| method_of(m)),
-            rtol,
-            atol,
-            canonical: s.canonical,
-        };
+        let settings =
+            RunSettings { t_end, dt, method: s.method.map(|(m, _)| method_of(m)), rtol, atol, canonical: s.canonical };
         let method_span = s.method.map_or(span, |(_, sp)| sp);
         let (engine, mut watch) = self.engine_and_watch();
         match engine.simulate(&settings, &mut watch) {
@@ -161,7 +155,11 @@ impl Session {
     }
 
     /// The cyclic coordinates and values of `p_<coord> = …` in a command.
-    pub(super) fn held_momenta(&self, momenta: &[Assign], cyclic: &[String]) -> Result<Vec<(String, f64)>, Diagnostics> {
+    pub(super) fn held_momenta(
+        &self,
+        momenta: &[Assign],
+        cyclic: &[String],
+    ) -> Result<Vec<(String, f64)>, Diagnostics> {
         let mut held = Vec::new();
         for assign in momenta {
             let name = &assign.name.name;

@@ -149,9 +149,11 @@ impl Session {
                     let failure = report.stopped_run().map(output::text::stop_failure);
                     on_report(self, report);
                     if let Some(message) = failure {
-                        failures.push(Diagnostic::error(cmd.span, message).with_code(STOPPED_EARLY).with_hint(
-                            "the trajectory up to that point is kept: `export` writes it, `plot` shows it",
-                        ));
+                        failures.push(
+                            Diagnostic::error(cmd.span, message).with_code(STOPPED_EARLY).with_hint(
+                                "the trajectory up to that point is kept: `export` writes it, `plot` shows it",
+                            ),
+                        );
                     }
                 }
             }
@@ -304,10 +306,9 @@ fn is_unfinished(d: &Diagnostic) -> bool {
 fn overridden_by(item: &Item) -> Vec<String> {
     match &item.kind {
         ItemKind::Param(defs) => defs.iter().map(|d| d.name.name.clone()).collect(),
-        ItemKind::Init(assigns) => assigns
-            .iter()
-            .map(|a| if a.velocity { format!("{}'", a.name.name) } else { a.name.name.clone() })
-            .collect(),
+        ItemKind::Init(assigns) => {
+            assigns.iter().map(|a| if a.velocity { format!("{}'", a.name.name) } else { a.name.name.clone() }).collect()
+        }
         _ => Vec::new(),
     }
 }
@@ -370,7 +371,9 @@ fn definitions(items: &[Item]) -> Vec<Definition> {
             ItemKind::Particle { name, .. } => out.push(Definition::Particle(name.name.clone())),
             ItemKind::Init(_) => out.push(Definition::InitialState),
             ItemKind::Body { name, .. } => out.push(Definition::Body(name.name.clone())),
-            ItemKind::Constraint { name, .. } => out.push(Definition::Constraint(name.as_ref().map(|n| n.name.clone()))),
+            ItemKind::Constraint { name, .. } => {
+                out.push(Definition::Constraint(name.as_ref().map(|n| n.name.clone())))
+            }
             _ => out.push(Definition::Statement),
         }
     }

@@ -220,10 +220,11 @@ impl Session {
         // GIF frame delays are whole hundredths of a second.
         let delay = (100.0 / fps).round().max(2.0) as u16;
         let step = f64::from(delay) / 100.0;
-        let frames = self.engine.animation(step, asked.map(|(d, _)| d), DEFAULT_MAX_DURATION).map_err(|e| match (e, asked) {
-            (e @ Error::Engine(EngineError::AnimationTooLong { .. }), Some((_, at_duration))) => at(e, at_duration),
-            (e, _) => at(e, span),
-        })?;
+        let frames =
+            self.engine.animation(step, asked.map(|(d, _)| d), DEFAULT_MAX_DURATION).map_err(|e| match (e, asked) {
+                (e @ Error::Engine(EngineError::AnimationTooLong { .. }), Some((_, at_duration))) => at(e, at_duration),
+                (e, _) => at(e, span),
+            })?;
         let count = frames.times.len();
         let first = frames.times.first().copied().unwrap_or(0.0);
         let last = first + count.saturating_sub(1) as f64 * step;

@@ -14,6 +14,19 @@ pub struct Ast {
     pub stmts: Vec<Stmt>,
 }
 
+impl Ast {
+    /// The model statements, in order, without the commands.
+    pub fn into_items(self) -> Vec<Item> {
+        self.stmts
+            .into_iter()
+            .filter_map(|s| match s {
+                Stmt::Item(i) => Some(i),
+                Stmt::Command(_) => None,
+            })
+            .collect()
+    }
+}
+
 /// One line-level statement.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Stmt {

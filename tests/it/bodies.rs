@@ -147,7 +147,9 @@ fn stdlib_inertias_are_the_textbook_moments() {
     }
     let reports = run(&src).expect("runs");
     for ((call, expected), report) in cases.iter().zip(&reports) {
-        let Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) = report else { panic!("{call}: no value") };
+        let Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) = report else {
+            panic!("{call}: no value")
+        };
         assert_eq!(v.len(), expected.len(), "{call}");
         for (a, b) in v.iter().zip(expected.iter()) {
             assert_close(*a, *b, 1e-14, call);

@@ -196,7 +196,11 @@ simulate 1
     let Some(Report::Simulation(s)) = reports.last() else { panic!("a simulation report") };
     assert_eq!(s.warnings.len(), 1);
     for moved in ["x 1 →", "y -1.5 →", "x' 1 →", "y' 1 →"] {
-        assert!(mech::session::output::text::warning(&s.warnings[0]).contains(moved), "`{moved}` missing from {:?}", s.warnings);
+        assert!(
+            mech::session::output::text::warning(&s.warnings[0]).contains(moved),
+            "`{moved}` missing from {:?}",
+            s.warnings
+        );
     }
     let traj = &last_run(&session).outcome.trajectory;
     let y0 = traj.state(0);
@@ -258,7 +262,9 @@ fn eom_lists_the_constraint_rows_and_adds_the_constraint_forces() {
     assert_eq!(json["constraints"][0]["row"][1], "2*y");
     let Report::Conserved(conserved) = &reports[1] else { panic!("conserved second") };
     assert!(conserved.energy_conserved, "a fixed rod does no work");
-    let Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) = &reports[2] else { panic!("a printed value") };
+    let Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) = &reports[2] else {
+        panic!("a printed value")
+    };
     let (m, l, g, theta0, w0) = (1.3f64, 0.8, 9.81, 0.9f64, 0.5);
     assert_close(v[0], m * g * theta0.cos() + m * l * w0 * w0, 1e-12, "tension at the start");
     let text = mech::session::output::text::render(&reports[0]);

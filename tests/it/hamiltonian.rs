@@ -87,7 +87,12 @@ fn spring_on_a_table_has_the_closed_form_hamiltonian() {
         // Hamilton's equations.
         assert_close(s.eval_in(&h.arena, e.coordinate_rates[0]), pr / m, 1e-12, "r'");
         assert_close(s.eval_in(&h.arena, e.coordinate_rates[1]), pphi / (m * r * r), 1e-12, "phi'");
-        assert_close(s.eval_in(&h.arena, e.momentum_rates[0]), pphi * pphi / (m * r.powi(3)) - k * (r - a), 1e-12, "p_r'");
+        assert_close(
+            s.eval_in(&h.arena, e.momentum_rates[0]),
+            pphi * pphi / (m * r.powi(3)) - k * (r - a),
+            1e-12,
+            "p_r'",
+        );
         assert_close(s.eval_in(&h.arena, e.momentum_rates[1]), 0.0, 1e-12, "p_phi'");
     }
 }
@@ -436,7 +441,8 @@ fn canonical_kernels_jit_vs_eval() {
         let y = [s.get("theta1"), s.get("theta2"), s.get("p_theta1"), s.get("p_theta2")];
         use mech::numeric::ode::OdeSystem;
         rhs.rhs(s.get("t"), &y, &mut dy).expect("regular");
-        let expected: Vec<f64> = e.coordinate_rates.iter().chain(&e.momentum_rates).map(|&x| s.eval_in(&h.arena, x)).collect();
+        let expected: Vec<f64> =
+            e.coordinate_rates.iter().chain(&e.momentum_rates).map(|&x| s.eval_in(&h.arena, x)).collect();
         for i in 0..4 {
             assert_eq!(dy[i].to_bits(), expected[i].to_bits(), "component {i}");
         }

@@ -658,7 +658,8 @@ init theta = 0.1
     // Above w² = g/a the bottom is a maximum and the bead rides at cos θ0 = g/(a w²).
     let theta0 = (g / (a * w * w)).acos();
     let found: Vec<(f64, StationaryKind)> = curve.stationary.iter().map(|s| (s.q, s.kind)).collect();
-    let expected = [(-theta0, StationaryKind::Minimum), (0.0, StationaryKind::Maximum), (theta0, StationaryKind::Minimum)];
+    let expected =
+        [(-theta0, StationaryKind::Minimum), (0.0, StationaryKind::Maximum), (theta0, StationaryKind::Minimum)];
     assert_eq!(found.len(), 3, "{found:?}");
     for ((q, kind), (eq, ekind)) in found.iter().zip(expected) {
         assert!((q - eq).abs() < 1e-9 && *kind == ekind, "{found:?}");
@@ -673,7 +674,6 @@ fn potential(
     range: Option<(f64, f64)>,
     momenta: &[(String, f64)],
 ) -> Result<mech::engine::PotentialCurve, mech::Error> {
-    let settings =
-        mech::engine::PotentialSettings { coordinate: coordinate.into(), range, momenta: momenta.to_vec() };
+    let settings = mech::engine::PotentialSettings { coordinate: coordinate.into(), range, momenta: momenta.to_vec() };
     session.engine_mut().potential(&settings)
 }

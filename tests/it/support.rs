@@ -218,8 +218,7 @@ pub fn compile(name: &str, src: &str) -> (System, mech::simulation::CompiledSyst
     }
     let params = session.parameter_values();
     let system = session.system().expect("derived").clone();
-    let compiled =
-        mech::simulation::CompiledSystem::compile(&system, params).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let compiled = mech::simulation::CompiledSystem::compile(&system, params).unwrap_or_else(|e| panic!("{name}: {e}"));
     (system, compiled)
 }
 

@@ -145,11 +145,8 @@ pub fn animation(frames: AnimationFrames, frame_delay: u16) -> Animation {
         .zip(&frames.relative_masses)
         .map(|(name, &relative_mass)| Body { name: name.clone(), relative_mass })
         .collect();
-    let links = frames
-        .rods
-        .iter()
-        .map(|r| Link { from: r.from.map_or(Anchor::Origin, Anchor::Body), to: r.to })
-        .collect();
+    let links =
+        frames.rods.iter().map(|r| Link { from: r.from.map_or(Anchor::Origin, Anchor::Body), to: r.to }).collect();
     Animation {
         title: frames.names.join(", "),
         x_label: AXES.get(frames.axes.0).copied().unwrap_or("x").into(),
