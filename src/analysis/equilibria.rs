@@ -59,6 +59,7 @@ use std::f64::consts::PI;
 use nalgebra::{DMatrix, DVector, SVD};
 
 use super::AnalysisError;
+use super::domain::Domain;
 use super::stability::{Linearization, SYMMETRY_TOLERANCE, Stability, StabilityAnalysis, analyze, linearize};
 use super::starts::{residual_scale, unit_sequence};
 use super::system::{MechanicalSystem, coordinate_difference, coordinate_scale, normalize_angle};
@@ -138,6 +139,9 @@ pub struct CoordRange {
 pub struct SearchOptions {
     /// Explicit search ranges, by coordinate index; other coordinates use the default box.
     pub ranges: Vec<(usize, CoordRange)>,
+    /// Physical domains, by coordinate index: the box is moved into them and
+    /// nothing outside them is reported (see [`super::domain`]).
+    pub domains: Vec<(usize, Domain)>,
     /// The number of starting points; `None` means [`SearchOptions::default_starts`].
     pub n_starts: Option<usize>,
     /// The default half-width of a non-angle range, in units of the coordinate's scale.
@@ -172,7 +176,7 @@ const SUSPICION_RATIO: f64 = 1e-4;
 
 impl Default for SearchOptions {
     fn default() -> Self {
-        SearchOptions { ranges: Vec::new(), n_starts: None, range_factor: 3.0, max_newton_iterations: 50 }
+        SearchOptions { ranges: Vec::new(), domains: Vec::new(), n_starts: None, range_factor: 3.0, max_newton_iterations: 50 }
     }
 }
 
@@ -181,6 +185,13 @@ impl SearchOptions {
     pub fn with_range(mut self, coord: usize, lo: f64, hi: f64) -> Self {
         self.ranges.retain(|(c, _)| *c != coord);
         self.ranges.push((coord, CoordRange { lo, hi }));
+        self
+    }
+
+    /// Keeps coordinate `coord` inside `domain`.
+    pub fn with_domain(mut self, coord: usize, domain: Domain) -> Self {
+        self.domains.retain(|(c, _)| *c != coord);
+        self.domains.push((coord, domain));
         self
     }
 
@@ -225,7 +236,7 @@ pub fn find_equilibria<S: MechanicalSystem + ?Sized>(
     }
     let search_box = SearchBox::new(system, options)?;
     let n_starts = options.n_starts.unwrap_or_else(|| SearchOptions::default_starts(n)).max(1);
-    let starts: Vec<Vec<f64>> = unit_sequence(n, n_starts)
+    let placed: Vec<Vec<f64>> = unit_sequence(n, n_starts)
         .iter()
         .map(|u| {
             let mut q = search_box.point_at(u);
@@ -233,6 +244,20 @@ pub fn find_equilibria<S: MechanicalSystem + ?Sized>(
             q
         })
         .collect();
+    // Starts where the model is undefined (a square root of a negative) are dropped.
+    let mut forcing = vec![0.0; n];
+    let zero_velocity = vec![0.0; n];
+    let starts: Vec<Vec<f64>> = placed
+        .iter()
+        .filter(|q| {
+            system.forcing(q, &zero_velocity, &mut forcing);
+            q.iter().chain(&forcing).all(|x| x.is_finite())
+        })
+        .cloned()
+        .collect();
+    if starts.is_empty() {
+        return Err(AnalysisError::UndefinedEverywhere { kernel: "forcing", q: placed[0].clone() });
+    }
     let residual_scale = residual_scale(system, &starts);
     let mut search = Search {
         equations: StaticForcing::new(system, residual_scale),
@@ -249,7 +274,11 @@ pub fn find_equilibria<S: MechanicalSystem + ?Sized>(
     };
     search.newton.step_scale = search.search_box.coords.iter().map(|c| c.scale).collect();
     for start in &starts {
-        search.refine_start(start)?;
+        match search.refine_start(start) {
+            // A point where the model is undefined is no equilibrium: that start is dropped.
+            Err(AnalysisError::NonFinite { .. } | AnalysisError::NonFiniteConfiguration { .. }) | Ok(()) => {}
+            Err(other) => return Err(other),
+        }
     }
     Ok(search.finish())
 }
@@ -272,6 +301,8 @@ struct CoordBox {
     scale: f64,
     /// Whether the caller gave the range (then results are confined to it).
     given: bool,
+    /// The physical domain, if any (results are always confined to it).
+    domain: Option<Domain>,
 }
 
 impl SearchBox {
@@ -285,7 +316,7 @@ impl SearchBox {
                 let is_angle = system.is_angle(a);
                 let scale = coordinate_scale(system, a);
                 let (lo, hi) = if is_angle { (-PI, PI) } else { (-factor * scale, factor * scale) };
-                CoordBox { lo, hi, is_angle, scale, given: false }
+                CoordBox { lo, hi, is_angle, scale, given: false, domain: None }
             })
             .collect();
         for &(coord, range) in &options.ranges {
@@ -298,6 +329,24 @@ impl SearchBox {
             entry.lo = range.lo;
             entry.hi = range.hi;
             entry.given = true;
+        }
+        for &(coord, domain) in &options.domains {
+            let Some(entry) = coords.get_mut(coord) else {
+                return Err(AnalysisError::UnknownCoordinate { coord, n_coords: n });
+            };
+            let fitted = if !domain.is_valid() {
+                None
+            } else if entry.given {
+                domain.cut(entry.lo, entry.hi)
+            } else {
+                domain.fit(entry.lo, entry.hi)
+            };
+            let Some((lo, hi)) = fitted else {
+                return Err(AnalysisError::EmptyDomain { coord, lo: domain.lo, hi: domain.hi });
+            };
+            entry.lo = lo;
+            entry.hi = hi;
+            entry.domain = Some(domain);
         }
         Ok(SearchBox { coords })
     }
@@ -316,6 +365,11 @@ impl SearchBox {
     pub(super) fn accepts(&self, q: &[f64]) -> bool {
         self.coords.iter().zip(q).all(|(c, &x)| {
             let width = c.hi - c.lo;
+            if let Some(domain) = &c.domain
+                && !domain.contains(x, c.is_angle, 1e-9 * c.scale)
+            {
+                return false;
+            }
             if c.is_angle && !c.given {
                 return true;
             }

@@ -25,6 +25,7 @@
 
 pub mod compiled;
 pub mod constrained;
+pub mod domain;
 pub mod equilibria;
 pub mod modes;
 pub mod potential;
@@ -39,6 +40,7 @@ mod tests;
 
 pub use compiled::CompiledMechanics;
 pub use constrained::{ConstrainedSystem, ConstraintLayout, OnManifold, multipliers_at_rest};
+pub use domain::Domain;
 pub use equilibria::{
     Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, coordinate_scales,
     find_equilibria,
@@ -85,6 +87,24 @@ pub enum AnalysisError {
         lo: f64,
         /// The upper end given.
         hi: f64,
+    },
+    /// A coordinate's domain is empty, or does not meet its search range.
+    #[error("the domain {lo}..{hi} of coordinate {coord} leaves nothing to search")]
+    EmptyDomain {
+        /// The coordinate index.
+        coord: usize,
+        /// The lower end of the domain.
+        lo: f64,
+        /// The upper end of the domain.
+        hi: f64,
+    },
+    /// The model is undefined (NaN or infinite) at every start of a search.
+    #[error("the {kernel} is not finite at any starting point of the search (for one, q = {q:?})")]
+    UndefinedEverywhere {
+        /// Which kernel.
+        kernel: &'static str,
+        /// One of the starts.
+        q: Vec<f64>,
     },
     /// A configuration given to an analysis has a NaN or infinite coordinate.
     #[error("the configuration q = {q:?} is not finite")]

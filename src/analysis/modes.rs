@@ -108,6 +108,10 @@ pub const DEGENERACY_TOLERANCE: f64 = 1e-8;
 /// the largest force found one coordinate scale away from q.
 pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-6;
 
+/// How many times a probe of [`check_equilibrium`] moves halfway back
+/// towards q when the model is undefined where it is.
+const PROBE_HALVINGS: usize = 20;
+
 /// Linearizes the system at `q`, checks that `q` is an equilibrium, and computes its normal modes.
 pub fn normal_modes<S: MechanicalSystem + ?Sized>(system: &mut S, q: &[f64]) -> Result<NormalModes, AnalysisError> {
     let linearization = linearize(system, q)?;
@@ -148,14 +152,21 @@ fn check_equilibrium<S: MechanicalSystem + ?Sized>(system: &mut S, q: &[f64]) ->
     let mut forcing = vec![0.0; n];
     eval_static_forcing(system, q, &mut forcing)?;
     let residual = forcing.iter().fold(0.0_f64, |acc, f| acc.max(f.abs()));
-    // The characteristic force: the largest forcing one coordinate scale away in any direction.
+    // The characteristic force: the largest forcing one coordinate scale away in any
+    // direction, or nearer (halving the distance) where the model is undefined that far.
     let mut characteristic = 0.0_f64;
     let mut probe = q.to_vec();
     for b in 0..n {
         for sign in [-1.0, 1.0] {
-            probe[b] = q[b] + sign * coordinate_scale(system, b);
-            eval_static_forcing(system, &probe, &mut forcing)?;
-            characteristic = forcing.iter().fold(characteristic, |acc, f| acc.max(f.abs()));
+            let mut distance = coordinate_scale(system, b);
+            for _ in 0..PROBE_HALVINGS {
+                probe[b] = q[b] + sign * distance;
+                if eval_static_forcing(system, &probe, &mut forcing).is_ok() {
+                    characteristic = forcing.iter().fold(characteristic, |acc, f| acc.max(f.abs()));
+                    break;
+                }
+                distance *= 0.5;
+            }
         }
         probe[b] = q[b];
     }

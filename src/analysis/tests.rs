@@ -739,5 +739,46 @@ fn errors_are_typed() {
     let set = search(&mut singular);
     assert!(set.points.is_empty() && set.singular == vec![vec![0.0, 0.0]], "{set:?}");
     assert!(matches!(normal_modes(&mut Broken, &[0.0]), Err(AnalysisError::NonFinite { .. })));
-    assert!(search(&mut Broken).is_empty());
+    assert!(matches!(
+        find_equilibria(&mut Broken, &SearchOptions::default()),
+        Err(AnalysisError::UndefinedEverywhere { kernel: "forcing", .. })
+    ));
+    let empty = SearchOptions::default().with_domain(0, Domain { lo: 1.0, hi: 1.0 });
+    assert!(matches!(find_equilibria(&mut pendulum, &empty), Err(AnalysisError::EmptyDomain { coord: 0, .. })));
+}
+
+/// A system defined only for |q| < 1 (M = 1, F = −q/√(1 − q²)): the starts
+/// outside are dropped, the one equilibrium q = 0 is found, and its modes
+/// (ω = 1) are computed although the probes one scale away are undefined.
+struct Bounded;
+
+impl MechanicalSystem for Bounded {
+    fn n_coords(&self) -> usize {
+        1
+    }
+    fn is_angle(&self, _a: usize) -> bool {
+        false
+    }
+    fn mass_matrix(&mut self, _q: &[f64], out: &mut [f64]) {
+        out[0] = 1.0;
+    }
+    fn forcing(&mut self, q: &[f64], _qd: &[f64], out: &mut [f64]) {
+        out[0] = -q[0] / (1.0 - q[0] * q[0]).sqrt();
+    }
+    fn forcing_jacobians(&mut self, q: &[f64], _qd: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]) {
+        dfdq[0] = -(1.0 - q[0] * q[0]).powf(-1.5);
+        dfdqd[0] = 0.0;
+    }
+    fn scale(&self, _a: usize) -> f64 {
+        2.0
+    }
+}
+
+#[test]
+fn starts_and_probes_where_the_system_is_undefined_are_dropped() {
+    let set = search(&mut Bounded);
+    assert_eq!(set.points.len(), 1, "{set:?}");
+    assert_close(set.points[0].q[0], 0.0, 1e-12, "the equilibrium");
+    let modes = normal_modes(&mut Bounded, &[0.0]).expect("modes");
+    assert_vec_close(&omegas(&modes), &[1.0], 1e-12, "ω");
 }

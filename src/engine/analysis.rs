@@ -12,7 +12,7 @@
 
 use crate::Error;
 use crate::analysis::{
-    self, CompiledMechanics, ConstrainedSystem, Equilibrium, EquilibriumSet, MechanicalSystem, OnManifold, Reduction,
+    self, AnalysisError, CompiledMechanics, ConstrainedSystem, Equilibrium, EquilibriumSet, MechanicalSystem, OnManifold, Reduction,
     SearchOptions, Stability,
 };
 use crate::derive::conservation::{TimeDependent, time_dependence};
@@ -20,6 +20,7 @@ use crate::derive::{StateValues, System};
 use crate::syntax::diagnostic::format_number;
 
 use super::Engine;
+use super::domains::coordinate_domains;
 use super::error::{EngineError, NoEquilibrium, TimeDependence};
 use super::report::{EquilibriaReport, EquilibriumRow, FamilyRow, ModesReport};
 use super::settings::SearchSettings;
@@ -97,10 +98,30 @@ impl Engine {
                 options = options.with_range(a, *lo, *hi);
             }
         }
+        let domains = coordinate_domains(&system, &params)?;
+        for (a, name) in prepared.coordinates.iter().enumerate() {
+            let Some(c) = system.model.coord_index(name) else { continue };
+            let (Some(domain), Some(declared)) = (domains[c], &system.model.coords[c].domain) else { continue };
+            if let Some((_, lo, hi)) = settings.ranges.iter().find(|(n, _, _)| n == name)
+                && domain.cut(*lo, *hi).is_none()
+            {
+                let (lo, hi) = (domain.lo, domain.hi);
+                let name = name.clone();
+                return Err(EngineError::EmptyDomain { name, lo, hi, range_given: true, span: declared.span }.into());
+            }
+            options = options.with_domain(a, domain);
+        }
         let set = match &prepared.last_search {
             Some((o, values, set)) if *o == options && *values == prepared.values => set.clone(),
             _ => {
-                let set = on_manifold(mechanics, |system| analysis::find_equilibria(system, &options))?;
+                let set = on_manifold(mechanics, |system| analysis::find_equilibria(system, &options))
+                    .map_err(|e| match e {
+                        AnalysisError::UndefinedEverywhere { kernel, q } => {
+                            EngineError::UndefinedEverywhere { kernel, at: assignments(&prepared.coordinates, &q) }
+                                .into()
+                        }
+                        other => Error::from(other),
+                    })?;
                 prepared.last_search = Some((options, prepared.values.clone(), set.clone()));
                 set
             }

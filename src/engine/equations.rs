@@ -16,6 +16,7 @@ use super::report::{
     CanonicalRow, ConservedReport, ConstraintReport, EomReport, EomRow, HamiltonianReport, LagrangianReport,
     MomentumRow, NotConserved,
 };
+use super::domains::coordinate_domains;
 use super::{Engine, Loaded};
 
 impl Engine {
@@ -72,6 +73,13 @@ impl Engine {
                 gamma: text(arena, c.gamma),
             })
             .collect();
+        let domains = system
+            .model
+            .coords
+            .iter()
+            .zip(coordinate_domains(system, &params)?)
+            .filter_map(|(c, d)| Some((c.name.clone(), d?)))
+            .collect();
         Ok(EomReport {
             coordinates: system.model.coords.iter().map(|c| c.name.clone()).collect(),
             parameters: system.model.params.iter().map(|p| p.name.clone()).zip(params).collect(),
@@ -81,6 +89,7 @@ impl Engine {
             constraints,
             cyclic: cyclic_names(system),
             autonomous: system.autonomous,
+            domains,
         })
     }
 

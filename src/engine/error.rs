@@ -126,6 +126,29 @@ pub enum EngineError {
         /// Its upper end.
         hi: f64,
     },
+    /// A coordinate's domain is empty with the current parameters, or does
+    /// not meet the search range given.
+    #[error("the domain of `{name}` ({lo} to {hi}) {}", if *.range_given { "does not meet the search range" } else { "is empty" })]
+    EmptyDomain {
+        /// The coordinate.
+        name: String,
+        /// The lower end as evaluated.
+        lo: f64,
+        /// The upper end as evaluated.
+        hi: f64,
+        /// A search range was given, and the domain misses it.
+        range_given: bool,
+        /// The `in LOW..HIGH` in the model.
+        span: Span,
+    },
+    /// The model is undefined at every start of a search.
+    #[error("the model is undefined wherever the search could start: the {kernel} is not finite at {at}, and everywhere else tried")]
+    UndefinedEverywhere {
+        /// Which part of the model (the forcing, the mass matrix).
+        kernel: &'static str,
+        /// One start, as `name = value` pairs.
+        at: String,
+    },
     /// The momentum of a cyclic coordinate is undefined in the initial state.
     #[error("the momentum p_{coordinate} is undefined in the initial state")]
     UndefinedMomentum {
@@ -257,6 +280,8 @@ impl EngineError {
             EngineError::CyclicSearched { .. } | EngineError::CyclicPotential { .. } => "cyclic-coordinate",
             EngineError::NotCyclicMomentum { .. } => "not-a-cyclic-momentum",
             EngineError::EmptyRange { .. } => "empty-range",
+            EngineError::EmptyDomain { .. } => "empty-domain",
+            EngineError::UndefinedEverywhere { .. } => "undefined-everywhere",
             EngineError::UndefinedMomentum { .. } => "undefined-momentum",
             EngineError::NotAutonomous { .. } => "not-autonomous",
             EngineError::EveryCoordinateCyclic | EngineError::NoPotential => "every-coordinate-cyclic",
@@ -285,7 +310,8 @@ impl EngineError {
             EngineError::NotAutonomous { cause: TimeDependence::Lagrangian(span), .. }
             | EngineError::NotAutonomous { cause: TimeDependence::Constraint(_, span), .. }
             | EngineError::NotAutonomous { cause: TimeDependence::Force(span), .. }
-            | EngineError::InconsistentInitialState { span, .. } => Some(*span),
+            | EngineError::InconsistentInitialState { span, .. }
+            | EngineError::EmptyDomain { span, .. } => Some(*span),
             _ => None,
         }
     }
@@ -314,6 +340,7 @@ impl EngineError {
                 EngineError::ConstraintsUnsupported { constraint, span, .. } => {
                     d = d.with_label(*span, format!("the constraint `{constraint}`"));
                 }
+                EngineError::EmptyDomain { span, .. } => d = d.with_label(*span, "the domain"),
                 _ => {}
             }
             let _ = s;
@@ -349,6 +376,15 @@ impl EngineError {
                 format!("the conserved momenta are {}", list(cyclic.iter().map(|c| format!("p_{c}"))))
             }
             EngineError::EmptyRange { .. } => "give the lower end first".into(),
+            EngineError::EmptyDomain { range_given: false, .. } => {
+                "give the lower end first, and check the parameters the ends depend on".into()
+            }
+            EngineError::EmptyDomain { range_given: true, .. } => {
+                "equilibria outside a coordinate's domain are never reported; search inside it".into()
+            }
+            EngineError::UndefinedEverywhere { .. } => "search where the model is defined: `equilibria x in a..b`, \
+                                                        or declare the coordinate's domain, `coord x in a..b`"
+                .into(),
             EngineError::UndefinedMomentum { coordinate } => {
                 format!("give it a value: `equilibria p_{coordinate} = …`, or change `init`")
             }

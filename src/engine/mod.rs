@@ -20,6 +20,7 @@
 //! thin layer over it.
 
 mod analysis;
+mod domains;
 mod equations;
 pub mod error;
 mod expression;

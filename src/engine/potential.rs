@@ -20,6 +20,7 @@ use crate::Error;
 use crate::analysis::{self, PotentialKind};
 
 use super::Engine;
+use super::domains::coordinate_domains;
 use super::equations::refuse_constraints;
 use super::error::{ConstrainedFeature, EngineError};
 use super::report::PotentialCurve;
@@ -69,12 +70,15 @@ impl Engine {
             .as_ref()
             .filter(|sim| sim.outcome.trajectory.dim == 2 * q0.len())
             .and_then(|sim| crate::plot::padded_range(sim.outcome.trajectory.iter().map(|(_, y)| y[c]), 0.5));
+        let domain = coordinate_domains(&system, &params)?[c];
         let range = settings.range.unwrap_or_else(|| {
-            if model.coords[c].angle {
+            let window = if model.coords[c].angle {
                 (-1.25 * PI, 1.25 * PI)
             } else {
                 traj_range.unwrap_or((q0[c] - q0[c].abs().max(1.0), q0[c] + q0[c].abs().max(1.0)))
-            }
+            };
+            // The default window stays inside the coordinate's domain.
+            domain.and_then(|d| d.fit(window.0, window.1)).unwrap_or(window)
         });
         let kept: Vec<usize> = (0..q0.len()).filter(|a| !cyclic.contains(a)).collect();
         let held: Vec<(String, f64)> =

@@ -2,7 +2,7 @@
 //! as text in mech syntax, numbers, enums), rendered as text, JSON or CSV
 //! by `session::output` only.
 
-use crate::analysis::{PotentialKind, StationaryPoint};
+use crate::analysis::{Domain, PotentialKind, StationaryPoint};
 use crate::derive::ConstraintKind;
 use crate::numeric::ode::{Method, StopReason};
 
@@ -55,6 +55,9 @@ pub struct EomReport {
     pub cyclic: Vec<String>,
     /// ∂L/∂t ≡ 0.
     pub autonomous: bool,
+    /// The declared domains (`coord r in 0..inf`), by coordinate name, ends
+    /// evaluated with the current parameters (infinite where unbounded).
+    pub domains: Vec<(String, Domain)>,
 }
 
 /// A momentum p_a.

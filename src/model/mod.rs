@@ -50,6 +50,8 @@ pub struct Coord {
     pub name: String,
     /// `: angle`: 2π-periodic.
     pub angle: bool,
+    /// `in LOW..HIGH`: where the coordinate has physical meaning.
+    pub domain: Option<CoordDomain>,
     /// Position symbol `q`.
     pub q: SymbolId,
     /// Velocity symbol `q'`.
@@ -57,6 +59,18 @@ pub struct Coord {
     /// Acceleration symbol `q''`.
     pub acceleration: SymbolId,
     /// Where it was declared.
+    pub span: Span,
+}
+
+/// A coordinate's physical domain `LOW..HIGH`: constant expressions over
+/// the parameters, `None` for an unbounded end (`inf`, `-inf`).
+#[derive(Clone, Debug)]
+pub struct CoordDomain {
+    /// The lower end, if bounded.
+    pub lo: Option<ExprId>,
+    /// The upper end, if bounded.
+    pub hi: Option<ExprId>,
+    /// The `in LOW..HIGH` in the source.
     pub span: Span,
 }
 
@@ -355,6 +369,7 @@ impl Builder {
                             Ok(()) => self.coords.push(Coord {
                                 name: d.name.name.clone(),
                                 angle: d.angle,
+                                domain: None,
                                 q,
                                 velocity,
                                 acceleration,
@@ -424,6 +439,34 @@ impl Builder {
                 continue;
             }
             params.push(Param { name: name.name.clone(), symbol: param_symbols[i], definition: def, span: name.span });
+        }
+
+        // Domains: constant expressions over the parameters.
+        let mut dynamic_symbols: Vec<SymbolId> = vec![time];
+        dynamic_symbols.extend(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]));
+        dynamic_symbols.extend(self.multipliers.iter().map(|(_, s)| *s));
+        for item in items {
+            let ItemKind::Coord(defs) = &item.kind else { continue };
+            for def in defs {
+                let Some(domain) = &def.domain else { continue };
+                let Some(coord) = self.coords.iter_mut().find(|c| c.name == def.name.name) else { continue };
+                let mut end = |bound: &Option<Expr>| -> Result<Option<ExprId>, ModelError> {
+                    let Some(bound) = bound else { return Ok(None) };
+                    let e = lw.lower_scalar(bound)?;
+                    match non_constant(lw.arena, e, &dynamic_symbols) {
+                        Some(name) => Err(ModelError::NotConstant {
+                            what: format!("the domain of `{}`", def.name.name),
+                            name,
+                            span: bound.span,
+                        }),
+                        None => Ok(Some(e)),
+                    }
+                };
+                match end(&domain.lo).and_then(|lo| Ok((lo, end(&domain.hi)?))) {
+                    Ok((lo, hi)) => coord.domain = Some(CoordDomain { lo, hi, span: domain.span }),
+                    Err(e) => report(e),
+                }
+            }
         }
 
         let mut kinetic: Vec<ExprId> = Vec::new();

@@ -60,9 +60,10 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "coord",
         kind: Kind::Statement,
-        usage: "coord NAME[: angle], …",
-        summary: "The generalized coordinates; `: angle` marks a 2π-periodic one. `x'` is the velocity of `x`.",
-        example: "coord theta: angle, x",
+        usage: "coord NAME[: angle] [in LOW..HIGH], …",
+        summary: "The generalized coordinates; `: angle` marks a 2π-periodic one, `in 0..inf` a physical domain \
+                  (equilibria and modes keep to it). `x'` is the velocity of `x`.",
+        example: "coord theta: angle, r in 0..inf",
     },
     Entry {
         name: "let",

@@ -79,6 +79,19 @@ pub struct CoordDef {
     pub name: Ident,
     /// `: angle` was given (2π-periodic).
     pub angle: bool,
+    /// `in LOW..HIGH`: the physical domain, if given.
+    pub domain: Option<Domain>,
+}
+
+/// `in LOW..HIGH` after a coordinate: its physical domain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Domain {
+    /// The lower end; `None` for `-inf`.
+    pub lo: Option<Expr>,
+    /// The upper end; `None` for `inf`.
+    pub hi: Option<Expr>,
+    /// The whole `in LOW..HIGH`.
+    pub span: Span,
 }
 
 /// `theta = 0.3` or `theta' = 0` inside `init` (also used by `set`).

@@ -23,7 +23,7 @@ use pest::Parser as _;
 use pest::iterators::Pair;
 
 use super::ast::{
-    Assign, Ast, Command, CommandKind, CoordDef, Energy, Expr, Ident, Item, ItemKind, Method, Orientation, ParamDef,
+    Assign, Ast, Command, CommandKind, CoordDef, Domain, Energy, Expr, Ident, Item, ItemKind, Method, Orientation, ParamDef,
     PlotKind, SearchRange, Simulate, Stmt, StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
@@ -312,12 +312,39 @@ impl Lower {
         parts(pair).map(|def| self.lower_coord_def(def)).collect::<Lowered<_>>().map(ItemKind::Coord)
     }
 
-    /// `coord_def`: `theta` or `theta: angle`.
+    /// `coord_def`: `theta`, `theta: angle`, `r in 0..inf`.
     fn lower_coord_def(&self, pair: Pair<'_, Rule>) -> Lowered<CoordDef> {
-        let mut parts = parts(pair);
+        let mut parts = parts(pair).peekable();
         let name = self.lower_defined_ident(child(&mut parts, "grammar: coord_def starts with a name"))?;
-        let angle = parts.next().map(|kind| self.lower_coord_kind(&kind)).transpose()?.is_some();
-        Ok(CoordDef { name, angle })
+        let angle = match parts.next_if(|p| p.as_rule() == Rule::coord_kind) {
+            Some(kind) => self.lower_coord_kind(&kind).map(|()| true)?,
+            None => false,
+        };
+        let domain = parts.next().map(|d| self.lower_coord_domain(d)).transpose()?;
+        Ok(CoordDef { name, angle, domain })
+    }
+
+    /// `coord_domain`: `in LOW..HIGH`, either end possibly unbounded.
+    fn lower_coord_domain(&self, pair: Pair<'_, Rule>) -> Lowered<Domain> {
+        let span = self.span(&pair);
+        let mut parts = parts(pair);
+        let mut end = |what: &'static str, unbounded_sign: &str| -> Lowered<Option<Expr>> {
+            let end = child(&mut parts, what);
+            let inner = child(&mut end.into_inner(), "grammar: a domain end holds a bound");
+            if inner.as_rule() != Rule::unbounded {
+                return self.lower_value(inner).map(Some);
+            }
+            let negative = inner.as_str().trim_start().starts_with('-');
+            if (unbounded_sign == "-") != negative {
+                let message = if negative { "a domain cannot end at -inf" } else { "a domain cannot start at inf" };
+                return Err(Diagnostic::error(self.span(&inner), message)
+                    .with_hint("write the lower end first: `r in 0..inf`, `x in -inf..0`"));
+            }
+            Ok(None)
+        };
+        let lo = end("grammar: a domain has a lower end", "-")?;
+        let hi = end("grammar: a domain has an upper end", "+")?;
+        Ok(Domain { lo, hi, span })
     }
 
     /// `coord_kind`: only `angle` is known.

@@ -10,6 +10,7 @@ mod constraints;
 mod derive;
 mod diagnostics;
 mod docs;
+mod domains;
 mod examples;
 mod hamiltonian;
 mod jit_vs_eval;

@@ -38,6 +38,7 @@ struct Eom<'a> {
     constraints: Vec<Constraint<'a>>,
     cyclic: &'a [String],
     autonomous: bool,
+    domains: Map<String, Value>,
 }
 
 /// The report as one JSON value.
@@ -69,6 +70,14 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
                     .collect(),
                 cyclic: &e.cyclic,
                 autonomous: e.autonomous,
+                domains: e
+                    .domains
+                    .iter()
+                    .map(|(name, d)| {
+                        let end = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+                        (name.clone(), json!([end(d.lo), end(d.hi)]))
+                    })
+                    .collect(),
             })
             .unwrap_or(Value::Null)
         }

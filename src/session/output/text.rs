@@ -6,7 +6,7 @@ use super::super::report::{
     Definition, EquilibriaReport, HamiltonianReport, ModesReport, NotConserved, Report, SimReport, Warning, Written,
 };
 use super::figure::{short, stationary_word};
-use crate::analysis::{ModeKind, Stability, StationaryKind};
+use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
 use crate::derive::ConstraintKind;
 use crate::numeric::ode::StopReason;
 use crate::plot::modes::significant;
@@ -51,6 +51,10 @@ pub fn render(report: &Report) -> String {
             }
             if !e.cyclic.is_empty() {
                 let _ = writeln!(out, "cyclic coordinates: {}", e.cyclic.join(", "));
+            }
+            if !e.domains.is_empty() {
+                let domains: Vec<String> = e.domains.iter().map(|(name, d)| domain_text(name, d)).collect();
+                let _ = writeln!(out, "domains: {}", domains.join(", "));
             }
             if !e.autonomous {
                 let _ = writeln!(out, "L depends on t explicitly (the system is not autonomous)");
@@ -667,4 +671,14 @@ pub fn stop_code(stop: &StopReason) -> &'static str {
         StopReason::TooManySteps { .. } => "too-many-steps",
         StopReason::NotConverged { .. } => "not-converged",
     }
+}
+
+/// `r in 0..inf`, as the model would write it.
+fn domain_text(name: &str, d: &Domain) -> String {
+    let end = |x: f64| match x {
+        f64::INFINITY => "inf".to_string(),
+        f64::NEG_INFINITY => "-inf".to_string(),
+        x => number(x),
+    };
+    format!("{name} in {}..{}", end(d.lo), end(d.hi))
 }

@@ -183,6 +183,7 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_euler => ("euler", "`euler`"),
         R::kw_on => ("on", "`on`"),
         R::kw_in => ("in", "`in`"),
+        R::kw_inf => ("inf", "`inf`"),
         R::kw_dt => ("dt", "`dt`"),
         R::kw_method => ("method", "`method`"),
         R::kw_rtol => ("rtol", "`rtol`"),
