@@ -127,9 +127,7 @@ impl Session {
         let ast = crate::syntax::parse(self.sources(), id)?;
         self.engine.record_parse_time(start.elapsed().as_secs_f64());
         if ast.stmts.is_empty() && self.mode == Mode::Script {
-            let name = self.sources().get(id).name.clone();
-            let span = crate::syntax::span::Span::new(id, 0, 0);
-            return Err(CommandError::EmptyFile { name }.at(span).into());
+            return Err(self.empty_file(id));
         }
         // A simulation that stops early fails its command, but the commands
         // after it still run (so `export` and `plot` can show what went
@@ -249,7 +247,17 @@ impl Session {
 
     /// Loads the model statements of a source only (the CLI shortcuts ignore commands).
     pub fn load_model_only(&mut self, id: SourceId) -> Result<(), Diagnostics> {
+        if crate::syntax::parse(self.sources(), id).is_ok_and(|ast| ast.stmts.is_empty()) {
+            return Err(self.empty_file(id));
+        }
         self.engine.load_source(id, &mut FileLoader).map_err(|e| e.to_diagnostics(None))
+    }
+
+    /// The error for a source without statements, naming it.
+    fn empty_file(&self, id: SourceId) -> Diagnostics {
+        let name = self.sources().get(id).name.clone();
+        let span = crate::syntax::span::Span::new(id, 0, 0);
+        CommandError::EmptyFile { name }.at(span).into()
     }
 
     /// Applies `--set NAME=VALUE` from the command line.
