@@ -165,6 +165,45 @@ impl Engine {
         })
     }
 
+    /// The full state (q, q') of equilibrium `number` (1-based) of the search
+    /// with `settings`: the searched coordinates as listed, the cyclic ones
+    /// at their initial positions moving with the steady velocities, every
+    /// other velocity zero; with the multipliers at rest of a constrained model.
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::equilibria`], and [`EngineError::NoEquilibrium`] when
+    /// there is no such equilibrium.
+    pub(super) fn equilibrium_state(
+        &mut self,
+        settings: &SearchSettings,
+        number: usize,
+    ) -> Result<(Vec<f64>, Vec<f64>, Option<Vec<f64>>), Error> {
+        self.require_autonomous("print … at equilibrium")?;
+        let report = self.equilibria(settings)?;
+        let (index, searched, on_family) = choose_equilibrium(&report, Some(number))?;
+        let (velocities, multipliers) = if on_family {
+            let family = &report.families[index - report.points.len()];
+            (&family.velocities, &family.multipliers)
+        } else {
+            (&report.points[index].velocities, &report.points[index].multipliers)
+        };
+        let (mut q, _) = self.initial_state()?;
+        let mut v = vec![0.0; q.len()];
+        let model = &self.loaded()?.system.model;
+        for (name, &x) in report.coordinates.iter().zip(&searched) {
+            if let Some(c) = model.coord_index(name) {
+                q[c] = x;
+            }
+        }
+        for (name, &x) in report.cyclic.iter().zip(velocities) {
+            if let Some(c) = model.coord_index(name) {
+                v[c] = x;
+            }
+        }
+        Ok((q, v, (!report.constraints.is_empty()).then(|| multipliers.clone())))
+    }
+
     /// Fails when the model depends on time explicitly, naming what does
     /// (`command` is what needs it, for the message).
     ///

@@ -41,6 +41,8 @@ pub enum TrajectoryUse {
     Export,
     /// Plotting or animating it.
     Plot,
+    /// Evaluating an expression on it (`print … at end`).
+    Query,
 }
 
 /// Why `modes` has no equilibrium to linearize about.
@@ -232,8 +234,19 @@ pub enum EngineError {
     #[error("{}", match .0 {
         TrajectoryUse::Export => "there is no trajectory to export",
         TrajectoryUse::Plot => "there is no trajectory to plot yet",
+        TrajectoryUse::Query => "there is no trajectory yet to evaluate on",
     })]
     NoTrajectory(TrajectoryUse),
+    /// A time outside the last run.
+    #[error("t = {t} is outside the last run, which goes from t = {start} to {end}")]
+    TimeOutsideRun {
+        /// The time asked for.
+        t: f64,
+        /// The run's first time.
+        start: f64,
+        /// Its last time.
+        end: f64,
+    },
     /// The last run has no samples.
     #[error("the last run has no samples")]
     EmptyTrajectory,
@@ -296,6 +309,7 @@ impl EngineError {
             EngineError::SingularInitialMomentum { .. } | EngineError::SingularPhaseSpace(_) => "singular-phase-space",
             EngineError::NoTrajectory(_) | EngineError::EmptyTrajectory => "no-trajectory",
             EngineError::TrajectoryOutdated => "trajectory-outdated",
+            EngineError::TimeOutsideRun { .. } => "time-outside-run",
             EngineError::UndefinedOnTrajectory { .. } => "undefined-on-trajectory",
             EngineError::NoParticles => "no-particles",
             EngineError::AnimationTooLong { .. } => "animation-too-long",
@@ -437,6 +451,10 @@ impl EngineError {
             }
             EngineError::NoTrajectory(TrajectoryUse::Export) => "run `simulate T` first".into(),
             EngineError::NoTrajectory(TrajectoryUse::Plot) => "run `simulate T` first (e.g. `simulate 10`)".into(),
+            EngineError::NoTrajectory(TrajectoryUse::Query) => {
+                "run `simulate T` first, or ask for `at start` or `at equilibrium N`".into()
+            }
+            EngineError::TimeOutsideRun { .. } => "simulate for longer, or ask for a time within the run".into(),
             EngineError::EmptyTrajectory | EngineError::TrajectoryOutdated => "run `simulate T` again".into(),
             EngineError::UndefinedOnTrajectory { .. } => "it takes no finite value there (a logarithm or square root \
                                                           of a negative number, a division by zero, …)"

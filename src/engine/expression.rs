@@ -4,14 +4,12 @@
 //! system's [`Valuation`](crate::derive::Valuation).
 
 use crate::Error;
-use crate::derive::StateValues;
 use crate::model::{Model, Value};
 use crate::symbolic::{ExprArena, ExprId, SymbolId};
 use crate::syntax::ast::Expr;
 
 use super::Engine;
 use super::error::EngineError;
-use super::report::PrintReport;
 
 /// Expressions lowered in the model's scope, in a scratch arena of their
 /// own (a layer over the system's).
@@ -80,43 +78,6 @@ impl Engine {
             return Err(EngineError::NotFiniteConstant { what: what.to_string() }.into());
         }
         Ok(x)
-    }
-
-    /// An expression and its value at the initial state (moved onto the
-    /// constraints, with its multipliers and accelerations, for a model
-    /// with constraints; the value is `None` where it is not finite).
-    ///
-    /// # Errors
-    ///
-    /// As [`Engine::expressions`].
-    pub fn print(&mut self, e: &Expr) -> Result<PrintReport, Error> {
-        let lowered = self.expressions(&[e])?;
-        let components = &lowered.values[0];
-        let mut arena = lowered.arena.clone();
-        let expr: Vec<String> = components
-            .iter()
-            .map(|&c| {
-                let s = arena.simplify(c);
-                arena.to_text(s)
-            })
-            .collect();
-        let value = self.state_at_start().ok().flatten().and_then(|start| {
-            let loaded = self.loaded().ok()?;
-            let n = start.q.len();
-            let params = self.parameter_values();
-            let at = StateValues {
-                t: 0.0,
-                params: &params,
-                q: &start.q,
-                v: &start.v,
-                acc: start.acc.as_deref(),
-                multipliers: start.multipliers.as_deref(),
-            };
-            debug_assert_eq!(n, loaded.system.n_coords());
-            let values: Vec<f64> = loaded.valuation.eval_many(&lowered.arena, components, &at);
-            values.iter().all(|x| x.is_finite()).then_some(values)
-        });
-        Ok(PrintReport { expr, value })
     }
 
     /// A scratch copy of the model: its scope, with an arena laid over the

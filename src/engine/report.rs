@@ -109,6 +109,21 @@ pub struct PrintReport {
     pub expr: Vec<String>,
     /// Its value at the state (one per component), if finite.
     pub value: Option<Vec<f64>>,
+    /// Which state it was evaluated at.
+    pub at: PrintedAt,
+}
+
+/// The state a printed value belongs to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PrintedAt {
+    /// The initial state.
+    Start,
+    /// The end of the last run, at this time.
+    End(f64),
+    /// This time of the last run.
+    Time(f64),
+    /// Equilibrium N of the last search.
+    Equilibrium(usize),
 }
 
 /// Seconds spent in each stage of the last run (SPEC §6 `timing`).

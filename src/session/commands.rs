@@ -3,7 +3,7 @@
 //! is put at the command (or at the part of it at fault).
 
 use crate::Error;
-use crate::engine::{EngineError, NoEquilibrium, RunSettings, SearchSettings, TrajectoryUse};
+use crate::engine::{EngineError, NoEquilibrium, PrintPlace, RunSettings, SearchSettings, TrajectoryUse};
 use crate::numeric::ode::{self, CancelToken, Monitor};
 use crate::syntax::ast::{self, Assign, Command, CommandKind, Expr, SearchRange, StrLit};
 use crate::syntax::diagnostic::Diagnostics;
@@ -41,7 +41,7 @@ impl Session {
                 d
             }),
             CommandKind::Set(assigns) => self.set(assigns),
-            CommandKind::Print(e) => self.engine.print(e).map(Report::Print).map_err(|e| at(e, span)),
+            CommandKind::Print { expr, at: place } => self.print(expr, place.as_ref(), span),
             CommandKind::Simulate(s) => self.simulate(s, span),
             CommandKind::Export { file, exprs } => self.export(file, exprs, span),
             CommandKind::Equilibria { ranges, momenta } => self.equilibria(ranges, momenta, span),
@@ -174,18 +174,39 @@ impl Session {
         Ok(held)
     }
 
+    /// `print EXPR [at start | at end | at t = T | at equilibrium N]`.
+    fn print(&mut self, expr: &Expr, place: Option<&ast::PrintAt>, span: Span) -> Result<Report, Diagnostics> {
+        let (place, place_span) = match place {
+            None => (None, span),
+            Some(ast::PrintAt::Start) => (Some(PrintPlace::Start), span),
+            Some(ast::PrintAt::End) => (Some(PrintPlace::End), span),
+            Some(ast::PrintAt::Time(t)) => (Some(PrintPlace::Time(self.constant(t, "the time")?)), t.span),
+            Some(ast::PrintAt::Equilibrium(number)) => {
+                let number = self.equilibrium_number(number)?;
+                (Some(PrintPlace::Equilibrium { number, search: self.last_search.clone() }), span)
+            }
+        };
+        self.engine.print(expr, place.as_ref()).map(Report::Print).map_err(|e| match e {
+            e @ Error::Engine(EngineError::TimeOutsideRun { .. }) => at(e, place_span),
+            e => at(e, span),
+        })
+    }
+
+    /// The value of `N` in `modes N` or `at equilibrium N`: a whole number from 1.
+    fn equilibrium_number(&self, e: &Expr) -> Result<usize, Diagnostics> {
+        let x = self.constant(e, "the equilibrium number")?;
+        if x < 1.0 || x.fract() != 0.0 || x > 1e9 {
+            return Err(CommandError::NotAnEquilibriumNumber { number: x }.at(e.span).into());
+        }
+        Ok(x as usize)
+    }
+
     /// `modes [N]`.
     fn modes(&mut self, number: Option<&Expr>, span: Span) -> Result<Report, Diagnostics> {
         self.engine.require_autonomous("modes").map_err(|e| at(e.into(), span))?;
         let number = match number {
             None => None,
-            Some(e) => {
-                let x = self.constant(e, "the equilibrium number")?;
-                if x < 1.0 || x.fract() != 0.0 || x > 1e9 {
-                    return Err(CommandError::NotAnEquilibriumNumber { number: x }.at(e.span).into());
-                }
-                Some((x as usize, e.span))
-            }
+            Some(e) => Some((self.equilibrium_number(e)?, e.span)),
         };
         let settings = self.last_search.clone();
         self.engine.modes(&settings, number.map(|(n, _)| n)).map(Report::Modes).map_err(|e| match (e, number) {

@@ -80,3 +80,39 @@ pub(super) fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option
         max_rel_drift,
     })
 }
+
+/// The tolerances of the short run that reaches a time between two samples.
+pub const REFINE_TOLERANCE: f64 = 1e-12;
+
+/// The state of `sim` at time `t` within it (in its own variables: (q, q'),
+/// or (q, p) for a canonical run): the stored sample at `t`, or the state
+/// reached by `refine` (a run with the options given: DOP853 at
+/// rtol = atol = 10⁻¹² from the last sample before `t`), so that a query
+/// between two long steps is as accurate as the run itself; `None` when `t`
+/// is outside the run or that short run fails.
+pub fn state_at_time(
+    sim: &Simulation,
+    t: f64,
+    refine: impl FnOnce(&[f64], &Options) -> Option<Simulation>,
+) -> Option<Vec<f64>> {
+    let traj = &sim.outcome.trajectory;
+    let (first, (last, _)) = (*traj.t.first()?, traj.last()?);
+    if !(first..=last).contains(&t) {
+        return None;
+    }
+    let k = traj.t.partition_point(|&s| s <= t).saturating_sub(1);
+    let (t_k, y_k) = (traj.t[k], traj.state(k));
+    if t_k == t {
+        return Some(y_k.to_vec());
+    }
+    let options = Options {
+        t0: t_k,
+        t_end: t,
+        rtol: REFINE_TOLERANCE,
+        atol: REFINE_TOLERANCE,
+        ..Options::default()
+    };
+    let refined = refine(y_k, &options)?;
+    let (t_end, y) = refined.outcome.trajectory.last()?;
+    (t_end == t).then(|| y.to_vec())
+}

@@ -345,8 +345,26 @@ pub enum CommandKind {
         /// Extra columns.
         exprs: Vec<Expr>,
     },
-    /// `print expr`.
-    Print(Expr),
+    /// `print expr [at …]`.
+    Print {
+        /// What to print.
+        expr: Expr,
+        /// Where to evaluate it, when given.
+        at: Option<PrintAt>,
+    },
+}
+
+/// Where `print` evaluates (`at start`, `at end`, `at t = 3`, `at equilibrium 2`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PrintAt {
+    /// The initial state.
+    Start,
+    /// The end of the last run.
+    End,
+    /// A time of the last run.
+    Time(Expr),
+    /// Equilibrium N of the last search.
+    Equilibrium(Expr),
 }
 
 /// An expression node.

@@ -24,7 +24,7 @@ use pest::iterators::Pair;
 
 use super::ast::{
     Assign, Ast, Command, CommandKind, CoordDef, Domain, Energy, Expr, Ident, Item, ItemKind, Method, Orientation, ParamDef,
-    PlotKind, SearchRange, Simulate, Stmt, StrLit,
+    PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};
@@ -262,9 +262,29 @@ impl Lower {
             Rule::animate_cmd => command(self.lower_animate_cmd(stmt)?),
             Rule::set_cmd => command(CommandKind::Set(self.lower_assigns(stmt)?)),
             Rule::export_cmd => command(self.lower_export_cmd(stmt)?),
-            Rule::print_cmd => command(CommandKind::Print(self.lower_single_expr(stmt)?)),
+            Rule::print_cmd => command(self.lower_print_cmd(stmt)?),
             _ => Err(self.internal(&stmt)),
         }
+    }
+
+    /// `print_cmd`: `print expr [at start | at end | at t = T | at equilibrium N]`.
+    fn lower_print_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let mut children = parts(pair);
+        let expr = self.lower_value(child(&mut children, "grammar: print has an expression"))?;
+        let at = match children.next() {
+            None => None,
+            Some(at) => {
+                let place = child(&mut parts(at), "grammar: `at` names a place");
+                Some(match place.as_rule() {
+                    Rule::at_start => PrintAt::Start,
+                    Rule::at_end => PrintAt::End,
+                    Rule::at_time => PrintAt::Time(self.lower_single_expr(place)?),
+                    Rule::at_equilibrium => PrintAt::Equilibrium(self.lower_single_expr(place)?),
+                    _ => return Err(self.internal(&place)),
+                })
+            }
+        };
+        Ok(CommandKind::Print { expr, at })
     }
 
     /// The one expression of `gravity`, `dissipation`, `print` and the like.

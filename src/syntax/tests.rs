@@ -164,7 +164,7 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Export { file, exprs } => {
                 format!("(export {:?}{})", file.value, exprs.iter().map(|x| format!(" {}", e(x))).collect::<String>())
             }
-            CommandKind::Print(x) => format!("(print {})", e(x)),
+            CommandKind::Print { expr: x, .. } => format!("(print {})", e(x)),
         },
     }
 }
@@ -222,7 +222,7 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
             ItemKind::Coord(_) | ItemKind::Use(_) => {}
         },
         Stmt::Command(command) => match &command.kind {
-            CommandKind::Print(x) => out.push(x),
+            CommandKind::Print { expr: x, .. } => out.push(x),
             CommandKind::Plot { kind: PlotKind::Series { exprs, against }, .. } => {
                 out.extend(exprs.iter().chain(against.iter()))
             }
@@ -451,7 +451,7 @@ fn numbers_keep_their_text_and_value() {
     let (_, _, result) = parse_text("print 6.674e-11");
     let ast = result.expect("parses");
     let Stmt::Command(command) = &ast.stmts[0] else { panic!("a command") };
-    let CommandKind::Print(expr) = &command.kind else { panic!("print") };
+    let CommandKind::Print { expr, .. } = &command.kind else { panic!("print") };
     assert_eq!(expr.kind, ExprKind::Number { text: "6.674e-11".into(), value: 6.674e-11 });
     assert_eq!(shown("equilibria x in -5..5"), "(equilibria (in x (neg 5) 5))");
     assert_eq!(shown("print 1e-999"), "(print 1e-999)");

@@ -15,6 +15,7 @@ mod examples;
 mod hamiltonian;
 mod jit_vs_eval;
 mod plot;
+mod queries;
 mod repl;
 mod robustness;
 mod simulate;

@@ -62,7 +62,7 @@ fn printed_equations_parse_back_to_equal_values() {
             let id = sources.add("p.mech", format!("print {printed}\n"));
             let ast = mech::syntax::parse(&sources, id).unwrap_or_else(|d| panic!("`{printed}` does not parse: {d:?}"));
             let mech::syntax::ast::Stmt::Command(cmd) = &ast.stmts[0] else { panic!("not a command") };
-            let mech::syntax::ast::CommandKind::Print(expr) = &cmd.kind else { panic!("not print") };
+            let mech::syntax::ast::CommandKind::Print { expr, .. } = &cmd.kind else { panic!("not print") };
             let value = arena_sys.model.lower_expression(expr).expect("lowers");
             let back = value.as_scalar().expect("scalar");
             for _ in 0..5 {
@@ -107,7 +107,7 @@ fn lower_print(session_src: &str, expr: &str) -> Option<(mech::derive::System, m
     let id = sources.add("p.mech", format!("print {expr}\n"));
     let ast = mech::syntax::parse(&sources, id).ok()?;
     let mech::syntax::ast::Stmt::Command(cmd) = &ast.stmts[0] else { return None };
-    let mech::syntax::ast::CommandKind::Print(e) = &cmd.kind else { return None };
+    let mech::syntax::ast::CommandKind::Print { expr: e, .. } = &cmd.kind else { return None };
     let value = sys.model.lower_expression(e).ok()?;
     let s = value.as_scalar()?;
     Some((sys, s))

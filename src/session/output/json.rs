@@ -4,7 +4,7 @@
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
-use super::super::report::{EquilibriaReport, ModesReport, Report};
+use super::super::report::{EquilibriaReport, ModesReport, PrintedAt, Report};
 use crate::analysis::{Equilibrium, Stability};
 
 /// A non-finite number met while writing JSON.
@@ -124,7 +124,13 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
                 Some(vs) => Value::Array(vs.iter().map(|&x| finite(x, "value")).collect::<Result<_, _>>()?),
                 None => Value::Null,
             };
-            json!({"expr": expr, "value": v})
+            let at = match p.at {
+                PrintedAt::Start => json!({"state": "start", "t": 0.0}),
+                PrintedAt::End(t) => json!({"state": "end", "t": finite(t, "time")?}),
+                PrintedAt::Time(t) => json!({"state": "time", "t": finite(t, "time")?}),
+                PrintedAt::Equilibrium(n) => json!({"state": "equilibrium", "number": n}),
+            };
+            json!({"expr": expr, "value": v, "at": at})
         }
         Report::Set(pairs) => {
             let mut m = Map::new();

@@ -3,7 +3,8 @@
 use std::fmt::Write;
 
 use super::super::report::{
-    Definition, EquilibriaReport, HamiltonianReport, ModesReport, NotConserved, Report, SimReport, Warning, Written,
+    Definition, EquilibriaReport, HamiltonianReport, ModesReport, NotConserved, PrintedAt, Report, SimReport, Warning,
+    Written,
 };
 use super::figure::{short, stationary_word};
 use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
@@ -92,13 +93,19 @@ pub fn render(report: &Report) -> String {
         Report::Print(p) => {
             let (expr, value) = (&p.expr, &p.value);
             let shown = if expr.len() == 1 { expr[0].clone() } else { format!("({})", expr.join(", ")) };
+            let place = match p.at {
+                PrintedAt::Start => String::new(),
+                PrintedAt::End(t) => format!("   (at the end of the last run, t = {})", number(t)),
+                PrintedAt::Time(t) => format!("   (at t = {})", number(t)),
+                PrintedAt::Equilibrium(n) => format!("   (at equilibrium {n})"),
+            };
             match value {
                 Some(v) if v.len() == 1 => {
-                    let _ = writeln!(out, "{shown} = {}", number(v[0]));
+                    let _ = writeln!(out, "{shown} = {}{place}", number(v[0]));
                 }
                 Some(v) => {
                     let vs: Vec<String> = v.iter().map(|&x| number(x)).collect();
-                    let _ = writeln!(out, "{shown} = ({})", vs.join(", "));
+                    let _ = writeln!(out, "{shown} = ({}){place}", vs.join(", "));
                 }
                 None => {
                     let _ = writeln!(out, "{shown}");
