@@ -77,30 +77,69 @@ impl ExprArena {
     }
 
     /// The canonical sum of `terms`.
+    ///
+    /// Like terms are found by sorting the terms on their coefficient-free
+    /// part (the factors after the number), so a term that meets no like
+    /// term is kept as the node it is; only merged groups build new terms.
     pub fn add(&mut self, terms: &[ExprId]) -> ExprId {
         let mut flat = Vec::with_capacity(terms.len());
+        let mut constant = Number::ZERO;
         for &t in terms {
             match self.node(t) {
-                Node::Add(xs) => flat.extend_from_slice(xs),
+                Node::Add(xs) => {
+                    for &x in xs.iter() {
+                        match self.node(x) {
+                            Node::Num(n) => constant = constant.add(*n),
+                            _ => flat.push(x),
+                        }
+                    }
+                }
+                Node::Num(n) => constant = constant.add(*n),
                 _ => flat.push(t),
             }
         }
-        let mut constant = Number::ZERO;
-        let mut groups: BTreeMap<ExprId, Number> = BTreeMap::new();
-        for t in flat {
-            match self.split_coefficient(t) {
-                (c, None) => constant = constant.add(c),
-                (c, Some(rest)) => {
-                    let e = groups.entry(rest).or_insert(Number::ZERO);
-                    *e = e.add(c);
+        if flat.len() == 1 && constant.is_zero() {
+            self.store_coefficient_free_parts(&flat);
+            return flat[0];
+        }
+        self.store_coefficient_free_parts(&flat);
+        // Sorted on the coefficient-free parts, with each term's position
+        // given; the sort is stable, so like terms meet in the order given.
+        let mut order: Vec<(u32, ExprId)> = flat.iter().enumerate().map(|(k, &t)| (k as u32, t)).collect();
+        order.sort_by(|x, y| self.coefficient_free(&x.1).cmp(self.coefficient_free(&y.1)));
+        let mut out: Vec<ExprId> = Vec::with_capacity(flat.len() + 1);
+        // Groups of two or more like terms: (first position, a member, summed coefficient).
+        let mut merged: Vec<(u32, ExprId, Number)> = Vec::new();
+        let mut i = 0;
+        while i < order.len() {
+            let mut j = i + 1;
+            while j < order.len() && self.coefficient_free(&order[j].1) == self.coefficient_free(&order[i].1) {
+                j += 1;
+            }
+            if j == i + 1 {
+                out.push(order[i].1);
+            } else {
+                let mut c = Number::ZERO;
+                for &(_, t) in &order[i..j] {
+                    c = c.add(self.coefficient_of(t));
                 }
+                merged.push((order[i].0, order[i].1, c));
+            }
+            i = j;
+        }
+        // The coefficient-free parts of merged groups are stored in the
+        // order their terms were given, then the merged terms are built in
+        // the order of those parts' ids.
+        merged.sort_by_key(|m| m.0);
+        let mut rebuilt: Vec<(ExprId, Number)> = Vec::with_capacity(merged.len());
+        for (_, t, c) in merged {
+            let rest = self.split_coefficient(t).1.unwrap_or(t);
+            if !c.is_zero() {
+                rebuilt.push((rest, c));
             }
         }
-        let mut out: Vec<ExprId> = Vec::with_capacity(groups.len() + 1);
-        for (rest, c) in groups {
-            if c.is_zero() {
-                continue;
-            }
+        rebuilt.sort_by_key(|&(rest, _)| rest);
+        for (rest, c) in rebuilt {
             out.push(self.scale(c, rest));
         }
         out.sort();
@@ -108,6 +147,39 @@ impl ExprArena {
             out.insert(0, self.num(constant));
         }
         if out.len() == 1 { out[0] } else { self.intern(Node::Add(out.into())) }
+    }
+
+    /// Stores the coefficient-free part of every term with a coefficient
+    /// (most exist already), in the order of the terms, as the collection
+    /// of like terms always has: which nodes exist, and so the ids of the
+    /// nodes built later and the order sums print in, stay what they were.
+    fn store_coefficient_free_parts(&mut self, terms: &[ExprId]) {
+        for &t in terms {
+            if let Node::Mul(fs) = self.node(t) {
+                if fs.len() > 2 && matches!(self.node(fs[0]), Node::Num(_)) {
+                    let rest: Box<[ExprId]> = fs[1..].into();
+                    self.intern(Node::Mul(rest));
+                }
+            }
+        }
+    }
+
+    /// The factors of a term other than its numeric coefficient (`term`
+    /// itself when it is no product): like terms have equal such parts.
+    fn coefficient_free<'a>(&'a self, term: &'a ExprId) -> &'a [ExprId] {
+        match self.node(*term) {
+            Node::Mul(fs) if matches!(self.node(fs[0]), Node::Num(_)) => &fs[1..],
+            Node::Mul(fs) => fs,
+            _ => std::slice::from_ref(term),
+        }
+    }
+
+    /// The numeric coefficient of a term that is not a number.
+    fn coefficient_of(&self, term: ExprId) -> Number {
+        match self.node(term) {
+            Node::Mul(fs) => self.as_number(fs[0]).unwrap_or(Number::ONE),
+            _ => Number::ONE,
+        }
     }
 
     /// `c * rest` where `rest` has no numeric coefficient of its own.
@@ -125,12 +197,94 @@ impl ExprArena {
     }
 
     /// The canonical product of `factors`.
+    ///
+    /// Factors are sorted on their base; a factor whose base occurs once is
+    /// kept as the node it is, and only bases that occur more than once are
+    /// raised to their summed exponent.
     pub fn mul(&mut self, factors: &[ExprId]) -> ExprId {
-        let mut pending: Vec<ExprId> = factors.to_vec();
         let mut coefficient = Number::ONE;
+        let mut flat: Vec<ExprId> = Vec::with_capacity(factors.len() + 2);
+        for &f in factors {
+            match self.node(f) {
+                Node::Mul(xs) => {
+                    for &x in xs.iter() {
+                        match self.node(x) {
+                            Node::Num(n) => coefficient = coefficient.mul(*n),
+                            _ => flat.push(x),
+                        }
+                    }
+                }
+                Node::Num(n) => coefficient = coefficient.mul(*n),
+                _ => flat.push(f),
+            }
+        }
+        if coefficient.is_zero() {
+            return self.zero();
+        }
+        // A stable sort: the exponents of one base are added in the order given.
+        flat.sort_by_key(|&f| self.base_of(f));
+        let mut out: Vec<ExprId> = Vec::with_capacity(flat.len());
+        let mut pending: Vec<ExprId> = Vec::new();
+        let mut i = 0;
+        while i < flat.len() {
+            let base = self.base_of(flat[i]);
+            let mut j = i + 1;
+            while j < flat.len() && self.base_of(flat[j]) == base {
+                j += 1;
+            }
+            if j == i + 1 {
+                out.push(flat[i]);
+            } else {
+                let exps: Vec<ExprId> = flat[i..j].iter().map(|&f| self.split_power(f).1).collect();
+                let e = self.add(&exps);
+                let p = self.pow(base, e);
+                match self.node(p) {
+                    Node::Num(_) | Node::Mul(_) => pending.push(p),
+                    _ => out.push(p),
+                }
+            }
+            i = j;
+        }
+        if !pending.is_empty() {
+            pending.extend(out);
+            return self.mul_regrouped(pending, coefficient);
+        }
+        self.finish_product(out, coefficient)
+    }
+
+    /// The base of a factor (`b` of `b^e`, else the factor itself).
+    fn base_of(&self, f: ExprId) -> ExprId {
+        match self.node(f) {
+            Node::Pow([b, _]) => *b,
+            _ => f,
+        }
+    }
+
+    /// The product of the numeric `coefficient` and `out`, canonical factors
+    /// with distinct bases.
+    fn finish_product(&mut self, mut out: Vec<ExprId>, coefficient: Number) -> ExprId {
+        // A number times one sum distributes (`-(a - b) = b - a`), so
+        // that negation and subtraction of sums stay canonical.
+        if out.len() == 1 && !coefficient.is_one() {
+            if let Node::Add(ts) = self.node(out[0]) {
+                let ts = ts.to_vec();
+                let c = self.num(coefficient);
+                let scaled: Vec<ExprId> = ts.iter().map(|&t| self.mul(&[c, t])).collect();
+                return self.add(&scaled);
+            }
+        }
+        out.sort();
+        if !coefficient.is_one() || out.is_empty() {
+            out.insert(0, self.num(coefficient));
+        }
+        if out.len() == 1 { out[0] } else { self.intern(Node::Mul(out.into())) }
+    }
+
+    /// The rest of [`ExprArena::mul`] when raising a base to its summed
+    /// exponent gave a number or a product (`sqrt(2)^2`, `sqrt(x*y)^2`):
+    /// those go back through the grouping until it settles.
+    fn mul_regrouped(&mut self, mut pending: Vec<ExprId>, mut coefficient: Number) -> ExprId {
         let mut groups: BTreeMap<ExprId, Vec<ExprId>> = BTreeMap::new();
-        // Factors rebuilt from a group can themselves be numbers or products
-        // (`sqrt(2)^2`, `sqrt(x*y)^2`); they go back through the loop.
         for _round in 0..8 {
             let mut flat = Vec::with_capacity(pending.len());
             for &f in &pending {
@@ -161,20 +315,7 @@ impl ExprArena {
                 }
             }
             if pending.is_empty() {
-                // A number times one sum distributes (`-(a - b) = b - a`), so
-                // that negation and subtraction of sums stay canonical.
-                if out.len() == 1 && !coefficient.is_one() {
-                    if let Node::Add(ts) = self.node(out[0]).clone() {
-                        let c = self.num(coefficient);
-                        let scaled: Vec<ExprId> = ts.iter().map(|&t| self.mul(&[c, t])).collect();
-                        return self.add(&scaled);
-                    }
-                }
-                out.sort();
-                if !coefficient.is_one() || out.is_empty() {
-                    out.insert(0, self.num(coefficient));
-                }
-                return if out.len() == 1 { out[0] } else { self.intern(Node::Mul(out.into())) };
+                return self.finish_product(out, coefficient);
             }
             pending.extend(out);
         }

@@ -13,16 +13,27 @@ impl ExprArena {
     /// ∂e/∂s. Subexpressions that do not contain `s` are skipped at once
     /// (free-symbol sets), and results are memoised, so differentiating a
     /// DAG costs about its size.
+    ///
+    /// Products and symbols are not memoised: a product's operands are never
+    /// products, so differentiating it again costs one memo hit per operand
+    /// (the cost stays linear in the DAG's edges), while most products are
+    /// terms of one sum only, and remembering them all made the memo the
+    /// largest and slowest table of a derivation. Rebuilding a product's
+    /// derivative stores no new node: the builders find every node made the
+    /// first time.
     pub fn diff(&mut self, e: ExprId, s: SymbolId) -> ExprId {
         if !self.depends_on(e, s) {
             return self.zero();
         }
-        if let Some(d) = self.known_derivative(e, s) {
-            return d;
+        let memoised = !matches!(self.node(e), Node::Mul(_) | Node::Sym(_));
+        if memoised {
+            if let Some(d) = self.known_derivative(e, s) {
+                return d;
+            }
         }
-        let d = match self.node(e).clone() {
+        let d = match self.node(e) {
             Node::Num(_) => self.zero(),
-            Node::Sym(x) => {
+            &Node::Sym(x) => {
                 if x == s {
                     self.one()
                 } else {
@@ -30,24 +41,34 @@ impl ExprArena {
                 }
             }
             Node::Add(ts) => {
-                let ds: Vec<ExprId> = ts.iter().map(|&t| self.diff(t, s)).collect();
+                // Terms free of `s` contribute nothing; the others are read
+                // by index, so the node is not copied.
+                let mut ds = Vec::with_capacity(ts.len());
+                for i in 0..ts.len() {
+                    let t = self.node(e).children()[i];
+                    if self.depends_on(t, s) {
+                        ds.push(self.diff(t, s));
+                    }
+                }
                 self.add(&ds)
             }
             Node::Mul(fs) => {
+                let mut parts: Vec<ExprId> = fs.to_vec();
                 let mut terms = Vec::new();
-                for i in 0..fs.len() {
-                    if !self.depends_on(fs[i], s) {
+                for i in 0..parts.len() {
+                    let f = parts[i];
+                    if !self.depends_on(f, s) {
                         continue;
                     }
-                    let di = self.diff(fs[i], s);
-                    let mut parts: Vec<ExprId> = fs.to_vec();
-                    parts[i] = di;
+                    parts[i] = self.diff(f, s);
                     terms.push(self.mul(&parts));
+                    parts[i] = f;
                 }
                 self.add(&terms)
             }
-            Node::Pow([b, x]) => self.diff_pow(b, x, s),
+            &Node::Pow([b, x]) => self.diff_pow(b, x, s),
             Node::Call(f, args) => {
+                let (f, args) = (*f, args.clone());
                 let mut terms = Vec::new();
                 for (i, &a) in args.iter().enumerate() {
                     if !self.depends_on(a, s) {
@@ -60,7 +81,9 @@ impl ExprArena {
                 self.add(&terms)
             }
         };
-        self.remember_derivative(e, s, d);
+        if memoised {
+            self.remember_derivative(e, s, d);
+        }
         d
     }
 

@@ -3,8 +3,9 @@
 //! zero: `∂L/∂t ≡ 0`, a cyclic coordinate, a zero mass-matrix entry are all
 //! decided here.
 
-use super::arena::ExprArena;
-use super::eval::eval_many;
+use super::arena::{ExprArena, FastMap};
+use super::eval::{PowPlan, pow_plan, pow_value};
+use super::func::Func;
 use super::node::{ExprId, Node};
 use super::symbol::SymbolId;
 
@@ -44,6 +45,10 @@ const RELATIVE_TOLERANCE: f64 = 1e-9;
 /// to the size of the terms it is made of. Symbols take values from
 /// `sample` (so callers can keep parameters positive and lengths away from
 /// zero); points where the expression is not finite are skipped.
+///
+/// The cost is the size of `e`'s own DAG per point, whatever the size of
+/// the arena it lives in (derivations test one expression per coordinate
+/// in arenas that grow with the cube of the number of coordinates).
 pub fn is_identically_zero(
     arena: &ExprArena,
     e: ExprId,
@@ -53,15 +58,19 @@ pub fn is_identically_zero(
     if let Some(n) = arena.as_number(e) {
         return n.is_zero();
     }
-    let order = arena.topological_order(&[e]);
+    let dag = Dag::of(arena, e);
+    let symbols = arena.free_symbols(e);
+    let mut values = std::collections::HashMap::new();
+    let mut plain = vec![0.0; dag.order.len()];
+    let mut magnitude = vec![0.0; dag.order.len()];
     let mut finite_trials = 0;
     for _ in 0..TRIALS * 3 {
-        let mut values = std::collections::HashMap::new();
-        for s in arena.free_symbols(e) {
+        values.clear();
+        for &s in &symbols {
             values.insert(s, sample(s, rng));
         }
-        let scale = magnitude(arena, &order, e, &values);
-        let v = eval_many(arena, &[e], &mut |s| values.get(&s).copied().unwrap_or(0.5))[0];
+        dag.evaluate(arena, &mut |s| values.get(&s).copied().unwrap_or(0.5), &mut plain, &mut magnitude);
+        let (v, scale) = (plain[dag.order.len() - 1], magnitude[dag.order.len() - 1]);
         if !v.is_finite() || !scale.is_finite() {
             continue;
         }
@@ -76,22 +85,76 @@ pub fn is_identically_zero(
     finite_trials > 0
 }
 
-/// An upper bound on the size of the terms of `root` at a point: sums add
-/// the magnitudes of their terms, so cancellation does not hide their size.
-fn magnitude(
-    arena: &ExprArena,
-    order: &[ExprId],
-    root: ExprId,
-    values: &std::collections::HashMap<SymbolId, f64>,
-) -> f64 {
-    let plain = eval_many(arena, order, &mut |s| values.get(&s).copied().unwrap_or(0.5));
-    let mut mag = vec![0.0; root.index() + 1];
-    for (&id, v) in order.iter().zip(plain) {
-        mag[id.index()] = match arena.node(id) {
-            Node::Add(ts) => ts.iter().map(|t| mag[t.index()]).sum(),
-            Node::Mul(fs) => fs.iter().map(|f| mag[f.index()]).product(),
-            _ => v.abs(),
-        };
+/// The nodes of one expression in increasing id order (children first),
+/// with each node's children given as positions in that order.
+struct Dag {
+    order: Vec<ExprId>,
+    /// `children[starts[k]..starts[k + 1]]` are the positions of node k's children.
+    starts: Vec<u32>,
+    children: Vec<u32>,
+}
+
+impl Dag {
+    fn of(arena: &ExprArena, root: ExprId) -> Dag {
+        let mut seen: FastMap<ExprId, ()> = FastMap::default();
+        let mut stack = vec![root];
+        let mut order = Vec::new();
+        while let Some(id) = stack.pop() {
+            if seen.insert(id, ()).is_some() {
+                continue;
+            }
+            order.push(id);
+            stack.extend(arena.node(id).children().iter().copied().filter(|c| !seen.contains_key(c)));
+        }
+        order.sort_unstable();
+        let position = |c: &ExprId| order.binary_search(c).map_or(0, |k| k as u32);
+        let mut starts = Vec::with_capacity(order.len() + 1);
+        let mut children = Vec::new();
+        for &id in &order {
+            starts.push(children.len() as u32);
+            children.extend(arena.node(id).children().iter().map(position));
+        }
+        starts.push(children.len() as u32);
+        Dag { order, starts, children }
     }
-    mag[root.index()]
+
+    /// Every node's value at one point by the evaluator's rules (see
+    /// `eval.rs`), and an upper bound on the size of the terms it is made
+    /// of: sums add the magnitudes of their terms, so cancellation does not
+    /// hide their size.
+    fn evaluate(
+        &self,
+        arena: &ExprArena,
+        value_of: &mut dyn FnMut(SymbolId) -> f64,
+        plain: &mut [f64],
+        magnitude: &mut [f64],
+    ) {
+        for (k, &id) in self.order.iter().enumerate() {
+            let cs = &self.children[self.starts[k] as usize..self.starts[k + 1] as usize];
+            let v = |i: usize| plain[cs[i] as usize];
+            let value = match arena.node(id) {
+                Node::Num(n) => n.to_f64(),
+                Node::Sym(s) => value_of(*s),
+                Node::Add(_) => cs[1..].iter().fold(v(0), |acc, &c| acc + plain[c as usize]),
+                Node::Mul(_) => cs[1..].iter().fold(v(0), |acc, &c| acc * plain[c as usize]),
+                Node::Pow([_, e]) => {
+                    let plan = match arena.node(*e) {
+                        Node::Num(n) => pow_plan(*n),
+                        _ => PowPlan::General,
+                    };
+                    pow_value(v(0), v(1), plan)
+                }
+                Node::Call(f, _) => match f {
+                    Func::Atan2 => f.apply(&[v(0), v(1)]),
+                    _ => f.apply(&[v(0)]),
+                },
+            };
+            plain[k] = value;
+            magnitude[k] = match arena.node(id) {
+                Node::Add(_) => cs.iter().map(|&c| magnitude[c as usize]).sum(),
+                Node::Mul(_) => cs.iter().map(|&c| magnitude[c as usize]).product(),
+                _ => value.abs(),
+            };
+        }
+    }
 }

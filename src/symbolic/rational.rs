@@ -27,6 +27,37 @@ fn gcd(mut a: i64, mut b: i64) -> i64 {
     a
 }
 
+/// `a/b + c/d` in lowest terms when every step fits `i64` (operands in
+/// canonical form), `None` to take the 128-bit path.
+fn small_sum(a: i64, b: i64, c: i64, d: i64) -> Option<Number> {
+    if a == i64::MIN || c == i64::MIN {
+        return None;
+    }
+    let num = a.checked_mul(d)?.checked_add(c.checked_mul(b)?)?;
+    let den = b.checked_mul(d)?;
+    if num == i64::MIN {
+        return None;
+    }
+    let g = gcd(num, den);
+    Some(Number::Rational(num / g, den / g))
+}
+
+/// `(a/b)(c/d)` in lowest terms when it fits `i64` (operands in canonical
+/// form: cancelling across is enough), `None` to take the 128-bit path.
+fn small_product(a: i64, b: i64, c: i64, d: i64) -> Option<Number> {
+    if a == i64::MIN || c == i64::MIN {
+        return None;
+    }
+    if b == 1 && d == 1 {
+        return Some(Number::Rational(a.checked_mul(c)?, 1));
+    }
+    if a == 0 || c == 0 {
+        return Some(Number::ZERO);
+    }
+    let (g1, g2) = (gcd(a, d), gcd(c, b));
+    Some(Number::Rational((a / g1).checked_mul(c / g2)?, (b / g2).checked_mul(d / g1)?))
+}
+
 /// (p, q) when the float x ≥ 0 is (p/q)·π to within two ulps, for
 /// 1 ≤ p ≤ 24 and q ≤ 12 in lowest terms (every order of folding the numbers of
 /// `p*pi/q` gives such a value): `2*pi` prints as `2*pi`, not
@@ -161,6 +192,14 @@ impl Number {
     pub fn add(self, other: Number) -> Number {
         match (self, other) {
             (Number::Rational(a, b), Number::Rational(c, d)) => {
+                // Integers and small fractions stay in i64 (no 128-bit division).
+                if b == 1 && d == 1 {
+                    if let Some(s) = a.checked_add(c) {
+                        return Number::Rational(s, 1);
+                    }
+                } else if let Some(n) = small_sum(a, b, c, d) {
+                    return n;
+                }
                 Number::ratio128(a as i128 * d as i128 + c as i128 * b as i128, b as i128 * d as i128)
             }
             _ => Number::float(self.to_f64() + other.to_f64()),
@@ -171,6 +210,9 @@ impl Number {
     pub fn mul(self, other: Number) -> Number {
         match (self, other) {
             (Number::Rational(a, b), Number::Rational(c, d)) => {
+                if let Some(n) = small_product(a, b, c, d) {
+                    return n;
+                }
                 Number::ratio128(a as i128 * c as i128, b as i128 * d as i128)
             }
             _ => Number::float(self.to_f64() * other.to_f64()),
@@ -179,7 +221,10 @@ impl Number {
 
     /// Negation.
     pub fn neg(self) -> Number {
-        self.mul(Number::MINUS_ONE)
+        match self {
+            Number::Rational(n, d) if n != i64::MIN => Number::Rational(-n, d),
+            _ => self.mul(Number::MINUS_ONE),
+        }
     }
 
     /// Reciprocal (a float for zero, which callers must avoid).
@@ -279,5 +324,37 @@ mod tests {
         assert_eq!(Number::ratio(2, 3).pow_exact(Number::int(-2)), Some(Number::ratio(9, 4)));
         let big = Number::int(i64::MAX);
         assert!(matches!(big.mul(big), Number::Float(_)));
+    }
+
+    /// Canonical rationals with small and huge parts (the fast paths and the
+    /// 128-bit one both get exercised).
+    fn rational() -> impl proptest::strategy::Strategy<Value = Number> {
+        use proptest::prelude::*;
+        let part = prop_oneof![-40i64..40, any::<i64>(), Just(i64::MIN), Just(i64::MAX), (-1i64 << 40)..(1i64 << 40)];
+        (part.clone(), part).prop_map(|(n, d)| Number::ratio128(n as i128, if d == 0 { 1 } else { d as i128 }))
+    }
+
+    /// Bits and variant must agree, not just the value.
+    fn same(a: Number, b: Number) -> bool {
+        match (a, b) {
+            (Number::Float(x), Number::Float(y)) => x.to_bits() == y.to_bits(),
+            _ => a == b,
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 2000, ..Default::default() })]
+
+        #[test]
+        fn fast_paths_agree_with_128_bit_arithmetic(x in rational(), y in rational()) {
+            if let (Number::Rational(a, b), Number::Rational(c, d)) = (x, y) {
+                let sum = Number::ratio128(a as i128 * d as i128 + c as i128 * b as i128, b as i128 * d as i128);
+                let product = Number::ratio128(a as i128 * c as i128, b as i128 * d as i128);
+                let negation = Number::ratio128(-(a as i128), b as i128);
+                proptest::prop_assert!(same(x.add(y), sum), "{} + {}", x, y);
+                proptest::prop_assert!(same(x.mul(y), product), "{} * {}", x, y);
+                proptest::prop_assert!(same(x.neg(), negation), "-{}", x);
+            }
+        }
     }
 }

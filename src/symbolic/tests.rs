@@ -7,6 +7,8 @@ use proptest::prelude::*;
 use super::identity::{Rng, is_identically_zero};
 use super::*;
 
+mod reference;
+
 fn setup() -> (ExprArena, ExprId, ExprId, SymbolId, SymbolId) {
     let mut a = ExprArena::new();
     let sx = a.symbol("x");
