@@ -20,6 +20,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::Arc;
 
 use super::node::{ExprId, Node};
+use super::simplify::SimplifyMemo;
 use super::symbol::SymbolId;
 
 /// Owns every expression node and symbol of one model (or, over a frozen
@@ -40,6 +41,8 @@ pub struct ExprArena {
     /// Per node of this layer, the set of symbols it depends on, as a bit set.
     free: Vec<Box<[u64]>>,
     diff_memo: FastMap<(ExprId, SymbolId), ExprId>,
+    /// The simplifier's per-node results for this layer (a cache).
+    pub(super) simplify_memo: SimplifyMemo,
 }
 
 /// A hash map for the arena's memos, keyed by nodes and ids that mech

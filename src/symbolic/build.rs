@@ -99,45 +99,55 @@ impl ExprArena {
             }
         }
         if flat.len() == 1 && constant.is_zero() {
-            self.store_coefficient_free_parts(&flat);
+            self.store_coefficient_free_part(flat[0]);
             return flat[0];
         }
-        self.store_coefficient_free_parts(&flat);
         // Sorted on the coefficient-free parts, with each term's position
         // given; the sort is stable, so like terms meet in the order given.
-        let mut order: Vec<(u32, ExprId)> = flat.iter().enumerate().map(|(k, &t)| (k as u32, t)).collect();
-        order.sort_by(|x, y| self.coefficient_free(&x.1).cmp(self.coefficient_free(&y.1)));
-        let mut out: Vec<ExprId> = Vec::with_capacity(flat.len() + 1);
-        // Groups of two or more like terms: (first position, a member, summed coefficient).
-        let mut merged: Vec<(u32, ExprId, Number)> = Vec::new();
-        let mut i = 0;
-        while i < order.len() {
-            let mut j = i + 1;
-            while j < order.len() && self.coefficient_free(&order[j].1) == self.coefficient_free(&order[i].1) {
-                j += 1;
-            }
-            if j == i + 1 {
-                out.push(order[i].1);
-            } else {
-                let mut c = Number::ZERO;
-                for &(_, t) in &order[i..j] {
-                    c = c.add(self.coefficient_of(t));
+        let mut groups: Vec<(u32, ExprId, Number, usize)> = Vec::new();
+        {
+            let mut order: Vec<(&[ExprId], ExprId, u32)> =
+                flat.iter().enumerate().map(|(k, t)| (self.coefficient_free(t), *t, k as u32)).collect();
+            order.sort_by(|x, y| if x.1 == y.1 { std::cmp::Ordering::Equal } else { x.0.cmp(y.0) });
+            // One entry per group of like terms: (first position, a member with
+            // a coefficient if there is one, summed coefficient, group size).
+            let mut i = 0;
+            while i < order.len() {
+                let mut j = i + 1;
+                while j < order.len() && (order[j].1 == order[i].1 || order[j].0 == order[i].0) {
+                    j += 1;
                 }
-                merged.push((order[i].0, order[i].1, c));
+                let run = &order[i..j];
+                let with_coefficient = run.iter().map(|m| m.1).find(|&t| !self.coefficient_of(t).is_one());
+                let mut c = Number::ZERO;
+                if j > i + 1 {
+                    for m in run {
+                        c = c.add(self.coefficient_of(m.1));
+                    }
+                }
+                groups.push((run[0].2, with_coefficient.unwrap_or(run[0].1), c, j - i));
+                i = j;
             }
-            i = j;
         }
-        // The coefficient-free parts of merged groups are stored in the
-        // order their terms were given, then the merged terms are built in
-        // the order of those parts' ids.
-        merged.sort_by_key(|m| m.0);
-        let mut rebuilt: Vec<(ExprId, Number)> = Vec::with_capacity(merged.len());
-        for (_, t, c) in merged {
-            let rest = self.split_coefficient(t).1.unwrap_or(t);
-            if !c.is_zero() {
+        // The previous collection stored the coefficient-free part of every
+        // term, in the order given; a part's later stores found it, so one
+        // store per group, in the order of the groups' first terms, stores
+        // the same nodes in the same order (see `store_coefficient_free_part`).
+        groups.sort_by_key(|g| g.0);
+        for g in &groups {
+            self.store_coefficient_free_part(g.1);
+        }
+        let mut out: Vec<ExprId> = Vec::with_capacity(groups.len() + 1);
+        let mut rebuilt: Vec<(ExprId, Number)> = Vec::new();
+        for &(_, t, c, size) in &groups {
+            if size == 1 {
+                out.push(t);
+            } else if !c.is_zero() {
+                let rest = self.split_coefficient(t).1.unwrap_or(t);
                 rebuilt.push((rest, c));
             }
         }
+        // Merged terms are built in the order of their parts' ids.
         rebuilt.sort_by_key(|&(rest, _)| rest);
         for (rest, c) in rebuilt {
             out.push(self.scale(c, rest));
@@ -149,17 +159,15 @@ impl ExprArena {
         if out.len() == 1 { out[0] } else { self.intern(Node::Add(out.into())) }
     }
 
-    /// Stores the coefficient-free part of every term with a coefficient
-    /// (most exist already), in the order of the terms, as the collection
-    /// of like terms always has: which nodes exist, and so the ids of the
-    /// nodes built later and the order sums print in, stay what they were.
-    fn store_coefficient_free_parts(&mut self, terms: &[ExprId]) {
-        for &t in terms {
-            if let Node::Mul(fs) = self.node(t) {
-                if fs.len() > 2 && matches!(self.node(fs[0]), Node::Num(_)) {
-                    let rest: Box<[ExprId]> = fs[1..].into();
-                    self.intern(Node::Mul(rest));
-                }
+    /// Stores the coefficient-free part of a term with a coefficient (most
+    /// exist already), as the collection of like terms always has for
+    /// every term: which nodes exist, and so the ids of nodes built later
+    /// and the order sums print in, stay what they were.
+    fn store_coefficient_free_part(&mut self, t: ExprId) {
+        if let Node::Mul(fs) = self.node(t) {
+            if fs.len() > 2 && matches!(self.node(fs[0]), Node::Num(_)) {
+                let rest: Box<[ExprId]> = fs[1..].into();
+                self.intern(Node::Mul(rest));
             }
         }
     }

@@ -3,11 +3,24 @@
 
 use std::collections::HashMap;
 
-use super::arena::ExprArena;
+use super::arena::{ExprArena, FastMap};
 use super::func::Func;
 use super::node::{ExprId, Node};
 use super::rational::Number;
 use super::symbol::SymbolId;
+
+/// What one differentiation has built, to skip building it again: the
+/// product rule meets the same operands over and over (∂(X_i cos a)/∂q_b is
+/// one product for every sum X_i with the same derivative), and a builder
+/// given operands it was given before returns the node it returned then and
+/// stores nothing, so skipping the call changes nothing but the time.
+#[derive(Default)]
+struct Seen {
+    /// Products by their operands.
+    products: FastMap<Box<[ExprId]>, ExprId>,
+    /// Terms whose one-term sum was built (it is the term itself).
+    single_sums: FastMap<ExprId, ()>,
+}
 
 impl ExprArena {
     /// ∂e/∂s. Subexpressions that do not contain `s` are skipped at once
@@ -22,6 +35,10 @@ impl ExprArena {
     /// derivative stores no new node: the builders find every node made the
     /// first time.
     pub fn diff(&mut self, e: ExprId, s: SymbolId) -> ExprId {
+        self.diff_with(e, s, &mut Seen::default())
+    }
+
+    fn diff_with(&mut self, e: ExprId, s: SymbolId, seen: &mut Seen) -> ExprId {
         if !self.depends_on(e, s) {
             return self.zero();
         }
@@ -47,7 +64,7 @@ impl ExprArena {
                 for i in 0..ts.len() {
                     let t = self.node(e).children()[i];
                     if self.depends_on(t, s) {
-                        ds.push(self.diff(t, s));
+                        ds.push(self.diff_with(t, s, seen));
                     }
                 }
                 self.add(&ds)
@@ -60,13 +77,29 @@ impl ExprArena {
                     if !self.depends_on(f, s) {
                         continue;
                     }
-                    parts[i] = self.diff(f, s);
-                    terms.push(self.mul(&parts));
+                    parts[i] = self.diff_with(f, s, seen);
+                    let term = match seen.products.get(&parts[..]) {
+                        Some(&p) => p,
+                        None => {
+                            let p = self.mul(&parts);
+                            seen.products.insert(parts.as_slice().into(), p);
+                            p
+                        }
+                    };
+                    terms.push(term);
                     parts[i] = f;
                 }
-                self.add(&terms)
+                match terms[..] {
+                    [t] if seen.single_sums.contains_key(&t) => t,
+                    [t] => {
+                        let d = self.add(&terms);
+                        seen.single_sums.insert(t, ());
+                        d
+                    }
+                    _ => self.add(&terms),
+                }
             }
-            &Node::Pow([b, x]) => self.diff_pow(b, x, s),
+            &Node::Pow([b, x]) => self.diff_pow(b, x, s, seen),
             Node::Call(f, args) => {
                 let (f, args) = (*f, args.clone());
                 let mut terms = Vec::new();
@@ -75,7 +108,7 @@ impl ExprArena {
                         continue;
                     }
                     let outer = self.partial_of_call(f, &args, i);
-                    let inner = self.diff(a, s);
+                    let inner = self.diff_with(a, s, seen);
                     terms.push(self.mul(&[outer, inner]));
                 }
                 self.add(&terms)
@@ -87,8 +120,8 @@ impl ExprArena {
         d
     }
 
-    fn diff_pow(&mut self, b: ExprId, x: ExprId, s: SymbolId) -> ExprId {
-        let db = self.diff(b, s);
+    fn diff_pow(&mut self, b: ExprId, x: ExprId, s: SymbolId, seen: &mut Seen) -> ExprId {
+        let db = self.diff_with(b, s, seen);
         if let Some(n) = self.as_number(x) {
             // d(b^n) = n b^(n-1) db
             let nm1 = self.num(n.add(Number::MINUS_ONE));
@@ -96,7 +129,7 @@ impl ExprArena {
             return self.mul(&[x, p, db]);
         }
         // d(b^x) = b^x (dx log b + x db / b)
-        let dx = self.diff(x, s);
+        let dx = self.diff_with(x, s, seen);
         let bx = self.pow(b, x);
         let log_b = self.call(Func::Log, &[b]);
         let t1 = self.mul(&[dx, log_b]);
@@ -167,11 +200,12 @@ impl ExprArena {
     /// with `rates = [(t, 1), (q, q'), (q', q'')]`.
     pub fn chain(&mut self, e: ExprId, rates: &[(SymbolId, ExprId)]) -> ExprId {
         let mut terms = Vec::with_capacity(rates.len());
+        let mut seen = Seen::default();
         for &(s, rate) in rates {
             if !self.depends_on(e, s) {
                 continue;
             }
-            let d = self.diff(e, s);
+            let d = self.diff_with(e, s, &mut seen);
             terms.push(self.mul(&[d, rate]));
         }
         self.add(&terms)

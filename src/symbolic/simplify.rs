@@ -3,9 +3,9 @@
 //! cos(a ∓ b)`. Every rewrite preserves value; none is used to decide an
 //! identity (that is `identity.rs`'s job).
 
-use std::collections::HashMap;
+use std::hash::Hasher;
 
-use super::arena::ExprArena;
+use super::arena::{ExprArena, FastMap, FxHasher};
 use super::func::Func;
 use super::node::{ExprId, Node};
 use super::rational::Number;
@@ -15,49 +15,139 @@ const MAX_EXPANDED_TERMS: usize = 48;
 /// Largest integer power of a sum that is expanded.
 const MAX_EXPANDED_POWER: i64 = 4;
 
+/// The simplifier's results per node, kept in the arena so that printing
+/// many expressions that share subexpressions (the rows of M q'' = F share
+/// most of theirs) simplifies each shared node once. A node's simplified
+/// forms never change once found: the builders are deterministic, and
+/// building again what was built before stores nothing new.
+#[derive(Clone, Debug, Default)]
+pub(super) struct SimplifyMemo {
+    /// Children simplified, then the trigonometric rules applied.
+    tidy: FastMap<ExprId, ExprId>,
+    /// Expanded (within the size limits), then the trigonometric rules applied.
+    expanded: FastMap<ExprId, ExprId>,
+    /// Size written out as a tree.
+    sizes: FastMap<ExprId, usize>,
+    /// A sum with the trigonometric rules applied.
+    trig: FastMap<ExprId, ExprId>,
+}
+
+/// Which of the simplifier's per-node forms.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Form {
+    Tidy,
+    Expanded,
+}
+
+impl SimplifyMemo {
+    fn get(&self, form: Form, id: ExprId) -> Option<ExprId> {
+        match form {
+            Form::Tidy => self.tidy.get(&id).copied(),
+            Form::Expanded => self.expanded.get(&id).copied(),
+        }
+    }
+
+    fn insert(&mut self, form: Form, id: ExprId, value: ExprId) {
+        match form {
+            Form::Tidy => self.tidy.insert(id, value),
+            Form::Expanded => self.expanded.insert(id, value),
+        };
+    }
+}
+
 impl ExprArena {
     /// A more readable equal expression: the smaller (as a tree) of the
     /// expression with the trigonometric rules applied as it stands, and
     /// the fully expanded one with them applied. So `(k - m*w^2)^2` stays
     /// as it is, while `(a cos θ)^2 + (a sin θ)^2` collapses to `a^2`.
+    ///
+    /// Each node's forms are computed once per arena and remembered, so
+    /// simplifying many expressions costs the size of their union.
     pub fn simplify(&mut self, e: ExprId) -> ExprId {
-        let mut memo: HashMap<ExprId, ExprId> = HashMap::new();
-        for id in self.topological_order(&[e]) {
-            let rebuilt = self.rebuild(id, &|c| memo.get(&c).copied().unwrap_or(c), &HashMap::new());
-            let tidy = self.trig_rewrite(rebuilt);
-            memo.insert(id, tidy);
-        }
-        let kept = memo.get(&e).copied().unwrap_or(e);
+        let kept = self.rewrite_bottom_up(e, Form::Tidy);
         let expanded = self.expand(e);
-        let mut sizes = HashMap::new();
-        if self.tree_size(expanded, &mut sizes) < self.tree_size(kept, &mut sizes) { expanded } else { kept }
+        if self.tree_size(expanded) < self.tree_size(kept) { expanded } else { kept }
     }
 
     /// Expands products of sums everywhere (within the size limits) and
     /// applies the trigonometric rules: the form to take common factors
     /// out of (`factor_terms`).
     pub fn expand(&mut self, e: ExprId) -> ExprId {
-        let mut memo: HashMap<ExprId, ExprId> = HashMap::new();
-        for id in self.topological_order(&[e]) {
-            let rebuilt = self.rebuild(id, &|c| memo.get(&c).copied().unwrap_or(c), &HashMap::new());
-            let expanded = self.expand_once(rebuilt);
-            let tidy = self.trig_rewrite(expanded);
-            memo.insert(id, tidy);
+        self.rewrite_bottom_up(e, Form::Expanded)
+    }
+
+    /// The form of `e`: every node below it not seen before is rebuilt
+    /// from its children's forms, in increasing id order (children first),
+    /// then expanded (for [`Form::Expanded`]) and tidied by the
+    /// trigonometric rules.
+    fn rewrite_bottom_up(&mut self, e: ExprId, form: Form) -> ExprId {
+        if let Some(done) = self.simplify_memo.get(form, e) {
+            return done;
         }
-        memo.get(&e).copied().unwrap_or(e)
+        for id in self.not_yet_rewritten(e, form) {
+            let memo = &self.simplify_memo;
+            let children: Vec<ExprId> =
+                self.node(id).children().iter().map(|&c| memo.get(form, c).unwrap_or(c)).collect();
+            let rebuilt = self.rebuild_with(id, &children);
+            let rewritten = if form == Form::Expanded { self.expand_once(rebuilt) } else { rebuilt };
+            let tidy = self.trig_rewrite(rewritten);
+            self.simplify_memo.insert(form, id, tidy);
+        }
+        self.simplify_memo.get(form, e).unwrap_or(e)
+    }
+
+    /// The nodes below `e` (itself included) whose `form` is not known yet,
+    /// in increasing id order; the walk stops at nodes whose form is known.
+    fn not_yet_rewritten(&self, e: ExprId, form: Form) -> Vec<ExprId> {
+        let mut seen: FastMap<ExprId, ()> = FastMap::default();
+        let mut stack = vec![e];
+        let mut out = Vec::new();
+        while let Some(id) = stack.pop() {
+            if seen.insert(id, ()).is_some() || self.simplify_memo.get(form, id).is_some() {
+                continue;
+            }
+            out.push(id);
+            stack.extend(self.node(id).children().iter().copied().filter(|c| !seen.contains_key(c)));
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// Node `id` rebuilt through the canonical builders from new children
+    /// (in the node's order).
+    fn rebuild_with(&mut self, id: ExprId, children: &[ExprId]) -> ExprId {
+        match self.node(id) {
+            Node::Num(_) | Node::Sym(_) => id,
+            Node::Add(_) => self.add(children),
+            Node::Mul(_) => self.mul(children),
+            Node::Pow(_) => self.pow(children[0], children[1]),
+            &Node::Call(f, _) => self.call(f, children),
+        }
     }
 
     /// Size of the expression written out as a tree (shared nodes counted
-    /// each time they appear), memoised in `sizes`.
-    fn tree_size(&self, e: ExprId, sizes: &mut HashMap<ExprId, usize>) -> usize {
-        for id in self.topological_order(&[e]) {
-            if sizes.contains_key(&id) {
+    /// each time they appear, saturating), remembered per node.
+    fn tree_size(&mut self, e: ExprId) -> usize {
+        if let Some(&s) = self.simplify_memo.sizes.get(&e) {
+            return s;
+        }
+        let mut seen: FastMap<ExprId, ()> = FastMap::default();
+        let mut stack = vec![e];
+        let mut todo = Vec::new();
+        while let Some(id) = stack.pop() {
+            if seen.insert(id, ()).is_some() || self.simplify_memo.sizes.contains_key(&id) {
                 continue;
             }
-            let s = 1 + self.node(id).children().iter().map(|c| sizes.get(c).copied().unwrap_or(1)).sum::<usize>();
-            sizes.insert(id, s);
+            todo.push(id);
+            stack.extend(self.node(id).children().iter().copied().filter(|c| !seen.contains_key(c)));
         }
-        sizes.get(&e).copied().unwrap_or(1)
+        todo.sort_unstable();
+        for id in todo {
+            let sizes = &self.simplify_memo.sizes;
+            let s = self.node(id).children().iter().fold(1usize, |acc, c| acc.saturating_add(sizes[c]));
+            self.simplify_memo.sizes.insert(id, s);
+        }
+        self.simplify_memo.sizes[&e]
     }
 
     /// Distributes a product over sums in its factors (and small integer
@@ -181,6 +271,19 @@ impl ExprArena {
 
     /// Applies the trigonometric pair rules inside one sum until none fits.
     fn trig_rewrite(&mut self, e: ExprId) -> ExprId {
+        if !matches!(self.node(e), Node::Add(_)) {
+            return e;
+        }
+        if let Some(&done) = self.simplify_memo.trig.get(&e) {
+            return done;
+        }
+        let tidy = self.trig_rewrite_rounds(e);
+        self.simplify_memo.trig.insert(e, tidy);
+        tidy
+    }
+
+    /// [`ExprArena::trig_rewrite`] itself: one pair of terms at a time.
+    fn trig_rewrite_rounds(&mut self, e: ExprId) -> ExprId {
         let mut current = e;
         for _ in 0..16 {
             let Node::Add(ts) = self.node(current).clone() else { return current };
@@ -200,17 +303,101 @@ impl ExprArena {
         current
     }
 
-    /// Finds two terms `i < j` of a sum that combine into one, and the result.
+    /// Finds two terms `i < j` of a sum that combine into one, and the
+    /// result: the first such pair in the order `(i, j)`, as trying
+    /// [`ExprArena::combine`] on every pair in that order would find it.
+    ///
+    /// The pairs that combine are found by hashing what each rule needs of
+    /// a partner (see [`TrigKey`]), not by trying every pair. The attempts
+    /// the pairwise search made before that pair built nodes even when they
+    /// failed (`cos(u)^2` for a term with `sin(u)^2`, ...); those are built
+    /// here too, in the same order (see [`ExprArena::replay_attempt`]), so
+    /// which nodes exist, and the order sums print in, do not change.
     fn find_trig_pair(&mut self, ts: &[ExprId]) -> Option<(usize, usize, ExprId)> {
         let parts: Vec<(Number, Vec<ExprId>)> = ts.iter().map(|&t| self.factors_of(t)).collect();
-        for i in 0..ts.len() {
-            for j in i + 1..ts.len() {
-                if let Some(r) = self.combine(&parts[i], &parts[j]) {
-                    return Some((i, j, r));
+        let shapes: Vec<TrigShape> = parts.iter().map(|p| self.trig_shape(&p.1)).collect();
+        let first = first_combining_pair(&parts, &shapes);
+        // The first attempt of each term in each role, by (pair, place in `combine`).
+        let mut attempts: Vec<((usize, usize, usize), usize, Rule)> = Vec::new();
+        let mut by_class: FastMap<(usize, Number), Vec<usize>> = FastMap::default();
+        for (k, p) in parts.iter().enumerate() {
+            by_class.entry((p.1.len(), p.0)).or_default().push(k);
+        }
+        let empty = Vec::new();
+        let class = |len: usize, c: Number| by_class.get(&(len, c)).unwrap_or(&empty);
+        let first_other = |list: &[usize], k: usize| list.iter().copied().find(|&q| q != k);
+        for (k, (p, shape)) in parts.iter().zip(&shapes).enumerate() {
+            let len = p.1.len();
+            let same = first_other(class(len, p.0), k);
+            let opposite = first_other(class(len, p.0.neg()), k);
+            let either = match (same, opposite) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
+            for (rule, partner, has_material) in [
+                (Rule::Pythagoras, same, !shape.sin2.is_empty()),
+                (Rule::CosineOfSum, either, shape.cos1.len() >= 2),
+                (Rule::SineOfDifference, opposite, shape.has_sine_cosine_pair()),
+            ] {
+                let Some(q) = partner.filter(|_| has_material) else { continue };
+                let (lo, hi) = (k.min(q), k.max(q));
+                let place = 2 * rule as usize + usize::from(k == hi);
+                attempts.push(((lo, hi, place), k, rule));
+            }
+        }
+        attempts.sort_unstable_by_key(|a| a.0);
+        for &((lo, hi, _), k, rule) in &attempts {
+            if first.is_some_and(|f| (lo, hi) >= f) {
+                break;
+            }
+            self.replay_attempt(&parts[k].1, rule);
+        }
+        let (i, j) = first?;
+        let combined = self.combine(&parts[i], &parts[j]);
+        debug_assert!(combined.is_some(), "terms {i} and {j} were found to combine");
+        combined.map(|r| (i, j, r))
+    }
+
+    /// Where a term's trigonometric factors are: the factors `combine`
+    /// looks for, with their arguments.
+    fn trig_shape(&self, fs: &[ExprId]) -> TrigShape {
+        let find = |func: Func, power: i64| -> Vec<(usize, ExprId)> {
+            fs.iter().enumerate().filter_map(|(i, &f)| self.trig_arg(f, func, power).map(|u| (i, u))).collect()
+        };
+        TrigShape { sin2: find(Func::Sin, 2), cos2: find(Func::Cos, 2), sin1: find(Func::Sin, 1), cos1: find(Func::Cos, 1) }
+    }
+
+    /// The nodes one failing attempt of `combine` builds, with `fs` the
+    /// factors of the term whose factors it walks, in the order it builds
+    /// them.
+    fn replay_attempt(&mut self, fs: &[ExprId], rule: Rule) {
+        let shape = self.trig_shape(fs);
+        match rule {
+            Rule::Pythagoras => {
+                for &(_, u) in &shape.sin2 {
+                    let c = self.call(Func::Cos, &[u]);
+                    self.powi(c, 2);
+                }
+            }
+            Rule::CosineOfSum => {
+                for p in 0..shape.cos1.len() {
+                    for q in p + 1..shape.cos1.len() {
+                        self.call(Func::Sin, &[shape.cos1[p].1]);
+                        self.call(Func::Sin, &[shape.cos1[q].1]);
+                    }
+                }
+            }
+            Rule::SineOfDifference => {
+                for &(_, ua) in &shape.sin1 {
+                    for &(_, ub) in &shape.cos1 {
+                        if ub != ua {
+                            self.call(Func::Cos, &[ua]);
+                            self.call(Func::Sin, &[ub]);
+                        }
+                    }
                 }
             }
         }
-        None
     }
 
     fn factors_of(&mut self, t: ExprId) -> (Number, Vec<ExprId>) {
@@ -333,6 +520,127 @@ impl ExprArena {
         }
         None
     }
+}
+
+/// The three rules of [`ExprArena::combine`], in the order it tries them.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+enum Rule {
+    /// `c·X·sin²u + c·X·cos²u = c·X`.
+    Pythagoras = 0,
+    /// `c·X·cos a·cos b ± c·X·sin a·sin b = c·X·cos(a ∓ b)`.
+    CosineOfSum = 1,
+    /// `c·X·sin a·cos b − c·X·cos a·sin b = c·X·sin(a − b)`.
+    SineOfDifference = 2,
+}
+
+/// A term's trigonometric factors as (position, argument): `sin(u)^2`,
+/// `cos(u)^2`, `sin(u)` and `cos(u)`.
+struct TrigShape {
+    sin2: Vec<(usize, ExprId)>,
+    cos2: Vec<(usize, ExprId)>,
+    sin1: Vec<(usize, ExprId)>,
+    cos1: Vec<(usize, ExprId)>,
+}
+
+impl TrigShape {
+    /// A `sin(a)` and a `cos(b)` with `a ≠ b`.
+    fn has_sine_cosine_pair(&self) -> bool {
+        self.sin1.iter().any(|&(_, a)| self.cos1.iter().any(|&(_, b)| a != b))
+    }
+}
+
+/// What a rule of `combine` asks of two terms, as one value per term: two
+/// terms combine by a rule exactly when one's "holder" key equals the
+/// other's "partner" key and their other factors (all but the one or two
+/// the rule replaces) are equal. The key holds the rule, the coefficient as
+/// the rule compares it, the arguments of the replaced factors, and a hash
+/// of the other factors (equal keys are then checked factor by factor).
+#[derive(PartialEq, Eq, Hash)]
+struct TrigKey {
+    rule: Rule,
+    coefficient: Number,
+    args: (ExprId, ExprId),
+    others: u64,
+}
+
+/// One term's side of a [`TrigKey`]: the term, and the positions of the
+/// factors the rule replaces (the second equal to the first for one).
+#[derive(Clone, Copy)]
+struct Offer {
+    key_term: usize,
+    replaced: (usize, usize),
+}
+
+/// The factors of `fs` but those at the positions `skip`.
+fn others(fs: &[ExprId], skip: (usize, usize)) -> impl Iterator<Item = ExprId> + '_ {
+    fs.iter().enumerate().filter(move |&(i, _)| i != skip.0 && i != skip.1).map(|(_, &f)| f)
+}
+
+fn key(rule: Rule, coefficient: Number, args: (ExprId, ExprId), fs: &[ExprId], skip: (usize, usize)) -> TrigKey {
+    let mut h = FxHasher::default();
+    for f in others(fs, skip) {
+        h.write_u32(f.0);
+    }
+    TrigKey { rule, coefficient, args, others: h.finish() }
+}
+
+/// The coefficient up to sign (the rule for `cos(a ∓ b)` takes either).
+fn magnitude(c: Number) -> Number {
+    if c.is_negative() { c.neg() } else { c }
+}
+
+/// The keys a term offers, as the holder (`holder`) or the partner of each
+/// rule, with the positions of the factors they replace.
+fn offers(part: &(Number, Vec<ExprId>), shape: &TrigShape, holder: bool) -> Vec<(TrigKey, (usize, usize))> {
+    let (c, fs) = (part.0, &part.1);
+    let mut keys = Vec::new();
+    // Pythagoras: holder sin²u, partner cos²u, equal coefficients.
+    for &(p, u) in if holder { &shape.sin2 } else { &shape.cos2 } {
+        keys.push((key(Rule::Pythagoras, c, (u, u), fs, (p, p)), (p, p)));
+    }
+    // cos(a ∓ b): holder cos a·cos b, partner sin a·sin b, coefficients up to sign.
+    let pairs = if holder { &shape.cos1 } else { &shape.sin1 };
+    for (k, &(p, a)) in pairs.iter().enumerate() {
+        for &(q, b) in &pairs[k + 1..] {
+            let args = (a.min(b), a.max(b));
+            keys.push((key(Rule::CosineOfSum, magnitude(c), args, fs, (p, q)), (p, q)));
+        }
+    }
+    // sin(a − b): holder sin a·cos b, partner cos a·sin b, opposite coefficients.
+    let (firsts, seconds, coefficient) =
+        if holder { (&shape.sin1, &shape.cos1, c) } else { (&shape.cos1, &shape.sin1, c.neg()) };
+    for &(p, a) in firsts {
+        for &(q, b) in seconds.iter().filter(|&&(_, b)| b != a) {
+            keys.push((key(Rule::SineOfDifference, coefficient, (a, b), fs, (p, q)), (p, q)));
+        }
+    }
+    keys
+}
+
+/// The first pair `(i, j)`, `i < j`, of terms that some rule combines.
+fn first_combining_pair(parts: &[(Number, Vec<ExprId>)], shapes: &[TrigShape]) -> Option<(usize, usize)> {
+    let mut partners: FastMap<TrigKey, Vec<Offer>> = FastMap::default();
+    for (k, (p, shape)) in parts.iter().zip(shapes).enumerate() {
+        for (key, replaced) in offers(p, shape, false) {
+            partners.entry(key).or_default().push(Offer { key_term: k, replaced });
+        }
+    }
+    if partners.is_empty() {
+        return None;
+    }
+    let mut first: Option<(usize, usize)> = None;
+    for (k, (p, shape)) in parts.iter().zip(shapes).enumerate() {
+        for (key, replaced) in offers(p, shape, true) {
+            for offer in partners.get(&key).into_iter().flatten() {
+                let q = offer.key_term;
+                if q != k && others(&p.1, replaced).eq(others(&parts[q].1, offer.replaced)) {
+                    let pair = (k.min(q), k.max(q));
+                    first = Some(first.map_or(pair, |f| f.min(pair)));
+                }
+            }
+        }
+    }
+    first
 }
 
 trait RemoveIndices {
