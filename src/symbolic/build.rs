@@ -154,7 +154,14 @@ impl ExprArena {
         }
         out.sort();
         if !constant.is_zero() || out.is_empty() {
-            out.insert(0, self.num(constant));
+            let c = self.num(constant);
+            if out.is_empty() {
+                return c;
+            }
+            let mut terms = Vec::with_capacity(out.len() + 1);
+            terms.push(c);
+            terms.extend_from_slice(&out);
+            return self.intern(Node::Add(terms.into()));
         }
         if out.len() == 1 { out[0] } else { self.intern(Node::Add(out.into())) }
     }
@@ -196,12 +203,11 @@ impl ExprArena {
             return rest;
         }
         let cid = self.num(c);
-        let mut fs = vec![cid];
-        match self.node(rest) {
-            Node::Mul(xs) => fs.extend_from_slice(xs),
-            _ => fs.push(rest),
-        }
-        self.intern(Node::Mul(fs.into()))
+        let fs: Box<[ExprId]> = match self.node(rest) {
+            Node::Mul(xs) => std::iter::once(cid).chain(xs.iter().copied()).collect(),
+            _ => Box::new([cid, rest]),
+        };
+        self.intern(Node::Mul(fs))
     }
 
     /// The canonical product of `factors`.
@@ -283,7 +289,14 @@ impl ExprArena {
         }
         out.sort();
         if !coefficient.is_one() || out.is_empty() {
-            out.insert(0, self.num(coefficient));
+            let c = self.num(coefficient);
+            if out.is_empty() {
+                return c;
+            }
+            let mut factors = Vec::with_capacity(out.len() + 1);
+            factors.push(c);
+            factors.extend_from_slice(&out);
+            return self.intern(Node::Mul(factors.into()));
         }
         if out.len() == 1 { out[0] } else { self.intern(Node::Mul(out.into())) }
     }

@@ -3,7 +3,10 @@
 //! printed term by term with signs pulled out, a product as numerator over
 //! denominator.
 
-use super::arena::ExprArena;
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use super::arena::{ExprArena, FastMap};
 use super::node::{ExprId, Node};
 use super::rational::{Number, pi_multiple};
 
@@ -24,18 +27,26 @@ const PREC_ATOM: u8 = 4;
 impl ExprArena {
     /// The expression in mech syntax.
     pub fn to_text(&self, id: ExprId) -> String {
-        Printer { arena: self, style: Style::Text }.expr(id, 0)
+        Printer::new(self, Style::Text).expr(id, 0)
     }
 
     /// The expression as LaTeX (math mode, no delimiters).
     pub fn to_latex(&self, id: ExprId) -> String {
-        Printer { arena: self, style: Style::Latex }.expr(id, 0)
+        Printer::new(self, Style::Latex).expr(id, 0)
     }
 }
 
+/// One printing of one expression. Each node's text is made once and
+/// remembered (a DAG shares subexpressions, and ordering a product's factors
+/// reads their text too), so printing costs about the length of the output.
 struct Printer<'a> {
     arena: &'a ExprArena,
     style: Style,
+    /// `expr_prec` per node.
+    printed: RefCell<FastMap<ExprId, (Rc<str>, u8)>>,
+    /// The mech-syntax printer the factors of products are ordered by
+    /// (`None` when this printer prints mech syntax itself).
+    keys: Option<Box<Printer<'a>>>,
 }
 
 /// A product split for printing: sign, numerator and denominator factors.
@@ -45,7 +56,12 @@ struct Fraction {
     denominator: Vec<String>,
 }
 
-impl Printer<'_> {
+impl<'a> Printer<'a> {
+    fn new(arena: &'a ExprArena, style: Style) -> Printer<'a> {
+        let keys = (style != Style::Text).then(|| Box::new(Printer::new(arena, Style::Text)));
+        Printer { arena, style, printed: RefCell::default(), keys }
+    }
+
     fn latex(&self) -> bool {
         self.style == Style::Latex
     }
@@ -57,8 +73,19 @@ impl Printer<'_> {
     /// Prints `id` in a context of precedence `ctx`: parenthesised if the
     /// expression binds looser.
     fn expr(&self, id: ExprId, ctx: u8) -> String {
+        let (s, prec) = self.printed(id);
+        if prec < ctx { self.paren(s.to_string()) } else { s.to_string() }
+    }
+
+    /// `expr_prec`, remembered.
+    fn printed(&self, id: ExprId) -> (Rc<str>, u8) {
+        if let Some((s, prec)) = self.printed.borrow().get(&id) {
+            return (Rc::clone(s), *prec);
+        }
         let (s, prec) = self.expr_prec(id);
-        if prec < ctx { self.paren(s) } else { s }
+        let s: Rc<str> = s.into();
+        self.printed.borrow_mut().insert(id, (Rc::clone(&s), prec));
+        (s, prec)
     }
 
     fn expr_prec(&self, id: ExprId) -> (String, u8) {
@@ -185,7 +212,7 @@ impl Printer<'_> {
                 Node::Sym(_) => 1,
                 _ => 2,
             };
-            (rank, Printer { arena: self.arena, style: Style::Text }.expr(base, PREC_ATOM))
+            (rank, self.keys.as_deref().unwrap_or(self).expr(base, PREC_ATOM))
         };
         factors.sort_by_cached_key(|&id| key(id));
         factors

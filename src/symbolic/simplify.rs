@@ -3,7 +3,7 @@
 //! cos(a ∓ b)`. Every rewrite preserves value; none is used to decide an
 //! identity (that is `identity.rs`'s job).
 
-use std::hash::Hasher;
+use std::hash::{Hash, Hasher};
 
 use super::arena::{ExprArena, FastMap, FxHasher};
 use super::func::Func;
@@ -30,6 +30,29 @@ pub(super) struct SimplifyMemo {
     sizes: FastMap<ExprId, usize>,
     /// A sum with the trigonometric rules applied.
     trig: FastMap<ExprId, ExprId>,
+    /// Products of two expressions distributed over their sums (`None`: too large).
+    distributed: FastMap<(ExprId, ExprId), Option<ExprId>>,
+    /// Where each term's entry in `term_infos` is.
+    term_index: FastMap<ExprId, u32>,
+    /// What the trigonometric rules need of a term.
+    term_infos: Vec<TermInfo>,
+    /// Failed attempts of a rule on a term whose nodes were built (building
+    /// them again would find them).
+    replayed: FastMap<(ExprId, Rule), ()>,
+}
+
+/// What the trigonometric rules need of one term: its coefficient and
+/// other factors, and the keys it offers
+/// as holder and as partner of each rule (with the positions of the factors
+/// the rule replaces).
+#[derive(Clone, Debug)]
+struct TermInfo {
+    part: (Number, Vec<ExprId>),
+    holder: Vec<(TrigKey, (usize, usize))>,
+    partner: Vec<(TrigKey, (usize, usize))>,
+    /// Per rule (in [`Rule`] order): the term has the factors the rule
+    /// starts from when it is the holder.
+    material: [bool; 3],
 }
 
 /// Which of the simplifier's per-node forms.
@@ -84,11 +107,15 @@ impl ExprArena {
         if let Some(done) = self.simplify_memo.get(form, e) {
             return done;
         }
+        let mut children: Vec<ExprId> = Vec::new();
         for id in self.not_yet_rewritten(e, form) {
             let memo = &self.simplify_memo;
-            let children: Vec<ExprId> =
-                self.node(id).children().iter().map(|&c| memo.get(form, c).unwrap_or(c)).collect();
-            let rebuilt = self.rebuild_with(id, &children);
+            children.clear();
+            children.extend(self.node(id).children().iter().map(|&c| memo.get(form, c).unwrap_or(c)));
+            // A node rebuilt from its own children is itself (and building it
+            // again stores nothing), so only changed nodes are rebuilt.
+            let unchanged = children.iter().eq(self.node(id).children());
+            let rebuilt = if unchanged { id } else { self.rebuild_with(id, &children) };
             let rewritten = if form == Form::Expanded { self.expand_once(rebuilt) } else { rebuilt };
             let tidy = self.trig_rewrite(rewritten);
             self.simplify_memo.insert(form, id, tidy);
@@ -252,6 +279,16 @@ impl ExprArena {
 
     /// `a * b` with both expanded as sums, or `None` if that is too large.
     fn distribute(&mut self, a: ExprId, b: ExprId) -> Option<ExprId> {
+        if let Some(&done) = self.simplify_memo.distributed.get(&(a, b)) {
+            return done;
+        }
+        let product = self.distribute_terms(a, b);
+        self.simplify_memo.distributed.insert((a, b), product);
+        product
+    }
+
+    /// [`ExprArena::distribute`] itself.
+    fn distribute_terms(&mut self, a: ExprId, b: ExprId) -> Option<ExprId> {
         let terms = |arena: &ExprArena, x: ExprId| match arena.node(x) {
             Node::Add(ts) => ts.to_vec(),
             _ => vec![x],
@@ -282,7 +319,8 @@ impl ExprArena {
         tidy
     }
 
-    /// [`ExprArena::trig_rewrite`] itself: one pair of terms at a time.
+    /// [`ExprArena::trig_rewrite`] itself: one pair of terms at a time, at
+    /// most 16 times.
     fn trig_rewrite_rounds(&mut self, e: ExprId) -> ExprId {
         let mut current = e;
         for _ in 0..16 {
@@ -307,55 +345,96 @@ impl ExprArena {
     /// result: the first such pair in the order `(i, j)`, as trying
     /// [`ExprArena::combine`] on every pair in that order would find it.
     ///
-    /// The pairs that combine are found by hashing what each rule needs of
-    /// a partner (see [`TrigKey`]), not by trying every pair. The attempts
-    /// the pairwise search made before that pair built nodes even when they
+    /// The pairs that combine are found by sorting the keys each term
+    /// offers (see [`TrigKey`]), not by trying every pair. The attempts the
+    /// pairwise search made before that pair built nodes even when they
     /// failed (`cos(u)^2` for a term with `sin(u)^2`, ...); those are built
     /// here too, in the same order (see [`ExprArena::replay_attempt`]), so
     /// which nodes exist, and the order sums print in, do not change.
     fn find_trig_pair(&mut self, ts: &[ExprId]) -> Option<(usize, usize, ExprId)> {
-        let parts: Vec<(Number, Vec<ExprId>)> = ts.iter().map(|&t| self.factors_of(t)).collect();
-        let shapes: Vec<TrigShape> = parts.iter().map(|p| self.trig_shape(&p.1)).collect();
-        let first = first_combining_pair(&parts, &shapes);
+        let infos: Vec<u32> = ts.iter().map(|&t| self.term_info(t)).collect();
+        let memo = &self.simplify_memo;
+        let info = |k: usize| &memo.term_infos[infos[k] as usize];
+        // Without a term that a rule could start from, no pair combines and
+        // no attempt is made.
+        if !(0..ts.len()).any(|k| info(k).material.iter().any(|&m| m)) {
+            return None;
+        }
+        let first = first_combining_pair(ts.len(), &info);
+        // Terms by (number of factors, coefficient): a failing attempt of a
+        // rule builds nodes only for a partner alike in these.
+        let class_of = |len: usize, c: Number| {
+            let mut h = FxHasher::default();
+            len.hash(&mut h);
+            c.hash(&mut h);
+            h.finish()
+        };
+        let mut classes: Vec<(u64, usize)> =
+            (0..ts.len()).map(|k| (class_of(info(k).part.1.len(), info(k).part.0), k)).collect();
+        classes.sort_unstable();
+        let first_other = |len: usize, c: Number, k: usize| -> Option<usize> {
+            let h = class_of(len, c);
+            let from = classes.partition_point(|&(g, _)| g < h);
+            classes[from..].iter().take_while(|&&(g, _)| g == h).map(|&(_, q)| q).find(|&q| {
+                q != k && info(q).part.1.len() == len && info(q).part.0 == c
+            })
+        };
         // The first attempt of each term in each role, by (pair, place in `combine`).
         let mut attempts: Vec<((usize, usize, usize), usize, Rule)> = Vec::new();
-        let mut by_class: FastMap<(usize, Number), Vec<usize>> = FastMap::default();
-        for (k, p) in parts.iter().enumerate() {
-            by_class.entry((p.1.len(), p.0)).or_default().push(k);
-        }
-        let empty = Vec::new();
-        let class = |len: usize, c: Number| by_class.get(&(len, c)).unwrap_or(&empty);
-        let first_other = |list: &[usize], k: usize| list.iter().copied().find(|&q| q != k);
-        for (k, (p, shape)) in parts.iter().zip(&shapes).enumerate() {
-            let len = p.1.len();
-            let same = first_other(class(len, p.0), k);
-            let opposite = first_other(class(len, p.0.neg()), k);
+        for k in 0..ts.len() {
+            let TermInfo { part, material, .. } = info(k);
+            if !material.iter().any(|&m| m) {
+                continue;
+            }
+            let len = part.1.len();
+            let same = first_other(len, part.0, k);
+            let opposite = first_other(len, part.0.neg(), k);
             let either = match (same, opposite) {
                 (Some(a), Some(b)) => Some(a.min(b)),
                 (a, b) => a.or(b),
             };
-            for (rule, partner, has_material) in [
-                (Rule::Pythagoras, same, !shape.sin2.is_empty()),
-                (Rule::CosineOfSum, either, shape.cos1.len() >= 2),
-                (Rule::SineOfDifference, opposite, shape.has_sine_cosine_pair()),
-            ] {
+            let rules = [Rule::Pythagoras, Rule::CosineOfSum, Rule::SineOfDifference];
+            for ((rule, partner), &has_material) in rules.into_iter().zip([same, either, opposite]).zip(material) {
                 let Some(q) = partner.filter(|_| has_material) else { continue };
                 let (lo, hi) = (k.min(q), k.max(q));
-                let place = 2 * rule as usize + usize::from(k == hi);
-                attempts.push(((lo, hi, place), k, rule));
+                let before_first = first.is_none_or(|f| (lo, hi) < f);
+                if before_first && !memo.replayed.contains_key(&(ts[k], rule)) {
+                    let place = 2 * rule as usize + usize::from(k == hi);
+                    attempts.push(((lo, hi, place), k, rule));
+                }
             }
         }
         attempts.sort_unstable_by_key(|a| a.0);
-        for &((lo, hi, _), k, rule) in &attempts {
-            if first.is_some_and(|f| (lo, hi) >= f) {
-                break;
-            }
-            self.replay_attempt(&parts[k].1, rule);
+        for &(_, k, rule) in &attempts {
+            self.simplify_memo.replayed.insert((ts[k], rule), ());
+            let fs = self.simplify_memo.term_infos[infos[k] as usize].part.1.clone();
+            self.replay_attempt(&fs, rule);
         }
         let (i, j) = first?;
-        let combined = self.combine(&parts[i], &parts[j]);
+        let (pi, pj) = (
+            self.simplify_memo.term_infos[infos[i] as usize].part.clone(),
+            self.simplify_memo.term_infos[infos[j] as usize].part.clone(),
+        );
+        let combined = self.combine(&pi, &pj);
         debug_assert!(combined.is_some(), "terms {i} and {j} were found to combine");
         combined.map(|r| (i, j, r))
+    }
+
+    /// The index of what the trigonometric rules need of term `t` in the
+    /// memo's `term_infos`, found on first use.
+    fn term_info(&mut self, t: ExprId) -> u32 {
+        if let Some(&k) = self.simplify_memo.term_index.get(&t) {
+            return k;
+        }
+        let part = self.factors_of(t);
+        let shape = self.trig_shape(&part.1);
+        let holder = offers(&part, &shape, true);
+        let partner = offers(&part, &shape, false);
+        let material = [!shape.sin2.is_empty(), shape.cos1.len() >= 2, shape.has_sine_cosine_pair()];
+        let k = self.simplify_memo.term_infos.len() as u32;
+        self.simplify_memo.term_infos.push(TermInfo { part, holder, partner, material });
+        self.simplify_memo.term_index.insert(t, k);
+        k
     }
 
     /// Where a term's trigonometric factors are: the factors `combine`
@@ -535,6 +614,7 @@ enum Rule {
 
 /// A term's trigonometric factors as (position, argument): `sin(u)^2`,
 /// `cos(u)^2`, `sin(u)` and `cos(u)`.
+#[derive(Clone, Debug)]
 struct TrigShape {
     sin2: Vec<(usize, ExprId)>,
     cos2: Vec<(usize, ExprId)>,
@@ -555,20 +635,12 @@ impl TrigShape {
 /// the rule replaces) are equal. The key holds the rule, the coefficient as
 /// the rule compares it, the arguments of the replaced factors, and a hash
 /// of the other factors (equal keys are then checked factor by factor).
-#[derive(PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct TrigKey {
     rule: Rule,
     coefficient: Number,
     args: (ExprId, ExprId),
     others: u64,
-}
-
-/// One term's side of a [`TrigKey`]: the term, and the positions of the
-/// factors the rule replaces (the second equal to the first for one).
-#[derive(Clone, Copy)]
-struct Offer {
-    key_term: usize,
-    replaced: (usize, usize),
 }
 
 /// The factors of `fs` but those at the positions `skip`.
@@ -617,28 +689,45 @@ fn offers(part: &(Number, Vec<ExprId>), shape: &TrigShape, holder: bool) -> Vec<
     keys
 }
 
-/// The first pair `(i, j)`, `i < j`, of terms that some rule combines.
-fn first_combining_pair(parts: &[(Number, Vec<ExprId>)], shapes: &[TrigShape]) -> Option<(usize, usize)> {
-    let mut partners: FastMap<TrigKey, Vec<Offer>> = FastMap::default();
-    for (k, (p, shape)) in parts.iter().zip(shapes).enumerate() {
-        for (key, replaced) in offers(p, shape, false) {
-            partners.entry(key).or_default().push(Offer { key_term: k, replaced });
-        }
+/// The first pair `(i, j)`, `i < j`, of the `n` terms (`info(k)` for term
+/// k) that some rule combines: the keys offered as holder and as partner,
+/// sorted, meet in runs.
+fn first_combining_pair<'a>(n: usize, info: &dyn Fn(usize) -> &'a TermInfo) -> Option<(usize, usize)> {
+    let hash_of = |key: &TrigKey| {
+        let mut h = FxHasher::default();
+        key.hash(&mut h);
+        h.finish()
+    };
+    // (key hash, is a partner, term, offer): holders first within a run.
+    let mut offers: Vec<(u64, bool, usize, usize)> = Vec::new();
+    for k in 0..n {
+        let i = info(k);
+        offers.extend(i.holder.iter().enumerate().map(|(o, (key, _))| (hash_of(key), false, k, o)));
+        offers.extend(i.partner.iter().enumerate().map(|(o, (key, _))| (hash_of(key), true, k, o)));
     }
-    if partners.is_empty() {
+    if !offers.iter().any(|o| !o.1) {
         return None;
     }
+    offers.sort_unstable();
     let mut first: Option<(usize, usize)> = None;
-    for (k, (p, shape)) in parts.iter().zip(shapes).enumerate() {
-        for (key, replaced) in offers(p, shape, true) {
-            for offer in partners.get(&key).into_iter().flatten() {
-                let q = offer.key_term;
-                if q != k && others(&p.1, replaced).eq(others(&parts[q].1, offer.replaced)) {
+    let mut run = 0;
+    while run < offers.len() {
+        let end = run + offers[run..].iter().take_while(|o| o.0 == offers[run].0).count();
+        let split = run + offers[run..end].iter().take_while(|o| !o.1).count();
+        for &(_, _, k, o) in &offers[run..split] {
+            let (key, replaced) = &info(k).holder[o];
+            for &(_, _, q, p) in &offers[split..end] {
+                let (their_key, their_replaced) = &info(q).partner[p];
+                if q != k
+                    && key == their_key
+                    && others(&info(k).part.1, *replaced).eq(others(&info(q).part.1, *their_replaced))
+                {
                     let pair = (k.min(q), k.max(q));
                     first = Some(first.map_or(pair, |f| f.min(pair)));
                 }
             }
         }
+        run = end;
     }
     first
 }
