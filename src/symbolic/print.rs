@@ -44,6 +44,8 @@ struct Printer<'a> {
     style: Style,
     /// `expr_prec` per node.
     printed: RefCell<FastMap<ExprId, (Rc<str>, u8)>>,
+    /// The text products order a factor by, per base (see `display_order`).
+    order_keys: RefCell<FastMap<ExprId, (u8, Rc<str>)>>,
     /// The mech-syntax printer the factors of products are ordered by
     /// (`None` when this printer prints mech syntax itself).
     keys: Option<Box<Printer<'a>>>,
@@ -52,14 +54,14 @@ struct Printer<'a> {
 /// A product split for printing: sign, numerator and denominator factors.
 struct Fraction {
     negative: bool,
-    numerator: Vec<String>,
-    denominator: Vec<String>,
+    numerator: Vec<Rc<str>>,
+    denominator: Vec<Rc<str>>,
 }
 
 impl<'a> Printer<'a> {
     fn new(arena: &'a ExprArena, style: Style) -> Printer<'a> {
         let keys = (style != Style::Text).then(|| Box::new(Printer::new(arena, Style::Text)));
-        Printer { arena, style, printed: RefCell::default(), keys }
+        Printer { arena, style, printed: RefCell::default(), order_keys: RefCell::default(), keys }
     }
 
     fn latex(&self) -> bool {
@@ -73,8 +75,13 @@ impl<'a> Printer<'a> {
     /// Prints `id` in a context of precedence `ctx`: parenthesised if the
     /// expression binds looser.
     fn expr(&self, id: ExprId, ctx: u8) -> String {
+        self.shared(id, ctx).to_string()
+    }
+
+    /// [`Printer::expr`] without copying a remembered text.
+    fn shared(&self, id: ExprId, ctx: u8) -> Rc<str> {
         let (s, prec) = self.printed(id);
-        if prec < ctx { self.paren(s.to_string()) } else { s.to_string() }
+        if prec < ctx { self.paren(s.to_string()).into() } else { s }
     }
 
     /// `expr_prec`, remembered.
@@ -167,31 +174,31 @@ impl<'a> Printer<'a> {
                     match n.neg_if(n.is_negative()) {
                         Number::Rational(p, q) => {
                             if p != 1 {
-                                f.numerator.push(p.to_string());
+                                f.numerator.push(p.to_string().into());
                             }
                             if q != 1 {
-                                f.denominator.push(q.to_string());
+                                f.denominator.push(q.to_string().into());
                             }
                         }
                         Number::Float(x) => match pi_multiple(x.abs()) {
                             Some((p, q)) => {
                                 if p != 1 {
-                                    f.numerator.push(p.to_string());
+                                    f.numerator.push(p.to_string().into());
                                 }
-                                f.numerator.push(if self.latex() { "\\pi".to_string() } else { "pi".to_string() });
+                                f.numerator.push(if self.latex() { "\\pi".into() } else { "pi".into() });
                                 if q != 1 {
-                                    f.denominator.push(q.to_string());
+                                    f.denominator.push(q.to_string().into());
                                 }
                             }
-                            None => f.numerator.push(self.number(Number::Float(x))),
+                            None => f.numerator.push(self.number(Number::Float(x)).into()),
                         },
                     }
                 }
                 Node::Pow([b, e]) if self.arena.as_number(*e).is_some_and(|n| n.is_negative()) => {
                     let ne = self.arena.as_number(*e).map_or(Number::ONE, Number::neg);
-                    f.denominator.push(self.power_of(*b, ne));
+                    f.denominator.push(self.power_of(*b, ne).into());
                 }
-                _ => f.numerator.push(self.expr(x, PREC_MUL + 1)),
+                _ => f.numerator.push(self.shared(x, PREC_MUL + 1)),
             }
         }
         f
@@ -206,13 +213,18 @@ impl<'a> Printer<'a> {
                 Node::Pow([b, _]) => *b,
                 _ => id,
             };
+            if let Some(k) = self.order_keys.borrow().get(&base) {
+                return k.clone();
+            }
             let rank = match self.arena.node(base) {
                 Node::Num(_) => 0,
                 Node::Sym(s) if self.arena.symbol_name(*s).ends_with('\'') => 3,
                 Node::Sym(_) => 1,
                 _ => 2,
             };
-            (rank, self.keys.as_deref().unwrap_or(self).expr(base, PREC_ATOM))
+            let k = (rank, self.keys.as_deref().unwrap_or(self).shared(base, PREC_ATOM));
+            self.order_keys.borrow_mut().insert(base, k.clone());
+            k
         };
         factors.sort_by_cached_key(|&id| key(id));
         factors
@@ -228,7 +240,7 @@ impl<'a> Printer<'a> {
             return format!("\\frac{{{num}}}{{{}}}", f.denominator.join(" "));
         }
         let den =
-            if f.denominator.len() == 1 { f.denominator[0].clone() } else { format!("({})", f.denominator.join("*")) };
+            if f.denominator.len() == 1 { f.denominator[0].to_string() } else { format!("({})", f.denominator.join("*")) };
         format!("{num}/{den}")
     }
 
