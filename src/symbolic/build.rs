@@ -102,32 +102,46 @@ impl ExprArena {
             self.store_coefficient_free_part(flat[0]);
             return flat[0];
         }
-        // Sorted on the coefficient-free parts, with each term's position
-        // given; the sort is stable, so like terms meet in the order given.
+        // Equal terms meet first: sorted by (id, position), with no look at
+        // the nodes (sums from differentiation repeat a few terms many times).
+        let mut by_id: Vec<(ExprId, u32)> = flat.iter().enumerate().map(|(k, &t)| (t, k as u32)).collect();
+        by_id.sort_unstable();
+        // Each distinct term: (its coefficient-free part, first position, term, range in `by_id`).
+        let mut distinct: Vec<(&[ExprId], u32, ExprId, (usize, usize))> = Vec::new();
+        let mut i = 0;
+        while i < by_id.len() {
+            let j = i + by_id[i..].iter().take_while(|e| e.0 == by_id[i].0).count();
+            distinct.push((self.coefficient_free(&flat[by_id[i].1 as usize]), by_id[i].1, by_id[i].0, (i, j)));
+            i = j;
+        }
+        // Like terms meet next: sorted on the coefficient-free parts, each
+        // group in the order its terms were given.
+        distinct.sort_by(|x, y| x.0.cmp(y.0).then(x.1.cmp(&y.1)));
+        // One entry per group of like terms: (first position, a member with
+        // a coefficient if there is one, summed coefficient, group size).
         let mut groups: Vec<(u32, ExprId, Number, usize)> = Vec::new();
-        {
-            let mut order: Vec<(&[ExprId], ExprId, u32)> =
-                flat.iter().enumerate().map(|(k, t)| (self.coefficient_free(t), *t, k as u32)).collect();
-            order.sort_by(|x, y| if x.1 == y.1 { std::cmp::Ordering::Equal } else { x.0.cmp(y.0) });
-            // One entry per group of like terms: (first position, a member with
-            // a coefficient if there is one, summed coefficient, group size).
-            let mut i = 0;
-            while i < order.len() {
-                let mut j = i + 1;
-                while j < order.len() && (order[j].1 == order[i].1 || order[j].0 == order[i].0) {
-                    j += 1;
+        let mut i = 0;
+        while i < distinct.len() {
+            let j = i + distinct[i..].iter().take_while(|d| d.0 == distinct[i].0).count();
+            let run = &distinct[i..j];
+            let size: usize = run.iter().map(|d| d.3.1 - d.3.0).sum();
+            let with_coefficient = run.iter().map(|d| d.2).find(|&t| !self.coefficient_of(t).is_one());
+            let mut c = Number::ZERO;
+            if size > 1 {
+                // The coefficients are added in the order the terms were given.
+                let mut members: Vec<(u32, Number)> = run
+                    .iter()
+                    .flat_map(|d| by_id[d.3.0..d.3.1].iter().map(|&(t, k)| (k, self.coefficient_of(t))))
+                    .collect();
+                if run.len() > 1 {
+                    members.sort_unstable_by_key(|m| m.0);
                 }
-                let run = &order[i..j];
-                let with_coefficient = run.iter().map(|m| m.1).find(|&t| !self.coefficient_of(t).is_one());
-                let mut c = Number::ZERO;
-                if j > i + 1 {
-                    for m in run {
-                        c = c.add(self.coefficient_of(m.1));
-                    }
+                for (_, m) in members {
+                    c = c.add(m);
                 }
-                groups.push((run[0].2, with_coefficient.unwrap_or(run[0].1), c, j - i));
-                i = j;
             }
+            groups.push((run[0].1, with_coefficient.unwrap_or(run[0].2), c, size));
+            i = j;
         }
         // The previous collection stored the coefficient-free part of every
         // term, in the order given; a part's later stores found it, so one

@@ -70,8 +70,16 @@ impl ExprArena {
                 self.add(&ds)
             }
             Node::Mul(fs) => {
-                let mut parts: Vec<ExprId> = fs.to_vec();
-                let mut terms = Vec::new();
+                // Products are short: their operands are copied to the stack.
+                let (mut inline, mut spilled) = ([ExprId(0); 8], Vec::new());
+                let parts: &mut [ExprId] = if fs.len() <= inline.len() {
+                    inline[..fs.len()].copy_from_slice(fs);
+                    &mut inline[..fs.len()]
+                } else {
+                    spilled.extend_from_slice(fs);
+                    &mut spilled
+                };
+                let mut terms = Vec::with_capacity(1);
                 for i in 0..parts.len() {
                     let f = parts[i];
                     if !self.depends_on(f, s) {
@@ -81,8 +89,8 @@ impl ExprArena {
                     let term = match seen.products.get(&parts[..]) {
                         Some(&p) => p,
                         None => {
-                            let p = self.mul(&parts);
-                            seen.products.insert(parts.as_slice().into(), p);
+                            let p = self.mul(parts);
+                            seen.products.insert((&*parts).into(), p);
                             p
                         }
                     };
