@@ -230,6 +230,11 @@ impl ExprArena {
     /// kept as the node it is, and only bases that occur more than once are
     /// raised to their summed exponent.
     pub fn mul(&mut self, factors: &[ExprId]) -> ExprId {
+        if let &[a, b] = factors {
+            if let Some(p) = self.mul_one_more(a, b) {
+                return p;
+            }
+        }
         let mut coefficient = Number::ONE;
         let mut flat: Vec<ExprId> = Vec::with_capacity(factors.len() + 2);
         for &f in factors {
@@ -278,6 +283,36 @@ impl ExprArena {
             return self.mul_regrouped(pending, coefficient);
         }
         self.finish_product(out, coefficient)
+    }
+
+    /// `a * b` when one is a product (or a single factor) and the other a
+    /// single factor whose base is new to it: the factor goes in its place
+    /// among the others (what the general path gives, without its sorting).
+    fn mul_one_more(&mut self, a: ExprId, b: ExprId) -> Option<ExprId> {
+        let single = |arena: &ExprArena, x: ExprId| !matches!(arena.node(x), Node::Num(_) | Node::Mul(_));
+        let (product, factor) = if single(self, b) {
+            (a, b)
+        } else if single(self, a) {
+            (b, a)
+        } else {
+            return None;
+        };
+        let fs: &[ExprId] = match self.node(product) {
+            Node::Mul(fs) => fs,
+            Node::Num(_) => return None,
+            _ => std::slice::from_ref(&product),
+        };
+        let base = self.base_of(factor);
+        if fs.iter().any(|&f| self.base_of(f) == base) {
+            return None;
+        }
+        let numbered = usize::from(matches!(self.node(fs[0]), Node::Num(_)));
+        let at = numbered + fs[numbered..].partition_point(|&f| f < factor);
+        let mut out: Vec<ExprId> = Vec::with_capacity(fs.len() + 1);
+        out.extend_from_slice(&fs[..at]);
+        out.push(factor);
+        out.extend_from_slice(&fs[at..]);
+        Some(self.intern(Node::Mul(out.into())))
     }
 
     /// The base of a factor (`b` of `b^e`, else the factor itself).

@@ -30,8 +30,6 @@ pub(super) struct SimplifyMemo {
     sizes: FastMap<ExprId, usize>,
     /// A sum with the trigonometric rules applied.
     trig: FastMap<ExprId, ExprId>,
-    /// Products of two expressions distributed over their sums (`None`: too large).
-    distributed: FastMap<(ExprId, ExprId), Option<ExprId>>,
     /// Where each term's entry in `term_infos` is.
     term_index: FastMap<ExprId, u32>,
     /// What the trigonometric rules need of a term.
@@ -42,9 +40,8 @@ pub(super) struct SimplifyMemo {
 }
 
 /// What the trigonometric rules need of one term: its coefficient and
-/// other factors, and the keys it offers
-/// as holder and as partner of each rule (with the positions of the factors
-/// the rule replaces).
+/// other factors, and the keys it offers as holder and as partner of each
+/// rule (with the positions of the factors the rule replaces).
 #[derive(Clone, Debug)]
 struct TermInfo {
     part: (Number, Vec<ExprId>),
@@ -279,16 +276,6 @@ impl ExprArena {
 
     /// `a * b` with both expanded as sums, or `None` if that is too large.
     fn distribute(&mut self, a: ExprId, b: ExprId) -> Option<ExprId> {
-        if let Some(&done) = self.simplify_memo.distributed.get(&(a, b)) {
-            return done;
-        }
-        let product = self.distribute_terms(a, b);
-        self.simplify_memo.distributed.insert((a, b), product);
-        product
-    }
-
-    /// [`ExprArena::distribute`] itself.
-    fn distribute_terms(&mut self, a: ExprId, b: ExprId) -> Option<ExprId> {
         let terms = |arena: &ExprArena, x: ExprId| match arena.node(x) {
             Node::Add(ts) => ts.to_vec(),
             _ => vec![x],
