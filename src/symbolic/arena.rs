@@ -1,8 +1,8 @@
 //! The expression arena: hash-consed nodes behind [`ExprId`]s, and the
 //! interned symbols.
 //!
-//! Invariants: a node is stored once (the memo maps each canonical [`Node`]
-//! to its id); children precede parents (`child.0 < parent.0`). Nodes are
+//! Invariants: a node is stored once (the memo finds each canonical
+//! [`Node`]'s id by its hash); children precede parents (`child.0 < parent.0`). Nodes are
 //! never removed or changed, so ids stay valid for the arena's lifetime.
 //!
 //! **Layers.** An arena may extend a frozen *base* shared behind an [`Arc`]
@@ -15,8 +15,7 @@
 //! itself never grows.
 
 use std::collections::HashMap;
-use std::collections::hash_map::Entry;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::{BuildHasher, BuildHasherDefault, Hasher};
 use std::sync::Arc;
 
 use super::node::{ExprId, Node};
@@ -35,15 +34,29 @@ pub struct ExprArena {
     base_symbols: u32,
     /// This layer's nodes: node `base_nodes + i` is `nodes[i]`.
     nodes: Vec<Node>,
-    memo: FastMap<Node, ExprId>,
+    /// The hash-consing memo, without a second copy of each node: per node
+    /// hash, the last node of this layer with that hash (its index in
+    /// `nodes`); earlier ones with the same hash follow `same_hash`.
+    memo: FastMap<u64, u32>,
+    /// Per node of this layer, the previous node with the same hash
+    /// (`NO_NODE` for none).
+    same_hash: Vec<u32>,
     symbol_names: Vec<String>,
     symbol_memo: HashMap<String, SymbolId>,
-    /// Per node of this layer, the set of symbols it depends on, as a bit set.
-    free: Vec<Box<[u64]>>,
+    /// The symbols each node of this layer depends on, as bit sets laid end
+    /// to end: node `i`'s words are `free_words[free_start[i]..free_start[i + 1]]`
+    /// (one allocation for all nodes instead of one per node).
+    free_words: Vec<u64>,
+    /// Where each node's words start in `free_words`, with one more entry
+    /// for the end of the last (empty until the first node is stored).
+    free_start: Vec<u32>,
     diff_memo: FastMap<(ExprId, SymbolId), ExprId>,
     /// The simplifier's per-node results for this layer (a cache).
     pub(super) simplify_memo: SimplifyMemo,
 }
+
+/// Marks the end of a `same_hash` chain.
+const NO_NODE: u32 = u32::MAX;
 
 /// A hash map for the arena's memos, keyed by nodes and ids that mech
 /// builds itself (no untrusted keys, so no need for SipHash's resistance to
@@ -165,52 +178,85 @@ impl ExprArena {
         self.base_symbols as usize + self.symbol_names.len()
     }
 
-    /// The id of a node equal to `node`, if one is stored (here or in the base).
-    fn lookup(&self, node: &Node) -> Option<ExprId> {
-        match self.memo.get(node) {
-            Some(&id) => Some(id),
-            None => self.base.as_ref().and_then(|b| b.lookup(node)),
+    /// The id of a node equal to `node` with hash `hash`, if one is stored
+    /// (here or in the base).
+    fn lookup(&self, node: &Node, hash: u64) -> Option<ExprId> {
+        if let Some(id) = self.base.as_ref().and_then(|b| b.lookup(node, hash)) {
+            return Some(id);
         }
+        let mut local = self.memo.get(&hash).copied().unwrap_or(NO_NODE);
+        while local != NO_NODE {
+            if self.nodes[local as usize] == *node {
+                return Some(ExprId(self.base_nodes + local));
+            }
+            local = self.same_hash[local as usize];
+        }
+        None
     }
 
     /// Stores a node that is already canonical (see [`Node`]) and returns its
     /// id; an equal node stored before keeps its id. Builders in `build.rs`
     /// are the only callers that construct compound nodes.
     pub fn intern(&mut self, node: Node) -> ExprId {
-        if let Some(id) = self.base.as_ref().and_then(|b| b.lookup(&node)) {
+        let hash = BuildHasherDefault::<FxHasher>::default().hash_one(&node);
+        if let Some(id) = self.lookup(&node, hash) {
             return id;
         }
         let len = self.len();
-        let slot = match self.memo.entry(node) {
-            Entry::Occupied(entry) => return *entry.get(),
-            Entry::Vacant(slot) => slot,
-        };
-        let node = slot.key();
         debug_assert!(node.children().iter().all(|c| c.index() < len));
         let id = ExprId(len as u32);
-        let free = match &node {
-            Node::Num(_) => Box::default(),
+        if self.free_start.is_empty() {
+            self.free_start.push(0);
+        }
+        match &node {
+            Node::Num(_) => {}
             Node::Sym(s) => {
-                let mut bits = vec![0u64; s.index() / 64 + 1];
-                bits[s.index() / 64] |= 1 << (s.index() % 64);
-                bits.into_boxed_slice()
+                let at = self.free_words.len();
+                self.free_words.resize(at + s.index() / 64 + 1, 0);
+                self.free_words[at + s.index() / 64] |= 1 << (s.index() % 64);
             }
             _ => {
-                let children = node.children();
-                let words = children.iter().map(|&c| free_bits(&self.base, self.base_nodes, &self.free, c).len());
-                let mut bits = vec![0u64; words.max().unwrap_or(0)];
-                for &c in children {
-                    for (w, b) in bits.iter_mut().zip(free_bits(&self.base, self.base_nodes, &self.free, c).iter()) {
-                        *w |= b;
+                // The union of the children's sets: a child of this layer
+                // has its words earlier in `free_words`, a base node in the base.
+                let at = self.free_words.len();
+                for &c in node.children() {
+                    match self.local_free_range(c) {
+                        Some((start, words)) => {
+                            if at + words > self.free_words.len() {
+                                self.free_words.resize(at + words, 0);
+                            }
+                            for k in 0..words {
+                                self.free_words[at + k] |= self.free_words[start + k];
+                            }
+                        }
+                        None => {
+                            let Some(base) = &self.base else { continue };
+                            let bits = base.free_of(c);
+                            if at + bits.len() > self.free_words.len() {
+                                self.free_words.resize(at + bits.len(), 0);
+                            }
+                            for (w, b) in self.free_words[at..].iter_mut().zip(bits) {
+                                *w |= b;
+                            }
+                        }
                     }
                 }
-                bits.into_boxed_slice()
             }
-        };
-        self.free.push(free);
-        self.nodes.push(node.clone());
-        slot.insert(id);
+        }
+        self.free_start.push(self.free_words.len() as u32);
+        let local = self.nodes.len() as u32;
+        let previous = self.memo.insert(hash, local).unwrap_or(NO_NODE);
+        self.same_hash.push(previous);
+        self.nodes.push(node);
         id
+    }
+
+    /// Where a node of this layer keeps its free-symbol words in
+    /// `free_words` (start, count); `None` for a base node.
+    fn local_free_range(&self, id: ExprId) -> Option<(usize, usize)> {
+        let local = id.0.checked_sub(self.base_nodes)? as usize;
+        let (start, end) = (self.free_start[local] as usize, self.free_start[local + 1] as usize);
+        Some((start, end - start))
     }
 
     /// The node behind an id.
@@ -223,7 +269,10 @@ impl ExprArena {
 
     /// The free-symbol bit set of a node.
     fn free_of(&self, id: ExprId) -> &[u64] {
-        free_bits(&self.base, self.base_nodes, &self.free, id)
+        match self.local_free_range(id) {
+            Some((start, words)) => &self.free_words[start..start + words],
+            None => self.base.as_ref().map_or(&[], |base| base.free_of(id)),
+        }
     }
 
     /// ∂e/∂s if it was computed before (memoised by `diff`).
@@ -277,15 +326,5 @@ impl ExprArena {
             stack.extend(self.node(id).children().iter().copied().filter(|c| !seen[c.index()]));
         }
         (0..self.len() as u32).map(ExprId).filter(|id| seen[id.index()]).collect()
-    }
-}
-
-/// The free-symbol bit set of node `id`, in the base or in this layer's
-/// `free` (a function of the fields, so `intern` can call it while it
-/// holds the memo's entry).
-fn free_bits<'a>(base: &'a Option<Arc<ExprArena>>, base_nodes: u32, free: &'a [Box<[u64]>], id: ExprId) -> &'a [u64] {
-    match base {
-        Some(base) if id.0 < base_nodes => base.free_of(id),
-        _ => &free[(id.0 - base_nodes) as usize],
     }
 }
