@@ -141,6 +141,12 @@ impl ExprArena {
         }
     }
 
+    /// The frozen arena this layer extends, if any (read only: a layer never
+    /// changes its base, its own memos included).
+    pub(super) fn base(&self) -> Option<&ExprArena> {
+        self.base.as_deref()
+    }
+
     /// True when this layer holds nothing of its own (all is in the base).
     fn layer_is_empty(&self) -> bool {
         self.nodes.is_empty() && self.symbol_names.is_empty() && self.diff_memo.is_empty()

@@ -20,6 +20,10 @@ const MAX_EXPANDED_POWER: i64 = 4;
 /// most of theirs) simplifies each shared node once. A node's simplified
 /// forms never change once found: the builders are deterministic, and
 /// building again what was built before stores nothing new.
+///
+/// Each layer of an arena has its own: a scratch layer reads the forms its
+/// frozen base found (their ids are valid in it) and keeps the forms it
+/// finds itself, so the shared base never changes.
 #[derive(Clone, Debug, Default)]
 pub(super) struct SimplifyMemo {
     /// Children simplified, then the trigonometric rules applied.
@@ -89,6 +93,22 @@ impl ExprArena {
         if self.tree_size(expanded) < self.tree_size(kept) { expanded } else { kept }
     }
 
+    /// The `form` of a node if known, in this layer or a base below it
+    /// (entries made here stay here: the base is never changed).
+    fn known_form(&self, form: Form, id: ExprId) -> Option<ExprId> {
+        self.simplify_memo.get(form, id).or_else(|| self.base()?.known_form(form, id))
+    }
+
+    /// The remembered tree size of a node, in this layer or a base below it.
+    fn known_size(&self, id: ExprId) -> Option<usize> {
+        self.simplify_memo.sizes.get(&id).copied().or_else(|| self.base()?.known_size(id))
+    }
+
+    /// The remembered trigonometric rewrite of a sum, here or in a base.
+    fn known_trig(&self, id: ExprId) -> Option<ExprId> {
+        self.simplify_memo.trig.get(&id).copied().or_else(|| self.base()?.known_trig(id))
+    }
+
     /// Expands products of sums everywhere (within the size limits) and
     /// applies the trigonometric rules: the form to take common factors
     /// out of (`factor_terms`).
@@ -101,14 +121,13 @@ impl ExprArena {
     /// then expanded (for [`Form::Expanded`]) and tidied by the
     /// trigonometric rules.
     fn rewrite_bottom_up(&mut self, e: ExprId, form: Form) -> ExprId {
-        if let Some(done) = self.simplify_memo.get(form, e) {
+        if let Some(done) = self.known_form(form, e) {
             return done;
         }
         let mut children: Vec<ExprId> = Vec::new();
         for id in self.not_yet_rewritten(e, form) {
-            let memo = &self.simplify_memo;
             children.clear();
-            children.extend(self.node(id).children().iter().map(|&c| memo.get(form, c).unwrap_or(c)));
+            children.extend(self.node(id).children().iter().map(|&c| self.known_form(form, c).unwrap_or(c)));
             // A node rebuilt from its own children is itself (and building it
             // again stores nothing), so only changed nodes are rebuilt.
             let unchanged = children.iter().eq(self.node(id).children());
@@ -117,7 +136,7 @@ impl ExprArena {
             let tidy = self.trig_rewrite(rewritten);
             self.simplify_memo.insert(form, id, tidy);
         }
-        self.simplify_memo.get(form, e).unwrap_or(e)
+        self.known_form(form, e).unwrap_or(e)
     }
 
     /// The nodes below `e` (itself included) whose `form` is not known yet,
@@ -127,7 +146,7 @@ impl ExprArena {
         let mut stack = vec![e];
         let mut out = Vec::new();
         while let Some(id) = stack.pop() {
-            if seen.insert(id, ()).is_some() || self.simplify_memo.get(form, id).is_some() {
+            if seen.insert(id, ()).is_some() || self.known_form(form, id).is_some() {
                 continue;
             }
             out.push(id);
@@ -152,14 +171,14 @@ impl ExprArena {
     /// Size of the expression written out as a tree (shared nodes counted
     /// each time they appear, saturating), remembered per node.
     fn tree_size(&mut self, e: ExprId) -> usize {
-        if let Some(&s) = self.simplify_memo.sizes.get(&e) {
+        if let Some(s) = self.known_size(e) {
             return s;
         }
         let mut seen: FastMap<ExprId, ()> = FastMap::default();
         let mut stack = vec![e];
         let mut todo = Vec::new();
         while let Some(id) = stack.pop() {
-            if seen.insert(id, ()).is_some() || self.simplify_memo.sizes.contains_key(&id) {
+            if seen.insert(id, ()).is_some() || self.known_size(id).is_some() {
                 continue;
             }
             todo.push(id);
@@ -167,11 +186,10 @@ impl ExprArena {
         }
         todo.sort_unstable();
         for id in todo {
-            let sizes = &self.simplify_memo.sizes;
-            let s = self.node(id).children().iter().fold(1usize, |acc, c| acc.saturating_add(sizes[c]));
+            let s = self.node(id).children().iter().fold(1usize, |acc, &c| acc.saturating_add(self.known_size(c).unwrap_or(1)));
             self.simplify_memo.sizes.insert(id, s);
         }
-        self.simplify_memo.sizes[&e]
+        self.known_size(e).unwrap_or(1)
     }
 
     /// Distributes a product over sums in its factors (and small integer
@@ -298,7 +316,7 @@ impl ExprArena {
         if !matches!(self.node(e), Node::Add(_)) {
             return e;
         }
-        if let Some(&done) = self.simplify_memo.trig.get(&e) {
+        if let Some(done) = self.known_trig(e) {
             return done;
         }
         let tidy = self.trig_rewrite_rounds(e);

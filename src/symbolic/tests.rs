@@ -281,3 +281,41 @@ fn a_scratch_arena_over_a_frozen_base_shares_its_nodes_and_leaves_it_unchanged()
     assert_eq!(deeper.symbol_name(sz), "z");
     assert_eq!(deeper.topological_order(&[f]).last(), Some(&f));
 }
+
+#[test]
+fn simplified_forms_found_in_a_frozen_base_are_reused_and_new_ones_stay_in_the_scratch() {
+    let (mut a, x, y, _, _) = setup();
+    // y sin²x + y cos²x = y, simplified before the base is frozen.
+    let (s, c) = (a.call(Func::Sin, &[x]), a.call(Func::Cos, &[x]));
+    let (s2, c2) = (a.powi(s, 2), a.powi(c, 2));
+    let (t1, t2) = (a.mul(&[y, s2]), a.mul(&[y, c2]));
+    let e = a.add(&[t1, t2]);
+    assert_eq!(a.simplify(e), y);
+    a.freeze();
+    let nodes = a.len();
+    let mut scratch = a.scratch();
+    assert_eq!(scratch.simplify(e), y);
+    assert_eq!(scratch.len(), nodes, "the base's forms are read, nothing is rebuilt");
+    // A form found in one scratch lives there: the base and a second scratch
+    // over it do not hold it, and the second finds the same form itself.
+    let sz = scratch.symbol("z");
+    let z = scratch.sym(sz);
+    let u = scratch.add(&[x, z]);
+    let (su, cu) = (scratch.call(Func::Sin, &[u]), scratch.call(Func::Cos, &[u]));
+    let (su2, cu2) = (scratch.powi(su, 2), scratch.powi(cu, 2));
+    let g = scratch.add(&[su2, cu2]);
+    let one = scratch.one();
+    assert_eq!(scratch.simplify(g), one);
+    assert_eq!(a.len(), nodes, "the base is unchanged");
+    let mut other = a.scratch();
+    assert_eq!(other.len(), nodes);
+    let sz = other.symbol("z");
+    let z = other.sym(sz);
+    let u = other.add(&[x, z]);
+    let (su, cu) = (other.call(Func::Sin, &[u]), other.call(Func::Cos, &[u]));
+    let (su2, cu2) = (other.powi(su, 2), other.powi(cu, 2));
+    let g2 = other.add(&[su2, cu2]);
+    assert_eq!(other.to_text(g2), scratch.to_text(g));
+    let one = other.one();
+    assert_eq!(other.simplify(g2), one);
+}
