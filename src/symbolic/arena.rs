@@ -50,7 +50,10 @@ pub struct ExprArena {
     /// Where each node's words start in `free_words`, with one more entry
     /// for the end of the last (empty until the first node is stored).
     free_start: Vec<u32>,
-    diff_memo: FastMap<(ExprId, SymbolId), ExprId>,
+    /// Derivatives found so far, one table per symbol (indexed by the
+    /// symbol's id): one differentiation looks up one symbol only, so its
+    /// lookups stay in a table a fraction of the size of all of them.
+    diff_memo: Vec<FastMap<ExprId, ExprId>>,
     /// The simplifier's per-node results for this layer (a cache).
     pub(super) simplify_memo: SimplifyMemo,
 }
@@ -149,7 +152,7 @@ impl ExprArena {
 
     /// True when this layer holds nothing of its own (all is in the base).
     fn layer_is_empty(&self) -> bool {
-        self.nodes.is_empty() && self.symbol_names.is_empty() && self.diff_memo.is_empty()
+        self.nodes.is_empty() && self.symbol_names.is_empty() && self.diff_memo.iter().all(|m| m.is_empty())
     }
 
     /// The symbol with this name, interned (one name, one symbol).
@@ -283,7 +286,7 @@ impl ExprArena {
 
     /// ∂e/∂s if it was computed before (memoised by `diff`).
     pub(super) fn known_derivative(&self, e: ExprId, s: SymbolId) -> Option<ExprId> {
-        match self.diff_memo.get(&(e, s)) {
+        match self.diff_memo.get(s.index()).and_then(|m| m.get(&e)) {
             Some(&d) => Some(d),
             None => self.base.as_ref().and_then(|b| b.known_derivative(e, s)),
         }
@@ -291,7 +294,10 @@ impl ExprArena {
 
     /// Remembers ∂e/∂s = d.
     pub(super) fn remember_derivative(&mut self, e: ExprId, s: SymbolId, d: ExprId) {
-        self.diff_memo.insert((e, s), d);
+        if self.diff_memo.len() <= s.index() {
+            self.diff_memo.resize_with(s.index() + 1, FastMap::default);
+        }
+        self.diff_memo[s.index()].insert(e, d);
     }
 
     /// True when the expression contains the symbol.
