@@ -60,9 +60,10 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "coord",
         kind: Kind::Statement,
-        usage: "coord NAME[: angle], …",
-        summary: "The generalized coordinates; `: angle` marks a 2π-periodic one. `x'` is the velocity of `x`.",
-        example: "coord theta: angle, x",
+        usage: "coord NAME[: angle] [in LOW..HIGH], …",
+        summary: "The generalized coordinates; `: angle` marks a 2π-periodic one, `in 0..inf` a physical domain \
+                  (equilibria and modes keep to it). `x'` is the velocity of `x`.",
+        example: "coord theta: angle, r in 0..inf",
     },
     Entry {
         name: "let",
@@ -201,8 +202,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "plot",
         kind: Kind::Command,
-        usage: "plot EXPR, … [vs EXPR] [to \"FILE\"]   |   plot phase COORD   |   plot potential COORD [from A to B] [, p_phi = P]",
-        summary: "Draws expressions of the last trajectory, a phase portrait, or the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates).",
+        usage: "plot EXPR, … [vs EXPR] [to \"FILE\"]   |   plot phase COORD [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes",
+        summary: "Draws expressions of the last trajectory, a phase portrait (with `grid`: the flow around it, level sets and separatrices), the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates), or the normal-mode shapes.",
         example: "plot theta vs t to \"theta.png\"",
     },
     Entry {

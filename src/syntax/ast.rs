@@ -14,6 +14,19 @@ pub struct Ast {
     pub stmts: Vec<Stmt>,
 }
 
+impl Ast {
+    /// The model statements, in order, without the commands.
+    pub fn into_items(self) -> Vec<Item> {
+        self.stmts
+            .into_iter()
+            .filter_map(|s| match s {
+                Stmt::Item(i) => Some(i),
+                Stmt::Command(_) => None,
+            })
+            .collect()
+    }
+}
+
 /// One line-level statement.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Stmt {
@@ -66,6 +79,19 @@ pub struct CoordDef {
     pub name: Ident,
     /// `: angle` was given (2π-periodic).
     pub angle: bool,
+    /// `in LOW..HIGH`: the physical domain, if given.
+    pub domain: Option<Domain>,
+}
+
+/// `in LOW..HIGH` after a coordinate: its physical domain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Domain {
+    /// The lower end; `None` for `-inf`.
+    pub lo: Option<Expr>,
+    /// The upper end; `None` for `inf`.
+    pub hi: Option<Expr>,
+    /// The whole `in LOW..HIGH`.
+    pub span: Span,
 }
 
 /// `theta = 0.3` or `theta' = 0` inside `init` (also used by `set`).

@@ -88,7 +88,7 @@ fn check_chain_against_reference(n: usize) {
     let sims = simulations(&src);
     let sim = &sims[0];
     assert_eq!(sim.t, 10.0);
-    assert!(sim.stop.is_none(), "{:?}", sim.stop);
+    assert!(sim.stop.is_reached(), "{:?}", sim.stop);
     let expected = floats(&case["y_final_tight"]);
     for (name, want) in chain_state_names(n).iter().zip(expected) {
         let got = value(sim, name);
@@ -270,7 +270,8 @@ fn a_run_that_blows_up_names_the_quantity_and_the_time_and_keeps_the_trajectory(
     assert!(all.iter().all(|x| x.is_finite()));
     let t = v["t"].as_f64().expect("t");
     assert!((t - blow_up_time()).abs() < 1e-6, "stopped at t = {t}, blow-up at {}", blow_up_time());
-    assert!(v["stopped"].as_str().is_some_and(|s| s.contains("blows up")), "{v}");
+    assert!(v["stopped"]["message"].as_str().is_some_and(|s| s.contains("blows up")), "{v}");
+    assert_eq!(v["stopped"]["code"], "step-size-too-small", "{v}");
     assert!(err.contains("blows up") && err.contains("`x") && err.contains(&format!("t = {t:.6}")), "{err}");
     let (header, rows) = read_csv(&csv);
     assert_eq!(header, ["t", "x", "x'"]);
@@ -334,7 +335,7 @@ fn set_changes_results_without_recompiling() {
 #[test]
 fn defaults_are_dop853_at_1e_9_sampling_every_step() {
     let sim = simulations(&format!("{PENDULUM}simulate 1\n")).remove(0);
-    assert_eq!((sim.method.as_str(), sim.rtol, sim.atol), ("dop853", 1e-9, 1e-9));
+    assert_eq!((sim.method.name(), sim.rtol, sim.atol), ("dop853", 1e-9, 1e-9));
     assert_eq!(sim.samples, sim.steps + 1);
     let sim = simulations(&format!("{PENDULUM}simulate 1 dt 0.1\n")).remove(0);
     assert_eq!(sim.samples, 11);
@@ -372,4 +373,39 @@ fn verlet_on_a_non_separable_model_is_a_located_error() {
     let (_, text) = errors(&src);
     assert!(text.contains(&format!("bad.mech:{line}:19")), "{text}");
     assert!(text.contains("separable") && text.contains("gauss4"), "{text}");
+}
+
+/// Runs `simulate` in a script session on its own thread; returns the
+/// session's cancel token and the thread, which yields the run's report.
+fn simulate_in_thread(t_end: f64) -> (mech::CancelToken, std::thread::JoinHandle<SimReport>) {
+    let mut session = mech::Session::new(mech::Mode::Script);
+    let cancel = session.cancel_token();
+    let handle = std::thread::spawn(move || {
+        let id = session.add_source("long.mech", format!("{PENDULUM}simulate {t_end}\n"));
+        let mut reports = Vec::new();
+        // A cancelled run fails its command; the report is still delivered.
+        let _ = session.run_source(id, &mut |_, r| reports.push(r));
+        match reports.pop() {
+            Some(Report::Simulation(s)) => s,
+            other => panic!("expected a simulation report, got {other:?}"),
+        }
+    });
+    (cancel, handle)
+}
+
+#[test]
+fn two_sessions_in_one_process_are_cancelled_independently() {
+    // Session A integrates for a very long time and is cancelled from this
+    // thread; session B, running beside it, is not touched and reaches its end.
+    let (cancel_a, a) = simulate_in_thread(1e7);
+    let (_cancel_b, b) = simulate_in_thread(200.0);
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    cancel_a.cancel();
+    let (a, b) = (a.join().expect("session A"), b.join().expect("session B"));
+    assert!(matches!(a.stop, mech::StopReason::Interrupted { .. }), "A was cancelled: {:?}", a.stop);
+    assert!(a.t > 0.0 && a.t < 1e7 && a.samples > 1, "A keeps what it computed: t = {}, {} samples", a.t, a.samples);
+    assert!(b.stop.is_reached() && b.t == 200.0, "B ran to its end: {:?} at t = {}", b.stop, b.t);
+    // The pendulum's energy is kept over B's run, so it is a real run to t = 200.
+    let energy = b.energy.expect("h is conserved");
+    assert!(energy.max_rel_drift < 1e-6, "{energy:?}");
 }

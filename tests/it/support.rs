@@ -15,7 +15,7 @@ pub fn derive(src: &str) -> System {
     let mut session = Session::new(Mode::Script);
     let id = session.add_source("test.mech", src);
     if let Err(d) = session.load_model_only(id) {
-        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+        panic!("{}", mech::syntax::render::render(session.sources(), &d, false));
     }
     session.system().expect("derived").clone()
 }
@@ -27,7 +27,7 @@ pub fn run(src: &str) -> Result<Vec<Report>, String> {
     let mut reports = Vec::new();
     session
         .run_source(id, &mut |_, r| reports.push(r))
-        .map_err(|d| mech::syntax::render::render(&session.sources, &d, false))?;
+        .map_err(|d| mech::syntax::render::render(session.sources(), &d, false))?;
     Ok(reports)
 }
 
@@ -39,7 +39,7 @@ pub fn session_after(src: &str) -> (Session, Vec<Report>) {
     let id = session.add_source("test.mech", src);
     let mut reports = Vec::new();
     if let Err(d) = session.run_source(id, &mut |_, r| reports.push(r)) {
-        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+        panic!("{}", mech::syntax::render::render(session.sources(), &d, false));
     }
     (session, reports)
 }
@@ -94,7 +94,7 @@ pub fn errors(src: &str) -> (Diagnostics, String) {
     match session.run_source(id, &mut |_, _| {}) {
         Ok(()) => panic!("expected an error for:\n{src}"),
         Err(d) => {
-            let text = mech::syntax::render::render(&session.sources, &d, false);
+            let text = mech::syntax::render::render(session.sources(), &d, false);
             (d, text)
         }
     }
@@ -129,7 +129,12 @@ impl State {
 
     /// Evaluates a derived expression at this state.
     pub fn eval(&self, system: &System, e: ExprId) -> f64 {
-        let arena = &system.model.arena;
+        self.eval_in(&system.model.arena, e)
+    }
+
+    /// Evaluates an expression of `arena` (a Hamiltonian's, a compiled
+    /// system's) at this state.
+    pub fn eval_in(&self, arena: &mech::symbolic::ExprArena, e: ExprId) -> f64 {
         mech::symbolic::eval::eval(arena, e, &mut |s: SymbolId| {
             let name = arena.symbol_name(s);
             *self.values.get(name).unwrap_or_else(|| panic!("no value for `{name}`"))
@@ -209,18 +214,16 @@ pub fn compile(name: &str, src: &str) -> (System, mech::simulation::CompiledSyst
     let mut session = Session::new(Mode::Script);
     let id = session.add_source(name, src);
     if let Err(d) = session.load_model_only(id) {
-        panic!("{}", mech::syntax::render::render(&session.sources, &d, false));
+        panic!("{}", mech::syntax::render::render(session.sources(), &d, false));
     }
     let params = session.parameter_values();
-    let mut system = session.system().expect("derived").clone();
-    let compiled =
-        mech::simulation::CompiledSystem::compile(&mut system, params).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let system = session.system().expect("derived").clone();
+    let compiled = mech::simulation::CompiledSystem::compile(&system, params).unwrap_or_else(|e| panic!("{name}: {e}"));
     (system, compiled)
 }
 
-/// The reference evaluator on several roots, with symbol values from a map.
-pub fn eval_many(system: &System, roots: &[ExprId], values: &HashMap<SymbolId, f64>) -> Vec<f64> {
-    let arena = &system.model.arena;
+/// The reference evaluator on several roots of `arena`, with symbol values from a map.
+pub fn eval_many(arena: &mech::symbolic::ExprArena, roots: &[ExprId], values: &HashMap<SymbolId, f64>) -> Vec<f64> {
     mech::symbolic::eval::eval_many(arena, roots, &mut |s| {
         *values.get(&s).unwrap_or_else(|| panic!("no value for `{}`", arena.symbol_name(s)))
     })
@@ -253,6 +256,6 @@ pub fn run_quietly(src: &str) {
     let mut session = Session::new(Mode::Script);
     let id = session.add_source("fuzz.mech", src);
     if let Err(d) = session.run_source(id, &mut |_, _| {}) {
-        let _ = mech::syntax::render::render(&session.sources, &d, false);
+        let _ = mech::syntax::render::render(session.sources(), &d, false);
     }
 }
