@@ -6,12 +6,17 @@
 //! `out`. Slots are consecutive `f64`s, so slot `i` sits at byte offset
 //! `8 * i`. The kernel reads `vars` and `params`, writes `out`, keeps no state
 //! between calls and allocates nothing.
+//!
+//! Inside, a kernel may be split into parts (see `schedule`): each part is a
+//! function `fn(vars, params, out, scratch)` that the kernel calls in turn,
+//! with `scratch` pointing into the kernel's own stack frame, where values
+//! pass from one part to the next.
 
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 
 use cranelift_codegen::ir::{AbiParam, Signature};
-use cranelift_module::Module;
+use cranelift_codegen::isa::TargetIsa;
 
 use super::JitError;
 use super::KernelSpec;
@@ -29,6 +34,8 @@ pub(super) const VARS_ARG: usize = 0;
 pub(super) const PARAMS_ARG: usize = 1;
 /// Position of the `out` pointer among the kernel's arguments.
 pub(super) const OUT_ARG: usize = 2;
+/// Position of the `scratch` pointer among a part's arguments.
+pub(super) const SCRATCH_ARG: usize = 3;
 
 /// Byte offset of slot `index` in a buffer of `f64`s.
 pub(super) fn slot_offset(index: usize) -> Result<i32, JitError> {
@@ -38,19 +45,27 @@ pub(super) fn slot_offset(index: usize) -> Result<i32, JitError> {
         .ok_or_else(|| JitError::Internal(format!("buffer slot {index} is beyond a 2 GiB offset")))
 }
 
-/// The Cranelift signature of [`KernelFn`] on the module's target: three
-/// pointers in, nothing out, the platform's C calling convention.
-pub(super) fn kernel_signature(module: &dyn Module) -> Signature {
-    let pointer = module.target_config().pointer_type();
-    let mut signature = module.make_signature();
-    for _ in 0..3 {
-        signature.params.push(AbiParam::new(pointer));
-    }
+/// The Cranelift signature of [`KernelFn`] on the target: three pointers
+/// in, nothing out, the platform's C calling convention.
+pub(super) fn kernel_signature(isa: &dyn TargetIsa) -> Signature {
+    pointer_signature(isa, 3)
+}
+
+/// The signature of one part of a split kernel: [`kernel_signature`] plus
+/// the `scratch` pointer.
+pub(super) fn part_signature(isa: &dyn TargetIsa) -> Signature {
+    pointer_signature(isa, 4)
+}
+
+/// `n` pointers in, nothing out.
+fn pointer_signature(isa: &dyn TargetIsa, n: usize) -> Signature {
+    let mut signature = Signature::new(isa.default_call_conv());
+    signature.params.extend((0..n).map(|_| AbiParam::new(isa.pointer_type())));
     signature
 }
 
 /// Which buffer a symbol is read from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) enum InputBuffer {
     /// The `vars` buffer.
     Vars,
@@ -59,7 +74,7 @@ pub(super) enum InputBuffer {
 }
 
 /// Where one symbol's value is read from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) struct InputSlot {
     /// The buffer.
     pub(super) buffer: InputBuffer,

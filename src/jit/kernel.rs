@@ -23,6 +23,8 @@ pub struct Kernel {
     n_vars: usize,
     n_params: usize,
     n_outputs: usize,
+    /// Number of functions the kernel's work is split into.
+    n_parts: usize,
     /// Keeps `function` alive. The `Mutex` is never locked: it only makes
     /// the owner `Sync` (a `Mutex<T>` is `Sync` for any `T: Send`) without
     /// an `unsafe impl`.
@@ -69,6 +71,13 @@ impl Kernel {
     pub fn n_outputs(&self) -> usize {
         self.n_outputs
     }
+
+    /// Number of parts the kernel was split into, each compiled as a
+    /// function of its own (1 for a kernel that was not split; see
+    /// [`super::CompileOptions`]).
+    pub fn n_parts(&self) -> usize {
+        self.n_parts
+    }
 }
 
 impl fmt::Debug for Kernel {
@@ -78,20 +87,22 @@ impl fmt::Debug for Kernel {
             .field("n_vars", &self.n_vars)
             .field("n_params", &self.n_params)
             .field("n_outputs", &self.n_outputs)
+            .field("n_parts", &self.n_parts)
             .finish_non_exhaustive()
     }
 }
 
 /// Wraps the kernels of a finalized module, `specs[i]` describing the `i`-th
-/// kernel defined in it.
-pub(super) fn kernels_of(code: FinalizedCode, specs: &[KernelSpec<'_>]) -> Vec<Kernel> {
+/// kernel defined in it and `parts[i]` its number of parts.
+pub(super) fn kernels_of(code: FinalizedCode, specs: &[KernelSpec<'_>], parts: &[usize]) -> Vec<Kernel> {
     let (memory, addresses) = code.into_parts();
     assert_eq!(addresses.len(), specs.len(), "one finalized kernel per spec");
     let memory = Arc::new(Mutex::new(memory));
     specs
         .iter()
         .zip(addresses)
-        .map(|(spec, address)| {
+        .zip(parts)
+        .map(|((spec, address), &n_parts)| {
             assert!(!address.is_null(), "kernel `{}` has no address", spec.name);
             // SAFETY: by the invariant of `FinalizedCode`, `address` is the
             // entry of a finalized function with `KernelFn`'s signature (three
@@ -104,6 +115,7 @@ pub(super) fn kernels_of(code: FinalizedCode, specs: &[KernelSpec<'_>]) -> Vec<K
                 n_vars: spec.vars.len(),
                 n_params: spec.params.len(),
                 n_outputs: spec.outputs.len(),
+                n_parts,
                 _code: Arc::clone(&memory),
             }
         })

@@ -16,17 +16,26 @@
 //! - a symbol that is neither a variable nor a parameter of its kernel is a
 //!   [`JitError::UnboundSymbol`], found before any code is generated;
 //! - code generation walks the DAG with a loop, never recursively, so size
-//!   is limited by memory and compile time only.
+//!   is limited by memory and compile time only;
+//! - a kernel's compile time grows in proportion to its size: a large
+//!   kernel is split into parts compiled separately (on several threads),
+//!   and the values it keeps in registers live a few operations at most.
 //!
-//! Layout: `module` sets Cranelift up and owns the module, `emit` lowers one
-//! kernel's DAG to IR, `abi` fixes the buffers and the machine signature,
-//! `kernel` wraps the finalized code, `error` says what can fail.
+//! Layout: `tape` lowers one kernel's DAG to a flat list of scalar
+//! operations (value-numbered, with the exact rewrites it documents),
+//! `schedule` orders it, splits it into parts and decides where each value
+//! lives, `emit` writes the Cranelift IR of each part, `module` sets
+//! Cranelift up, compiles and owns the module, `abi` fixes the buffers and
+//! the machine signatures, `kernel` wraps the finalized code, `error` says
+//! what can fail.
 
 mod abi;
 mod emit;
 mod error;
 mod kernel;
 mod module;
+mod schedule;
+mod tape;
 #[cfg(test)]
 mod tests;
 
@@ -36,8 +45,10 @@ pub use kernel::Kernel;
 use crate::symbolic::arena::ExprArena;
 use crate::symbolic::node::ExprId;
 use crate::symbolic::symbol::SymbolId;
-use emit::KernelPlan;
+use abi::InputLayout;
 use module::Jit;
+use schedule::{Schedule, Tuning};
+use tape::Tape;
 
 /// One kernel to compile: `out[i]` is the value of `outputs[i]`, with slot
 /// `j` of `vars` holding the value of symbol `vars[j]` and slot `k` of
@@ -66,13 +77,75 @@ pub struct KernelSpec<'a> {
 /// machine Cranelift cannot target, and [`JitError::Codegen`] or
 /// [`JitError::Internal`] for bugs in mech.
 pub fn compile(arena: &ExprArena, specs: &[KernelSpec<'_>]) -> Result<Compiled, JitError> {
-    let plans = specs.iter().map(|spec| KernelPlan::new(arena, spec)).collect::<Result<Vec<_>, _>>()?;
+    compile_with(arena, specs, &CompileOptions::default())
+}
+
+/// How [`compile_with`] lays a kernel out. The default suits every kernel;
+/// the results never depend on it (every layout computes the same bits).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CompileOptions {
+    /// The most operations in one part: a kernel with more is split into
+    /// parts compiled as separate functions (see [`Kernel::n_parts`]).
+    pub max_part_ops: usize,
+}
+
+impl Default for CompileOptions {
+    fn default() -> CompileOptions {
+        CompileOptions { max_part_ops: Tuning::default().max_part_ops }
+    }
+}
+
+/// [`compile`] with the given [`CompileOptions`].
+///
+/// # Errors
+///
+/// As for [`compile`].
+pub fn compile_with(
+    arena: &ExprArena,
+    specs: &[KernelSpec<'_>],
+    options: &CompileOptions,
+) -> Result<Compiled, JitError> {
+    let tuning = Tuning { max_part_ops: options.max_part_ops, ..Tuning::default() };
+    compile_tuned(arena, specs, tuning)
+}
+
+/// [`compile`] with every knob of the schedule.
+fn compile_tuned(arena: &ExprArena, specs: &[KernelSpec<'_>], tuning: Tuning) -> Result<Compiled, JitError> {
+    let plans =
+        specs.iter().map(|spec| KernelPlan::with_tuning(arena, spec, tuning)).collect::<Result<Vec<_>, _>>()?;
     let mut jit = Jit::new()?;
     for (spec, plan) in specs.iter().zip(&plans) {
-        jit.define_kernel(arena, spec, plan)?;
+        jit.define_kernel(spec, plan)?;
     }
     let code = jit.finalize()?;
-    Ok(Compiled { kernels: kernel::kernels_of(code, specs) })
+    let parts: Vec<usize> = plans.iter().map(|plan| plan.schedule.parts.len().max(1)).collect();
+    Ok(Compiled { kernels: kernel::kernels_of(code, specs, &parts) })
+}
+
+/// Everything about one kernel that is decided before code is generated:
+/// its inputs checked, its tape and the tape's schedule.
+struct KernelPlan {
+    /// The kernel's arithmetic.
+    tape: Tape,
+    /// Its order, parts and scratch.
+    schedule: Schedule,
+}
+
+impl KernelPlan {
+    /// Checks the kernel's inputs and plans it with the default [`Tuning`].
+    #[cfg(test)]
+    fn new(arena: &ExprArena, spec: &KernelSpec<'_>) -> Result<KernelPlan, JitError> {
+        KernelPlan::with_tuning(arena, spec, Tuning::default())
+    }
+
+    /// Checks the kernel's inputs and plans it with the given [`Tuning`].
+    fn with_tuning(arena: &ExprArena, spec: &KernelSpec<'_>, tuning: Tuning) -> Result<KernelPlan, JitError> {
+        let order = arena.topological_order(spec.outputs);
+        let layout = InputLayout::new(arena, spec, &order)?;
+        let tape = Tape::new(arena, &layout, &order, spec.outputs)?;
+        let schedule = Schedule::new(&tape, tuning);
+        Ok(KernelPlan { tape, schedule })
+    }
 }
 
 /// The kernels of one [`compile`] call. They share one block of machine

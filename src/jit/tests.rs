@@ -11,9 +11,9 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use super::emit::KernelPlan;
 use super::module::{HostFunction, Jit};
-use super::{JitError, Kernel, KernelSpec, compile};
+use super::schedule::Tuning;
+use super::{Compiled, CompileOptions, JitError, Kernel, KernelPlan, KernelSpec, compile, compile_tuned, compile_with};
 use crate::symbolic::arena::ExprArena;
 use crate::symbolic::eval::eval_many;
 use crate::symbolic::func::{self, FUNCTIONS, Func};
@@ -473,7 +473,7 @@ fn host_symbols_come_from_the_function_table() {
     for (row, name) in FUNCTIONS.iter().zip(&names) {
         assert_eq!(*name, format!("mech_{}", row.name));
     }
-    assert_eq!(names.last().map(String::as_str), Some(func::POW_SYMBOL));
+    assert_eq!(names[FUNCTIONS.len()..], [func::POW_SYMBOL, func::SINCOS_SYMBOL]);
     let mut unique = names.clone();
     unique.sort();
     unique.dedup();
@@ -495,6 +495,129 @@ fn shared_calls_are_emitted_once() {
     let spec = fixture.spec("shared", &outputs);
     let plan = KernelPlan::new(&fixture.arena, &spec).expect("bound");
     let mut jit = Jit::new().expect("host supported");
-    jit.define_kernel(&fixture.arena, &spec, &plan).expect("compiles");
-    assert_eq!(jit.call_sites(), [2], "one call of mech_sin, one of mech_pow");
+    jit.define_kernel(&spec, &plan).expect("compiles");
+    assert_eq!(jit.call_sites(), [2], "one call of mech_sincos, one of mech_pow");
+}
+
+#[test]
+fn sine_and_cosine_of_one_argument_are_one_call() {
+    let mut fixture = Fixture::new();
+    let leaves = fixture.symbol_leaves();
+    let sine = fixture.arena.intern(Node::Call(Func::Sin, Box::new([leaves[0]])));
+    let cosine = fixture.arena.intern(Node::Call(Func::Cos, Box::new([leaves[0]])));
+    let other = fixture.arena.intern(Node::Call(Func::Cos, Box::new([leaves[1]])));
+    let product = fixture.arena.intern(Node::Mul(Box::new([sine, cosine, other])));
+    let outputs = [product, sine, cosine];
+    let spec = fixture.spec("sincos", &outputs);
+    let plan = KernelPlan::new(&fixture.arena, &spec).expect("bound");
+    let mut jit = Jit::new().expect("host supported");
+    jit.define_kernel(&spec, &plan).expect("compiles");
+    assert_eq!(jit.call_sites(), [2], "mech_sincos of x0 and of x1");
+    let compiled = compile(&fixture.arena, &[spec]).expect("compiles");
+    for x in [0.0, 0.5, -2.0, 1e10, f64::NAN] {
+        check_point(&fixture.arena, compiled.kernel(0), &spec, &[x, 0.25 - x, 0.0], &[0.0, 0.0]);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Split kernels and values through scratch.
+
+/// Layouts that send values through every path: parts of a few operations
+/// (most values cross a part), and registers only for the very next
+/// operation, or never.
+fn stressful_tunings() -> [Tuning; 4] {
+    [
+        Tuning { max_part_ops: 1, register_window: 0 },
+        Tuning { max_part_ops: 7, register_window: 2 },
+        Tuning { max_part_ops: 50, register_window: 0 },
+        Tuning { max_part_ops: usize::MAX, register_window: 0 },
+    ]
+}
+
+/// Compiles `specs` with every stressful tuning and checks each kernel
+/// against the evaluator at `points` random inputs; returns how many
+/// kernels were split.
+fn check_tunings(fixture: &Fixture, specs: &[KernelSpec<'_>], rng: &mut Rng, points: usize) -> usize {
+    let mut split = 0;
+    for tuning in stressful_tunings() {
+        let compiled: Compiled = compile_tuned(&fixture.arena, specs, tuning).expect("compiles");
+        for (kernel, spec) in compiled.kernels().iter().zip(specs) {
+            split += usize::from(kernel.n_parts() > 1);
+            for _ in 0..points {
+                let vars: Vec<f64> = (0..3).map(|_| random_input(rng)).collect();
+                let params: Vec<f64> = (0..2).map(|_| random_input(rng)).collect();
+                check_point(&fixture.arena, kernel, spec, &vars, &params);
+            }
+        }
+    }
+    split
+}
+
+#[test]
+fn random_dags_split_and_spilled_jit_vs_eval() {
+    let mut rng = Rng(0x5eed_0002);
+    let mut fixture = Fixture::new();
+    let leaves = fixture.symbol_leaves();
+    let mut all_outputs = Vec::new();
+    for _ in 0..12 {
+        let n_nodes = 40 + rng.below(60);
+        let pool = random_dag(&mut rng, &mut fixture.arena, &leaves, n_nodes);
+        let mut outputs: Vec<ExprId> = pool[pool.len() - 4..].to_vec();
+        outputs.extend((0..6).map(|_| rng.pick(&pool)));
+        all_outputs.push(outputs);
+    }
+    let names: Vec<String> = (0..all_outputs.len()).map(|i| format!("random_{i}")).collect();
+    let specs: Vec<KernelSpec<'_>> =
+        names.iter().zip(&all_outputs).map(|(name, outputs)| fixture.spec(name, outputs)).collect();
+    let split = check_tunings(&fixture, &specs, &mut rng, 30);
+    assert!(split >= 2 * specs.len(), "only {split} kernels were split");
+}
+
+#[test]
+fn a_large_kernel_split_into_parts_matches() {
+    let mut rng = Rng(0x0001_a29f);
+    let mut fixture = Fixture::new();
+    let leaves = fixture.symbol_leaves();
+    let pool = tame_dag(&mut rng, &mut fixture.arena, &leaves, 4000);
+    let mut outputs: Vec<ExprId> = pool[pool.len() - 50..].to_vec();
+    outputs.extend((0..100).map(|_| rng.pick(&pool)));
+    let spec = fixture.spec("large", &outputs);
+    let whole = compile_with(&fixture.arena, &[spec], &CompileOptions { max_part_ops: usize::MAX }).expect("whole");
+    let split = compile_with(&fixture.arena, &[spec], &CompileOptions { max_part_ops: 300 }).expect("split");
+    assert_eq!(whole.kernel(0).n_parts(), 1);
+    assert!(split.kernel(0).n_parts() > 5, "{} parts", split.kernel(0).n_parts());
+    for _ in 0..5 {
+        let vars: Vec<f64> = (0..3).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let params: Vec<f64> = (0..2).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        check_point(&fixture.arena, whole.kernel(0), &spec, &vars, &params);
+        check_point(&fixture.arena, split.kernel(0), &spec, &vars, &params);
+    }
+}
+
+#[test]
+fn every_node_kind_split_and_spilled_jit_vs_eval() {
+    // Every function, every kind of exponent, and the rewrites of the tape
+    // (negated products, sums of negations, −p + b), under every layout.
+    let mut rng = Rng(0x5eed_0003);
+    let mut fixture = Fixture::new();
+    let leaves = fixture.symbol_leaves();
+    let minus_one = fixture.num(Number::int(-1));
+    let mut outputs = Vec::new();
+    for row in FUNCTIONS {
+        outputs.push(fixture.arena.intern(Node::Call(row.func, leaves[..row.arity()].into())));
+    }
+    for exponent in exponents() {
+        let exponent = fixture.num(exponent);
+        outputs.push(fixture.arena.intern(Node::Pow([leaves[1], exponent])));
+    }
+    let product = fixture.arena.intern(Node::Mul(Box::new([leaves[0], leaves[3]])));
+    let negated = fixture.arena.intern(Node::Mul(Box::new([minus_one, leaves[0], leaves[3]])));
+    let negated_single = fixture.arena.intern(Node::Mul(Box::new([minus_one, leaves[2]])));
+    let double = fixture.arena.intern(Node::Mul(Box::new([minus_one, negated_single])));
+    outputs.push(fixture.arena.intern(Node::Add(Box::new([negated, leaves[1]]))));
+    outputs.push(fixture.arena.intern(Node::Add(Box::new([negated, negated_single, product]))));
+    outputs.push(fixture.arena.intern(Node::Add(Box::new([leaves[4], negated, negated_single]))));
+    outputs.extend([negated, negated_single, double, product]);
+    let spec = fixture.spec("kinds", &outputs);
+    check_tunings(&fixture, &[spec], &mut rng, 400);
 }

@@ -9,6 +9,7 @@
 pub mod canonical;
 pub mod compiled;
 pub mod constrained;
+pub mod expand;
 pub mod prepare;
 pub mod rhs;
 pub mod run;

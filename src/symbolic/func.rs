@@ -4,6 +4,13 @@
 //! the `extern "C"` implementation that both the evaluator calls and the JIT
 //! registers as an imported symbol, so the two agree bit for bit. Nothing
 //! else in mech calls `f64::sin` and friends (see `clippy.toml`).
+//!
+//! `sin` and `cos` are both computed by [`mech_sincos`], which returns the
+//! two together (one range reduction instead of two: a model with `sin(q)`
+//! nearly always has `cos(q)` too). The table's `sin` and `cos` take one
+//! component of it, so a kernel that calls `mech_sincos` once for both gets
+//! the same bits as the evaluator calling `sin` and `cos` one at a time,
+//! whatever the platform's libm does inside.
 
 /// An elementary function.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
@@ -76,8 +83,41 @@ macro_rules! unary {
     };
 }
 
-unary!(mech_sin, f64::sin);
-unary!(mech_cos, f64::cos);
+/// The sine and cosine of one argument, as [`mech_sincos`] writes them.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SinCos {
+    /// `sin(x)`.
+    pub sin: f64,
+    /// `cos(x)`.
+    pub cos: f64,
+}
+
+/// `sin(x)` and `cos(x)` together: the one implementation of both (see the
+/// module docs). It is never inlined, so every caller (the evaluator through
+/// the table, and generated code through its address) runs the same machine
+/// code; on glibc the compiler turns the pair into one `sincos` call.
+#[inline(never)]
+#[allow(clippy::disallowed_methods)]
+pub extern "C" fn mech_sincos(x: f64, out: &mut SinCos) {
+    *out = SinCos { sin: x.sin(), cos: x.cos() };
+}
+
+/// The symbol name under which the JIT imports [`mech_sincos`].
+pub const SINCOS_SYMBOL: &str = "mech_sincos";
+
+extern "C" fn mech_sin(x: f64) -> f64 {
+    let mut pair = SinCos::default();
+    mech_sincos(x, &mut pair);
+    pair.sin
+}
+
+extern "C" fn mech_cos(x: f64) -> f64 {
+    let mut pair = SinCos::default();
+    mech_sincos(x, &mut pair);
+    pair.cos
+}
+
 unary!(mech_tan, f64::tan);
 unary!(mech_asin, f64::asin);
 unary!(mech_acos, f64::acos);
@@ -173,5 +213,17 @@ mod tests {
             assert_eq!(Func::from_name(row.name), Some(row.func));
         }
         assert_eq!(Func::Atan2.info().arity(), 2);
+    }
+
+    #[test]
+    fn sin_and_cos_are_the_components_of_sincos() {
+        let mut pair = SinCos::default();
+        for x in [0.0, -0.0, 0.5, -1.25, 3.0, 1e6, 1e300, f64::INFINITY, f64::NAN] {
+            mech_sincos(x, &mut pair);
+            assert_eq!(Func::Sin.apply(&[x]).to_bits(), pair.sin.to_bits(), "sin({x})");
+            assert_eq!(Func::Cos.apply(&[x]).to_bits(), pair.cos.to_bits(), "cos({x})");
+        }
+        mech_sincos(0.5, &mut pair);
+        assert!((pair.sin - 0.479_425_538_604_203).abs() < 1e-15 && (pair.cos - 0.877_582_561_890_372_8).abs() < 1e-15);
     }
 }
