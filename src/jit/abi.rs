@@ -12,7 +12,6 @@
 //! with `scratch` pointing into the kernel's own stack frame, where values
 //! pass from one part to the next.
 
-use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 
 use cranelift_codegen::ir::{AbiParam, Signature};
@@ -20,6 +19,7 @@ use cranelift_codegen::isa::TargetIsa;
 
 use super::JitError;
 use super::KernelSpec;
+use super::FastMap;
 use crate::symbolic::arena::ExprArena;
 use crate::symbolic::node::{ExprId, Node};
 use crate::symbolic::symbol::SymbolId;
@@ -85,14 +85,15 @@ pub(super) struct InputSlot {
 /// The input slots of one kernel, checked against the symbols its outputs
 /// use: every such symbol has exactly one slot.
 pub(super) struct InputLayout {
-    slots: HashMap<SymbolId, InputSlot>,
+    slots: FastMap<SymbolId, InputSlot>,
 }
 
 impl InputLayout {
     /// Assigns slots to `spec.vars` and `spec.params` and checks that every
     /// symbol node in `order` (the nodes reachable from the outputs) has one.
     pub(super) fn new(arena: &ExprArena, spec: &KernelSpec<'_>, order: &[ExprId]) -> Result<InputLayout, JitError> {
-        let mut slots = HashMap::with_capacity(spec.vars.len() + spec.params.len());
+        let mut slots = FastMap::default();
+        slots.reserve(spec.vars.len() + spec.params.len());
         let inputs = (spec.vars.iter().enumerate().map(|(j, &s)| (InputBuffer::Vars, j, s)))
             .chain(spec.params.iter().enumerate().map(|(k, &s)| (InputBuffer::Params, k, s)));
         for (buffer, index, symbol) in inputs {

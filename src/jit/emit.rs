@@ -14,8 +14,6 @@
 //! value-numbered, and the schedule's placement of loads and spills would be
 //! undone by Cranelift's own value numbering and scheduling.
 
-use std::collections::HashMap;
-
 use cranelift_codegen::ir::{
     AbiParam, ExtFuncData, ExternalName, FuncRef, Function, InstBuilder, MemFlagsData, Signature, StackSlotData,
     StackSlotKind, UserExternalName, Value, types,
@@ -28,6 +26,7 @@ use super::abi::{InputBuffer, OUT_ARG, PARAMS_ARG, SCRATCH_ARG, VARS_ARG, slot_o
 use super::error::JitError;
 use super::module::HostFunction;
 use super::schedule::{Home, Schedule};
+use super::FastMap;
 use super::tape::{Op, Tape, Val};
 
 /// Loads from `vars` and `params`: aligned, in bounds (the safe wrapper
@@ -101,7 +100,7 @@ pub(super) fn emit_piece(
         tape,
         schedule,
         func_refs: [None; HostFunction::COUNT],
-        registers: HashMap::new(),
+        registers: FastMap::default(),
         vars: args[VARS_ARG],
         params: args[PARAMS_ARG],
         out: args[OUT_ARG],
@@ -220,7 +219,7 @@ struct Emitter<'a, 'f> {
     /// Each host function's reference inside this function, once used.
     func_refs: [Option<FuncRef>; HostFunction::COUNT],
     /// The register value of each operation computed in this function.
-    registers: HashMap<Val, Value>,
+    registers: FastMap<Val, Value>,
     vars: Value,
     params: Value,
     out: Value,

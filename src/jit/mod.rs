@@ -32,6 +32,7 @@
 mod abi;
 mod emit;
 mod error;
+mod hash;
 mod kernel;
 mod module;
 mod schedule;
@@ -40,6 +41,7 @@ mod tape;
 mod tests;
 
 pub use error::JitError;
+pub use hash::{FastHasher, FastMap};
 pub use kernel::Kernel;
 
 use crate::symbolic::arena::ExprArena;

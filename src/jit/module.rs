@@ -92,7 +92,7 @@ impl Regalloc {
 
 /// The largest function (in tape operations) compiled with the
 /// backtracking register allocator.
-const BACKTRACKING_OPS: usize = 3000;
+const BACKTRACKING_OPS: usize = 1000;
 
 /// A host function that generated code may call.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

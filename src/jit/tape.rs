@@ -22,10 +22,10 @@
 //! Nothing here knows about registers or Cranelift: `schedule` orders the
 //! tape and decides where each value lives, `emit` writes the IR.
 
-use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 
 use super::abi::{InputLayout, InputSlot};
+use super::FastMap;
 use super::error::JitError;
 use super::module::HostFunction;
 use crate::symbolic::arena::ExprArena;
@@ -125,8 +125,9 @@ impl Tape {
         order: &[ExprId],
         outputs: &[ExprId],
     ) -> Result<Tape, JitError> {
-        let mut builder = Builder { ops: Vec::with_capacity(2 * order.len()), memo: HashMap::new() };
-        let mut values: HashMap<ExprId, Val> = HashMap::with_capacity(order.len());
+        let mut builder = Builder { ops: Vec::with_capacity(2 * order.len()), memo: FastMap::default() };
+        let mut values: FastMap<ExprId, Val> = FastMap::default();
+        values.reserve(order.len());
         for &id in order {
             let value = builder.node(arena, layout, id, &values)?;
             values.insert(id, value);
@@ -149,7 +150,7 @@ impl Tape {
 /// The tape under construction, with its value-numbering memo.
 struct Builder {
     ops: Vec<Op>,
-    memo: HashMap<Op, Val>,
+    memo: FastMap<Op, Val>,
 }
 
 impl Builder {
@@ -196,7 +197,7 @@ impl Builder {
         arena: &ExprArena,
         layout: &InputLayout,
         id: ExprId,
-        values: &HashMap<ExprId, Val>,
+        values: &FastMap<ExprId, Val>,
     ) -> Result<Val, JitError> {
         let value = |child: &ExprId| {
             values

@@ -17,9 +17,11 @@
 //! budget and gives up (`None`) on an expression whose expansion is larger
 //! than the budget; the caller then keeps its own form.
 
-use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use std::hash::{Hash, Hasher};
 use std::rc::Rc;
 
+use crate::jit::FastMap;
 use crate::symbolic::{ExprArena, ExprId, Func, Node, Number};
 
 /// The most atoms in one monomial; an expression with a longer monomial is
@@ -29,10 +31,18 @@ const MAX_ATOMS: usize = 12;
 /// A monomial: atoms (expressions that are not sums, products or integer
 /// powers) with their nonzero integer exponents, sorted by atom, stored
 /// inline (no allocation per monomial). Unused entries are zero.
-#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
 struct Monomial {
     len: u8,
     atoms: [(u32, i32); MAX_ATOMS],
+}
+
+impl Hash for Monomial {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        for &(atom, k) in &self.atoms[..usize::from(self.len)] {
+            state.write_u64(u64::from(atom) << 32 | u64::from(k as u32));
+        }
+    }
 }
 
 impl Monomial {
@@ -133,8 +143,8 @@ fn coefficient_sum(a: Number, b: Number) -> Number {
     a.add(b)
 }
 
-/// A sum of monomials with nonzero coefficients, sorted by monomial, no
-/// monomial twice.
+/// A sum of monomials with nonzero coefficients, no monomial twice, in the
+/// order they first appeared (deterministic).
 type Poly = Vec<(Monomial, Number)>;
 
 /// The most terms of one polynomial, intermediate or final.
@@ -162,12 +172,14 @@ const BIG_SUM: usize = 4;
 pub struct Expander {
     /// The first-pass expansion of each node met, `None` if it was over
     /// budget.
-    memo: HashMap<ExprId, Option<Rc<Poly>>>,
+    memo: FastMap<ExprId, Option<Rc<Poly>>>,
     /// The full expansion of each big sum met.
-    full: HashMap<ExprId, Option<Rc<Poly>>>,
+    full: FastMap<ExprId, Option<Rc<Poly>>>,
     /// The result of each [`Expander::expand`] call so far (`M` is
     /// symmetric: each entry off the diagonal comes twice).
-    results: HashMap<ExprId, Option<ExprId>>,
+    results: FastMap<ExprId, Option<ExprId>>,
+    /// Whether each sum met is a big flat sum.
+    big: FastMap<ExprId, bool>,
 }
 
 impl Expander {
@@ -204,7 +216,7 @@ impl Expander {
         for (monomial, c) in first.iter() {
             let mut product: Poly = vec![(Monomial::ONE, *c)];
             for (a, k) in monomial.iter() {
-                let factor = if k > 0 && is_big_sum(arena, a) {
+                let factor = if k > 0 && self.is_big_sum(arena, a) {
                     let sum = self.poly(arena, a, false, &mut work)?;
                     let mut power: Poly = vec![(Monomial::ONE, Number::ONE)];
                     for _ in 0..k {
@@ -234,36 +246,70 @@ impl Expander {
     /// stack; in the first pass (`keep_big_sums`) a big sum that is a factor
     /// or a base is an atom.
     fn poly(&mut self, arena: &ExprArena, e: ExprId, keep_big_sums: bool, work: &mut usize) -> Option<Rc<Poly>> {
-        let mut stack = vec![e];
-        fn memo(expander: &Expander, keep_big_sums: bool) -> &HashMap<ExprId, Option<Rc<Poly>>> {
-            if keep_big_sums { &expander.memo } else { &expander.full }
-        }
-        while let Some(&id) = stack.last() {
-            if memo(self, keep_big_sums).contains_key(&id) {
-                stack.pop();
+        // `(id, false)`: visit the children; `(id, true)`: they are done.
+        let mut stack = vec![(e, false)];
+        while let Some((id, children_done)) = stack.pop() {
+            if self.table(keep_big_sums).contains_key(&id) {
                 continue;
             }
-            let pending: Vec<ExprId> = expanded_children(arena, id, keep_big_sums)
-                .iter()
-                .copied()
-                .filter(|c| !memo(self, keep_big_sums).contains_key(c))
-                .collect();
-            if !pending.is_empty() {
-                stack.extend(pending);
+            if children_done {
+                let poly = self.combine(arena, id, keep_big_sums, work).map(Rc::new);
+                self.table_mut(keep_big_sums).insert(id, poly);
                 continue;
             }
-            stack.pop();
-            let poly = self.combine(arena, id, keep_big_sums, work).map(Rc::new);
-            if keep_big_sums { &mut self.memo } else { &mut self.full }.insert(id, poly);
+            stack.push((id, true));
+            let children: &[ExprId] = match arena.node(id) {
+                Node::Add(xs) | Node::Mul(xs) => xs,
+                Node::Pow([base, exponent]) if integer_power(arena, *exponent).is_some_and(|k| k != 0) => {
+                    std::slice::from_ref(base)
+                }
+                _ => &[],
+            };
+            let sum = matches!(arena.node(id), Node::Add(_));
+            for &child in children {
+                // Below a product or a power, a big sum is an atom in the
+                // first pass and needs no expansion.
+                if !self.table(keep_big_sums).contains_key(&child)
+                    && (sum || !keep_big_sums || !self.is_big_sum(arena, child))
+                {
+                    stack.push((child, false));
+                }
+            }
         }
-        memo(self, keep_big_sums).get(&e).cloned().flatten()
+        self.table(keep_big_sums).get(&e).cloned().flatten()
+    }
+
+    /// The memo of the first pass or of full expansions.
+    fn table(&self, keep_big_sums: bool) -> &FastMap<ExprId, Option<Rc<Poly>>> {
+        if keep_big_sums { &self.memo } else { &self.full }
+    }
+
+    /// [`Expander::table`], to insert into.
+    fn table_mut(&mut self, keep_big_sums: bool) -> &mut FastMap<ExprId, Option<Rc<Poly>>> {
+        if keep_big_sums { &mut self.memo } else { &mut self.full }
+    }
+
+    /// Whether `id` is a big flat sum: at least [`BIG_SUM`] terms, none with
+    /// a sum inside (a velocity `Σ_k cos q_k q_k'`, not a sum of products of
+    /// velocities and partials, which the first pass must open).
+    fn is_big_sum(&mut self, arena: &ExprArena, id: ExprId) -> bool {
+        if !matches!(arena.node(id), Node::Add(terms) if terms.len() >= BIG_SUM) {
+            return false;
+        }
+        *self.big.entry(id).or_insert_with(|| big_flat_sum(arena, id))
     }
 
     /// The expansion of `id` from those of its children.
     fn combine(&self, arena: &ExprArena, id: ExprId, keep_big_sums: bool, work: &mut usize) -> Option<Poly> {
-        let memo = if keep_big_sums { &self.memo } else { &self.full };
+        let memo = self.table(keep_big_sums);
+        let below = !matches!(arena.node(id), Node::Add(_));
         let child = |c: &ExprId| {
-            if keep_big_sums && is_big_sum(arena, *c) { Some(Rc::new(atom(*c))) } else { memo.get(c).cloned().flatten() }
+            // `poly` decided (and remembered) which children are big sums.
+            if keep_big_sums && below && self.big.get(c).copied().unwrap_or_else(|| big_flat_sum(arena, *c)) {
+                Some(Rc::new(atom(*c)))
+            } else {
+                memo.get(c).cloned().flatten()
+            }
         };
         match arena.node(id) {
             Node::Num(n) => Some(if n.is_zero() { Vec::new() } else { vec![(Monomial::ONE, *n)] }),
@@ -310,24 +356,8 @@ impl Expander {
     }
 }
 
-/// The children of `id` whose expansions its own is made of (in the first
-/// pass, big sums below a product or a power are atoms and need none).
-fn expanded_children(arena: &ExprArena, id: ExprId, keep_big_sums: bool) -> Vec<ExprId> {
-    let kept = |c: &ExprId| keep_big_sums && is_big_sum(arena, *c);
-    match arena.node(id) {
-        Node::Add(xs) => xs.to_vec(),
-        Node::Mul(xs) => xs.iter().copied().filter(|c| !kept(c)).collect(),
-        Node::Pow([base, exponent]) if integer_power(arena, *exponent).is_some_and(|k| k != 0) && !kept(base) => {
-            vec![*base]
-        }
-        _ => Vec::new(),
-    }
-}
-
-/// Whether `id` is a big flat sum: at least [`BIG_SUM`] terms, none with a
-/// sum inside (a velocity `Σ_k cos q_k q_k'`, not a sum of products of
-/// velocities and partials, which the first pass must open).
-fn is_big_sum(arena: &ExprArena, id: ExprId) -> bool {
+/// Whether `id` is a big flat sum (see [`Expander::is_big_sum`]).
+fn big_flat_sum(arena: &ExprArena, id: ExprId) -> bool {
     let Node::Add(terms) = arena.node(id) else { return false };
     let no_sum = |x: &ExprId| match arena.node(*x) {
         Node::Add(_) => false,
@@ -355,13 +385,24 @@ fn atom(id: ExprId) -> Poly {
 }
 
 /// Sorts terms by monomial and merges equal monomials, dropping zeros.
-fn collect(mut terms: Poly) -> Option<Poly> {
-    terms.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+fn collect(terms: Poly) -> Option<Poly> {
     let mut out: Poly = Vec::with_capacity(terms.len());
-    for (monomial, c) in terms {
-        match out.last_mut() {
-            Some((last, sum)) if *last == monomial => *sum = coefficient_sum(*sum, c),
-            _ => out.push((monomial, c)),
+    if terms.len() <= 1 {
+        out = terms;
+    } else {
+        let mut index: FastMap<Monomial, usize> = FastMap::default();
+        index.reserve(terms.len());
+        for (monomial, c) in terms {
+            match index.entry(monomial) {
+                Entry::Occupied(entry) => {
+                    let sum = &mut out[*entry.get()].1;
+                    *sum = coefficient_sum(*sum, c);
+                }
+                Entry::Vacant(entry) => {
+                    entry.insert(out.len());
+                    out.push((monomial, c));
+                }
+            }
         }
     }
     out.retain(|(_, c)| !c.is_zero());
@@ -388,7 +429,7 @@ fn multiply(a: &Poly, b: &Poly, work: &mut usize) -> Option<Poly> {
 /// is left.
 fn pythagoras(arena: &ExprArena, poly: &Poly) -> Poly {
     // The cosine atom of each sine atom's argument, among the atoms present.
-    let mut cosines: HashMap<ExprId, ExprId> = HashMap::new();
+    let mut cosines: FastMap<ExprId, ExprId> = FastMap::default();
     for (monomial, _) in poly {
         for (a, _) in monomial.iter() {
             if let Node::Call(Func::Cos, args) = arena.node(a) {
@@ -401,7 +442,7 @@ fn pythagoras(arena: &ExprArena, poly: &Poly) -> Poly {
         return poly;
     }
     loop {
-        let index: HashMap<&Monomial, usize> = poly.iter().enumerate().map(|(i, (m, _))| (m, i)).collect();
+        let index: FastMap<&Monomial, usize> = poly.iter().enumerate().map(|(i, (m, _))| (m, i)).collect();
         let mut used = vec![false; poly.len()];
         let mut merged: Vec<(usize, usize, Monomial)> = Vec::new();
         for (i, (monomial, c)) in poly.iter().enumerate() {
