@@ -200,6 +200,7 @@ pub(super) fn host_signature(isa: &dyn TargetIsa, host: HostFunction) -> Signatu
         HostFunction::SinCos => {
             signature.params.push(AbiParam::new(types::F64));
             signature.params.push(AbiParam::new(isa.pointer_type()));
+            signature.params.push(AbiParam::new(isa.pointer_type()));
         }
         _ => {
             signature.params.extend((0..host.arity()).map(|_| AbiParam::new(types::F64)));
@@ -277,8 +278,9 @@ impl Emitter<'_, '_> {
                 };
                 let x = self.operand(a, p)?;
                 let scratch = self.scratch()?;
-                let at = self.builder.ins().iadd_imm_s(scratch, i64::from(slot_offset(slot)?));
-                self.call(HostFunction::SinCos, &[x, at])?;
+                let sin = self.builder.ins().iadd_imm_s(scratch, i64::from(slot_offset(slot)?));
+                let cos = self.builder.ins().iadd_imm_s(scratch, i64::from(slot_offset(slot + 1)?));
+                self.call(HostFunction::SinCos, &[x, sin, cos])?;
                 return Ok(None);
             }
             Op::Input(_) | Op::Const(_) | Op::Sin(_) | Op::Cos(_) => {

@@ -3,7 +3,7 @@
 //!
 //! Every import a kernel can call is a row of [`func::FUNCTIONS`] (under the
 //! symbol `mech_<name>`, e.g. `mech_tan`), [`func::mech_pow`] (under
-//! [`func::POW_SYMBOL`]) or [`func::mech_sincos`] (under
+//! [`func::POW_SYMBOL`]) or [`func::SINCOS`] (under
 //! [`func::SINCOS_SYMBOL`]), registered with its address. Nothing is looked
 //! up with `dlsym`: before finalizing, every import is checked against the
 //! registered names (an unknown import would panic inside
@@ -101,7 +101,7 @@ pub(super) enum HostFunction {
     Table(Func),
     /// [`func::mech_pow`], for exponents that are not expanded.
     Pow,
-    /// [`func::mech_sincos`]: `fn(x, *mut [sin, cos])`, for every `sin` and
+    /// [`func::SINCOS`]: `fn(x, *mut sin, *mut cos)`, for every `sin` and
     /// `cos`.
     SinCos,
 }
@@ -134,7 +134,8 @@ impl HostFunction {
     }
 
     /// Number of `f64` arguments (all but [`HostFunction::SinCos`] return
-    /// one `f64`; it takes the address of the pair as well).
+    /// one `f64`; it takes the addresses of the sine and the cosine as
+    /// well).
     pub(super) fn arity(self) -> usize {
         match self {
             HostFunction::Table(f) => f.info().arity(),
@@ -151,7 +152,7 @@ impl HostFunction {
                 Implementation::Binary(f) => f as *const u8,
             },
             HostFunction::Pow => func::mech_pow as *const u8,
-            HostFunction::SinCos => func::mech_sincos as *const u8,
+            HostFunction::SinCos => func::SINCOS as *const u8,
         }
     }
 }

@@ -87,6 +87,63 @@ pub fn cholesky_substitute(l: &[f64], b: &mut [f64], n: usize) {
     }
 }
 
+/// The largest `n` of [`ldlt_solve_fixed`]'s specialisations.
+pub const MAX_FIXED: usize = 8;
+
+/// Solves `a x = b` for a symmetric positive definite `a` of a size known
+/// at compile time, by the square-root-free factorisation `a = L D Lᵀ`
+/// (`L` unit lower triangular) on stack arrays, dividing only to form the
+/// `N` reciprocals of `D`: at n = 2 or 5 the generic Cholesky's square roots
+/// and divisions, one after the other, are most of the solve. `a` is `N×N`
+/// row-major (its lower triangle is read) and left unchanged; on success
+/// `b` holds the solution. False, with `b` unchanged, when a pivot of `D`
+/// is not above the tolerance of [`solve_in_place`] times the largest
+/// diagonal entry (the same test as the Cholesky attempt there, whose
+/// squared pivots are the entries of `D`).
+#[inline]
+pub fn ldlt_solve_fixed<const N: usize>(a: &[f64], b: &mut [f64; N]) -> bool {
+    let a = &a[..N * N];
+    // `l[i][k]` for k < i, and `d` with its reciprocals.
+    let mut l = [[0.0; N]; N];
+    let (mut d, mut inv) = ([0.0; N], [0.0; N]);
+    let scale = (0..N).map(|i| a[i * N + i].abs()).fold(0.0, f64::max);
+    for j in 0..N {
+        // w[k] = l[j][k] d[k], reused for the column below.
+        let mut w = [0.0; N];
+        let mut pivot = a[j * N + j];
+        for k in 0..j {
+            w[k] = l[j][k] * d[k];
+            pivot -= w[k] * l[j][k];
+        }
+        if pivot.is_nan() || pivot <= CHOLESKY_TOLERANCE * scale {
+            return false;
+        }
+        d[j] = pivot;
+        inv[j] = 1.0 / pivot;
+        for i in j + 1..N {
+            let mut s = a[i * N + j];
+            for k in 0..j {
+                s -= l[i][k] * w[k];
+            }
+            l[i][j] = s * inv[j];
+        }
+    }
+    let mut x = *b;
+    for i in 0..N {
+        for k in 0..i {
+            x[i] -= l[i][k] * x[k];
+        }
+    }
+    for i in (0..N).rev() {
+        x[i] *= inv[i];
+        for k in i + 1..N {
+            x[i] -= l[k][i] * x[k];
+        }
+    }
+    *b = x;
+    true
+}
+
 fn lu_solve(a: &mut [f64], b: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), SolveError> {
     let scale = a[..n * n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for k in 0..n {
@@ -142,5 +199,55 @@ mod tests {
         let mut b = [1.0, 1.0];
         let (mut backup, mut piv) = ([0.0; 4], [0; 2]);
         assert_eq!(solve_in_place(&mut a, &mut b, 2, &mut backup, &mut piv), Err(SolveError::Singular));
+    }
+
+    /// A symmetric positive definite n×n matrix from a seed.
+    fn spd(n: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let g: Vec<f64> = (0..n * n).map(|_| next()).collect();
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] = (0..n).map(|k| g[i * n + k] * g[j * n + k]).sum::<f64>() + if i == j { 0.5 } else { 0.0 };
+            }
+        }
+        a
+    }
+
+    fn fixed_agrees_with_generic<const N: usize>() {
+        for seed in 0..20 {
+            let a = spd(N, seed);
+            let b: Vec<f64> = (0..N).map(|i| (i as f64 + 1.0) * 0.3 - seed as f64 * 0.1).collect();
+            let (mut generic_a, mut generic_b) = (a.clone(), b.clone());
+            let (mut backup, mut pivots) = (vec![0.0; N * N], vec![0; N]);
+            solve_in_place(&mut generic_a, &mut generic_b, N, &mut backup, &mut pivots).expect("positive definite");
+            let mut fixed: [f64; N] = std::array::from_fn(|i| b[i]);
+            assert!(ldlt_solve_fixed::<N>(&a, &mut fixed));
+            for i in 0..N {
+                assert!((fixed[i] - generic_b[i]).abs() <= 1e-12 * (1.0 + generic_b[i].abs()), "n = {N}, seed {seed}");
+                // The residual of the fixed solve itself.
+                let row: f64 = (0..N).map(|j| a[i * N + j] * fixed[j]).sum();
+                assert!((row - b[i]).abs() <= 1e-12 * (1.0 + b[i].abs()), "n = {N}, seed {seed}, row {i}");
+            }
+        }
+        // Not positive definite: refused, `b` unchanged.
+        let mut indefinite = spd(N, 99);
+        indefinite[(N - 1) * N + N - 1] = -1.0;
+        let mut b = [1.0; N];
+        assert!(!ldlt_solve_fixed::<N>(&indefinite, &mut b));
+        assert_eq!(b, [1.0; N]);
+    }
+
+    #[test]
+    fn fixed_size_ldlt_solves_like_the_generic_cholesky() {
+        fixed_agrees_with_generic::<1>();
+        fixed_agrees_with_generic::<2>();
+        fixed_agrees_with_generic::<3>();
+        fixed_agrees_with_generic::<5>();
+        fixed_agrees_with_generic::<8>();
     }
 }

@@ -5,10 +5,11 @@
 //! registers as an imported symbol, so the two agree bit for bit. Nothing
 //! else in mech calls `f64::sin` and friends (see `clippy.toml`).
 //!
-//! `sin` and `cos` are both computed by [`mech_sincos`], which returns the
-//! two together (one range reduction instead of two: a model with `sin(q)`
-//! nearly always has `cos(q)` too). The table's `sin` and `cos` take one
-//! component of it, so a kernel that calls `mech_sincos` once for both gets
+//! `sin` and `cos` are both computed by [`SINCOS`], which returns the two
+//! together (one range reduction instead of two: a model with `sin(q)`
+//! nearly always has `cos(q)` too). On glibc it is the C library's own
+//! `sincos`; elsewhere [`mech_sincos`]. The table's `sin` and `cos` take one
+//! component of it, so a kernel that calls [`SINCOS`] once for both gets
 //! the same bits as the evaluator calling `sin` and `cos` one at a time,
 //! whatever the platform's libm does inside.
 
@@ -83,39 +84,47 @@ macro_rules! unary {
     };
 }
 
-/// The sine and cosine of one argument, as [`mech_sincos`] writes them.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SinCos {
-    /// `sin(x)`.
-    pub sin: f64,
-    /// `cos(x)`.
-    pub cos: f64,
+/// `sin(x)` and `cos(x)` together, written to `sin` and `cos`: the one
+/// implementation of both (see the module docs), called through its
+/// address by generated code.
+pub type SinCosFn = extern "C" fn(x: f64, sin: &mut f64, cos: &mut f64);
+
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+// SAFETY: glibc's libm (which the standard library links) defines
+// `void sincos(double x, double *sin, double *cos)`; it writes both
+// pointers and nothing else, so exclusive references are valid arguments.
+unsafe extern "C" {
+    safe fn sincos(x: f64, sin: &mut f64, cos: &mut f64);
 }
 
-/// `sin(x)` and `cos(x)` together: the one implementation of both (see the
-/// module docs). It is never inlined, so every caller (the evaluator through
-/// the table, and generated code through its address) runs the same machine
-/// code; on glibc the compiler turns the pair into one `sincos` call.
-#[inline(never)]
-#[allow(clippy::disallowed_methods)]
-pub extern "C" fn mech_sincos(x: f64, out: &mut SinCos) {
-    *out = SinCos { sin: x.sin(), cos: x.cos() };
+/// [`SinCosFn`] on platforms without glibc's `sincos`.
+#[allow(clippy::disallowed_methods, dead_code)]
+extern "C" fn mech_sincos(x: f64, sin: &mut f64, cos: &mut f64) {
+    *sin = x.sin();
+    *cos = x.cos();
 }
 
-/// The symbol name under which the JIT imports [`mech_sincos`].
+/// The implementation of `sin` and `cos` (see the module docs).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+pub const SINCOS: SinCosFn = sincos;
+
+/// The implementation of `sin` and `cos` (see the module docs).
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+pub const SINCOS: SinCosFn = mech_sincos;
+
+/// The symbol name under which the JIT imports [`SINCOS`].
 pub const SINCOS_SYMBOL: &str = "mech_sincos";
 
 extern "C" fn mech_sin(x: f64) -> f64 {
-    let mut pair = SinCos::default();
-    mech_sincos(x, &mut pair);
-    pair.sin
+    let (mut sin, mut cos) = (0.0, 0.0);
+    SINCOS(x, &mut sin, &mut cos);
+    sin
 }
 
 extern "C" fn mech_cos(x: f64) -> f64 {
-    let mut pair = SinCos::default();
-    mech_sincos(x, &mut pair);
-    pair.cos
+    let (mut sin, mut cos) = (0.0, 0.0);
+    SINCOS(x, &mut sin, &mut cos);
+    cos
 }
 
 unary!(mech_tan, f64::tan);
@@ -217,13 +226,18 @@ mod tests {
 
     #[test]
     fn sin_and_cos_are_the_components_of_sincos() {
-        let mut pair = SinCos::default();
         for x in [0.0, -0.0, 0.5, -1.25, 3.0, 1e6, 1e300, f64::INFINITY, f64::NAN] {
-            mech_sincos(x, &mut pair);
-            assert_eq!(Func::Sin.apply(&[x]).to_bits(), pair.sin.to_bits(), "sin({x})");
-            assert_eq!(Func::Cos.apply(&[x]).to_bits(), pair.cos.to_bits(), "cos({x})");
+            let (mut sin, mut cos) = (0.0, 0.0);
+            SINCOS(x, &mut sin, &mut cos);
+            assert_eq!(Func::Sin.apply(&[x]).to_bits(), sin.to_bits(), "sin({x})");
+            assert_eq!(Func::Cos.apply(&[x]).to_bits(), cos.to_bits(), "cos({x})");
         }
-        mech_sincos(0.5, &mut pair);
-        assert!((pair.sin - 0.479_425_538_604_203).abs() < 1e-15 && (pair.cos - 0.877_582_561_890_372_8).abs() < 1e-15);
+        let (mut sin, mut cos) = (0.0, 0.0);
+        SINCOS(0.5, &mut sin, &mut cos);
+        assert!((sin - 0.479_425_538_604_203).abs() < 1e-15 && (cos - 0.877_582_561_890_372_8).abs() < 1e-15);
+        // The fallback agrees with the platform's sin and cos to the last
+        // bit or so, wherever it is used.
+        mech_sincos(0.5, &mut sin, &mut cos);
+        assert!((sin - 0.479_425_538_604_203).abs() < 1e-15 && (cos - 0.877_582_561_890_372_8).abs() < 1e-15);
     }
 }

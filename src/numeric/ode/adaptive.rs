@@ -160,7 +160,9 @@ pub(super) fn run<P: EmbeddedPair>(run: &mut Run<'_>, pair: &mut P, y0: &[f64]) 
 
         // Hairer: fac = clamp((err^expo1 / err_old^beta) / safe, 1/fac2, 1/fac1), h_new = h / fac.
         let err_factor = err.powf(control.exponent);
-        let fac = (err_factor / previous_err.powf(control.beta) / control.safety)
+        // x^0 is 1 for every x, so DOP853 (beta = 0) skips the power.
+        let stabilisation = if control.beta == 0.0 { 1.0 } else { previous_err.powf(control.beta) };
+        let fac = (err_factor / stabilisation / control.safety)
             .clamp(1.0 / control.max_factor, 1.0 / control.min_factor);
         if err > 1.0 {
             run.rejected += 1;

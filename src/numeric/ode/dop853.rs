@@ -12,7 +12,7 @@
 use super::adaptive::{Controller, EmbeddedPair, Tolerance};
 use super::dop853_tableau::{A, B, BHH, C, D, ER};
 use super::dopri5::first_non_finite_stage;
-use super::{Rhs, StepFailure, check_finite, stage_state};
+use super::{Rhs, StepFailure, check_finite, combine_stages_in, stage_state_in};
 
 /// The number of stored stages: twelve per step, `f(t + h, y_new)`, and the
 /// three extra stages of the dense output.
@@ -20,40 +20,66 @@ const N_STAGES: usize = 16;
 /// The index of the stage `f(t + h, y_new)`.
 const END_STAGE: usize = 12;
 
-/// The work buffers of DOP853.
-pub(super) struct Dop853 {
+/// The work buffers of DOP853, for states of dimension `DIM` (`0`: any).
+///
+/// A fixed `DIM` changes nothing in the arithmetic: it lets the compiler
+/// unroll the loops over the state, which at dimension 4 or 10 cost more
+/// than the arithmetic in them.
+pub(super) struct Dop853<const DIM: usize> {
     /// The sixteen stages, flat (see [`super::dop853_tableau`] for the
     /// numbering).
     k: Vec<f64>,
     /// `Σ b_j k_j` of the last trial step.
     increment: Vec<f64>,
+    /// `Σ bhh_j k_j` and `Σ er_j k_j` of the last trial step (for the
+    /// third- and fifth-order error estimates).
+    error_sums: [Vec<f64>; 2],
     /// The state at which a stage is evaluated.
     stage_y: Vec<f64>,
     /// The eight dense-output coefficient vectors of the last accepted step.
     cont: Vec<f64>,
 }
 
-impl Dop853 {
-    /// Buffers for a state of dimension `n`.
+impl<const DIM: usize> Dop853<DIM> {
+    /// Buffers for a state of dimension `n` (which is `DIM` unless `DIM` is 0).
     pub(super) fn new(n: usize) -> Self {
-        Self { k: vec![0.0; N_STAGES * n], increment: vec![0.0; n], stage_y: vec![0.0; n], cont: vec![0.0; 8 * n] }
+        debug_assert!(DIM == 0 || DIM == n, "Dop853::<{DIM}> for dimension {n}");
+        Self {
+            k: vec![0.0; N_STAGES * n],
+            increment: vec![0.0; n],
+            error_sums: [vec![0.0; n], vec![0.0; n]],
+            stage_y: vec![0.0; n],
+            cont: vec![0.0; 8 * n],
+        }
+    }
+
+    /// The dimension of the state.
+    fn dim(&self) -> usize {
+        if DIM == 0 { self.stage_y.len() } else { DIM }
     }
 
     /// Evaluates stage `s` of a step of size `h` from `(t, y)`.
+    #[inline(always)]
     fn eval_stage(&mut self, rhs: &mut Rhs<'_>, s: usize, [t, h]: [f64; 2], y: &[f64]) -> Result<(), StepFailure> {
-        let n = y.len();
-        stage_state(y, h, &self.k, A[s], &mut self.stage_y);
+        let n = self.dim();
+        stage_state_in::<DIM>(y, h, &self.k, A[s], &mut self.stage_y);
         rhs.eval(t + C[s] * h, &self.stage_y, &mut self.k[s * n..(s + 1) * n])
+    }
+
+    /// [`Dop853::eval_stage`] for a stage known at compile time, whose
+    /// coefficients the compiler then folds into straight-line code.
+    fn stage<const S: usize>(&mut self, rhs: &mut Rhs<'_>, t_h: [f64; 2], y: &[f64]) -> Result<(), StepFailure> {
+        self.eval_stage(rhs, S, t_h, y)
     }
 
     /// `Σ_j w_j k_j[i]` over the stages named in `weights`.
     fn combine(&self, weights: &[(usize, f64)], i: usize) -> f64 {
-        let n = self.stage_y.len();
+        let n = self.dim();
         weights.iter().map(|&(j, w)| w * self.k[j * n + i]).sum()
     }
 }
 
-impl EmbeddedPair for Dop853 {
+impl<const DIM: usize> EmbeddedPair for Dop853<DIM> {
     const CONTROLLER: Controller =
         Controller { safety: 0.9, min_factor: 0.333, max_factor: 6.0, beta: 0.0, exponent: 1.0 / 8.0 };
     const ORDER: i32 = 8;
@@ -71,18 +97,30 @@ impl EmbeddedPair for Dop853 {
         y_new: &mut [f64],
         tolerance: Tolerance,
     ) -> Result<f64, StepFailure> {
-        let n = y.len();
-        for s in 1..END_STAGE {
-            self.eval_stage(rhs, s, [t, h], y)?;
-        }
+        let n = self.dim();
+        const { assert!(END_STAGE == 12) };
+        self.stage::<1>(rhs, [t, h], y)?;
+        self.stage::<2>(rhs, [t, h], y)?;
+        self.stage::<3>(rhs, [t, h], y)?;
+        self.stage::<4>(rhs, [t, h], y)?;
+        self.stage::<5>(rhs, [t, h], y)?;
+        self.stage::<6>(rhs, [t, h], y)?;
+        self.stage::<7>(rhs, [t, h], y)?;
+        self.stage::<8>(rhs, [t, h], y)?;
+        self.stage::<9>(rhs, [t, h], y)?;
+        self.stage::<10>(rhs, [t, h], y)?;
+        self.stage::<11>(rhs, [t, h], y)?;
         let (mut err5, mut err3) = (0.0, 0.0);
+        combine_stages_in::<DIM>(&self.k, B, &mut self.increment);
+        let [bhh, er] = &mut self.error_sums;
+        combine_stages_in::<DIM>(&self.k, BHH, bhh);
+        combine_stages_in::<DIM>(&self.k, ER, er);
         for i in 0..n {
-            let increment = self.combine(B, i);
-            self.increment[i] = increment;
+            let increment = self.increment[i];
             y_new[i] = y[i] + h * increment;
             let scale = tolerance.scale(y[i], y_new[i]);
-            err3 += ((increment - self.combine(BHH, i)) / scale).powi(2);
-            err5 += (self.combine(ER, i) / scale).powi(2);
+            err3 += ((increment - bhh[i]) / scale).powi(2);
+            err5 += (er[i] / scale).powi(2);
         }
         check_finite(y_new)?;
         let denominator = err5 + 0.01 * err3;

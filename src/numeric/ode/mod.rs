@@ -472,7 +472,16 @@ pub fn integrate(
             Method::Verlet => fixed::run(&mut run, &mut verlet::Verlet::new(y0.len()), y0),
             Method::Gauss4 => fixed::run(&mut run, &mut gauss::Gauss4::new(y0.len(), options.atol), y0),
             Method::Dopri5 => adaptive::run(&mut run, &mut dopri5::Dopri5::new(y0.len()), y0),
-            Method::Dop853 => adaptive::run(&mut run, &mut dop853::Dop853::new(y0.len()), y0),
+            // Small dimensions get an integrator compiled for their size.
+            Method::Dop853 => match y0.len() {
+                2 => adaptive::run(&mut run, &mut dop853::Dop853::<2>::new(2), y0),
+                4 => adaptive::run(&mut run, &mut dop853::Dop853::<4>::new(4), y0),
+                6 => adaptive::run(&mut run, &mut dop853::Dop853::<6>::new(6), y0),
+                8 => adaptive::run(&mut run, &mut dop853::Dop853::<8>::new(8), y0),
+                10 => adaptive::run(&mut run, &mut dop853::Dop853::<10>::new(10), y0),
+                12 => adaptive::run(&mut run, &mut dop853::Dop853::<12>::new(12), y0),
+                n => adaptive::run(&mut run, &mut dop853::Dop853::<0>::new(n), y0),
+            },
         }
     };
     Ok(Outcome {
@@ -626,9 +635,61 @@ impl Run<'_> {
 /// `out[i] = y[i] + h * Σ_j a_j k_j[i]` for the stages `k_j = k[j*n..(j+1)*n]`
 /// named in `terms` as `(j, a_j)`.
 fn stage_state(y: &[f64], h: f64, k: &[f64], terms: &[(usize, f64)], out: &mut [f64]) {
-    let n = y.len();
-    for (i, out_i) in out.iter_mut().enumerate() {
-        let sum: f64 = terms.iter().map(|&(j, a)| a * k[j * n + i]).sum();
-        *out_i = y[i] + h * sum;
+    stage_state_in::<0>(y, h, k, terms, out);
+}
+
+/// [`stage_state`] for states of dimension `D` (`0`: any, read from `out`).
+#[inline(always)]
+fn stage_state_in<const D: usize>(y: &[f64], h: f64, k: &[f64], terms: &[(usize, f64)], out: &mut [f64]) {
+    combine_stages_in::<D>(k, terms, out);
+    let n = if D == 0 { out.len() } else { D };
+    for (out_i, &y_i) in out[..n].iter_mut().zip(&y[..n]) {
+        *out_i = y_i + h * *out_i;
     }
+}
+
+/// `out[i] = Σ_j a_j k_j[i]` for the stages `k_j = k[j*n..(j+1)*n]` named in
+/// `terms` as `(j, a_j)`, summed in the order of `terms` from −0 (as
+/// `Iterator::sum` does), a stage at a time so that the loops over `i` run
+/// over contiguous slices; for states of dimension `D` (`0`: any, read from
+/// `out`).
+#[inline(always)]
+fn combine_stages_in<const D: usize>(k: &[f64], terms: &[(usize, f64)], out: &mut [f64]) {
+    if D != 0 {
+        return combine_fixed::<D>(k, terms, out);
+    }
+    // The dimensions of small mechanical systems (2 per coordinate) get
+    // loops of a fixed length, unrolled.
+    match out.len() {
+        1 => combine_fixed::<1>(k, terms, out),
+        2 => combine_fixed::<2>(k, terms, out),
+        4 => combine_fixed::<4>(k, terms, out),
+        6 => combine_fixed::<6>(k, terms, out),
+        8 => combine_fixed::<8>(k, terms, out),
+        10 => combine_fixed::<10>(k, terms, out),
+        12 => combine_fixed::<12>(k, terms, out),
+        14 => combine_fixed::<14>(k, terms, out),
+        16 => combine_fixed::<16>(k, terms, out),
+        n => {
+            out.fill(-0.0);
+            for &(j, a) in terms {
+                for (out_i, &k_i) in out.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+                    *out_i += a * k_i;
+                }
+            }
+        }
+    }
+}
+
+/// [`combine_stages_in`] for `out.len() == N`.
+#[inline(always)]
+fn combine_fixed<const N: usize>(k: &[f64], terms: &[(usize, f64)], out: &mut [f64]) {
+    let mut sum = [-0.0; N];
+    for &(j, a) in terms {
+        let stage = &k[j * N..(j + 1) * N];
+        for i in 0..N {
+            sum[i] += a * stage[i];
+        }
+    }
+    out[..N].copy_from_slice(&sum);
 }
