@@ -3,8 +3,8 @@
 //! - `rhs/jit/N` and `rhs/hand/N`: one evaluation of y' = (q', M⁻¹F) of the
 //!   planar N-link pendulum, through mech's compiled kernels and through
 //!   [`common::HandChain`], for N = 2, 5, 10.
-//! - `compile/20`: compiling the kernels of the 20-link chain (what
-//!   `simulate` pays once per model).
+//! - `compile/N`: compiling the kernels of the N-link chain (what
+//!   `simulate` pays once per model), for N = 10, 20, 40, 100.
 //! - `dop853_t100/mech` and `dop853_t100/hand`: the double pendulum from
 //!   rest at 0.5 rad to t = 100 with DOP853 at rtol = atol = 1e-10, through
 //!   `simulation::simulate` (energy bookkeeping included) and through the
@@ -56,16 +56,23 @@ fn rhs(c: &mut Criterion) {
     group.finish();
 }
 
+/// Compiling the derived chain (expansion of M and F, then the JIT), at the
+/// scale points of the compile-time targets.
 fn compile(c: &mut Criterion) {
-    let (session, system) = derive(&chain_source(20));
-    let params = session.parameter_values();
-    c.bench_function("compile/20", |b| {
-        b.iter_batched(
-            || system.clone(),
-            |mut system| CompiledSystem::compile(&mut system, params.clone()).expect("compiles"),
-            BatchSize::LargeInput,
-        )
-    });
+    let mut group = c.benchmark_group("compile");
+    group.sample_size(10);
+    for n in [10, 20, 40, 100] {
+        let (session, system) = derive(&chain_source(n));
+        let params = session.parameter_values();
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter_batched(
+                || system.clone(),
+                |mut system| CompiledSystem::compile(&mut system, params.clone()).expect("compiles"),
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
 }
 
 fn integration(c: &mut Criterion) {

@@ -17,9 +17,9 @@ use std::collections::hash_map::Entry;
 use cranelift_codegen::ir::{AbiParam, Signature};
 use cranelift_codegen::isa::TargetIsa;
 
+use super::FastMap;
 use super::JitError;
 use super::KernelSpec;
-use super::FastMap;
 use crate::symbolic::arena::ExprArena;
 use crate::symbolic::node::{ExprId, Node};
 use crate::symbolic::symbol::SymbolId;

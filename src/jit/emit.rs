@@ -22,11 +22,11 @@ use cranelift_codegen::isa::TargetIsa;
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_module::FuncId;
 
+use super::FastMap;
 use super::abi::{InputBuffer, OUT_ARG, PARAMS_ARG, SCRATCH_ARG, VARS_ARG, slot_offset};
 use super::error::JitError;
 use super::module::HostFunction;
 use super::schedule::{Home, Schedule};
-use super::FastMap;
 use super::tape::{Op, Tape, Val};
 
 /// Loads from `vars` and `params`: aligned, in bounds (the safe wrapper
@@ -333,7 +333,9 @@ impl Emitter<'_, '_> {
                 .copied()
                 .ok_or_else(|| JitError::Internal(format!("{v:?} used outside its window"))),
             Home::Scratch(slot) => {
-                let near = p.checked_sub(self.schedule.position[v.index()]).is_some_and(|d| d <= self.schedule.register_window);
+                let near = p
+                    .checked_sub(self.schedule.position[v.index()])
+                    .is_some_and(|d| d <= self.schedule.register_window);
                 match self.registers.get(&v) {
                     Some(&value) if near => Ok(value),
                     _ => {

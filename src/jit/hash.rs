@@ -51,4 +51,3 @@ impl Hasher for FastHasher {
         self.0
     }
 }
-

@@ -113,8 +113,7 @@ pub fn compile_with(
 
 /// [`compile`] with every knob of the schedule.
 fn compile_tuned(arena: &ExprArena, specs: &[KernelSpec<'_>], tuning: Tuning) -> Result<Compiled, JitError> {
-    let plans =
-        specs.iter().map(|spec| KernelPlan::with_tuning(arena, spec, tuning)).collect::<Result<Vec<_>, _>>()?;
+    let plans = specs.iter().map(|spec| KernelPlan::with_tuning(arena, spec, tuning)).collect::<Result<Vec<_>, _>>()?;
     let mut jit = Jit::new()?;
     for (spec, plan) in specs.iter().zip(&plans) {
         jit.define_kernel(spec, plan)?;

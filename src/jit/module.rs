@@ -26,8 +26,8 @@ use cranelift_frontend::FunctionBuilderContext;
 use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, ModuleError, ModuleReloc, default_libcall_names};
 
-use super::KernelSpec;
 use super::KernelPlan;
+use super::KernelSpec;
 use super::abi::{kernel_signature, part_signature};
 use super::emit::{Imports, Piece, emit_entry, emit_piece, host_signature};
 use super::error::JitError;
@@ -86,7 +86,7 @@ impl Regalloc {
     /// The allocator for a function of `ops` tape operations: the
     /// backtracking one while it is cheap, the single-pass one beyond.
     fn for_size(ops: usize) -> Regalloc {
-        if ops <= std::env::var("MECH_BT").ok().and_then(|v| v.parse().ok()).unwrap_or(BACKTRACKING_OPS) { Regalloc::Backtracking } else { Regalloc::SinglePass }
+        if ops <= BACKTRACKING_OPS { Regalloc::Backtracking } else { Regalloc::SinglePass }
     }
 }
 
@@ -220,16 +220,15 @@ impl Target<'_> {
 /// Compiles the function in `ctx` for `isa` as module function `id`.
 fn compile_function(ctx: &mut Context, isa: &dyn TargetIsa, id: FuncId, name: &str) -> Result<Compiled, JitError> {
     let codegen_error = |error: ModuleError| JitError::Codegen { kernel: name.to_string(), source: Box::new(error) };
-    if std::env::var("MECH_DISASM").is_ok() { ctx.set_disasm(true); eprintln!("{}", ctx.func.display()); }
     ctx.compile(isa, &mut ControlPlane::default())
         .map_err(|error| codegen_error(ModuleError::Compilation(error.inner)))?;
-    let code = ctx.compiled_code().ok_or_else(|| JitError::Internal(format!("kernel `{name}` has no compiled code")))?;
+    let code =
+        ctx.compiled_code().ok_or_else(|| JitError::Internal(format!("kernel `{name}` has no compiled code")))?;
     for reloc in code.buffer.relocs() {
         if let FinalizedRelocTarget::ExternalName(ExternalName::LibCall(libcall)) = &reloc.target {
             return Err(JitError::Internal(format!("kernel `{name}` needs the runtime library call {libcall:?}")));
         }
     }
-    if let Some(d) = &code.vcode { if std::env::var("MECH_DISASM").is_ok() { eprintln!("{d}"); } }
     let relocs = code.buffer.relocs().iter().map(|reloc| ModuleReloc::from_mach_reloc(reloc, &ctx.func, id)).collect();
     Ok(Compiled {
         id,
@@ -325,15 +324,17 @@ impl Jit {
             self.ctx.clear();
             self.ctx.func.signature = entry_signature;
             let isa = target.isa(0);
-            emit_entry(&mut self.ctx.func, &mut self.builder_ctx, isa, &parts, &signature, plan.schedule.scratch_slots)?;
+            emit_entry(
+                &mut self.ctx.func,
+                &mut self.builder_ctx,
+                isa,
+                &parts,
+                &signature,
+                plan.schedule.scratch_slots,
+            )?;
             functions.push(compile_function(&mut self.ctx, isa, entry, spec.name)?);
         }
         let mut host_calls = 0;
-        if std::env::var("MECH_JIT_STATS").is_ok() {
-            let bytes: usize = functions.iter().map(|f| f.bytes.len()).sum();
-            let scratch = plan.schedule.homes.iter().filter(|h| matches!(h, super::schedule::Home::Scratch(_))).count();
-            eprintln!("STATS {} ops {} order {} parts {} scratch_slots {} scratch_vals {} code {}", spec.name, plan.tape.ops.len(), plan.schedule.order.len(), n_parts, plan.schedule.scratch_slots, scratch, bytes);
-        }
         for function in functions {
             module
                 .define_function_bytes(function.id, function.alignment, &function.bytes, &function.relocs)
@@ -370,8 +371,14 @@ impl Jit {
 
 /// Compiles the parts of a split kernel, on as many threads as there are
 /// cores (at most one per part), each with contexts of its own.
-fn compile_parts(target: &Target<'_>, plan: &KernelPlan, ids: &[FuncId], name: &str) -> Result<Vec<Compiled>, JitError> {
-    let threads = std::env::var("MECH_THREADS").ok().and_then(|v| v.parse().ok()).unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).min(ids.len()).max(1);
+fn compile_parts(
+    target: &Target<'_>,
+    plan: &KernelPlan,
+    ids: &[FuncId],
+    name: &str,
+) -> Result<Vec<Compiled>, JitError> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = cores.min(ids.len()).max(1);
     let work = |first: usize| -> Result<Vec<Compiled>, JitError> {
         let (mut ctx, mut builder_ctx) = (Context::new(), FunctionBuilderContext::new());
         (first..ids.len())

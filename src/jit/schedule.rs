@@ -45,8 +45,7 @@ pub(super) struct Tuning {
 
 impl Default for Tuning {
     fn default() -> Tuning {
-        let env = |k: &str, d: usize| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
-        Tuning { max_part_ops: env("MECH_PART", 3000), register_window: env("MECH_WINDOW", 24) }
+        Tuning { max_part_ops: 3000, register_window: 24 }
     }
 }
 
@@ -128,8 +127,9 @@ impl Schedule {
             position[v.index()] = p;
         }
         let max_part_ops = tuning.max_part_ops.max(1);
-        let parts: Vec<Range<usize>> =
-            (0..order.len().div_ceil(max_part_ops)).map(|k| k * max_part_ops..((k + 1) * max_part_ops).min(order.len())).collect();
+        let parts: Vec<Range<usize>> = (0..order.len().div_ceil(max_part_ops))
+            .map(|k| k * max_part_ops..((k + 1) * max_part_ops).min(order.len()))
+            .collect();
         let part_of = |p: usize| p / max_part_ops;
 
         // The last use of every value, and whether some use needs scratch.

@@ -24,8 +24,8 @@
 
 use std::collections::hash_map::Entry;
 
-use super::abi::{InputLayout, InputSlot};
 use super::FastMap;
+use super::abi::{InputLayout, InputSlot};
 use super::error::JitError;
 use super::module::HostFunction;
 use crate::symbolic::arena::ExprArena;

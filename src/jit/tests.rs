@@ -13,7 +13,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use super::module::{HostFunction, Jit};
 use super::schedule::Tuning;
-use super::{Compiled, CompileOptions, JitError, Kernel, KernelPlan, KernelSpec, compile, compile_tuned, compile_with};
+use super::{CompileOptions, Compiled, JitError, Kernel, KernelPlan, KernelSpec, compile, compile_tuned, compile_with};
 use crate::symbolic::arena::ExprArena;
 use crate::symbolic::eval::eval_many;
 use crate::symbolic::func::{self, FUNCTIONS, Func};

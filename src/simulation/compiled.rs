@@ -72,16 +72,20 @@ impl CompiledSystem {
         vars.extend(model.coords.iter().map(|c| c.velocity));
         let param_symbols: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
         let n = model.coords.len();
-        let t0 = std::time::Instant::now();
         let mut preparer = Preparer::new();
         let arena = &mut system.model.arena;
         let mut expander = super::expand::Expander::new();
-        let use_expand = std::env::var("MECH_NOEXPAND").is_err();
-        let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| use_expand.then(|| expander.expand(arena, m)).flatten().unwrap_or_else(|| preparer.factor_sum_factors(arena, m))).collect();
-        let forcing: Vec<ExprId> = system.forcing.iter().map(|&f| use_expand.then(|| expander.expand(arena, f)).flatten().unwrap_or_else(|| preparer.cancel_terms(arena, f))).collect();
-        let t1 = t0.elapsed();
+        let mass: Vec<ExprId> = system
+            .mass_matrix
+            .iter()
+            .map(|&m| expander.expand(arena, m).unwrap_or_else(|| preparer.factor_sum_factors(arena, m)))
+            .collect();
+        let forcing: Vec<ExprId> = system
+            .forcing
+            .iter()
+            .map(|&f| expander.expand(arena, f).unwrap_or_else(|| preparer.cancel_terms(arena, f)))
+            .collect();
         let energy_expr = energy_expression(system);
-        let t2 = t0.elapsed();
         let mut dynamics = mass.clone();
         dynamics.extend(&forcing);
         let energy = [energy_expr];
@@ -90,9 +94,7 @@ impl CompiledSystem {
             KernelSpec { name: "energy", vars: &vars, params: &param_symbols, outputs: &energy },
         ];
         let compiled = jit::compile(&system.model.arena, &specs)?;
-        let t3 = t0.elapsed();
         let constraints = super::constrained::CompiledConstraints::compile(system)?;
-        if std::env::var("MECH_PHASES").is_ok() { eprintln!("PHASES prepare {:?} energy {:?} jit {:?} constraints {:?}", t1, t2 - t1, t3 - t2, t0.elapsed() - t3); }
         Ok(CompiledSystem {
             n,
             coord_names: system.model.coords.iter().map(|c| c.name.clone()).collect(),

@@ -202,15 +202,7 @@ impl Expander {
     /// [`Expander::expand`] without the memo of results.
     fn expand_once(&mut self, arena: &mut ExprArena, e: ExprId) -> Option<ExprId> {
         let mut work = 0;
-        let t0 = std::time::Instant::now();
         let first = self.poly(arena, e, true, &mut work)?;
-        let t1 = t0.elapsed();
-        let w1 = work;
-        if std::env::var("MECH_EXPAND_STATS").is_ok_and(|v| v == "2") {
-            let first_clone = (*first).clone();
-            let shown = build(arena, &first_clone);
-            eprintln!("FIRST {}", arena.to_text(shown));
-        }
         // Second pass: multiply out the big sums the first one kept.
         let mut terms: Poly = Vec::new();
         for (monomial, c) in first.iter() {
@@ -234,12 +226,8 @@ impl Expander {
             }
         }
         let poly = collect(terms)?;
-        let t2 = t0.elapsed();
         let poly = pythagoras(arena, &poly);
-        let t3 = t0.elapsed();
-        let r = Some(build(arena, &poly));
-        if std::env::var("MECH_EXPAND_STATS").is_ok() { eprintln!("EXPAND first {} terms work {} {:?} | second work {} {:?} | final {} | pyth {:?} build {:?}", first.len(), w1, t1, work - w1, t2 - t1, poly.len(), t3 - t2, t0.elapsed() - t3); }
-        r
+        Some(build(arena, &poly))
     }
 
     /// The expansion of `e`, computed children first with an explicit
@@ -381,7 +369,17 @@ fn integer_power(arena: &ExprArena, exponent: ExprId) -> Option<i64> {
 
 /// The polynomial of one atom.
 fn atom(id: ExprId) -> Poly {
-    vec![(Monomial { len: 1, atoms: { let mut atoms = [(0, 0); MAX_ATOMS]; atoms[0] = (id.0, 1); atoms } }, Number::ONE)]
+    vec![(
+        Monomial {
+            len: 1,
+            atoms: {
+                let mut atoms = [(0, 0); MAX_ATOMS];
+                atoms[0] = (id.0, 1);
+                atoms
+            },
+        },
+        Number::ONE,
+    )]
 }
 
 /// Sorts terms by monomial and merges equal monomials, dropping zeros.

@@ -93,7 +93,12 @@ impl OdeSystem for MechanicalRhs<'_> {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
         /// y' = (q', q'') for `N` coordinates, every length known.
-        fn fixed<const N: usize>(rhs: &mut MechanicalRhs<'_>, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        fn fixed<const N: usize>(
+            rhs: &mut MechanicalRhs<'_>,
+            t: f64,
+            y: &[f64],
+            dy: &mut [f64],
+        ) -> Result<(), RhsError> {
             let (dq, dv) = dy[..2 * N].split_at_mut(N);
             dq.copy_from_slice(&y[N..2 * N]);
             rhs.accelerations_fixed::<N>(t, y, dv)

@@ -2,7 +2,8 @@
 //! model and a few inline ones, the kernels `simulate` runs (M and F fused
 //! in one, and h) give the same bits as `symbolic::eval` of the expressions
 //! they were compiled from, at thousands of random states and parameter
-//! values. One test per kernel kind, so a failure names the kernel.
+//! values. One test per kernel kind, so a failure names the kernel, and
+//! one for M and F split into many parts.
 //!
 //! Bit-exact is the contract (`jit` module docs): both walk the same DAG
 //! in the same order, fold sums and products left to right, expand integer
@@ -14,6 +15,7 @@ use std::collections::HashMap;
 use std::sync::OnceLock;
 
 use mech::derive::System;
+use mech::jit::{CompileOptions, KernelSpec, compile_with};
 use mech::simulation::CompiledSystem;
 use mech::symbolic::identity::Rng;
 use mech::symbolic::{ExprId, SymbolId};
@@ -22,6 +24,10 @@ use super::support::{chain_source, compile, eval_many};
 
 /// Random states per model and kernel.
 const STATES: usize = 2000;
+
+/// The most operations in one part of [`split_dynamics_jit_vs_eval`]'s
+/// kernels: small enough that every model's M and F is split.
+const SPLIT_PART_OPS: usize = 2;
 
 /// Models beyond the examples, chosen for what they exercise.
 const INLINE: &[(&str, &str)] = &[
@@ -206,4 +212,41 @@ fn forcing_jit_vs_eval() {
 #[test]
 fn energy_jit_vs_eval() {
     check(KernelKind::Energy);
+}
+
+/// M and F of every model compiled as a kernel split into many parts (each
+/// a function of its own, with values crossing parts through scratch) give
+/// the same bits as the kernel `simulate` runs and as the evaluator.
+#[test]
+fn split_dynamics_jit_vs_eval() {
+    let mut rng = Rng::new(0x5eed_0004);
+    let mut n_split = 0;
+    for case in cases() {
+        let exprs = &case.compiled.exprs;
+        let mut outputs = exprs.mass.clone();
+        outputs.extend(&exprs.forcing);
+        let spec = KernelSpec { name: "dynamics", vars: &exprs.vars, params: &exprs.params, outputs: &outputs };
+        let options = CompileOptions { max_part_ops: SPLIT_PART_OPS };
+        let split = compile_with(&case.system.model.arena, &[spec], &options)
+            .unwrap_or_else(|e| panic!("{}: split kernel: {e}", case.name));
+        let kernel = split.kernel(0);
+        n_split += usize::from(kernel.n_parts() > 1);
+        for _ in 0..STATES / 4 {
+            let (vars, params) = random_inputs(case, &mut rng);
+            let mut parts = vec![0.0; outputs.len()];
+            kernel.call(&vars, &params, &mut parts);
+            let mut whole = vec![0.0; outputs.len()];
+            case.compiled.dynamics.call(&vars, &params, &mut whole);
+            let eval = evaluate(case, &outputs, &vars, &params);
+            for (i, ((&p, &w), &e)) in parts.iter().zip(&whole).zip(&eval).enumerate() {
+                assert!(
+                    same_bits(p, w) && same_bits(p, e),
+                    "{}, output {i} of {} parts: split {p:e}, whole {w:e}, evaluator {e:e} at vars {vars:?}",
+                    case.name,
+                    kernel.n_parts()
+                );
+            }
+        }
+    }
+    assert!(n_split * 4 >= cases().len() * 3, "only {n_split} of {} kernels were split", cases().len());
 }

@@ -162,8 +162,8 @@ pub(super) fn run<P: EmbeddedPair>(run: &mut Run<'_>, pair: &mut P, y0: &[f64]) 
         let err_factor = err.powf(control.exponent);
         // x^0 is 1 for every x, so DOP853 (beta = 0) skips the power.
         let stabilisation = if control.beta == 0.0 { 1.0 } else { previous_err.powf(control.beta) };
-        let fac = (err_factor / stabilisation / control.safety)
-            .clamp(1.0 / control.max_factor, 1.0 / control.min_factor);
+        let fac =
+            (err_factor / stabilisation / control.safety).clamp(1.0 / control.max_factor, 1.0 / control.min_factor);
         if err > 1.0 {
             run.rejected += 1;
             rejected_last = true;
