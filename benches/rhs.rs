@@ -16,15 +16,15 @@ mod common;
 
 use std::hint::black_box;
 
-use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use mech::numeric::ode::{self, Method, NoMonitor, OdeSystem, Options};
 use mech::simulation::{CompiledSystem, MechanicalRhs, simulate};
 
 use common::{HandChain, chain_source, derive};
 
 fn compiled_chain(n: usize) -> CompiledSystem {
-    let (session, mut system) = derive(&chain_source(n));
-    CompiledSystem::compile(&mut system, session.parameter_values()).expect("the chain compiles")
+    let (session, system) = derive(&chain_source(n));
+    CompiledSystem::compile(&system, session.parameter_values()).expect("the chain compiles")
 }
 
 fn initial_state(n: usize) -> Vec<f64> {
@@ -65,11 +65,7 @@ fn compile(c: &mut Criterion) {
         let (session, system) = derive(&chain_source(n));
         let params = session.parameter_values();
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter_batched(
-                || system.clone(),
-                |mut system| CompiledSystem::compile(&mut system, params.clone()).expect("compiles"),
-                BatchSize::LargeInput,
-            )
+            b.iter(|| CompiledSystem::compile(&system, params.clone()).expect("compiles"))
         });
     }
     group.finish();

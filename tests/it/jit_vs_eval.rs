@@ -119,7 +119,7 @@ fn evaluate(case: &Case, roots: &[ExprId], vars: &[f64], params: &[f64]) -> Vec<
         .zip(vars.iter().copied())
         .chain(exprs.params.iter().copied().zip(params.iter().copied()))
         .collect();
-    eval_many(&case.system, roots, &values)
+    eval_many(&case.compiled.exprs.arena, roots, &values)
 }
 
 fn same_bits(a: f64, b: f64) -> bool {
@@ -227,7 +227,7 @@ fn split_dynamics_jit_vs_eval() {
         outputs.extend(&exprs.forcing);
         let spec = KernelSpec { name: "dynamics", vars: &exprs.vars, params: &exprs.params, outputs: &outputs };
         let options = CompileOptions { max_part_ops: SPLIT_PART_OPS };
-        let split = compile_with(&case.system.model.arena, &[spec], &options)
+        let split = compile_with(&exprs.arena, &[spec], &options)
             .unwrap_or_else(|e| panic!("{}: split kernel: {e}", case.name));
         let kernel = split.kernel(0);
         n_split += usize::from(kernel.n_parts() > 1);
