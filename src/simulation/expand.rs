@@ -163,7 +163,7 @@ const BIG_SUM: usize = 4;
 /// (the partial sums of a velocity recur in many entries of F).
 ///
 /// The work is done in two passes with the same result. The first keeps
-/// every sum of [`BIG_SUM`] or more terms that is a factor whole, as an
+/// every sum of four or more terms (`BIG_SUM`) that is a factor whole, as an
 /// atom: the products of a velocity `Σ_k cos q_k q_k'` by the partials of a
 /// position cancel as wholes there, at a cost proportional to their number
 /// rather than to their number times the length of the sum. The second
@@ -317,7 +317,7 @@ impl Expander {
                 Some(product)
             }
             Node::Pow([base, exponent]) => match integer_power(arena, *exponent) {
-                Some(k) if k > 0 && !matches!(arena.node(*base), Node::Add(_)) || k > 0 && k <= MAX_POWER => {
+                Some(k) if k > 0 && (k <= MAX_POWER || !matches!(arena.node(*base), Node::Add(_))) => {
                     let base = child(base)?;
                     let mut power: Poly = vec![(Monomial::ONE, Number::ONE)];
                     for _ in 0..k {
@@ -475,7 +475,7 @@ fn pythagoras(arena: &ExprArena, poly: &Poly) -> Poly {
         if merged.is_empty() {
             return poly;
         }
-        let mut next: Poly = poly.iter().enumerate().filter(|(i, _)| !used[*i]).map(|(_, t)| t.clone()).collect();
+        let mut next: Poly = poly.iter().enumerate().filter(|(i, _)| !used[*i]).map(|(_, t)| *t).collect();
         next.extend(merged.into_iter().map(|(i, _, reduced)| (reduced, poly[i].1)));
         poly = collect(next).unwrap_or_default();
     }

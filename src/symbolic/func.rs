@@ -8,7 +8,7 @@
 //! `sin` and `cos` are both computed by [`SINCOS`], which returns the two
 //! together (one range reduction instead of two: a model with `sin(q)`
 //! nearly always has `cos(q)` too). On glibc it is the C library's own
-//! `sincos`; elsewhere [`mech_sincos`]. The table's `sin` and `cos` take one
+//! `sincos`; elsewhere a portable `mech_sincos`. The table's `sin` and `cos` take one
 //! component of it, so a kernel that calls [`SINCOS`] once for both gets
 //! the same bits as the evaluator calling `sin` and `cos` one at a time,
 //! whatever the platform's libm does inside.
