@@ -58,9 +58,11 @@ pub struct CompiledExprs {
 impl CompiledSystem {
     /// Compiles M, F and h of a system, with the given parameter values.
     ///
-    /// M and F first go through [`Preparer`] (common factors taken out of
-    /// sums, and the like terms the Euler–Lagrange form leaves in F
-    /// cancelled: a third of F for mechanisms); h is compiled as T + V
+    /// M and F are first expanded into sums of monomials with like terms
+    /// collected ([`super::expand::Expander`]: what cancels in the
+    /// Euler–Lagrange F is gone); an entry whose expansion is over budget
+    /// goes through [`Preparer`] instead (common factors taken out of sums,
+    /// and the like terms of F cancelled one level deep); h is compiled as T + V
     /// when the two are identically equal (T quadratic in the velocities).
     /// The readability simplifier is not used: its `cos a cos b + sin a sin b
     /// = cos(a − b)` adds a libm call per pair of angles where the fused
@@ -77,9 +79,17 @@ impl CompiledSystem {
         let n = model.coords.len();
         let mut preparer = Preparer::new();
         let mut arena = system.model.arena.scratch();
-        let mass: Vec<ExprId> =
-            system.mass_matrix.iter().map(|&m| preparer.factor_sum_factors(&mut arena, m)).collect();
-        let forcing: Vec<ExprId> = system.forcing.iter().map(|&f| preparer.cancel_terms(&mut arena, f)).collect();
+        let mut expander = super::expand::Expander::new();
+        let mass: Vec<ExprId> = system
+            .mass_matrix
+            .iter()
+            .map(|&m| expander.expand(&mut arena, m).unwrap_or_else(|| preparer.factor_sum_factors(&mut arena, m)))
+            .collect();
+        let forcing: Vec<ExprId> = system
+            .forcing
+            .iter()
+            .map(|&f| expander.expand(&mut arena, f).unwrap_or_else(|| preparer.cancel_terms(&mut arena, f)))
+            .collect();
         let energy_expr = energy_expression(system, &mut arena);
         let mut dynamics = mass.clone();
         dynamics.extend(&forcing);

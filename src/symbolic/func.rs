@@ -4,6 +4,14 @@
 //! the `extern "C"` implementation that both the evaluator calls and the JIT
 //! registers as an imported symbol, so the two agree bit for bit. Nothing
 //! else in mech calls `f64::sin` and friends (see `clippy.toml`).
+//!
+//! `sin` and `cos` are both computed by [`SINCOS`], which returns the two
+//! together (one range reduction instead of two: a model with `sin(q)`
+//! nearly always has `cos(q)` too). On glibc it is the C library's own
+//! `sincos`; elsewhere a portable `mech_sincos`. The table's `sin` and `cos` take one
+//! component of it, so a kernel that calls [`SINCOS`] once for both gets
+//! the same bits as the evaluator calling `sin` and `cos` one at a time,
+//! whatever the platform's libm does inside.
 
 /// An elementary function.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
@@ -76,8 +84,49 @@ macro_rules! unary {
     };
 }
 
-unary!(mech_sin, f64::sin);
-unary!(mech_cos, f64::cos);
+/// `sin(x)` and `cos(x)` together, written to `sin` and `cos`: the one
+/// implementation of both (see the module docs), called through its
+/// address by generated code.
+pub type SinCosFn = extern "C" fn(x: f64, sin: &mut f64, cos: &mut f64);
+
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+// SAFETY: glibc's libm (which the standard library links) defines
+// `void sincos(double x, double *sin, double *cos)`; it writes both
+// pointers and nothing else, so exclusive references are valid arguments.
+unsafe extern "C" {
+    safe fn sincos(x: f64, sin: &mut f64, cos: &mut f64);
+}
+
+/// [`SinCosFn`] on platforms without glibc's `sincos`.
+#[allow(clippy::disallowed_methods, dead_code)]
+extern "C" fn mech_sincos(x: f64, sin: &mut f64, cos: &mut f64) {
+    *sin = x.sin();
+    *cos = x.cos();
+}
+
+/// The implementation of `sin` and `cos` (see the module docs).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+pub const SINCOS: SinCosFn = sincos;
+
+/// The implementation of `sin` and `cos` (see the module docs).
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+pub const SINCOS: SinCosFn = mech_sincos;
+
+/// The symbol name under which the JIT imports [`SINCOS`].
+pub const SINCOS_SYMBOL: &str = "mech_sincos";
+
+extern "C" fn mech_sin(x: f64) -> f64 {
+    let (mut sin, mut cos) = (0.0, 0.0);
+    SINCOS(x, &mut sin, &mut cos);
+    sin
+}
+
+extern "C" fn mech_cos(x: f64) -> f64 {
+    let (mut sin, mut cos) = (0.0, 0.0);
+    SINCOS(x, &mut sin, &mut cos);
+    cos
+}
+
 unary!(mech_tan, f64::tan);
 unary!(mech_asin, f64::asin);
 unary!(mech_acos, f64::acos);
@@ -173,5 +222,22 @@ mod tests {
             assert_eq!(Func::from_name(row.name), Some(row.func));
         }
         assert_eq!(Func::Atan2.info().arity(), 2);
+    }
+
+    #[test]
+    fn sin_and_cos_are_the_components_of_sincos() {
+        for x in [0.0, -0.0, 0.5, -1.25, 3.0, 1e6, 1e300, f64::INFINITY, f64::NAN] {
+            let (mut sin, mut cos) = (0.0, 0.0);
+            SINCOS(x, &mut sin, &mut cos);
+            assert_eq!(Func::Sin.apply(&[x]).to_bits(), sin.to_bits(), "sin({x})");
+            assert_eq!(Func::Cos.apply(&[x]).to_bits(), cos.to_bits(), "cos({x})");
+        }
+        let (mut sin, mut cos) = (0.0, 0.0);
+        SINCOS(0.5, &mut sin, &mut cos);
+        assert!((sin - 0.479_425_538_604_203).abs() < 1e-15 && (cos - 0.877_582_561_890_372_8).abs() < 1e-15);
+        // The fallback agrees with the platform's sin and cos to the last
+        // bit or so, wherever it is used.
+        mech_sincos(0.5, &mut sin, &mut cos);
+        assert!((sin - 0.479_425_538_604_203).abs() < 1e-15 && (cos - 0.877_582_561_890_372_8).abs() < 1e-15);
     }
 }
