@@ -1,21 +1,23 @@
-//! Questions asked of a state: `print EXPR [at start | at end | at t = T |
-//! at equilibrium N]`. The state is the initial one, a time of the last run
-//! (the stored sample there, or the state reached from the sample before
-//! it by a short, tight run; the accelerations and multipliers solved for
-//! at it), or an
-//! equilibrium (at rest, or a steady motion with its cyclic velocities).
+//! Questions asked of a state or of the last run: `print EXPR [at start |
+//! at end | at t = T | at equilibrium N]` and `integral EXPR`. The state is
+//! the initial one, a time of the last run (the stored sample there, or the
+//! state reached from the sample before it by a short, tight run; the
+//! accelerations and multipliers solved for at it), or an equilibrium (at
+//! rest, or a steady motion with its cyclic velocities).
 
 use crate::Error;
 use crate::derive::StateValues;
 use crate::numeric::ode::{Method, NoMonitor};
+use crate::numeric::quadrature::gauss_legendre_5;
 use crate::simulation::{
-    CanonicalRhs, ConstrainedRhs, MechanicalRhs, StateVariables, simulate, simulate_canonical, state_at_time,
+    CanonicalRhs, CompiledHamiltonian, CompiledSystem, ConstrainedRhs, MechanicalRhs, Simulation, StateVariables,
+    simulate, simulate_canonical, state_at_time,
 };
 use crate::syntax::ast::Expr;
 
 use super::Engine;
 use super::error::{EngineError, TrajectoryUse};
-use super::report::{PrintReport, PrintedAt};
+use super::report::{IntegralReport, PrintReport, PrintedAt};
 use super::run::Start;
 use super::settings::SearchSettings;
 
@@ -98,41 +100,9 @@ impl Engine {
                     PrintPlace::Time(t) => (t, PrintedAt::Time(t)),
                     _ => (end, PrintedAt::End(end)),
                 };
-                let y = match sim.variables {
-                    StateVariables::Velocities => state_at_time(&sim, t, |y, options| {
-                        simulate(&compiled, y, Method::Dop853, options, &mut NoMonitor).ok()
-                    }),
-                    StateVariables::Momenta => {
-                        let hamiltonian = self.compiled_hamiltonian()?.clone();
-                        let phase = state_at_time(&sim, t, |y, options| {
-                            simulate_canonical(&hamiltonian, y, Method::Dop853, options, &mut NoMonitor).ok()
-                        });
-                        phase.and_then(|mut y| {
-                            let n = compiled.n;
-                            let p = y[n..].to_vec();
-                            CanonicalRhs::new(&hamiltonian).velocities(t, &[&y[..n], &p].concat(), &mut y[n..]).ok()?;
-                            Some(y)
-                        })
-                    }
-                };
-                let Some(y) = y else {
+                let states = self.run_states(sim, compiled)?;
+                let Some(state) = states.at(t) else {
                     return Err(EngineError::TimeOutsideRun { t, start, end }.into());
-                };
-                let n = compiled.n;
-                let (mut acc, mut lambda) = (vec![0.0; n], Vec::new());
-                let solved = match ConstrainedRhs::new(&compiled) {
-                    Some(mut rhs) => {
-                        lambda = vec![0.0; compiled.constraints.as_ref().map_or(0, |c| c.len())];
-                        rhs.solve(t, &y, &mut acc, &mut lambda).is_ok()
-                    }
-                    None => MechanicalRhs::new(&compiled).accelerations(t, &y, &mut acc).is_ok(),
-                };
-                let constrained = !lambda.is_empty();
-                let state = Start {
-                    q: y[..n].to_vec(),
-                    v: y[n..].to_vec(),
-                    acc: solved.then_some(acc),
-                    multipliers: (solved && constrained).then_some(lambda),
                 };
                 Ok((Some(state), t, at))
             }
@@ -143,5 +113,110 @@ impl Engine {
                 Ok((Some(state), 0.0, PrintedAt::Equilibrium(*number)))
             }
         }
+    }
+
+    /// ∫ EXPR dt along the last trajectory (the action ∫L dt, a travel time
+    /// ∫1 dt, the work of a force): the five-point Gauss–Legendre rule on
+    /// every interval between stored samples, at states reached as
+    /// [`Engine::print`] reaches a time, so the quadrature adds nothing to
+    /// the run's own error for smooth integrands.
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::expressions`]; [`EngineError::NotANumber`] for a vector,
+    /// [`EngineError::NoTrajectory`] before any run, and
+    /// [`EngineError::UndefinedOnTrajectory`] where the integrand is not finite.
+    pub fn integral(&mut self, e: &Expr) -> Result<IntegralReport, Error> {
+        let lowered = self.expressions(&[e])?;
+        let Some(integrand) = lowered.scalar(0) else {
+            return Err(EngineError::NotANumber { what: "the integrand".into() }.into());
+        };
+        let mut arena = lowered.arena.clone();
+        let simplified = arena.simplify(integrand);
+        let expr = arena.to_text(simplified);
+        let (sim, compiled) = self.run_and_kernels(TrajectoryUse::Query)?;
+        let times = sim.outcome.trajectory.t.clone();
+        let states = self.run_states(sim, compiled)?;
+        let params = self.parameter_values();
+        let loaded = self.loaded()?;
+        let mut value = 0.0;
+        for interval in times.windows(2) {
+            for (t, weight) in gauss_legendre_5(interval[0], interval[1]) {
+                let undefined = || Error::from(EngineError::UndefinedOnTrajectory { index: 0, t });
+                let state = states.at(t).ok_or_else(undefined)?;
+                let at = StateValues {
+                    t,
+                    params: &params,
+                    q: &state.q,
+                    v: &state.v,
+                    acc: state.acc.as_deref(),
+                    multipliers: state.multipliers.as_deref(),
+                };
+                let f = loaded.valuation.eval(&lowered.arena, integrand, &at);
+                if !f.is_finite() {
+                    return Err(undefined());
+                }
+                value += weight * f;
+            }
+        }
+        let (from, to) = (times[0], times[times.len() - 1]);
+        Ok(IntegralReport { expr, value, from, to })
+    }
+
+    /// The last run with what reading its states needs.
+    fn run_states(&mut self, sim: Simulation, compiled: CompiledSystem) -> Result<RunStates, Error> {
+        let hamiltonian = match sim.variables {
+            StateVariables::Momenta => Some(self.compiled_hamiltonian()?.clone()),
+            StateVariables::Velocities => None,
+        };
+        Ok(RunStates { sim, compiled, hamiltonian })
+    }
+}
+
+/// A run and its kernels, to read states (q, q', q'', λ) at any time of it.
+struct RunStates {
+    /// The run.
+    sim: Simulation,
+    /// Its kernels.
+    compiled: CompiledSystem,
+    /// For a canonical run, the Hamiltonian's kernels (its states hold momenta).
+    hamiltonian: Option<CompiledHamiltonian>,
+}
+
+impl RunStates {
+    /// The state at time `t` of the run (see [`state_at_time`]), with the
+    /// velocities of a canonical run's momenta and the accelerations and
+    /// multipliers solved for; `None` outside the run or where the short run
+    /// to `t` fails.
+    fn at(&self, t: f64) -> Option<Start> {
+        let n = self.compiled.n;
+        let y = match &self.hamiltonian {
+            None => state_at_time(&self.sim, t, |y, options| {
+                simulate(&self.compiled, y, Method::Dop853, options, &mut NoMonitor).ok()
+            })?,
+            Some(hamiltonian) => {
+                let phase = state_at_time(&self.sim, t, |y, options| {
+                    simulate_canonical(hamiltonian, y, Method::Dop853, options, &mut NoMonitor).ok()
+                })?;
+                let mut y = phase.clone();
+                CanonicalRhs::new(hamiltonian).velocities(t, &phase, &mut y[n..]).ok()?;
+                y
+            }
+        };
+        let (mut acc, mut lambda) = (vec![0.0; n], Vec::new());
+        let solved = match ConstrainedRhs::new(&self.compiled) {
+            Some(mut rhs) => {
+                lambda = vec![0.0; self.compiled.constraints.as_ref().map_or(0, |c| c.len())];
+                rhs.solve(t, &y, &mut acc, &mut lambda).is_ok()
+            }
+            None => MechanicalRhs::new(&self.compiled).accelerations(t, &y, &mut acc).is_ok(),
+        };
+        let constrained = !lambda.is_empty();
+        Some(Start {
+            q: y[..n].to_vec(),
+            v: y[n..].to_vec(),
+            acc: solved.then_some(acc),
+            multipliers: (solved && constrained).then_some(lambda),
+        })
     }
 }

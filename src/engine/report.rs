@@ -113,6 +113,19 @@ pub struct PrintReport {
     pub at: PrintedAt,
 }
 
+/// The `integral` report: ∫ EXPR dt along the last trajectory.
+#[derive(Clone, Debug)]
+pub struct IntegralReport {
+    /// The integrand, simplified, in mech syntax.
+    pub expr: String,
+    /// The value of the integral.
+    pub value: f64,
+    /// The run's first time.
+    pub from: f64,
+    /// Its last time.
+    pub to: f64,
+}
+
 /// The state a printed value belongs to.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PrintedAt {

@@ -2,12 +2,13 @@
 //! the rest of mech, so each is testable on hand-written systems: ODE
 //! integrators (`ode`), small dense solves (`linalg`), eigenproblems
 //! (`eigen`), Newton's method (`newton`), roots and extrema on a bracket
-//! (`roots`), and the saddle-point systems of constrained mechanics
+//! (`roots`), Gauss–Legendre quadrature (`quadrature`), and the saddle-point systems of constrained mechanics
 //! (`saddle`).
 
 pub mod eigen;
 pub mod linalg;
 pub mod newton;
 pub mod ode;
+pub mod quadrature;
 pub mod roots;
 pub mod saddle;

@@ -234,6 +234,13 @@ pub static ENTRIES: &[Entry] = &[
         summary: "An expression, simplified, and its value: at the end of the last run when there is one (it says so), else at the initial state; or at the state named.",
         example: "print 1/2*m*x'^2 + 1/2*k*x^2 at t = 2.5",
     },
+    Entry {
+        name: "integral",
+        kind: Kind::Command,
+        usage: "integral EXPR",
+        summary: "∫ EXPR dt along the last trajectory: the action (`integral L`), a travel time (`integral 1`), the work of a force.",
+        example: "integral L",
+    },
     // The REPL's own commands.
     Entry {
         name: ":load",

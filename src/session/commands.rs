@@ -42,6 +42,12 @@ impl Session {
             }),
             CommandKind::Set(assigns) => self.set(assigns),
             CommandKind::Print { expr, at: place } => self.print(expr, place.as_ref(), span),
+            CommandKind::Integral(e) => self.engine.integral(e).map(Report::Integral).map_err(|err| match err {
+                err @ Error::Engine(EngineError::NotANumber { .. } | EngineError::UndefinedOnTrajectory { .. }) => {
+                    at(err, e.span)
+                }
+                err => at(err, span),
+            }),
             CommandKind::Simulate(s) => self.simulate(s, span),
             CommandKind::Export { file, exprs } => self.export(file, exprs, span),
             CommandKind::Equilibria { ranges, momenta } => self.equilibria(ranges, momenta, span),

@@ -19,6 +19,8 @@ pub enum Report {
     Conserved(ConservedReport),
     /// `print expr`.
     Print(PrintReport),
+    /// `integral expr`.
+    Integral(IntegralReport),
     /// `set`: each name (with `'` for a velocity) and its new value.
     Set(Vec<(String, f64)>),
     /// Model statements were taken in (REPL feedback): what each defined.

@@ -345,6 +345,8 @@ pub enum CommandKind {
         /// Extra columns.
         exprs: Vec<Expr>,
     },
+    /// `integral expr`: along the last trajectory.
+    Integral(Expr),
     /// `print expr [at …]`.
     Print {
         /// What to print.

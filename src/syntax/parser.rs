@@ -263,6 +263,7 @@ impl Lower {
             Rule::set_cmd => command(CommandKind::Set(self.lower_assigns(stmt)?)),
             Rule::export_cmd => command(self.lower_export_cmd(stmt)?),
             Rule::print_cmd => command(self.lower_print_cmd(stmt)?),
+            Rule::integral_cmd => command(CommandKind::Integral(self.lower_single_expr(stmt)?)),
             _ => Err(self.internal(&stmt)),
         }
     }

@@ -2,7 +2,7 @@
 //! at equilibrium N]`, against closed forms; and the errors.
 
 use mech::session::Report;
-use mech::session::report::{PrintReport, PrintedAt};
+use mech::session::report::{IntegralReport, PrintReport, PrintedAt};
 
 use super::support::{assert_close, errors, mech_cli, run, temp_path};
 
@@ -100,4 +100,47 @@ fn an_empty_file_names_itself_whatever_the_command() {
         assert_eq!(status, 1, "{command:?}: {err}");
         assert!(err.contains("queries_empty.mech") && err.contains("is empty"), "{command:?}: {err}");
     }
+}
+
+/// The `integral` reports of a script, which must succeed.
+fn integrals(src: &str) -> Vec<IntegralReport> {
+    run(src)
+        .unwrap_or_else(|e| panic!("the script fails:\n{e}"))
+        .into_iter()
+        .filter_map(|r| match r {
+            Report::Integral(i) => Some(i),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn the_action_along_an_oscillator_against_its_closed_form() {
+    // x = cos 2t: L = ½x'² − 2x² = −2 cos 4t, so ∫₀ᵀ L dt = −sin(4T)/2, which
+    // vanishes over a half period T = π/2; ∫₀ᵀ x'² dt = 2T − sin(4T)/2.
+    let half_period = std::f64::consts::FRAC_PI_2;
+    let src = format!("{OSCILLATOR}simulate {half_period} rtol 1e-12 atol 1e-12\nintegral L\nintegral x'^2\nintegral 1");
+    let i = integrals(&src);
+    assert_close(i[0].value, 0.0, 1e-10, "the action over a half period");
+    assert_close(i[1].value, 2.0 * half_period, 1e-10, "∫x'² over a half period");
+    assert_close(i[2].value, half_period, 1e-12, "the travel time");
+    assert_close(i[2].to, half_period, 1e-15, "the run's end");
+    let i = integrals(&format!("{OSCILLATOR}simulate 1.2 rtol 1e-12 atol 1e-12\nintegral L\nintegral x'^2"));
+    assert_close(i[0].value, -(4.8_f64).sin() / 2.0, 1e-10, "∫₀^1.2 L dt");
+    assert_close(i[1].value, 2.4 - (4.8_f64).sin() / 2.0, 1e-10, "∫₀^1.2 x'² dt");
+    // Sampled with dt, the same integral.
+    let i = integrals(&format!("{OSCILLATOR}simulate 1.2 dt 0.05 rtol 1e-12 atol 1e-12\nintegral L"));
+    assert_close(i[0].value, -(4.8_f64).sin() / 2.0, 1e-10, "∫₀^1.2 L dt from a sampled run");
+}
+
+#[test]
+fn integral_errors_are_located() {
+    let (d, text) = errors(&format!("{OSCILLATOR}integral L"));
+    assert_eq!(d.0[0].code.map(|c| c.0), Some("no-trajectory"), "{text}");
+    let src = format!("{OSCILLATOR}simulate 1\nintegral (x, x')");
+    let (d, text) = errors(&src);
+    assert_eq!(&src[d.0[0].span.expect("located").range()], "(x, x')", "{text}");
+    let src = format!("{OSCILLATOR}simulate 1\nintegral log(x - 2)");
+    let (d, text) = errors(&src);
+    assert_eq!(d.0[0].code.map(|c| c.0), Some("undefined-on-trajectory"), "{text}");
 }

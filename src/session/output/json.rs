@@ -132,6 +132,12 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
             };
             json!({"expr": expr, "value": v, "at": at})
         }
+        Report::Integral(i) => json!({
+            "integral": finite(i.value, "integral")?,
+            "expr": i.expr,
+            "from": finite(i.from, "time")?,
+            "to": finite(i.to, "time")?,
+        }),
         Report::Set(pairs) => {
             let mut m = Map::new();
             for (name, v) in pairs {

@@ -112,6 +112,16 @@ pub fn render(report: &Report) -> String {
                 }
             }
         }
+        Report::Integral(i) => {
+            let _ = writeln!(
+                out,
+                "∫ {} dt from t = {} to {} = {}",
+                i.expr,
+                number(i.from),
+                number(i.to),
+                crate::syntax::diagnostic::format_number(i.value)
+            );
+        }
         Report::Set(pairs) => {
             for (name, v) in pairs {
                 let _ = writeln!(out, "{name} = {}", number(*v));

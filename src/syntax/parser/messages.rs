@@ -185,6 +185,7 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_in => ("in", "`in`"),
         R::kw_inf => ("inf", "`inf`"),
         R::kw_start => ("start", "`start`"),
+        R::kw_integral => ("integral", "`integral`"),
         R::kw_end => ("end", "`end`"),
         R::kw_t => ("t", "`t`"),
         R::kw_equilibrium => ("equilibrium", "`equilibrium`"),
