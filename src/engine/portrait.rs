@@ -81,19 +81,26 @@ pub struct AnimationFrames {
 impl Engine {
     /// The level sets of h of a one-coordinate system whose energy is
     /// conserved, around a path of (q, q') points (over one period and a
-    /// bit for an angle); `None` for any other system.
+    /// bit for an angle), or over `window` of q when given; `None` for any
+    /// other system.
     ///
     /// # Errors
     ///
     /// As [`Engine::compiled`].
-    pub fn energy_portrait(&mut self, path: &[(f64, f64)]) -> Result<Option<EnergyPortrait>, Error> {
+    pub fn energy_portrait(
+        &mut self,
+        path: &[(f64, f64)],
+        window: Option<(f64, f64)>,
+    ) -> Result<Option<EnergyPortrait>, Error> {
         let system = self.loaded()?.system.clone();
         if system.n_coords() != 1 || !system.energy_conserved {
             return Ok(None);
         }
         let angle = system.model.coords[0].angle;
         let compiled = self.compiled()?;
-        let q_range = if angle {
+        let q_range = if let Some(window) = window {
+            window
+        } else if angle {
             (-1.15 * PI, 1.15 * PI)
         } else {
             crate::plot::padded_range(path.iter().map(|p| p.0), 0.3).unwrap_or((-1.0, 1.0))

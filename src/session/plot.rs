@@ -42,9 +42,13 @@ impl Session {
                 }
                 Ok(Report::Wrote { path: file, content: Written::Series { title: fig.title, points } })
             }
-            PlotKind::Phase { coord, grid } => {
+            PlotKind::Phase { coord, range, grid } => {
                 let file = self.plot_file(to, format!("phase_{}.png", coord.name), span)?;
-                let (fig, content) = self.phase_figure(coord, *grid, span)?;
+                let window = match range {
+                    Some((a, b)) => Some(self.plot_window(a, b)?),
+                    None => None,
+                };
+                let (fig, content) = self.phase_figure(coord, window, *grid, span)?;
                 write(&fig, &file, to, span)?;
                 Ok(Report::Wrote { path: file, content })
             }
@@ -52,12 +56,7 @@ impl Session {
                 let file = self.plot_file(to, format!("potential_{}.png", coord.name), span)?;
                 let range = match (from, end) {
                     (Some(a), Some(b)) => {
-                        let lo = self.constant(a, "the start of the range")?;
-                        let hi = self.constant(b, "the end of the range")?;
-                        if lo >= hi {
-                            return Err(CommandError::EmptyPlotRange { lo, hi }.at(b.span).into());
-                        }
-                        Some((lo, hi))
+                        Some(self.plot_window(a, b)?)
                     }
                     _ => None,
                 };
@@ -143,10 +142,21 @@ impl Session {
         Ok((figure::series(&labels, x_label.as_deref(), &xs, &columns), samples.len()))
     }
 
-    /// `plot phase q [grid]`: the figure and what it holds.
+    /// `from a to b` of a plot: a non-empty interval.
+    fn plot_window(&self, a: &Expr, b: &Expr) -> Result<(f64, f64), Diagnostics> {
+        let lo = self.constant(a, "the start of the range")?;
+        let hi = self.constant(b, "the end of the range")?;
+        if lo >= hi {
+            return Err(CommandError::EmptyPlotRange { lo, hi }.at(b.span).into());
+        }
+        Ok((lo, hi))
+    }
+
+    /// `plot phase q [from a to b] [grid]`: the figure and what it holds.
     fn phase_figure(
         &mut self,
         coord: &Ident,
+        window: Option<(f64, f64)>,
         grid: bool,
         span: Span,
     ) -> Result<(crate::plot::Figure, Written), Diagnostics> {
@@ -158,9 +168,11 @@ impl Session {
         let name = &coord.name;
         if !grid {
             let content = Written::PhasePath { coordinate: name.clone(), points: samples.len() };
-            return Ok((figure::phase_path(name, path), content));
+            let mut figure = figure::phase_path(name, path);
+            figure.x_range = window.or(figure.x_range);
+            return Ok((figure, content));
         }
-        if let Some(portrait) = self.engine.energy_portrait(&path).map_err(|e| at(e, span))? {
+        if let Some(portrait) = self.engine.energy_portrait(&path, window).map_err(|e| at(e, span))? {
             let content = Written::EnergyLevels {
                 separatrix_levels: portrait.separatrix_levels,
                 equilibria: portrait.equilibria.len(),
@@ -170,7 +182,9 @@ impl Session {
         let (engine, mut watch) = self.engine_and_watch();
         let family = engine.nearby_trajectories(c, &samples, FAMILY, &mut watch).map_err(|e| at(e, span))?;
         let content = Written::Family { coordinate: name.clone(), count: family.len() };
-        Ok((figure::family(name, path, family), content))
+        let mut figure = figure::family(name, path, family);
+        figure.x_range = window.or(figure.x_range);
+        Ok((figure, content))
     }
 
     /// The index of a coordinate named in a plot command.

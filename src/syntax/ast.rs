@@ -274,10 +274,12 @@ pub enum PlotKind {
         /// Abscissa; `None` means `t`.
         against: Option<Expr>,
     },
-    /// `plot phase theta [grid]`.
+    /// `plot phase theta [from a to b] [grid]`.
     Phase {
         /// The coordinate.
         coord: Ident,
+        /// `from a to b`: the window of the coordinate.
+        range: Option<(Expr, Expr)>,
         /// `grid`: a portrait of the flow, not only the last trajectory.
         grid: bool,
     },

@@ -590,7 +590,7 @@ impl Lower {
         let form = child(&mut parts, "grammar: plot says what to draw");
         let kind = match form.as_rule() {
             Rule::plot_series => self.lower_plot_series(form)?,
-            Rule::plot_phase => self.lower_plot_phase(form),
+            Rule::plot_phase => self.lower_plot_phase(form)?,
             Rule::plot_potential => self.lower_plot_potential(form)?,
             Rule::plot_modes => PlotKind::Modes,
             _ => return Err(self.internal(&form)),
@@ -618,11 +618,18 @@ impl Lower {
     }
 
     /// `plot_phase`: `phase theta [grid]`.
-    fn lower_plot_phase(&self, pair: Pair<'_, Rule>) -> PlotKind {
+    fn lower_plot_phase(&self, pair: Pair<'_, Rule>) -> Lowered<PlotKind> {
         let mut parts = parts(pair);
         let coord = self.lower_ident(&child(&mut parts, "grammar: plot phase names a coordinate"));
-        let grid = parts.next().is_some_and(|flag| flag.as_rule() == Rule::grid_flag);
-        PlotKind::Phase { coord, grid }
+        let (mut range, mut grid) = (None, false);
+        for part in parts {
+            match part.as_rule() {
+                Rule::plot_range => range = Some(self.lower_plot_range(part)?),
+                Rule::grid_flag => grid = true,
+                _ => return Err(self.internal(&part)),
+            }
+        }
+        Ok(PlotKind::Phase { coord, range, grid })
     }
 
     /// `plot_potential`: `potential r [from a to b] [, p_phi = 2, …]`.

@@ -145,7 +145,7 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Plot { kind, to } => {
                 let kind = match kind {
                     PlotKind::Series { exprs, against } => format!("(series {}{})", list(exprs), opt("vs", against)),
-                    PlotKind::Phase { coord, grid } => {
+                    PlotKind::Phase { coord, grid, .. } => {
                         format!("(phase {}{})", coord.name, if *grid { " grid" } else { "" })
                     }
                     PlotKind::Potential { coord, from, to, momenta } => {
@@ -165,6 +165,7 @@ fn show_stmt(stmt: &Stmt) -> String {
                 format!("(export {:?}{})", file.value, exprs.iter().map(|x| format!(" {}", e(x))).collect::<String>())
             }
             CommandKind::Print { expr: x, .. } => format!("(print {})", e(x)),
+            CommandKind::Integral(x) => format!("(integral {})", e(x)),
         },
     }
 }
@@ -219,10 +220,14 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
             ItemKind::Constraint { lhs, rhs, .. } => out.extend([lhs, rhs]),
             ItemKind::ForceAt { point, force } => out.extend([point, force]),
             ItemKind::Init(values) => out.extend(values.iter().map(|a| &a.value)),
-            ItemKind::Coord(_) | ItemKind::Use(_) => {}
+            ItemKind::Coord(defs) => {
+                out.extend(defs.iter().filter_map(|d| d.domain.as_ref()).flat_map(|d| d.lo.iter().chain(&d.hi)))
+            }
+            ItemKind::Use(_) => {}
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Print { expr: x, .. } => out.push(x),
+            CommandKind::Integral(x) => out.push(x),
             CommandKind::Plot { kind: PlotKind::Series { exprs, against }, .. } => {
                 out.extend(exprs.iter().chain(against.iter()))
             }

@@ -234,6 +234,26 @@ fn phase_portraits_of_the_pendulum() {
 }
 
 #[test]
+fn a_phase_window_shows_what_lies_in_it() {
+    let dir = temp_dir("phase_window");
+    let wide = dir.join("wide.png");
+    let right = dir.join("right.png");
+    let reports = run(&format!(
+        "{PENDULUM}simulate 3\nplot phase theta from -7 to 7 grid to \"{}\"\nplot phase theta from 1 to 4 grid to \"{}\"\n",
+        wide.display(),
+        right.display()
+    ))
+    .expect("runs");
+    let wrote = written(&reports);
+    // Over −7 < θ < 7 the maxima at ±π and the minima at 0 and ±2π: 5 equilibria.
+    assert_eq!(wrote[0].1, "level sets of h, 1 separatrix level, 5 equilibria");
+    // Over 1 < θ < 4 only the top at π.
+    assert_eq!(wrote[1].1, "level sets of h, 1 separatrix level, 1 equilibrium");
+    let (_, text) = errors(&format!("{PENDULUM}simulate 1\nplot phase theta from 2 to 1\n"));
+    assert!(text.contains("from 2 to 1") || text.contains("empty"), "{text}");
+}
+
+#[test]
 fn phase_grid_of_a_damped_oscillator_is_a_family_of_trajectories() {
     let dir = temp_dir("damped");
     let file = dir.join("damped.png");
