@@ -62,7 +62,14 @@ impl Engine {
             .collect();
         let place = match place {
             Some(p) => p.clone(),
-            None if self.last_run().is_some_and(|sim| !sim.outcome.trajectory.is_empty()) => PrintPlace::End,
+            // The last run counts only while it belongs to this model (same coordinates).
+            None if self.last_run().is_some_and(|sim| {
+                let n = self.system().map_or(0, |s| s.n_coords());
+                !sim.outcome.trajectory.is_empty() && sim.outcome.trajectory.dim == 2 * n
+            }) =>
+            {
+                PrintPlace::End
+            }
             None => PrintPlace::Start,
         };
         let (state, t, at) = self.state_for_print(&place)?;

@@ -36,6 +36,17 @@ fn print_after_simulate_is_at_the_end_of_the_run_and_says_so() {
 }
 
 #[test]
+fn print_after_the_model_changed_since_the_run_is_at_the_initial_state() {
+    // A coordinate added after the run: the run no longer belongs to the model.
+    let model = "coord x\nT = 1/2*x'^2\nV = 2*x^2\ninit x = 1\n";
+    let src = format!("{model}simulate 1\nprint x\ncoord y\nparticle b mass 1 at (y, 0)\nprint x");
+    let p = prints(&src);
+    assert_eq!(p[0].at, PrintedAt::End(1.0));
+    assert_eq!(p[1].at, PrintedAt::Start);
+    assert_close(value(&p[1]), 1.0, 1e-15, "x at the start");
+}
+
+#[test]
 fn print_at_a_time_between_long_steps_is_as_accurate_as_the_run() {
     let src = format!(
         "{OSCILLATOR}simulate 10 rtol 1e-12 atol 1e-12\nprint x at t = 1.234\nprint x'' at t = 7.5\n\
