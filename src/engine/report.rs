@@ -204,6 +204,18 @@ pub enum Warning {
     /// The initial state did not satisfy the constraints and was moved onto
     /// them: each component changed, by name, from and to.
     MovedOntoConstraints(Vec<(String, f64, f64)>),
+    /// A coordinate left its declared domain during the run (the first
+    /// sample outside it).
+    LeftDomain {
+        /// The coordinate.
+        coordinate: String,
+        /// Its domain.
+        domain: Domain,
+        /// The time of the first sample outside.
+        t: f64,
+        /// The coordinate's value there.
+        value: f64,
+    },
 }
 
 /// One pair of Hamilton's equations.

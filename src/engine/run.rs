@@ -15,6 +15,7 @@ use crate::simulation::{
 };
 
 use super::Engine;
+use super::domains::coordinate_domains;
 use super::error::{ConstrainedFeature, EngineError, TrajectoryUse};
 use super::expression::Expressions;
 use super::report::{SimReport, Timing, Warning};
@@ -194,6 +195,7 @@ impl Engine {
         timing.integrate = start.elapsed().as_secs_f64();
         let mut report = report_of(&|i| compiled.state_name(i), &sim, &y0, settings, timing.clone(), false);
         report.warnings = warnings;
+        report.warnings.extend(self.domain_warnings(&sim));
         self.timing.integrate = timing.integrate;
         self.last_run = Some(sim);
         Ok(report)
@@ -237,9 +239,30 @@ impl Engine {
             }
         })?;
         self.timing.integrate = start.elapsed().as_secs_f64();
-        let report = report_of(&|i| compiled.state_name(i), &sim, &y0, settings, self.timing.clone(), true);
+        let mut report = report_of(&|i| compiled.state_name(i), &sim, &y0, settings, self.timing.clone(), true);
+        report.warnings.extend(self.domain_warnings(&sim));
         self.last_run = Some(sim);
         Ok(report)
+    }
+
+    /// A warning for each coordinate the run took outside its declared
+    /// domain, at the first sample outside (q is the first half of every
+    /// state, of canonical runs too).
+    fn domain_warnings(&self, sim: &Simulation) -> Vec<Warning> {
+        let Ok(loaded) = self.loaded() else { return Vec::new() };
+        let coords = &loaded.system.model.coords;
+        let Ok(domains) = coordinate_domains(&loaded.system, &self.parameter_values()) else { return Vec::new() };
+        let mut warnings = Vec::new();
+        for (c, (coord, domain)) in coords.iter().zip(domains).enumerate() {
+            let Some(domain) = domain else { continue };
+            let size = [domain.lo, domain.hi].iter().filter(|x| x.is_finite()).fold(1.0_f64, |acc, x| acc.max(x.abs()));
+            let slack = 1e-9 * size;
+            let outside = sim.outcome.trajectory.iter().find(|(_, y)| !domain.contains(y[c], coord.angle, slack));
+            if let Some((t, y)) = outside {
+                warnings.push(Warning::LeftDomain { coordinate: coord.name.clone(), domain, t, value: y[c] });
+            }
+        }
+        warnings
     }
 
     /// The last run and the compiled kernels, checked to belong together.

@@ -162,3 +162,24 @@ fn eom_json_reports_the_domains() {
     let (_, text, _) = mech_cli(&["eom", &path]);
     assert!(text.contains("domains: r in 0..inf"), "{text}");
 }
+
+#[test]
+fn a_run_that_leaves_its_domain_is_warned_about_at_the_first_sample_outside() {
+    use mech::session::report::Warning;
+    // x = cos 2t leaves x ≥ 0 at t = π/4; samples every 0.01.
+    let warnings = |domain: &str| -> Vec<Warning> {
+        let src = format!("coord x in {domain}\nT = 1/2*x'^2\nV = 2*x^2\ninit x = 1\nsimulate 3 dt 0.01");
+        match last(&src) {
+            Report::Simulation(s) => s.warnings,
+            other => panic!("expected a run, got {other:?}"),
+        }
+    };
+    let left = warnings("0..inf");
+    assert_eq!(left.len(), 1, "{left:?}");
+    let Warning::LeftDomain { coordinate, t, value, .. } = &left[0] else { panic!("{left:?}") };
+    assert_eq!(coordinate, "x");
+    let quarter = std::f64::consts::FRAC_PI_4;
+    assert!(*t > quarter && *t <= quarter + 0.01 + 1e-12, "t = {t}");
+    assert_close(*value, (2.0 * t).cos(), 1e-7, "x there");
+    assert!(warnings("-1.5..1.5").is_empty());
+}

@@ -562,6 +562,12 @@ pub fn warning(w: &Warning) -> String {
                 changes.iter().map(|(name, old, new)| format!("{name} {} → {}", number(*old), precise(*new))).collect();
             format!("the initial state did not satisfy the constraints and was moved onto them: {}", moved.join(", "))
         }
+        Warning::LeftDomain { coordinate, domain, t, value } => format!(
+            "{coordinate} left its domain ({}) at t = {} ({coordinate} = {}): the model may mean nothing there",
+            domain_text(coordinate, domain),
+            number(*t),
+            number(*value)
+        ),
     }
 }
 
