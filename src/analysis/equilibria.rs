@@ -176,7 +176,13 @@ const SUSPICION_RATIO: f64 = 1e-4;
 
 impl Default for SearchOptions {
     fn default() -> Self {
-        SearchOptions { ranges: Vec::new(), domains: Vec::new(), n_starts: None, range_factor: 3.0, max_newton_iterations: 50 }
+        SearchOptions {
+            ranges: Vec::new(),
+            domains: Vec::new(),
+            n_starts: None,
+            range_factor: 3.0,
+            max_newton_iterations: 50,
+        }
     }
 }
 

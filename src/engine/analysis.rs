@@ -12,8 +12,8 @@
 
 use crate::Error;
 use crate::analysis::{
-    self, AnalysisError, CompiledMechanics, ConstrainedSystem, Equilibrium, EquilibriumSet, MechanicalSystem, OnManifold, Reduction,
-    SearchOptions, Stability,
+    self, AnalysisError, CompiledMechanics, ConstrainedSystem, Equilibrium, EquilibriumSet, MechanicalSystem,
+    OnManifold, Reduction, SearchOptions, Stability,
 };
 use crate::derive::conservation::{TimeDependent, time_dependence};
 use crate::derive::{StateValues, System};
@@ -114,14 +114,15 @@ impl Engine {
         let set = match &prepared.last_search {
             Some((o, values, set)) if *o == options && *values == prepared.values => set.clone(),
             _ => {
-                let set = on_manifold(mechanics, |system| analysis::find_equilibria(system, &options))
-                    .map_err(|e| match e {
+                let set = on_manifold(mechanics, |system| analysis::find_equilibria(system, &options)).map_err(
+                    |e| match e {
                         AnalysisError::UndefinedEverywhere { kernel, q } => {
                             EngineError::UndefinedEverywhere { kernel, at: assignments(&prepared.coordinates, &q) }
                                 .into()
                         }
                         other => Error::from(other),
-                    })?;
+                    },
+                )?;
                 prepared.last_search = Some((options, prepared.values.clone(), set.clone()));
                 set
             }

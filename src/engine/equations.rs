@@ -11,12 +11,12 @@ use crate::derive::solved::solved_accelerations;
 use crate::derive::{Hamiltonian, System};
 use crate::symbolic::{ExprArena, ExprId, SymbolId};
 
+use super::domains::coordinate_domains;
 use super::error::{ConstrainedFeature, EngineError};
 use super::report::{
     CanonicalRow, ConservedReport, ConstraintReport, EomReport, EomRow, HamiltonianReport, LagrangianReport,
     MomentumRow, NotConserved,
 };
-use super::domains::coordinate_domains;
 use super::{Engine, Loaded};
 
 impl Engine {

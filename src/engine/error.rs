@@ -144,7 +144,9 @@ pub enum EngineError {
         span: Span,
     },
     /// The model is undefined at every start of a search.
-    #[error("the model is undefined wherever the search could start: the {kernel} is not finite at {at}, and everywhere else tried")]
+    #[error(
+        "the model is undefined wherever the search could start: the {kernel} is not finite at {at}, and everywhere else tried"
+    )]
     UndefinedEverywhere {
         /// Which part of the model (the forcing, the mass matrix).
         kernel: &'static str,

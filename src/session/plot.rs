@@ -55,9 +55,7 @@ impl Session {
             PlotKind::Potential { coord, from, to: end, momenta } => {
                 let file = self.plot_file(to, format!("potential_{}.png", coord.name), span)?;
                 let range = match (from, end) {
-                    (Some(a), Some(b)) => {
-                        Some(self.plot_window(a, b)?)
-                    }
+                    (Some(a), Some(b)) => Some(self.plot_window(a, b)?),
                     _ => None,
                 };
                 if let Some(first) = momenta.first() {

@@ -105,13 +105,7 @@ pub fn state_at_time(
     if t_k == t {
         return Some(y_k.to_vec());
     }
-    let options = Options {
-        t0: t_k,
-        t_end: t,
-        rtol: REFINE_TOLERANCE,
-        atol: REFINE_TOLERANCE,
-        ..Options::default()
-    };
+    let options = Options { t0: t_k, t_end: t, rtol: REFINE_TOLERANCE, atol: REFINE_TOLERANCE, ..Options::default() };
     let refined = refine(y_k, &options)?;
     let (t_end, y) = refined.outcome.trajectory.last()?;
     (t_end == t).then(|| y.to_vec())

@@ -239,8 +239,11 @@ impl<'a> Printer<'a> {
         if self.latex() {
             return format!("\\frac{{{num}}}{{{}}}", f.denominator.join(" "));
         }
-        let den =
-            if f.denominator.len() == 1 { f.denominator[0].to_string() } else { format!("({})", f.denominator.join("*")) };
+        let den = if f.denominator.len() == 1 {
+            f.denominator[0].to_string()
+        } else {
+            format!("({})", f.denominator.join("*"))
+        };
         format!("{num}/{den}")
     }
 

@@ -186,7 +186,11 @@ impl ExprArena {
         }
         todo.sort_unstable();
         for id in todo {
-            let s = self.node(id).children().iter().fold(1usize, |acc, &c| acc.saturating_add(self.known_size(c).unwrap_or(1)));
+            let s = self
+                .node(id)
+                .children()
+                .iter()
+                .fold(1usize, |acc, &c| acc.saturating_add(self.known_size(c).unwrap_or(1)));
             self.simplify_memo.sizes.insert(id, s);
         }
         self.known_size(e).unwrap_or(1)
@@ -380,9 +384,11 @@ impl ExprArena {
         let first_other = |len: usize, c: Number, k: usize| -> Option<usize> {
             let h = class_of(len, c);
             let from = classes.partition_point(|&(g, _)| g < h);
-            classes[from..].iter().take_while(|&&(g, _)| g == h).map(|&(_, q)| q).find(|&q| {
-                q != k && info(q).part.1.len() == len && info(q).part.0 == c
-            })
+            classes[from..]
+                .iter()
+                .take_while(|&&(g, _)| g == h)
+                .map(|&(_, q)| q)
+                .find(|&q| q != k && info(q).part.1.len() == len && info(q).part.0 == c)
         };
         // The first attempt of each term in each role, by (pair, place in `combine`).
         let mut attempts: Vec<((usize, usize, usize), usize, Rule)> = Vec::new();
@@ -448,7 +454,12 @@ impl ExprArena {
         let find = |func: Func, power: i64| -> Vec<(usize, ExprId)> {
             fs.iter().enumerate().filter_map(|(i, &f)| self.trig_arg(f, func, power).map(|u| (i, u))).collect()
         };
-        TrigShape { sin2: find(Func::Sin, 2), cos2: find(Func::Cos, 2), sin1: find(Func::Sin, 1), cos1: find(Func::Cos, 1) }
+        TrigShape {
+            sin2: find(Func::Sin, 2),
+            cos2: find(Func::Cos, 2),
+            sin1: find(Func::Sin, 1),
+            cos1: find(Func::Cos, 1),
+        }
     }
 
     /// The nodes one failing attempt of `combine` builds, with `fs` the

@@ -130,7 +130,8 @@ fn the_action_along_an_oscillator_against_its_closed_form() {
     // x = cos 2t: L = ½x'² − 2x² = −2 cos 4t, so ∫₀ᵀ L dt = −sin(4T)/2, which
     // vanishes over a half period T = π/2; ∫₀ᵀ x'² dt = 2T − sin(4T)/2.
     let half_period = std::f64::consts::FRAC_PI_2;
-    let src = format!("{OSCILLATOR}simulate {half_period} rtol 1e-12 atol 1e-12\nintegral L\nintegral x'^2\nintegral 1");
+    let src =
+        format!("{OSCILLATOR}simulate {half_period} rtol 1e-12 atol 1e-12\nintegral L\nintegral x'^2\nintegral 1");
     let i = integrals(&src);
     assert_close(i[0].value, 0.0, 1e-10, "the action over a half period");
     assert_close(i[1].value, 2.0 * half_period, 1e-10, "∫x'² over a half period");

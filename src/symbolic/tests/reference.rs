@@ -423,7 +423,6 @@ impl Reference {
             Func::Sign => self.zero(),
         }
     }
-
 }
 
 /// The simplifier as it was before its results were remembered per node and
@@ -687,7 +686,10 @@ impl Reference {
                 continue;
             }
             let cosines: Vec<(usize, ExprId)> =
-                x.1.iter().enumerate().filter_map(|(i, &f)| self.ref_trig_arg(f, Func::Cos, 1).map(|u| (i, u))).collect();
+                x.1.iter()
+                    .enumerate()
+                    .filter_map(|(i, &f)| self.ref_trig_arg(f, Func::Cos, 1).map(|u| (i, u)))
+                    .collect();
             for p in 0..cosines.len() {
                 for q in p + 1..cosines.len() {
                     let (ia, ua) = cosines[p];
@@ -720,7 +722,10 @@ impl Reference {
                 continue;
             }
             let sines: Vec<(usize, ExprId)> =
-                x.1.iter().enumerate().filter_map(|(i, &f)| self.ref_trig_arg(f, Func::Sin, 1).map(|u| (i, u))).collect();
+                x.1.iter()
+                    .enumerate()
+                    .filter_map(|(i, &f)| self.ref_trig_arg(f, Func::Sin, 1).map(|u| (i, u)))
+                    .collect();
             for &(i_sa, ua) in &sines {
                 for (i_cb, &g) in x.1.iter().enumerate() {
                     let Some(ub) = self.ref_trig_arg(g, Func::Cos, 1) else { continue };
