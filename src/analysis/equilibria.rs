@@ -8,13 +8,17 @@
 //! 2. **Starts.** A deterministic low-discrepancy set (the Kronecker
 //!    "R_d" sequence of Roberts, offset so that its first point is the centre
 //!    of the box, which is q = 0 for the default box), of
-//!    [`SearchOptions::default_starts`] points unless given, each placed
+//!    [`SearchOptions::default_starts`] points unless given (the box moved
+//!    into the coordinates' domains, see [`super::domain`]), each placed
 //!    where the system can be ([`MechanicalSystem::place_start`]: onto a
 //!    constraint manifold).
-//! 3. **Residual scale.** F(q, 0) is evaluated at every start; the 90th
-//!    percentile of |Fₐ| over the starts scales equation a (floored at 10⁻⁶
-//!    of the largest component), so every tolerance below is relative to the
-//!    typical size of F.
+//! 3. **Residual scale.** F(q, 0) is evaluated at every start; starts where
+//!    it is not finite (the model is undefined there) are dropped, and the
+//!    search fails only when none is left. The 90th percentile of |Fₐ| over
+//!    the starts scales equation a (floored at 10⁻⁶ of the largest
+//!    component), so every tolerance below is relative to the typical size
+//!    of F. A Newton run or analysis that meets a non-finite value drops its
+//!    start too.
 //! 4. **Newton.** Each start is refined by [`newton::solve`] on the scaled
 //!    F(q, 0) with the ∂F/∂q Jacobian (least-squares steps where it is
 //!    singular), steps capped at one coordinate scale.
@@ -61,7 +65,7 @@ use nalgebra::{DMatrix, DVector, SVD};
 use super::AnalysisError;
 use super::domain::Domain;
 use super::stability::{Linearization, SYMMETRY_TOLERANCE, Stability, StabilityAnalysis, analyze, linearize};
-use super::starts::{residual_scale, unit_sequence};
+use super::starts::{defined_starts, unit_sequence};
 use super::system::{MechanicalSystem, coordinate_difference, coordinate_scale, normalize_angle};
 use super::trace::{STEP, Trace, trace_family};
 use crate::numeric::newton::{self, NewtonOptions, NonlinearEquations};
@@ -251,20 +255,10 @@ pub fn find_equilibria<S: MechanicalSystem + ?Sized>(
         })
         .collect();
     // Starts where the model is undefined (a square root of a negative) are dropped.
-    let mut forcing = vec![0.0; n];
-    let zero_velocity = vec![0.0; n];
-    let starts: Vec<Vec<f64>> = placed
-        .iter()
-        .filter(|q| {
-            system.forcing(q, &zero_velocity, &mut forcing);
-            q.iter().chain(&forcing).all(|x| x.is_finite())
-        })
-        .cloned()
-        .collect();
-    if starts.is_empty() {
-        return Err(AnalysisError::UndefinedEverywhere { kernel: "forcing", q: placed[0].clone() });
-    }
-    let residual_scale = residual_scale(system, &starts);
+    let first = placed.first().cloned().unwrap_or_default();
+    let Some((starts, residual_scale)) = defined_starts(system, placed) else {
+        return Err(AnalysisError::UndefinedEverywhere { kernel: "forcing", q: first });
+    };
     let mut search = Search {
         equations: StaticForcing::new(system, residual_scale),
         search_box,

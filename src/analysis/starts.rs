@@ -4,23 +4,34 @@
 
 use super::system::MechanicalSystem;
 
-/// The scale of each equation: the 90th percentile of |Fₐ(q, 0)| over the
+/// The starts where the model is defined (q and F(q, 0) finite), with the
+/// scale of each equation, or `None` when there is no such start.
+///
+/// The scale of equation a is the 90th percentile of |Fₐ(q, 0)| over those
 /// starts (the largest value when that percentile is 0), floored at 10⁻⁶ of
 /// the largest component's scale, or 1 when F vanishes at every start. A
 /// percentile rather than the maximum keeps a force that is singular somewhere
 /// in the box (1/r² near a point mass) from inflating every tolerance.
-pub(super) fn residual_scale<S: MechanicalSystem + ?Sized>(system: &mut S, starts: &[Vec<f64>]) -> Vec<f64> {
+pub(super) fn defined_starts<S: MechanicalSystem + ?Sized>(
+    system: &mut S,
+    starts: Vec<Vec<f64>>,
+) -> Option<(Vec<Vec<f64>>, Vec<f64>)> {
     let n = system.n_coords();
     let zero_velocity = vec![0.0; n];
     let mut out = vec![0.0; n];
     let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(starts.len()); n];
+    let mut defined = Vec::with_capacity(starts.len());
     for start in starts {
-        system.forcing(start, &zero_velocity, &mut out);
-        if out.iter().all(|f| f.is_finite()) {
+        system.forcing(&start, &zero_velocity, &mut out);
+        if start.iter().chain(&out).all(|x| x.is_finite()) {
             for (column, f) in samples.iter_mut().zip(&out) {
                 column.push(f.abs());
             }
+            defined.push(start);
         }
+    }
+    if defined.is_empty() {
+        return None;
     }
     let scale: Vec<f64> = samples
         .iter_mut()
@@ -33,9 +44,9 @@ pub(super) fn residual_scale<S: MechanicalSystem + ?Sized>(system: &mut S, start
         .collect();
     let largest = scale.iter().fold(0.0_f64, |acc, &s| acc.max(s));
     if largest == 0.0 {
-        return vec![1.0; n];
+        return Some((defined, vec![1.0; n]));
     }
-    scale.iter().map(|&s| s.max(1e-6 * largest)).collect()
+    Some((defined, scale.iter().map(|&s| s.max(1e-6 * largest)).collect()))
 }
 
 /// The first `count` points of the R_d low-discrepancy sequence in [0, 1)ⁿ,

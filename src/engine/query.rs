@@ -6,12 +6,11 @@
 //! rest, or a steady motion with its cyclic velocities).
 
 use crate::Error;
-use crate::derive::StateValues;
-use crate::numeric::ode::{Method, NoMonitor};
+use crate::numeric::ode::{Method, NoMonitor, Options};
 use crate::numeric::quadrature::gauss_legendre_5;
 use crate::simulation::{
     CanonicalRhs, CompiledHamiltonian, CompiledSystem, ConstrainedRhs, MechanicalRhs, Simulation, StateVariables,
-    simulate, simulate_canonical, state_at_time,
+    advance, simulate, simulate_canonical, state_at_time,
 };
 use crate::syntax::ast::Expr;
 
@@ -76,15 +75,7 @@ impl Engine {
         let value = state.and_then(|state| {
             let loaded = self.loaded().ok()?;
             let params = self.parameter_values();
-            let values = StateValues {
-                t,
-                params: &params,
-                q: &state.q,
-                v: &state.v,
-                acc: state.acc.as_deref(),
-                multipliers: state.multipliers.as_deref(),
-            };
-            let values: Vec<f64> = loaded.valuation.eval_many(&lowered.arena, components, &values);
+            let values: Vec<f64> = loaded.valuation.eval_many(&lowered.arena, components, &state.values(t, &params));
             values.iter().all(|x| x.is_finite()).then_some(values)
         });
         Ok(PrintReport { expr, value, at })
@@ -124,9 +115,10 @@ impl Engine {
 
     /// ∫ EXPR dt along the last trajectory (the action ∫L dt, a travel time
     /// ∫1 dt, the work of a force): the five-point Gauss–Legendre rule on
-    /// every interval between stored samples, at states reached as
-    /// [`Engine::print`] reaches a time, so the quadrature adds nothing to
-    /// the run's own error for smooth integrands.
+    /// every interval between stored samples, at states reached by one short
+    /// tight run through the interval's nodes (as [`Engine::print`] reaches
+    /// a time), so the quadrature adds nothing to the run's own error for
+    /// smooth integrands.
     ///
     /// # Errors
     ///
@@ -147,23 +139,19 @@ impl Engine {
         let params = self.parameter_values();
         let loaded = self.loaded()?;
         let mut value = 0.0;
-        for interval in times.windows(2) {
+        for (k, interval) in times.windows(2).enumerate() {
+            // One short run through the interval's nodes, from its first sample.
+            let (mut t_prev, mut y_prev) = (interval[0], states.sim.outcome.trajectory.state(k).to_vec());
             for (t, weight) in gauss_legendre_5(interval[0], interval[1]) {
                 let undefined = || Error::from(EngineError::UndefinedOnTrajectory { index: 0, t });
-                let state = states.at(t).ok_or_else(undefined)?;
-                let at = StateValues {
-                    t,
-                    params: &params,
-                    q: &state.q,
-                    v: &state.v,
-                    acc: state.acc.as_deref(),
-                    multipliers: state.multipliers.as_deref(),
-                };
-                let f = loaded.valuation.eval(&lowered.arena, integrand, &at);
+                let y = states.advance(t_prev, &y_prev, t).ok_or_else(undefined)?;
+                let state = states.complete(t, &y).ok_or_else(undefined)?;
+                let f = loaded.valuation.eval(&lowered.arena, integrand, &state.values(t, &params));
                 if !f.is_finite() {
                     return Err(undefined());
                 }
                 value += weight * f;
+                (t_prev, y_prev) = (t, y);
             }
         }
         let (from, to) = (times[0], times[times.len() - 1]);
@@ -196,20 +184,32 @@ impl RunStates {
     /// multipliers solved for; `None` outside the run or where the short run
     /// to `t` fails.
     fn at(&self, t: f64) -> Option<Start> {
+        let y = state_at_time(&self.sim, t, |y, options| self.refine(y, options))?;
+        self.complete(t, &y)
+    }
+
+    /// The state (in the run's own variables) at `t1`, reached from `y0` at `t0`.
+    fn advance(&self, t0: f64, y0: &[f64], t1: f64) -> Option<Vec<f64>> {
+        advance(t0, y0, t1, |y, options| self.refine(y, options))
+    }
+
+    /// A short run of the same equations from `y` with `options`.
+    fn refine(&self, y: &[f64], options: &Options) -> Option<Simulation> {
+        match &self.hamiltonian {
+            None => simulate(&self.compiled, y, Method::Dop853, options, &mut NoMonitor).ok(),
+            Some(hamiltonian) => simulate_canonical(hamiltonian, y, Method::Dop853, options, &mut NoMonitor).ok(),
+        }
+    }
+
+    /// A state of the run (q, q') or (q, p) at `t` with what is known there:
+    /// the velocities of a canonical run's momenta, the accelerations and
+    /// multipliers solved for (`None` in the state where they cannot be).
+    fn complete(&self, t: f64, state: &[f64]) -> Option<Start> {
         let n = self.compiled.n;
-        let y = match &self.hamiltonian {
-            None => state_at_time(&self.sim, t, |y, options| {
-                simulate(&self.compiled, y, Method::Dop853, options, &mut NoMonitor).ok()
-            })?,
-            Some(hamiltonian) => {
-                let phase = state_at_time(&self.sim, t, |y, options| {
-                    simulate_canonical(hamiltonian, y, Method::Dop853, options, &mut NoMonitor).ok()
-                })?;
-                let mut y = phase.clone();
-                CanonicalRhs::new(hamiltonian).velocities(t, &phase, &mut y[n..]).ok()?;
-                y
-            }
-        };
+        let mut y = state.to_vec();
+        if let Some(hamiltonian) = &self.hamiltonian {
+            CanonicalRhs::new(hamiltonian).velocities(t, state, &mut y[n..]).ok()?;
+        }
         let (mut acc, mut lambda) = (vec![0.0; n], Vec::new());
         let solved = match ConstrainedRhs::new(&self.compiled) {
             Some(mut rhs) => {

@@ -33,6 +33,20 @@ pub(super) struct Start {
     pub multipliers: Option<Vec<f64>>,
 }
 
+impl Start {
+    /// The values of this state at time `t` with `params`, for the valuation.
+    pub fn values<'a>(&'a self, t: f64, params: &'a [f64]) -> StateValues<'a> {
+        StateValues {
+            t,
+            params,
+            q: &self.q,
+            v: &self.v,
+            acc: self.acc.as_deref(),
+            multipliers: self.multipliers.as_deref(),
+        }
+    }
+}
+
 /// A table of values along a trajectory: one row per sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrajectoryTable {

@@ -20,5 +20,5 @@ pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical};
 pub use compiled::{CompiledExprs, CompiledSystem};
 pub use constrained::{CompiledConstraints, ConstrainedRhs, MultiplierTrack};
 pub use rhs::MechanicalRhs;
-pub use run::{EnergyStats, Simulation, StateVariables, simulate, state_at_time};
+pub use run::{EnergyStats, Simulation, StateVariables, advance, simulate, state_at_time};
 pub use samples::Samples;

@@ -105,8 +105,20 @@ pub fn state_at_time(
     if t_k == t {
         return Some(y_k.to_vec());
     }
-    let options = Options { t0: t_k, t_end: t, rtol: REFINE_TOLERANCE, atol: REFINE_TOLERANCE, ..Options::default() };
-    let refined = refine(y_k, &options)?;
+    advance(t_k, y_k, t, refine)
+}
+
+/// The state at `t1` reached from `y0` at `t0` by `refine` (a run with the
+/// options given: DOP853 at rtol = atol = 10⁻¹²); `None` when that run
+/// fails or stops short.
+pub fn advance(
+    t0: f64,
+    y0: &[f64],
+    t1: f64,
+    refine: impl FnOnce(&[f64], &Options) -> Option<Simulation>,
+) -> Option<Vec<f64>> {
+    let options = Options { t0, t_end: t1, rtol: REFINE_TOLERANCE, atol: REFINE_TOLERANCE, ..Options::default() };
+    let refined = refine(y0, &options)?;
     let (t_end, y) = refined.outcome.trajectory.last()?;
-    (t_end == t).then(|| y.to_vec())
+    (t_end == t1).then(|| y.to_vec())
 }
