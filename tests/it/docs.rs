@@ -56,8 +56,10 @@ fn every_example_runs_as_written() {
         assert!(out.status.success(), "{} failed:\n{}", path.display(), String::from_utf8_lossy(&out.stderr));
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(!text.trim().is_empty(), "{} printed nothing", path.display());
+        // `..inf` is the language's unbounded end of a domain (`r in 0..inf`), not a number.
+        let numbers = text.replace("..inf", "..");
         assert!(
-            !text.contains("NaN") && !text.contains("inf"),
+            !numbers.contains("NaN") && !numbers.contains("inf"),
             "{} printed a non-finite number:\n{text}",
             path.display()
         );
