@@ -272,6 +272,18 @@ pub enum EngineError {
         /// The span of the last run.
         duration: f64,
     },
+    /// `period`: the coordinate does not repeat along the last run.
+    #[error("`{coordinate}` {} along the last run, so it has no period there", match .turning_points {
+        0 => "has no maximum".to_string(),
+        1 => "has only one maximum".to_string(),
+        n => format!("has {n} maxima"),
+    })]
+    NotPeriodic {
+        /// The coordinate.
+        coordinate: String,
+        /// How many maxima it has along the run.
+        turning_points: usize,
+    },
     /// A particle's position is undefined at a frame.
     #[error("the position of `{name}` is undefined at t = {t}")]
     PositionUndefined {
@@ -310,6 +322,7 @@ impl EngineError {
             EngineError::InconsistentInitialState { .. } => "inconsistent-initial-state",
             EngineError::SingularInitialMomentum { .. } | EngineError::SingularPhaseSpace(_) => "singular-phase-space",
             EngineError::NoTrajectory(_) | EngineError::EmptyTrajectory => "no-trajectory",
+            EngineError::NotPeriodic { .. } => "not-periodic",
             EngineError::TrajectoryOutdated => "trajectory-outdated",
             EngineError::TimeOutsideRun { .. } => "time-outside-run",
             EngineError::UndefinedOnTrajectory { .. } => "undefined-on-trajectory",
@@ -465,6 +478,11 @@ impl EngineError {
                 "`animate` draws `particle`s; `plot r.y vs r.x` draws the path of any point".into()
             }
             EngineError::AnimationTooLong { .. } => "simulate for longer, or ask for a shorter `duration`".into(),
+            EngineError::NotPeriodic { .. } => {
+                "simulate for longer (two maxima, or for an angle two full turns, are needed), or name another \
+                 coordinate: `period x`"
+                    .into()
+            }
             _ => return Vec::new(),
         };
         vec![hint]

@@ -21,6 +21,7 @@
 
 mod analysis;
 mod domains;
+mod events;
 mod equations;
 pub mod error;
 mod expression;
@@ -48,7 +49,7 @@ pub use portrait::{AnimationFrames, EnergyPortrait, Rod};
 pub use query::PrintPlace;
 pub use report::*;
 pub use run::TrajectoryTable;
-pub use settings::{PotentialSettings, RunSettings, SearchSettings};
+pub use settings::{EventSetting, PotentialSettings, RunSettings, SearchSettings};
 
 /// What a name given to [`Engine::set`] stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,6 +72,9 @@ pub struct Engine {
     /// The last simulation, kept also when it stopped early (and across
     /// model changes, as long as the number of coordinates is the same).
     last_run: Option<Simulation>,
+    /// The settings of the last run (`period` runs it again, watching the
+    /// coordinate's turning points).
+    last_settings: Option<RunSettings>,
     /// Seconds spent per stage, for `timing` in reports.
     timing: Timing,
     /// Values set on a model that was cleared by [`Engine::clear_model`],
@@ -184,6 +188,7 @@ impl Engine {
     pub fn clear(&mut self) {
         self.loaded = None;
         self.last_run = None;
+        self.last_settings = None;
         self.held_values.clear();
     }
 

@@ -189,13 +189,70 @@ pub struct SimReport {
     pub constraint_residual: Option<(f64, f64)>,
     /// What was changed to make the run possible.
     pub warnings: Vec<Warning>,
+    /// The events watched, in the order of the settings.
+    pub events: Vec<EventReport>,
+    /// Their crossings, in time order (the terminal one last).
+    pub crossings: Vec<CrossingReport>,
 }
 
 impl SimReport {
-    /// Whether the run stopped before its final time.
+    /// Whether the run stopped before its final time for another reason
+    /// than a terminal event.
     pub fn stopped_early(&self) -> bool {
-        !self.stop.is_reached()
+        !matches!(self.stop, StopReason::Reached | StopReason::Event { .. })
     }
+}
+
+/// An event watched during a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventReport {
+    /// Its name (`y = 0`).
+    pub label: String,
+    /// Which crossings count.
+    pub direction: crate::numeric::ode::Direction,
+    /// Whether it ends the run.
+    pub terminal: bool,
+}
+
+/// One crossing of an event.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CrossingReport {
+    /// The index of the event in [`SimReport::events`].
+    pub event: usize,
+    /// The time.
+    pub t: f64,
+    /// Whether the expression rose through its level.
+    pub rising: bool,
+    /// The state there, in the order (and with the names) of [`SimReport::state`].
+    pub state: Vec<f64>,
+}
+
+/// The `period` report: the period of a coordinate's motion along the last run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PeriodReport {
+    /// The coordinate.
+    pub coordinate: String,
+    /// What repeats: an oscillation (between maxima) or a rotation (by 2π).
+    pub kind: PeriodKind,
+    /// The mean period over the whole cycles found.
+    pub period: f64,
+    /// The number of whole cycles.
+    pub cycles: usize,
+    /// The time of the first and last crossing used.
+    pub from: f64,
+    /// See `from`.
+    pub to: f64,
+    /// The largest difference between one cycle's period and the mean.
+    pub spread: f64,
+}
+
+/// What a period measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PeriodKind {
+    /// The time between successive maxima of the coordinate.
+    Oscillation,
+    /// The time for an angle to advance by a full turn.
+    Rotation,
 }
 
 /// Something changed to make a run possible.

@@ -11,14 +11,15 @@ use crate::derive::StateValues;
 use crate::numeric::ode::{Method, Monitor, Options};
 use crate::simulation::{
     CanonicalRhs, CompiledHamiltonian, CompiledSystem, ConstrainedRhs, MechanicalRhs, Samples, Simulation,
-    StateVariables, simulate, simulate_canonical,
+    StateVariables, simulate, simulate_canonical, simulate_canonical_with_events, simulate_with_events,
 };
 
 use super::Engine;
 use super::domains::coordinate_domains;
+use super::events::EventPlan;
 use super::error::{ConstrainedFeature, EngineError, TrajectoryUse};
 use super::expression::Expressions;
-use super::report::{SimReport, Timing, Warning};
+use super::report::{CrossingReport, EventReport, SimReport, Timing, Warning};
 use super::settings::RunSettings;
 
 /// The initial state, on the constraints, with what is known there.
@@ -45,6 +46,22 @@ impl Start {
             multipliers: self.multipliers.as_deref(),
         }
     }
+}
+
+/// What one run gave, before it becomes a report.
+pub(super) struct Integrated {
+    /// The run.
+    pub sim: Simulation,
+    /// Its initial state.
+    pub y0: Vec<f64>,
+    /// What was changed to make it possible.
+    pub warnings: Vec<Warning>,
+    /// Seconds per stage.
+    pub timing: Timing,
+    /// Whether its states are (q, p).
+    pub canonical: bool,
+    /// The name of state component `i`.
+    pub state_name: Box<dyn Fn(usize) -> String>,
 }
 
 /// A table of values along a trajectory: one row per sample.
@@ -172,17 +189,38 @@ impl Engine {
 
     /// Integrates from the initial state and keeps the trajectory (also when
     /// the run stops early: the report's `stop` says why). The monitor sees
-    /// the run's progress and can stop it.
+    /// the run's progress and can stop it. Events in the settings are
+    /// watched: their crossings are in the report, and a terminal one ends
+    /// the run there.
     ///
     /// # Errors
     ///
     /// [`EngineError::VerletWithConstraints`], [`EngineError::VerletNotSeparable`]
     /// and the canonical ones (see [`RunSettings::canonical`]) for a method
     /// that does not apply, [`EngineError::CannotStart`] for settings the
-    /// integrator refuses, and as [`Engine::consistent_initial_state`].
+    /// integrator refuses, as [`Engine::expressions`] for an event's
+    /// expression, and as [`Engine::consistent_initial_state`].
     pub fn simulate(&mut self, settings: &RunSettings, monitor: &mut dyn Monitor) -> Result<SimReport, Error> {
+        let plan = self.event_plan(&settings.events)?;
+        let run = self.integrate(settings, &plan, monitor)?;
+        let mut report = report_of(&*run.state_name, &run.sim, &run.y0, settings, run.timing, run.canonical);
+        report.warnings = run.warnings;
+        report.warnings.extend(self.domain_warnings(&run.sim));
+        self.last_run = Some(run.sim);
+        self.last_settings = Some(settings.clone());
+        Ok(report)
+    }
+
+    /// One run with the settings' method and options, watching the events
+    /// of `plan`, from the initial state; the last run is not changed.
+    pub(super) fn integrate(
+        &mut self,
+        settings: &RunSettings,
+        plan: &EventPlan,
+        monitor: &mut dyn Monitor,
+    ) -> Result<Integrated, Error> {
         if settings.canonical {
-            return self.simulate_in_phase_space(settings, monitor);
+            return self.integrate_in_phase_space(settings, plan, monitor);
         }
         let method = settings.method.unwrap_or(Method::Dop853);
         let system = &self.loaded()?.system;
@@ -198,6 +236,7 @@ impl Engine {
         let options = options_of(settings);
         let reused = self.loaded()?.derived.compiled.is_some();
         self.compiled()?;
+        let events = self.compile_events(plan)?;
         let mut timing = self.timing.clone();
         if reused {
             // No time went into compiling for this run.
@@ -205,23 +244,32 @@ impl Engine {
         }
         let compiled = self.loaded()?.derived.compiled.as_ref().ok_or(EngineError::NoModel)?;
         let start = Instant::now();
-        let sim = simulate(compiled, &y0, method, &options, monitor).map_err(EngineError::CannotStart)?;
+        let sim = match &events {
+            None => simulate(compiled, &y0, method, &options, monitor),
+            Some(events) => simulate_with_events(compiled, &y0, method, &options, monitor, &mut events.at(compiled)),
+        }
+        .map_err(EngineError::CannotStart)?;
         timing.integrate = start.elapsed().as_secs_f64();
-        let mut report = report_of(&|i| compiled.state_name(i), &sim, &y0, settings, timing.clone(), false);
-        report.warnings = warnings;
-        report.warnings.extend(self.domain_warnings(&sim));
+        let names: Vec<String> = (0..2 * compiled.n).map(|i| compiled.state_name(i)).collect();
         self.timing.integrate = timing.integrate;
-        self.last_run = Some(sim);
-        Ok(report)
+        Ok(Integrated {
+            sim,
+            y0,
+            warnings,
+            timing,
+            canonical: false,
+            state_name: Box::new(move |i| names.get(i).cloned().unwrap_or_default()),
+        })
     }
 
     /// Integrates Hamilton's equations from the initial state (its momenta
-    /// from `init`'s q and q'), keeping the (q, p) trajectory.
-    fn simulate_in_phase_space(
+    /// from `init`'s q and q').
+    fn integrate_in_phase_space(
         &mut self,
         settings: &RunSettings,
+        plan: &EventPlan,
         monitor: &mut dyn Monitor,
-    ) -> Result<SimReport, Error> {
+    ) -> Result<Integrated, Error> {
         let h = self.hamiltonian_of_model(ConstrainedFeature::Canonical)?;
         let method = match settings.method {
             Some(Method::Verlet) if !h.verlet_applies() => {
@@ -244,8 +292,24 @@ impl Engine {
         if let Some(i) = y0.iter().position(|x| !x.is_finite()) {
             return Err(EngineError::SingularInitialMomentum { name: compiled.state_name(i) }.into());
         }
+        let events = self.compile_events(plan)?;
+        let lagrangian = match events {
+            Some(_) => Some(self.compiled()?.clone()),
+            None => None,
+        };
         let start = Instant::now();
-        let sim = simulate_canonical(&compiled, &y0, method, &options, monitor).map_err(|e| match e {
+        let sim = match (&events, &lagrangian) {
+            (Some(events), Some(lagrangian)) => simulate_canonical_with_events(
+                &compiled,
+                &y0,
+                method,
+                &options,
+                monitor,
+                &mut events.at(lagrangian),
+            ),
+            _ => simulate_canonical(&compiled, &y0, method, &options, monitor),
+        }
+        .map_err(|e| match e {
             crate::simulation::canonical::CanonicalError::Singular(e) => EngineError::SingularPhaseSpace(e),
             crate::simulation::canonical::CanonicalError::Setup(e) => EngineError::CannotStart(e),
             crate::simulation::canonical::CanonicalError::NotSeparable => {
@@ -253,10 +317,15 @@ impl Engine {
             }
         })?;
         self.timing.integrate = start.elapsed().as_secs_f64();
-        let mut report = report_of(&|i| compiled.state_name(i), &sim, &y0, settings, self.timing.clone(), true);
-        report.warnings.extend(self.domain_warnings(&sim));
-        self.last_run = Some(sim);
-        Ok(report)
+        let names: Vec<String> = (0..2 * compiled.n).map(|i| compiled.state_name(i)).collect();
+        Ok(Integrated {
+            sim,
+            y0,
+            warnings: Vec::new(),
+            timing: self.timing.clone(),
+            canonical: true,
+            state_name: Box::new(move |i| names.get(i).cloned().unwrap_or_default()),
+        })
     }
 
     /// A warning for each coordinate the run took outside its declared
@@ -469,5 +538,17 @@ fn report_of(
         constraint_residual: sim.multipliers.as_ref().map(|m| (m.max_position_residual, m.max_velocity_residual)),
         warnings: Vec::new(),
         canonical,
+        events: settings
+            .events
+            .iter()
+            .map(|e| EventReport { label: e.label.clone(), direction: e.direction, terminal: e.terminal })
+            .collect(),
+        crossings: sim
+            .outcome
+            .crossings
+            .iter()
+            .filter(|c| c.event < settings.events.len())
+            .map(|c| CrossingReport { event: c.event, t: c.t, rising: c.rising, state: c.y.clone() })
+            .collect(),
     }
 }

@@ -3,7 +3,8 @@
 //! [`SearchSettings`] for `equilibria` and `modes`, [`PotentialSettings`]
 //! for `plot potential`.
 
-use crate::numeric::ode::Method;
+use crate::numeric::ode::{Direction, Method};
+use crate::syntax::ast::Expr;
 
 /// Integration settings of one run.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,12 +23,29 @@ pub struct RunSettings {
     pub atol: f64,
     /// Integrate Hamilton's equations in phase space (q, p).
     pub canonical: bool,
+    /// Events watched during the run (`until …`, `events …`).
+    pub events: Vec<EventSetting>,
+}
+
+/// An event of a run: the times where `expr` crosses `level`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventSetting {
+    /// The expression (of t, q, q', q'', the multipliers and momenta).
+    pub expr: Expr,
+    /// The level it crosses.
+    pub level: f64,
+    /// Which crossings count.
+    pub direction: Direction,
+    /// Whether the first crossing ends the run (`until`).
+    pub terminal: bool,
+    /// How reports name the event (`y = 0`).
+    pub label: String,
 }
 
 impl RunSettings {
     /// A run to `t_end` with the defaults.
     pub fn new(t_end: f64) -> RunSettings {
-        RunSettings { t_end, dt: None, method: None, rtol: 1e-9, atol: 1e-9, canonical: false }
+        RunSettings { t_end, dt: None, method: None, rtol: 1e-9, atol: 1e-9, canonical: false, events: Vec::new() }
     }
 
     /// With a sampling interval.
@@ -52,6 +70,12 @@ impl RunSettings {
     /// In phase space (q, p).
     pub fn in_phase_space(mut self) -> RunSettings {
         self.canonical = true;
+        self
+    }
+
+    /// Watching an event.
+    pub fn with_event(mut self, event: EventSetting) -> RunSettings {
+        self.events.push(event);
         self
     }
 }

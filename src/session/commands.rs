@@ -54,6 +54,8 @@ impl Session {
             CommandKind::Modes(number) => self.modes(number.as_ref(), span),
             CommandKind::Plot { kind, to } => self.plot(kind, to.as_ref(), span),
             CommandKind::Animate { file, fps, duration } => self.animate(file, fps.as_ref(), duration.as_ref(), span),
+            CommandKind::Events(conditions) => self.events(conditions),
+            CommandKind::Period(coordinate) => self.period(coordinate.as_ref(), span),
         }
     }
 
@@ -92,11 +94,27 @@ impl Session {
         let dt = positive(self, &s.dt, "`dt`")?;
         let rtol = positive(self, &s.rtol, "`rtol`")?.unwrap_or(1e-9);
         let atol = positive(self, &s.atol, "`atol`")?.unwrap_or(1e-9);
-        let settings =
-            RunSettings { t_end, dt, method: s.method.map(|(m, _)| method_of(m)), rtol, atol, canonical: s.canonical };
+        // The events of `events` are for the next run that starts.
+        let mut events = self.pending_events.clone();
+        if let Some(until) = &s.until {
+            events.push(self.event_setting(until, true)?);
+        }
+        let settings = RunSettings {
+            t_end,
+            dt,
+            method: s.method.map(|(m, _)| method_of(m)),
+            rtol,
+            atol,
+            canonical: s.canonical,
+            events,
+        };
         let method_span = s.method.map_or(span, |(_, sp)| sp);
         let (engine, mut watch) = self.engine_and_watch();
-        match engine.simulate(&settings, &mut watch) {
+        let simulated = engine.simulate(&settings, &mut watch);
+        if simulated.is_ok() {
+            self.pending_events.clear();
+        }
+        match simulated {
             Ok(report) => Ok(Report::Simulation(report)),
             Err(
                 e @ Error::Engine(

@@ -10,6 +10,7 @@
 //! commands name (`use`, `export`, `plot … to`); it does no numerics.
 
 mod commands;
+mod events;
 pub mod error;
 mod files;
 pub mod output;
@@ -56,6 +57,8 @@ pub struct Session {
     /// The settings of the last `equilibria` command, so that `modes`
     /// numbers equilibria as it printed them.
     last_search: SearchSettings,
+    /// The events of an `events` command, watched by the next `simulate`.
+    pending_events: Vec<crate::engine::EventSetting>,
     /// Plots written under default names (`plot1.png`, `plot2.png`, …).
     plots_written: usize,
     /// Cancels this session's long computations (and no other's).
@@ -74,6 +77,7 @@ impl Session {
             incomplete: None,
             loaded: Vec::new(),
             last_search: SearchSettings::default(),
+            pending_events: Vec::new(),
             plots_written: 0,
             cancel: CancelToken::new(),
             progress: None,

@@ -21,6 +21,10 @@ pub enum Report {
     Print(PrintReport),
     /// `integral expr`.
     Integral(IntegralReport),
+    /// `events …`: the events the next `simulate` watches, by name and direction.
+    EventsArmed(Vec<(String, crate::numeric::ode::Direction)>),
+    /// `period [q]`.
+    Period(PeriodReport),
     /// `set`: each name (with `'` for a velocity) and its new value.
     Set(Vec<(String, f64)>),
     /// Model statements were taken in (REPL feedback): what each defined.

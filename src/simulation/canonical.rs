@@ -317,6 +317,20 @@ pub fn simulate_canonical(
     options: &Options,
     monitor: &mut dyn Monitor,
 ) -> Result<Simulation, CanonicalError> {
+    simulate_canonical_with_events(system, y0, method, options, monitor, &mut ode::NoEvents)
+}
+
+/// [`simulate_canonical`], watching `events`, functions of (t, q, q') (the
+/// velocities are solved for at each phase-space state they are asked at);
+/// the crossings' states are (q, p) like the trajectory's.
+pub fn simulate_canonical_with_events(
+    system: &CompiledHamiltonian,
+    y0: &[f64],
+    method: Method,
+    options: &Options,
+    monitor: &mut dyn Monitor,
+    events: &mut dyn ode::EventFunctions,
+) -> Result<Simulation, CanonicalError> {
     let n = system.n;
     if y0.len() != 2 * n {
         return Err(SetupError::DimensionMismatch { expected: 2 * n, found: y0.len() }.into());
@@ -350,16 +364,21 @@ pub fn simulate_canonical(
         };
         let mut start = y0[..n].to_vec();
         start.extend(v0);
-        let mut outcome = ode::integrate(&mut rhs, method, &start, options, monitor)?;
+        let mut outcome = ode::integrate_with_events(&mut rhs, method, &start, options, monitor, events)?;
         let mut phase = vec![0.0; 2 * n];
         for i in 0..outcome.trajectory.len() {
             rhs.to_phase(outcome.trajectory.state(i), &mut phase);
             outcome.trajectory.y[i * 2 * n..(i + 1) * 2 * n].copy_from_slice(&phase);
         }
+        for crossing in &mut outcome.crossings {
+            rhs.to_phase(&crossing.y, &mut phase);
+            crossing.y.copy_from_slice(&phase);
+        }
         outcome
     } else {
         let mut rhs = CanonicalRhs::new(system);
-        ode::integrate(&mut rhs, method, y0, options, monitor)?
+        let mut events = super::events::InPhaseSpace { events, canonical: CanonicalRhs::new(system), state: vec![0.0; 2 * n] };
+        ode::integrate_with_events(&mut rhs, method, y0, options, monitor, &mut events)?
     };
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
     Ok(Simulation { outcome, energy, method, variables: StateVariables::Momenta, multipliers: None })

@@ -476,9 +476,10 @@ pub fn simulate(
     method: Method,
     options: &Options,
     monitor: &mut dyn Monitor,
+    events: &mut dyn ode::EventFunctions,
 ) -> Result<Simulation, SetupError> {
     let system = rhs.system;
-    let mut outcome = ode::integrate(&mut rhs, method, y0, options, monitor)?;
+    let mut outcome = ode::integrate_with_events(&mut rhs, method, y0, options, monitor, events)?;
     let multipliers = match rhs.multipliers_along(&outcome.trajectory) {
         Ok(track) => Some(track),
         Err(e) => {

@@ -9,6 +9,7 @@
 pub mod canonical;
 pub mod compiled;
 pub mod constrained;
+pub mod events;
 pub mod expand;
 pub mod portrait;
 pub mod prepare;
@@ -16,9 +17,10 @@ pub mod rhs;
 pub mod run;
 pub mod samples;
 
-pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical};
+pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical, simulate_canonical_with_events};
 pub use compiled::{CompiledExprs, CompiledSystem};
 pub use constrained::{CompiledConstraints, ConstrainedRhs, MultiplierTrack};
+pub use events::{CompiledEvents, EventCondition, EventsOfRun};
 pub use rhs::MechanicalRhs;
-pub use run::{EnergyStats, Simulation, StateVariables, advance, simulate, state_at_time};
+pub use run::{EnergyStats, Simulation, StateVariables, advance, simulate, simulate_with_events, state_at_time};
 pub use samples::Samples;

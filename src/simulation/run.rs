@@ -2,7 +2,7 @@
 //! energy function when it is conserved (constrained systems go through
 //! `constrained`).
 
-use crate::numeric::ode::{self, Method, Monitor, Options, Outcome, SetupError};
+use crate::numeric::ode::{self, EventFunctions, Method, Monitor, NoEvents, Options, Outcome, SetupError};
 
 use super::compiled::CompiledSystem;
 use super::rhs::MechanicalRhs;
@@ -51,11 +51,24 @@ pub fn simulate(
     options: &Options,
     monitor: &mut dyn Monitor,
 ) -> Result<Simulation, SetupError> {
+    simulate_with_events(system, y0, method, options, monitor, &mut NoEvents)
+}
+
+/// [`simulate`], watching `events` (functions of (t, q, q')): their
+/// crossings are in the outcome, and a terminal one ends the run there.
+pub fn simulate_with_events(
+    system: &CompiledSystem,
+    y0: &[f64],
+    method: Method,
+    options: &Options,
+    monitor: &mut dyn Monitor,
+    events: &mut dyn EventFunctions,
+) -> Result<Simulation, SetupError> {
     if let Some(rhs) = super::constrained::ConstrainedRhs::new(system) {
-        return super::constrained::simulate(rhs, y0, method, options, monitor);
+        return super::constrained::simulate(rhs, y0, method, options, monitor, events);
     }
     let mut rhs = MechanicalRhs::new(system);
-    let outcome = ode::integrate(&mut rhs, method, y0, options, monitor)?;
+    let outcome = ode::integrate_with_events(&mut rhs, method, y0, options, monitor, events)?;
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
     Ok(Simulation { outcome, energy, method, variables: StateVariables::Velocities, multipliers: None })
 }

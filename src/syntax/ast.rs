@@ -262,6 +262,32 @@ pub struct Simulate {
     pub atol: Option<Expr>,
     /// `canonical`: integrate Hamilton's equations in (q, p).
     pub canonical: bool,
+    /// `until EXPR = c [rising|falling]`: stop at the first such crossing.
+    pub until: Option<EventCondition>,
+}
+
+/// `y = 0 [rising | falling]`: an expression crossing a level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventCondition {
+    /// The expression.
+    pub expr: Expr,
+    /// The level it crosses.
+    pub level: Expr,
+    /// Which crossings count.
+    pub direction: CrossingDirection,
+    /// The whole condition.
+    pub span: Span,
+}
+
+/// Which crossings of an event count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CrossingDirection {
+    /// `rising`: from below the level.
+    Rising,
+    /// `falling`: from above it.
+    Falling,
+    /// Both (no word).
+    Either,
 }
 
 /// What a `plot` draws.
@@ -349,6 +375,10 @@ pub enum CommandKind {
     },
     /// `integral expr`: along the last trajectory.
     Integral(Expr),
+    /// `events y = 0 [rising|falling], …`: recorded during the next `simulate`.
+    Events(Vec<EventCondition>),
+    /// `period [q]`: the period of a coordinate along the last run.
+    Period(Option<Ident>),
     /// `print expr [at …]`.
     Print {
         /// What to print.

@@ -23,7 +23,7 @@ use pest::Parser as _;
 use pest::iterators::Pair;
 
 use super::ast::{
-    Assign, Ast, Command, CommandKind, CoordDef, Domain, Energy, Expr, Ident, Item, ItemKind, Method, Orientation,
+    Assign, Ast, Command, CommandKind, CoordDef, CrossingDirection, EventCondition, Domain, Energy, Expr, Ident, Item, ItemKind, Method, Orientation,
     ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
@@ -264,6 +264,10 @@ impl Lower {
             Rule::export_cmd => command(self.lower_export_cmd(stmt)?),
             Rule::print_cmd => command(self.lower_print_cmd(stmt)?),
             Rule::integral_cmd => command(CommandKind::Integral(self.lower_single_expr(stmt)?)),
+            Rule::events_cmd => command(CommandKind::Events(
+                parts(stmt).map(|c| self.lower_event_condition(c)).collect::<Lowered<Vec<_>>>()?,
+            )),
+            Rule::period_cmd => command(CommandKind::Period(parts(stmt).next().map(|p| self.lower_ident(&p)))),
             _ => Err(self.internal(&stmt)),
         }
     }
@@ -546,7 +550,8 @@ impl Lower {
     fn lower_simulate_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<Simulate> {
         let mut parts = parts(pair);
         let t_end = self.lower_value(child(&mut parts, "grammar: simulate has an end time"))?;
-        let mut simulate = Simulate { t_end, dt: None, method: None, rtol: None, atol: None, canonical: false };
+        let mut simulate =
+            Simulate { t_end, dt: None, method: None, rtol: None, atol: None, canonical: false, until: None };
         let mut seen = Vec::new();
         for option in parts {
             once(&mut seen, &option, self.span(&option))?;
@@ -556,10 +561,29 @@ impl Lower {
                 Rule::sim_atol => simulate.atol = Some(self.lower_single_expr(option)?),
                 Rule::sim_method => simulate.method = Some(self.lower_sim_method(option)?),
                 Rule::canonical_flag => simulate.canonical = true,
+                Rule::sim_until => {
+                    let mut inner = option.into_inner().filter(|c| c.as_rule() == Rule::event_condition);
+                    let condition = child(&mut inner, "grammar: until has a condition");
+                    simulate.until = Some(self.lower_event_condition(condition)?);
+                }
                 _ => return Err(self.internal(&option)),
             }
         }
         Ok(simulate)
+    }
+
+    /// `event_condition`: `expr = level [rising | falling]`.
+    fn lower_event_condition(&self, pair: Pair<'_, Rule>) -> Lowered<EventCondition> {
+        let span = self.span(&pair);
+        let mut children = parts(pair);
+        let expr = self.lower_value(child(&mut children, "grammar: an event has an expression"))?;
+        let level = self.lower_value(child(&mut children, "grammar: an event has a level"))?;
+        let direction = match children.next().and_then(|d| d.into_inner().next()).map(|w| w.as_rule()) {
+            Some(Rule::kw_rising) => CrossingDirection::Rising,
+            Some(Rule::kw_falling) => CrossingDirection::Falling,
+            _ => CrossingDirection::Either,
+        };
+        Ok(EventCondition { expr, level, direction, span })
     }
 
     /// `sim_method`: one of the integrators.

@@ -134,8 +134,9 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Simulate(s) => {
                 let method = s.method.map_or(String::new(), |(m, _)| format!(" method={m:?}"));
                 let canonical = if s.canonical { " canonical" } else { "" };
+                let until = s.until.as_ref().map_or(String::new(), |c| format!(" until={}", show_event(c)));
                 format!(
-                    "(simulate {}{}{method}{}{}{canonical})",
+                    "(simulate {}{}{method}{}{}{canonical}{until})",
                     e(&s.t_end),
                     opt("dt", &s.dt),
                     opt("rtol", &s.rtol),
@@ -166,8 +167,22 @@ fn show_stmt(stmt: &Stmt) -> String {
             }
             CommandKind::Print { expr: x, .. } => format!("(print {})", e(x)),
             CommandKind::Integral(x) => format!("(integral {})", e(x)),
+            CommandKind::Events(conditions) => {
+                format!("(events {})", conditions.iter().map(show_event).collect::<Vec<_>>().join(" "))
+            }
+            CommandKind::Period(q) => format!("(period{})", q.as_ref().map_or(String::new(), |q| format!(" {}", q.name))),
         },
     }
+}
+
+/// An event condition as an S-expression: `(= y 0 falling)`.
+fn show_event(c: &super::ast::EventCondition) -> String {
+    let direction = match c.direction {
+        super::ast::CrossingDirection::Rising => " rising",
+        super::ast::CrossingDirection::Falling => " falling",
+        super::ast::CrossingDirection::Either => "",
+    };
+    format!("(= {} {}{direction})", show_expr(&c.expr), show_expr(&c.level))
 }
 
 /// One expression as an S-expression.
@@ -355,6 +370,13 @@ fn command_forms() {
         ("simulate 1 method rk45", "(simulate 1 method=Rk45)"),
         ("simulate 1 method rk4", "(simulate 1 method=Rk4)"),
         ("simulate 1 method verlet", "(simulate 1 method=Verlet)"),
+        ("simulate 100 until y = 0", "(simulate 100 until=(= y 0))"),
+        ("simulate 100 until y = 0 falling dt 0.1", "(simulate 100 dt=0.1 until=(= y 0 falling))"),
+        ("simulate 5 rtol 1e-12 until r.x' = -1 rising", "(simulate 5 rtol=1e-12 until=(= (' (. r x)) (neg 1) rising))"),
+        ("events y = 0", "(events (= y 0))"),
+        ("events x' = 0 falling, y = h rising", "(events (= (' x) 0 falling) (= y h rising))"),
+        ("period", "(period)"),
+        ("period theta", "(period theta)"),
         ("plot theta", "(plot (series theta))"),
         ("plot theta, x vs t to \"out.png\"", "(plot (series theta x vs=t) to=\"out.png\")"),
         ("plot x'' vs x", "(plot (series ('' x) vs=x))"),

@@ -11,6 +11,7 @@ mod derive;
 mod diagnostics;
 mod docs;
 mod domains;
+mod events;
 mod examples;
 mod hamiltonian;
 mod jit_vs_eval;

@@ -179,8 +179,14 @@ pub(super) fn run<P: EmbeddedPair>(run: &mut Run<'_>, pair: &mut P, y0: &[f64]) 
         if let Err(failure) = projected {
             return run.stop_early(t, &y, failure.stop_at(t));
         }
-        if let Err(failure) = finish_step(run, pair, [t, t_new, h], &y, &y_new, last) {
-            return run.stop_early(t, &y, failure.stop_at(t));
+        match finish_step(run, pair, [t, t_new, h], &y, &y_new, last) {
+            Ok(None) => {}
+            Ok(Some((t_event, event))) => {
+                run.steps += 1;
+                run.keep_going(t_event);
+                return StopReason::Event { t: t_event, event };
+            }
+            Err(failure) => return run.stop_early(t, &y, failure.stop_at(t)),
         }
         std::mem::swap(&mut y, &mut y_new);
         pair.advance();
@@ -204,8 +210,9 @@ pub(super) fn run<P: EmbeddedPair>(run: &mut Run<'_>, pair: &mut P, y0: &[f64]) 
     }
 }
 
-/// Completes an accepted step: the first stage of the next step, then the
-/// samples inside the step and at its end.
+/// Completes an accepted step: the first stage of the next step, the
+/// events' crossings in the step, then the samples inside the step and at
+/// its end; at a terminal event, its time and index (the samples end there).
 fn finish_step<P: EmbeddedPair>(
     run: &mut Run<'_>,
     pair: &mut P,
@@ -213,10 +220,19 @@ fn finish_step<P: EmbeddedPair>(
     y: &[f64],
     y_new: &[f64],
     last: bool,
-) -> Result<(), StepFailure> {
+) -> Result<Option<(f64, usize)>, StepFailure> {
     pair.accept(&mut run.rhs, t_new, y_new)?;
-    if run.recorder.wants_dense(t_new) {
+    let wants_dense = run.recorder.wants_dense(t_new);
+    if wants_dense || run.events.is_some() {
         pair.prepare_dense(&mut run.rhs, [t, h], y, y_new)?;
+    }
+    if run.events.is_some() {
+        let stop = run.watch_events([t, t_new], y_new, &mut |t_sample, out| pair.dense((t_sample - t) / h, out))?;
+        if stop.is_some() {
+            return Ok(stop);
+        }
+    }
+    if wants_dense {
         run.recorder
             .record_inside(t_new, |t_sample, out| {
                 pair.dense((t_sample - t) / h, out);
@@ -225,7 +241,7 @@ fn finish_step<P: EmbeddedPair>(
             .map_err(|component| StepFailure::NonFinite { component })?;
     }
     run.recorder.record_step_end(t_new, y_new, last);
-    Ok(())
+    Ok(None)
 }
 
 /// Hairer's `hinit`: a first step size from an explicit Euler step, such that

@@ -85,13 +85,27 @@ pub(super) fn run(run: &mut Run<'_>, stepper: &mut dyn FixedStepper, y0: &[f64])
                 Err(failure) => result = Err(failure),
             }
         }
-        if result.is_ok() && run.recorder.wants_dense(t_new) {
+        let mut event = None;
+        if result.is_ok() && run.events.is_some() {
+            let states = [y.as_slice(), y_new.as_slice()];
+            let derivatives = [f.as_mut_slice(), f_new.as_mut_slice()];
+            match watch_events(run, [t, t_new], states, derivatives, [&mut f_valid, &mut f_new_valid]) {
+                Ok(stop) => event = stop,
+                Err(failure) => result = Err(failure),
+            }
+        }
+        if result.is_ok() && event.is_none() && run.recorder.wants_dense(t_new) {
             let states = [y.as_slice(), y_new.as_slice()];
             let derivatives = [f.as_mut_slice(), f_new.as_mut_slice()];
             result = record_inside(run, [t, t_new], states, derivatives, [&mut f_valid, &mut f_new_valid]);
         }
         if let Err(failure) = result {
             return run.stop_early(t, &y, failure.stop_at(t));
+        }
+        if let Some((t_event, event)) = event {
+            run.steps += 1;
+            run.keep_going(t_event);
+            return StopReason::Event { t: t_event, event };
         }
         run.recorder.record_step_end(t_new, &y_new, at_end);
         std::mem::swap(&mut y, &mut y_new);
@@ -116,9 +130,9 @@ fn step_count(span: f64, h: f64) -> usize {
     (count as usize).max(1)
 }
 
-/// Records the samples strictly inside the step from `t` to `t_new` from the
-/// Hermite interpolant, first evaluating whichever end derivative is stale.
-fn record_inside(
+/// Evaluates whichever end derivative of the step from `t` to `t_new` is
+/// stale, for the Hermite interpolant.
+fn refresh_ends(
     run: &mut Run<'_>,
     [t, t_new]: [f64; 2],
     [y, y_new]: [&[f64]; 2],
@@ -133,6 +147,34 @@ fn record_inside(
         run.rhs.eval(t_new, y_new, f_new)?;
         *f_new_valid = true;
     }
+    Ok(())
+}
+
+/// The events' crossings in the step from `t` to `t_new`, on the Hermite
+/// interpolant (see [`Run::watch_events`]).
+fn watch_events(
+    run: &mut Run<'_>,
+    [t, t_new]: [f64; 2],
+    [y, y_new]: [&[f64]; 2],
+    [f, f_new]: [&mut [f64]; 2],
+    valid: [&mut bool; 2],
+) -> Result<Option<(f64, usize)>, StepFailure> {
+    refresh_ends(run, [t, t_new], [y, y_new], [&mut *f, &mut *f_new], valid)?;
+    let h = t_new - t;
+    let ends = HermiteEnds { y_a: y, y_b: y_new, f_a: f, f_b: f_new };
+    run.watch_events([t, t_new], y_new, &mut |t_sample, out| hermite((t_sample - t) / h, h, ends, out))
+}
+
+/// Records the samples strictly inside the step from `t` to `t_new` from the
+/// Hermite interpolant, first evaluating whichever end derivative is stale.
+fn record_inside(
+    run: &mut Run<'_>,
+    [t, t_new]: [f64; 2],
+    [y, y_new]: [&[f64]; 2],
+    [f, f_new]: [&mut [f64]; 2],
+    valid: [&mut bool; 2],
+) -> Result<(), StepFailure> {
+    refresh_ends(run, [t, t_new], [y, y_new], [&mut *f, &mut *f_new], valid)?;
     let h = t_new - t;
     let ends = HermiteEnds { y_a: y, y_b: y_new, f_a: f, f_b: f_new };
     run.recorder

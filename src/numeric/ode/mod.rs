@@ -32,6 +32,7 @@ mod dense;
 mod dop853;
 mod dop853_tableau;
 mod dopri5;
+pub mod events;
 mod fixed;
 mod gauss;
 mod rk4;
@@ -43,6 +44,8 @@ mod tests;
 use std::fmt;
 
 use dense::Recorder;
+pub use events::{Crossing, Direction, EventFunctions, EventSpec, NoEvents};
+use events::EventWatch;
 
 /// The system `y' = f(t, y)`.
 ///
@@ -323,6 +326,13 @@ pub enum StopReason {
         /// The number of iterations tried.
         iterations: usize,
     },
+    /// A terminal event occurred at `t`: the last sample is the state there.
+    Event {
+        /// The time of the crossing.
+        t: f64,
+        /// The index of the event function.
+        event: usize,
+    },
 }
 
 impl StopReason {
@@ -352,6 +362,7 @@ impl fmt::Display for StopReason {
                 "implicit stage equations did not converge in {iterations} iterations \
                  in the step after t = {t} (hint: use a smaller step)"
             ),
+            StopReason::Event { t, event } => write!(f, "event {event} occurred at t = {t}"),
         }
     }
 }
@@ -369,6 +380,9 @@ pub struct Outcome {
     pub rejected: usize,
     /// The number of calls to [`OdeSystem::rhs`].
     pub rhs_evals: usize,
+    /// The crossings of the event functions, in time order (the last one
+    /// is the terminal event when the run stopped at one).
+    pub crossings: Vec<Crossing>,
 }
 
 /// Watches a run: told when it begins and ends, and called after every
@@ -504,10 +518,29 @@ pub fn integrate(
     options: &Options,
     monitor: &mut dyn Monitor,
 ) -> Result<Outcome, SetupError> {
+    integrate_with_events(system, method, y0, options, monitor, &mut NoEvents)
+}
+
+/// [`integrate`], watching `events` (see [`events`]): every crossing that
+/// counts is in [`Outcome::crossings`], and the first crossing of a terminal
+/// event ends the run there with [`StopReason::Event`].
+///
+/// # Errors
+///
+/// As [`integrate`].
+pub fn integrate_with_events(
+    system: &mut dyn OdeSystem,
+    method: Method,
+    y0: &[f64],
+    options: &Options,
+    monitor: &mut dyn Monitor,
+    events: &mut dyn EventFunctions,
+) -> Result<Outcome, SetupError> {
     validate(system.dim(), method, y0, options)?;
     let recorder = Recorder::new(y0, options)?;
     monitor.begin(options.t0, options.t_end);
-    let mut run = Run { rhs: Rhs { system, evals: 0 }, monitor, recorder, options, steps: 0, rejected: 0 };
+    let events = EventWatch::new(events, options.t0, y0);
+    let mut run = Run { rhs: Rhs { system, evals: 0 }, monitor, recorder, options, steps: 0, rejected: 0, events };
     let stop = if options.t_end == options.t0 {
         StopReason::Reached
     } else {
@@ -535,6 +568,7 @@ pub fn integrate(
         steps: run.steps,
         rejected: run.rejected,
         rhs_evals: run.rhs.evals,
+        crossings: run.events.map(EventWatch::into_crossings).unwrap_or_default(),
     })
 }
 
@@ -660,6 +694,8 @@ struct Run<'a> {
     steps: usize,
     /// Rejected steps so far.
     rejected: usize,
+    /// The events watched, if any.
+    events: Option<EventWatch<'a>>,
 }
 
 impl Run<'_> {
@@ -668,6 +704,30 @@ impl Run<'_> {
     fn stop_early(&mut self, t: f64, y: &[f64], stop: StopReason) -> StopReason {
         self.recorder.record_stop(t, y);
         stop
+    }
+
+    /// Looks for the events' crossings in the accepted step from `t_a` to
+    /// `t_b` and, at a terminal one, records the samples before it and the
+    /// state there: then its time and index. `interpolate` is the step's
+    /// dense output. Without events, nothing.
+    fn watch_events(
+        &mut self,
+        [t_a, t_b]: [f64; 2],
+        y_b: &[f64],
+        interpolate: &mut dyn FnMut(f64, &mut [f64]),
+    ) -> Result<Option<(f64, usize)>, StepFailure> {
+        let Some(watch) = self.events.as_mut() else { return Ok(None) };
+        let Some(i) = watch.scan([t_a, t_b], y_b, interpolate, &mut self.rhs)? else { return Ok(None) };
+        let crossing = &watch.crossings[i];
+        let (t, event) = (crossing.t, crossing.event);
+        self.recorder
+            .record_inside(t, |t_sample, out| {
+                interpolate(t_sample, out);
+                self.rhs.project_sample(t_sample, out);
+            })
+            .map_err(|component| StepFailure::NonFinite { component })?;
+        self.recorder.record_stop(t, &crossing.y);
+        Ok(Some((t, event)))
     }
 
     /// Tells the monitor about an accepted step ending at `t`; returns whether

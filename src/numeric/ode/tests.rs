@@ -3,6 +3,7 @@
 //! behaviour, a reference double-pendulum state, and every way a run stops.
 
 use super::*;
+use super::events::{Direction, EventFunctions, EventSpec};
 
 /// The harmonic oscillator `x'' = -x`, `y = [x, v]`, with exact solution
 /// `x = cos t, v = -sin t` from `[1, 0]`.
@@ -721,4 +722,86 @@ fn every_method_projects_steps_and_samples_and_stays_accurate() {
             assert!((y[0] - exact[0]).abs() < tolerance, "{method}: x({t}) = {} vs {}", y[0], exact[0]);
         }
     }
+}
+
+/// g_0 = y_0 − level, counting the crossings in `direction`.
+struct Level {
+    specs: Vec<EventSpec>,
+    level: f64,
+}
+
+impl Level {
+    fn new(level: f64, direction: Direction, terminal: bool) -> Level {
+        Level { specs: vec![EventSpec { direction, terminal }], level }
+    }
+}
+
+impl EventFunctions for Level {
+    fn specs(&self) -> &[EventSpec] {
+        &self.specs
+    }
+
+    fn eval(&mut self, _t: f64, y: &[f64], out: &mut [f64]) {
+        out[0] = y[0] - self.level;
+    }
+}
+
+/// x'' = −2: x = x0 + v0 t − t², which every method and interpolant here
+/// reproduces exactly.
+struct Parabola;
+
+impl OdeSystem for Parabola {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        dy[0] = y[1];
+        dy[1] = -2.0;
+        Ok(())
+    }
+}
+
+#[test]
+fn two_crossings_closer_than_the_samples_of_a_step_are_both_found() {
+    // x = 10⁻⁴ − (t − 3.45)² is above 0 only for |t − 3.45| < 0.01: with
+    // steps of 1 the pair lies between the step's samples at 3.375 and 3.5,
+    // so only the dip between them shows it.
+    let (peak, top) = (3.45, 1e-4);
+    let y0 = [top - peak * peak, 2.0 * peak];
+    for method in [Method::Rk4, Method::Gauss4, Method::Dop853] {
+        let options = Options::new(0.0, 6.0).with_step(1.0).with_tolerances(1e-3, 1e-3);
+        let mut events = Level::new(0.0, Direction::Either, false);
+        let outcome =
+            integrate_with_events(&mut Parabola, method, &y0, &options, &mut NoMonitor, &mut events).unwrap();
+        let times: Vec<f64> = outcome.crossings.iter().map(|x| x.t).collect();
+        assert_eq!(times.len(), 2, "{method}: {times:?}");
+        let inside = |t: f64| outcome.trajectory.t.iter().filter(|&&s| s > times[0] && s < times[1]).count() == 0 && t > 0.0;
+        assert!(inside(times[0]), "{method}: the pair lies inside one step");
+        // g has slope ±0.02 at the crossings and values of size 10 in the
+        // state: rounding alone moves the root by ~10⁻¹².
+        for (t, want) in times.iter().zip([peak - 0.01, peak + 0.01]) {
+            assert!((t - want).abs() < 1e-11, "{method}: {t} vs {want}");
+        }
+        let rising: Vec<bool> = outcome.crossings.iter().map(|x| x.rising).collect();
+        assert_eq!(rising, [true, false], "{method}");
+    }
+}
+
+#[test]
+fn a_terminal_event_ends_the_run_at_the_crossing_to_the_tolerance() {
+    let options = Options::new(0.0, 10.0).with_tolerances(1e-13, 1e-13).with_dt(0.25);
+    let mut events = Level::new(0.0, Direction::Rising, true);
+    let outcome =
+        integrate_with_events(&mut Oscillator, Method::Dop853, &[1.0, 0.0], &options, &mut NoMonitor, &mut events)
+            .unwrap();
+    // cos t rises through 0 at 3π/2 (the fall at π/2 does not count).
+    let t_event = 1.5 * std::f64::consts::PI;
+    assert_eq!(outcome.stop, StopReason::Event { t: outcome.crossings[0].t, event: 0 });
+    assert!((outcome.crossings[0].t - t_event).abs() < 1e-12, "{:?}", outcome.crossings);
+    let (t_last, y_last) = outcome.trajectory.last().unwrap();
+    assert_eq!(t_last, outcome.crossings[0].t, "the last sample is the event");
+    assert!(y_last[0].abs() < 1e-13);
+    // The grid samples before the event are all there, none after it.
+    let grid = outcome.trajectory.t.iter().filter(|&&t| t < t_event).count();
+    assert_eq!(grid, (t_event / 0.25).floor() as usize + 1);
 }

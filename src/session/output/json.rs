@@ -4,7 +4,8 @@
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
-use super::super::report::{EquilibriaReport, ModesReport, PrintedAt, Report};
+use super::super::report::{EquilibriaReport, ModesReport, PeriodKind, PrintedAt, Report};
+use crate::numeric::ode::{Direction, StopReason};
 use crate::analysis::{Equilibrium, Stability};
 
 /// A non-finite number met while writing JSON.
@@ -138,6 +139,20 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
             "from": finite(i.from, "time")?,
             "to": finite(i.to, "time")?,
         }),
+        Report::EventsArmed(events) => {
+            let list: Vec<Value> =
+                events.iter().map(|(label, d)| json!({"event": label, "direction": direction(*d)})).collect();
+            json!({"events": list})
+        }
+        Report::Period(p) => json!({
+            "period": finite(p.period, "period")?,
+            "coordinate": p.coordinate,
+            "kind": match p.kind { PeriodKind::Oscillation => "oscillation", PeriodKind::Rotation => "rotation" },
+            "cycles": p.cycles,
+            "from": finite(p.from, "time")?,
+            "to": finite(p.to, "time")?,
+            "spread": finite(p.spread, "period spread")?,
+        }),
         Report::Set(pairs) => {
             let mut m = Map::new();
             for (name, v) in pairs {
@@ -203,7 +218,38 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
         let stopped = json!({"code": super::text::stop_code(&s.stop), "message": super::text::stop_failure(s)});
         doc.insert("stopped".into(), stopped);
     }
+    if !s.events.is_empty() {
+        let events: Vec<Value> = s
+            .events
+            .iter()
+            .map(|e| json!({"event": e.label, "direction": direction(e.direction), "terminal": e.terminal}))
+            .collect();
+        doc.insert("events".into(), Value::Array(events));
+        let mut crossings = Vec::with_capacity(s.crossings.len());
+        for c in &s.crossings {
+            let names = s.state.iter().map(|(name, _)| name.clone());
+            crossings.push(json!({
+                "event": c.event,
+                "t": finite(c.t, "event time")?,
+                "direction": if c.rising { "rising" } else { "falling" },
+                "state": named(names, &c.state, "state")?,
+            }));
+        }
+        doc.insert("crossings".into(), Value::Array(crossings));
+    }
+    if let StopReason::Event { t, event } = s.stop {
+        doc.insert("stopped_at_event".into(), json!({"event": event, "t": finite(t, "event time")?}));
+    }
     Ok(Value::Object(doc))
+}
+
+/// The word of an event's direction.
+fn direction(d: Direction) -> &'static str {
+    match d {
+        Direction::Rising => "rising",
+        Direction::Falling => "falling",
+        Direction::Either => "either",
+    }
 }
 
 /// `{"name": value, …}` from names and finite values.

@@ -4,12 +4,11 @@ use std::fmt::Write;
 
 use super::super::report::{
     Definition, EquilibriaReport, HamiltonianReport, ModesReport, NotConserved, PrintedAt, Report, SimReport, Warning,
-    Written,
-};
+    Written, CrossingReport, PeriodKind};
 use super::figure::{short, stationary_word};
 use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
 use crate::derive::ConstraintKind;
-use crate::numeric::ode::StopReason;
+use crate::numeric::ode::{Direction, StopReason};
 use crate::plot::modes::significant;
 
 /// Formats a number for tables: up to 6 significant digits, no `-0`.
@@ -122,6 +121,30 @@ pub fn render(report: &Report) -> String {
                 crate::syntax::diagnostic::format_number(i.value)
             );
         }
+        Report::EventsArmed(events) => {
+            let list: Vec<String> = events.iter().map(|(label, d)| event_name(label, *d)).collect();
+            let _ = writeln!(out, "the next simulate records every crossing of {}", list.join(", "));
+        }
+        Report::Period(p) => {
+            let what = match p.kind {
+                PeriodKind::Oscillation => format!("{} maxima", p.cycles + 1),
+                PeriodKind::Rotation => format!("{} full turns", p.cycles),
+            };
+            let _ = writeln!(
+                out,
+                "period of {} = {} (from {what} of {} between t = {} and {}; {})",
+                p.coordinate,
+                crate::syntax::diagnostic::format_number(p.period),
+                p.coordinate,
+                number(p.from),
+                number(p.to),
+                if p.cycles < 2 {
+                    "one cycle".to_string()
+                } else {
+                    format!("the cycles agree to {:.1e}", p.spread)
+                }
+            );
+        }
         Report::Set(pairs) => {
             for (name, v) in pairs {
                 let _ = writeln!(out, "{name} = {}", number(*v));
@@ -159,6 +182,7 @@ pub fn render(report: &Report) -> String {
                     "  constraint residual over the samples: positions {position:.1e}, velocities {velocity:.1e}"
                 );
             }
+            events_text(&mut out, s);
             if let Some(e) = &s.energy {
                 let _ = writeln!(
                     out,
@@ -631,6 +655,50 @@ pub fn written(content: &Written) -> String {
     }
 }
 
+/// The most crossings of one event listed in text (JSON lists them all).
+const MAX_LISTED_CROSSINGS: usize = 20;
+
+/// An event as written, with its direction: `y = 0 (falling)`.
+fn event_name(label: &str, direction: Direction) -> String {
+    match direction {
+        Direction::Rising => format!("{label} (rising)"),
+        Direction::Falling => format!("{label} (falling)"),
+        Direction::Either => label.to_string(),
+    }
+}
+
+/// A run's events: where it stopped at one, and the crossings of each.
+fn events_text(out: &mut String, s: &SimReport) {
+    if let StopReason::Event { t, event } = s.stop {
+        let label = s.events.get(event).map_or_else(String::new, |e| event_name(&e.label, e.direction));
+        let _ = writeln!(out, "  stopped at the event {label} at t = {}", crate::syntax::diagnostic::format_number(t));
+    }
+    for (k, event) in s.events.iter().enumerate().filter(|(_, e)| !e.terminal) {
+        let crossings: Vec<&CrossingReport> = s.crossings.iter().filter(|c| c.event == k).collect();
+        let count = crossings.len();
+        let _ = writeln!(
+            out,
+            "  {}: {count} crossing{}",
+            event_name(&event.label, event.direction),
+            if count == 1 { "" } else { "s" }
+        );
+        for c in crossings.iter().take(MAX_LISTED_CROSSINGS) {
+            let state: Vec<String> =
+                s.state.iter().zip(&c.state).map(|((name, _), v)| format!("{name} = {}", number(*v))).collect();
+            let _ = writeln!(
+                out,
+                "    t = {} {}  {}",
+                crate::syntax::diagnostic::format_number(c.t),
+                if c.rising { "rising " } else { "falling" },
+                state.join(", ")
+            );
+        }
+        if count > MAX_LISTED_CROSSINGS {
+            let _ = writeln!(out, "    … {} more (all of them with --json)", count - MAX_LISTED_CROSSINGS);
+        }
+    }
+}
+
 /// Why a run stopped early, in physics words naming the quantity at fault
 /// and the time reached (the message of the failed command).
 pub fn stop_failure(s: &SimReport) -> String {
@@ -641,7 +709,7 @@ pub fn stop_failure(s: &SimReport) -> String {
 pub fn stop_message(stop: &StopReason, state: &[(String, f64)], y0: &[f64]) -> Option<String> {
     let name = |i: usize| state.get(i).map_or_else(|| format!("component {i}"), |(n, _)| n.clone());
     Some(match stop {
-        StopReason::Reached => return None,
+        StopReason::Reached | StopReason::Event { .. } => return None,
         StopReason::NonFinite { t, component } => format!(
             "`{}` became infinite or undefined in the step after t = {} (the equations of motion are singular there)",
             name(*component),
@@ -693,6 +761,7 @@ pub fn stop_code(stop: &StopReason) -> &'static str {
         StopReason::Interrupted { .. } => "interrupted",
         StopReason::TooManySteps { .. } => "too-many-steps",
         StopReason::NotConverged { .. } => "not-converged",
+        StopReason::Event { .. } => "event",
     }
 }
 
