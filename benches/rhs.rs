@@ -9,6 +9,9 @@
 //!   rest at 0.5 rad to t = 100 with DOP853 at rtol = atol = 1e-10, through
 //!   `simulation::simulate` (energy bookkeeping included) and through the
 //!   same integrator over the hand-written right-hand side.
+//! - `events_t100/none` and `events_t100/theta1`: the same run, without
+//!   events and recording every crossing of θ₁ = 0 (the overhead of event
+//!   location: DOP853's dense-output stages and the samples of g per step).
 //!
 //! Run briefly with `cargo bench --bench rhs -- --warm-up-time 1 --measurement-time 3`.
 
@@ -18,7 +21,8 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use mech::numeric::ode::{self, Method, NoMonitor, OdeSystem, Options};
-use mech::simulation::{CompiledSystem, MechanicalRhs, simulate};
+use mech::numeric::ode::{Direction, EventSpec};
+use mech::simulation::{CompiledEvents, CompiledSystem, EventCondition, MechanicalRhs, simulate, simulate_with_events};
 
 use common::{HandChain, chain_source, derive};
 
@@ -88,5 +92,27 @@ fn integration(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rhs, compile, integration);
+fn events(c: &mut Criterion) {
+    let mut group = c.benchmark_group("events_t100");
+    let (session, system) = derive(&chain_source(2));
+    let compiled = CompiledSystem::compile(&system, session.parameter_values()).expect("the chain compiles");
+    let mut arena = system.model.arena.scratch();
+    let g = arena.sym(system.model.coords[0].q);
+    let spec = EventSpec { direction: Direction::Either, terminal: false };
+    let events = CompiledEvents::compile(&system, &arena, &[EventCondition { g, spec }]).expect("compiles");
+    let y0 = initial_state(2);
+    let options = Options::new(0.0, 100.0).with_tolerances(1e-10, 1e-10);
+    group.bench_function("none", |b| {
+        b.iter(|| simulate(&compiled, &y0, Method::Dop853, &options, &mut NoMonitor).expect("runs"))
+    });
+    group.bench_function("theta1", |b| {
+        b.iter(|| {
+            let mut watched = events.at(&compiled);
+            simulate_with_events(&compiled, &y0, Method::Dop853, &options, &mut NoMonitor, &mut watched).expect("runs")
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, rhs, compile, integration, events);
 criterion_main!(benches);

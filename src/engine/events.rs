@@ -44,7 +44,8 @@ impl Engine {
             };
             let level = arena.num(Number::float(event.level));
             let g = arena.sub(e, level);
-            conditions.push(EventCondition { g, spec: EventSpec { direction: event.direction, terminal: event.terminal } });
+            conditions
+                .push(EventCondition { g, spec: EventSpec { direction: event.direction, terminal: event.terminal } });
         }
         Ok(EventPlan { arena, conditions })
     }
@@ -82,10 +83,10 @@ impl Engine {
         let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
         let c = match coordinate {
             None => 0,
-            Some(name) => names.iter().position(|n| n == name).ok_or_else(|| EngineError::UnknownCoordinate {
-                name: name.to_string(),
-                coordinates: names.clone(),
-            })?,
+            Some(name) => names
+                .iter()
+                .position(|n| n == name)
+                .ok_or_else(|| EngineError::UnknownCoordinate { name: name.to_string(), coordinates: names.clone() })?,
         };
         let Some(coord) = model.coords.get(c) else {
             return Err(EngineError::UnknownCoordinate { name: String::new(), coordinates: names }.into());

@@ -21,9 +21,9 @@
 
 mod analysis;
 mod domains;
-mod events;
 mod equations;
 pub mod error;
+mod events;
 mod expression;
 mod portrait;
 mod potential;

@@ -16,8 +16,8 @@ use crate::simulation::{
 
 use super::Engine;
 use super::domains::coordinate_domains;
-use super::events::EventPlan;
 use super::error::{ConstrainedFeature, EngineError, TrajectoryUse};
+use super::events::EventPlan;
 use super::expression::Expressions;
 use super::report::{CrossingReport, EventReport, SimReport, Timing, Warning};
 use super::settings::RunSettings;
@@ -299,14 +299,9 @@ impl Engine {
         };
         let start = Instant::now();
         let sim = match (&events, &lagrangian) {
-            (Some(events), Some(lagrangian)) => simulate_canonical_with_events(
-                &compiled,
-                &y0,
-                method,
-                &options,
-                monitor,
-                &mut events.at(lagrangian),
-            ),
+            (Some(events), Some(lagrangian)) => {
+                simulate_canonical_with_events(&compiled, &y0, method, &options, monitor, &mut events.at(lagrangian))
+            }
             _ => simulate_canonical(&compiled, &y0, method, &options, monitor),
         }
         .map_err(|e| match e {

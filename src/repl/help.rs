@@ -195,9 +195,23 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "simulate",
         kind: Kind::Command,
-        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A]",
-        summary: "Integrates from the initial state to time T. Ctrl-C stops a long run and keeps what was computed.",
-        example: "simulate 10 dt 0.01",
+        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A] [until EXPR = C [rising|falling]]",
+        summary: "Integrates from the initial state to time T, or until the first crossing named by `until`. Ctrl-C stops a long run and keeps what was computed.",
+        example: "simulate 10 until y = 0 falling",
+    },
+    Entry {
+        name: "events",
+        kind: Kind::Command,
+        usage: "events EXPR = C [rising|falling], …",
+        summary: "The next `simulate` records every crossing of each expression through its level: time, direction and state.",
+        example: "events x' = 0 falling",
+    },
+    Entry {
+        name: "period",
+        kind: Kind::Command,
+        usage: "period [q]",
+        summary: "The period of a coordinate (default: the first) along the last run, from its maxima, or the time of a full turn of an angle that turns over.",
+        example: "period theta",
     },
     Entry {
         name: "plot",

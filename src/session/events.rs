@@ -26,7 +26,11 @@ impl Session {
 
     /// An event as the engine takes it: its level evaluated, its expression
     /// checked to be a scalar of the model.
-    pub(super) fn event_setting(&self, condition: &EventCondition, terminal: bool) -> Result<EventSetting, Diagnostics> {
+    pub(super) fn event_setting(
+        &self,
+        condition: &EventCondition,
+        terminal: bool,
+    ) -> Result<EventSetting, Diagnostics> {
         let level = self.constant(&condition.level, "the level of an event")?;
         let lowered = self.engine.expressions(&[&condition.expr]).map_err(|e| at(e, condition.expr.span))?;
         if lowered.scalar(0).is_none() {

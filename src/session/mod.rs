@@ -10,8 +10,8 @@
 //! commands name (`use`, `export`, `plot … to`); it does no numerics.
 
 mod commands;
-mod events;
 pub mod error;
+mod events;
 mod files;
 pub mod output;
 mod plot;

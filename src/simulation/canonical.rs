@@ -377,7 +377,8 @@ pub fn simulate_canonical_with_events(
         outcome
     } else {
         let mut rhs = CanonicalRhs::new(system);
-        let mut events = super::events::InPhaseSpace { events, canonical: CanonicalRhs::new(system), state: vec![0.0; 2 * n] };
+        let mut events =
+            super::events::InPhaseSpace { events, canonical: CanonicalRhs::new(system), state: vec![0.0; 2 * n] };
         ode::integrate_with_events(&mut rhs, method, y0, options, monitor, &mut events)?
     };
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();

@@ -23,8 +23,8 @@ use pest::Parser as _;
 use pest::iterators::Pair;
 
 use super::ast::{
-    Assign, Ast, Command, CommandKind, CoordDef, CrossingDirection, EventCondition, Domain, Energy, Expr, Ident, Item, ItemKind, Method, Orientation,
-    ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
+    Assign, Ast, Command, CommandKind, CoordDef, CrossingDirection, Domain, Energy, EventCondition, Expr, Ident, Item,
+    ItemKind, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};

@@ -170,7 +170,9 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Events(conditions) => {
                 format!("(events {})", conditions.iter().map(show_event).collect::<Vec<_>>().join(" "))
             }
-            CommandKind::Period(q) => format!("(period{})", q.as_ref().map_or(String::new(), |q| format!(" {}", q.name))),
+            CommandKind::Period(q) => {
+                format!("(period{})", q.as_ref().map_or(String::new(), |q| format!(" {}", q.name)))
+            }
         },
     }
 }
@@ -372,7 +374,10 @@ fn command_forms() {
         ("simulate 1 method verlet", "(simulate 1 method=Verlet)"),
         ("simulate 100 until y = 0", "(simulate 100 until=(= y 0))"),
         ("simulate 100 until y = 0 falling dt 0.1", "(simulate 100 dt=0.1 until=(= y 0 falling))"),
-        ("simulate 5 rtol 1e-12 until r.x' = -1 rising", "(simulate 5 rtol=1e-12 until=(= (' (. r x)) (neg 1) rising))"),
+        (
+            "simulate 5 rtol 1e-12 until r.x' = -1 rising",
+            "(simulate 5 rtol=1e-12 until=(= (' (. r x)) (neg 1) rising))",
+        ),
         ("events y = 0", "(events (= y 0))"),
         ("events x' = 0 falling, y = h rising", "(events (= (' x) 0 falling) (= y h rising))"),
         ("period", "(period)"),

@@ -144,10 +144,8 @@ fn two_crossings_inside_one_step_are_both_found() {
         let (session, _) = super::support::session_after(&format!("{COSINE}simulate 20 rtol 1e-12 atol 1e-12"));
         super::support::last_run(&session).outcome.trajectory.t.clone()
     };
-    let pairs_in_one_step = expected[1..]
-        .chunks(2)
-        .filter(|pair| !run_times.iter().any(|&t| t > pair[0].0 && t < pair[1].0))
-        .count();
+    let pairs_in_one_step =
+        expected[1..].chunks(2).filter(|pair| !run_times.iter().any(|&t| t > pair[0].0 && t < pair[1].0)).count();
     assert_eq!(pairs_in_one_step, 3, "each pair lies inside one step");
 }
 
@@ -160,7 +158,8 @@ fn events_do_not_change_the_run_and_count_only_their_direction() {
     assert_eq!(watched.steps, plain.steps, "the same steps");
     assert_eq!(watched.state, plain.state, "the same final state");
     // x = cos t falls through 0 at π/2, 5π/2; x' = −sin t rises through 0 at π, 3π.
-    let times = |event: usize| -> Vec<f64> { watched.crossings.iter().filter(|c| c.event == event).map(|c| c.t).collect() };
+    let times =
+        |event: usize| -> Vec<f64> { watched.crossings.iter().filter(|c| c.event == event).map(|c| c.t).collect() };
     let pi = std::f64::consts::PI;
     for (t, want) in times(0).iter().zip([pi / 2.0, 5.0 * pi / 2.0]) {
         assert_close(*t, want, 1e-9, "x falling through 0");

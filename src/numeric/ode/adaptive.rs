@@ -12,6 +12,7 @@
 //! [`StopReason::NonFinite`]. A trial that fails in the right-hand side stops
 //! the run at once.
 
+use super::dense::{HermiteEnds, hermite};
 use super::{Rhs, Run, StepFailure, StopReason};
 
 /// Consecutive non-finite trial steps after which the run gives up.
@@ -90,6 +91,14 @@ pub(super) trait EmbeddedPair {
     /// Prepares the dense output of the accepted step of size `h` from
     /// `(t, y)` to `y_new`.
     fn prepare_dense(&mut self, rhs: &mut Rhs<'_>, t_h: [f64; 2], y: &[f64], y_new: &[f64]) -> Result<(), StepFailure>;
+
+    /// The derivatives at both ends of the accepted step (after
+    /// [`EmbeddedPair::accept`]), when preparing the dense output costs
+    /// evaluations: events then screen the step on the Hermite interpolant
+    /// first. `None`: the dense output is cheap, use it directly.
+    fn end_derivatives(&self) -> Option<[&[f64]; 2]> {
+        None
+    }
 
     /// Writes the dense output at `theta = (t - t_step) / h` into `out`.
     fn dense(&self, theta: f64, out: &mut [f64]);
@@ -223,10 +232,18 @@ fn finish_step<P: EmbeddedPair>(
 ) -> Result<Option<(f64, usize)>, StepFailure> {
     pair.accept(&mut run.rhs, t_new, y_new)?;
     let wants_dense = run.recorder.wants_dense(t_new);
-    if wants_dense || run.events.is_some() {
+    let may_cross = run.events.is_some()
+        && match pair.end_derivatives() {
+            Some([f_a, f_b]) => {
+                let ends = HermiteEnds { y_a: y, y_b: y_new, f_a, f_b };
+                run.events_may_cross([t, t_new], y_new, &mut |s, out| hermite((s - t) / h, h, ends, out))
+            }
+            None => true,
+        };
+    if wants_dense || may_cross {
         pair.prepare_dense(&mut run.rhs, [t, h], y, y_new)?;
     }
-    if run.events.is_some() {
+    if may_cross {
         let stop = run.watch_events([t, t_new], y_new, &mut |t_sample, out| pair.dense((t_sample - t) / h, out))?;
         if stop.is_some() {
             return Ok(stop);

@@ -178,4 +178,10 @@ impl<const DIM: usize> EmbeddedPair for Dop853<DIM> {
         let n = self.stage_y.len();
         self.k.copy_within(END_STAGE * n..(END_STAGE + 1) * n, 0);
     }
+
+    fn end_derivatives(&self) -> Option<[&[f64]; 2]> {
+        // Dense output costs three more stages; the step's ends are known.
+        let n = self.stage_y.len();
+        Some([&self.k[..n], &self.k[END_STAGE * n..(END_STAGE + 1) * n]])
+    }
 }

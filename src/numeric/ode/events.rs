@@ -13,7 +13,11 @@
 //!   it lies on the other side of zero, brackets both.
 //!
 //! So two crossings are missed only when they lie closer together than the
-//! interpolant can show at all. Each bracket is narrowed by Brent's method
+//! interpolant can show at all. A method whose dense output costs
+//! evaluations (DOP853: three per step) first screens each step on the cubic
+//! Hermite interpolant of its ends, which is free: only a step where that
+//! shows a change of sign or a dip towards zero gets the dense output and
+//! the search above. Each bracket is narrowed by Brent's method
 //! to [`TIME_TOLERANCE`] in t (relative to |t| beyond 1) on the interpolant;
 //! the state there is interpolated and, for a constrained system, projected.
 //!
@@ -161,18 +165,8 @@ impl<'a> EventWatch<'a> {
         rhs: &mut Rhs<'_>,
     ) -> Result<Option<usize>, StepFailure> {
         let k = self.specs.len();
-        let h = t_b - t_a;
-        let time = |j: usize| if j == SAMPLES { t_b } else { t_a + h * (j as f64 / SAMPLES as f64) };
-        self.values[..k].copy_from_slice(&self.start);
-        for j in 1..=SAMPLES {
-            if j == SAMPLES {
-                self.functions.eval(t_b, y_b, &mut self.row);
-            } else {
-                interpolate(time(j), &mut self.state);
-                self.functions.eval(time(j), &self.state, &mut self.row);
-            }
-            self.values[j * k..(j + 1) * k].copy_from_slice(&self.row);
-        }
+        let time = sample_times([t_a, t_b]);
+        self.sample([t_a, t_b], y_b, interpolate);
         self.start.copy_from_slice(&self.values[SAMPLES * k..]);
 
         let mut brackets = Vec::new();
@@ -244,6 +238,48 @@ impl<'a> EventWatch<'a> {
         Ok(None)
     }
 
+    /// Samples every g on the step's interpolant into `values` (the start
+    /// row is the previous step's end).
+    fn sample(&mut self, [t_a, t_b]: [f64; 2], y_b: &[f64], interpolate: &mut dyn FnMut(f64, &mut [f64])) {
+        let k = self.specs.len();
+        let time = sample_times([t_a, t_b]);
+        self.values[..k].copy_from_slice(&self.start);
+        for j in 1..=SAMPLES {
+            if j == SAMPLES {
+                self.functions.eval(t_b, y_b, &mut self.row);
+            } else {
+                interpolate(time(j), &mut self.state);
+                self.functions.eval(time(j), &self.state, &mut self.row);
+            }
+            self.values[j * k..(j + 1) * k].copy_from_slice(&self.row);
+        }
+    }
+
+    /// Whether the step from `t_a` to `t_b` may hold a crossing, judged on a
+    /// cheap interpolant (`screen`): a change of sign between its samples,
+    /// or a sample closer to zero than both neighbours. When not, the step
+    /// is done with (its end values start the next one) and the method's
+    /// own dense output is never needed for it.
+    pub(super) fn may_cross(
+        &mut self,
+        [t_a, t_b]: [f64; 2],
+        y_b: &[f64],
+        screen: &mut dyn FnMut(f64, &mut [f64]),
+    ) -> bool {
+        self.sample([t_a, t_b], y_b, screen);
+        let k = self.specs.len();
+        let may = (0..k).any(|event| {
+            let g = |j: usize| self.values[j * k + event];
+            let changes = (0..SAMPLES).any(|j| (g(j) >= 0.0) != (g(j + 1) >= 0.0));
+            let dips = (1..SAMPLES).any(|j| g(j).abs() < g(j - 1).abs() && g(j).abs() <= g(j + 1).abs());
+            changes || dips
+        });
+        if !may {
+            self.start.copy_from_slice(&self.values[SAMPLES * k..]);
+        }
+        may
+    }
+
     /// g_event at time `t` of the step's interpolant.
     fn value_at(&mut self, event: usize, t: f64, interpolate: &mut dyn FnMut(f64, &mut [f64])) -> f64 {
         interpolate(t, &mut self.state);
@@ -265,6 +301,11 @@ impl<'a> EventWatch<'a> {
     pub(super) fn into_crossings(self) -> Vec<Crossing> {
         self.crossings
     }
+}
+
+/// The sample times of the step from `t_a` to `t_b`, by index (the last is `t_b` itself).
+fn sample_times([t_a, t_b]: [f64; 2]) -> impl Fn(usize) -> f64 {
+    move |j| if j == SAMPLES { t_b } else { t_a + (t_b - t_a) * (j as f64 / SAMPLES as f64) }
 }
 
 /// The lowest value of `f` on [a, b] by golden-section search (60

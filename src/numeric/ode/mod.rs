@@ -44,8 +44,8 @@ mod tests;
 use std::fmt;
 
 use dense::Recorder;
-pub use events::{Crossing, Direction, EventFunctions, EventSpec, NoEvents};
 use events::EventWatch;
+pub use events::{Crossing, Direction, EventFunctions, EventSpec, NoEvents};
 
 /// The system `y' = f(t, y)`.
 ///
@@ -728,6 +728,12 @@ impl Run<'_> {
             .map_err(|component| StepFailure::NonFinite { component })?;
         self.recorder.record_stop(t, &crossing.y);
         Ok(Some((t, event)))
+    }
+
+    /// Whether the events may cross in the step from `t_a` to `t_b`, judged
+    /// on the interpolant `screen` (see [`EventWatch::may_cross`]).
+    fn events_may_cross(&mut self, ends: [f64; 2], y_b: &[f64], screen: &mut dyn FnMut(f64, &mut [f64])) -> bool {
+        self.events.as_mut().is_some_and(|watch| watch.may_cross(ends, y_b, screen))
     }
 
     /// Tells the monitor about an accepted step ending at `t`; returns whether

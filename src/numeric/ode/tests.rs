@@ -2,8 +2,8 @@
 //! convergence, tolerance proportionality, dense-output accuracy, energy
 //! behaviour, a reference double-pendulum state, and every way a run stops.
 
-use super::*;
 use super::events::{Direction, EventFunctions, EventSpec};
+use super::*;
 
 /// The harmonic oscillator `x'' = -x`, `y = [x, v]`, with exact solution
 /// `x = cos t, v = -sin t` from `[1, 0]`.
@@ -771,11 +771,11 @@ fn two_crossings_closer_than_the_samples_of_a_step_are_both_found() {
     for method in [Method::Rk4, Method::Gauss4, Method::Dop853] {
         let options = Options::new(0.0, 6.0).with_step(1.0).with_tolerances(1e-3, 1e-3);
         let mut events = Level::new(0.0, Direction::Either, false);
-        let outcome =
-            integrate_with_events(&mut Parabola, method, &y0, &options, &mut NoMonitor, &mut events).unwrap();
+        let outcome = integrate_with_events(&mut Parabola, method, &y0, &options, &mut NoMonitor, &mut events).unwrap();
         let times: Vec<f64> = outcome.crossings.iter().map(|x| x.t).collect();
         assert_eq!(times.len(), 2, "{method}: {times:?}");
-        let inside = |t: f64| outcome.trajectory.t.iter().filter(|&&s| s > times[0] && s < times[1]).count() == 0 && t > 0.0;
+        let inside =
+            |t: f64| outcome.trajectory.t.iter().filter(|&&s| s > times[0] && s < times[1]).count() == 0 && t > 0.0;
         assert!(inside(times[0]), "{method}: the pair lies inside one step");
         // g has slope ±0.02 at the crossings and values of size 10 in the
         // state: rounding alone moves the root by ~10⁻¹².

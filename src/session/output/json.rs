@@ -5,8 +5,8 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use super::super::report::{EquilibriaReport, ModesReport, PeriodKind, PrintedAt, Report};
-use crate::numeric::ode::{Direction, StopReason};
 use crate::analysis::{Equilibrium, Stability};
+use crate::numeric::ode::{Direction, StopReason};
 
 /// A non-finite number met while writing JSON.
 #[derive(Debug, thiserror::Error)]

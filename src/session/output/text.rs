@@ -3,8 +3,9 @@
 use std::fmt::Write;
 
 use super::super::report::{
-    Definition, EquilibriaReport, HamiltonianReport, ModesReport, NotConserved, PrintedAt, Report, SimReport, Warning,
-    Written, CrossingReport, PeriodKind};
+    CrossingReport, Definition, EquilibriaReport, HamiltonianReport, ModesReport, NotConserved, PeriodKind, PrintedAt,
+    Report, SimReport, Warning, Written,
+};
 use super::figure::{short, stationary_word};
 use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
 use crate::derive::ConstraintKind;
@@ -138,11 +139,7 @@ pub fn render(report: &Report) -> String {
                 p.coordinate,
                 number(p.from),
                 number(p.to),
-                if p.cycles < 2 {
-                    "one cycle".to_string()
-                } else {
-                    format!("the cycles agree to {:.1e}", p.spread)
-                }
+                if p.cycles < 2 { "one cycle".to_string() } else { format!("the cycles agree to {:.1e}", p.spread) }
             );
         }
         Report::Set(pairs) => {
