@@ -21,8 +21,8 @@ use crate::Error;
 use crate::derive::StateValues;
 use crate::numeric::ode::Monitor;
 use crate::plot::contour::{Grid, level_sets};
-use crate::simulation::Samples;
 use crate::simulation::portrait::{energy_landscape, nearby_trajectories};
+use crate::simulation::{CompiledSystem, Samples};
 use crate::symbolic::{ExprArena, ExprId, SymbolId};
 
 use super::Engine;
@@ -50,6 +50,33 @@ pub struct EnergyPortrait {
     pub equilibria: Vec<(f64, bool)>,
     /// The last run's path, an angle's wrapped into one period (broken where it wraps).
     pub trajectory: Vec<Vec<(f64, f64)>>,
+    /// The cyclic momenta held (by coordinate), when h is a reduced system's.
+    pub momenta: Vec<(String, f64)>,
+}
+
+/// The kernels a phase portrait is drawn with (see `Engine::portrait_kernels`).
+struct PortraitKernels {
+    /// The model's, or the reduced system's.
+    compiled: CompiledSystem,
+    /// The plotted coordinate's index in them.
+    index: usize,
+    /// The model's coordinates kept by the reduction, when reduced.
+    kept: Option<Vec<usize>>,
+    /// The cyclic momenta held, by coordinate.
+    momenta: Vec<(String, f64)>,
+}
+
+/// The ellipse the nearby starts lie on: centre and half-width of q_c and of
+/// q_c' over the samples.
+fn phase_window(samples: &Samples, c: usize) -> [(f64, f64); 2] {
+    let n = samples.n;
+    let range = |i: usize| {
+        let (lo, hi) = (0..samples.len())
+            .map(|k| samples.state(k)[i])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        ((lo + hi) / 2.0, if hi > lo { 0.45 * (hi - lo) } else { 0.5 })
+    };
+    [range(c), range(n + c)]
 }
 
 /// A rod an animation draws.
@@ -79,25 +106,64 @@ pub struct AnimationFrames {
 }
 
 impl Engine {
-    /// The level sets of h of a one-coordinate system whose energy is
-    /// conserved, around a path of (q, q') points (over one period and a
-    /// bit for an angle), or over `window` of q when given; `None` for any
+    /// The kernels a phase portrait of coordinate `c` is drawn with: the
+    /// model's own, or, when it has cyclic coordinates (other than `c`),
+    /// those of the model reduced by them with their momenta held at their
+    /// `init` values, so that every trajectory drawn is one of the same
+    /// reduced system (the last run's); with the index of `c` in them and
+    /// the momenta held.
+    fn portrait_kernels(&mut self, c: usize) -> Result<PortraitKernels, Error> {
+        let system = self.loaded()?.system.clone();
+        let cyclic = crate::analysis::reducible_coordinates(&system);
+        if cyclic.is_empty() || cyclic.contains(&c) {
+            return Ok(PortraitKernels {
+                compiled: self.compiled()?.clone(),
+                index: c,
+                kept: None,
+                momenta: Vec::new(),
+            });
+        }
+        let values = self.held_momenta(&super::settings::SearchSettings::default())?;
+        let reduction = crate::analysis::reduce(&system, &cyclic, &values)?;
+        let Some(reduced) = reduction.system.as_ref() else {
+            return Ok(PortraitKernels {
+                compiled: self.compiled()?.clone(),
+                index: c,
+                kept: None,
+                momenta: Vec::new(),
+            });
+        };
+        let compiled = CompiledSystem::compile(reduced, self.parameter_values())?;
+        let index = reduction.kept.iter().position(|&a| a == c).unwrap_or(0);
+        let momenta = cyclic.iter().zip(&values).map(|(&a, &p)| (system.model.coords[a].name.clone(), p)).collect();
+        Ok(PortraitKernels { compiled, index, kept: Some(reduction.kept), momenta })
+    }
+
+    /// The level sets of h of the system coordinate `c` moves in, when it
+    /// is one-dimensional and conservative: a one-coordinate model, or one
+    /// whose other coordinates are cyclic (then h is the reduced system's
+    /// energy, the Routhian's, with the cyclic momenta held at their `init`
+    /// values); around a path of (q, q') points (over one period and a bit
+    /// for an angle), or over `window` of q when given; `None` for any
     /// other system.
     ///
     /// # Errors
     ///
-    /// As [`Engine::compiled`].
+    /// As [`Engine::compiled`], and [`EngineError::UndefinedMomentum`].
     pub fn energy_portrait(
         &mut self,
+        c: usize,
         path: &[(f64, f64)],
         window: Option<(f64, f64)>,
     ) -> Result<Option<EnergyPortrait>, Error> {
         let system = self.loaded()?.system.clone();
-        if system.n_coords() != 1 || !system.energy_conserved {
+        let Some(coord) = system.model.coords.get(c) else { return Ok(None) };
+        let angle = coord.angle;
+        let kernels = self.portrait_kernels(c)?;
+        let compiled = &kernels.compiled;
+        if compiled.n != 1 || !compiled.energy_conserved {
             return Ok(None);
         }
-        let angle = system.model.coords[0].angle;
-        let compiled = self.compiled()?;
         let q_range = if let Some(window) = window {
             window
         } else if angle {
@@ -129,12 +195,15 @@ impl Engine {
             separatrix_levels: landscape.separatrix_levels.len(),
             equilibria: landscape.equilibria,
             trajectory: if angle { wrapped(path) } else { vec![path.to_vec()] },
+            momenta: kernels.momenta,
         }))
     }
 
     /// `count` trajectories started on an ellipse around the last run in
-    /// the (q_c, q_c') plane, each as its (q_c, q_c') path; the monitor can
-    /// stop them, keeping those computed.
+    /// the (q_c, q_c') plane, each as its (q_c, q_c') path; with cyclic
+    /// coordinates, in the reduced system (their momenta held at their
+    /// `init` values, as in the run). The monitor can stop them, keeping
+    /// those computed.
     ///
     /// # Errors
     ///
@@ -146,8 +215,21 @@ impl Engine {
         count: usize,
         monitor: &mut dyn Monitor,
     ) -> Result<Vec<Vec<(f64, f64)>>, Error> {
-        let (sim, compiled) = self.run_and_kernels(TrajectoryUse::Plot)?;
-        Ok(nearby_trajectories(&sim, &compiled, samples, coordinate, count, monitor))
+        let (sim, _) = self.run_and_kernels(TrajectoryUse::Plot)?;
+        let kernels = self.portrait_kernels(coordinate)?;
+        if samples.len() == 0 {
+            return Ok(Vec::new());
+        }
+        let start = samples.state(0);
+        // The run's start in the kernels' coordinates.
+        let n = samples.n;
+        let start: Vec<f64> = match &kernels.kept {
+            None => start.to_vec(),
+            Some(kept) => kept.iter().map(|&a| start[a]).chain(kept.iter().map(|&a| start[n + a])).collect(),
+        };
+        let window = phase_window(samples, coordinate);
+        let span = (samples.t[0], samples.t[samples.len() - 1]);
+        Ok(nearby_trajectories(&kernels.compiled, &start, kernels.index, window, span, sim.method, count, monitor))
     }
 
     /// The particles along the last run, at frames `step` apart from its

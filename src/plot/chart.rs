@@ -38,16 +38,53 @@ pub fn write_figure(figure: &Figure, path: &Path) -> Result<(), PlotError> {
     let io = |e: String| PlotError::Io { path: path.display().to_string(), reason: e };
     match format {
         Format::Png => {
-            let root = BitMapBackend::new(path, FIGURE_SIZE).into_drawing_area();
-            draw_figure(&root, figure)?;
+            // Drawn at SUPERSAMPLE times the size and averaged down: the
+            // bitmap backend does not anti-alias, this does.
+            let (w, h) = FIGURE_SIZE;
+            let mut large = vec![0u8; (w * h * SUPERSAMPLE * SUPERSAMPLE * 3) as usize];
+            {
+                let size = (w * SUPERSAMPLE, h * SUPERSAMPLE);
+                let root = BitMapBackend::with_buffer(&mut large, size).into_drawing_area();
+                draw_figure(&root, figure, Resolution::Supersampled(SUPERSAMPLE))?;
+                root.present().map_err(|e| io(e.to_string()))?;
+            }
+            let small = downsample(&large, (w, h), SUPERSAMPLE);
+            let mut root = BitMapBackend::new(path, FIGURE_SIZE);
+            root.blit_bitmap((0, 0), FIGURE_SIZE, &small).map_err(|e| io(e.to_string()))?;
             root.present().map_err(|e| io(e.to_string()))
         }
         Format::Svg => {
             let root = SVGBackend::new(path, FIGURE_SIZE).into_drawing_area();
-            draw_figure(&root, figure)?;
+            draw_figure(&root, figure, Resolution::Vector)?;
             root.present().map_err(|e| io(e.to_string()))
         }
     }
+}
+
+/// How many pixels per figure pixel, in each direction, a PNG is drawn at.
+pub const SUPERSAMPLE: u32 = 3;
+
+/// The RGB image of size `(w, h)` whose pixels are the averages of the
+/// `factor × factor` blocks of `large` (of size `factor` times that).
+pub fn downsample(large: &[u8], (w, h): (u32, u32), factor: u32) -> Vec<u8> {
+    let (w, h, f) = (w as usize, h as usize, factor as usize);
+    let mut small = vec![0u8; w * h * 3];
+    let area = (f * f) as u32;
+    for y in 0..h {
+        for x in 0..w {
+            for c in 0..3 {
+                let mut sum = 0u32;
+                for dy in 0..f {
+                    let row = (y * f + dy) * w * f;
+                    for dx in 0..f {
+                        sum += u32::from(large[(row + x * f + dx) * 3 + c]);
+                    }
+                }
+                small[(y * w + x) * 3 + c] = ((sum + area / 2) / area) as u8;
+            }
+        }
+    }
+    small
 }
 
 /// The ranges a figure is drawn over: as given, or fitted to the data.
@@ -62,20 +99,70 @@ pub fn figure_ranges(figure: &Figure) -> Result<((f64, f64), (f64, f64)), PlotEr
         None => padded_range(points().map(|p| p.1).chain(figure.markers.iter().map(|m| m.y)), 0.06),
     };
     match (x, y) {
-        (Some(x), Some(y)) if x.0 < x.1 && y.0 < y.1 => Ok((x, y)),
+        (Some(x), Some(y)) if x.0 < x.1 && y.0 < y.1 => {
+            Ok(if figure.equal_aspect { equal_aspect(x, y) } else { (x, y) })
+        }
         _ => Err(PlotError::Empty(format!("`{}` has no finite point", figure.title))),
     }
 }
 
+/// The plotting area inside the figure, in figure pixels (without the
+/// caption, margins and axis label areas of `draw_figure`).
+const PLOT_AREA: (f64, f64) = (
+    FIGURE_SIZE.0 as f64 - 2.0 * MARGIN as f64 - Y_LABEL_AREA as f64,
+    FIGURE_SIZE.1 as f64 - 2.0 * MARGIN as f64 - X_LABEL_AREA as f64 - CAPTION_HEIGHT,
+);
+
+/// Ranges widened about their centres so that a unit is as long on both axes.
+fn equal_aspect(x: (f64, f64), y: (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let (w, h) = PLOT_AREA;
+    let (dx, dy) = (x.1 - x.0, y.1 - y.0);
+    let widen = |r: (f64, f64), span: f64| {
+        let mid = 0.5 * (r.0 + r.1);
+        (mid - 0.5 * span, mid + 0.5 * span)
+    };
+    if dx / w > dy / h { (x, widen(y, dx * h / w)) } else { (widen(x, dy * w / h), y) }
+}
+
+/// The margin around the chart, in figure pixels.
+const MARGIN: u32 = 18;
+/// The height of the x-axis label area.
+const X_LABEL_AREA: u32 = 50;
+/// The width of the y-axis label area.
+const Y_LABEL_AREA: u32 = 80;
+/// The caption's font size, and the height it takes above the chart.
+const CAPTION_FONT: u32 = 24;
+const CAPTION_HEIGHT: f64 = 23.0;
+
+/// What a figure is drawn onto.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Resolution {
+    /// A vector backend (SVG), at the figure's size.
+    Vector,
+    /// A bitmap this many times the figure's size in each direction, to be
+    /// averaged down (every length in pixels scaled alike).
+    Supersampled(u32),
+}
+
 /// Draws a figure onto a drawing area of any backend.
-pub fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure) -> Result<(), PlotError> {
+pub fn draw_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    figure: &Figure,
+    resolution: Resolution,
+) -> Result<(), PlotError> {
     let ((x0, x1), (y0, y1)) = figure_ranges(figure)?;
+    let scale = match resolution {
+        Resolution::Vector => 1,
+        Resolution::Supersampled(factor) => factor,
+    };
+    let px = |n: u32| n * scale;
+    let font = |n: u32| f64::from(n * scale);
     root.fill(&WHITE).map_err(draw_error)?;
     let mut chart = ChartBuilder::on(root)
-        .caption(&figure.title, (FAMILY, 24))
-        .margin(18)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
+        .caption(&figure.title, (FAMILY, font(CAPTION_FONT)))
+        .margin(px(MARGIN))
+        .x_label_area_size(px(X_LABEL_AREA))
+        .y_label_area_size(px(Y_LABEL_AREA))
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(draw_error)?;
     let x_ticks = move |v: &f64| tick_label(*v, x1 - x0);
@@ -86,8 +173,9 @@ pub fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &F
         .y_desc(figure.y_label.as_str())
         .x_label_formatter(&x_ticks)
         .y_label_formatter(&y_ticks)
-        .axis_desc_style((FAMILY, 18))
-        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, font(18)))
+        .label_style((FAMILY, font(14)))
+        .set_all_tick_mark_size(px(5))
         .max_light_lines(4)
         .light_line_style(RGBColor(240, 240, 240))
         .bold_line_style(RGBColor(215, 215, 215))
@@ -101,17 +189,29 @@ pub fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &F
             Stroke::Data => {
                 let c = PALETTE[next_colour % PALETTE.len()];
                 next_colour += 1;
-                c.stroke_width(2)
+                c.stroke_width(px(2))
             }
-            Stroke::Faint => FAINT.stroke_width(1),
-            Stroke::Highlight => HIGHLIGHT.stroke_width(2),
+            Stroke::Faint => FAINT.stroke_width(px(1)),
+            Stroke::Highlight => HIGHLIGHT.stroke_width(px(2)),
         };
         let pieces = clipped_paths(series, &bounds);
-        let annotation =
-            chart.draw_series(pieces.into_iter().map(|p| PathElement::new(p, style))).map_err(draw_error)?;
+        let annotation = if style.stroke_width > 1 && resolution != Resolution::Vector {
+            // Plotters' wide lines leave gaps on steep segments: wide curves
+            // are drawn as filled quadrilaterals with round joins instead.
+            for piece in &pieces {
+                let pixels: Vec<(i32, i32)> = piece.iter().map(|p| chart.backend_coord(p)).collect();
+                draw_wide(root, &pixels, style).map_err(draw_error)?;
+            }
+            chart.draw_series(std::iter::empty::<PathElement<(f64, f64)>>()).map_err(draw_error)?
+        } else {
+            chart.draw_series(pieces.into_iter().map(|p| PathElement::new(p, style))).map_err(draw_error)?
+        };
         if let Some(label) = &series.label {
             legend_entries += 1;
-            annotation.label(label.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+            let length = px(24) as i32;
+            annotation
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + length, y)], style));
         }
     }
     for m in &figure.markers {
@@ -124,25 +224,28 @@ pub fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &F
             MarkerKind::Neutral => RGBColor(90, 90, 90),
         };
         // Labels go right of the point, or left of it near the right edge.
-        let font = (FAMILY, 15).into_font().color(&colour);
+        let text = (FAMILY, font(15)).into_font().color(&colour);
+        let (dx, dy) = (px(9) as i32, px(20) as i32);
         let label = if m.x > x0 + 0.7 * (x1 - x0) {
-            Text::new(m.label.clone(), (-9, -20), font.pos(Pos::new(HPos::Right, VPos::Top)))
+            Text::new(m.label.clone(), (-dx, -dy), text.pos(Pos::new(HPos::Right, VPos::Top)))
         } else {
-            Text::new(m.label.clone(), (9, -20), font)
+            Text::new(m.label.clone(), (dx, -dy), text)
         };
+        let (r5, r6, r4) = (px(5) as i32, px(6) as i32, px(4) as i32);
         let element = EmptyElement::at((m.x, m.y));
         let drawn = match m.kind {
             MarkerKind::Stable => {
-                chart.draw_series(std::iter::once(element + Circle::new((0, 0), 5, colour.filled()) + label))
+                chart.draw_series(std::iter::once(element + Circle::new((0, 0), r5, colour.filled()) + label))
             }
             MarkerKind::Unstable => chart.draw_series(std::iter::once(
                 element
-                    + Circle::new((0, 0), 6, WHITE.filled())
-                    + Circle::new((0, 0), 6, colour.stroke_width(2))
+                    + Circle::new((0, 0), r6, WHITE.filled())
+                    + Circle::new((0, 0), r6, colour.stroke_width(px(2)))
                     + label,
             )),
-            MarkerKind::Neutral => chart
-                .draw_series(std::iter::once(element + Rectangle::new([(-4, -4), (4, 4)], colour.filled()) + label)),
+            MarkerKind::Neutral => chart.draw_series(std::iter::once(
+                element + Rectangle::new([(-r4, -r4), (r4, r4)], colour.filled()) + label,
+            )),
         };
         drawn.map_err(draw_error)?;
     }
@@ -150,11 +253,42 @@ pub fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &F
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
-            .label_font((FAMILY, 15))
+            .label_font((FAMILY, font(15)))
+            .legend_area_size(px(30))
+            .margin(px(10))
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
             .draw()
             .map_err(draw_error)?;
+    }
+    Ok(())
+}
+
+/// A polyline `stroke_width` pixels wide: each segment a filled
+/// quadrilateral, each joint a filled disc.
+fn draw_wide<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    pixels: &[(i32, i32)],
+    style: ShapeStyle,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let half = style.stroke_width as f64 / 2.0;
+    let fill = style.color.filled();
+    for w in pixels.windows(2) {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        let (dx, dy) = (f64::from(x1 - x0), f64::from(y1 - y0));
+        let length = dx.hypot(dy);
+        if length == 0.0 {
+            continue;
+        }
+        let (nx, ny) = ((-dy / length * half).round() as i32, (dx / length * half).round() as i32);
+        root.draw(&Polygon::new(
+            vec![(x0 + nx, y0 + ny), (x1 + nx, y1 + ny), (x1 - nx, y1 - ny), (x0 - nx, y0 - ny)],
+            fill,
+        ))?;
+    }
+    let radius = half.round() as i32;
+    for &p in pixels {
+        root.draw(&Circle::new(p, radius, fill))?;
     }
     Ok(())
 }

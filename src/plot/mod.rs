@@ -154,6 +154,9 @@ pub struct Figure {
     pub x_range: Option<(f64, f64)>,
     /// The vertical range; `None` fits the data.
     pub y_range: Option<(f64, f64)>,
+    /// One unit on both axes is the same length on the page (a path in
+    /// space): the shorter range is widened about its centre to make it so.
+    pub equal_aspect: bool,
 }
 
 impl Figure {
@@ -167,6 +170,7 @@ impl Figure {
             markers: Vec::new(),
             x_range: None,
             y_range: None,
+            equal_aspect: false,
         }
     }
 }

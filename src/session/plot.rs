@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::Error;
 use crate::engine::{ConstrainedFeature, EngineError, PotentialSettings};
-use crate::syntax::ast::{Expr, Ident, PlotKind, StrLit};
+use crate::syntax::ast::{Expr, ExprKind, Ident, PlotKind, StrLit};
 use crate::syntax::diagnostic::Diagnostics;
 use crate::syntax::span::Span;
 
@@ -137,7 +137,23 @@ impl Session {
         let xs = if against.is_some() { columns.pop().unwrap_or_default() } else { samples.t.clone() };
         let labels: Vec<String> = exprs.iter().map(|e| self.source_text(e)).collect();
         let x_label = against.map(|e| self.source_text(e));
-        Ok((figure::series(&labels, x_label.as_deref(), &xs, &columns), samples.len()))
+        let mut figure = figure::series(&labels, x_label.as_deref(), &xs, &columns);
+        figure.equal_aspect = against.is_some_and(|x| self.is_position(x) && exprs.iter().all(|e| self.is_position(e)));
+        Ok((figure, samples.len()))
+    }
+
+    /// Whether an expression is a position in space, as written: a
+    /// component of a vector (`b.x`), or a coordinate that is not an angle
+    /// (a path `plot y vs x` is then drawn to scale).
+    fn is_position(&self, e: &Expr) -> bool {
+        match &e.kind {
+            ExprKind::Component(inner, _) => !matches!(inner.kind, ExprKind::Prime(..)),
+            ExprKind::Name(name) => self
+                .engine
+                .system()
+                .is_some_and(|system| system.model.coord_index(name).is_some_and(|c| !system.model.coords[c].angle)),
+            _ => false,
+        }
     }
 
     /// `from a to b` of a plot: a non-empty interval.
@@ -170,7 +186,7 @@ impl Session {
             figure.x_range = window.or(figure.x_range);
             return Ok((figure, content));
         }
-        if let Some(portrait) = self.engine.energy_portrait(&path, window).map_err(|e| at(e, span))? {
+        if let Some(portrait) = self.engine.energy_portrait(c, &path, window).map_err(|e| at(e, span))? {
             let content = Written::EnergyLevels {
                 separatrix_levels: portrait.separatrix_levels,
                 equilibria: portrait.equilibria.len(),

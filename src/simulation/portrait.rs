@@ -5,12 +5,11 @@
 
 use std::f64::consts::PI;
 
-use crate::numeric::ode::{Monitor, Options};
+use crate::numeric::ode::{Method, Monitor, Options};
 use crate::numeric::roots::{Extremum, bisect, golden_section};
 
 use super::compiled::CompiledSystem;
-use super::run::{Simulation, simulate};
-use super::samples::Samples;
+use super::run::simulate;
 
 /// Samples along q when looking for the equilibria of h(q, 0).
 const LINE_SAMPLES: usize = 801;
@@ -85,43 +84,34 @@ fn speed_at_level(h: &dyn Fn(f64, f64) -> f64, q: f64, level: f64) -> Option<f64
     None
 }
 
-/// `count` trajectories started on an ellipse around the run in the
-/// (q_c, q_c') plane (only q_c and q_c' changed from the run's start),
-/// integrated over the same span with the same method; each as its (q_c,
-/// q_c') path. A run that cannot start is left out; the monitor can stop
-/// them (what was computed is kept).
+/// `count` trajectories started on the ellipse `window` (centre and
+/// half-width of q_c and of q_c') in the (q_c, q_c') plane, the rest of the
+/// state as in `start`, integrated over `span` with `method`; each as its
+/// (q_c, q_c') path. A run that cannot start is left out; the monitor can
+/// stop them (what was computed is kept).
+#[allow(clippy::too_many_arguments)]
 pub fn nearby_trajectories(
-    sim: &Simulation,
     compiled: &CompiledSystem,
-    samples: &Samples,
+    start: &[f64],
     c: usize,
+    [(qc, rq), (vc, rv)]: [(f64, f64); 2],
+    (t0, t1): (f64, f64),
+    method: Method,
     count: usize,
     monitor: &mut dyn Monitor,
 ) -> Vec<Vec<(f64, f64)>> {
     let n = compiled.n;
-    let len = samples.len();
-    if len == 0 {
+    if t1 <= t0 || start.len() != 2 * n {
         return Vec::new();
     }
-    let (t0, t1) = (samples.t[0], samples.t[len - 1]);
-    if t1 <= t0 {
-        return Vec::new();
-    }
-    let range = |i: usize| {
-        let (lo, hi) = (0..len)
-            .map(|k| samples.state(k)[i])
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
-        ((lo + hi) / 2.0, if hi > lo { 0.45 * (hi - lo) } else { 0.5 })
-    };
-    let ((qc, rq), (vc, rv)) = (range(c), range(n + c));
     let options = Options::new(t0, t1).with_dt((t1 - t0) / 600.0).with_tolerances(1e-8, 1e-8).with_max_steps(200_000);
     let mut family = Vec::new();
     for k in 0..count {
         let phi = 2.0 * PI * (k as f64 + 0.5) / count as f64;
-        let mut y0 = samples.state(0).to_vec();
+        let mut y0 = start.to_vec();
         y0[c] = qc + rq * phi.cos();
         y0[n + c] = vc + rv * phi.sin();
-        if let Ok(run) = simulate(compiled, &y0, sim.method, &options, monitor) {
+        if let Ok(run) = simulate(compiled, &y0, method, &options, monitor) {
             let interrupted = matches!(run.outcome.stop, crate::numeric::ode::StopReason::Interrupted { .. });
             family.push(run.outcome.trajectory.iter().map(|(_, y)| (y[c], y[n + c])).collect());
             if interrupted {

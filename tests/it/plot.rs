@@ -697,3 +697,87 @@ fn potential(
     let settings = mech::engine::PotentialSettings { coordinate: coordinate.into(), range, momenta: momenta.to_vec() };
     session.engine_mut().potential(&settings)
 }
+
+/// A planet (r, φ, with p_φ conserved) beside an independent oscillator z.
+const PLANET_AND_SPRING: &str = "param mu = 1\ncoord r in 0..inf, phi: angle, z\n\
+     L = 1/2*(r'^2 + r^2*phi'^2 + z'^2) + mu/r - 1/2*z^2\ninit r = 1, phi' = 1.2, z = 0.3\nsimulate 20\n";
+
+#[test]
+fn phase_portraits_with_a_cyclic_coordinate_hold_its_momentum_at_its_init_value() {
+    // Only r and φ: the portrait of r is the level sets of the reduced energy
+    // E = r'²/2 + p²/2r² − μ/r at p = 1.2, with its one well at r = p²/μ.
+    let src = "param mu = 1\ncoord r in 0..inf, phi: angle\nL = 1/2*(r'^2 + r^2*phi'^2) + mu/r\n\
+               init r = 1, phi' = 1.2\nsimulate 20\n";
+    let (mut session, _) = super::support::session_after(src);
+    let engine = session.engine_mut();
+    let samples = engine.samples(200, 2000).expect("samples");
+    let path: Vec<(f64, f64)> = (0..samples.len()).map(|k| (samples.state(k)[0], samples.state(k)[2])).collect();
+    let portrait = engine.energy_portrait(0, &path, None).expect("draws").expect("a reduced one-coordinate system");
+    assert_eq!(portrait.momenta, vec![("phi".to_string(), 1.2)]);
+    assert_eq!(portrait.equilibria.len(), 1, "{:?}", portrait.equilibria);
+    let (r0, unstable) = portrait.equilibria[0];
+    assert!(!unstable && (r0 - 1.44).abs() < 1e-6, "the circular orbit at r = 1.44: {r0}");
+    let energy = |(r, v): (f64, f64)| 0.5 * v * v + 1.44 / (2.0 * r * r) - 1.0 / r;
+    // Every level set drawn is a level of that energy.
+    for curve in portrait.levels.iter().take(5) {
+        let (lo, hi) =
+            curve.iter().map(|&p| energy(p)).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), e| (a.min(e), b.max(e)));
+        assert!(hi - lo < 2e-3 * (1.0 + lo.abs()), "one level per curve: {lo}..{hi}");
+    }
+    // With a second, non-cyclic coordinate the nearby trajectories run in the
+    // reduced system too: each keeps the run's p_φ, so E is conserved along it.
+    let (mut session, _) = super::support::session_after(PLANET_AND_SPRING);
+    let engine = session.engine_mut();
+    let samples = engine.samples(200, 2000).expect("samples");
+    let family = engine.nearby_trajectories(0, &samples, 8, &mut mech::NoMonitor).expect("runs");
+    assert_eq!(family.len(), 8);
+    for path in &family {
+        let (lo, hi) =
+            path.iter().map(|&p| energy(p)).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), e| (a.min(e), b.max(e)));
+        assert!(hi - lo < 1e-6, "E is conserved along a nearby trajectory: {lo}..{hi}");
+    }
+}
+
+#[test]
+fn a_path_in_space_is_drawn_to_scale() {
+    // A circle x² + y² = 1 (a free particle on a spring of natural length 0
+    // would do; here the circular orbit of a unit harmonic well): equal
+    // units make it as wide as it is tall, in pixels.
+    let dir = temp_dir("aspect");
+    let circle = dir.join("circle.png");
+    let stretched = dir.join("stretched.png");
+    let src = "coord x, y\nparticle p mass 1 at (x, y)\nV = 1/2*(x^2 + y^2)\ninit x = 1, y' = 1\nsimulate 6.3\n";
+    run(&format!("{src}plot y vs x to \"{}\"\nplot 3*y vs x to \"{}\"\n", circle.display(), stretched.display()))
+        .expect("runs");
+    let extent = |file: &PathBuf| {
+        let pixels = pixels_of(&decode_png(file), FIRST_SERIES);
+        let (x0, x1) = pixels.iter().fold((u32::MAX, 0), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        let (y0, y1) = pixels.iter().fold((u32::MAX, 0), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        ((x1 - x0) as f64, (y1 - y0) as f64)
+    };
+    let (w, h) = extent(&circle);
+    assert!((w / h - 1.0).abs() < 0.03, "the circle is round: {w} × {h} px");
+    // 3*y is not a position as written: the axes are fitted separately.
+    let (w, h) = extent(&stretched);
+    assert!(w / h > 1.2, "fitted to the figure: {w} × {h} px");
+}
+
+#[test]
+fn png_curves_are_anti_aliased() {
+    let dir = temp_dir("antialias");
+    let file = dir.join("cos.png");
+    let src = "coord x\nT = 1/2*x'^2\nV = 1/2*x^2\ninit x = 1\nsimulate 6.3\n";
+    run(&format!("{src}plot x to \"{}\"\n", file.display())).expect("runs");
+    let img = decode_png(&file);
+    // Pixels part-covered by the curve are blends of its colour and white.
+    let blends = img
+        .pixels()
+        .filter(|p| {
+            let w = 255.0 - f64::from(p.0[2]);
+            let c = 255.0 - f64::from(FIRST_SERIES[2]);
+            let a = w / c;
+            a > 0.1 && a < 0.9 && is_colour(p.0, FIRST_SERIES, 25.0 * 2.0)
+        })
+        .count();
+    assert!(blends > 300, "{blends} partly covered pixels");
+}

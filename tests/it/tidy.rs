@@ -124,7 +124,10 @@ fn the_session_does_no_numerics() {
             assert!(!text.contains(numerics), "{} does numerics: it uses `{numerics}`", f.display());
         }
     }
-    assert!(lines < 2600, "src/session has {lines} lines; move what is not the command language to its stage");
+    // The bound grows with the commands (events, period and linearize added
+    // about 400 lines of arguments and text): it catches a stage's work
+    // moving in, not new commands.
+    assert!(lines < 3200, "src/session has {lines} lines; move what is not the command language to its stage");
 }
 
 #[test]

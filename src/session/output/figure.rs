@@ -39,6 +39,10 @@ pub fn phase_path(name: &str, path: Vec<(f64, f64)>) -> Figure {
 /// separatrices, the last run and the equilibria.
 pub fn energy_levels(name: &str, portrait: EnergyPortrait) -> Figure {
     let mut figure = phase_figure(name);
+    if !portrait.momenta.is_empty() {
+        let held: Vec<String> = portrait.momenta.iter().map(|(c, p)| format!("p_{c} = {}", short(*p))).collect();
+        figure.title = format!("{} at {}", figure.title, held.join(", "));
+    }
     figure.series.push(Series { label: Some("h = const".into()), paths: portrait.levels, stroke: Stroke::Faint });
     if !portrait.separatrices.is_empty() {
         figure.series.push(Series {
