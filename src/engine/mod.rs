@@ -45,7 +45,7 @@ use crate::syntax::source::{SourceId, Sources};
 
 pub use error::{ConstrainedFeature, EngineError, NoEquilibrium, TimeDependence, TrajectoryUse};
 pub use expression::Expressions;
-pub use portrait::{AnimationFrames, EnergyPortrait, Rod};
+pub use portrait::{AnimationFrames, EnergyPortrait, PhaseAxis, Rod};
 pub use query::PrintPlace;
 pub use report::*;
 pub use run::TrajectoryTable;

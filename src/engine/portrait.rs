@@ -18,7 +18,9 @@
 use std::f64::consts::PI;
 
 use crate::Error;
-use crate::derive::StateValues;
+use std::sync::Arc;
+
+use crate::derive::{StateValues, System, Valuation};
 use crate::numeric::ode::Monitor;
 use crate::plot::contour::{Grid, level_sets};
 use crate::simulation::portrait::{energy_landscape, nearby_trajectories};
@@ -38,25 +40,38 @@ const LEVELS: usize = 13;
 pub struct EnergyPortrait {
     /// The window in q.
     pub q_range: (f64, f64),
-    /// The window in q' is (−v_max, v_max).
-    pub v_max: f64,
+    /// The window on the vertical axis (q', or p_q).
+    pub y_range: (f64, f64),
     /// Curves h = const at evenly spaced levels (in √(h − h_min)).
     pub levels: Vec<Vec<(f64, f64)>>,
     /// The curves through the unstable equilibria.
     pub separatrices: Vec<Vec<(f64, f64)>>,
     /// How many distinct separatrix levels there are.
     pub separatrix_levels: usize,
-    /// The equilibria on the q axis, each with whether it is unstable.
-    pub equilibria: Vec<(f64, bool)>,
+    /// The equilibria (q, and q' = 0 or the momentum there), each with whether it is unstable.
+    pub equilibria: Vec<(f64, f64, bool)>,
     /// The last run's path, an angle's wrapped into one period (broken where it wraps).
     pub trajectory: Vec<Vec<(f64, f64)>>,
     /// The cyclic momenta held (by coordinate), when h is a reduced system's.
     pub momenta: Vec<(String, f64)>,
 }
 
+/// What the vertical axis of a phase portrait shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhaseAxis {
+    /// The velocity q'.
+    Velocity,
+    /// The momentum p_q = ∂L/∂q'.
+    Momentum,
+}
+
 /// The kernels a phase portrait is drawn with (see `Engine::portrait_kernels`).
 struct PortraitKernels {
-    /// The model's, or the reduced system's.
+    /// The system: the model's, or the reduced one.
+    system: Arc<System>,
+    /// Its symbols' slots.
+    valuation: Valuation,
+    /// Its kernels.
     compiled: CompiledSystem,
     /// The plotted coordinate's index in them.
     index: usize,
@@ -64,6 +79,16 @@ struct PortraitKernels {
     kept: Option<Vec<usize>>,
     /// The cyclic momenta held, by coordinate.
     momenta: Vec<(String, f64)>,
+}
+
+impl PortraitKernels {
+    /// The momentum of the plotted coordinate at a state (q, q') of the kernels' system.
+    fn momentum(&self, y: &[f64], params: &[f64]) -> f64 {
+        let n = self.compiled.n;
+        let Some(&p) = self.system.momenta.get(self.index) else { return f64::NAN };
+        let at = StateValues { t: 0.0, params, q: &y[..n], v: &y[n..], acc: None, multipliers: None };
+        self.valuation.eval(&self.system.model.arena, p, &at)
+    }
 }
 
 /// The ellipse the nearby starts lie on: centre and half-width of q_c and of
@@ -117,6 +142,8 @@ impl Engine {
         let cyclic = crate::analysis::reducible_coordinates(&system);
         if cyclic.is_empty() || cyclic.contains(&c) {
             return Ok(PortraitKernels {
+                valuation: Valuation::of(&system),
+                system,
                 compiled: self.compiled()?.clone(),
                 index: c,
                 kept: None,
@@ -125,18 +152,51 @@ impl Engine {
         }
         let values = self.held_momenta(&super::settings::SearchSettings::default())?;
         let reduction = crate::analysis::reduce(&system, &cyclic, &values)?;
-        let Some(reduced) = reduction.system.as_ref() else {
+        let Some(reduced) = reduction.system.clone() else {
             return Ok(PortraitKernels {
+                valuation: Valuation::of(&system),
+                system,
                 compiled: self.compiled()?.clone(),
                 index: c,
                 kept: None,
                 momenta: Vec::new(),
             });
         };
-        let compiled = CompiledSystem::compile(reduced, self.parameter_values())?;
+        let compiled = CompiledSystem::compile(&reduced, self.parameter_values())?;
         let index = reduction.kept.iter().position(|&a| a == c).unwrap_or(0);
         let momenta = cyclic.iter().zip(&values).map(|(&a, &p)| (system.model.coords[a].name.clone(), p)).collect();
-        Ok(PortraitKernels { compiled, index, kept: Some(reduction.kept), momenta })
+        Ok(PortraitKernels {
+            valuation: Valuation::of(&reduced),
+            system: Arc::new(reduced),
+            compiled,
+            index,
+            kept: Some(reduction.kept),
+            momenta,
+        })
+    }
+
+    /// The momentum p_c along the samples of the last run (q, q' of the model).
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::UndefinedOnTrajectory`] where it is not finite.
+    pub fn momentum_along(&self, c: usize, samples: &Samples) -> Result<Vec<f64>, Error> {
+        let loaded = self.loaded()?;
+        let params = self.parameter_values();
+        let Some(&p) = loaded.system.momenta.get(c) else { return Ok(Vec::new()) };
+        let n = samples.n;
+        let mut out = Vec::with_capacity(samples.len());
+        for k in 0..samples.len() {
+            let y = samples.state(k);
+            let at =
+                StateValues { t: samples.t[k], params: &params, q: &y[..n], v: &y[n..], acc: None, multipliers: None };
+            let value = loaded.valuation.eval(&loaded.system.model.arena, p, &at);
+            if !value.is_finite() {
+                return Err(EngineError::UndefinedOnTrajectory { index: 0, t: samples.t[k] }.into());
+            }
+            out.push(value);
+        }
+        Ok(out)
     }
 
     /// The level sets of h of the system coordinate `c` moves in, when it
@@ -155,6 +215,7 @@ impl Engine {
         c: usize,
         path: &[(f64, f64)],
         window: Option<(f64, f64)>,
+        axis: PhaseAxis,
     ) -> Result<Option<EnergyPortrait>, Error> {
         let system = self.loaded()?.system.clone();
         let Some(coord) = system.model.coords.get(c) else { return Ok(None) };
@@ -187,14 +248,36 @@ impl Engine {
                 }
             }
         }
+        let params = self.parameter_values();
+        let to_axis = |curves: Vec<Vec<(f64, f64)>>| -> Vec<Vec<(f64, f64)>> {
+            match axis {
+                PhaseAxis::Velocity => curves,
+                PhaseAxis::Momentum => curves
+                    .into_iter()
+                    .map(|curve| curve.into_iter().map(|(q, v)| (q, kernels.momentum(&[q, v], &params))).collect())
+                    .collect(),
+            }
+        };
+        let levels = to_axis(levels.iter().flat_map(|&l| level_sets(&grid, l)).collect());
+        let separatrices = to_axis(landscape.separatrix_levels.iter().flat_map(|&l| level_sets(&grid, l)).collect());
+        let trajectory = to_axis(if angle { wrapped(path) } else { vec![path.to_vec()] });
+        let rest = |q: f64| if axis == PhaseAxis::Momentum { kernels.momentum(&[q, 0.0], &params) } else { 0.0 };
+        let equilibria = landscape.equilibria.iter().map(|&(q, unstable)| (q, rest(q), unstable)).collect();
+        let y_range = match axis {
+            PhaseAxis::Velocity => (-v_max, v_max),
+            PhaseAxis::Momentum => {
+                let ps = levels.iter().chain(&separatrices).chain(&trajectory).flatten().map(|p| p.1);
+                crate::plot::padded_range(ps, 0.05).unwrap_or((-v_max, v_max))
+            }
+        };
         Ok(Some(EnergyPortrait {
             q_range,
-            v_max,
-            levels: levels.iter().flat_map(|&l| level_sets(&grid, l)).collect(),
-            separatrices: landscape.separatrix_levels.iter().flat_map(|&l| level_sets(&grid, l)).collect(),
+            y_range,
+            levels,
+            separatrices,
             separatrix_levels: landscape.separatrix_levels.len(),
-            equilibria: landscape.equilibria,
-            trajectory: if angle { wrapped(path) } else { vec![path.to_vec()] },
+            equilibria,
+            trajectory,
             momenta: kernels.momenta,
         }))
     }
@@ -213,6 +296,7 @@ impl Engine {
         coordinate: usize,
         samples: &Samples,
         count: usize,
+        axis: PhaseAxis,
         monitor: &mut dyn Monitor,
     ) -> Result<Vec<Vec<(f64, f64)>>, Error> {
         let (sim, _) = self.run_and_kernels(TrajectoryUse::Plot)?;
@@ -229,7 +313,22 @@ impl Engine {
         };
         let window = phase_window(samples, coordinate);
         let span = (samples.t[0], samples.t[samples.len() - 1]);
-        Ok(nearby_trajectories(&kernels.compiled, &start, kernels.index, window, span, sim.method, count, monitor))
+        let family =
+            nearby_trajectories(&kernels.compiled, &start, kernels.index, window, span, sim.method, count, monitor);
+        let (c, m) = (kernels.index, kernels.compiled.n);
+        let params = self.parameter_values();
+        Ok(family
+            .into_iter()
+            .map(|states| {
+                states
+                    .iter()
+                    .map(|y| match axis {
+                        PhaseAxis::Velocity => (y[c], y[m + c]),
+                        PhaseAxis::Momentum => (y[c], kernels.momentum(y, &params)),
+                    })
+                    .collect()
+            })
+            .collect())
     }
 
     /// The particles along the last run, at frames `step` apart from its

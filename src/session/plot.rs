@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::Error;
-use crate::engine::{ConstrainedFeature, EngineError, PotentialSettings};
+use crate::engine::{ConstrainedFeature, EngineError, PhaseAxis, PotentialSettings};
 use crate::syntax::ast::{Expr, ExprKind, Ident, PlotKind, StrLit};
 use crate::syntax::diagnostic::Diagnostics;
 use crate::syntax::span::Span;
@@ -42,13 +42,14 @@ impl Session {
                 }
                 Ok(Report::Wrote { path: file, content: Written::Series { title: fig.title, points } })
             }
-            PlotKind::Phase { coord, range, grid } => {
+            PlotKind::Phase { coord, range, grid, momentum } => {
                 let file = self.plot_file(to, format!("phase_{}.png", coord.name), span)?;
                 let window = match range {
                     Some((a, b)) => Some(self.plot_window(a, b)?),
                     None => None,
                 };
-                let (fig, content) = self.phase_figure(coord, window, *grid, span)?;
+                let axis = if *momentum { PhaseAxis::Momentum } else { PhaseAxis::Velocity };
+                let (fig, content) = self.phase_figure(coord, window, *grid, axis, span)?;
                 write(&fig, &file, to, span)?;
                 Ok(Report::Wrote { path: file, content })
             }
@@ -166,12 +167,13 @@ impl Session {
         Ok((lo, hi))
     }
 
-    /// `plot phase q [from a to b] [grid]`: the figure and what it holds.
+    /// `plot phase q [from a to b] [vs p] [grid]`: the figure and what it holds.
     fn phase_figure(
         &mut self,
         coord: &Ident,
         window: Option<(f64, f64)>,
         grid: bool,
+        axis: PhaseAxis,
         span: Span,
     ) -> Result<(crate::plot::Figure, Written), Diagnostics> {
         let c = self.plot_coordinate(coord)?;
@@ -180,23 +182,41 @@ impl Session {
         let path: Vec<(f64, f64)> =
             (0..samples.len()).map(|k| (samples.state(k)[c], samples.state(k)[n + c])).collect();
         let name = &coord.name;
+        let y_label = match axis {
+            PhaseAxis::Velocity => format!("{name}'"),
+            PhaseAxis::Momentum => format!("p_{name}"),
+        };
         if !grid {
             let content = Written::PhasePath { coordinate: name.clone(), points: samples.len() };
-            let mut figure = figure::phase_path(name, path);
+            let shown = match axis {
+                PhaseAxis::Velocity => path,
+                PhaseAxis::Momentum => {
+                    let p = self.engine.momentum_along(c, &samples).map_err(|e| at(e, span))?;
+                    path.iter().zip(p).map(|(&(q, _), p)| (q, p)).collect()
+                }
+            };
+            let mut figure = figure::phase_path(name, &y_label, shown);
             figure.x_range = window.or(figure.x_range);
             return Ok((figure, content));
         }
-        if let Some(portrait) = self.engine.energy_portrait(c, &path, window).map_err(|e| at(e, span))? {
+        if let Some(portrait) = self.engine.energy_portrait(c, &path, window, axis).map_err(|e| at(e, span))? {
             let content = Written::EnergyLevels {
                 separatrix_levels: portrait.separatrix_levels,
                 equilibria: portrait.equilibria.len(),
             };
-            return Ok((figure::energy_levels(name, portrait), content));
+            return Ok((figure::energy_levels(name, &y_label, portrait), content));
         }
+        let shown = match axis {
+            PhaseAxis::Velocity => path,
+            PhaseAxis::Momentum => {
+                let p = self.engine.momentum_along(c, &samples).map_err(|e| at(e, span))?;
+                path.iter().zip(p).map(|(&(q, _), p)| (q, p)).collect()
+            }
+        };
         let (engine, mut watch) = self.engine_and_watch();
-        let family = engine.nearby_trajectories(c, &samples, FAMILY, &mut watch).map_err(|e| at(e, span))?;
+        let family = engine.nearby_trajectories(c, &samples, FAMILY, axis, &mut watch).map_err(|e| at(e, span))?;
         let content = Written::Family { coordinate: name.clone(), count: family.len() };
-        let mut figure = figure::family(name, path, family);
+        let mut figure = figure::family(name, &y_label, shown, family);
         figure.x_range = window.or(figure.x_range);
         Ok((figure, content))
     }

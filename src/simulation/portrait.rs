@@ -99,7 +99,7 @@ pub fn nearby_trajectories(
     method: Method,
     count: usize,
     monitor: &mut dyn Monitor,
-) -> Vec<Vec<(f64, f64)>> {
+) -> Vec<Vec<Vec<f64>>> {
     let n = compiled.n;
     if t1 <= t0 || start.len() != 2 * n {
         return Vec::new();
@@ -113,7 +113,7 @@ pub fn nearby_trajectories(
         y0[n + c] = vc + rv * phi.sin();
         if let Ok(run) = simulate(compiled, &y0, method, &options, monitor) {
             let interrupted = matches!(run.outcome.stop, crate::numeric::ode::StopReason::Interrupted { .. });
-            family.push(run.outcome.trajectory.iter().map(|(_, y)| (y[c], y[n + c])).collect());
+            family.push(run.outcome.trajectory.iter().map(|(_, y)| y.to_vec()).collect());
             if interrupted {
                 break;
             }

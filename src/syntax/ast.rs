@@ -308,6 +308,8 @@ pub enum PlotKind {
         range: Option<(Expr, Expr)>,
         /// `grid`: a portrait of the flow, not only the last trajectory.
         grid: bool,
+        /// `vs p`: the momentum on the vertical axis, not the velocity.
+        momentum: bool,
     },
     /// `plot potential r [from a to b] [, p_phi = 2, …]`.
     Potential {

@@ -645,15 +645,25 @@ impl Lower {
     fn lower_plot_phase(&self, pair: Pair<'_, Rule>) -> Lowered<PlotKind> {
         let mut parts = parts(pair);
         let coord = self.lower_ident(&child(&mut parts, "grammar: plot phase names a coordinate"));
-        let (mut range, mut grid) = (None, false);
+        let (mut range, mut grid, mut momentum) = (None, false, false);
         for part in parts {
             match part.as_rule() {
                 Rule::plot_range => range = Some(self.lower_plot_range(part)?),
                 Rule::grid_flag => grid = true,
+                Rule::phase_momentum => {
+                    let mut names = part.into_inner().filter(|c| c.as_rule() == Rule::ident);
+                    let axis = self.lower_ident(&child(&mut names, "grammar: vs names an axis"));
+                    if axis.name != "p" {
+                        let message = format!("a phase portrait plots q' or the momentum `p`, not `{}`", axis.name);
+                        return Err(Diagnostic::error(axis.span, message)
+                            .with_hint(format!("write `plot phase {} vs p`", coord.name)));
+                    }
+                    momentum = true;
+                }
                 _ => return Err(self.internal(&part)),
             }
         }
-        Ok(PlotKind::Phase { coord, range, grid })
+        Ok(PlotKind::Phase { coord, range, grid, momentum })
     }
 
     /// `plot_potential`: `potential r [from a to b] [, p_phi = 2, …]`.

@@ -146,9 +146,12 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Plot { kind, to } => {
                 let kind = match kind {
                     PlotKind::Series { exprs, against } => format!("(series {}{})", list(exprs), opt("vs", against)),
-                    PlotKind::Phase { coord, grid, .. } => {
-                        format!("(phase {}{})", coord.name, if *grid { " grid" } else { "" })
-                    }
+                    PlotKind::Phase { coord, grid, momentum, .. } => format!(
+                        "(phase {}{}{})",
+                        coord.name,
+                        if *momentum { " vs=p" } else { "" },
+                        if *grid { " grid" } else { "" }
+                    ),
                     PlotKind::Potential { coord, from, to, momenta } => {
                         let held = if momenta.is_empty() { String::new() } else { format!(" {}", assigns(momenta)) };
                         format!("(potential {}{}{}{held})", coord.name, opt("from", from), opt("to", to))
@@ -388,6 +391,7 @@ fn command_forms() {
         ("plot theta to \"a.svg\"", "(plot (series theta) to=\"a.svg\")"),
         ("plot phase theta", "(plot (phase theta))"),
         ("plot phase theta grid to \"p.png\"", "(plot (phase theta grid) to=\"p.png\")"),
+        ("plot phase r from 0.5 to 3 vs p grid", "(plot (phase r vs=p grid))"),
         ("plot potential r", "(plot (potential r))"),
         ("plot potential r from 0 to 3", "(plot (potential r from=0 to=3))"),
         ("plot potential r from 0 to 3 to \"f.png\"", "(plot (potential r from=0 to=3) to=\"f.png\")"),

@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 
+use mech::engine::PhaseAxis;
 use mech::session::Report;
 
 use crate::support::{errors, run};
@@ -712,10 +713,13 @@ fn phase_portraits_with_a_cyclic_coordinate_hold_its_momentum_at_its_init_value(
     let engine = session.engine_mut();
     let samples = engine.samples(200, 2000).expect("samples");
     let path: Vec<(f64, f64)> = (0..samples.len()).map(|k| (samples.state(k)[0], samples.state(k)[2])).collect();
-    let portrait = engine.energy_portrait(0, &path, None).expect("draws").expect("a reduced one-coordinate system");
+    let portrait = engine
+        .energy_portrait(0, &path, None, PhaseAxis::Velocity)
+        .expect("draws")
+        .expect("a reduced one-coordinate system");
     assert_eq!(portrait.momenta, vec![("phi".to_string(), 1.2)]);
     assert_eq!(portrait.equilibria.len(), 1, "{:?}", portrait.equilibria);
-    let (r0, unstable) = portrait.equilibria[0];
+    let (r0, _, unstable) = portrait.equilibria[0];
     assert!(!unstable && (r0 - 1.44).abs() < 1e-6, "the circular orbit at r = 1.44: {r0}");
     let energy = |(r, v): (f64, f64)| 0.5 * v * v + 1.44 / (2.0 * r * r) - 1.0 / r;
     // Every level set drawn is a level of that energy.
@@ -729,7 +733,7 @@ fn phase_portraits_with_a_cyclic_coordinate_hold_its_momentum_at_its_init_value(
     let (mut session, _) = super::support::session_after(PLANET_AND_SPRING);
     let engine = session.engine_mut();
     let samples = engine.samples(200, 2000).expect("samples");
-    let family = engine.nearby_trajectories(0, &samples, 8, &mut mech::NoMonitor).expect("runs");
+    let family = engine.nearby_trajectories(0, &samples, 8, PhaseAxis::Velocity, &mut mech::NoMonitor).expect("runs");
     assert_eq!(family.len(), 8);
     for path in &family {
         let (lo, hi) =
@@ -780,4 +784,28 @@ fn png_curves_are_anti_aliased() {
         })
         .count();
     assert!(blends > 300, "{blends} partly covered pixels");
+}
+
+#[test]
+fn phase_portraits_against_the_momentum_map_every_curve_through_p() {
+    // A pendulum of moment of inertia m l² = 2: p = 2 θ'.
+    let src = "param m = 2, l = 1, g = 9.81\ncoord theta: angle\nL = 1/2*m*l^2*theta'^2 + m*g*l*cos(theta)\n\
+               init theta = 1\nsimulate 5\n";
+    let (mut session, _) = super::support::session_after(src);
+    let engine = session.engine_mut();
+    let samples = engine.samples(200, 2000).expect("samples");
+    let path: Vec<(f64, f64)> = (0..samples.len()).map(|k| (samples.state(k)[0], samples.state(k)[1])).collect();
+    let by_velocity = engine.energy_portrait(0, &path, None, PhaseAxis::Velocity).expect("draws").expect("1-D");
+    let by_momentum = engine.energy_portrait(0, &path, None, PhaseAxis::Momentum).expect("draws").expect("1-D");
+    for (a, b) in by_velocity.separatrices.iter().flatten().zip(by_momentum.separatrices.iter().flatten()) {
+        assert_eq!(a.0, b.0);
+        assert!((b.1 - 2.0 * a.1).abs() < 1e-12, "p = 2θ' on the separatrix: {a:?} {b:?}");
+    }
+    assert!((by_momentum.y_range.1 - 2.0 * by_velocity.y_range.1).abs() < 0.2 * by_momentum.y_range.1);
+    let along = engine.momentum_along(0, &samples).expect("finite");
+    for (k, p) in along.iter().enumerate() {
+        assert!((p - 2.0 * samples.state(k)[1]).abs() < 1e-12);
+    }
+    let (_, text) = errors(&format!("{src}plot phase theta vs q"));
+    assert!(text.contains("`p`") && text.contains(":6:21"), "the axis is located: {text}");
 }

@@ -26,8 +26,8 @@ pub fn series(labels: &[String], x_label: Option<&str>, xs: &[f64], columns: &[V
 }
 
 /// `plot phase q`: q' against q along the last run, its start marked.
-pub fn phase_path(name: &str, path: Vec<(f64, f64)>) -> Figure {
-    let mut figure = phase_figure(name);
+pub fn phase_path(name: &str, y_label: &str, path: Vec<(f64, f64)>) -> Figure {
+    let mut figure = phase_figure(name, y_label);
     if let Some(&(x, y)) = path.first() {
         figure.markers.push(Marker { x, y, label: "start".into(), kind: MarkerKind::Neutral });
     }
@@ -37,8 +37,8 @@ pub fn phase_path(name: &str, path: Vec<(f64, f64)>) -> Figure {
 
 /// `plot phase q grid` for one coordinate with h conserved: level sets,
 /// separatrices, the last run and the equilibria.
-pub fn energy_levels(name: &str, portrait: EnergyPortrait) -> Figure {
-    let mut figure = phase_figure(name);
+pub fn energy_levels(name: &str, y_label: &str, portrait: EnergyPortrait) -> Figure {
+    let mut figure = phase_figure(name, y_label);
     if !portrait.momenta.is_empty() {
         let held: Vec<String> = portrait.momenta.iter().map(|(c, p)| format!("p_{c} = {}", short(*p))).collect();
         figure.title = format!("{} at {}", figure.title, held.join(", "));
@@ -52,18 +52,18 @@ pub fn energy_levels(name: &str, portrait: EnergyPortrait) -> Figure {
         });
     }
     figure.series.push(Series { label: Some("last run".into()), paths: portrait.trajectory, stroke: Stroke::Data });
-    for &(q, unstable) in &portrait.equilibria {
+    for &(q, y, unstable) in &portrait.equilibria {
         let (kind, label) = if unstable { (MarkerKind::Unstable, "unstable") } else { (MarkerKind::Stable, "stable") };
-        figure.markers.push(Marker { x: q, y: 0.0, label: label.into(), kind });
+        figure.markers.push(Marker { x: q, y, label: label.into(), kind });
     }
     figure.x_range = Some(portrait.q_range);
-    figure.y_range = Some((-portrait.v_max, portrait.v_max));
+    figure.y_range = Some(portrait.y_range);
     figure
 }
 
 /// `plot phase q grid` otherwise: the last run among trajectories started around it.
-pub fn family(name: &str, path: Vec<(f64, f64)>, family: Vec<Vec<(f64, f64)>>) -> Figure {
-    let mut figure = phase_figure(name);
+pub fn family(name: &str, y_label: &str, path: Vec<(f64, f64)>, family: Vec<Vec<(f64, f64)>>) -> Figure {
+    let mut figure = phase_figure(name, y_label);
     // The window is the last run's (the family may wander off, as chaotic ones do).
     figure.x_range = padded_range(path.iter().map(|p| p.0), 0.35);
     figure.y_range = padded_range(path.iter().map(|p| p.1), 0.35);
@@ -75,8 +75,8 @@ pub fn family(name: &str, path: Vec<(f64, f64)>, family: Vec<Vec<(f64, f64)>>) -
     figure
 }
 
-fn phase_figure(name: &str) -> Figure {
-    Figure::new(format!("phase portrait of {name}"), name.to_string(), format!("{name}'"))
+fn phase_figure(name: &str, y_label: &str) -> Figure {
+    Figure::new(format!("phase portrait of {name}"), name.to_string(), y_label.to_string())
 }
 
 /// `plot potential`: the curve, its stationary points marked, titled with what is held.
