@@ -12,6 +12,9 @@
 //!   equilibrium → [`StabilityAnalysis`] (eigenvalues, [`Stability`],
 //!   frequencies);
 //! - [`normal_modes`]: → [`NormalModes`] (frequencies and shapes);
+//! - [`linearize_state`]: M, K, C, G and A about any state, steady or not
+//!   → [`StateLinearization`]; [`modal_decomposition`]: an initial state in
+//!   normal coordinates;
 //! - [`reduce`]: Routh reduction by the cyclic coordinates, whose equilibria
 //!   are the model's steady motions ([`Reduction`]);
 //! - [`constrained`]: the same questions on a constraint manifold
@@ -27,6 +30,7 @@ pub mod compiled;
 pub mod constrained;
 pub mod domain;
 pub mod equilibria;
+pub mod linear;
 pub mod modes;
 pub mod potential;
 pub mod stability;
@@ -44,6 +48,10 @@ pub use domain::Domain;
 pub use equilibria::{
     Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, coordinate_scales,
     find_equilibria,
+};
+pub use linear::{
+    FrequencyScale, ModalAmplitude, ModalDecomposition, StateLinearization, StateResidual, frequency_scale,
+    jacobians_at, linearize_state, modal_decomposition, state_residual,
 };
 pub use modes::{Mode, ModeKind, NormalModes, RealMode, normal_modes, normal_modes_of};
 pub use potential::{

@@ -30,6 +30,8 @@ use super::settings::SearchSettings;
 pub(super) struct Prepared {
     /// The reduced and compiled system for the held momenta last asked for.
     system: Option<PreparedSystem>,
+    /// The whole model compiled (cyclic coordinates kept), for `linearize` and `modes … full`.
+    pub(super) whole: Option<CompiledMechanics>,
 }
 
 /// A model ready for analysis: reduced (if it has cyclic coordinates) and compiled.
@@ -149,12 +151,16 @@ impl Engine {
         } else {
             report.points[index].velocities.clone()
         };
+        let (q0, v0) = self.initial_state()?;
         let loaded = self.loaded.as_mut().ok_or(EngineError::NoModel)?;
         let prepared = loaded.derived.analysis.system.as_mut().ok_or(EngineError::NoModel)?;
+        let kept = prepared.reduction.as_ref().map(|r| r.kept.clone());
         let Some(mechanics) = prepared.mechanics.as_mut() else {
             return Err(EngineError::EveryCoordinateCyclic.into());
         };
         let modes = on_manifold(mechanics, |system| analysis::normal_modes(system, &q))?;
+        let kept = |a: usize| kept.as_ref().and_then(|k| k.get(a).copied()).unwrap_or(a);
+        let decomposition = super::linearize::decompose(mechanics, &modes, (&q0, &v0), &[], kept)?;
         Ok(ModesReport {
             number: index + 1,
             on_family,
@@ -163,6 +169,8 @@ impl Engine {
             momenta: report.momenta,
             velocities,
             modes,
+            full: false,
+            decomposition,
         })
     }
 
@@ -342,7 +350,10 @@ impl Engine {
 /// Runs an analysis on the system as the analyses must see it: the compiled
 /// model itself, or, when it has constraints, the model on its constraint
 /// manifold.
-fn on_manifold<T>(mechanics: &mut CompiledMechanics, analysis: impl FnOnce(&mut dyn MechanicalSystem) -> T) -> T {
+pub(super) fn on_manifold<T>(
+    mechanics: &mut CompiledMechanics,
+    analysis: impl FnOnce(&mut dyn MechanicalSystem) -> T,
+) -> T {
     if mechanics.n_constraints() > 0 { analysis(&mut OnManifold::new(mechanics)) } else { analysis(mechanics) }
 }
 
@@ -389,7 +400,7 @@ fn report_of(
 }
 
 /// The equilibrium `modes` is about: (index in points-then-families, q, on a family).
-fn choose_equilibrium(
+pub(super) fn choose_equilibrium(
     report: &EquilibriaReport,
     number: Option<usize>,
 ) -> Result<(usize, Vec<f64>, bool), EngineError> {

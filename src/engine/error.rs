@@ -32,6 +32,8 @@ pub enum ConstrainedFeature {
     Canonical,
     /// The effective potential with held momenta.
     HeldMomenta,
+    /// Linearizing about a state with non-zero velocities (`linearize at … q' = …`).
+    MovingState,
 }
 
 /// Where a trajectory was needed.
@@ -431,6 +433,9 @@ impl EngineError {
                 ..
             } => "`simulate T` without `canonical` integrates the constrained equations and reports the multipliers"
                 .into(),
+            EngineError::ConstraintsUnsupported { feature: ConstrainedFeature::MovingState, .. } => {
+                "`linearize at` a state at rest (every velocity 0) linearizes on the constraint manifold".into()
+            }
             EngineError::ConstraintsUnsupported { feature: ConstrainedFeature::HeldMomenta, .. } => {
                 "the effective potential ignores constraints; `plot potential` without `p_… = …` draws V".into()
             }
@@ -509,6 +514,7 @@ fn feature_name(feature: ConstrainedFeature) -> &'static str {
         ConstrainedFeature::Hamiltonian => "the Hamiltonian (`hamiltonian`, `canonical`)",
         ConstrainedFeature::Canonical => "`canonical`",
         ConstrainedFeature::HeldMomenta => "held momenta",
+        ConstrainedFeature::MovingState => "a linearization about a moving state",
     }
 }
 

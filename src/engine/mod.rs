@@ -24,6 +24,7 @@ mod domains;
 mod equations;
 pub mod error;
 mod expression;
+mod linearize;
 mod portrait;
 mod potential;
 mod query;

@@ -326,6 +326,72 @@ pub struct ModesReport {
     pub velocities: Vec<f64>,
     /// The modes, with the equilibrium configuration.
     pub modes: crate::analysis::NormalModes,
+    /// `modes … full`: the cyclic coordinates are kept (listed in
+    /// `coordinates`, with their zero modes), not reduced away.
+    pub full: bool,
+    /// The initial state (`init`, with `set` applied) in the normal
+    /// coordinates of these modes; `None` unless the modes are natural.
+    pub decomposition: Option<crate::analysis::ModalDecomposition>,
+}
+
+/// What a `linearize` report is about.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LinearizedAbout {
+    /// Equilibrium (or steady motion) `number` of the last search.
+    Equilibrium {
+        /// Its number in the `equilibria` list (1-based).
+        number: usize,
+        /// Whether it is the representative of a family.
+        on_family: bool,
+    },
+    /// A state named by the user (`linearize at …`).
+    State,
+}
+
+/// The `linearize` report: the linearized equations
+/// M δq'' + (C + G) δq' + K δq = 0 about a state (matrices as rows).
+#[derive(Clone, Debug)]
+pub struct LinearizeReport {
+    /// What the state is.
+    pub about: LinearizedAbout,
+    /// Every coordinate of the model, in order (the rows and columns of the
+    /// matrices, unless `directions` restricts them to allowed directions).
+    pub coordinates: Vec<String>,
+    /// The cyclic coordinates of a steady motion (empty otherwise).
+    pub cyclic: Vec<String>,
+    /// The momentum held for each cyclic coordinate of a steady motion.
+    pub momenta: Vec<f64>,
+    /// The configuration q* of the state.
+    pub q: Vec<f64>,
+    /// The velocities q'* of the state.
+    pub v: Vec<f64>,
+    /// For a constrained model, the allowed directions Z (n rows, one column
+    /// per direction a, δq = Z a); the matrices are then over a.
+    pub directions: Option<Vec<Vec<f64>>>,
+    /// M.
+    pub mass: Vec<Vec<f64>>,
+    /// K = −∂F/∂q.
+    pub stiffness: Vec<Vec<f64>>,
+    /// C: the symmetric part of −∂F/∂q' (damping).
+    pub damping: Vec<Vec<f64>>,
+    /// G: the antisymmetric part of −∂F/∂q' (gyroscopic).
+    pub gyroscopic: Vec<Vec<f64>>,
+    /// A = [[0, I], [−M⁻¹K, −M⁻¹(C + G)]] over (δq, δq').
+    pub first_order: Vec<Vec<f64>>,
+    /// The eigenvalues of A as (re, im).
+    pub eigenvalues: Vec<(f64, f64)>,
+    /// The stability class of the state.
+    pub stability: crate::analysis::Stability,
+    /// Whether C = G = 0 and K is symmetric (ω² from K a = ω² M a).
+    pub natural: bool,
+    /// ω², ascending (see [`crate::analysis::linear`]).
+    pub omega_squared: Vec<f64>,
+    /// How far the state is from balance.
+    pub residual: crate::analysis::StateResidual,
+    /// The scale s of λ = ω²/s: parameter names with their exponents, when one scale carries the parameters.
+    pub scale: Option<Vec<(String, i32)>>,
+    /// λ = ω²/s, in the order of `omega_squared` (empty without a scale).
+    pub lambda: Vec<f64>,
 }
 
 /// A potential sampled along one coordinate, with its stationary points

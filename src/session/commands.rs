@@ -51,7 +51,8 @@ impl Session {
             CommandKind::Simulate(s) => self.simulate(s, span),
             CommandKind::Export { file, exprs } => self.export(file, exprs, span),
             CommandKind::Equilibria { ranges, momenta } => self.equilibria(ranges, momenta, span),
-            CommandKind::Modes(number) => self.modes(number.as_ref(), span),
+            CommandKind::Modes { number, full } => self.modes(number.as_ref(), *full, span),
+            CommandKind::Linearize(about) => self.linearize(about, span),
             CommandKind::Plot { kind, to } => self.plot(kind, to.as_ref(), span),
             CommandKind::Animate { file, fps, duration } => self.animate(file, fps.as_ref(), duration.as_ref(), span),
         }
@@ -207,20 +208,50 @@ impl Session {
         Ok(x as usize)
     }
 
-    /// `modes [N]`.
-    fn modes(&mut self, number: Option<&Expr>, span: Span) -> Result<Report, Diagnostics> {
+    /// `modes [N] [full]`.
+    fn modes(&mut self, number: Option<&Expr>, full: bool, span: Span) -> Result<Report, Diagnostics> {
         self.engine.require_autonomous("modes").map_err(|e| at(e.into(), span))?;
         let number = match number {
             None => None,
             Some(e) => Some((self.equilibrium_number(e)?, e.span)),
         };
         let settings = self.last_search.clone();
-        self.engine.modes(&settings, number.map(|(n, _)| n)).map(Report::Modes).map_err(|e| match (e, number) {
-            (e @ Error::Engine(EngineError::NoEquilibrium(NoEquilibrium::NoSuchNumber(..))), Some((_, at_number))) => {
-                at(e, at_number)
+        let n = number.map(|(n, _)| n);
+        let result = if full { self.engine.modes_full(&settings, n) } else { self.engine.modes(&settings, n) };
+        result.map(Report::Modes).map_err(|e| number_error(e, number, span))
+    }
+
+    /// `linearize [N]` or `linearize at q = …, q' = …`.
+    fn linearize(&mut self, about: &ast::LinearizeAbout, span: Span) -> Result<Report, Diagnostics> {
+        self.engine.require_autonomous("linearize").map_err(|e| at(e.into(), span))?;
+        match about {
+            ast::LinearizeAbout::Equilibrium(number) => {
+                let number = match number {
+                    None => None,
+                    Some(e) => Some((self.equilibrium_number(e)?, e.span)),
+                };
+                let settings = self.last_search.clone();
+                self.engine
+                    .linearize(&settings, number.map(|(n, _)| n))
+                    .map(Report::Linearize)
+                    .map_err(|e| number_error(e, number, span))
             }
-            (e, _) => at(e, span),
-        })
+            ast::LinearizeAbout::State(assigns) => {
+                let mut values: Vec<(String, f64)> = Vec::with_capacity(assigns.len());
+                for a in assigns {
+                    let value =
+                        self.engine.constant(&a.value, "a value of the state").map_err(|e| at(e, a.value.span))?;
+                    values.push((if a.velocity { format!("{}'", a.name.name) } else { a.name.name.clone() }, value));
+                }
+                self.engine.linearize_at(&values).map(Report::Linearize).map_err(|e| match e {
+                    Error::Engine(EngineError::UnknownCoordinate { ref name, .. }) => {
+                        let named = assigns.iter().find(|a| a.name.name == *name).map_or(span, |a| a.name.span);
+                        at(e, named)
+                    }
+                    e => at(e, span),
+                })
+            }
+        }
     }
 
     /// The source text of an expression (for labels and headers).
@@ -233,6 +264,16 @@ impl Session {
     pub(super) fn engine_and_watch(&mut self) -> (&mut crate::Engine, Watch<'_>) {
         let Session { engine, cancel, progress, .. } = self;
         (engine, Watch { cancel, progress: progress.as_deref_mut() })
+    }
+}
+
+/// An engine error of `modes N` or `linearize N`: a number beyond the list at the number, others at the command.
+fn number_error(e: Error, number: Option<(usize, Span)>, span: Span) -> Diagnostics {
+    match (e, number) {
+        (e @ Error::Engine(EngineError::NoEquilibrium(NoEquilibrium::NoSuchNumber(..))), Some((_, at_number))) => {
+            at(e, at_number)
+        }
+        (e, _) => at(e, span),
     }
 }
 

@@ -31,6 +31,8 @@ pub enum Report {
     Equilibria(EquilibriaReport),
     /// `modes`.
     Modes(ModesReport),
+    /// `linearize`.
+    Linearize(LinearizeReport),
     /// A file was written (`export`, `plot`, `animate`).
     Wrote {
         /// Path.

@@ -318,8 +318,15 @@ pub enum CommandKind {
         /// Cyclic momenta held at given values (`p_phi = 2`).
         momenta: Vec<Assign>,
     },
-    /// `modes [N]` (1-based equilibrium number).
-    Modes(Option<Expr>),
+    /// `modes [N] [full]`.
+    Modes {
+        /// The 1-based equilibrium number, when given.
+        number: Option<Expr>,
+        /// `full`: keep the cyclic coordinates in the modes.
+        full: bool,
+    },
+    /// `linearize [N]` or `linearize at q = …, q' = …`.
+    Linearize(LinearizeAbout),
     /// `simulate …`.
     Simulate(Simulate),
     /// `plot … [to "FILE"]`.
@@ -356,6 +363,15 @@ pub enum CommandKind {
         /// Where to evaluate it, when given.
         at: Option<PrintAt>,
     },
+}
+
+/// What `linearize` linearizes about.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LinearizeAbout {
+    /// Equilibrium N of the last search (the default one when `None`).
+    Equilibrium(Option<Expr>),
+    /// A state named coordinate by coordinate (`theta = 0.1, phi' = 2`).
+    State(Vec<Assign>),
 }
 
 /// Where `print` evaluates (`at start`, `at end`, `at t = 3`, `at equilibrium 2`).

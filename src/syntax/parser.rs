@@ -23,8 +23,8 @@ use pest::Parser as _;
 use pest::iterators::Pair;
 
 use super::ast::{
-    Assign, Ast, Command, CommandKind, CoordDef, Domain, Energy, Expr, Ident, Item, ItemKind, Method, Orientation,
-    ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
+    Assign, Ast, Command, CommandKind, CoordDef, Domain, Energy, Expr, Ident, Item, ItemKind, LinearizeAbout, Method,
+    Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};
@@ -134,6 +134,7 @@ pub const COMMAND_KEYWORDS: &[&str] = &[
     "conserved",
     "equilibria",
     "modes",
+    "linearize",
     "simulate",
     "plot",
     "animate",
@@ -254,9 +255,8 @@ impl Lower {
             Rule::momenta_cmd => command(CommandKind::Momenta),
             Rule::conserved_cmd => command(CommandKind::Conserved),
             Rule::equilibria_cmd => command(self.lower_equilibria_cmd(stmt)?),
-            Rule::modes_cmd => {
-                command(CommandKind::Modes(parts(stmt).next().map(|e| self.lower_value(e)).transpose()?))
-            }
+            Rule::modes_cmd => command(self.lower_modes_cmd(stmt)?),
+            Rule::linearize_cmd => command(self.lower_linearize_cmd(stmt)?),
             Rule::simulate_cmd => command(CommandKind::Simulate(self.lower_simulate_cmd(stmt)?)),
             Rule::plot_cmd => command(self.lower_plot_cmd(stmt)?),
             Rule::animate_cmd => command(self.lower_animate_cmd(stmt)?),
@@ -266,6 +266,28 @@ impl Lower {
             Rule::integral_cmd => command(CommandKind::Integral(self.lower_single_expr(stmt)?)),
             _ => Err(self.internal(&stmt)),
         }
+    }
+
+    /// `modes_cmd`: `modes [N] [full]`.
+    fn lower_modes_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let (mut number, mut full) = (None, false);
+        for part in parts(pair) {
+            match part.as_rule() {
+                Rule::full_flag => full = true,
+                _ => number = Some(self.lower_value(part)?),
+            }
+        }
+        Ok(CommandKind::Modes { number, full })
+    }
+
+    /// `linearize_cmd`: `linearize [N]` or `linearize at q = …, q' = …`.
+    fn lower_linearize_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let about = match parts(pair).next() {
+            None => LinearizeAbout::Equilibrium(None),
+            Some(at) if at.as_rule() == Rule::linearize_at => LinearizeAbout::State(self.lower_assigns(at)?),
+            Some(number) => LinearizeAbout::Equilibrium(Some(self.lower_value(number)?)),
+        };
+        Ok(CommandKind::Linearize(about))
     }
 
     /// `print_cmd`: `print expr [at start | at end | at t = T | at equilibrium N]`.

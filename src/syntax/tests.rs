@@ -8,7 +8,9 @@ use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
 
-use super::ast::{Ast, BinOp, CommandKind, Energy, Expr, ExprKind, ItemKind, Orientation, PlotKind, Stmt};
+use super::ast::{
+    Ast, BinOp, CommandKind, Energy, Expr, ExprKind, ItemKind, LinearizeAbout, Orientation, PlotKind, Stmt,
+};
 use super::diagnostic::{Diagnostic, Diagnostics};
 use super::parse;
 use super::render::{render, render_plain_location};
@@ -130,7 +132,15 @@ fn show_stmt(stmt: &Stmt) -> String {
                 }
                 format!("(equilibria{})", parts.iter().map(|p| format!(" {p}")).collect::<String>())
             }
-            CommandKind::Modes(n) => format!("(modes{})", n.as_ref().map_or(String::new(), |n| format!(" {}", e(n)))),
+            CommandKind::Modes { number, full } => format!(
+                "(modes{}{})",
+                number.as_ref().map_or(String::new(), |n| format!(" {}", e(n))),
+                if *full { " full" } else { "" }
+            ),
+            CommandKind::Linearize(LinearizeAbout::Equilibrium(n)) => {
+                format!("(linearize{})", n.as_ref().map_or(String::new(), |n| format!(" {}", e(n))))
+            }
+            CommandKind::Linearize(LinearizeAbout::State(values)) => format!("(linearize at {})", assigns(values)),
             CommandKind::Simulate(s) => {
                 let method = s.method.map_or(String::new(), |(m, _)| format!(" method={m:?}"));
                 let canonical = if s.canonical { " canonical" } else { "" };
@@ -281,6 +291,9 @@ conserved
 equilibria x in -5..5, θ in 0..2
 equilibria p_phi = 2
 modes 2
+modes 1 full
+linearize 2
+linearize at theta = 0.1, x' = 2
 simulate 10 dt 0.01 method dop853 rtol 1e-9 atol 1e-9 canonical
 plot theta, x'' vs t to "out.png"
 plot phase theta grid
@@ -346,6 +359,12 @@ fn command_forms() {
         ("equilibria r in 0..a, p_phi = 2", "(equilibria (in r 0 a) (= p_phi 2))"),
         ("modes", "(modes)"),
         ("modes 2", "(modes 2)"),
+        ("modes full", "(modes full)"),
+        ("modes 2 full", "(modes 2 full)"),
+        ("modes fullness", "(modes fullness)"),
+        ("linearize", "(linearize)"),
+        ("linearize 3", "(linearize 3)"),
+        ("linearize at theta = 0.1, phi' = 2*w", "(linearize at (= theta 0.1) (=' phi (* 2 w)))"),
         ("simulate 10", "(simulate 10)"),
         (
             "simulate 10 dt 0.01 method dop853 rtol 1e-9 atol 1e-9 canonical",

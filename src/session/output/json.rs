@@ -4,7 +4,7 @@
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
-use super::super::report::{EquilibriaReport, ModesReport, PrintedAt, Report};
+use super::super::report::{EquilibriaReport, LinearizeReport, LinearizedAbout, ModesReport, PrintedAt, Report};
 use crate::analysis::{Equilibrium, Stability};
 
 /// A non-finite number met while writing JSON.
@@ -149,6 +149,7 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Simulation(s) => simulation(s)?,
         Report::Equilibria(e) => equilibria(e)?,
         Report::Modes(m) => modes(m)?,
+        Report::Linearize(r) => linearize(r)?,
         Report::Wrote { path, content } => json!({"wrote": path, "contents": super::text::written(content)}),
     })
 }
@@ -353,5 +354,75 @@ fn modes(m: &ModesReport) -> Result<Value, NonFinite> {
         doc.insert("non_oscillating".into(), Value::Array(real));
     }
     steady_fields(&mut doc, &m.cyclic, &m.momenta, &m.velocities)?;
+    if m.full {
+        doc.insert("full".into(), json!(true));
+    }
+    if let Some(d) = &m.decomposition {
+        let amplitudes = d
+            .amplitudes
+            .iter()
+            .map(|a| {
+                let optional = |x: Option<f64>, what| x.map_or(Ok(Value::Null), |x| finite(x, what));
+                Ok(json!({"coordinate": finite(a.coordinate, "normal coordinate")?,
+                          "velocity": finite(a.velocity, "normal velocity")?,
+                          "amplitude": optional(a.amplitude, "amplitude")?, "phase": optional(a.phase, "phase")?}))
+            })
+            .collect::<Result<Vec<Value>, NonFinite>>()?;
+        let (q, v) = d.unexplained;
+        doc.insert(
+            "initial".into(),
+            json!({"amplitudes": amplitudes, "unexplained": [finite(q, "unexplained")?, finite(v, "unexplained")?]}),
+        );
+    }
     Ok(Value::Object(doc))
+}
+
+/// The `linearize` document: the state, the matrices as rows, A, its eigenvalues, ω² and λ.
+fn linearize(r: &LinearizeReport) -> Result<Value, NonFinite> {
+    let rows = |m: &[Vec<f64>], what: &str| -> Result<Value, NonFinite> {
+        let rows = m.iter().map(|row| row.iter().map(|&x| finite(x, what)).collect::<Result<Vec<Value>, _>>());
+        Ok(Value::Array(rows.map(|r| r.map(Value::Array)).collect::<Result<Vec<Value>, _>>()?))
+    };
+    let numbers = |xs: &[f64], what: &str| xs.iter().map(|&x| finite(x, what)).collect::<Result<Vec<Value>, _>>();
+    let names = || r.coordinates.iter().cloned();
+    let mut doc = Map::new();
+    let about = match r.about {
+        LinearizedAbout::Equilibrium { number, .. } => json!({"equilibrium": number}),
+        LinearizedAbout::State => json!("state"),
+    };
+    doc.insert("about".into(), about);
+    doc.insert("coordinates".into(), json!(r.coordinates));
+    doc.insert("q".into(), named(names(), &r.q, "coordinate")?);
+    doc.insert("velocities".into(), named(r.coordinates.iter().map(|c| format!("{c}'")), &r.v, "velocity")?);
+    if let Some(z) = &r.directions {
+        doc.insert("directions".into(), rows(z, "allowed direction")?);
+    }
+    for (key, m) in
+        [("M", &r.mass), ("K", &r.stiffness), ("C", &r.damping), ("G", &r.gyroscopic), ("A", &r.first_order)]
+    {
+        doc.insert(key.into(), rows(m, key)?);
+    }
+    let eigenvalues = r
+        .eigenvalues
+        .iter()
+        .map(|&(re, im)| Ok(json!([finite(re, "eigenvalue")?, finite(im, "eigenvalue")?])))
+        .collect::<Result<Vec<Value>, NonFinite>>()?;
+    doc.insert("eigenvalues".into(), Value::Array(eigenvalues));
+    doc.insert("stability".into(), json!(stability(r.stability)));
+    doc.insert("natural".into(), json!(r.natural));
+    doc.insert("omega_squared".into(), Value::Array(numbers(&r.omega_squared, "omega squared")?));
+    if let Some(scale) = &r.scale {
+        let powers: Map<String, Value> = scale.iter().map(|(n, p)| (n.clone(), json!(p))).collect();
+        doc.insert("scale".into(), Value::Object(powers));
+        doc.insert("lambda".into(), Value::Array(numbers(&r.lambda, "lambda")?));
+    }
+    doc.insert("residual".into(), finite(r.residual.largest, "residual")?);
+    doc.insert("balanced".into(), json!(r.residual.balanced()));
+    steady_fields(&mut doc, &r.cyclic, &r.momenta, &r.cyclic.iter().map(|c| velocity_of(r, c)).collect::<Vec<_>>())?;
+    Ok(Value::Object(doc))
+}
+
+/// The velocity of coordinate `c` in a `linearize` report.
+fn velocity_of(r: &LinearizeReport, c: &str) -> f64 {
+    r.coordinates.iter().position(|x| x == c).map_or(0.0, |i| r.v[i])
 }

@@ -3,8 +3,8 @@
 use std::fmt::Write;
 
 use super::super::report::{
-    Definition, EquilibriaReport, HamiltonianReport, ModesReport, NotConserved, PrintedAt, Report, SimReport, Warning,
-    Written,
+    Definition, EquilibriaReport, HamiltonianReport, LinearizeReport, LinearizedAbout, ModesReport, NotConserved,
+    PrintedAt, Report, SimReport, Warning, Written,
 };
 use super::figure::{short, stationary_word};
 use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
@@ -175,6 +175,7 @@ pub fn render(report: &Report) -> String {
         }
         Report::Equilibria(e) => equilibria(&mut out, e),
         Report::Modes(m) => modes(&mut out, m),
+        Report::Linearize(r) => linearize(&mut out, r),
     }
     out
 }
@@ -451,7 +452,8 @@ fn modes(out: &mut String, m: &ModesReport) {
     if !m.cyclic.is_empty() {
         place = format!("{place}; {}", steady_part(&m.cyclic, &m.momenta, &m.velocities));
     }
-    let _ = writeln!(out, "normal modes about {what} {} ({place}){family}:", m.number);
+    let every = if m.full && !m.cyclic.is_empty() { ", every coordinate kept" } else { "" };
+    let _ = writeln!(out, "normal modes about {what} {} ({place}){family}{every}:", m.number);
     if nm.modes.is_empty() && nm.real_modes.is_empty() {
         let _ = writeln!(out, "  none");
         return;
@@ -515,7 +517,7 @@ fn modes(out: &mut String, m: &ModesReport) {
         if md.kind == ModeKind::ZeroFrequency {
             let _ = writeln!(
                 out,
-                "mode {} has zero frequency: free motion along its shape (no restoring force, no period)",
+                "mode {} has zero frequency: free motion A + B t along its shape (no restoring force, no period)",
                 i + 1
             );
         }
@@ -529,6 +531,131 @@ fn modes(out: &mut String, m: &ModesReport) {
             number(r.exponent)
         );
     }
+    amplitudes(out, m);
+}
+
+/// The initial state in the normal coordinates of the modes, when it is not the equilibrium.
+fn amplitudes(out: &mut String, m: &ModesReport) {
+    let Some(d) = &m.decomposition else { return };
+    if d.deviation.iter().chain(&d.velocity_deviation).all(|&x| x == 0.0) {
+        return;
+    }
+    let _ = writeln!(out, "the initial state in normal coordinates (η(t) = A cos(ωt − φ), or η + η' t at ω = 0):");
+    let header: Vec<String> = ["mode", "η", "η'", "A", "φ (rad)"].iter().map(|h| h.to_string()).collect();
+    let or_dash = |x: Option<f64>| x.map_or("-".to_string(), number);
+    let rows: Vec<Vec<String>> = d
+        .amplitudes
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            vec![format!("{}", i + 1), number(a.coordinate), number(a.velocity), or_dash(a.amplitude), or_dash(a.phase)]
+        })
+        .collect();
+    table(out, &header, &rows);
+    let (q, v) = d.unexplained;
+    if !d.complete() {
+        let _ = writeln!(out, "  not carried by these modes: |δq| ≤ {}, |δq'| ≤ {}", number(q), number(v));
+    }
+}
+
+/// Text of a `linearize` report.
+fn linearize(out: &mut String, r: &LinearizeReport) {
+    let mut place = assignments(&r.coordinates, &r.q);
+    for (c, &v) in r.coordinates.iter().zip(&r.v).filter(|(_, v)| **v != 0.0) {
+        place = format!("{place}, {c}' = {}", number(v));
+    }
+    let what = match r.about {
+        LinearizedAbout::Equilibrium { number, .. } if r.cyclic.is_empty() => format!("equilibrium {number}"),
+        LinearizedAbout::Equilibrium { number, .. } => format!("steady motion {number}"),
+        LinearizedAbout::State => "the state".to_string(),
+    };
+    let _ = writeln!(out, "linearized about {what} ({place}): M δq'' + (C + G) δq' + K δq = 0");
+    if !r.residual.balanced() {
+        let _ = writeln!(
+            out,
+            "warning: this is not a steady state: the forces do not balance (max |F| = {}, round-off would be              below {}); the matrices are the Jacobians of the forces there",
+            number(r.residual.largest),
+            number(r.residual.tolerance)
+        );
+    }
+    let mut labels = r.coordinates.clone();
+    if let Some(z) = &r.directions {
+        labels = (1..=z.first().map_or(0, |row| row.len())).map(|i| format!("a{i}")).collect();
+        let _ = writeln!(out, "  on the constraint manifold: δq = Z a, the matrices are over a; Z =");
+        matrix(out, &r.coordinates, &labels, z);
+    }
+    for (name, m, what) in [
+        ("M", &r.mass, ""),
+        ("K", &r.stiffness, ""),
+        ("C", &r.damping, " (no damping)"),
+        ("G", &r.gyroscopic, " (no gyroscopic terms)"),
+    ] {
+        if !what.is_empty() && m.iter().flatten().all(|&x| x == 0.0) {
+            let _ = writeln!(out, "  {name} = 0{what}");
+        } else {
+            let _ = writeln!(out, "  {name} =");
+            matrix(out, &labels, &labels, m);
+        }
+    }
+    let mut states = labels.clone();
+    states.extend(labels.iter().map(|l| format!("{l}'")));
+    let _ = writeln!(out, "  A (first order: d/dt (δq, δq') = A (δq, δq'), over ({})) =", states.join(", "));
+    matrix(out, &states, &states, &r.first_order);
+    let eigenvalues: Vec<String> = r
+        .eigenvalues
+        .iter()
+        .filter(|(_, im)| *im >= 0.0)
+        .map(|&(re, im)| match (re == 0.0, im == 0.0) {
+            (_, true) => number(re),
+            (true, false) => format!("±{}i", number(im)),
+            (false, false) => format!("{} ± {}i", number(re), number(im)),
+        })
+        .collect();
+    let _ = writeln!(out, "  eigenvalues of A: {} ({})", eigenvalues.join(", "), stability_word(r.stability));
+    let from = if r.natural { "K a = ω² M a" } else { "the oscillating eigenvalue pairs of A" };
+    let squares: Vec<String> = r.omega_squared.iter().map(|&x| number(x)).collect();
+    let _ = writeln!(
+        out,
+        "  ω² (rad²/s², from {from}): {}",
+        if squares.is_empty() { "none".into() } else { squares.join(", ") }
+    );
+    if let Some(scale) = &r.scale {
+        let lambda: Vec<String> = r.lambda.iter().map(|&x| number(x)).collect();
+        let _ = writeln!(out, "  λ = ω² / ({}): {}", scale_text(scale), lambda.join(", "));
+    }
+}
+
+/// `g/l`, `k/m`, `g*m^2/l^3`, `1/m`.
+fn scale_text(powers: &[(String, i32)]) -> String {
+    let side = |positive: bool| {
+        let factors: Vec<String> = powers
+            .iter()
+            .filter(|(_, p)| (*p > 0) == positive)
+            .map(|(n, p)| if p.abs() == 1 { n.clone() } else { format!("{n}^{}", p.abs()) })
+            .collect();
+        factors.join("*")
+    };
+    let (top, bottom) = (side(true), side(false));
+    let top = if top.is_empty() { "1".to_string() } else { top };
+    if bottom.is_empty() {
+        top
+    } else if bottom.contains('*') {
+        format!("{top}/({bottom})")
+    } else {
+        format!("{top}/{bottom}")
+    }
+}
+
+/// A matrix with its rows and columns labelled.
+fn matrix(out: &mut String, rows: &[String], columns: &[String], m: &[Vec<f64>]) {
+    let mut header = vec![String::new()];
+    header.extend(columns.iter().cloned());
+    let body: Vec<Vec<String>> = rows
+        .iter()
+        .zip(m)
+        .map(|(label, row)| std::iter::once(label.clone()).chain(row.iter().map(|&x| number(x))).collect())
+        .collect();
+    table(out, &header, &body);
 }
 
 /// What model statements defined: `defined parameter m, coordinate x`.
