@@ -50,6 +50,8 @@ pub struct CompiledMechanics {
     general_source: Option<GeneralSource>,
     /// F(q, q') and [∂F/∂q, ∂F/∂q'], over vars [q, q'], once compiled.
     general: Option<(Kernel, Kernel)>,
+    /// ∂M_ab/∂q_c (n³ outputs, index (a n + b) n + c), over vars [q], once compiled.
+    mass_derivatives: Option<Kernel>,
     /// The constraints at rest in the layout of [`ConstraintLayout`], over
     /// vars [q]; `None` without constraints.
     constraints: Option<Kernel>,
@@ -75,6 +77,8 @@ struct GeneralSource {
     no_time: HashMap<SymbolId, ExprId>,
     /// ∂F/∂q then ∂F/∂q', row-major, with t = 0.
     jacobians: Vec<ExprId>,
+    /// M at rest and t = 0, row-major.
+    mass: Vec<ExprId>,
 }
 
 impl CompiledMechanics {
@@ -133,6 +137,7 @@ impl CompiledMechanics {
             forcing: system.forcing.clone(),
             no_time,
             jacobians: Vec::new(),
+            mass,
         };
         Ok(CompiledMechanics {
             n,
@@ -145,6 +150,7 @@ impl CompiledMechanics {
             static_jacobians: compiled.kernel(2).clone(),
             general_source: Some(general_source),
             general: None,
+            mass_derivatives: None,
             constraints: (!constraints.is_empty()).then(|| compiled.kernel(3).clone()),
             n_constraints: system.n_constraints(),
             vars: vec![0.0; 2 * n],
@@ -164,10 +170,33 @@ impl CompiledMechanics {
         self.scales = scales;
     }
 
+    /// Compiles the kernel of ∂M/∂q on first use; false if that fails.
+    fn ensure_mass_derivatives(&mut self) -> bool {
+        if self.mass_derivatives.is_none() {
+            let Some(source) = self.general_source.as_mut() else { return false };
+            let qs = &source.vars[..self.n];
+            let mut derivatives = Vec::with_capacity(self.n * self.n * self.n);
+            for &m in &source.mass {
+                for &q in qs {
+                    derivatives.push(source.arena.diff(m, q));
+                }
+            }
+            let specs = [KernelSpec {
+                name: "mass_matrix_derivatives",
+                vars: qs,
+                params: &source.params,
+                outputs: &derivatives,
+            }];
+            let Ok(compiled) = jit::compile(&source.arena, &specs) else { return false };
+            self.mass_derivatives = Some(compiled.kernel(0).clone());
+        }
+        true
+    }
+
     /// Compiles the general kernels on first use; false if that fails.
     fn ensure_general(&mut self) -> bool {
         if self.general.is_none() {
-            let Some(mut source) = self.general_source.take() else { return false };
+            let Some(source) = self.general_source.as_mut() else { return false };
             source.forcing = source.forcing.iter().map(|&f| source.arena.substitute(f, &source.no_time)).collect();
             let mut jacobians = Vec::with_capacity(2 * self.n * self.n);
             let (qs, vs) = source.vars.split_at(self.n);
@@ -250,6 +279,19 @@ impl MechanicalSystem for CompiledMechanics {
 
     fn scale(&self, a: usize) -> f64 {
         self.scales.get(a).copied().unwrap_or(1.0)
+    }
+
+    fn mass_matrix_derivatives(&mut self, q: &[f64], out: &mut [f64]) -> bool {
+        if !self.ensure_mass_derivatives() {
+            return false;
+        }
+        match &self.mass_derivatives {
+            Some(kernel) => {
+                kernel.call(q, &self.params, out);
+                true
+            }
+            None => false,
+        }
     }
 }
 

@@ -16,10 +16,12 @@
 //! terms, the coupling of a spinning or rotating system). The first-order
 //! form is δx' = A δx with x = (q, q') and A = [[0, I], [−M⁻¹K, −M⁻¹(C + G)]].
 //!
-//! A state that is not a steady state (F(q*, q'*) ≠ 0, so q''* ≠ 0) is
-//! still linearized, with the residual reported ([`StateResidual`]); the
-//! term −(∂M/∂q · q''*) δq that such a state adds to K is not included, so
-//! there the matrices are the Jacobians of the forces only.
+//! A state that is not a steady state (F(q*, q'*) ≠ 0, so q''* = M⁻¹F ≠ 0)
+//! is still linearized, with the residual reported ([`StateResidual`]); K
+//! then also holds the term Σ_b ∂M_ab/∂q_c q_b''* of the accelerating mass
+//! matrix, so that A is the exact Jacobian of the first-order equations
+//! there (on a constraint manifold it is left out: constrained states are
+//! linearized at rest only, where the multipliers balance the forces).
 //!
 //! On a constraint manifold ([`OnManifold`](super::OnManifold)) the motion is
 //! confined to the allowed directions δq = Z a; the matrices reported are
@@ -231,14 +233,37 @@ pub fn jacobians_at<S: MechanicalSystem + ?Sized>(
     }
     let residual = state_residual(system, q, v)?;
     let basis = system.allowed_directions(q)?;
-    let linearization = Linearization {
-        q: q.to_vec(),
-        mass,
-        stiffness: -DMatrix::from_row_slice(n, n, &dfdq),
-        damping: -DMatrix::from_row_slice(n, n, &dfdqd),
-        basis,
-    };
+    let mut stiffness = -DMatrix::from_row_slice(n, n, &dfdq);
+    if basis.is_none() && residual.largest > 0.0 {
+        stiffness += accelerating_mass(system, q, v, &mass)?;
+    }
+    let linearization =
+        Linearization { q: q.to_vec(), mass, stiffness, damping: -DMatrix::from_row_slice(n, n, &dfdqd), basis };
     Ok((linearization, residual))
+}
+
+/// The term (∂M/∂q · q'') of K at a state that accelerates (q'' = M⁻¹F ≠ 0):
+/// entry (a, c) is Σ_b ∂M_ab/∂q_c q_b''. Zero when the system cannot give ∂M/∂q.
+fn accelerating_mass<S: MechanicalSystem + ?Sized>(
+    system: &mut S,
+    q: &[f64],
+    v: &[f64],
+    mass: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let n = q.len();
+    let mut forcing = vec![0.0; n];
+    system.forcing(q, v, &mut forcing);
+    let cholesky =
+        eigen::checked_cholesky(mass).map_err(|_| AnalysisError::MassMatrixNotPositiveDefinite { q: q.to_vec() })?;
+    let acceleration = cholesky.solve(&DVector::from_column_slice(&forcing));
+    let mut derivatives = vec![0.0; n * n * n];
+    if !system.mass_matrix_derivatives(q, &mut derivatives) {
+        return Ok(DMatrix::zeros(n, n));
+    }
+    if derivatives.iter().chain(acceleration.iter()).any(|x| !x.is_finite()) {
+        return Err(AnalysisError::NonFinite { kernel: "mass matrix derivatives", q: q.to_vec() });
+    }
+    Ok(DMatrix::from_fn(n, n, |a, c| (0..n).map(|b| derivatives[(a * n + b) * n + c] * acceleration[b]).sum()))
 }
 
 /// max |F(q, v)| and the tolerance for it: [`EQUILIBRIUM_TOLERANCE`](super::modes::EQUILIBRIUM_TOLERANCE)

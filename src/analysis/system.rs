@@ -26,6 +26,12 @@ pub trait MechanicalSystem {
     fn forcing_jacobians(&mut self, q: &[f64], qd: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]);
     /// A natural length/scale for non-angle coordinate a (from the parameters), used for the default search range.
     fn scale(&self, a: usize) -> f64;
+    /// Writes ∂M_ab/∂q_c at `q` into `out` (n³, index (a n + b) n + c) and
+    /// returns true, or returns false (the default) when the system cannot.
+    fn mass_matrix_derivatives(&mut self, q: &[f64], out: &mut [f64]) -> bool {
+        let _ = (q, out);
+        false
+    }
     /// Moves a start of the equilibrium search to a configuration the system
     /// can take (onto a constraint manifold), so that the starts cover it
     /// evenly; the default leaves `q` as it is.

@@ -232,7 +232,7 @@ pub(super) fn decompose<S: MechanicalSystem + ?Sized>(
     analysis::modal_decomposition(system, modes, deviation, velocity_deviation)
 }
 
-/// A matrix as rows.
+/// A matrix as rows (−0.0 written as 0).
 fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
-    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+    m.row_iter().map(|r| r.iter().map(|&x| x + 0.0).collect()).collect()
 }

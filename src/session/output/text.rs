@@ -573,7 +573,8 @@ fn linearize(out: &mut String, r: &LinearizeReport) {
     if !r.residual.balanced() {
         let _ = writeln!(
             out,
-            "warning: this is not a steady state: the forces do not balance (max |F| = {}, round-off would be              below {}); the matrices are the Jacobians of the forces there",
+            "warning: this is not a steady state: the forces do not balance (max |F| = {}, round-off would be \
+             below {}): A is the Jacobian of the equations of motion there, not a small-oscillation problem",
             number(r.residual.largest),
             number(r.residual.tolerance)
         );
