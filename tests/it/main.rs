@@ -14,6 +14,7 @@ mod domains;
 mod examples;
 mod hamiltonian;
 mod jit_vs_eval;
+mod linearize;
 mod plot;
 mod queries;
 mod repl;
