@@ -188,9 +188,16 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "modes",
         kind: Kind::Command,
-        usage: "modes [N]",
-        summary: "The normal modes about equilibrium N (default: the first stable one).",
-        example: "modes",
+        usage: "modes [N] [full]",
+        summary: "The normal modes about equilibrium N (default: the first stable one), with the initial state in normal coordinates (amplitude and phase per mode); `full` keeps the cyclic coordinates, whose zero modes are free motion A + B t.",
+        example: "modes full",
+    },
+    Entry {
+        name: "linearize",
+        kind: Kind::Command,
+        usage: "linearize [N]   |   linearize at COORD = VALUE, COORD' = VALUE, …",
+        summary: "The linearized equations M δq'' + (C + G) δq' + K δq = 0 about equilibrium N (default: the first stable one) or about a state named: the mass matrix M, stiffness K, damping C, gyroscopic G, the first-order A with its eigenvalues, ω², and λ = ω²/s when one scale s (k/m, g/l) carries the parameters. A state that is not balanced gets a warning with the residual.",
+        example: "linearize at theta = 0.3",
     },
     Entry {
         name: "simulate",
