@@ -305,7 +305,15 @@ fn main() -> ExitCode {
         Some(Cmd::Equilibria { model }) => analysis(&mut session, &model, false),
         Some(Cmd::Modes { model }) => analysis(&mut session, &model, true),
         Some(Cmd::Simulate { model, t_end, dt, method, rtol, atol, csv }) => {
-            let settings = RunSettings { t_end, dt, method: Some(method.method()), rtol, atol, canonical: false };
+            let settings = RunSettings {
+                t_end,
+                dt,
+                method: Some(method.method()),
+                rtol,
+                atol,
+                canonical: false,
+                inputs: Vec::new(),
+            };
             simulate(&mut session, &model, settings, csv.as_deref())
         }
     };

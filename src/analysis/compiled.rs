@@ -52,6 +52,10 @@ pub struct CompiledMechanics {
     general: Option<(Kernel, Kernel)>,
     /// ∂M_ab/∂q_c (n³ outputs, index (a n + b) n + c), over vars [q], once compiled.
     mass_derivatives: Option<Kernel>,
+    /// The number of inputs (parameters declared with `input`).
+    n_inputs: usize,
+    /// ∂F_a/∂u_j (n × r, row-major), over vars [q, q'], once compiled.
+    input_jacobian: Option<Kernel>,
     /// The constraints at rest in the layout of [`ConstraintLayout`], over
     /// vars [q]; `None` without constraints.
     constraints: Option<Kernel>,
@@ -79,6 +83,8 @@ struct GeneralSource {
     jacobians: Vec<ExprId>,
     /// M at rest and t = 0, row-major.
     mass: Vec<ExprId>,
+    /// The symbols of the inputs, in declaration order.
+    inputs: Vec<SymbolId>,
 }
 
 impl CompiledMechanics {
@@ -138,6 +144,7 @@ impl CompiledMechanics {
             no_time,
             jacobians: Vec::new(),
             mass,
+            inputs: model.params.iter().filter(|p| p.input).map(|p| p.symbol).collect(),
         };
         Ok(CompiledMechanics {
             n,
@@ -151,6 +158,8 @@ impl CompiledMechanics {
             general_source: Some(general_source),
             general: None,
             mass_derivatives: None,
+            n_inputs: model.params.iter().filter(|p| p.input).count(),
+            input_jacobian: None,
             constraints: (!constraints.is_empty()).then(|| compiled.kernel(3).clone()),
             n_constraints: system.n_constraints(),
             vars: vec![0.0; 2 * n],
@@ -168,6 +177,29 @@ impl CompiledMechanics {
     pub fn set_values(&mut self, params: Vec<f64>, scales: Vec<f64>) {
         self.params = params;
         self.scales = scales;
+    }
+
+    /// Compiles the kernel of ∂F/∂u on first use; false if that fails.
+    fn ensure_input_jacobian(&mut self) -> bool {
+        if self.input_jacobian.is_none() {
+            let Some(source) = self.general_source.as_mut() else { return false };
+            let mut derivatives = Vec::with_capacity(self.n * source.inputs.len());
+            for &f in &source.forcing {
+                let f = source.arena.substitute(f, &source.no_time);
+                for &u in &source.inputs {
+                    derivatives.push(source.arena.diff(f, u));
+                }
+            }
+            let specs = [KernelSpec {
+                name: "input_jacobian",
+                vars: &source.vars,
+                params: &source.params,
+                outputs: &derivatives,
+            }];
+            let Ok(compiled) = jit::compile(&source.arena, &specs) else { return false };
+            self.input_jacobian = Some(compiled.kernel(0).clone());
+        }
+        true
     }
 
     /// Compiles the kernel of ∂M/∂q on first use; false if that fails.
@@ -279,6 +311,24 @@ impl MechanicalSystem for CompiledMechanics {
 
     fn scale(&self, a: usize) -> f64 {
         self.scales.get(a).copied().unwrap_or(1.0)
+    }
+
+    fn n_inputs(&self) -> usize {
+        self.n_inputs
+    }
+
+    fn input_jacobian(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> bool {
+        if self.n_inputs == 0 || !self.ensure_input_jacobian() {
+            return false;
+        }
+        self.load_vars(q, qd);
+        match &self.input_jacobian {
+            Some(kernel) => {
+                kernel.call(&self.vars, &self.params, out);
+                true
+            }
+            None => false,
+        }
     }
 
     fn mass_matrix_derivatives(&mut self, q: &[f64], out: &mut [f64]) -> bool {

@@ -332,6 +332,16 @@ impl<S: ConstrainedSystem + ?Sized> MechanicalSystem for OnManifold<'_, S> {
         self.system.scale(a)
     }
 
+    /// The inputs act as on the system itself; the linearization projects
+    /// their forces onto the allowed directions.
+    fn n_inputs(&self) -> usize {
+        self.system.n_inputs()
+    }
+
+    fn input_jacobian(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> bool {
+        self.system.input_jacobian(q, qd, out)
+    }
+
     /// Gauss–Newton steps q ← q − (∂v/∂q)⁺ v onto the manifold v(q) = 0 (a
     /// start far away lands near the closest point of the manifold); the
     /// start is left as it was if they do not converge.

@@ -88,6 +88,12 @@ pub struct StateLinearization {
     pub omega_squared: Vec<f64>,
     /// How far the state is from balance.
     pub residual: StateResidual,
+    /// F_u = ∂F/∂u, the generalized force per unit of each input (n × r,
+    /// restricted likewise: M δq'' + (C + G) δq' + K δq = F_u δu); `None`
+    /// without inputs.
+    pub input: Option<DMatrix<f64>>,
+    /// B = [[0], [M⁻¹ F_u]] (2k × r) of d/dt (δq, δq') = A (δq, δq') + B δu.
+    pub input_first_order: Option<DMatrix<f64>>,
 }
 
 /// How far a state is from a steady state: max |F(q*, q'*)| (on a constraint
@@ -179,6 +185,7 @@ pub fn linearize_state<S: MechanicalSystem + ?Sized>(
     let gyroscopic = (d - d.transpose()) * 0.5;
     let analysis = analyze(&restricted)?;
     let first_order = restricted.first_order_matrix()?;
+    let (input, input_first_order) = input_matrices(system, q, v, full.basis.as_ref(), &restricted.mass)?;
     let omega_squared = match analysis.method {
         LinearMethod::Natural => natural_omega_squared(&restricted)?,
         LinearMethod::FirstOrder => analysis.frequencies.iter().map(|w| w * w).collect(),
@@ -197,7 +204,39 @@ pub fn linearize_state<S: MechanicalSystem + ?Sized>(
         method: analysis.method,
         omega_squared,
         residual,
+        input,
+        input_first_order,
     })
+}
+
+/// F_u = ∂F/∂u (Zᵀ F_u on a constraint manifold) and B = [[0], [M⁻¹ F_u]],
+/// or `None` for a system without inputs.
+fn input_matrices<S: MechanicalSystem + ?Sized>(
+    system: &mut S,
+    q: &[f64],
+    v: &[f64],
+    basis: Option<&DMatrix<f64>>,
+    mass: &DMatrix<f64>,
+) -> Result<(Option<DMatrix<f64>>, Option<DMatrix<f64>>), AnalysisError> {
+    let (n, r) = (q.len(), system.n_inputs());
+    let mut buffer = vec![0.0; n * r];
+    if r == 0 || !system.input_jacobian(q, v, &mut buffer) {
+        return Ok((None, None));
+    }
+    if buffer.iter().any(|x| !x.is_finite()) {
+        return Err(AnalysisError::NonFinite { kernel: "input Jacobian", q: q.to_vec() });
+    }
+    let forces = DMatrix::from_row_slice(n, r, &buffer);
+    let forces = match basis {
+        Some(z) => z.transpose() * forces,
+        None => forces,
+    };
+    let k = mass.nrows();
+    let cholesky =
+        eigen::checked_cholesky(mass).map_err(|_| AnalysisError::MassMatrixNotPositiveDefinite { q: q.to_vec() })?;
+    let mut b = DMatrix::zeros(2 * k, r);
+    b.view_mut((k, 0), (k, r)).copy_from(&cholesky.solve(&forces));
+    Ok((Some(forces), Some(b)))
 }
 
 /// The linearization about (q, v) as the mode analysis takes it (full

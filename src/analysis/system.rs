@@ -26,6 +26,16 @@ pub trait MechanicalSystem {
     fn forcing_jacobians(&mut self, q: &[f64], qd: &[f64], dfdq: &mut [f64], dfdqd: &mut [f64]);
     /// A natural length/scale for non-angle coordinate a (from the parameters), used for the default search range.
     fn scale(&self, a: usize) -> f64;
+    /// The number of inputs u (parameters declared with `input`); 0 by default.
+    fn n_inputs(&self) -> usize {
+        0
+    }
+    /// Writes ∂F_a/∂u_j at (q, q') into `out` (n × r, row-major) and returns
+    /// true, or returns false (the default) when the system cannot.
+    fn input_jacobian(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> bool {
+        let _ = (q, qd, out);
+        false
+    }
     /// Writes ∂M_ab/∂q_c at `q` into `out` (n³, index (a n + b) n + c) and
     /// returns true, or returns false (the default) when the system cannot.
     fn mass_matrix_derivatives(&mut self, q: &[f64], out: &mut [f64]) -> bool {

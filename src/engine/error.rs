@@ -225,6 +225,23 @@ pub enum EngineError {
         /// The constraint at fault.
         span: Span,
     },
+    /// `simulate … with NAME = …` names something not declared with `input`.
+    #[error("`{name}` is not an input")]
+    NotAnInput {
+        /// The name given.
+        name: String,
+        /// The model's inputs.
+        inputs: Vec<String>,
+    },
+    /// An input given to `simulate` depends on the state, not only on time.
+    #[error("the input `{name}` must be a function of time and the parameters only")]
+    InputNotOfTime {
+        /// The input.
+        name: String,
+    },
+    /// Inputs given to a canonical run.
+    #[error("`canonical` runs cannot take inputs yet")]
+    CanonicalInputs,
     /// A canonical run's initial momentum is not finite.
     #[error("the initial momentum `{name}` is not finite (the velocity map is singular at the initial state)")]
     SingularInitialMomentum {
@@ -316,6 +333,9 @@ impl EngineError {
             EngineError::TimeOutsideRun { .. } => "time-outside-run",
             EngineError::UndefinedOnTrajectory { .. } => "undefined-on-trajectory",
             EngineError::NoParticles => "no-particles",
+            EngineError::NotAnInput { .. } | EngineError::InputNotOfTime { .. } | EngineError::CanonicalInputs => {
+                "bad-input"
+            }
             EngineError::AnimationTooLong { .. } => "animation-too-long",
             EngineError::PositionUndefined { .. } => "position-undefined",
         })
@@ -466,6 +486,14 @@ impl EngineError {
             EngineError::UndefinedOnTrajectory { .. } => "it takes no finite value there (a logarithm or square root \
                                                           of a negative number, a division by zero, …)"
                 .into(),
+            EngineError::NotAnInput { inputs, .. } if inputs.is_empty() => {
+                "declare it with `input NAME` (a parameter stays constant: change it with `set`)".into()
+            }
+            EngineError::NotAnInput { inputs, .. } => format!("the inputs are {}", list(inputs.iter())),
+            EngineError::InputNotOfTime { .. } => {
+                "write it in t and the parameters (`with u = 0.5*sin(2*t)`); a feedback law belongs in a `force`".into()
+            }
+            EngineError::CanonicalInputs => "drop `canonical` to integrate the driven equations".into(),
             EngineError::NoParticles => {
                 "`animate` draws `particle`s; `plot r.y vs r.x` draws the path of any point".into()
             }

@@ -135,6 +135,7 @@ impl Engine {
         let loaded = self.loaded()?;
         let model = &loaded.system.model;
         let parameters: Vec<String> = model.params.iter().map(|p| p.name.clone()).collect();
+        let inputs: Vec<String> = model.params.iter().filter(|p| p.input).map(|p| p.name.clone()).collect();
         if let Some(c) = loaded.system.constraints.first()
             && v.iter().any(|&x| x != 0.0)
         {
@@ -184,6 +185,9 @@ impl Engine {
             residual: linear.residual,
             scale: scale.map(names),
             lambda: lambda.unwrap_or_default(),
+            input_forces: linear.input.as_ref().map(rows).unwrap_or_default(),
+            input_matrix: linear.input_first_order.as_ref().map(rows).unwrap_or_default(),
+            inputs,
             q,
             v,
         })

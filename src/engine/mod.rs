@@ -103,6 +103,8 @@ struct SetValues {
 #[derive(Default)]
 struct Derived {
     compiled: Option<crate::simulation::CompiledSystem>,
+    /// The inputs `compiled` is driven by (name, expression of t as text); empty for the model itself.
+    compiled_inputs: Vec<(String, String)>,
     hamiltonian: Option<crate::derive::Hamiltonian>,
     compiled_hamiltonian: Option<crate::simulation::CompiledHamiltonian>,
     analysis: analysis::Prepared,

@@ -392,6 +392,12 @@ pub struct LinearizeReport {
     pub scale: Option<Vec<(String, i32)>>,
     /// λ = ω²/s, in the order of `omega_squared` (empty without a scale).
     pub lambda: Vec<f64>,
+    /// The inputs (declared with `input`), in order; empty without.
+    pub inputs: Vec<String>,
+    /// F_u = ∂F/∂u: one row per coordinate (or allowed direction), one column per input.
+    pub input_forces: Vec<Vec<f64>>,
+    /// B = [[0], [M⁻¹ F_u]] of d/dt (δq, δq') = A (δq, δq') + B δu.
+    pub input_matrix: Vec<Vec<f64>>,
 }
 
 /// A potential sampled along one coordinate, with its stationary points

@@ -181,6 +181,10 @@ impl Engine {
     /// that does not apply, [`EngineError::CannotStart`] for settings the
     /// integrator refuses, and as [`Engine::consistent_initial_state`].
     pub fn simulate(&mut self, settings: &RunSettings, monitor: &mut dyn Monitor) -> Result<SimReport, Error> {
+        if settings.canonical && !settings.inputs.is_empty() {
+            return Err(EngineError::CanonicalInputs.into());
+        }
+        self.drive(&settings.inputs)?;
         if settings.canonical {
             return self.simulate_in_phase_space(settings, monitor);
         }
@@ -213,6 +217,71 @@ impl Engine {
         self.timing.integrate = timing.integrate;
         self.last_run = Some(sim);
         Ok(report)
+    }
+
+    /// Makes the compiled system the model driven by `inputs` (each input,
+    /// declared with `input`, replaced by its expression of t: the model is
+    /// derived again with the substitution and compiled), or the model
+    /// itself when there are none; kept until the inputs change, so that
+    /// queries of the run (`print … at t = …`) follow the same equations.
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::NotAnInput`], [`EngineError::NotANumber`] and
+    /// [`EngineError::InputNotOfTime`] for a bad input, [`Error::Invalid`]
+    /// for an expression that does not lower, [`Error::Derive`] and
+    /// [`Error::Jit`] when the driven model cannot be derived or compiled.
+    fn drive(&mut self, inputs: &[(String, crate::syntax::ast::Expr)]) -> Result<(), Error> {
+        let loaded = self.loaded()?;
+        let mut model = loaded.system.model.clone();
+        let declared: Vec<String> = model.params.iter().filter(|p| p.input).map(|p| p.name.clone()).collect();
+        let mut substitution = std::collections::HashMap::new();
+        let mut key = Vec::new();
+        for (name, e) in inputs {
+            let Some(symbol) = model.params.iter().find(|p| p.input && p.name == *name).map(|p| p.symbol) else {
+                return Err(EngineError::NotAnInput { name: name.clone(), inputs: declared }.into());
+            };
+            let value = model.lower_expression(e).map_err(|err| self.invalid(err.to_diagnostic().into()))?;
+            let crate::model::Value::Scalar(s) = value else {
+                return Err(EngineError::NotANumber { what: format!("the input `{name}`") }.into());
+            };
+            let mut state: Vec<crate::symbolic::SymbolId> =
+                model.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]).collect();
+            state.extend(model.constraints.iter().map(|c| c.multiplier));
+            if model.arena.depends_on_any(s, &state) {
+                return Err(EngineError::InputNotOfTime { name: name.clone() }.into());
+            }
+            key.push((name.clone(), model.arena.to_text(s)));
+            substitution.insert(symbol, s);
+        }
+        if key == loaded.derived.compiled_inputs {
+            return Ok(());
+        }
+        let driven = if key.is_empty() {
+            None
+        } else {
+            let arena = &mut model.arena;
+            let mut put = |e: &mut crate::symbolic::ExprId| *e = arena.substitute(*e, &substitution);
+            put(&mut model.lagrangian);
+            model.kinetic.as_mut().map(&mut put);
+            model.potential.as_mut().map(&mut put);
+            model.forces.iter_mut().for_each(&mut put);
+            put(&mut model.dissipation);
+            model.constraints.iter_mut().for_each(|c| put(&mut c.function));
+            for point in &mut model.points {
+                put(&mut point.mass);
+                point.position.iter_mut().for_each(&mut put);
+            }
+            let system = crate::derive::System::derive(model)?;
+            let start = Instant::now();
+            let compiled = CompiledSystem::compile(&system, self.parameter_values())?;
+            self.timing.compile = start.elapsed().as_secs_f64();
+            Some(compiled)
+        };
+        let loaded = self.loaded.as_mut().ok_or(EngineError::NoModel)?;
+        loaded.derived.compiled = driven;
+        loaded.derived.compiled_inputs = key;
+        Ok(())
     }
 
     /// Integrates Hamilton's equations from the initial state (its momenta

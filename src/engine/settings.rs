@@ -22,12 +22,15 @@ pub struct RunSettings {
     pub atol: f64,
     /// Integrate Hamilton's equations in phase space (q, p).
     pub canonical: bool,
+    /// The inputs (declared with `input`) as expressions of t for this run,
+    /// by name; inputs not given keep their constant value.
+    pub inputs: Vec<(String, crate::syntax::ast::Expr)>,
 }
 
 impl RunSettings {
     /// A run to `t_end` with the defaults.
     pub fn new(t_end: f64) -> RunSettings {
-        RunSettings { t_end, dt: None, method: None, rtol: 1e-9, atol: 1e-9, canonical: false }
+        RunSettings { t_end, dt: None, method: None, rtol: 1e-9, atol: 1e-9, canonical: false, inputs: Vec::new() }
     }
 
     /// With a sampling interval.

@@ -85,6 +85,9 @@ pub struct Param {
     pub definition: ExprId,
     /// Where it was declared.
     pub span: Span,
+    /// Declared with `input`: a specified input, a function of time given
+    /// to `simulate` (`with u = …`), elsewhere the constant (0 unless `set`).
+    pub input: bool,
 }
 
 /// A point mass (for plots and animations, and for gravity).
@@ -350,6 +353,8 @@ struct Builder {
     scope: Scope,
     coords: Vec<Coord>,
     params: Vec<(Ident, Expr)>,
+    /// The names declared with `input` (among `params`, with the value 0).
+    inputs: Vec<String>,
     /// Multipliers of the constraints, in order: (name, symbol).
     multipliers: Vec<(String, SymbolId)>,
 }
@@ -385,6 +390,23 @@ impl Builder {
                         let s = self.arena.symbol(&d.name.name);
                         match self.scope.define(&d.name, Binding::Param(s)) {
                             Ok(()) => self.params.push((d.name.clone(), d.value.clone())),
+                            Err(e) => errors.push(e.to_diagnostic()),
+                        }
+                    }
+                    Ok(())
+                }
+                ItemKind::Input(names) => {
+                    for name in names {
+                        let s = self.arena.symbol(&name.name);
+                        let zero = Expr {
+                            kind: crate::syntax::ast::ExprKind::Number { text: "0".into(), value: 0.0 },
+                            span: name.span,
+                        };
+                        match self.scope.define(name, Binding::Param(s)) {
+                            Ok(()) => {
+                                self.params.push((name.clone(), zero));
+                                self.inputs.push(name.name.clone());
+                            }
                             Err(e) => errors.push(e.to_diagnostic()),
                         }
                     }
@@ -438,7 +460,14 @@ impl Builder {
                 });
                 continue;
             }
-            params.push(Param { name: name.name.clone(), symbol: param_symbols[i], definition: def, span: name.span });
+            let input = self.inputs.contains(&name.name);
+            params.push(Param {
+                name: name.name.clone(),
+                symbol: param_symbols[i],
+                definition: def,
+                span: name.span,
+                input,
+            });
         }
 
         // Domains: constant expressions over the parameters.
@@ -652,7 +681,11 @@ impl Builder {
                         let e = Expr { kind: crate::syntax::ast::ExprKind::Name(name.name.clone()), span: name.span };
                         lw.lower(&e)?;
                     }
-                    ItemKind::Param(_) | ItemKind::Coord(_) | ItemKind::Fn { .. } | ItemKind::Use(_) => {}
+                    ItemKind::Param(_)
+                    | ItemKind::Coord(_)
+                    | ItemKind::Fn { .. }
+                    | ItemKind::Use(_)
+                    | ItemKind::Input(_) => {}
                 }
                 Ok(())
             })();

@@ -93,8 +93,9 @@ impl Session {
         let dt = positive(self, &s.dt, "`dt`")?;
         let rtol = positive(self, &s.rtol, "`rtol`")?.unwrap_or(1e-9);
         let atol = positive(self, &s.atol, "`atol`")?.unwrap_or(1e-9);
-        let settings =
-            RunSettings { t_end, dt, method: s.method.map(|(m, _)| method_of(m)), rtol, atol, canonical: s.canonical };
+        let inputs = s.inputs.iter().map(|a| (a.name.name.clone(), a.value.clone())).collect();
+        let method = s.method.map(|(m, _)| method_of(m));
+        let settings = RunSettings { t_end, dt, method, rtol, atol, canonical: s.canonical, inputs };
         let method_span = s.method.map_or(span, |(_, sp)| sp);
         let (engine, mut watch) = self.engine_and_watch();
         match engine.simulate(&settings, &mut watch) {
@@ -106,7 +107,15 @@ impl Session {
                     | EngineError::VerletHamiltonianNotSeparable { .. },
                 ),
             ) => Err(at(e, method_span)),
-            Err(e) => Err(at(e, span)),
+            Err(e) => {
+                let given = |name: &str| s.inputs.iter().find(|a| a.name.name == name);
+                let place = match &e {
+                    Error::Engine(EngineError::NotAnInput { name, .. }) => given(name).map(|a| a.name.span),
+                    Error::Engine(EngineError::InputNotOfTime { name }) => given(name).map(|a| a.value.span),
+                    _ => None,
+                };
+                Err(at(e, place.unwrap_or(span)))
+            }
         }
     }
 

@@ -368,6 +368,7 @@ fn definitions(items: &[Item]) -> Vec<Definition> {
     for i in items {
         match &i.kind {
             ItemKind::Param(defs) => out.extend(defs.iter().map(|d| Definition::Parameter(d.name.name.clone()))),
+            ItemKind::Input(names) => out.extend(names.iter().map(|n| Definition::Parameter(n.name.clone()))),
             ItemKind::Coord(defs) => out.extend(defs.iter().map(|d| Definition::Coordinate(d.name.name.clone()))),
             ItemKind::Let { name, .. } => out.push(Definition::Let(name.name.clone())),
             ItemKind::Fn { name, .. } => out.push(Definition::Function(name.name.clone())),

@@ -208,6 +208,8 @@ pub enum ItemKind {
     },
     /// `dissipation 1/2*c*x'^2`: a Rayleigh dissipation function.
     Dissipation(Expr),
+    /// `input u, v`: specified inputs (functions of time given to `simulate`).
+    Input(Vec<Ident>),
     /// `init theta = 0.3, theta' = 0`.
     Init(Vec<Assign>),
 }
@@ -262,6 +264,8 @@ pub struct Simulate {
     pub atol: Option<Expr>,
     /// `canonical`: integrate Hamilton's equations in (q, p).
     pub canonical: bool,
+    /// `with u = …, v = …`: the inputs as expressions of t.
+    pub inputs: Vec<Assign>,
 }
 
 /// What a `plot` draws.

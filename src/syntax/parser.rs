@@ -123,6 +123,7 @@ pub const STATEMENT_KEYWORDS: &[&str] = &[
     "force",
     "dissipation",
     "init",
+    "input",
 ];
 
 /// The command keywords (reserved names).
@@ -249,6 +250,9 @@ impl Lower {
             Rule::force_stmt => item(self.lower_force_stmt(stmt)?),
             Rule::dissipation_stmt => item(ItemKind::Dissipation(self.lower_single_expr(stmt)?)),
             Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
+            Rule::input_stmt => {
+                item(ItemKind::Input(parts(stmt).map(|p| self.lower_defined_ident(p)).collect::<Lowered<_>>()?))
+            }
             Rule::eom_cmd => command(CommandKind::Eom),
             Rule::lagrangian_cmd => command(CommandKind::Lagrangian),
             Rule::hamiltonian_cmd => command(CommandKind::Hamiltonian),
@@ -568,7 +572,8 @@ impl Lower {
     fn lower_simulate_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<Simulate> {
         let mut parts = parts(pair);
         let t_end = self.lower_value(child(&mut parts, "grammar: simulate has an end time"))?;
-        let mut simulate = Simulate { t_end, dt: None, method: None, rtol: None, atol: None, canonical: false };
+        let mut simulate =
+            Simulate { t_end, dt: None, method: None, rtol: None, atol: None, canonical: false, inputs: Vec::new() };
         let mut seen = Vec::new();
         for option in parts {
             once(&mut seen, &option, self.span(&option))?;
@@ -578,6 +583,7 @@ impl Lower {
                 Rule::sim_atol => simulate.atol = Some(self.lower_single_expr(option)?),
                 Rule::sim_method => simulate.method = Some(self.lower_sim_method(option)?),
                 Rule::canonical_flag => simulate.canonical = true,
+                Rule::sim_inputs => simulate.inputs = self.lower_assigns(option)?,
                 _ => return Err(self.internal(&option)),
             }
         }

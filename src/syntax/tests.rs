@@ -117,6 +117,9 @@ fn show_stmt(stmt: &Stmt) -> String {
             ItemKind::ForceAt { point, force } => format!("(force-at {} {})", e(point), e(force)),
             ItemKind::Dissipation(r) => format!("(dissipation {})", e(r)),
             ItemKind::Init(values) => format!("(init {})", assigns(values)),
+            ItemKind::Input(names) => {
+                format!("(input {})", names.iter().map(|n| n.name.as_str()).collect::<Vec<_>>().join(" "))
+            }
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Eom => "(eom)".into(),
@@ -144,6 +147,11 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Simulate(s) => {
                 let method = s.method.map_or(String::new(), |(m, _)| format!(" method={m:?}"));
                 let canonical = if s.canonical { " canonical" } else { "" };
+                let canonical = if s.inputs.is_empty() {
+                    canonical.to_string()
+                } else {
+                    format!("{canonical} with {}", assigns(&s.inputs))
+                };
                 format!(
                     "(simulate {}{}{method}{}{}{canonical})",
                     e(&s.t_end),
@@ -233,7 +241,7 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
             ItemKind::Coord(defs) => {
                 out.extend(defs.iter().filter_map(|d| d.domain.as_ref()).flat_map(|d| d.lo.iter().chain(&d.hi)))
             }
-            ItemKind::Use(_) => {}
+            ItemKind::Use(_) | ItemKind::Input(_) => {}
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Print { expr: x, .. } => out.push(x),
@@ -283,6 +291,7 @@ force at r (0, -2*r.y')
 dissipation 1/2*0.3*x'^2
 init theta = pi/4, theta' = 0,
      x = 1e-3
+input u
 eom
 lagrangian
 hamiltonian
@@ -360,6 +369,9 @@ fn command_forms() {
         ("modes", "(modes)"),
         ("modes 2", "(modes 2)"),
         ("modes full", "(modes full)"),
+        ("input u", "(input u)"),
+        ("input u, v2", "(input u v2)"),
+        ("simulate 10 with u = sin(t), v = 0", "(simulate 10 with (= u (sin t)) (= v 0))"),
         ("modes 2 full", "(modes 2 full)"),
         ("modes fullness", "(modes fullness)"),
         ("linearize", "(linearize)"),

@@ -405,3 +405,72 @@ fn linearize_text_labels_rows_and_columns() {
     assert!(text.contains("λ = ω² / (k/m): 1, 3"), "{text}");
     assert!(text.contains("x1  6   -3"), "{text}");
 }
+
+const CART_POLE: &str = "param M = 1.5, m = 0.4, l = 0.8, g = 9.81
+coord x, theta: angle
+input u
+particle cart mass M at (x, 0)
+particle bob mass m at (x + l*sin(theta), l*cos(theta))
+gravity (0, -g)
+force on x u";
+
+#[test]
+fn an_inverted_pendulum_on_a_cart_has_the_control_textbook_a_and_b() {
+    // θ from the upward vertical, u the force on the cart: about the upright,
+    // x'' = −(m g/M) θ + u/M and θ'' = (M + m) g/(M l) θ − u/(M l).
+    let (big, m, l, g) = (1.5, 0.4, 0.8, 9.81);
+    let r = linearized(&format!("{CART_POLE}\nlinearize at x = 0, theta = 0"));
+    assert!(r.residual.balanced());
+    assert_eq!(r.stability, Stability::Unstable);
+    assert_eq!(r.inputs, vec!["u".to_string()]);
+    let a = vec![
+        vec![0.0, 0.0, 1.0, 0.0],
+        vec![0.0, 0.0, 0.0, 1.0],
+        vec![0.0, -m * g / big, 0.0, 0.0],
+        vec![0.0, (big + m) * g / (big * l), 0.0, 0.0],
+    ];
+    assert_matrix(&r.first_order, &a, 1e-12, "A");
+    assert_matrix(&r.input_forces, &[vec![1.0], vec![0.0]], 1e-14, "F_u");
+    assert_matrix(&r.input_matrix, &[vec![0.0], vec![0.0], vec![1.0 / big], vec![-1.0 / (big * l)]], 1e-12, "B");
+    let growth = r.eigenvalues.iter().fold(0.0_f64, |acc, &(re, _)| acc.max(re));
+    assert_close(growth, ((big + m) * g / (big * l)).sqrt(), 1e-10, "the upright falls at √((M + m) g/(M l))");
+    let json = mech::session::output::json::render(&Report::Linearize(r)).expect("finite");
+    assert_eq!(json["inputs"][0], "u");
+    assert!(json["B"].is_array() && json["F_u"].is_array());
+}
+
+#[test]
+fn simulate_with_an_input_drives_the_model() {
+    // x'' + (k/m) x = (F0/m) cos(w t) from rest: x = F0/(m(Ω² − w²)) (cos wt − cos Ωt).
+    let (m, k, f0, w, t) = (1.3_f64, 4.0_f64, 0.5_f64, 1.1_f64, 3.0_f64);
+    let model = format!(
+        "param m = {m}, k = {k}, F0 = {f0}, w = {w}
+coord x
+input u
+T = 1/2*m*x'^2
+V = 1/2*k*x^2
+force on x u"
+    );
+    let (session, _) =
+        super::support::session_after(&format!("{model}\nsimulate {t} with u = F0*cos(w*t) rtol 1e-12 atol 1e-12"));
+    let run = super::support::last_run(&session);
+    let omega2 = k / m;
+    let expected = f0 / (m * (omega2 - w * w)) * ((w * t).cos() - (omega2.sqrt() * t).cos());
+    let trajectory = &run.outcome.trajectory;
+    let end = trajectory.y[trajectory.y.len() - trajectory.dim];
+    assert!((end - expected).abs() < 1e-9, "{end} vs {expected}");
+    // Without `with`, u keeps its constant value (0 unless `set`): the oscillator stays at rest.
+    let (session, _) = super::support::session_after(&format!("{model}\nsimulate {t} with u = F0\nsimulate {t}"));
+    let trajectory = &super::support::last_run(&session).outcome.trajectory;
+    assert_eq!(trajectory.y[trajectory.y.len() - trajectory.dim], 0.0);
+    for (command, at) in [
+        ("simulate 1 with k = 1", "k"),
+        ("simulate 1 with u = x", "x"),
+        ("simulate 1 with u = 1 canonical", "simulate 1 with u = 1 canonical"),
+    ] {
+        let src = format!("{model}\n{command}");
+        let (d, text) = errors(&src);
+        let span = d.0[0].span.expect("located");
+        assert_eq!(&src[span.range()], at, "{text}");
+    }
+}

@@ -416,6 +416,11 @@ fn linearize(r: &LinearizeReport) -> Result<Value, NonFinite> {
         doc.insert("scale".into(), Value::Object(powers));
         doc.insert("lambda".into(), Value::Array(numbers(&r.lambda, "lambda")?));
     }
+    if !r.inputs.is_empty() {
+        doc.insert("inputs".into(), json!(r.inputs));
+        doc.insert("F_u".into(), rows(&r.input_forces, "F_u")?);
+        doc.insert("B".into(), rows(&r.input_matrix, "B")?);
+    }
     doc.insert("residual".into(), finite(r.residual.largest, "residual")?);
     doc.insert("balanced".into(), json!(r.residual.balanced()));
     steady_fields(&mut doc, &r.cyclic, &r.momenta, &r.cyclic.iter().map(|c| velocity_of(r, c)).collect::<Vec<_>>())?;

@@ -612,6 +612,12 @@ fn linearize(out: &mut String, r: &LinearizeReport) {
             (false, false) => format!("{} ± {}i", number(re), number(im)),
         })
         .collect();
+    if !r.inputs.is_empty() {
+        let _ = writeln!(out, "  F_u (generalized force per unit input: M δq'' + (C + G) δq' + K δq = F_u δu) =");
+        matrix(out, &labels, &r.inputs, &r.input_forces);
+        let _ = writeln!(out, "  B (d/dt (δq, δq') = A (δq, δq') + B δu) =");
+        matrix(out, &states, &r.inputs, &r.input_matrix);
+    }
     let _ = writeln!(out, "  eigenvalues of A: {} ({})", eigenvalues.join(", "), stability_word(r.stability));
     let from = if r.natural { "K a = ω² M a" } else { "the oscillating eigenvalue pairs of A" };
     let squares: Vec<String> = r.omega_squared.iter().map(|&x| number(x)).collect();
