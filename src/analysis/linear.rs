@@ -92,7 +92,7 @@ pub struct StateLinearization {
     /// restricted likewise: M δq'' + (C + G) δq' + K δq = F_u δu); `None`
     /// without inputs.
     pub input: Option<DMatrix<f64>>,
-    /// B = [[0], [M⁻¹ F_u]] (2k × r) of d/dt (δq, δq') = A (δq, δq') + B δu.
+    /// B = `[[0], [M⁻¹ F_u]]` (2k × r) of d/dt (δq, δq') = A (δq, δq') + B δu.
     pub input_first_order: Option<DMatrix<f64>>,
 }
 
@@ -209,7 +209,7 @@ pub fn linearize_state<S: MechanicalSystem + ?Sized>(
     })
 }
 
-/// F_u = ∂F/∂u (Zᵀ F_u on a constraint manifold) and B = [[0], [M⁻¹ F_u]],
+/// F_u = ∂F/∂u (Zᵀ F_u on a constraint manifold) and B = `[[0], [M⁻¹ F_u]]`,
 /// or `None` for a system without inputs.
 fn input_matrices<S: MechanicalSystem + ?Sized>(
     system: &mut S,

@@ -396,7 +396,7 @@ pub struct LinearizeReport {
     pub inputs: Vec<String>,
     /// F_u = ∂F/∂u: one row per coordinate (or allowed direction), one column per input.
     pub input_forces: Vec<Vec<f64>>,
-    /// B = [[0], [M⁻¹ F_u]] of d/dt (δq, δq') = A (δq, δq') + B δu.
+    /// B = `[[0], [M⁻¹ F_u]]` of d/dt (δq, δq') = A (δq, δq') + B δu.
     pub input_matrix: Vec<Vec<f64>>,
 }
 

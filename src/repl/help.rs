@@ -136,6 +136,13 @@ pub static ENTRIES: &[Entry] = &[
         example: "dissipation 1/2*0.1*theta'^2",
     },
     Entry {
+        name: "input",
+        kind: Kind::Statement,
+        usage: "input NAME, …",
+        summary: "A specified input u: a name the forces and L may use, given as an expression of t to `simulate T with u = …`; elsewhere a constant (0 unless `set`). `linearize` gives its input matrix B.",
+        example: "input u",
+    },
+    Entry {
         name: "init",
         kind: Kind::Statement,
         usage: "init NAME = VALUE, NAME' = VALUE, …",
@@ -202,8 +209,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "simulate",
         kind: Kind::Command,
-        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A]",
-        summary: "Integrates from the initial state to time T. Ctrl-C stops a long run and keeps what was computed.",
+        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A] [with INPUT = EXPR, …]",
+        summary: "Integrates from the initial state to time T, the inputs (`input u`) given as expressions of t by `with`. Ctrl-C stops a long run and keeps what was computed.",
         example: "simulate 10 dt 0.01",
     },
     Entry {

@@ -474,3 +474,31 @@ force on x u"
         assert_eq!(&src[span.range()], at, "{text}");
     }
 }
+
+#[test]
+fn steady_precession_of_a_spherical_pendulum_is_gyroscopic() {
+    // θ from the downward vertical, φ cyclic: about the cone θ0 with φ' = Ω,
+    // Ω² = g/(l cos θ0): M = diag(m l², m l² sin²θ0), K_θθ = m g l sin²θ0/cos θ0,
+    // G_θφ = −G_φθ = −2 m l² sin θ0 cos θ0 Ω, and ω² = Ω²(1 + 3 cos²θ0).
+    let (m, l, g) = (0.9_f64, 1.3_f64, 9.81_f64);
+    let r = linearized(&format!(
+        "param m = {m}, l = {l}, g = {g}
+coord theta: angle, phi: angle
+particle bob mass m at l*(sin(theta)*cos(phi), sin(theta)*sin(phi), -cos(theta))
+gravity (0, 0, -g)
+init theta = 0.8, phi' = 4
+equilibria
+linearize"
+    ));
+    assert_eq!(r.cyclic, vec!["phi".to_string()]);
+    let (theta, omega) = (r.q[0], r.v[1]);
+    assert_close(omega * omega, g / (l * theta.cos()), 1e-10, "Ω² = g/(l cos θ0)");
+    let (s, c) = theta.sin_cos();
+    assert_matrix(&r.mass, &[vec![m * l * l, 0.0], vec![0.0, m * l * l * s * s]], 1e-12, "M");
+    assert_matrix(&r.stiffness, &[vec![m * g * l * s * s / c, 0.0], vec![0.0, 0.0]], 1e-10, "K");
+    let coupling = 2.0 * m * l * l * s * c * omega;
+    assert_matrix(&r.gyroscopic, &[vec![0.0, -coupling], vec![coupling, 0.0]], 1e-10, "G");
+    assert!(r.damping.iter().flatten().all(|x| x.abs() < 1e-12), "no damping");
+    let oscillating = r.omega_squared.last().expect("an oscillation");
+    assert_close(*oscillating, omega * omega * (1.0 + 3.0 * c * c), 1e-10, "ω² = Ω²(1 + 3cos²θ0)");
+}

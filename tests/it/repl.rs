@@ -254,7 +254,7 @@ fn completion_offers_commands_keywords_and_the_models_names() {
     let hint = |line: &str| helper.hint(line, line.len(), &ctx).map(|h| h.display().to_string());
     assert_eq!(
         hint("simulate ").as_deref(),
-        Some("T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A]")
+        Some("T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A] [with INPUT = EXPR, …]")
     );
     assert_eq!(hint("lagr").as_deref(), Some("angian"));
     assert_eq!(hint("print th"), None);
