@@ -313,6 +313,7 @@ fn main() -> ExitCode {
                 atol,
                 canonical: false,
                 events: Vec::new(),
+                inputs: Vec::new(),
             };
             simulate(&mut session, &model, settings, csv.as_deref())
         }

@@ -136,6 +136,13 @@ pub static ENTRIES: &[Entry] = &[
         example: "dissipation 1/2*0.1*theta'^2",
     },
     Entry {
+        name: "input",
+        kind: Kind::Statement,
+        usage: "input NAME, …",
+        summary: "A specified input u: a name the forces and L may use, given as an expression of t to `simulate T with u = …`; elsewhere a constant (0 unless `set`). `linearize` gives its input matrix B.",
+        example: "input u",
+    },
+    Entry {
         name: "init",
         kind: Kind::Statement,
         usage: "init NAME = VALUE, NAME' = VALUE, …",
@@ -188,15 +195,22 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "modes",
         kind: Kind::Command,
-        usage: "modes [N]",
-        summary: "The normal modes about equilibrium N (default: the first stable one).",
-        example: "modes",
+        usage: "modes [N] [full]",
+        summary: "The normal modes about equilibrium N (default: the first stable one), with the initial state in normal coordinates (amplitude and phase per mode); `full` keeps the cyclic coordinates, whose zero modes are free motion A + B t.",
+        example: "modes full",
+    },
+    Entry {
+        name: "linearize",
+        kind: Kind::Command,
+        usage: "linearize [N]   |   linearize at COORD = VALUE, COORD' = VALUE, …",
+        summary: "The linearized equations M δq'' + (C + G) δq' + K δq = 0 about equilibrium N (default: the first stable one) or about a state named: the mass matrix M, stiffness K, damping C, gyroscopic G, the first-order A with its eigenvalues, ω², and λ = ω²/s when one scale s (k/m, g/l) carries the parameters. A state that is not balanced gets a warning with the residual.",
+        example: "linearize at theta = 0.3",
     },
     Entry {
         name: "simulate",
         kind: Kind::Command,
-        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A] [until EXPR = C [rising|falling]]",
-        summary: "Integrates from the initial state to time T, or until the first crossing named by `until`. Ctrl-C stops a long run and keeps what was computed.",
+        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A] [with INPUT = EXPR, …] [until EXPR = C [rising|falling]]",
+        summary: "Integrates from the initial state to time T, or until the first crossing named by `until`, the inputs (`input u`) given as expressions of t by `with`. Ctrl-C stops a long run and keeps what was computed.",
         example: "simulate 10 until y = 0 falling",
     },
     Entry {

@@ -35,6 +35,8 @@ pub enum Report {
     Equilibria(EquilibriaReport),
     /// `modes`.
     Modes(ModesReport),
+    /// `linearize`.
+    Linearize(LinearizeReport),
     /// A file was written (`export`, `plot`, `animate`).
     Wrote {
         /// Path.

@@ -208,6 +208,8 @@ pub enum ItemKind {
     },
     /// `dissipation 1/2*c*x'^2`: a Rayleigh dissipation function.
     Dissipation(Expr),
+    /// `input u, v`: specified inputs (functions of time given to `simulate`).
+    Input(Vec<Ident>),
     /// `init theta = 0.3, theta' = 0`.
     Init(Vec<Assign>),
 }
@@ -262,6 +264,8 @@ pub struct Simulate {
     pub atol: Option<Expr>,
     /// `canonical`: integrate Hamilton's equations in (q, p).
     pub canonical: bool,
+    /// `with u = …, v = …`: the inputs as expressions of t.
+    pub inputs: Vec<Assign>,
     /// `until EXPR = c [rising|falling]`: stop at the first such crossing.
     pub until: Option<EventCondition>,
 }
@@ -346,8 +350,15 @@ pub enum CommandKind {
         /// Cyclic momenta held at given values (`p_phi = 2`).
         momenta: Vec<Assign>,
     },
-    /// `modes [N]` (1-based equilibrium number).
-    Modes(Option<Expr>),
+    /// `modes [N] [full]`.
+    Modes {
+        /// The 1-based equilibrium number, when given.
+        number: Option<Expr>,
+        /// `full`: keep the cyclic coordinates in the modes.
+        full: bool,
+    },
+    /// `linearize [N]` or `linearize at q = …, q' = …`.
+    Linearize(LinearizeAbout),
     /// `simulate …`.
     Simulate(Simulate),
     /// `plot … [to "FILE"]`.
@@ -388,6 +399,15 @@ pub enum CommandKind {
         /// Where to evaluate it, when given.
         at: Option<PrintAt>,
     },
+}
+
+/// What `linearize` linearizes about.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LinearizeAbout {
+    /// Equilibrium N of the last search (the default one when `None`).
+    Equilibrium(Option<Expr>),
+    /// A state named coordinate by coordinate (`theta = 0.1, phi' = 2`).
+    State(Vec<Assign>),
 }
 
 /// Where `print` evaluates (`at start`, `at end`, `at t = 3`, `at equilibrium 2`).

@@ -24,7 +24,7 @@ use pest::iterators::Pair;
 
 use super::ast::{
     Assign, Ast, Command, CommandKind, CoordDef, CrossingDirection, Domain, Energy, EventCondition, Expr, Ident, Item,
-    ItemKind, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
+    ItemKind, LinearizeAbout, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};
@@ -123,6 +123,7 @@ pub const STATEMENT_KEYWORDS: &[&str] = &[
     "force",
     "dissipation",
     "init",
+    "input",
 ];
 
 /// The command keywords (reserved names).
@@ -134,6 +135,7 @@ pub const COMMAND_KEYWORDS: &[&str] = &[
     "conserved",
     "equilibria",
     "modes",
+    "linearize",
     "simulate",
     "plot",
     "animate",
@@ -248,15 +250,17 @@ impl Lower {
             Rule::force_stmt => item(self.lower_force_stmt(stmt)?),
             Rule::dissipation_stmt => item(ItemKind::Dissipation(self.lower_single_expr(stmt)?)),
             Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
+            Rule::input_stmt => {
+                item(ItemKind::Input(parts(stmt).map(|p| self.lower_defined_ident(p)).collect::<Lowered<_>>()?))
+            }
             Rule::eom_cmd => command(CommandKind::Eom),
             Rule::lagrangian_cmd => command(CommandKind::Lagrangian),
             Rule::hamiltonian_cmd => command(CommandKind::Hamiltonian),
             Rule::momenta_cmd => command(CommandKind::Momenta),
             Rule::conserved_cmd => command(CommandKind::Conserved),
             Rule::equilibria_cmd => command(self.lower_equilibria_cmd(stmt)?),
-            Rule::modes_cmd => {
-                command(CommandKind::Modes(parts(stmt).next().map(|e| self.lower_value(e)).transpose()?))
-            }
+            Rule::modes_cmd => command(self.lower_modes_cmd(stmt)?),
+            Rule::linearize_cmd => command(self.lower_linearize_cmd(stmt)?),
             Rule::simulate_cmd => command(CommandKind::Simulate(self.lower_simulate_cmd(stmt)?)),
             Rule::plot_cmd => command(self.lower_plot_cmd(stmt)?),
             Rule::animate_cmd => command(self.lower_animate_cmd(stmt)?),
@@ -270,6 +274,28 @@ impl Lower {
             Rule::period_cmd => command(CommandKind::Period(parts(stmt).next().map(|p| self.lower_ident(&p)))),
             _ => Err(self.internal(&stmt)),
         }
+    }
+
+    /// `modes_cmd`: `modes [N] [full]`.
+    fn lower_modes_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let (mut number, mut full) = (None, false);
+        for part in parts(pair) {
+            match part.as_rule() {
+                Rule::full_flag => full = true,
+                _ => number = Some(self.lower_value(part)?),
+            }
+        }
+        Ok(CommandKind::Modes { number, full })
+    }
+
+    /// `linearize_cmd`: `linearize [N]` or `linearize at q = …, q' = …`.
+    fn lower_linearize_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        let about = match parts(pair).next() {
+            None => LinearizeAbout::Equilibrium(None),
+            Some(at) if at.as_rule() == Rule::linearize_at => LinearizeAbout::State(self.lower_assigns(at)?),
+            Some(number) => LinearizeAbout::Equilibrium(Some(self.lower_value(number)?)),
+        };
+        Ok(CommandKind::Linearize(about))
     }
 
     /// `print_cmd`: `print expr [at start | at end | at t = T | at equilibrium N]`.
@@ -550,8 +576,16 @@ impl Lower {
     fn lower_simulate_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<Simulate> {
         let mut parts = parts(pair);
         let t_end = self.lower_value(child(&mut parts, "grammar: simulate has an end time"))?;
-        let mut simulate =
-            Simulate { t_end, dt: None, method: None, rtol: None, atol: None, canonical: false, until: None };
+        let mut simulate = Simulate {
+            t_end,
+            dt: None,
+            method: None,
+            rtol: None,
+            atol: None,
+            canonical: false,
+            until: None,
+            inputs: Vec::new(),
+        };
         let mut seen = Vec::new();
         for option in parts {
             once(&mut seen, &option, self.span(&option))?;
@@ -566,6 +600,7 @@ impl Lower {
                     let condition = child(&mut inner, "grammar: until has a condition");
                     simulate.until = Some(self.lower_event_condition(condition)?);
                 }
+                Rule::sim_inputs => simulate.inputs = self.lower_assigns(option)?,
                 _ => return Err(self.internal(&option)),
             }
         }

@@ -8,7 +8,9 @@ use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
 
-use super::ast::{Ast, BinOp, CommandKind, Energy, Expr, ExprKind, ItemKind, Orientation, PlotKind, Stmt};
+use super::ast::{
+    Ast, BinOp, CommandKind, Energy, Expr, ExprKind, ItemKind, LinearizeAbout, Orientation, PlotKind, Stmt,
+};
 use super::diagnostic::{Diagnostic, Diagnostics};
 use super::parse;
 use super::render::{render, render_plain_location};
@@ -115,6 +117,9 @@ fn show_stmt(stmt: &Stmt) -> String {
             ItemKind::ForceAt { point, force } => format!("(force-at {} {})", e(point), e(force)),
             ItemKind::Dissipation(r) => format!("(dissipation {})", e(r)),
             ItemKind::Init(values) => format!("(init {})", assigns(values)),
+            ItemKind::Input(names) => {
+                format!("(input {})", names.iter().map(|n| n.name.as_str()).collect::<Vec<_>>().join(" "))
+            }
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Eom => "(eom)".into(),
@@ -130,10 +135,23 @@ fn show_stmt(stmt: &Stmt) -> String {
                 }
                 format!("(equilibria{})", parts.iter().map(|p| format!(" {p}")).collect::<String>())
             }
-            CommandKind::Modes(n) => format!("(modes{})", n.as_ref().map_or(String::new(), |n| format!(" {}", e(n)))),
+            CommandKind::Modes { number, full } => format!(
+                "(modes{}{})",
+                number.as_ref().map_or(String::new(), |n| format!(" {}", e(n))),
+                if *full { " full" } else { "" }
+            ),
+            CommandKind::Linearize(LinearizeAbout::Equilibrium(n)) => {
+                format!("(linearize{})", n.as_ref().map_or(String::new(), |n| format!(" {}", e(n))))
+            }
+            CommandKind::Linearize(LinearizeAbout::State(values)) => format!("(linearize at {})", assigns(values)),
             CommandKind::Simulate(s) => {
                 let method = s.method.map_or(String::new(), |(m, _)| format!(" method={m:?}"));
                 let canonical = if s.canonical { " canonical" } else { "" };
+                let canonical = if s.inputs.is_empty() {
+                    canonical.to_string()
+                } else {
+                    format!("{canonical} with {}", assigns(&s.inputs))
+                };
                 let until = s.until.as_ref().map_or(String::new(), |c| format!(" until={}", show_event(c)));
                 format!(
                     "(simulate {}{}{method}{}{}{canonical}{until})",
@@ -243,7 +261,7 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
             ItemKind::Coord(defs) => {
                 out.extend(defs.iter().filter_map(|d| d.domain.as_ref()).flat_map(|d| d.lo.iter().chain(&d.hi)))
             }
-            ItemKind::Use(_) => {}
+            ItemKind::Use(_) | ItemKind::Input(_) => {}
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Print { expr: x, .. } => out.push(x),
@@ -293,6 +311,7 @@ force at r (0, -2*r.y')
 dissipation 1/2*0.3*x'^2
 init theta = pi/4, theta' = 0,
      x = 1e-3
+input u
 eom
 lagrangian
 hamiltonian
@@ -301,6 +320,9 @@ conserved
 equilibria x in -5..5, θ in 0..2
 equilibria p_phi = 2
 modes 2
+modes 1 full
+linearize 2
+linearize at theta = 0.1, x' = 2
 simulate 10 dt 0.01 method dop853 rtol 1e-9 atol 1e-9 canonical
 plot theta, x'' vs t to "out.png"
 plot phase theta grid
@@ -366,6 +388,15 @@ fn command_forms() {
         ("equilibria r in 0..a, p_phi = 2", "(equilibria (in r 0 a) (= p_phi 2))"),
         ("modes", "(modes)"),
         ("modes 2", "(modes 2)"),
+        ("modes full", "(modes full)"),
+        ("input u", "(input u)"),
+        ("input u, v2", "(input u v2)"),
+        ("simulate 10 with u = sin(t), v = 0", "(simulate 10 with (= u (sin t)) (= v 0))"),
+        ("modes 2 full", "(modes 2 full)"),
+        ("modes fullness", "(modes fullness)"),
+        ("linearize", "(linearize)"),
+        ("linearize 3", "(linearize 3)"),
+        ("linearize at theta = 0.1, phi' = 2*w", "(linearize at (= theta 0.1) (=' phi (* 2 w)))"),
         ("simulate 10", "(simulate 10)"),
         (
             "simulate 10 dt 0.01 method dop853 rtol 1e-9 atol 1e-9 canonical",

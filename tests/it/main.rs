@@ -15,6 +15,7 @@ mod events;
 mod examples;
 mod hamiltonian;
 mod jit_vs_eval;
+mod linearize;
 mod plot;
 mod queries;
 mod repl;
