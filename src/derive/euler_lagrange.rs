@@ -55,6 +55,9 @@ pub fn derive(mut model: Model) -> Result<System, DeriveError> {
     let mut facts = conservation::facts(&mut model);
     let constraints = constraints::derive_constraints(&mut model)?;
     constraints::adjust_facts(&mut model, &constraints, &mut facts);
+    let force_multipliers: Vec<usize> = (0..constraints.len())
+        .filter(|&k| forcing.iter().any(|&f| model.arena.depends_on(f, constraints[k].multiplier)))
+        .collect();
     let momentum_symbols = bind_momenta(&mut model);
     // The system is a value from here on: whatever needs new expressions
     // (printing, compiling, the analyses) builds them in a scratch arena.
@@ -70,6 +73,7 @@ pub fn derive(mut model: Model) -> Result<System, DeriveError> {
         energy_conserved: facts.energy_conserved,
         cyclic: facts.cyclic,
         constraints,
+        force_multipliers,
     })
 }
 

@@ -49,6 +49,12 @@ pub struct System {
     /// Constraint rows G q'' = γ, one per constraint (empty when unconstrained).
     /// With them the equations are M q'' = F + Gᵀλ.
     pub constraints: Vec<ConstraintRow>,
+    /// The constraints (indices into `constraints`) whose multipliers the
+    /// forcing F depends on, through a force of the model (friction μ|N|).
+    /// Empty in the usual case, where λ follows from one linear solve;
+    /// otherwise M q'' = F(q, q', t, λ) + Gᵀλ is coupled in λ (see
+    /// [`System::is_coupled`]).
+    pub force_multipliers: Vec<usize>,
 }
 
 impl System {
@@ -65,6 +71,13 @@ impl System {
     /// Number of constraints (and multipliers).
     pub fn n_constraints(&self) -> usize {
         self.constraints.len()
+    }
+
+    /// Whether the forcing depends on constraint multipliers, so that the
+    /// accelerations and multipliers are found together
+    /// (`simulation::coupled`), not by one saddle-point solve.
+    pub fn is_coupled(&self) -> bool {
+        !self.force_multipliers.is_empty()
     }
 
     /// Entry M_ab.

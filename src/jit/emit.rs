@@ -14,6 +14,7 @@
 //! value-numbered, and the schedule's placement of loads and spills would be
 //! undone by Cranelift's own value numbering and scheduling.
 
+use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::{
     AbiParam, ExtFuncData, ExternalName, FuncRef, Function, InstBuilder, MemFlagsData, Signature, StackSlotData,
     StackSlotKind, UserExternalName, Value, types,
@@ -263,6 +264,27 @@ impl Emitter<'_, '_> {
             Op::Abs(a) => {
                 let x = self.operand(a, p)?;
                 self.builder.ins().fabs(x)
+            }
+            Op::Sign(a) => {
+                // `symbolic::func::sign`: 1 above zero, −1 below, else x − x
+                // (+0 for either zero, NaN for NaN).
+                let x = self.operand(a, p)?;
+                let zero = self.builder.ins().f64const(0.0);
+                let one = self.builder.ins().f64const(1.0);
+                let minus_one = self.builder.ins().f64const(-1.0);
+                let rest = self.builder.ins().fsub(x, x);
+                let below = self.builder.ins().fcmp(FloatCC::LessThan, x, zero);
+                let not_above = self.builder.ins().select(below, minus_one, rest);
+                let above = self.builder.ins().fcmp(FloatCC::GreaterThan, x, zero);
+                self.builder.ins().select(above, one, not_above)
+            }
+            Op::Min(a, b) => {
+                let (x, y) = (self.operand(a, p)?, self.operand(b, p)?);
+                self.builder.ins().fmin(x, y)
+            }
+            Op::Max(a, b) => {
+                let (x, y) = (self.operand(a, p)?, self.operand(b, p)?);
+                self.builder.ins().fmax(x, y)
             }
             Op::Call1(host, a) => {
                 let x = self.operand(a, p)?;

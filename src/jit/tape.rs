@@ -76,6 +76,12 @@ pub(super) enum Op {
     Sqrt(Val),
     /// `|a|`.
     Abs(Val),
+    /// `sign(a)`, as `symbolic::func::sign` defines it.
+    Sign(Val),
+    /// `min(a, b)`, as `symbolic::func::min` defines it (Cranelift's `fmin`).
+    Min(Val, Val),
+    /// `max(a, b)`, as `symbolic::func::max` defines it (Cranelift's `fmax`).
+    Max(Val, Val),
     /// A host function of one argument.
     Call1(HostFunction, Val),
     /// A host function of two arguments.
@@ -94,10 +100,21 @@ impl Op {
     pub(super) fn operands(&self) -> impl Iterator<Item = Val> {
         let (first, second) = match *self {
             Op::Input(_) | Op::Const(_) => (None, None),
-            Op::Neg(a) | Op::Sqrt(a) | Op::Abs(a) | Op::Call1(_, a) | Op::SinCos(a) | Op::Sin(a) | Op::Cos(a) => {
-                (Some(a), None)
-            }
-            Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) | Op::Call2(_, a, b) => (Some(a), Some(b)),
+            Op::Neg(a)
+            | Op::Sqrt(a)
+            | Op::Abs(a)
+            | Op::Sign(a)
+            | Op::Call1(_, a)
+            | Op::SinCos(a)
+            | Op::Sin(a)
+            | Op::Cos(a) => (Some(a), None),
+            Op::Add(a, b)
+            | Op::Sub(a, b)
+            | Op::Mul(a, b)
+            | Op::Div(a, b)
+            | Op::Min(a, b)
+            | Op::Max(a, b)
+            | Op::Call2(_, a, b) => (Some(a), Some(b)),
         };
         first.into_iter().chain(second)
     }
@@ -269,6 +286,11 @@ impl Builder {
                 let x = value(&args[0])?;
                 match function {
                     Func::Abs => self.push(Op::Abs(x)),
+                    Func::Sign => self.push(Op::Sign(x)),
+                    Func::Min | Func::Max => {
+                        let y = value(&args[1])?;
+                        self.push(if *function == Func::Min { Op::Min(x, y) } else { Op::Max(x, y) })
+                    }
                     Func::Sin => {
                         let pair = self.push(Op::SinCos(x));
                         self.push(Op::Sin(pair))

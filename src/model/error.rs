@@ -249,8 +249,8 @@ impl ModelError {
             }
             ModelError::NonFinite { span, .. } => located(*span),
             ModelError::MultiplierInModel { span, .. } => located(*span).with_hint(
-                "a multiplier is the constraint force found while solving the motion; use it in commands \
-                 (`print`, `export`) after the model",
+                "a multiplier is the constraint force found while solving the motion; use it in a `force` \
+                 (friction `-mu*|ground|*sign(x')`) or in commands (`print`, `export`) after the model",
             ),
             ModelError::NotSupported { span, .. } => located(*span),
         }

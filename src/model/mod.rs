@@ -107,7 +107,7 @@ pub struct Constraint {
     /// The multiplier's name: the constraint's name, or `lambdaK` for the
     /// K-th constraint (counting from 1) when it has none.
     pub name: String,
-    /// The multiplier's symbol (it may appear in commands, never in the model).
+    /// The multiplier's symbol (it may appear in commands and in forces, nowhere else in the model).
     pub multiplier: SymbolId,
     /// `lhs − rhs`, which vanishes on every allowed motion.
     pub function: ExprId,
@@ -142,6 +142,8 @@ pub struct Model {
     /// V, when the model gives energies rather than `L`.
     pub potential: Option<ExprId>,
     /// Generalized forces Q_a from `force on` and `force at`, per coordinate.
+    /// They may depend on constraint multipliers (friction μ|N|); then the
+    /// multipliers and accelerations are found together (`derive::System::coupled`).
     pub forces: Vec<ExprId>,
     /// The Rayleigh dissipation function R (zero when absent).
     pub dissipation: ExprId,
@@ -486,7 +488,7 @@ impl Builder {
             .collect();
         let accelerations: Vec<SymbolId> = self.coords.iter().map(|c| c.acceleration).collect();
         let multipliers = self.multipliers.clone();
-        // Multipliers are unknowns of the motion: known in commands, never in the model.
+        // Multipliers are unknowns of the motion: known in commands and forces, nowhere else in the model.
         let no_multiplier = |arena: &ExprArena, e: ExprId, span: Span| match multipliers
             .iter()
             .find(|(_, s)| arena.depends_on(e, *s))
@@ -494,12 +496,16 @@ impl Builder {
             Some((name, _)) => Err(ModelError::MultiplierInModel { name: name.clone(), span }),
             None => Ok(()),
         };
-        let no_acceleration = |arena: &ExprArena, e: ExprId, place: &str, span: Span| {
+        let only_state = |arena: &ExprArena, e: ExprId, place: &str, span: Span| {
             if arena.depends_on_any(e, &accelerations) {
                 Err(ModelError::Acceleration { place: place.to_string(), span })
             } else {
-                no_multiplier(arena, e, span)
+                Ok(())
             }
+        };
+        let no_acceleration = |arena: &ExprArena, e: ExprId, place: &str, span: Span| {
+            only_state(arena, e, place, span)?;
+            no_multiplier(arena, e, span)
         };
         let mut bodies: Vec<RigidBody> = Vec::new();
         let mut constraints: Vec<Constraint> = Vec::new();
@@ -573,14 +579,16 @@ impl Builder {
                             return Err(ModelError::NotACoordinate { name: coord.name.clone(), span: coord.span });
                         };
                         let q = lw.lower_scalar(value)?;
-                        no_acceleration(lw.arena, q, "a force", value.span)?;
+                        // A force may use constraint forces (friction μ|N|): the
+                        // multipliers are then found with the accelerations.
+                        only_state(lw.arena, q, "a force", value.span)?;
                         forces[index].push(q);
                     }
                     ItemKind::ForceAt { point, force } => {
                         let r = lw.lower_vector(point)?;
                         let f = lw.lower_vector(force)?;
                         for &c in &f {
-                            no_acceleration(lw.arena, c, "a force", force.span)?;
+                            only_state(lw.arena, c, "a force", force.span)?;
                         }
                         for &c in &r {
                             no_acceleration(lw.arena, c, "a position", point.span)?;

@@ -3,12 +3,14 @@
 //! integrators (`ode`), small dense solves (`linalg`), eigenproblems
 //! (`eigen`), Newton's method (`newton`), roots and extrema on a bracket
 //! (`roots`), Gauss–Legendre quadrature (`quadrature`), and the saddle-point systems of constrained mechanics
-//! (`saddle`).
+//! (`saddle`), with the fixed points of piecewise-affine maps that
+//! constraint forces inside friction forces need (`piecewise`).
 
 pub mod eigen;
 pub mod linalg;
 pub mod newton;
 pub mod ode;
+pub mod piecewise;
 pub mod quadrature;
 pub mod roots;
 pub mod saddle;

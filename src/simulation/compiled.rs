@@ -22,6 +22,8 @@ pub struct CompiledSystem {
     /// `n²..n² + n` are F. One kernel instead of two means the
     /// subexpressions M and F share (the sines and cosines of the angles)
     /// are computed once per right-hand side, and one call instead of two.
+    /// When F depends on constraint forces (`coupling`), its `vars` are
+    /// `[t, q, q', λ_1..λ_m]`.
     pub dynamics: Kernel,
     /// The energy function h, one output.
     pub energy: Kernel,
@@ -31,6 +33,8 @@ pub struct CompiledSystem {
     pub energy_conserved: bool,
     /// The constraint kernels, when the system has constraints.
     pub constraints: Option<super::constrained::CompiledConstraints>,
+    /// How F depends on the multipliers, when it does (friction μ|N|).
+    pub coupling: Option<super::coupled::Coupling>,
     /// The expressions compiled, with the arena they live in (equal in
     /// value to the derived ones; the kernels compute exactly what
     /// `symbolic::eval` computes for these).
@@ -94,11 +98,34 @@ impl CompiledSystem {
         let mut dynamics = mass.clone();
         dynamics.extend(&forcing);
         let energy = [energy_expr];
-        let specs = [
-            KernelSpec { name: "dynamics", vars: &vars, params: &param_symbols, outputs: &dynamics },
+        // Forces that use constraint forces read the multipliers after the state.
+        let mut dynamics_vars = vars.clone();
+        let mut force_jacobian: Vec<ExprId> = Vec::new();
+        if system.is_coupled() {
+            dynamics_vars.extend(system.constraints.iter().map(|r| r.multiplier));
+            for &f in &forcing {
+                for &k in &system.force_multipliers {
+                    force_jacobian.push(arena.diff(f, system.constraints[k].multiplier));
+                }
+            }
+        }
+        let mut specs = vec![
+            KernelSpec { name: "dynamics", vars: &dynamics_vars, params: &param_symbols, outputs: &dynamics },
             KernelSpec { name: "energy", vars: &vars, params: &param_symbols, outputs: &energy },
         ];
+        if system.is_coupled() {
+            specs.push(KernelSpec {
+                name: "force_jacobian",
+                vars: &dynamics_vars,
+                params: &param_symbols,
+                outputs: &force_jacobian,
+            });
+        }
         let compiled = jit::compile(&arena, &specs)?;
+        let coupling = system.is_coupled().then(|| super::coupled::Coupling {
+            multipliers: system.force_multipliers.clone(),
+            jacobian: compiled.kernel(2).clone(),
+        });
         let constraints = super::constrained::CompiledConstraints::compile(system)?;
         Ok(CompiledSystem {
             n,
@@ -109,6 +136,7 @@ impl CompiledSystem {
             energy_conserved: system.energy_conserved,
             exprs: CompiledExprs { arena, vars, params: param_symbols, mass, forcing, energy: energy_expr },
             constraints,
+            coupling,
         })
     }
 

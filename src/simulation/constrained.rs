@@ -32,6 +32,7 @@ use crate::numeric::saddle::{SaddleError, SaddleSolver};
 use crate::symbolic::{ExprId, SymbolId};
 
 use super::compiled::CompiledSystem;
+use super::coupled::CoupledFailure;
 use super::run::{Simulation, energy_stats};
 
 /// Gauss–Newton iterations of the projection after a step.
@@ -193,6 +194,21 @@ pub struct ConstrainedRhs<'a> {
     lambda: Vec<f64>,
     trial: Vec<f64>,
     solver: SaddleSolver,
+    /// The buffers of the coupled solve, when forces use multipliers.
+    coupled: Option<CoupledBuffers>,
+}
+
+/// Work space of the coupled solve (see [`super::coupled`]).
+struct CoupledBuffers {
+    /// `[t, q, q', λ]` for the dynamics kernel.
+    vars: Vec<f64>,
+    force_jacobian: Vec<f64>,
+    column: Vec<f64>,
+    scratch_acc: Vec<f64>,
+    scratch_lambda: Vec<f64>,
+    zeros: Vec<f64>,
+    /// The names of the coupled multipliers.
+    names: Vec<String>,
 }
 
 impl<'a> ConstrainedRhs<'a> {
@@ -213,18 +229,44 @@ impl<'a> ConstrainedRhs<'a> {
             lambda: vec![0.0; m],
             trial: vec![0.0; 2 * n],
             solver: SaddleSolver::new(n, m),
+            coupled: system.coupling.as_ref().map(|coupling| CoupledBuffers {
+                vars: vec![0.0; 1 + 2 * n + m],
+                force_jacobian: vec![0.0; n * coupling.multipliers.len()],
+                column: vec![0.0; n],
+                scratch_acc: vec![0.0; n],
+                scratch_lambda: vec![0.0; m],
+                zeros: vec![0.0; m],
+                names: coupling.multipliers.iter().map(|&k| constraints.names[k].clone()).collect(),
+            }),
         })
     }
 
     /// M and F at the loaded `vars` into `terms`, from the fused dynamics
     /// kernel; returns n², where F starts.
+    /// With forces that use multipliers, F is the one at λ = 0 (M never
+    /// depends on λ).
     fn load_dynamics(&mut self) -> usize {
-        self.system.dynamics.call(&self.vars, &self.system.params, &mut self.terms);
+        match self.coupled.as_mut() {
+            None => self.system.dynamics.call(&self.vars, &self.system.params, &mut self.terms),
+            Some(coupled) => {
+                let state = self.vars.len();
+                coupled.vars[..state].copy_from_slice(&self.vars);
+                coupled.vars[state..].fill(0.0);
+                self.system.dynamics.call(&coupled.vars, &self.system.params, &mut self.terms);
+            }
+        }
         self.system.n * self.system.n
     }
 
     /// q'' and λ at (t, q, q'), written into `acc` (n) and `lambda` (m).
+    ///
+    /// When forces use multipliers, λ is the one fixed point of the coupled
+    /// system ([`super::coupled`]); none or several fail with
+    /// [`RhsError::undetermined`].
     pub fn solve(&mut self, t: f64, y: &[f64], acc: &mut [f64], lambda: &mut [f64]) -> Result<(), RhsError> {
+        if self.coupled.is_some() {
+            return self.solve_coupled(t, y, acc, lambda);
+        }
         let (n, m) = (self.system.n, self.constraints.len());
         self.load(t, y);
         let params = &self.system.params;
@@ -232,6 +274,47 @@ impl<'a> ConstrainedRhs<'a> {
         self.constraints.rows.call(&self.vars, params, &mut self.rows);
         let (g, gamma) = self.rows.split_at(m * n);
         self.solver.solve(&self.terms[..nn], g, &self.terms[nn..], gamma, acc, lambda).map_err(|e| self.rhs_error(e, y))
+    }
+
+    /// [`ConstrainedRhs::solve`] for forces that use multipliers.
+    fn solve_coupled(&mut self, t: f64, y: &[f64], acc: &mut [f64], lambda: &mut [f64]) -> Result<(), RhsError> {
+        let (Some(coupled), Some(coupling)) = (self.coupled.as_mut(), self.system.coupling.as_ref()) else {
+            return Err(RhsError::new("the coupled constraint forces have no work space (a bug in mech)"));
+        };
+        self.vars[0] = t;
+        self.vars[1..].copy_from_slice(y);
+        coupled.vars[0] = t;
+        coupled.vars[1..1 + y.len()].copy_from_slice(y);
+        self.constraints.rows.call(&self.vars, &self.system.params, &mut self.rows);
+        let mut map = super::coupled::MultiplierMap {
+            dynamics: &self.system.dynamics,
+            coupling,
+            params: &self.system.params,
+            vars: &mut coupled.vars,
+            terms: &mut self.terms,
+            rows: &self.rows,
+            force_jacobian: &mut coupled.force_jacobian,
+            column: &mut coupled.column,
+            acc,
+            scratch_acc: &mut coupled.scratch_acc,
+            scratch_lambda: &mut coupled.scratch_lambda,
+            zeros: &coupled.zeros,
+            solver: &mut self.solver,
+            n: self.system.n,
+        };
+        match map.solve(lambda) {
+            Ok(()) => Ok(()),
+            Err(CoupledFailure::Saddle(e)) => Err(self.rhs_error(e, y)),
+            Err(CoupledFailure::Undetermined { solutions }) => {
+                let names = self.coupled.as_ref().map_or(&[][..], |c| &c.names[..]);
+                Err(super::coupled::undetermined_error(names, t, y, solutions))
+            }
+            Err(CoupledFailure::TooMany) => Err(RhsError::new(format!(
+                "forces use {} constraint forces; at most {} can be solved for together",
+                coupling.multipliers.len(),
+                crate::numeric::piecewise::MAX_COUPLED
+            ))),
+        }
     }
 
     /// max |g_k| over the holonomic constraints and max |velocity form| over

@@ -4,11 +4,14 @@
 //! solved without allocation ([`MechanicalRhs`]), and whole runs with
 //! energy bookkeeping ([`simulate`]); Hamilton's equations in phase space
 //! ([`canonical`]); constrained systems solve a saddle-point system per call
-//! and are projected onto their constraints after each step ([`constrained`]).
+//! and are projected onto their constraints after each step ([`constrained`]);
+//! when a force depends on the constraint forces (friction μ|N|), the
+//! multipliers are the fixed points of a piecewise-affine map ([`coupled`]).
 
 pub mod canonical;
 pub mod compiled;
 pub mod constrained;
+pub mod coupled;
 pub mod expand;
 pub mod portrait;
 pub mod prepare;

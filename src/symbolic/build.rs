@@ -478,6 +478,15 @@ impl ExprArena {
                 }
             }
         }
+        if let (Func::Min | Func::Max, &[a, b]) = (func, args) {
+            // Symmetric: one order of the arguments, and min(a, a) = a.
+            if a == b {
+                return a;
+            }
+            if b < a {
+                return self.intern(Node::Call(func, Box::new([b, a])));
+            }
+        }
         self.intern(Node::Call(func, args.into()))
     }
 

@@ -201,6 +201,18 @@ impl ExprArena {
             Func::Log => self.powi(u, -1),
             Func::Abs => self.call(Func::Sign, &[u]),
             Func::Sign => self.zero(),
+            // ∂min(a, b)/∂a = (1 − sign(a − b))/2, ∂min/∂b = (1 + sign(a − b))/2
+            // (1/2 each where a = b); max the other way round.
+            Func::Min | Func::Max => {
+                let difference = self.sub(args[0], args[1]);
+                let switch = self.call(Func::Sign, &[difference]);
+                let towards_a = (i == 0) == (f == Func::Max);
+                let signed = if towards_a { switch } else { self.neg(switch) };
+                let one = self.one();
+                let sum = self.add(&[one, signed]);
+                let half = self.num(Number::ratio(1, 2));
+                self.mul(&[half, sum])
+            }
         }
     }
 

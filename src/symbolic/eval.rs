@@ -12,7 +12,7 @@
 //! - calls go through the table in `func.rs`.
 
 use super::arena::ExprArena;
-use super::func::{self, Func};
+use super::func;
 use super::node::{ExprId, Node};
 use super::rational::Number;
 use super::symbol::SymbolId;
@@ -88,8 +88,8 @@ fn eval_node(arena: &ExprArena, node: &Node, values: &[f64], value_of: &mut dyn 
             };
             pow_value(v(b), v(e), plan)
         }
-        Node::Call(f, args) => match f {
-            Func::Atan2 => f.apply(&[v(&args[0]), v(&args[1])]),
+        Node::Call(f, args) => match args.len() {
+            2 => f.apply(&[v(&args[0]), v(&args[1])]),
             _ => f.apply(&[v(&args[0])]),
         },
     }

@@ -12,6 +12,13 @@
 //! component of it, so a kernel that calls [`SINCOS`] once for both gets
 //! the same bits as the evaluator calling `sin` and `cos` one at a time,
 //! whatever the platform's libm does inside.
+//!
+//! `abs`, `sign`, `min` and `max` are not smooth. The JIT computes them
+//! inline (`fabs`, a compare-and-select chain, `fmin`, `fmax`), so their
+//! definitions here ([`sign`], [`min`], [`max`]) follow Cranelift's
+//! semantics exactly, NaN and signed zeros included: `sign(0) = 0`,
+//! `sign(NaN)` is NaN, `min`/`max` return NaN when either argument is NaN
+//! and order −0 below +0.
 
 /// An elementary function.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, PartialOrd, Ord)]
@@ -42,8 +49,12 @@ pub enum Func {
     Log,
     /// `abs`
     Abs,
-    /// `sign`: −1, 0 or 1 (the derivative of `abs`).
+    /// `sign`: −1, 0 or 1 (the derivative of `abs`); see [`sign`].
     Sign,
+    /// `min(a, b)`; see [`min`].
+    Min,
+    /// `max(a, b)`; see [`max`].
+    Max,
 }
 
 /// How a function is computed.
@@ -137,13 +148,64 @@ unary!(mech_tanh, f64::tanh);
 unary!(mech_exp, f64::exp);
 unary!(mech_log, f64::ln);
 unary!(mech_abs, f64::abs);
-unary!(mech_sign, |x: f64| if x > 0.0 {
-    1.0
-} else if x < 0.0 {
-    -1.0
-} else {
-    0.0
-});
+
+/// `sign(x)`: 1 for x > 0, −1 for x < 0, 0 for x = ±0 (always +0), and NaN
+/// for NaN, so an undefined argument is not hidden. Written as the JIT
+/// computes it: the last case is `x − x`, which is +0 for either zero and
+/// NaN for NaN.
+#[allow(clippy::eq_op)]
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        x - x
+    }
+}
+
+/// `min(a, b)` with the IEEE 754-2019 `minimum` rules, which are Cranelift's
+/// `fmin`: NaN when either argument is NaN, and −0 below +0. (Rust's
+/// `f64::min` differs on both counts, so it is not used.)
+pub fn min(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else if a < b {
+        a
+    } else if b < a {
+        b
+    } else {
+        // Equal: the same number, or +0 and −0, whose minimum is −0.
+        f64::from_bits(a.to_bits() | b.to_bits())
+    }
+}
+
+/// `max(a, b)` with the IEEE 754-2019 `maximum` rules, which are Cranelift's
+/// `fmax`: NaN when either argument is NaN, and +0 above −0.
+pub fn max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else if a > b {
+        a
+    } else if b > a {
+        b
+    } else {
+        // Equal: the same number, or +0 and −0, whose maximum is +0.
+        f64::from_bits(a.to_bits() & b.to_bits())
+    }
+}
+
+extern "C" fn mech_sign(x: f64) -> f64 {
+    sign(x)
+}
+
+extern "C" fn mech_min(a: f64, b: f64) -> f64 {
+    min(a, b)
+}
+
+extern "C" fn mech_max(a: f64, b: f64) -> f64 {
+    max(a, b)
+}
 
 #[allow(clippy::disallowed_methods)]
 extern "C" fn mech_atan2(y: f64, x: f64) -> f64 {
@@ -176,6 +238,8 @@ pub static FUNCTIONS: &[FuncInfo] = &[
     FuncInfo { func: Func::Log, name: "log", implementation: Implementation::Unary(mech_log) },
     FuncInfo { func: Func::Abs, name: "abs", implementation: Implementation::Unary(mech_abs) },
     FuncInfo { func: Func::Sign, name: "sign", implementation: Implementation::Unary(mech_sign) },
+    FuncInfo { func: Func::Min, name: "min", implementation: Implementation::Binary(mech_min) },
+    FuncInfo { func: Func::Max, name: "max", implementation: Implementation::Binary(mech_max) },
 ];
 
 impl Func {

@@ -5,7 +5,6 @@
 
 use super::arena::{ExprArena, FastMap};
 use super::eval::{PowPlan, pow_plan, pow_value};
-use super::func::Func;
 use super::node::{ExprId, Node};
 use super::symbol::SymbolId;
 
@@ -144,8 +143,8 @@ impl Dag {
                     };
                     pow_value(v(0), v(1), plan)
                 }
-                Node::Call(f, _) => match f {
-                    Func::Atan2 => f.apply(&[v(0), v(1)]),
+                Node::Call(f, _) => match cs.len() {
+                    2 => f.apply(&[v(0), v(1)]),
                     _ => f.apply(&[v(0)]),
                 },
             };

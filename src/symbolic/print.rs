@@ -114,7 +114,7 @@ impl<'a> Printer<'a> {
                 let args: Vec<String> = args.iter().map(|&a| self.expr(a, 0)).collect();
                 let name = f.name();
                 let s = if self.latex() {
-                    let known = ["sin", "cos", "tan", "sinh", "cosh", "tanh", "exp", "log"];
+                    let known = ["sin", "cos", "tan", "sinh", "cosh", "tanh", "exp", "log", "min", "max"];
                     let head =
                         if known.contains(&name) { format!("\\{name}") } else { format!("\\operatorname{{{name}}}") };
                     format!("{head}\\left({}\\right)", args.join(", "))

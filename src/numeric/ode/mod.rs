@@ -79,18 +79,41 @@ pub trait OdeSystem {
 ///
 /// Like every `numeric` error it carries no source span: the caller that
 /// knows the model adds one.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{message}")]
 pub struct RhsError {
     /// What went wrong, in the house style (lowercase, no trailing period).
     pub message: String,
+    /// Set when the equations have no unique solution at the state (rather
+    /// than being singular or undefined there); the run then stops with
+    /// [`StopReason::Undetermined`].
+    pub undetermined: Option<Undetermined>,
 }
 
 impl RhsError {
     /// Creates an error with the given message.
     pub fn new(message: impl Into<String>) -> Self {
-        Self { message: message.into() }
+        Self { message: message.into(), undetermined: None }
     }
+
+    /// An error at a state where the equations have `solutions` solutions
+    /// (0, or 2 and more) instead of one.
+    pub fn undetermined(message: impl Into<String>, t: f64, state: &[f64], solutions: usize) -> Self {
+        Self { message: message.into(), undetermined: Some(Undetermined { t, state: state.to_vec(), solutions }) }
+    }
+}
+
+/// A state at which the equations of motion have no solution or several
+/// for the accelerations (as a system whose forces depend on its
+/// constraint forces can: Painlevé's paradox of friction).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Undetermined {
+    /// The time of the state.
+    pub t: f64,
+    /// The state (q, q').
+    pub state: Vec<f64>,
+    /// How many solutions there are: 0, or at least 2.
+    pub solutions: usize,
 }
 
 /// An integration method.
@@ -315,6 +338,17 @@ pub enum StopReason {
         /// The time of the last good state.
         t: f64,
     },
+    /// The equations of motion have no unique solution at a state reached in
+    /// the step starting at `t`: none, or several (Painlevé's paradox of a
+    /// force that depends on the constraint forces, such as friction).
+    Undetermined {
+        /// The time of the last good state.
+        t: f64,
+        /// Where the equations fail to determine the motion.
+        at: Undetermined,
+        /// The right-hand side's explanation.
+        message: String,
+    },
     /// The implicit stage equations of Gauss4 did not converge in the step
     /// starting at `t` (the step is too large for fixed-point iteration).
     NotConverged {
@@ -344,6 +378,9 @@ impl fmt::Display for StopReason {
             }
             StopReason::RhsFailed { t, message } => {
                 write!(f, "right-hand side failed in the step after t = {t}: {message}")
+            }
+            StopReason::Undetermined { t, at, message } => {
+                write!(f, "the motion is not determined at t = {} (in the step after t = {t}): {message}", at.t)
             }
             StopReason::Interrupted { t } => write!(f, "interrupted at t = {t}"),
             StopReason::TooManySteps { t } => write!(f, "too many steps, stopped at t = {t}"),
@@ -603,6 +640,9 @@ impl StepFailure {
     /// The stop reason for this failure in the step starting at `t`.
     fn stop_at(self, t: f64) -> StopReason {
         match self {
+            StepFailure::Rhs(RhsError { message, undetermined: Some(at) }) => {
+                StopReason::Undetermined { t, at, message }
+            }
             StepFailure::Rhs(error) => StopReason::RhsFailed { t, message: error.message },
             StepFailure::NonFinite { component } => StopReason::NonFinite { t, component },
             StepFailure::NotConverged { iterations } => StopReason::NotConverged { t, iterations },

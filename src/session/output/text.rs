@@ -665,6 +665,11 @@ pub fn stop_message(stop: &StopReason, state: &[(String, f64)], y0: &[f64]) -> O
             }
         }
         StopReason::RhsFailed { t, message } => format!("{message} (in the step after t = {})", time_text(*t)),
+        StopReason::Undetermined { at, message, .. } => {
+            let values: Vec<String> =
+                at.state.iter().enumerate().map(|(i, v)| format!("{} = {}", name(i), number(*v))).collect();
+            format!("{message}, at t = {} where {}", time_text(at.t), values.join(", "))
+        }
         StopReason::Interrupted { t } => format!("interrupted at t = {}", time_text(*t)),
         StopReason::TooManySteps { t } => format!(
             "the run took too many steps and stopped at t = {} (the motion may be very fast or singular there)",
@@ -690,6 +695,13 @@ pub fn stop_code(stop: &StopReason) -> &'static str {
         StopReason::NonFinite { .. } => "non-finite",
         StopReason::StepSizeTooSmall { .. } => "step-size-too-small",
         StopReason::RhsFailed { .. } => "equations-failed",
+        StopReason::Undetermined { at, .. } => {
+            if at.solutions == 0 {
+                "no-solution"
+            } else {
+                "not-unique"
+            }
+        }
         StopReason::Interrupted { .. } => "interrupted",
         StopReason::TooManySteps { .. } => "too-many-steps",
         StopReason::NotConverged { .. } => "not-converged",

@@ -231,6 +231,15 @@ impl Reference {
                 }
             }
         }
+        if let (Func::Min | Func::Max, &[a, b]) = (func, args) {
+            // Symmetric: one order of the arguments, and min(a, a) = a.
+            if a == b {
+                return a;
+            }
+            if b < a {
+                return self.intern(Node::Call(func, Box::new([b, a])));
+            }
+        }
         self.intern(Node::Call(func, args.into()))
     }
 
@@ -421,6 +430,16 @@ impl Reference {
             Func::Log => self.ref_powi(u, -1),
             Func::Abs => self.ref_call(Func::Sign, &[u]),
             Func::Sign => self.zero(),
+            Func::Min | Func::Max => {
+                let difference = self.ref_sub(args[0], args[1]);
+                let switch = self.ref_call(Func::Sign, &[difference]);
+                let towards_a = (i == 0) == (f == Func::Max);
+                let signed = if towards_a { switch } else { self.ref_neg(switch) };
+                let one = self.one();
+                let sum = self.ref_add(&[one, signed]);
+                let half = self.num(Number::ratio(1, 2));
+                self.ref_mul(&[half, sum])
+            }
         }
     }
 }
