@@ -12,6 +12,7 @@ mod diagnostics;
 mod docs;
 mod domains;
 mod examples;
+mod friction;
 mod hamiltonian;
 mod jit_vs_eval;
 mod plot;
