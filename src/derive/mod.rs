@@ -80,6 +80,24 @@ impl System {
         !self.force_multipliers.is_empty()
     }
 
+    /// The first constraint whose multiplier the forcing still depends on
+    /// with every velocity zero (equilibria and modes cannot take such a
+    /// force; friction `−μ|N| sign(v)` vanishes at rest).
+    pub fn multiplier_force_at_rest(&self) -> Option<&ConstraintRow> {
+        if !self.is_coupled() {
+            return None;
+        }
+        let mut arena = self.model.arena.scratch();
+        let zero = arena.zero();
+        let at_rest: std::collections::HashMap<SymbolId, ExprId> =
+            self.model.coords.iter().map(|c| (c.velocity, zero)).collect();
+        let forcing: Vec<ExprId> = self.forcing.iter().map(|&f| arena.substitute(f, &at_rest)).collect();
+        self.force_multipliers
+            .iter()
+            .map(|&k| &self.constraints[k])
+            .find(|row| forcing.iter().any(|&f| arena.depends_on(f, row.multiplier)))
+    }
+
     /// Entry M_ab.
     pub fn mass(&self, a: usize, b: usize) -> ExprId {
         self.mass_matrix[a * self.n_coords() + b]

@@ -296,6 +296,9 @@ impl Engine {
         let (init_q, _) = self.initial_state()?;
         let loaded = self.loaded.as_mut().ok_or(EngineError::NoModel)?;
         let system = &loaded.system;
+        if let Some(row) = system.multiplier_force_at_rest() {
+            return Err(EngineError::MultiplierForceAtRest { constraint: row.name.clone(), span: row.span }.into());
+        }
         let analysis = &mut loaded.derived.analysis;
         if analysis.system.as_ref().is_none_or(|p| p.key != key) {
             let cyclic_indices = analysis::reducible_coordinates(system);

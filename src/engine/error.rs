@@ -196,6 +196,16 @@ pub enum EngineError {
         /// Its span.
         span: Span,
     },
+    /// Equilibria or modes of a model whose forces at rest depend on a
+    /// constraint force (friction written with `sign(v)` vanishes at rest and
+    /// is not refused).
+    #[error("equilibria and modes cannot use a force that depends on the constraint force `{constraint}` at rest")]
+    MultiplierForceAtRest {
+        /// The multiplier's name.
+        constraint: String,
+        /// Its constraint.
+        span: Span,
+    },
     /// Störmer–Verlet on a constrained model.
     #[error("`verlet` cannot integrate constraints (the constraint forces depend on the velocities)")]
     VerletWithConstraints,
@@ -303,6 +313,7 @@ impl EngineError {
             EngineError::NoEquilibrium(_) => "no-equilibrium",
             EngineError::PotentialUndefined { .. } => "potential-undefined",
             EngineError::ConstraintsUnsupported { .. } => "constraints-unsupported",
+            EngineError::MultiplierForceAtRest { .. } => "multiplier-force-at-rest",
             EngineError::VerletWithConstraints
             | EngineError::VerletNotSeparable
             | EngineError::VerletHamiltonianNotSeparable { .. } => "verlet-not-applicable",
@@ -327,6 +338,7 @@ impl EngineError {
             | EngineError::NotAutonomous { cause: TimeDependence::Constraint(_, span), .. }
             | EngineError::NotAutonomous { cause: TimeDependence::Force(span), .. }
             | EngineError::InconsistentInitialState { span, .. }
+            | EngineError::MultiplierForceAtRest { span, .. }
             | EngineError::EmptyDomain { span, .. } => Some(*span),
             _ => None,
         }
@@ -357,6 +369,9 @@ impl EngineError {
                     d = d.with_label(*span, format!("the constraint `{constraint}`"));
                 }
                 EngineError::EmptyDomain { span, .. } => d = d.with_label(*span, "the domain"),
+                EngineError::MultiplierForceAtRest { constraint, span } => {
+                    d = d.with_label(*span, format!("the constraint `{constraint}`"));
+                }
                 _ => {}
             }
             let _ = s;
@@ -433,6 +448,11 @@ impl EngineError {
                 .into(),
             EngineError::ConstraintsUnsupported { feature: ConstrainedFeature::HeldMomenta, .. } => {
                 "the effective potential ignores constraints; `plot potential` without `p_… = …` draws V".into()
+            }
+            EngineError::MultiplierForceAtRest { .. } => {
+                "at rest the multipliers and the forces that use them are one coupled system, which only \
+                 `simulate` solves; a friction force −mu*|N|*sign(v) vanishes at rest and is fine"
+                    .into()
             }
             EngineError::VerletWithConstraints => {
                 "use `method gauss4` for a symplectic method, or the default `dop853`".into()

@@ -5,6 +5,7 @@
 
 use super::arena::{ExprArena, FastMap};
 use super::eval::{PowPlan, pow_plan, pow_value};
+use super::func::Func;
 use super::node::{ExprId, Node};
 use super::symbol::SymbolId;
 
@@ -37,6 +38,12 @@ impl Rng {
 
 /// Number of random points an identity must hold at.
 const TRIALS: usize = 6;
+/// Number of points for an expression with `abs`, `sign`, `min` or `max`:
+/// a piecewise expression can vanish on a whole region without vanishing
+/// identically (max(x², y) − x² where x² > y), so one point proves less;
+/// with 64, a difference on a fifth of the sampled box is missed with
+/// probability 0.8⁶⁴ ≈ 6·10⁻⁷.
+const NON_SMOOTH_TRIALS: usize = 64;
 /// Relative tolerance against the magnitude of the terms that cancel.
 const RELATIVE_TOLERANCE: f64 = 1e-9;
 
@@ -63,7 +70,12 @@ pub fn is_identically_zero(
     let mut plain = vec![0.0; dag.order.len()];
     let mut magnitude = vec![0.0; dag.order.len()];
     let mut finite_trials = 0;
-    for _ in 0..TRIALS * 3 {
+    let non_smooth = dag
+        .order
+        .iter()
+        .any(|&id| matches!(arena.node(id), Node::Call(Func::Abs | Func::Sign | Func::Min | Func::Max, _)));
+    let trials = if non_smooth { NON_SMOOTH_TRIALS } else { TRIALS };
+    for _ in 0..trials * 3 {
         values.clear();
         for &s in &symbols {
             values.insert(s, sample(s, rng));
@@ -77,7 +89,7 @@ pub fn is_identically_zero(
             return false;
         }
         finite_trials += 1;
-        if finite_trials == TRIALS {
+        if finite_trials == trials {
             return true;
         }
     }

@@ -132,6 +132,84 @@ fn identity_test_sees_through_cancellation() {
 }
 
 #[test]
+fn sign_min_max_and_abs_values_at_zero_nan_and_infinities() {
+    use super::func::{max, min, sign};
+    let bits = |x: f64| x.to_bits();
+    assert_eq!((sign(2.5), sign(-1e-300), sign(f64::INFINITY), sign(f64::NEG_INFINITY)), (1.0, -1.0, 1.0, -1.0));
+    // sign(±0) is +0 (not −0), sign(NaN) is NaN.
+    assert_eq!((bits(sign(0.0)), bits(sign(-0.0))), (bits(0.0), bits(0.0)));
+    assert!(sign(f64::NAN).is_nan());
+    assert_eq!((min(1.0, 2.0), min(2.0, -3.0), max(1.0, 2.0), max(2.0, -3.0)), (1.0, -3.0, 2.0, 2.0));
+    // −0 below +0, in either order; NaN from either argument.
+    assert_eq!((bits(min(0.0, -0.0)), bits(min(-0.0, 0.0))), (bits(-0.0), bits(-0.0)));
+    assert_eq!((bits(max(0.0, -0.0)), bits(max(-0.0, 0.0))), (bits(0.0), bits(0.0)));
+    assert!(min(f64::NAN, 1.0).is_nan() && min(1.0, f64::NAN).is_nan());
+    assert!(max(f64::NAN, 1.0).is_nan() && max(1.0, f64::NAN).is_nan());
+    assert_eq!((min(f64::NEG_INFINITY, 0.0), max(f64::INFINITY, 0.0)), (f64::NEG_INFINITY, f64::INFINITY));
+    // The table's entries are these functions.
+    assert_eq!(Func::Min.apply(&[3.0, -1.0]), -1.0);
+    assert_eq!(Func::Max.apply(&[3.0, -1.0]), 3.0);
+    assert_eq!(Func::Sign.apply(&[-4.0]), -1.0);
+    assert_eq!((Func::Min.info().arity(), Func::Max.info().arity()), (2, 2));
+}
+
+#[test]
+fn sign_min_max_and_abs_are_canonical_and_differentiate_piecewise() {
+    let (mut a, x, y, sx, sy) = setup();
+    // Symmetric in their arguments, min(a, a) = a, abs and sign odd/even.
+    let m1 = a.call(Func::Min, &[x, y]);
+    let m2 = a.call(Func::Min, &[y, x]);
+    assert_eq!(m1, m2);
+    let same = a.call(Func::Max, &[x, x]);
+    assert_eq!(same, x);
+    let minus_x = a.neg(x);
+    let (abs_minus, abs_plus) = (a.call(Func::Abs, &[minus_x]), a.call(Func::Abs, &[x]));
+    assert_eq!(abs_minus, abs_plus);
+    let s = a.call(Func::Sign, &[minus_x]);
+    let sx_call = a.call(Func::Sign, &[x]);
+    let minus_sign = a.neg(sx_call);
+    assert_eq!(s, minus_sign);
+    // d|x| = sign(x) dx, d sign(x) = 0 (away from 0).
+    let abs = a.call(Func::Abs, &[x]);
+    assert_eq!(a.diff(abs, sx), sx_call);
+    let d_sign = a.diff(sx_call, sx);
+    assert!(a.is_zero(d_sign));
+    // min and max: the derivative follows the smaller (larger) argument, 1/2 each at a tie.
+    let x2 = a.powi(x, 2);
+    let mx = a.call(Func::Max, &[x2, y]);
+    let mn = a.call(Func::Min, &[x2, y]);
+    let (dmx_x, dmx_y, dmn_x, dmn_y) = (a.diff(mx, sx), a.diff(mx, sy), a.diff(mn, sx), a.diff(mn, sy));
+    for (px, py) in [(1.5, 0.5), (0.5, 1.5), (-2.0, 4.0), (0.3, -1.0)] {
+        let vals = [(sx, px), (sy, py)];
+        let x_larger = px * px > py;
+        let tie = px * px == py;
+        let (wx, wy) = if tie {
+            (0.5, 0.5)
+        } else if x_larger {
+            (1.0, 0.0)
+        } else {
+            (0.0, 1.0)
+        };
+        assert_eq!(at(&a, dmx_x, &vals), wx * 2.0 * px, "d max/dx at {vals:?}");
+        assert_eq!(at(&a, dmx_y, &vals), wy, "d max/dy at {vals:?}");
+        assert_eq!(at(&a, dmn_x, &vals), (1.0 - wx) * 2.0 * px, "d min/dx at {vals:?}");
+        assert_eq!(at(&a, dmn_y, &vals), 1.0 - wy, "d min/dy at {vals:?}");
+    }
+    // Identities through them are still decided by random evaluation.
+    let total = a.add(&[mx, mn]);
+    let sum = a.add(&[x2, y]);
+    let difference = a.sub(total, sum);
+    let mut rng = Rng::new(5);
+    assert!(is_identically_zero(&a, difference, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng));
+    let not_zero = a.sub(mx, x2);
+    assert!(!is_identically_zero(&a, not_zero, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng));
+    // Printing.
+    assert_eq!(a.to_text(mx), "max(y, x^2)");
+    assert_eq!(a.to_latex(mn), "\\min\\left(y, x^{2}\\right)");
+    assert_eq!(a.to_latex(sx_call), "\\operatorname{sign}\\left(x\\right)");
+}
+
+#[test]
 fn latex_names() {
     assert_eq!(print::latex_symbol("theta1'"), "\\dot{\\theta}_{1}");
     assert_eq!(print::latex_symbol("x''"), "\\ddot{x}");

@@ -274,3 +274,20 @@ force at (q, y) (-(mu_k*|ground| + (mu_s - mu_k)*|ground|*exp(-(q'/v_s)^2))*sign
     let track = sim.multipliers.as_ref().expect("multipliers");
     assert!((0..sim.outcome.trajectory.len()).all(|i| (track.at(i)[0] - m * g).abs() < 1e-10));
 }
+
+#[test]
+fn equilibria_refuse_a_force_that_uses_a_constraint_force_at_rest_but_take_friction() {
+    // Friction −μ|N| sign(x') vanishes at rest: the box is in equilibrium anywhere on the ground.
+    let friction = format!("{}equilibria\n", pushed_box(2.0, 0.3, 0.0, 0.0, 0.0));
+    assert!(super::support::run(&friction).is_ok());
+    // A force proportional to N at rest is a coupled system at rest too.
+    let coupled = "coord x, y\nparticle p mass 1 at (x, y)\ngravity (0, -9.81)\nV = x^2\n\
+                   constraint ground: y = 0\nforce on x 0.1*ground\n";
+    let mut engine = Engine::from_source("coupled.mech", coupled).expect("loads");
+    let error = engine.equilibria(&mech::SearchSettings::default()).expect_err("refused");
+    assert_eq!(error.code().0, "multiplier-force-at-rest", "{error}");
+    // Its motion is found: x'' = 0.1 N − 2x with N = 9.81.
+    let script = format!("{coupled}print x''\n");
+    let text = format!("{:?}", super::support::run(&script).expect("runs"));
+    assert!(text.contains("0.981"), "{text}");
+}

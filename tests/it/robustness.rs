@@ -93,8 +93,10 @@ fn expr_source() -> impl Strategy<Value = String> {
                 .prop_map(|(a, b, op)| format!("({a} {} {b})", ["+", "-", "*", "/"][op])),
             (inner.clone(), -3i32..4)
                 .prop_map(|(a, k)| format!("({a})^{}", if k < 0 { format!("({k})") } else { k.to_string() })),
-            (inner.clone(), 0usize..7)
-                .prop_map(|(a, f)| format!("{}({a})", ["sin", "cos", "atan", "tanh", "exp", "sinh", "abs"][f])),
+            (inner.clone(), 0usize..8)
+                .prop_map(|(a, f)| format!("{}({a})", ["sin", "cos", "atan", "tanh", "exp", "sinh", "abs", "sign"][f])),
+            (inner.clone(), inner.clone(), 0usize..2).prop_map(|(a, b, f)| format!("{}({a}, {b})", ["min", "max"][f])),
+            inner.clone().prop_map(|a| format!("|{a}|")),
             inner.clone().prop_map(|a| format!("sqrt(1 + ({a})^2)")),
             inner.prop_map(|a| format!("-{a}")),
         ]
@@ -128,6 +130,26 @@ proptest! {
         let (a, b) = (state.eval(&sys, e), state.eval(&sys2, e2));
         prop_assume!(a.is_finite() && a.abs() < 1e8);
         prop_assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "`{}` = {} but printed `{}` = {}", src, a, printed, b);
+    }
+}
+
+#[test]
+fn sign_min_max_and_absolute_values_print_and_parse_back_to_the_same_expression() {
+    let model = "coord x, y\nL = 1/2*(x'^2 + y'^2)";
+    for (src, expected) in [
+        ("sign(x')", "sign(x')"),
+        ("sign(-x)", "-sign(x)"),
+        ("|x - y|", "abs(x - y)"),
+        ("abs(-x)*min(x, y)", "abs(x)*min(x, y)"),
+        ("max(y, x) - max(x, y)", "0"),
+        ("min(x, x) + max(2*x, -y)", "x + max(2*x, -y)"),
+        ("-0.3*|x'|*sign(x')", "-0.3*abs(x')*sign(x')"),
+    ] {
+        let (sys, e) = lower_print(model, src).expect("valid");
+        let printed = sys.model.arena.to_text(e);
+        assert_eq!(printed, expected, "from `{src}`");
+        let (sys2, e2) = lower_print(model, &printed).expect("parses back");
+        assert_eq!(sys2.model.arena.to_text(e2), printed, "`{printed}` prints the same again");
     }
 }
 
