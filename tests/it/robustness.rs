@@ -143,7 +143,7 @@ fn sign_min_max_and_absolute_values_print_and_parse_back_to_the_same_expression(
         ("abs(-x)*min(x, y)", "abs(x)*min(x, y)"),
         ("max(y, x) - max(x, y)", "0"),
         ("min(x, x) + max(2*x, -y)", "x + max(2*x, -y)"),
-        ("-0.3*|x'|*sign(x')", "-0.3*abs(x')*sign(x')"),
+        ("-0.3*|x'|*sign(x')", "-3*abs(x')*sign(x')/10"),
     ] {
         let (sys, e) = lower_print(model, src).expect("valid");
         let printed = sys.model.arena.to_text(e);
