@@ -125,7 +125,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "force",
         kind: Kind::Statement,
         usage: "force on COORD EXPR   |   force at POINT VECTOR",
-        summary: "A generalized force on one coordinate, or a force applied at a point.",
+        summary: "A generalized force on one coordinate, or a force applied at a point; it may use a constraint's multiplier (friction -mu*|N|*sign(v)).",
         example: "force on theta -0.1*theta'",
     },
     Entry {

@@ -57,6 +57,12 @@ pub struct CompiledExprs {
     pub forcing: Vec<ExprId>,
     /// h.
     pub energy: ExprId,
+    /// The multipliers the dynamics kernel reads after `vars` when F depends
+    /// on them (all of the system's, in order), else empty.
+    pub multipliers: Vec<SymbolId>,
+    /// ∂F_a/∂λ_j of the coupled multipliers, row-major n × k (the
+    /// `force_jacobian` kernel of [`super::coupled::Coupling`]), else empty.
+    pub force_jacobian: Vec<ExprId>,
 }
 
 impl CompiledSystem {
@@ -134,7 +140,16 @@ impl CompiledSystem {
             energy: compiled.kernel(1).clone(),
             params,
             energy_conserved: system.energy_conserved,
-            exprs: CompiledExprs { arena, vars, params: param_symbols, mass, forcing, energy: energy_expr },
+            exprs: CompiledExprs {
+                arena,
+                multipliers: dynamics_vars[vars.len()..].to_vec(),
+                vars,
+                params: param_symbols,
+                mass,
+                forcing,
+                energy: energy_expr,
+                force_jacobian,
+            },
             constraints,
             coupling,
         })

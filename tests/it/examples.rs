@@ -111,6 +111,20 @@ fn atwood_machine_accelerates_uniformly() {
 }
 
 #[test]
+fn sliding_box_decelerates_at_mu_g_against_the_normal_force_m_g() {
+    let r = reports("sliding_box");
+    let (m, g, mu, v0) = (2.0, 9.81, 0.3, 3.0);
+    let values = printed(&r);
+    assert_close(values[0], v0 / (mu * g), 1e-12, "stopping time");
+    assert_close(values[1], v0 * v0 / (2.0 * mu * g), 1e-12, "stopping distance");
+    assert_close(values[2], m * g, 1e-10, "the normal force is the multiplier `ground`");
+    let s = final_state(&r);
+    let get = |n: &str| s.iter().find(|(k, _)| k == n).map(|v| v.1).expect("state");
+    assert_close(get("x"), v0 - 0.5 * mu * g, 1e-8, "x(1) = v0 - mu g/2");
+    assert_close(get("x'"), v0 - mu * g, 1e-8, "x'(1) = v0 - mu g");
+}
+
+#[test]
 fn charged_particle_returns_after_one_cyclotron_period() {
     let s = final_state(&reports("charged_particle"));
     let get = |n: &str| s.iter().find(|(k, _)| k == n).map(|v| v.1).expect("state");

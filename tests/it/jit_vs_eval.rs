@@ -3,7 +3,9 @@
 //! in one, and h) give the same bits as `symbolic::eval` of the expressions
 //! they were compiled from, at thousands of random states and parameter
 //! values. One test per kernel kind, so a failure names the kernel, and
-//! one for M and F split into many parts.
+//! one for M and F split into many parts. Models whose forces use a
+//! multiplier (friction μ|N|) read it after the state, and their ∂F/∂λ
+//! kernel is compared too.
 //!
 //! Bit-exact is the contract (`jit` module docs): both walk the same DAG
 //! in the same order, fold sums and products left to right, expand integer
@@ -50,6 +52,15 @@ const INLINE: &[(&str, &str)] = &[
         "param m = 1, R = 0.5, omega = 4, g = 9.81\ncoord theta: angle\nlet phi = omega*t\n\
          particle bead mass m at R*(sin(theta)*cos(phi), sin(theta)*sin(phi), -cos(theta))\n\
          gravity (0, 0, -g)\ninit theta = 0.3\n",
+    ),
+    (
+        // Friction at the end of a rod that uses the contact force (Painlevé's rod):
+        // F depends on the multiplier through |ground| and sign.
+        "rod sliding on its end",
+        "param m = 1, l = 1, g = 9.81, mu = 0.5\ncoord x, y, theta\n\
+         body rod mass m at (x, y) inertia m*l^2/3 angle theta\ngravity (0, -g)\n\
+         let a = (x - l*cos(theta), y - l*sin(theta))\nconstraint ground: y = l*sin(theta)\n\
+         force at a (-mu*|ground|*sign(a.x') + min(0.1*x, max(x', -1)), 0)\ninit theta = 1\n",
     ),
     (
         // Dissipation and an explicitly time-dependent generalized force.
@@ -100,6 +111,8 @@ fn random_inputs(case: &Case, rng: &mut Rng) -> (Vec<f64>, Vec<f64>) {
     let n = case.compiled.n;
     let mut vars = vec![rng.uniform(0.0, 3.0)];
     vars.extend((0..2 * n).map(|_| rng.uniform(-2.0, 2.0)));
+    // Forces that use multipliers (friction μ|N|) read them after the state.
+    vars.extend(case.compiled.exprs.multipliers.iter().map(|_| rng.uniform(-20.0, 20.0)));
     let params = case
         .compiled
         .params
@@ -115,6 +128,7 @@ fn evaluate(case: &Case, roots: &[ExprId], vars: &[f64], params: &[f64]) -> Vec<
     let values: HashMap<SymbolId, f64> = exprs
         .vars
         .iter()
+        .chain(&exprs.multipliers)
         .copied()
         .zip(vars.iter().copied())
         .chain(exprs.params.iter().copied().zip(params.iter().copied()))
@@ -132,6 +146,7 @@ enum KernelKind {
     MassMatrix,
     Forcing,
     Energy,
+    ForceJacobian,
 }
 
 impl KernelKind {
@@ -150,9 +165,17 @@ impl KernelKind {
             }
             KernelKind::Energy => {
                 let mut out = [0.0];
-                compiled.energy.call(vars, params, &mut out);
+                compiled.energy.call(&vars[..1 + 2 * n], params, &mut out);
                 out.to_vec()
             }
+            KernelKind::ForceJacobian => match &compiled.coupling {
+                Some(coupling) => {
+                    let mut out = vec![0.0; coupling.jacobian.n_outputs()];
+                    coupling.jacobian.call(vars, params, &mut out);
+                    out
+                }
+                None => Vec::new(),
+            },
         }
     }
 
@@ -163,6 +186,8 @@ impl KernelKind {
             KernelKind::MassMatrix => (exprs.mass.clone(), case.system.mass_matrix.clone()),
             KernelKind::Forcing => (exprs.forcing.clone(), case.system.forcing.clone()),
             KernelKind::Energy => (vec![exprs.energy], vec![case.system.energy]),
+            // Compiled from the expanded F: checked against the evaluator only.
+            KernelKind::ForceJacobian => (exprs.force_jacobian.clone(), exprs.force_jacobian.clone()),
         }
     }
 }
@@ -214,6 +239,12 @@ fn energy_jit_vs_eval() {
     check(KernelKind::Energy);
 }
 
+#[test]
+fn force_jacobian_jit_vs_eval() {
+    assert!(cases().iter().any(|c| c.compiled.coupling.is_some()), "a model with friction μ|N| is among the cases");
+    check(KernelKind::ForceJacobian);
+}
+
 /// M and F of every model compiled as a kernel split into many parts (each
 /// a function of its own, with values crossing parts through scratch) give
 /// the same bits as the kernel `simulate` runs and as the evaluator.
@@ -225,7 +256,8 @@ fn split_dynamics_jit_vs_eval() {
         let exprs = &case.compiled.exprs;
         let mut outputs = exprs.mass.clone();
         outputs.extend(&exprs.forcing);
-        let spec = KernelSpec { name: "dynamics", vars: &exprs.vars, params: &exprs.params, outputs: &outputs };
+        let vars: Vec<SymbolId> = exprs.vars.iter().chain(&exprs.multipliers).copied().collect();
+        let spec = KernelSpec { name: "dynamics", vars: &vars, params: &exprs.params, outputs: &outputs };
         let options = CompileOptions { max_part_ops: SPLIT_PART_OPS };
         let split = compile_with(&exprs.arena, &[spec], &options)
             .unwrap_or_else(|e| panic!("{}: split kernel: {e}", case.name));
