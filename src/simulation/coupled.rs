@@ -37,7 +37,7 @@ use crate::numeric::saddle::{SaddleError, SaddleSolver};
 pub struct Coupling {
     /// The constraints whose multipliers F depends on (indices, in order).
     pub multipliers: Vec<usize>,
-    /// ∂F_a/∂λ_{multipliers[j]} at output `a * multipliers.len() + j`, over
+    /// ∂F_a/∂λ_k for k = `multipliers[j]` at output `a * multipliers.len() + j`, over
     /// the dynamics kernel's `vars = [t, q, q', λ]`.
     pub jacobian: Kernel,
 }
