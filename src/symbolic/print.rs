@@ -113,7 +113,9 @@ impl<'a> Printer<'a> {
             Node::Call(f, args) => {
                 let args: Vec<String> = args.iter().map(|&a| self.expr(a, 0)).collect();
                 let name = f.name();
-                let s = if self.latex() {
+                let s = if self.latex() && *f == super::func::Func::Abs {
+                    format!("\\left|{}\\right|", args.join(", "))
+                } else if self.latex() {
                     let known = ["sin", "cos", "tan", "sinh", "cosh", "tanh", "exp", "log", "min", "max"];
                     let head =
                         if known.contains(&name) { format!("\\{name}") } else { format!("\\operatorname{{{name}}}") };

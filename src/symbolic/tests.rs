@@ -207,6 +207,8 @@ fn sign_min_max_and_abs_are_canonical_and_differentiate_piecewise() {
     assert_eq!(a.to_text(mx), "max(y, x^2)");
     assert_eq!(a.to_latex(mn), "\\min\\left(y, x^{2}\\right)");
     assert_eq!(a.to_latex(sx_call), "\\operatorname{sign}\\left(x\\right)");
+    assert_eq!(a.to_latex(abs), "\\left|x\\right|");
+    assert_eq!(a.to_text(abs), "abs(x)");
 }
 
 #[test]
