@@ -162,10 +162,10 @@ impl Work {
     /// any, are not isolated, and are not counted).
     fn solve_piece(&mut self, coupled: &[usize], rhs: &mut [f64]) -> bool {
         let k = coupled.len();
-        for i in 0..k {
+        for (i, &row) in coupled.iter().enumerate() {
             for j in 0..k {
                 let identity = if i == j { 1.0 } else { 0.0 };
-                self.matrix[i * k + j] = identity - self.jacobian[coupled[i] * k + j];
+                self.matrix[i * k + j] = identity - self.jacobian[row * k + j];
             }
         }
         solve_in_place(&mut self.matrix, rhs, k, &mut self.backup, &mut self.pivots).is_ok()
