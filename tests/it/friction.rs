@@ -2,7 +2,9 @@
 //! −μ|N| sign(v) with N the multiplier of a contact constraint, against the
 //! closed forms of a pushed box, a box sliding to rest, a box pushed down at
 //! an angle and a box on an incline; Painlevé's rod, whose contact force
-//! has no solution or two above the critical friction coefficient; and
+//! has no solution or two above the critical friction coefficient; a ladder
+//! with friction at both ends (two coupled multipliers) against Newton–Euler
+//! equations written by hand; and
 //! SymPy's `CoulombKineticFriction` block (sympy/physics/mechanics/tests/
 //! test_actuator.py, `TestCoulombKineticFriction`) ported.
 
@@ -290,4 +292,72 @@ fn equilibria_refuse_a_force_that_uses_a_constraint_force_at_rest_but_take_frict
     let script = format!("{coupled}print x''\n");
     let text = format!("{:?}", super::support::run(&script).expect("runs"));
     assert!(text.contains("0.981"), "{text}");
+}
+
+/// The values of the `print` commands of a script, in order.
+fn printed_values(script: &str) -> Vec<f64> {
+    let reports = super::support::run(script).unwrap_or_else(|e| panic!("{e}"));
+    reports
+        .iter()
+        .filter_map(|r| match r {
+            mech::Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_ladder_sliding_down_a_wall_with_friction_at_both_ends() {
+    // Two contacts, both in the forces: a rod (mass m, half-length l,
+    // I = m l²/3, centre (x, y), angle θ from the floor) with its foot
+    // B = (x − l cosθ, y − l sinθ) on the floor and its top
+    // A = (x + l cosθ, y + l sinθ) against the wall x = 0 on its right.
+    // The wall's multiplier λ2 is its force along +x (negative: it pushes
+    // the ladder away). Newton–Euler by hand, with f1 = −μ1|N1|σB and
+    // f2 = −μ2|λ2|σA, σB = sign(B.x') = −1 and σA = sign(A.y') = −1 as it
+    // slides down:
+    //   m x'' = f1 + λ2,   m y'' = N1 − m g + f2,
+    //   I θ'' = −l cosθ N1 + l sinθ f1 + l cosθ f2 − l sinθ λ2,
+    //   x'' = l sinθ θ'' + l cosθ θ'²,   y'' = l cosθ θ'' − l sinθ θ'².
+    let (m, l, g, mu1, mu2, theta, rate) = (1.5, 0.8, 9.81, 0.3, 0.2, 1.0f64, -0.5);
+    let script = format!(
+        "param m = {m}, l = {l}, g = {g}, mu1 = {mu1}, mu2 = {mu2}
+coord x, y, theta
+body ladder mass m at (x, y) inertia m*l^2/3 angle theta
+gravity (0, -g)
+let foot = (x - l*cos(theta), y - l*sin(theta))
+let top = (x + l*cos(theta), y + l*sin(theta))
+constraint floor: y = l*sin(theta)
+constraint wall: x + l*cos(theta) = 0
+force at foot (-mu1*|floor|*sign(foot.x'), 0)
+force at top (0, -mu2*|wall|*sign(top.y'))
+init theta = {theta}, x = -l*cos({theta}), y = l*sin({theta}), theta' = {rate}
+init x' = l*sin({theta})*{rate}, y' = l*cos({theta})*{rate}
+print x''
+print y''
+print theta''
+print floor
+print wall
+"
+    );
+    let v = printed_values(&script);
+    let (xa, ya, ta, n1, l2) = (v[0], v[1], v[2], v[3], v[4]);
+    let (s, c, inertia) = (theta.sin(), theta.cos(), m * l * l / 3.0);
+    let (sigma_b, sigma_a) = (-1.0, -1.0);
+    assert!(n1 > 0.0 && l2 < 0.0, "the floor pushes up and the wall pushes away: N1 = {n1}, λ2 = {l2}");
+    let (f1, f2) = (-mu1 * n1.abs() * sigma_b, -mu2 * l2.abs() * sigma_a);
+    let residuals = [
+        m * xa - (f1 + l2),
+        m * ya - (n1 - m * g + f2),
+        inertia * ta - (-l * c * n1 + l * s * f1 + l * c * f2 - l * s * l2),
+        xa - (l * s * ta + l * c * rate * rate),
+        ya - (l * c * ta - l * s * rate * rate),
+    ];
+    for (i, r) in residuals.iter().enumerate() {
+        assert!(r.abs() < 1e-10, "equation {i}: residual {r:e} ({v:?})");
+    }
+    // Friction changes the contact forces.
+    let frictionless = script.replace("mu1 = 0.3", "mu1 = 0").replace("mu2 = 0.2", "mu2 = 0");
+    let w = printed_values(&frictionless);
+    assert!((w[3] - n1).abs() > 1e-3 && (w[4] - l2).abs() > 1e-3, "{w:?} vs {v:?}");
 }
