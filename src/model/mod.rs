@@ -143,7 +143,7 @@ pub struct Model {
     pub potential: Option<ExprId>,
     /// Generalized forces Q_a from `force on` and `force at`, per coordinate.
     /// They may depend on constraint multipliers (friction μ|N|); then the
-    /// multipliers and accelerations are found together (`derive::System::coupled`).
+    /// multipliers and accelerations are found together (`derive::System::is_coupled`).
     pub forces: Vec<ExprId>,
     /// The Rayleigh dissipation function R (zero when absent).
     pub dissipation: ExprId,

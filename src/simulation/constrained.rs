@@ -243,6 +243,7 @@ impl<'a> ConstrainedRhs<'a> {
 
     /// M and F at the loaded `vars` into `terms`, from the fused dynamics
     /// kernel; returns n², where F starts.
+    ///
     /// With forces that use multipliers, F is the one at λ = 0 (M never
     /// depends on λ).
     fn load_dynamics(&mut self) -> usize {
