@@ -49,6 +49,12 @@ pub struct System {
     /// Constraint rows G q'' = γ, one per constraint (empty when unconstrained).
     /// With them the equations are M q'' = F + Gᵀλ.
     pub constraints: Vec<ConstraintRow>,
+    /// The constraints (indices into `constraints`) whose multipliers the
+    /// forcing F depends on, through a force of the model (friction μ|N|).
+    /// Empty in the usual case, where λ follows from one linear solve;
+    /// otherwise M q'' = F(q, q', t, λ) + Gᵀλ is coupled in λ (see
+    /// [`System::is_coupled`]).
+    pub force_multipliers: Vec<usize>,
 }
 
 impl System {
@@ -65,6 +71,31 @@ impl System {
     /// Number of constraints (and multipliers).
     pub fn n_constraints(&self) -> usize {
         self.constraints.len()
+    }
+
+    /// Whether the forcing depends on constraint multipliers, so that the
+    /// accelerations and multipliers are found together
+    /// (`simulation::coupled`), not by one saddle-point solve.
+    pub fn is_coupled(&self) -> bool {
+        !self.force_multipliers.is_empty()
+    }
+
+    /// The first constraint whose multiplier the forcing still depends on
+    /// with every velocity zero (equilibria and modes cannot take such a
+    /// force; friction `−μ|N| sign(v)` vanishes at rest).
+    pub fn multiplier_force_at_rest(&self) -> Option<&ConstraintRow> {
+        if !self.is_coupled() {
+            return None;
+        }
+        let mut arena = self.model.arena.scratch();
+        let zero = arena.zero();
+        let at_rest: std::collections::HashMap<SymbolId, ExprId> =
+            self.model.coords.iter().map(|c| (c.velocity, zero)).collect();
+        let forcing: Vec<ExprId> = self.forcing.iter().map(|&f| arena.substitute(f, &at_rest)).collect();
+        self.force_multipliers
+            .iter()
+            .map(|&k| &self.constraints[k])
+            .find(|row| forcing.iter().any(|&f| arena.depends_on(f, row.multiplier)))
     }
 
     /// Entry M_ab.

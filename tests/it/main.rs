@@ -13,6 +13,7 @@ mod docs;
 mod domains;
 mod events;
 mod examples;
+mod friction;
 mod hamiltonian;
 mod jit_vs_eval;
 mod linearize;
