@@ -33,9 +33,10 @@ impl Session {
     /// Runs `plot …`.
     pub(super) fn plot(&mut self, kind: &PlotKind, to: Option<&StrLit>, span: Span) -> Result<Report, Diagnostics> {
         match kind {
-            PlotKind::Series { exprs, against } => {
+            PlotKind::Series { exprs, against, equal_aspect } => {
                 let file = self.plot_file(to, format!("plot{}.png", self.plots_written + 1), span)?;
-                let (fig, points) = self.series_figure(exprs, against.as_ref(), span)?;
+                let (mut fig, points) = self.series_figure(exprs, against.as_ref(), span)?;
+                fig.equal_aspect |= *equal_aspect;
                 write(&fig, &file, to, span)?;
                 if to.is_none() {
                     self.plots_written += 1;

@@ -303,6 +303,8 @@ pub enum PlotKind {
         exprs: Vec<Expr>,
         /// Abscissa; `None` means `t`.
         against: Option<Expr>,
+        /// `aspect equal`: one unit as long on both axes.
+        equal_aspect: bool,
     },
     /// `plot phase theta [from a to b] [grid]`.
     Phase {

@@ -660,15 +660,16 @@ impl Lower {
 
     /// `plot_series`: expressions, then an optional `plot_against`.
     fn lower_plot_series(&self, pair: Pair<'_, Rule>) -> Lowered<PlotKind> {
-        let (mut exprs, mut against) = (Vec::new(), None);
+        let (mut exprs, mut against, mut equal_aspect) = (Vec::new(), None, false);
         for part in parts(pair) {
             match part.as_rule() {
                 Rule::expr => exprs.push(self.lower_value(part)?),
                 Rule::plot_against => against = Some(self.lower_plot_against(part)?),
+                Rule::aspect_equal => equal_aspect = true,
                 _ => return Err(self.internal(&part)),
             }
         }
-        Ok(PlotKind::Series { exprs, against })
+        Ok(PlotKind::Series { exprs, against, equal_aspect })
     }
 
     /// `plot_against`: `vs x`.

@@ -163,7 +163,12 @@ fn show_stmt(stmt: &Stmt) -> String {
             }
             CommandKind::Plot { kind, to } => {
                 let kind = match kind {
-                    PlotKind::Series { exprs, against } => format!("(series {}{})", list(exprs), opt("vs", against)),
+                    PlotKind::Series { exprs, against, equal_aspect } => format!(
+                        "(series {}{}{})",
+                        list(exprs),
+                        opt("vs", against),
+                        if *equal_aspect { " aspect=equal" } else { "" }
+                    ),
                     PlotKind::Phase { coord, grid, momentum, .. } => format!(
                         "(phase {}{}{})",
                         coord.name,
@@ -266,7 +271,7 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
         Stmt::Command(command) => match &command.kind {
             CommandKind::Print { expr: x, .. } => out.push(x),
             CommandKind::Integral(x) => out.push(x),
-            CommandKind::Plot { kind: PlotKind::Series { exprs, against }, .. } => {
+            CommandKind::Plot { kind: PlotKind::Series { exprs, against, .. }, .. } => {
                 out.extend(exprs.iter().chain(against.iter()))
             }
             CommandKind::Set(values) => out.extend(values.iter().map(|a| &a.value)),
@@ -421,6 +426,7 @@ fn command_forms() {
         ("plot x'' vs x", "(plot (series ('' x) vs=x))"),
         ("plot theta to \"a.svg\"", "(plot (series theta) to=\"a.svg\")"),
         ("plot phase theta", "(plot (phase theta))"),
+        ("plot theta2 vs theta1 aspect equal", "(plot (series theta2 vs=theta1 aspect=equal))"),
         ("plot phase theta grid to \"p.png\"", "(plot (phase theta grid) to=\"p.png\")"),
         ("plot phase r from 0.5 to 3 vs p grid", "(plot (phase r vs=p grid))"),
         ("plot potential r", "(plot (potential r))"),

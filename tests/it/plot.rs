@@ -751,8 +751,14 @@ fn a_path_in_space_is_drawn_to_scale() {
     let circle = dir.join("circle.png");
     let stretched = dir.join("stretched.png");
     let src = "coord x, y\nparticle p mass 1 at (x, y)\nV = 1/2*(x^2 + y^2)\ninit x = 1, y' = 1\nsimulate 6.3\n";
-    run(&format!("{src}plot y vs x to \"{}\"\nplot 3*y vs x to \"{}\"\n", circle.display(), stretched.display()))
-        .expect("runs");
+    let explicit = dir.join("explicit.png");
+    run(&format!(
+        "{src}plot y vs x to \"{}\"\nplot 3*y vs x to \"{}\"\nplot 3*y vs 3*x aspect equal to \"{}\"\n",
+        circle.display(),
+        stretched.display(),
+        explicit.display()
+    ))
+    .expect("runs");
     let extent = |file: &PathBuf| {
         let pixels = pixels_of(&decode_png(file), FIRST_SERIES);
         let (x0, x1) = pixels.iter().fold((u32::MAX, 0), |(a, b), p| (a.min(p.0), b.max(p.0)));
@@ -764,6 +770,8 @@ fn a_path_in_space_is_drawn_to_scale() {
     // 3*y is not a position as written: the axes are fitted separately.
     let (w, h) = extent(&stretched);
     assert!(w / h > 1.2, "fitted to the figure: {w} × {h} px");
+    let (w, h) = extent(&explicit);
+    assert!((w / h - 1.0).abs() < 0.03, "`aspect equal` asked for: {w} × {h} px");
 }
 
 #[test]

@@ -212,6 +212,8 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_from => ("from", "`from`"),
         R::kw_phase => ("phase", "`phase`"),
         R::kw_grid => ("grid", "`grid`"),
+        R::kw_aspect => ("aspect", "`aspect`"),
+        R::kw_equal => ("equal", "`equal`"),
         R::kw_potential => ("potential", "`potential`"),
         R::kw_fps => ("fps", "`fps`"),
         R::kw_duration => ("duration", "`duration`"),
