@@ -782,3 +782,38 @@ fn starts_and_probes_where_the_system_is_undefined_are_dropped() {
     let modes = normal_modes(&mut Bounded, &[0.0]).expect("modes");
     assert_vec_close(&omegas(&modes), &[1.0], 1e-12, "ω");
 }
+
+// ---------------------------------------------------------------------------
+// The linearization about a state and the scale of λ.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn frequency_scale_finds_k_over_m_and_refuses_mixed_parameters() {
+    // Parameters (m, k, a): M = m, K = k, with `a` not entering at all.
+    let evaluate = |p: &[f64]| Some((DMatrix::from_element(1, 1, p[0]), DMatrix::from_element(1, 1, p[1]), 0.0));
+    let scale = linear::frequency_scale(&[2.0, 3.0, 5.0], 1e-12, evaluate).expect("a scale");
+    assert_eq!(scale.powers, vec![(0, -1), (1, 1)]);
+    assert!((scale.value - 1.5).abs() < 1e-15);
+    // K = k1 + k2: not homogeneous in either spring alone.
+    let mixed = |p: &[f64]| Some((DMatrix::from_element(1, 1, 1.0), DMatrix::from_element(1, 1, p[0] + p[1]), 0.0));
+    assert!(linear::frequency_scale(&[2.0, 3.0], 1e-12, mixed).is_none());
+    // A state that moves off balance when a parameter is doubled has no scale.
+    let moving = |p: &[f64]| Some((DMatrix::from_element(1, 1, 1.0), DMatrix::from_element(1, 1, 1.0), p[0] - 2.0));
+    assert!(linear::frequency_scale(&[2.0], 1e-12, moving).is_none());
+}
+
+#[test]
+fn the_n_link_pendulum_linearized_at_rest_matches_its_stability_analysis() {
+    let mut system = NLinkPendulum::new(3);
+    let q = vec![0.0; 3];
+    let linear = linearize_state(&mut system, &q, &[0.0; 3]).expect("linearizes");
+    let reference = analyze(&linearize(&mut system, &q).expect("linearizes")).expect("analyzes");
+    assert_eq!(linear.method, LinearMethod::Natural);
+    assert_eq!(linear.stability, reference.stability);
+    let frequencies: Vec<f64> = linear.omega_squared.iter().map(|w2| w2.sqrt()).collect();
+    for (a, b) in frequencies.iter().zip(&reference.frequencies) {
+        assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+    }
+    assert!(linear.residual.balanced() && linear.gyroscopic.amax() == 0.0);
+    assert!(linear.input.is_none() && linear.input_first_order.is_none());
+}

@@ -502,3 +502,38 @@ linearize"
     let oscillating = r.omega_squared.last().expect("an oscillation");
     assert_close(*oscillating, omega * omega * (1.0 + 3.0 * c * c), 1e-10, "ω² = Ω²(1 + 3cos²θ0)");
 }
+
+#[test]
+fn mass_matrix_derivatives_and_input_jacobian_kernels_match_finite_differences() {
+    use mech::analysis::{CompiledMechanics, MechanicalSystem};
+    let system = super::support::derive(&format!("{CART_POLE}\ndissipation 1/2*0.3*theta'^2*u^2"));
+    let params = system.model.parameter_values(&std::collections::HashMap::new());
+    let mut mechanics = CompiledMechanics::compile(&system, params.clone(), vec![1.0; 2]).expect("compiles");
+    let (q, v) = ([0.3, -0.7], [0.4, 1.1]);
+    let n = 2;
+    let mut derivatives = vec![0.0; n * n * n];
+    assert!(mechanics.mass_matrix_derivatives(&q, &mut derivatives));
+    let h = 1e-6;
+    for c in 0..n {
+        let (mut plus, mut minus) = (q, q);
+        plus[c] += h;
+        minus[c] -= h;
+        let (mut m_plus, mut m_minus) = (vec![0.0; n * n], vec![0.0; n * n]);
+        mechanics.mass_matrix(&plus, &mut m_plus);
+        mechanics.mass_matrix(&minus, &mut m_minus);
+        for ab in 0..n * n {
+            let numeric = (m_plus[ab] - m_minus[ab]) / (2.0 * h);
+            assert_close(derivatives[ab * n + c], numeric, 1e-7, "∂M/∂q");
+        }
+    }
+    assert_eq!(mechanics.n_inputs(), 1);
+    let mut input = vec![0.0; n];
+    // At u = 0.2 the dissipation depends on u: F_theta = −0.3 θ' u², ∂/∂u = −0.6 θ' u.
+    let u = system.model.param_index("u").expect("u");
+    let mut with_u = params.clone();
+    with_u[u] = 0.2;
+    mechanics.set_values(with_u, vec![1.0; 2]);
+    assert!(mechanics.input_jacobian(&q, &v, &mut input));
+    assert_close(input[0], 1.0, 1e-14, "∂F_x/∂u");
+    assert_close(input[1], -0.6 * v[1] * 0.2, 1e-14, "∂F_theta/∂u");
+}
