@@ -102,6 +102,16 @@ fn pendulum_on_a_sliding_cart() {
 }
 
 #[test]
+fn cart_pole_has_the_textbook_input_matrix() {
+    let (big_m, m, l, g) = (1.5f64, 0.4, 0.8, 9.81);
+    let r = reports("cart_pole");
+    let Some(Report::Linearize(lin)) = r.first() else { panic!("the example linearizes first") };
+    assert_close(lin.first_order[3][1], (big_m + m) * g / (big_m * l), 1e-12, "θ'' per θ");
+    assert_close(lin.input_matrix[2][0], 1.0 / big_m, 1e-12, "B x'");
+    assert_close(lin.input_matrix[3][0], -1.0 / (big_m * l), 1e-12, "B θ'");
+}
+
+#[test]
 fn atwood_machine_accelerates_uniformly() {
     let r = reports("atwood");
     let a = (2.0 - 1.0) * 9.81 / 3.0;
