@@ -372,6 +372,7 @@ fn the_json_of_linearize_has_every_matrix() {
     assert_eq!(json["K"][0][1], -3.0);
     assert_eq!(json["scale"]["k"], 1);
     assert_eq!(json["about"]["equilibrium"], 1);
+    assert_eq!(json["q'"]["x1'"], 0.0);
     let reports = run(&format!("{BLOCK_AND_PENDULUM}\nmodes full")).expect("runs");
     let json = mech::session::output::json::render(&reports[0]).expect("finite");
     assert_eq!(json["full"], true);

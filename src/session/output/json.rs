@@ -393,7 +393,7 @@ fn linearize(r: &LinearizeReport) -> Result<Value, NonFinite> {
     doc.insert("about".into(), about);
     doc.insert("coordinates".into(), json!(r.coordinates));
     doc.insert("q".into(), named(names(), &r.q, "coordinate")?);
-    doc.insert("velocities".into(), named(r.coordinates.iter().map(|c| format!("{c}'")), &r.v, "velocity")?);
+    doc.insert("q'".into(), named(r.coordinates.iter().map(|c| format!("{c}'")), &r.v, "velocity")?);
     if let Some(z) = &r.directions {
         doc.insert("directions".into(), rows(z, "allowed direction")?);
     }
