@@ -209,6 +209,9 @@ pub fn linearize_state<S: MechanicalSystem + ?Sized>(
     })
 }
 
+/// F_u and B of a linearization, or neither.
+type InputMatrices = (Option<DMatrix<f64>>, Option<DMatrix<f64>>);
+
 /// F_u = ∂F/∂u (Zᵀ F_u on a constraint manifold) and B = `[[0], [M⁻¹ F_u]]`,
 /// or `None` for a system without inputs.
 fn input_matrices<S: MechanicalSystem + ?Sized>(
@@ -217,7 +220,7 @@ fn input_matrices<S: MechanicalSystem + ?Sized>(
     v: &[f64],
     basis: Option<&DMatrix<f64>>,
     mass: &DMatrix<f64>,
-) -> Result<(Option<DMatrix<f64>>, Option<DMatrix<f64>>), AnalysisError> {
+) -> Result<InputMatrices, AnalysisError> {
     let (n, r) = (q.len(), system.n_inputs());
     let mut buffer = vec![0.0; n * r];
     if r == 0 || !system.input_jacobian(q, v, &mut buffer) {
@@ -391,7 +394,7 @@ pub fn frequency_scale(
             continue;
         }
         // Scaling a parameter must leave the state balanced (twice the tolerance allows for round-off).
-        if !(residual <= 2.0 * tolerance.max(0.0)) {
+        if residual.is_nan() || residual > 2.0 * tolerance.max(0.0) {
             return None;
         }
         let d_m = homogeneity_degree(&mass, &m2)?;
