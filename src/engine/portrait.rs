@@ -140,19 +140,14 @@ impl Engine {
     fn portrait_kernels(&mut self, c: usize) -> Result<PortraitKernels, Error> {
         let system = self.loaded()?.system.clone();
         let cyclic = crate::analysis::reducible_coordinates(&system);
-        if cyclic.is_empty() || cyclic.contains(&c) {
-            return Ok(PortraitKernels {
-                valuation: Valuation::of(&system),
-                system,
-                compiled: self.compiled()?.clone(),
-                index: c,
-                kept: None,
-                momenta: Vec::new(),
-            });
-        }
-        let values = self.held_momenta(&super::settings::SearchSettings::default())?;
-        let reduction = crate::analysis::reduce(&system, &cyclic, &values)?;
-        let Some(reduced) = reduction.system.clone() else {
+        let reduction = if cyclic.is_empty() || cyclic.contains(&c) {
+            None
+        } else {
+            let values = self.held_momenta(&super::settings::SearchSettings::default())?;
+            let reduction = crate::analysis::reduce(&system, &cyclic, &values)?;
+            reduction.system.map(|reduced| (reduced, reduction.kept, values))
+        };
+        let Some((reduced, kept, values)) = reduction else {
             return Ok(PortraitKernels {
                 valuation: Valuation::of(&system),
                 system,
@@ -163,14 +158,14 @@ impl Engine {
             });
         };
         let compiled = CompiledSystem::compile(&reduced, self.parameter_values())?;
-        let index = reduction.kept.iter().position(|&a| a == c).unwrap_or(0);
+        let index = kept.iter().position(|&a| a == c).unwrap_or(0);
         let momenta = cyclic.iter().zip(&values).map(|(&a, &p)| (system.model.coords[a].name.clone(), p)).collect();
         Ok(PortraitKernels {
             valuation: Valuation::of(&reduced),
             system: Arc::new(reduced),
             compiled,
             index,
-            kept: Some(reduction.kept),
+            kept: Some(kept),
             momenta,
         })
     }
