@@ -250,7 +250,17 @@ pub(crate) fn natural_zero_threshold(lambdas: &[f64]) -> f64 {
 
 /// The first-order route: eigenvalues of A.
 fn analyze_first_order(linearization: &Linearization) -> Result<StabilityAnalysis, AnalysisError> {
-    let a = linearization.first_order_matrix()?;
+    analyze_flow(&linearization.first_order_matrix()?)
+}
+
+/// The eigenvalues, stability class and frequencies of a linear flow
+/// d/dt y = A y (any square A, such as a constrained flow in state space).
+///
+/// # Errors
+///
+/// [`AnalysisError`] when the eigenvalues cannot be computed.
+pub fn analyze_flow(a: &DMatrix<f64>) -> Result<StabilityAnalysis, AnalysisError> {
+    let a = a.clone();
     let spectrum = FirstOrderSpectrum::new(&a)?;
     let tau = spectrum.axis_tolerance();
     let values = &spectrum.values;

@@ -32,8 +32,6 @@ pub enum ConstrainedFeature {
     Canonical,
     /// The effective potential with held momenta.
     HeldMomenta,
-    /// Linearizing about a state with non-zero velocities (`linearize at … q' = …`).
-    MovingState,
 }
 
 /// Where a trajectory was needed.
@@ -481,9 +479,6 @@ impl EngineError {
                 ..
             } => "`simulate T` without `canonical` integrates the constrained equations and reports the multipliers"
                 .into(),
-            EngineError::ConstraintsUnsupported { feature: ConstrainedFeature::MovingState, .. } => {
-                "`linearize at` a state at rest (every velocity 0) linearizes on the constraint manifold".into()
-            }
             EngineError::ConstraintsUnsupported { feature: ConstrainedFeature::HeldMomenta, .. } => {
                 "the effective potential ignores constraints; `plot potential` without `p_… = …` draws V".into()
             }
@@ -580,7 +575,6 @@ fn feature_name(feature: ConstrainedFeature) -> &'static str {
         ConstrainedFeature::Hamiltonian => "the Hamiltonian (`hamiltonian`, `canonical`)",
         ConstrainedFeature::Canonical => "`canonical`",
         ConstrainedFeature::HeldMomenta => "held momenta",
-        ConstrainedFeature::MovingState => "a linearization about a moving state",
     }
 }
 

@@ -16,8 +16,14 @@ use crate::derive::System;
 
 use super::Engine;
 use super::analysis::{choose_equilibrium, on_manifold};
-use super::error::{ConstrainedFeature, EngineError};
+use super::error::EngineError;
 use super::report::{LinearizeReport, LinearizedAbout, ModesReport};
+use crate::analysis::StateResidual;
+use crate::simulation::flow::linearized_flow;
+
+/// Eigenvalues of a state-space linearization smaller than this times the
+/// largest are round-off of the differences (see [`crate::simulation::flow`]).
+const FLOW_RESOLUTION: f64 = 1e-6;
 use super::settings::SearchSettings;
 
 impl Engine {
@@ -136,16 +142,8 @@ impl Engine {
         let model = &loaded.system.model;
         let parameters: Vec<String> = model.params.iter().map(|p| p.name.clone()).collect();
         let inputs: Vec<String> = model.params.iter().filter(|p| p.input).map(|p| p.name.clone()).collect();
-        if let Some(c) = loaded.system.constraints.first()
-            && v.iter().any(|&x| x != 0.0)
-        {
-            let (constraint, span) = (c.name.clone(), c.span);
-            return Err(EngineError::ConstraintsUnsupported {
-                feature: ConstrainedFeature::MovingState,
-                constraint,
-                span,
-            }
-            .into());
+        if !loaded.system.constraints.is_empty() && v.iter().any(|&x| x != 0.0) {
+            return self.linearize_flow(about, q, v);
         }
         let (init_q, _) = self.initial_state()?;
         let scales = analysis::coordinate_scales(&params, init_q.iter().copied());
@@ -190,6 +188,63 @@ impl Engine {
             inputs,
             q,
             v,
+            state_space: false,
+        })
+    }
+
+    /// A moving state of a constrained model linearized in state space (see
+    /// [`crate::simulation::flow`]): A over a basis of the allowed
+    /// (δq, δq'), its eigenvalues and stability.
+    fn linearize_flow(&mut self, about: LinearizedAbout, q: Vec<f64>, v: Vec<f64>) -> Result<LinearizeReport, Error> {
+        let coordinates = self.coordinate_names();
+        let inputs: Vec<String> =
+            self.loaded()?.system.model.params.iter().filter(|p| p.input).map(|p| p.name.clone()).collect();
+        let compiled = self.compiled()?;
+        let mut y = q.clone();
+        y.extend(&v);
+        let flow = linearized_flow(compiled, 0.0, &y)
+            .map_err(|e| EngineError::SingularPhaseSpace(e))?
+            .ok_or(EngineError::NoModel)?;
+        let mut analysis = analysis::analyze_flow(&flow.first_order)?;
+        // Central differences resolve A to about 1e-10 of its size, its
+        // eigenvalues to about 1e-7 (more near a defective zero): below
+        // that they are zero.
+        let size = analysis.eigenvalues.iter().fold(0.0_f64, |m, &(re, im)| m.max(re.hypot(im)));
+        for (re, im) in &mut analysis.eigenvalues {
+            if re.hypot(*im) <= FLOW_RESOLUTION * size {
+                (*re, *im) = (0.0, 0.0);
+            } else if re.abs() <= FLOW_RESOLUTION * size {
+                *re = 0.0;
+            }
+        }
+        // Steady when the accelerations vanish (to round-off of their scale).
+        let scale = flow.first_order.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+            * y.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+        let residual = StateResidual { largest: flow.largest_acceleration, tolerance: 1e-9 * scale.max(1.0) };
+        Ok(LinearizeReport {
+            about,
+            coordinates,
+            cyclic: Vec::new(),
+            momenta: Vec::new(),
+            directions: Some(rows(&flow.basis)),
+            mass: Vec::new(),
+            stiffness: Vec::new(),
+            damping: Vec::new(),
+            gyroscopic: Vec::new(),
+            first_order: rows(&flow.first_order),
+            eigenvalues: analysis.eigenvalues,
+            stability: analysis.stability,
+            natural: false,
+            omega_squared: analysis.frequencies.iter().map(|w| w * w).collect(),
+            residual,
+            scale: None,
+            lambda: Vec::new(),
+            input_forces: Vec::new(),
+            input_matrix: Vec::new(),
+            inputs,
+            q,
+            v,
+            state_space: true,
         })
     }
 

@@ -455,6 +455,11 @@ pub struct LinearizeReport {
     pub input_forces: Vec<Vec<f64>>,
     /// B = `[[0], [M⁻¹ F_u]]` of d/dt (δq, δq') = A (δq, δq') + B δu.
     pub input_matrix: Vec<Vec<f64>>,
+    /// A moving state of a constrained model, linearized in state space: M,
+    /// K, C and G are empty, `directions` is T (2n rows over (δq, δq'), δy
+    /// = T a, a basis of the state space the constraints allow) and A is
+    /// over a.
+    pub state_space: bool,
 }
 
 /// A potential sampled along one coordinate, with its stationary points

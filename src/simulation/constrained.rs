@@ -318,6 +318,17 @@ impl<'a> ConstrainedRhs<'a> {
         }
     }
 
+    /// The constraint functions at (t, y): g_k of the holonomic constraints,
+    /// then the velocity form of every constraint (all zero on the
+    /// constraint manifold in state space).
+    pub fn constraint_values(&mut self, t: f64, y: &[f64]) -> Vec<f64> {
+        self.load(t, y);
+        let params = &self.system.params;
+        self.constraints.positions.call(&self.vars, params, &mut self.positions);
+        self.constraints.velocities.call(&self.vars, params, &mut self.velocities);
+        self.positions.iter().chain(&self.velocities).copied().collect()
+    }
+
     /// max |g_k| over the holonomic constraints and max |velocity form| over
     /// all constraints, at (t, y).
     pub fn residuals(&mut self, t: f64, y: &[f64]) -> (f64, f64) {

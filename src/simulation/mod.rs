@@ -14,6 +14,7 @@ pub mod constrained;
 pub mod coupled;
 pub mod events;
 pub mod expand;
+pub mod flow;
 pub mod portrait;
 pub mod prepare;
 pub mod rhs;

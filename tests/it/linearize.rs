@@ -329,8 +329,48 @@ init q1 = {l}"
         assert_matrix(&r.first_order, &[vec![0.0, 1.0], vec![-g / l, 0.0]], 1e-12, "A (SymPy)");
         assert!(r.residual.balanced());
     }
-    let (d, text) = errors(&format!("{model}\nlinearize at q1 = {l}, q2' = 1"));
-    assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("constraints-unsupported"), "{text}");
+    // Moving through the bottom: linearized in state space, on the 2-D
+    // manifold of (position, velocity) along the circle; not a steady state.
+    let moving = linearized(&format!("{model}\nlinearize at q1 = {l}, q2' = 1"));
+    assert!(moving.state_space && moving.mass.is_empty());
+    assert_eq!(moving.first_order.len(), 2, "one position and one velocity along the circle");
+    assert!(!moving.residual.balanced(), "the bob accelerates towards the pivot");
+}
+
+/// The rolling disc of examples/rolling_disk.mech (non-holonomic: two
+/// velocity constraints), rolling upright in a straight line with spin W.
+fn rolling_disc(w: f64) -> LinearizeReport {
+    let example = std::fs::read_to_string("examples/rolling_disk.mech").expect("the example");
+    let model: String = example
+        .lines()
+        .take_while(|line| !line.starts_with("init"))
+        .collect::<Vec<_>>()
+        .join("\n")
+        .replace("W = 20", &format!("W = {w}"));
+    linearized(&format!("{model}\nlinearize at theta = pi/2, psi' = -W, x' = R*W"))
+}
+
+#[test]
+fn the_upright_rolling_disc_wobbles_above_its_critical_spin() {
+    // Thin disc: the lean wobbles at Ω² = (12 W² − 4 g/R)/5; below the
+    // critical spin W² = g/(3R) it falls, at it every eigenvalue is zero.
+    let (g, radius) = (9.81_f64, 0.1_f64);
+    let critical = (g / (3.0 * radius)).sqrt();
+    for w in [20.0, 8.0] {
+        let r = rolling_disc(w);
+        assert!(r.state_space && r.residual.balanced(), "steady rolling: {:?}", r.residual);
+        assert_eq!(r.first_order.len(), 8, "10 states, 2 velocity constraints");
+        let omega2 = (12.0 * w * w - 4.0 * g / radius) / 5.0;
+        assert_eq!(r.omega_squared.len(), 1, "{:?}", r.eigenvalues);
+        assert!((r.omega_squared[0] - omega2).abs() < 1e-6 * omega2, "Ω² = {} vs {omega2}", r.omega_squared[0]);
+        assert!(r.eigenvalues.iter().all(|&(re, _)| re.abs() < 1e-6), "purely imaginary or zero: {:?}", r.eigenvalues);
+    }
+    let at = rolling_disc(critical);
+    let largest = at.eigenvalues.iter().fold(0.0_f64, |m, &(re, im)| m.max(re.hypot(im)));
+    assert!(largest < 1e-3, "all eigenvalues vanish at the critical spin: {:?}", at.eigenvalues);
+    let slow = rolling_disc(0.5 * critical);
+    assert!(slow.eigenvalues.iter().any(|&(re, _)| re > 1.0), "a slow disc falls: {:?}", slow.eigenvalues);
+    assert_eq!(slow.stability, mech::analysis::Stability::Unstable);
 }
 
 #[test]

@@ -458,6 +458,9 @@ fn linearize(r: &LinearizeReport) -> Result<Value, NonFinite> {
     doc.insert("eigenvalues".into(), Value::Array(eigenvalues));
     doc.insert("stability".into(), json!(stability(r.stability)));
     doc.insert("natural".into(), json!(r.natural));
+    if r.state_space {
+        doc.insert("state_space".into(), json!(true));
+    }
     doc.insert("omega_squared".into(), Value::Array(numbers(&r.omega_squared, "omega squared")?));
     if let Some(scale) = &r.scale {
         let powers: Map<String, Value> = scale.iter().map(|(n, p)| (n.clone(), json!(p))).collect();

@@ -590,6 +590,10 @@ fn linearize(out: &mut String, r: &LinearizeReport) {
         LinearizedAbout::Equilibrium { number, .. } => format!("steady motion {number}"),
         LinearizedAbout::State => "the state".to_string(),
     };
+    if r.state_space {
+        linearized_flow(out, r, &what, &place);
+        return;
+    }
     let _ = writeln!(out, "linearized about {what} ({place}): M δq'' + (C + G) δq' + K δq = 0");
     if !r.residual.balanced() {
         let _ = writeln!(
@@ -623,6 +627,43 @@ fn linearize(out: &mut String, r: &LinearizeReport) {
     states.extend(labels.iter().map(|l| format!("{l}'")));
     let _ = writeln!(out, "  A (first order: d/dt (δq, δq') = A (δq, δq'), over ({})) =", states.join(", "));
     matrix(out, &states, &states, &r.first_order);
+    if !r.inputs.is_empty() {
+        let _ = writeln!(out, "  F_u (generalized force per unit input: M δq'' + (C + G) δq' + K δq = F_u δu) =");
+        matrix(out, &labels, &r.inputs, &r.input_forces);
+        let _ = writeln!(out, "  B (d/dt (δq, δq') = A (δq, δq') + B δu) =");
+        matrix(out, &states, &r.inputs, &r.input_matrix);
+    }
+    spectrum(out, r);
+}
+
+/// A moving state of a constrained model: A over a basis of the allowed
+/// state space, its eigenvalues and ω².
+fn linearized_flow(out: &mut String, r: &LinearizeReport, what: &str, place: &str) {
+    let _ = writeln!(out, "linearized about {what} ({place}) in state space: d/dt δy = A δy, δy = (δq, δq')");
+    if !r.residual.balanced() {
+        let _ = writeln!(
+            out,
+            "warning: this is not a steady state: max |q''| = {}: A is the Jacobian of the motion there",
+            number(r.residual.largest)
+        );
+    }
+    let mut states = r.coordinates.clone();
+    states.extend(r.coordinates.iter().map(|c| format!("{c}'")));
+    let count = r.first_order.len();
+    let directions: Vec<String> = (1..=count).map(|i| format!("a{i}")).collect();
+    let _ = writeln!(
+        out,
+        "  the constraints (with velocities) leave {count} of the {} directions of (δq, δq'): δy = T a, T =",
+        states.len()
+    );
+    matrix(out, &states, &directions, r.directions.as_deref().unwrap_or_default());
+    let _ = writeln!(out, "  A (d/dt a = A a) =");
+    matrix(out, &directions, &directions, &r.first_order);
+    spectrum(out, r);
+}
+
+/// The eigenvalues of A with the stability class, ω² and λ.
+fn spectrum(out: &mut String, r: &LinearizeReport) {
     let eigenvalues: Vec<String> = r
         .eigenvalues
         .iter()
@@ -633,12 +674,6 @@ fn linearize(out: &mut String, r: &LinearizeReport) {
             (false, false) => format!("{} ± {}i", number(re), number(im)),
         })
         .collect();
-    if !r.inputs.is_empty() {
-        let _ = writeln!(out, "  F_u (generalized force per unit input: M δq'' + (C + G) δq' + K δq = F_u δu) =");
-        matrix(out, &labels, &r.inputs, &r.input_forces);
-        let _ = writeln!(out, "  B (d/dt (δq, δq') = A (δq, δq') + B δu) =");
-        matrix(out, &states, &r.inputs, &r.input_matrix);
-    }
     let _ = writeln!(out, "  eigenvalues of A: {} ({})", eigenvalues.join(", "), stability_word(r.stability));
     let from = if r.natural { "K a = ω² M a" } else { "the oscillating eigenvalue pairs of A" };
     let squares: Vec<String> = r.omega_squared.iter().map(|&x| number(x)).collect();
