@@ -49,8 +49,13 @@ fn final_state(reports: &[Report]) -> Vec<(String, f64)> {
 
 #[test]
 fn pendulum_period_is_two_pi_sqrt_l_over_g() {
-    let w = mode_frequencies(&reports("pendulum"));
+    let r = reports("pendulum");
+    let w = mode_frequencies(&r);
     assert_close(w[0], (9.81f64 / 1.0).sqrt(), 1e-9, "ω");
+    // At 0.5 rad the period is the elliptic integral's, longer than 2π/ω.
+    let period = r.iter().find_map(|x| if let Report::Period(p) = x { Some(p.period) } else { None });
+    let exact = super::support::pendulum_period(9.81f64.sqrt(), 0.5);
+    assert_close(period.expect("the example measures its period"), exact, 1e-10, "the period at 0.5 rad");
 }
 
 #[test]
