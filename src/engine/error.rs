@@ -90,8 +90,11 @@ pub enum EngineError {
         what: String,
     },
     /// A value that must be a constant depends on the state or on t.
-    #[error("a value given with `set` must be a constant")]
-    NotConstant,
+    #[error("{what} must be a constant, not an expression of t or of the motion")]
+    NotConstant {
+        /// What the value is for (`the final time`, `the level of an event`).
+        what: String,
+    },
     /// A coordinate named in a request is not one of the model's.
     #[error("`{name}` is not a coordinate of the model")]
     UnknownCoordinate {
@@ -329,7 +332,7 @@ impl EngineError {
             EngineError::UnknownName { .. } => "unknown-name",
             EngineError::NotFinite { .. } | EngineError::NotFiniteConstant { .. } => "not-finite",
             EngineError::NotANumber { .. } => "not-a-number",
-            EngineError::NotConstant => "not-constant",
+            EngineError::NotConstant { .. } => "not-constant",
             EngineError::UnknownCoordinate { .. } => "unknown-coordinate",
             EngineError::CyclicSearched { .. } | EngineError::CyclicPotential { .. } => "cyclic-coordinate",
             EngineError::NotCyclicMomentum { .. } => "not-a-cyclic-momentum",

@@ -71,7 +71,7 @@ impl Engine {
             .chain(model.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
             .collect();
         if model.arena.depends_on_any(s, &dynamic) {
-            return Err(EngineError::NotConstant.into());
+            return Err(EngineError::NotConstant { what: what.to_string() }.into());
         }
         let x = model.eval_constant(s, &self.parameter_values());
         if !x.is_finite() {

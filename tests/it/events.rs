@@ -249,7 +249,7 @@ fn bad_events_and_periods_are_located() {
     let (d, _) = errors(&format!("{COSINE}simulate 5 until (x, 1) = 0"));
     assert!(d.0[0].message.contains("event"), "{}", d.0[0].message);
     let (d, _) = errors(&format!("{COSINE}events x = x'"));
-    assert!(d.0[0].message.contains("constant"), "{}", d.0[0].message);
+    assert_eq!(d.0[0].message, "the level of an event must be a constant, not an expression of t or of the motion");
     let (d, _) = errors(&format!("{COSINE}period"));
     assert!(d.0[0].message.contains("no trajectory"), "{}", d.0[0].message);
     let (d, _) = errors(&format!("{COSINE}simulate 1\nperiod x"));
