@@ -259,3 +259,21 @@ fn bad_events_and_periods_are_located() {
     let span = d.0[0].span.expect("located");
     assert_eq!(span.range().len(), 1, "the coordinate's name is underlined");
 }
+
+#[test]
+fn undefined_event_values_and_a_start_on_the_level_are_not_crossings() {
+    // log(x) is undefined once x = cos t < 0: no crossing is looked for there,
+    // and the run goes on; its crossings of 0 (x = 1) are only where it is defined.
+    let src = format!("{COSINE}events log(x) = -1\nsimulate 7 rtol 1e-12 atol 1e-12");
+    let (sims, _) = reports(&src);
+    let times: Vec<f64> = sims[0].crossings.iter().map(|c| c.t).collect();
+    // x = 1/e at acos(1/e) and 2π − acos(1/e).
+    let w = (-1.0_f64).exp().acos();
+    assert_eq!(times.len(), 2, "{times:?}");
+    assert_close(times[0], w, 1e-9, "log x falls through −1");
+    assert_close(times[1], 2.0 * std::f64::consts::PI - w, 1e-9, "and rises back");
+    assert!(sims[0].stop.is_reached());
+    // Starting on the level is not an event: the run does not stop at t = 0.
+    let (sims, _) = reports(&format!("{COSINE}simulate 2 until x = 1"));
+    assert!(sims[0].t > 1.0, "{:?}", sims[0].stop);
+}
