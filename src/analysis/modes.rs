@@ -44,7 +44,7 @@ use super::stability::{
     FirstOrderSpectrum, LinearMethod, Linearization, SEMISIMPLE_TOLERANCE, cluster_mean, linearize,
     natural_zero_threshold,
 };
-use super::system::{MechanicalSystem, coordinate_scale, eval_static_forcing};
+use super::system::MechanicalSystem;
 use crate::numeric::eigen;
 
 /// The normal modes about an equilibrium.
@@ -108,10 +108,6 @@ pub const DEGENERACY_TOLERANCE: f64 = 1e-8;
 /// the largest force found one coordinate scale away from q.
 pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-6;
 
-/// How many times a probe of [`check_equilibrium`] moves halfway back
-/// towards q when the model is undefined where it is.
-const PROBE_HALVINGS: usize = 20;
-
 /// Linearizes the system at `q`, checks that `q` is an equilibrium, and computes its normal modes.
 pub fn normal_modes<S: MechanicalSystem + ?Sized>(system: &mut S, q: &[f64]) -> Result<NormalModes, AnalysisError> {
     let linearization = linearize(system, q)?;
@@ -146,32 +142,12 @@ pub fn normal_modes_of(linearization: &Linearization) -> Result<NormalModes, Ana
     Ok(NormalModes { equilibrium: linearization.q.clone(), method, modes, real_modes })
 }
 
-/// Rejects a configuration whose static forcing is not negligible.
+/// Rejects a configuration whose static forcing is not negligible (see
+/// [`super::linear::state_residual`], at q' = 0).
 fn check_equilibrium<S: MechanicalSystem + ?Sized>(system: &mut S, q: &[f64]) -> Result<(), AnalysisError> {
-    let n = q.len();
-    let mut forcing = vec![0.0; n];
-    eval_static_forcing(system, q, &mut forcing)?;
-    let residual = forcing.iter().fold(0.0_f64, |acc, f| acc.max(f.abs()));
-    // The characteristic force: the largest forcing one coordinate scale away in any
-    // direction, or nearer (halving the distance) where the model is undefined that far.
-    let mut characteristic = 0.0_f64;
-    let mut probe = q.to_vec();
-    for b in 0..n {
-        for sign in [-1.0, 1.0] {
-            let mut distance = coordinate_scale(system, b);
-            for _ in 0..PROBE_HALVINGS {
-                probe[b] = q[b] + sign * distance;
-                if eval_static_forcing(system, &probe, &mut forcing).is_ok() {
-                    characteristic = forcing.iter().fold(characteristic, |acc, f| acc.max(f.abs()));
-                    break;
-                }
-                distance *= 0.5;
-            }
-        }
-        probe[b] = q[b];
-    }
-    let tolerance = EQUILIBRIUM_TOLERANCE * characteristic;
-    if residual > tolerance {
+    let residual = super::linear::state_residual(system, q, &vec![0.0; q.len()])?;
+    if !residual.balanced() {
+        let (residual, tolerance) = (residual.largest, residual.tolerance);
         return Err(AnalysisError::NotAnEquilibrium { q: q.to_vec(), residual, tolerance });
     }
     Ok(())

@@ -87,20 +87,6 @@ pub(crate) fn eval_mass_matrix<S: MechanicalSystem + ?Sized>(
     Ok(DMatrix::from_row_slice(n, n, &buffer))
 }
 
-/// Evaluates F(q, 0), rejecting non-finite entries.
-pub(crate) fn eval_static_forcing<S: MechanicalSystem + ?Sized>(
-    system: &mut S,
-    q: &[f64],
-    out: &mut [f64],
-) -> Result<(), AnalysisError> {
-    let zero_velocity = vec![0.0; q.len()];
-    system.forcing(q, &zero_velocity, out);
-    if out.iter().any(|x| !x.is_finite()) {
-        return Err(AnalysisError::NonFinite { kernel: "forcing", q: q.to_vec() });
-    }
-    Ok(())
-}
-
 /// Evaluates (∂F/∂q, ∂F/∂q') at (q, 0) as matrices, rejecting non-finite entries.
 pub(crate) fn eval_static_jacobians<S: MechanicalSystem + ?Sized>(
     system: &mut S,

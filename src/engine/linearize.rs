@@ -202,9 +202,8 @@ impl Engine {
         let compiled = self.compiled()?;
         let mut y = q.clone();
         y.extend(&v);
-        let flow = linearized_flow(compiled, 0.0, &y)
-            .map_err(|e| EngineError::SingularPhaseSpace(e))?
-            .ok_or(EngineError::NoModel)?;
+        let flow =
+            linearized_flow(compiled, 0.0, &y).map_err(EngineError::SingularPhaseSpace)?.ok_or(EngineError::NoModel)?;
         let mut analysis = analysis::analyze_flow(&flow.first_order)?;
         // Central differences resolve A to about 1e-10 of its size, its
         // eigenvalues to about 1e-7 (more near a defective zero): below

@@ -189,13 +189,7 @@ impl Session {
         };
         if !grid {
             let content = Written::PhasePath { coordinate: name.clone(), points: samples.len() };
-            let shown = match axis {
-                PhaseAxis::Velocity => path,
-                PhaseAxis::Momentum => {
-                    let p = self.engine.momentum_along(c, &samples).map_err(|e| at(e, span))?;
-                    path.iter().zip(p).map(|(&(q, _), p)| (q, p)).collect()
-                }
-            };
+            let shown = self.on_axis(c, &samples, path, axis, span)?;
             let mut figure = figure::phase_path(name, &y_label, shown);
             figure.x_range = window.or(figure.x_range);
             return Ok((figure, content));
@@ -207,19 +201,31 @@ impl Session {
             };
             return Ok((figure::energy_levels(name, &y_label, portrait), content));
         }
-        let shown = match axis {
-            PhaseAxis::Velocity => path,
-            PhaseAxis::Momentum => {
-                let p = self.engine.momentum_along(c, &samples).map_err(|e| at(e, span))?;
-                path.iter().zip(p).map(|(&(q, _), p)| (q, p)).collect()
-            }
-        };
+        let shown = self.on_axis(c, &samples, path, axis, span)?;
         let (engine, mut watch) = self.engine_and_watch();
         let family = engine.nearby_trajectories(c, &samples, FAMILY, axis, &mut watch).map_err(|e| at(e, span))?;
         let content = Written::Family { coordinate: name.clone(), count: family.len() };
         let mut figure = figure::family(name, &y_label, shown, family);
         figure.x_range = window.or(figure.x_range);
         Ok((figure, content))
+    }
+
+    /// The last run's (q, q') path on a phase portrait's axes: as it is, or (q, p_q).
+    fn on_axis(
+        &self,
+        c: usize,
+        samples: &crate::simulation::Samples,
+        path: Vec<(f64, f64)>,
+        axis: PhaseAxis,
+        span: Span,
+    ) -> Result<Vec<(f64, f64)>, Diagnostics> {
+        match axis {
+            PhaseAxis::Velocity => Ok(path),
+            PhaseAxis::Momentum => {
+                let p = self.engine.momentum_along(c, samples).map_err(|e| at(e, span))?;
+                Ok(path.iter().zip(p).map(|(&(q, _), p)| (q, p)).collect())
+            }
+        }
     }
 
     /// The index of a coordinate named in a plot command.
