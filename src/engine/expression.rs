@@ -43,6 +43,41 @@ impl Engine {
     /// [`Error::Invalid`] for an unknown name or a type error (located in
     /// the expression), [`EngineError::NoModel`].
     pub fn expressions(&self, exprs: &[&Expr]) -> Result<Expressions, Error> {
+        let mut lowered = self.model_expressions(exprs)?;
+        let driven_by = &self.loaded()?.derived.driven_by;
+        if driven_by.is_empty() {
+            return Ok(lowered);
+        }
+        // The run's equations were derived with each input replaced by its
+        // expression of t; read the expressions the same way.
+        let mut model = self.scratch_model()?;
+        model.arena = lowered.arena;
+        let mut substitution = std::collections::HashMap::new();
+        for (name, e) in driven_by {
+            let Some(symbol) = model.params.iter().find(|p| p.input && p.name == *name).map(|p| p.symbol) else {
+                continue;
+            };
+            if let Ok(Value::Scalar(s)) = model.lower_expression(e) {
+                substitution.insert(symbol, s);
+            }
+        }
+        for components in &mut lowered.values {
+            for c in components.iter_mut() {
+                *c = model.arena.substitute(*c, &substitution);
+            }
+        }
+        lowered.arena = model.arena;
+        Ok(lowered)
+    }
+
+    /// As [`Engine::expressions`], with the inputs read as the constants
+    /// the model gives them, whatever the last run was driven by (for
+    /// states of the model itself: its equilibria).
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::expressions`].
+    pub(super) fn model_expressions(&self, exprs: &[&Expr]) -> Result<Expressions, Error> {
         let mut model = self.scratch_model()?;
         let mut values = Vec::with_capacity(exprs.len());
         for e in exprs {

@@ -109,6 +109,10 @@ struct Derived {
     compiled: Option<crate::simulation::CompiledSystem>,
     /// The inputs `compiled` is driven by (name, expression of t as text); empty for the model itself.
     compiled_inputs: Vec<(String, String)>,
+    /// The same inputs as written (name, expression of t), so that
+    /// expressions read on the run see them (`print u` after `simulate …
+    /// with u = sin(t)` is sin(t), not the constant).
+    driven_by: Vec<(String, crate::syntax::ast::Expr)>,
     hamiltonian: Option<crate::derive::Hamiltonian>,
     compiled_hamiltonian: Option<crate::simulation::CompiledHamiltonian>,
     analysis: analysis::Prepared,

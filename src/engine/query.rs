@@ -49,16 +49,6 @@ impl Engine {
     /// or the end before any run, [`EngineError::TimeOutsideRun`]; as
     /// [`Engine::equilibria`] for an equilibrium.
     pub fn print(&mut self, e: &Expr, place: Option<&PrintPlace>) -> Result<PrintReport, Error> {
-        let lowered = self.expressions(&[e])?;
-        let components = &lowered.values[0];
-        let mut arena = lowered.arena.clone();
-        let expr: Vec<String> = components
-            .iter()
-            .map(|&c| {
-                let s = arena.simplify(c);
-                arena.to_text(s)
-            })
-            .collect();
         let place = match place {
             Some(p) => p.clone(),
             // The last run counts only while it belongs to this model (same coordinates).
@@ -71,6 +61,20 @@ impl Engine {
             }
             None => PrintPlace::Start,
         };
+        // An equilibrium is a state of the model itself, its inputs constant.
+        let lowered = match place {
+            PrintPlace::Equilibrium { .. } => self.model_expressions(&[e])?,
+            _ => self.expressions(&[e])?,
+        };
+        let components = &lowered.values[0];
+        let mut arena = lowered.arena.clone();
+        let expr: Vec<String> = components
+            .iter()
+            .map(|&c| {
+                let s = arena.simplify(c);
+                arena.to_text(s)
+            })
+            .collect();
         let (state, t, at) = self.state_for_print(&place)?;
         let value = state.and_then(|state| {
             let loaded = self.loaded().ok()?;

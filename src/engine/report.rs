@@ -259,10 +259,6 @@ pub enum PeriodKind {
 /// know about the run.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Warning {
-    /// An adaptive run ground to a halt in a model whose forces use `sign`:
-    /// most likely a force that switches back and forth once the motion
-    /// through its switch stops.
-    SwitchingForce,
     /// The initial state did not satisfy the constraints and was moved onto
     /// them: each component changed, by name, from and to.
     MovedOntoConstraints(Vec<(String, f64, f64)>),

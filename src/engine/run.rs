@@ -8,12 +8,11 @@ use std::time::Instant;
 
 use crate::Error;
 use crate::derive::StateValues;
-use crate::numeric::ode::{Method, Monitor, Options, StopReason};
+use crate::numeric::ode::{Method, Monitor, Options};
 use crate::simulation::{
     CanonicalRhs, CompiledHamiltonian, CompiledSystem, ConstrainedRhs, MechanicalRhs, Samples, Simulation,
     StateVariables, simulate, simulate_canonical, simulate_canonical_with_events, simulate_with_events,
 };
-use crate::symbolic::{Func, Node};
 
 use super::Engine;
 use super::domains::coordinate_domains;
@@ -211,7 +210,6 @@ impl Engine {
         let mut report = report_of(&*run.state_name, &run.sim, &run.y0, settings, run.timing, run.canonical);
         report.warnings = run.warnings;
         report.warnings.extend(self.domain_warnings(&run.sim));
-        report.warnings.extend(self.switching_warning(&run.sim));
         self.last_run = Some(run.sim);
         self.last_settings = Some(settings.clone());
         Ok(report)
@@ -330,6 +328,7 @@ impl Engine {
         let loaded = self.loaded.as_mut().ok_or(EngineError::NoModel)?;
         loaded.derived.compiled = driven;
         loaded.derived.compiled_inputs = key;
+        loaded.derived.driven_by = inputs.to_vec();
         Ok(())
     }
 
@@ -392,25 +391,6 @@ impl Engine {
             canonical: true,
             state_name: Box::new(move |i| names.get(i).cloned().unwrap_or_default()),
         })
-    }
-
-    /// When an adaptive run ground to a halt (too many steps, or a step
-    /// below the floor) in a model whose forces use `sign`: the likely
-    /// reason, a force that switches back and forth once the motion through
-    /// its switch stops (kinetic friction with no static friction to hold
-    /// the body at rest).
-    fn switching_warning(&self, sim: &Simulation) -> Option<Warning> {
-        let halted = matches!(sim.outcome.stop, StopReason::TooManySteps { .. } | StopReason::StepSizeTooSmall { .. });
-        if !halted || !sim.method.is_adaptive() {
-            return None;
-        }
-        let model = &self.loaded().ok()?.system.model;
-        let arena = &model.arena;
-        let switches = arena
-            .topological_order(&model.forces)
-            .into_iter()
-            .any(|id| matches!(arena.node(id), Node::Call(Func::Sign, _)));
-        switches.then_some(Warning::SwitchingForce)
     }
 
     /// A warning for each coordinate the run took outside its declared

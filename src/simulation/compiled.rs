@@ -35,6 +35,8 @@ pub struct CompiledSystem {
     pub constraints: Option<super::constrained::CompiledConstraints>,
     /// How F depends on the multipliers, when it does (friction μ|N|).
     pub coupling: Option<super::coupled::Coupling>,
+    /// The switching surfaces s = 0 of the `sign(s)` in F, when it has any.
+    pub switching: Option<super::switching::Switching>,
     /// The expressions compiled, with the arena they live in (equal in
     /// value to the derived ones; the kernels compute exactly what
     /// `symbolic::eval` computes for these).
@@ -133,6 +135,7 @@ impl CompiledSystem {
             jacobian: compiled.kernel(2).clone(),
         });
         let constraints = super::constrained::CompiledConstraints::compile(system)?;
+        let switching = super::switching::Switching::compile(&mut arena, &forcing, &vars, &param_symbols)?;
         Ok(CompiledSystem {
             n,
             coord_names: system.model.coords.iter().map(|c| c.name.clone()).collect(),
@@ -152,6 +155,7 @@ impl CompiledSystem {
             },
             constraints,
             coupling,
+            switching,
         })
     }
 

@@ -574,7 +574,7 @@ pub fn simulate(
     events: &mut dyn ode::EventFunctions,
 ) -> Result<Simulation, SetupError> {
     let system = rhs.system;
-    let mut outcome = ode::integrate_with_events(&mut rhs, method, y0, options, monitor, events)?;
+    let mut outcome = super::run::integrate(system, &mut rhs, method, y0, options, monitor, events)?;
     let multipliers = match rhs.multipliers_along(&outcome.trajectory) {
         Ok(track) => Some(track),
         Err(e) => {

@@ -6,7 +6,10 @@
 //! ([`canonical`]); constrained systems solve a saddle-point system per call
 //! and are projected onto their constraints after each step ([`constrained`]);
 //! when a force depends on the constraint forces (friction μ|N|), the
-//! multipliers are the fixed points of a piecewise-affine map ([`coupled`]).
+//! multipliers are the fixed points of a piecewise-affine map ([`coupled`]);
+//! forces with `sign(s)` switch across the surfaces s = 0, which runs cross
+//! in Filippov's sense, sticking where both sides push onto them
+//! ([`switching`]).
 
 pub mod canonical;
 pub mod compiled;
@@ -20,6 +23,7 @@ pub mod prepare;
 pub mod rhs;
 pub mod run;
 pub mod samples;
+pub mod switching;
 
 pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical, simulate_canonical_with_events};
 pub use compiled::{CompiledExprs, CompiledSystem};
@@ -28,3 +32,4 @@ pub use events::{CompiledEvents, EventCondition, EventsOfRun};
 pub use rhs::MechanicalRhs;
 pub use run::{EnergyStats, Simulation, StateVariables, advance, simulate, simulate_with_events, state_at_time};
 pub use samples::Samples;
+pub use switching::Switching;

@@ -68,9 +68,29 @@ pub fn simulate_with_events(
         return super::constrained::simulate(rhs, y0, method, options, monitor, events);
     }
     let mut rhs = MechanicalRhs::new(system);
-    let outcome = ode::integrate_with_events(&mut rhs, method, y0, options, monitor, events)?;
+    let outcome = integrate(system, &mut rhs, method, y0, options, monitor, events)?;
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
     Ok(Simulation { outcome, energy, method, variables: StateVariables::Velocities, multipliers: None })
+}
+
+/// Integrates `rhs`, the right-hand side of `system`, across the
+/// switching surfaces of its forces when it has any.
+pub(super) fn integrate(
+    system: &CompiledSystem,
+    rhs: &mut dyn ode::OdeSystem,
+    method: Method,
+    y0: &[f64],
+    options: &Options,
+    monitor: &mut dyn Monitor,
+    events: &mut dyn EventFunctions,
+) -> Result<Outcome, SetupError> {
+    match &system.switching {
+        None => ode::integrate_with_events(rhs, method, y0, options, monitor, events),
+        Some(switching) => {
+            let mut surfaces = switching.with_params(&system.params);
+            ode::integrate_switched(rhs, method, y0, options, monitor, events, &mut surfaces)
+        }
+    }
 }
 
 /// h over the samples; `None` when it is undefined somewhere on them (a

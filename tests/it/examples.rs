@@ -133,10 +133,32 @@ fn sliding_box_decelerates_at_mu_g_against_the_normal_force_m_g() {
     assert_close(values[0], v0 / (mu * g), 1e-12, "stopping time");
     assert_close(values[1], v0 * v0 / (2.0 * mu * g), 1e-12, "stopping distance");
     assert_close(values[2], m * g, 1e-10, "the normal force is the multiplier `ground`");
-    let s = final_state(&r);
-    let get = |n: &str| s.iter().find(|(k, _)| k == n).map(|v| v.1).expect("state");
+    let Some(Report::Simulation(first)) = r.iter().find(|x| matches!(x, Report::Simulation(_))) else {
+        panic!("the example simulates")
+    };
+    let get = |n: &str| first.state.iter().find(|(k, _)| k == n).map(|v| v.1).expect("state");
     assert_close(get("x"), v0 - 0.5 * mu * g, 1e-8, "x(1) = v0 - mu g/2");
     assert_close(get("x'"), v0 - mu * g, 1e-8, "x'(1) = v0 - mu g");
+    // At the default tolerances (1e-9), over three seconds.
+    assert_close(values[3], v0 * v0 / (2.0 * mu * g), 1e-7, "at rest where it stopped");
+    assert_eq!(values[4], 0.0, "held by static friction");
+}
+
+#[test]
+fn stick_slip_turning_points_fall_by_2d_and_the_block_sticks_within_d() {
+    let r = reports("stick_slip");
+    let (m, k, mu, g) = (1.0_f64, 4.0, 0.3, 1.0);
+    let (d, omega) = (mu * m * g / k, (k / m).sqrt());
+    let Some(Report::Simulation(run)) = r.iter().find(|x| matches!(x, Report::Simulation(_))) else { panic!("a run") };
+    let mut x = 1.0_f64;
+    for (i, crossing) in run.crossings.iter().enumerate() {
+        x = -(x.abs() - 2.0 * d) * x.signum();
+        assert_close(crossing.t, (i + 1) as f64 * std::f64::consts::PI / omega, 1e-10, "half a period per swing");
+        assert_close(crossing.state[0], x, 1e-10, "each turning point 2d closer to 0");
+    }
+    assert!(x.abs() <= d && run.crossings.len() == 7, "stuck within d of the centre: {x}");
+    assert_close(printed(&r)[0], x, 1e-10, "where it sticks");
+    assert_eq!(printed(&r)[1], 0.0, "at rest");
 }
 
 #[test]

@@ -361,18 +361,3 @@ print wall
     let w = printed_values(&frictionless);
     assert!((w[3] - n1).abs() > 1e-3 && (w[4] - l2).abs() > 1e-3, "{w:?} vs {v:?}");
 }
-
-#[test]
-fn an_adaptive_run_that_grinds_to_a_halt_on_a_switching_friction_force_says_why() {
-    // After the box stops (t = v0/(μg) = 1.019), sign(x') flips every step:
-    // DOP853 shrinks its steps until it runs out of them. The report says
-    // which force is to blame and how to run on.
-    let src = "param m = 2, g = 9.81, mu = 0.3\ncoord x, y\nparticle box mass m at (x, y)\ngravity (0, -g)\n\
-               constraint ground: y = 0\nforce at (x, y) (-mu*|ground|*sign(x'), 0)\ninit x' = 3\n";
-    let (_, report) = simulated(src, RunSettings::new(2.0));
-    assert!(matches!(report.stop, StopReason::TooManySteps { t } if t > 3.0 / (0.3 * 9.81)), "{:?}", report.stop);
-    assert!(report.warnings.contains(&mech::engine::Warning::SwitchingForce), "{:?}", report.warnings);
-    // A run that reaches its end has no such warning.
-    let (_, report) = simulated(src, RunSettings::new(0.5));
-    assert!(report.stop.is_reached() && report.warnings.is_empty(), "{:?}", report.warnings);
-}

@@ -517,6 +517,36 @@ force on x u"
 }
 
 #[test]
+fn expressions_read_on_a_driven_run_see_the_input_as_driven() {
+    // After `simulate … with u = F0 cos(w t)`, u in `print` and `integral` is
+    // the drive: u(2) = F0 cos(2w), and the work ∫u x' dt of the drive from
+    // rest is the energy the oscillator has at the end.
+    let (m, k, f0, w) = (1.3_f64, 4.0_f64, 0.5_f64, 1.1_f64);
+    let src = format!(
+        "param m = {m}, k = {k}, F0 = {f0}, w = {w}
+coord x
+input u
+T = 1/2*m*x'^2
+V = 1/2*k*x^2
+force on x u
+simulate 3 with u = F0*cos(w*t) rtol 1e-12 atol 1e-12
+print u at t = 2
+integral u*x'
+print 1/2*m*x'^2 + 1/2*k*x^2"
+    );
+    let reports = run(&src).expect("runs");
+    let value = |r: &Report| match r {
+        Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => v[0],
+        Report::Integral(i) => i.value,
+        other => panic!("{other:?}"),
+    };
+    assert_close(value(&reports[1]), f0 * (2.0 * w).cos(), 1e-12, "u(2)");
+    let energy = value(&reports[3]);
+    assert!(energy > 0.01, "the drive did work: {energy}");
+    assert_close(value(&reports[2]), energy, 1e-9, "work of the drive = energy gained");
+}
+
+#[test]
 fn steady_precession_of_a_spherical_pendulum_is_gyroscopic() {
     // θ from the downward vertical, φ cyclic: about the cone θ0 with φ' = Ω,
     // Ω² = g/(l cos θ0): M = diag(m l², m l² sin²θ0), K_θθ = m g l sin²θ0/cos θ0,

@@ -23,5 +23,6 @@ mod repl;
 mod robustness;
 mod simulate;
 mod stdlib;
+mod sticking;
 mod support;
 mod tidy;

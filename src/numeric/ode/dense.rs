@@ -26,7 +26,8 @@ pub(super) struct Recorder {
     scratch: Vec<f64>,
 }
 
-/// The grid `t0 + k * dt` for `k < len`, all strictly before `t_end`.
+/// The grid `t0 + k * dt` for `next <= k < len`, all strictly before `t_end`
+/// (`t0` here is the grid's origin).
 struct Grid {
     /// The initial time.
     t0: f64,
@@ -61,26 +62,36 @@ impl Recorder {
                 if span > MAX_GRID_SAMPLES {
                     return Err(SetupError::TooManySamples { t0, t_end, dt });
                 }
-                // Start from an estimate and correct it, so that every grid
-                // time is strictly before t_end and not within ulps of it.
-                let before_end = |k: usize| {
-                    let t = t0 + k as f64 * dt;
-                    t < t_end && !same_time(t, t_end)
-                };
-                let mut len = span.floor() as usize + 1;
-                while len > 1 && !before_end(len - 1) {
+                // The grid counts from its origin (t0 unless the run goes on
+                // from another one, whose grid it keeps). Start from
+                // estimates and correct them, so that every grid time
+                // recorded is strictly after t0 and strictly before t_end,
+                // and not within ulps of either.
+                let origin = options.grid_origin.unwrap_or(t0);
+                let time = |k: usize| origin + k as f64 * dt;
+                let before_end = |k: usize| time(k) < t_end && !same_time(time(k), t_end);
+                let after_start = |k: usize| time(k) > t0 && !same_time(time(k), t0);
+                let mut next = (((t0 - origin) / dt).max(0.0).floor() as usize).max(1);
+                while next > 1 && after_start(next - 1) {
+                    next -= 1;
+                }
+                while !after_start(next) {
+                    next += 1;
+                }
+                let mut len = (((t_end - origin) / dt).max(0.0).floor() as usize + 1).max(next);
+                while len > next && !before_end(len - 1) {
                     len -= 1;
                 }
                 while before_end(len) {
                     len += 1;
                 }
-                Some(Grid { t0, dt, len, next: 1 })
+                Some(Grid { t0: origin, dt, len, next })
             }
         };
         let mut trajectory = Trajectory::new(y0.len());
         if let Some(grid) = &grid {
             // Reserve for the whole grid, up to a bound: a run may stop early.
-            let capacity = (grid.len + 1).min(MAX_RESERVED_SAMPLES);
+            let capacity = (grid.len - grid.next + 2).min(MAX_RESERVED_SAMPLES);
             trajectory.t.reserve(capacity);
             trajectory.y.reserve(capacity * y0.len());
         }

@@ -125,7 +125,10 @@ impl<const DIM: usize> EmbeddedPair for Dop853<DIM> {
         check_finite(y_new)?;
         let denominator = err5 + 0.01 * err3;
         let denominator = if denominator > 0.0 { denominator } else { 1.0 };
-        let err = h.abs() * err5 * (1.0 / (n as f64 * denominator)).sqrt();
+        // Divided by the root (not times the root of the reciprocal): for a
+        // state that barely moves (sticking, err5 and err3 subnormal), the
+        // reciprocal overflows.
+        let err = h.abs() * err5 / (n as f64 * denominator).sqrt();
         if err.is_finite() { Ok(err) } else { Err(first_non_finite_stage(&self.k[..END_STAGE * n], n)) }
     }
 

@@ -36,6 +36,7 @@ pub mod events;
 mod fixed;
 mod gauss;
 mod rk4;
+mod switched;
 mod verlet;
 
 #[cfg(test)]
@@ -46,6 +47,7 @@ use std::fmt;
 use dense::Recorder;
 use events::EventWatch;
 pub use events::{Crossing, Direction, EventFunctions, EventSpec, NoEvents};
+pub use switched::{SwitchingSurfaces, integrate_switched};
 
 /// The system `y' = f(t, y)`.
 ///
@@ -199,13 +201,26 @@ pub struct Options {
     pub h_min: f64,
     /// The most steps (accepted and rejected) a run may take.
     pub max_steps: usize,
+    /// The time the `dt` grid counts from (`None`: `t0`): a run that goes on
+    /// from another one at a time off its grid keeps that grid.
+    pub grid_origin: Option<f64>,
 }
 
 impl Default for Options {
     /// Integrates over `[0, 1]` with `rtol = atol = 1e-9`, every step
     /// recorded, at most a million steps.
     fn default() -> Self {
-        Self { t0: 0.0, t_end: 1.0, dt: None, rtol: 1e-9, atol: 1e-9, step: None, h_min: 0.0, max_steps: 1_000_000 }
+        Self {
+            t0: 0.0,
+            t_end: 1.0,
+            dt: None,
+            rtol: 1e-9,
+            atol: 1e-9,
+            step: None,
+            h_min: 0.0,
+            max_steps: 1_000_000,
+            grid_origin: None,
+        }
     }
 }
 

@@ -805,3 +805,97 @@ fn a_terminal_event_ends_the_run_at_the_crossing_to_the_tolerance() {
     let grid = outcome.trajectory.t.iter().filter(|&&t| t < t_event).count();
     assert_eq!(grid, (t_event / 0.25).floor() as usize + 1);
 }
+
+/// y' = t/4 − sign(y): the switching surface y = 0, which attracts while
+/// |t/4| < 1.
+struct RampAgainstFriction;
+
+impl OdeSystem for RampAgainstFriction {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        dy[0] = 0.25 * t
+            - if y[0] > 0.0 {
+                1.0
+            } else if y[0] < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+        Ok(())
+    }
+}
+
+/// s = y.
+struct ZeroOfY;
+
+impl SwitchingSurfaces for ZeroOfY {
+    fn count(&self) -> usize {
+        1
+    }
+    fn eval(&mut self, _k: usize, _t: f64, y: &[f64], gradient: &mut [f64]) -> (f64, f64) {
+        gradient[0] = 1.0;
+        (y[0], 0.0)
+    }
+}
+
+#[test]
+fn a_switched_run_slides_on_an_attracting_surface_and_leaves_where_it_stops_attracting() {
+    // From y = 1: y = 1 − t + t²/8 reaches 0 at t = 4 − 2√2; then y = 0
+    // while the ramp is weaker than the friction (t < 4); then it leaves
+    // upwards: y = (t − 4)²/8.
+    let reach = 4.0 - 2.0 * 2f64.sqrt();
+    for method in [Method::Dop853, Method::Dopri5, Method::Rk4, Method::Gauss4] {
+        let options = Options::new(0.0, 6.0).with_dt(0.5).with_step(0.01).with_tolerances(1e-12, 1e-12);
+        let options = if method.is_adaptive() { Options { step: None, ..options } } else { options };
+        let outcome = integrate_switched(
+            &mut RampAgainstFriction,
+            method,
+            &[1.0],
+            &options,
+            &mut NoMonitor,
+            &mut NoEvents,
+            &mut ZeroOfY,
+        )
+        .expect("starts");
+        assert!(outcome.stop.is_reached(), "{method}: {:?}", outcome.stop);
+        assert_eq!(outcome.trajectory.len(), 13, "{method}: the grid only");
+        for (t, y) in outcome.trajectory.iter() {
+            let exact = if t < reach {
+                1.0 - t + t * t / 8.0
+            } else if t <= 4.0 {
+                0.0
+            } else {
+                (t - 4.0) * (t - 4.0) / 8.0
+            };
+            assert!((y[0] - exact).abs() < 1e-9, "{method}: y({t}) = {} vs {exact}", y[0]);
+        }
+    }
+}
+
+#[test]
+fn without_surfaces_a_switched_run_is_a_plain_one() {
+    struct None_;
+    impl SwitchingSurfaces for None_ {
+        fn count(&self) -> usize {
+            0
+        }
+        fn eval(&mut self, _k: usize, _t: f64, _y: &[f64], _gradient: &mut [f64]) -> (f64, f64) {
+            (1.0, 0.0)
+        }
+    }
+    let options = Options::new(0.0, 5.0).with_tolerances(1e-10, 1e-10);
+    let plain = integrate(&mut Oscillator, Method::Dop853, &[1.0, 0.0], &options, &mut NoMonitor).expect("starts");
+    let switched = integrate_switched(
+        &mut Oscillator,
+        Method::Dop853,
+        &[1.0, 0.0],
+        &options,
+        &mut NoMonitor,
+        &mut NoEvents,
+        &mut None_,
+    )
+    .expect("starts");
+    assert_eq!(plain, switched);
+}

@@ -752,10 +752,6 @@ pub fn warning(w: &Warning) -> String {
                 changes.iter().map(|(name, old, new)| format!("{name} {} → {}", number(*old), precise(*new))).collect();
             format!("the initial state did not satisfy the constraints and was moved onto them: {}", moved.join(", "))
         }
-        Warning::SwitchingForce => "a force uses sign(…), which switches back and forth once the motion through its \
-                                     switch stops (kinetic friction with nothing to hold the body at rest): the \
-                                     adaptive steps shrink without end; a fixed step runs on, `method rk4 dt 0.001`"
-            .to_string(),
         Warning::LeftDomain { coordinate, domain, t, value } => format!(
             "{coordinate} left its domain ({}) at t = {} ({coordinate} = {}): the model may mean nothing there",
             domain_text(coordinate, domain),
