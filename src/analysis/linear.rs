@@ -50,6 +50,13 @@
 //! A_k = √(η_k² + (η_k'/ω_k)²) and φ_k = atan2(η_k'/ω_k, η_k) (the complex
 //! amplitude η_k − i η_k'/ω_k = A_k e^{−iφ_k}), or η_k(t) = η_k + η_k' t for a
 //! zero mode.
+//!
+//! Gyroscopic and damped modes are not M-orthogonal: the deviation is
+//! written in the eigenvectors of A instead, x₀ = Σ_k 2 Re(c_k v_k) (plus the
+//! non-oscillating motions), with v_k = (u_k, λ_k u_k) and u_k the complex
+//! shape, largest component 1. On that component mode k moves as
+//! A_k e^{−γ_k t} cos(ω_k t − φ_k) with A_k = 2|c_k|, φ_k = −arg c_k, and
+//! η_k, η_k' are that motion's value and rate at t = 0.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -124,14 +131,17 @@ pub struct FrequencyScale {
     pub value: f64,
 }
 
-/// A mode's normal coordinate and amplitude for a given deviation from the equilibrium.
+/// A mode's normal coordinate and amplitude for a given deviation from the
+/// equilibrium. For natural modes η is the M-orthonormal normal
+/// coordinate; for gyroscopic or damped ones, the mode's motion on its
+/// largest component (where the shape is 1): η(t) = A e^{−γt} cos(ωt − φ).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModalAmplitude {
     /// η = uᵀ M δq at t = 0.
     pub coordinate: f64,
     /// η' = uᵀ M δq' at t = 0.
     pub velocity: f64,
-    /// A = √(η² + (η'/ω)²); `None` for a zero mode (η = η₀ + η₀' t).
+    /// A = √(η² + (η'/ω)²) for a natural mode; `None` for a zero mode (η = η₀ + η₀' t).
     pub amplitude: Option<f64>,
     /// φ in (−π, π] with η(t) = A cos(ωt − φ); `None` for a zero mode.
     pub phase: Option<f64>,
@@ -146,6 +156,10 @@ pub struct ModalDecomposition {
     pub velocity_deviation: Vec<f64>,
     /// One entry per mode of [`NormalModes::modes`], in order.
     pub amplitudes: Vec<ModalAmplitude>,
+    /// For gyroscopic or damped modes, the coefficient d_r of each
+    /// non-oscillating motion d_r · shape · e^{exponent·t} of
+    /// [`NormalModes::real_modes`], in order; empty for natural modes.
+    pub non_oscillating: Vec<f64>,
     /// max |δq − Σ u_k η_k| and max |δq' − Σ u_k η_k'|: the part of the
     /// deviation the modes listed do not carry (non-oscillating directions,
     /// or directions a constraint forbids).
@@ -426,7 +440,7 @@ fn homogeneity_degree(original: &DMatrix<f64>, scaled: &DMatrix<f64>) -> Option<
 
 /// The normal coordinates and amplitudes of the deviation (δq, δq') in the
 /// modes (see the module documentation), with the mass matrix of the system
-/// at the equilibrium; `None` unless the modes are natural.
+/// at the equilibrium for natural modes.
 ///
 /// # Errors
 ///
@@ -436,9 +450,9 @@ pub fn modal_decomposition<S: MechanicalSystem + ?Sized>(
     modes: &NormalModes,
     deviation: Vec<f64>,
     velocity_deviation: Vec<f64>,
-) -> Result<Option<ModalDecomposition>, AnalysisError> {
+) -> Result<ModalDecomposition, AnalysisError> {
     if modes.method != LinearMethod::Natural {
-        return Ok(None);
+        return state_space_decomposition(modes, deviation, velocity_deviation);
     }
     let mass = eval_mass_matrix(system, &modes.equilibrium)?;
     let n = mass.nrows();
@@ -465,5 +479,85 @@ pub fn modal_decomposition<S: MechanicalSystem + ?Sized>(
         amplitudes.push(ModalAmplitude { coordinate: eta, velocity: rate, amplitude, phase });
     }
     let unexplained = ((dq - rebuilt_q).amax(), (dv - rebuilt_v).amax());
-    Ok(Some(ModalDecomposition { deviation, velocity_deviation, amplitudes, unexplained }))
+    Ok(ModalDecomposition { deviation, velocity_deviation, amplitudes, non_oscillating: Vec::new(), unexplained })
+}
+
+/// The deviation (δq, δq') as a sum of the modes' motions when they are not
+/// natural (gyroscopic or damped; see the module documentation): the real
+/// coefficients of x₀ = Σ_k 2 Re(c_k v_k) + Σ_r d_r w_r over the state-space
+/// eigenvectors v_k = (u_k, λ_k u_k), u_k = shape + i·quadrature, of the
+/// oscillating modes (a zero mode: (u, 0) and (0, u)) and w_r = (r, μ_r r)
+/// of the non-oscillating ones, by least squares.
+///
+/// # Errors
+///
+/// [`AnalysisError::WrongLength`] for a deviation of the wrong length.
+fn state_space_decomposition(
+    modes: &NormalModes,
+    deviation: Vec<f64>,
+    velocity_deviation: Vec<f64>,
+) -> Result<ModalDecomposition, AnalysisError> {
+    let n = modes.equilibrium.len();
+    if deviation.len() != n || velocity_deviation.len() != n {
+        return Err(AnalysisError::WrongLength { expected: n, found: deviation.len() });
+    }
+    // Columns: two per mode, one per non-oscillating motion.
+    let mut columns: Vec<DVector<f64>> = Vec::new();
+    for mode in &modes.modes {
+        let (lambda_re, lambda_im) = (-mode.damping_rate, mode.omega);
+        let column = |f: &dyn Fn(f64, f64) -> (f64, f64)| {
+            let mut c = DVector::zeros(2 * n);
+            for a in 0..n {
+                let (q, v) = f(mode.shape[a], mode.quadrature[a]);
+                c[a] = q;
+                c[n + a] = v;
+            }
+            c
+        };
+        match mode.kind {
+            ModeKind::Oscillation => {
+                // 2 Re(c v) = 2 Re c · Re v − 2 Im c · Im v, with λu = (λr ur − λi ui) + i(λr ui + λi ur).
+                columns.push(column(&|ur, ui| (2.0 * ur, 2.0 * (lambda_re * ur - lambda_im * ui))));
+                columns.push(column(&|ur, ui| (-2.0 * ui, -2.0 * (lambda_re * ui + lambda_im * ur))));
+            }
+            ModeKind::ZeroFrequency => {
+                columns.push(column(&|ur, _| (ur, 0.0)));
+                columns.push(column(&|ur, _| (0.0, ur)));
+            }
+        }
+    }
+    for real in &modes.real_modes {
+        let mut c = DVector::zeros(2 * n);
+        for a in 0..n {
+            c[a] = real.shape[a];
+            c[n + a] = real.exponent * real.shape[a];
+        }
+        columns.push(c);
+    }
+    let x0 = DVector::from_iterator(2 * n, deviation.iter().chain(&velocity_deviation).copied());
+    let coefficients = if columns.is_empty() {
+        DVector::zeros(0)
+    } else {
+        let basis = DMatrix::from_columns(&columns);
+        basis.clone().svd(true, true).solve(&x0, 1e-12).unwrap_or_else(|_| DVector::zeros(columns.len()))
+    };
+    let rebuilt = columns.iter().zip(coefficients.iter()).fold(DVector::zeros(2 * n), |acc, (c, &k)| acc + c * k);
+    let left = &x0 - rebuilt;
+    let unexplained = (left.rows(0, n).amax(), left.rows(n, n).amax());
+    let mut amplitudes = Vec::with_capacity(modes.modes.len());
+    for (k, mode) in modes.modes.iter().enumerate() {
+        let (a, b) = (coefficients[2 * k], coefficients[2 * k + 1]);
+        amplitudes.push(match mode.kind {
+            // On the largest component (u = 1 there): 2 Re(c e^{λt}) = A e^{−γt} cos(ωt − φ).
+            ModeKind::Oscillation => ModalAmplitude {
+                coordinate: 2.0 * a,
+                velocity: 2.0 * (-mode.damping_rate * a - mode.omega * b),
+                amplitude: Some(2.0 * a.hypot(b)),
+                phase: Some(-b.atan2(a)),
+            },
+            ModeKind::ZeroFrequency => ModalAmplitude { coordinate: a, velocity: b, amplitude: None, phase: None },
+        });
+    }
+    let non_oscillating = coefficients.iter().skip(2 * modes.modes.len()).copied().collect();
+    Ok(ModalDecomposition { deviation, velocity_deviation, amplitudes, non_oscillating, unexplained })
 }

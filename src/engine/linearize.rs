@@ -287,7 +287,7 @@ pub(super) fn decompose<S: MechanicalSystem + ?Sized>(
         deviation.push(coordinate_difference(x, modes.equilibrium[a], system.is_angle(a)));
         velocity_deviation.push(w - v_star.get(a).copied().unwrap_or(0.0));
     }
-    analysis::modal_decomposition(system, modes, deviation, velocity_deviation)
+    analysis::modal_decomposition(system, modes, deviation, velocity_deviation).map(Some)
 }
 
 /// A matrix as rows (−0.0 written as 0).

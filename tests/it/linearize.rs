@@ -517,6 +517,52 @@ force on x u"
 }
 
 #[test]
+fn gyroscopic_and_damped_modes_carry_the_initial_state_and_predict_the_motion() {
+    // An oscillator seen from a frame turning at W, with light damping: the
+    // equations are linear, so the modes' motions summed from the reported
+    // amplitudes and phases are the motion itself, which a tight run gives.
+    let src = "param m = 1.5, k = 6, W = 0.7, c = 0.2
+coord x, y
+L = 1/2*m*((x' - W*y)^2 + (y' + W*x)^2) - 1/2*k*(x^2 + y^2)
+force on x -c*x'
+force on y -c*y'
+init x = 0.1, y = -0.03, x' = 0.02, y' = 0.05
+modes
+simulate 1.3 rtol 1e-12 atol 1e-12
+print x at end
+print y at end";
+    let reports = run(src).expect("runs");
+    let Report::Modes(modes) = &reports[0] else { panic!("{:?}", reports[0]) };
+    let d = modes.decomposition.as_ref().expect("a decomposition");
+    assert!(d.complete(), "the modes carry the whole deviation: {:?}", d.unexplained);
+    assert!(modes.modes.modes.iter().all(|m| m.damping_rate > 0.0), "damped");
+    let t = 1.3;
+    let mut predicted = [0.0; 2];
+    for (mode, a) in modes.modes.modes.iter().zip(&d.amplitudes) {
+        let (amplitude, phase) = (a.amplitude.expect("oscillates"), a.phase.expect("oscillates"));
+        let angle = mode.omega * t - phase;
+        for (i, p) in predicted.iter_mut().enumerate() {
+            *p += amplitude
+                * (-mode.damping_rate * t).exp()
+                * (mode.shape[i] * angle.cos() - mode.quadrature[i] * angle.sin());
+        }
+    }
+    for (real, c) in modes.modes.real_modes.iter().zip(&d.non_oscillating) {
+        for (i, p) in predicted.iter_mut().enumerate() {
+            *p += c * real.shape[i] * (real.exponent * t).exp();
+        }
+    }
+    let value = |r: &Report| match r {
+        Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => v[0],
+        other => panic!("{other:?}"),
+    };
+    assert_close(predicted[0], value(&reports[2]), 1e-9, "x(1.3) from the modes");
+    assert_close(predicted[1], value(&reports[3]), 1e-9, "y(1.3) from the modes");
+    let text = mech::session::output::text::render(&reports[0]);
+    assert!(text.contains("A e^(−γt) cos(ωt − φ)"), "{text}");
+}
+
+#[test]
 fn expressions_read_on_a_driven_run_see_the_input_as_driven() {
     // After `simulate … with u = F0 cos(w t)`, u in `print` and `integral` is
     // the drive: u(2) = F0 cos(2w), and the work ∫u x' dt of the drive from

@@ -417,10 +417,17 @@ fn modes(m: &ModesReport) -> Result<Value, NonFinite> {
             })
             .collect::<Result<Vec<Value>, NonFinite>>()?;
         let (q, v) = d.unexplained;
-        doc.insert(
-            "initial".into(),
-            json!({"amplitudes": amplitudes, "unexplained": [finite(q, "unexplained")?, finite(v, "unexplained")?]}),
-        );
+        let mut initial = json!({"amplitudes": amplitudes,
+                                 "unexplained": [finite(q, "unexplained")?, finite(v, "unexplained")?]});
+        if !d.non_oscillating.is_empty() {
+            let coefficients = d
+                .non_oscillating
+                .iter()
+                .map(|&c| finite(c, "coefficient"))
+                .collect::<Result<Vec<Value>, NonFinite>>()?;
+            initial["non_oscillating"] = Value::Array(coefficients);
+        }
+        doc.insert("initial".into(), initial);
     }
     Ok(Value::Object(doc))
 }

@@ -561,7 +561,10 @@ fn amplitudes(out: &mut String, m: &ModesReport) {
     if d.deviation.iter().chain(&d.velocity_deviation).all(|&x| x == 0.0) {
         return;
     }
-    let _ = writeln!(out, "the initial state in normal coordinates (η(t) = A cos(ωt − φ), or η + η' t at ω = 0):");
+    let natural = d.non_oscillating.is_empty() && m.modes.modes.iter().all(|mode| mode.damping_rate == 0.0);
+    let law =
+        if natural { "A cos(ωt − φ)" } else { "A e^(−γt) cos(ωt − φ) on the mode's largest component" };
+    let _ = writeln!(out, "the initial state in normal coordinates (η(t) = {law}, or η + η' t at ω = 0):");
     let header: Vec<String> = ["mode", "η", "η'", "A", "φ (rad)"].iter().map(|h| h.to_string()).collect();
     let or_dash = |x: Option<f64>| x.map_or("-".to_string(), number);
     let rows: Vec<Vec<String>> = d
@@ -573,6 +576,9 @@ fn amplitudes(out: &mut String, m: &ModesReport) {
         })
         .collect();
     table(out, &header, &rows);
+    for (i, c) in d.non_oscillating.iter().enumerate() {
+        let _ = writeln!(out, "  non-oscillating motion {}: coefficient {}", i + 1, number(*c));
+    }
     let (q, v) = d.unexplained;
     if !d.complete() {
         let _ = writeln!(out, "  not carried by these modes: |δq| ≤ {}, |δq'| ≤ {}", number(q), number(v));
