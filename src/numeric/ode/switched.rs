@@ -3,8 +3,11 @@
 //!
 //! The run is made of segments joined at the surfaces. A segment integrates
 //! one mode until a terminal event ends it:
-//! - **free**: the right-hand side as it is; the events are the crossings of
-//!   every s_k.
+//! - **free**: the right-hand side, each surface kept to the side the
+//!   segment starts on: a state past it is evaluated as if moved back along
+//!   ∇s to just on that side, so a step that reaches the surface sees the
+//!   field continued smoothly and the crossing is located on a smooth
+//!   interpolant; the events are the crossings of every s_k.
 //! - **sliding on s_k**: the state stays on s_k = 0 (a body sticks, or rolls
 //!   with a belt). The right-hand side is the convex combination
 //!   α f₊ + (1 − α) f₋ of the two sides' fields that keeps ṡ_k = 0, which
@@ -45,7 +48,7 @@ pub trait SwitchingSurfaces {
 /// What a segment integrates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Mode {
-    /// The right-hand side as it is.
+    /// The right-hand side, each surface kept to the side the segment starts on.
     Free,
     /// On surface `k`, with Filippov's combination of its two sides.
     Sliding(usize),
@@ -98,7 +101,18 @@ pub fn integrate_switched(
         core.borrow_mut().pin_sides(t, &y);
         let mut rhs = Segment { core: &core, mode };
         let mut watched = SegmentEvents::new(&core, mode, events);
-        let segment = super::integrate_with_events(&mut rhs, method, &y, &segment_options, &mut forward, &mut watched)?;
+        let segment =
+            match super::integrate_with_events(&mut rhs, method, &y, &segment_options, &mut forward, &mut watched) {
+                Ok(segment) => segment,
+                // A later segment that cannot start ends the run with what it has.
+                Err(e) => match whole.take() {
+                    None => return Err(e),
+                    Some(mut joined) => {
+                        joined.stop = StopReason::RhsFailed { t, message: e.to_string() };
+                        break joined;
+                    }
+                },
+            };
         steps_left = steps_left.saturating_sub(segment.steps + segment.rejected + 1);
         let next = match segment.stop {
             StopReason::Event { event, t: t_event } if event >= user_events => {
