@@ -62,10 +62,9 @@ fn a_block_on_a_spring_with_dry_friction_sticks_where_the_spring_cannot_overcome
         let sample = trajectory.t.iter().position(|&s| (s - t).abs() < 1e-9).expect("a sample at each turn");
         assert_close(trajectory.state(sample)[0], x, 1e-10, "turning point");
     }
-    // A fixed step sticks too (no dithering by μ g dt), at the same place
-    // to the accuracy of its crossings.
+    // A fixed step sticks too (no dithering by μ g dt), at the same place.
     let (_, report) = run(SPRING_BLOCK, RunSettings::new(20.0).with_method(Method::Rk4).with_dt(0.001));
-    assert_close(get(&report, "x"), stuck_at, 1e-6, "rk4 sticks at the same place");
+    assert_close(get(&report, "x"), stuck_at, 1e-10, "rk4 sticks at the same place");
     assert_eq!(get(&report, "x'"), 0.0);
 }
 

@@ -4,10 +4,11 @@
 //! The run is made of segments joined at the surfaces. A segment integrates
 //! one mode until a terminal event ends it:
 //! - **free**: the right-hand side, each surface kept to the side the
-//!   segment starts on: a state past it is evaluated as if moved back along
-//!   ∇s to just on that side, so a step that reaches the surface sees the
-//!   field continued smoothly and the crossing is located on a smooth
-//!   interpolant; the events are the crossings of every s_k.
+//!   segment starts on: past it, the field is corrected by the jump between
+//!   the sides at the nearest point of the surface, so a step that reaches
+//!   the surface sees the field continued smoothly and the crossing is
+//!   located on a smooth interpolant; the events are the crossings of every
+//!   s_k.
 //! - **sliding on s_k**: the state stays on s_k = 0 (a body sticks, or rolls
 //!   with a belt). The right-hand side is the convex combination
 //!   α f₊ + (1 − α) f₋ of the two sides' fields that keeps ṡ_k = 0, which
@@ -197,8 +198,6 @@ struct Core<'s> {
     /// The side of each surface a free segment keeps to (`None`: the
     /// surface does not depend on the state, or the segment starts on it).
     pinned: Vec<Option<Side>>,
-    /// The state a free segment's field is evaluated at.
-    kept: Vec<f64>,
 }
 
 /// The two sides' rates ṡ₊ and ṡ₋ at a state on a surface (their fields
@@ -230,7 +229,6 @@ impl<'s> Core<'s> {
             plus: buffer(),
             minus: buffer(),
             pinned: vec![None; surfaces_count],
-            kept: buffer(),
         }
     }
 
@@ -307,25 +305,27 @@ impl<'s> Core<'s> {
 
     /// The field of a free segment at `(t, y)`: the right-hand side with
     /// each surface on the side the segment keeps to, so that a step that
-    /// crosses a surface sees the field continued smoothly past it (the
-    /// state moved back along ∇s to just on its side) and the crossing is
-    /// located on a smooth interpolant.
+    /// crosses a surface sees the field continued smoothly past it and the
+    /// crossing is located on a smooth interpolant. Past a surface the
+    /// field there is corrected by the jump between the two sides at the
+    /// nearest point of the surface, f(y) + (f_kept − f_other): continuous
+    /// at the surface, smooth beyond it, and exact in whatever does not jump
+    /// (q' = v).
     fn kept_field(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
-        let mut kept = std::mem::take(&mut self.kept);
-        kept.copy_from_slice(y);
-        let mut moved = false;
+        self.system.rhs(t, y, dy)?;
         for k in 0..self.pinned.len() {
             let Some(side) = self.pinned[k] else { continue };
-            let (s, _) = self.surfaces.eval(k, t, &kept, &mut self.probe);
+            let (s, _) = self.surfaces.eval(k, t, y, &mut self.probe);
             let on_side = if side == Side::Plus { s > 0.0 } else { s < 0.0 };
-            if !on_side {
-                self.put_off(k, t, &mut kept, side);
-                moved = true;
+            if on_side || self.sides(k, t, y).is_none() {
+                continue;
+            }
+            let sign = if side == Side::Plus { 1.0 } else { -1.0 };
+            for ((d, p), m) in dy.iter_mut().zip(&self.plus).zip(&self.minus) {
+                *d += sign * (p - m);
             }
         }
-        let result = if moved { self.system.rhs(t, &kept, dy) } else { self.system.rhs(t, y, dy) };
-        self.kept = kept;
-        result
+        Ok(())
     }
 
     /// Moves `y` onto surface `k` along ∇s (to first order).
