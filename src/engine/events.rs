@@ -16,13 +16,13 @@ pub(super) struct EventPlan {
     /// A scratch layer over the system's arena.
     arena: ExprArena,
     /// g = expression − level, one per event.
-    conditions: Vec<EventCondition>,
+    pub(super) conditions: Vec<EventCondition>,
 }
 
 impl EventPlan {
     /// Adds an event; returns its index.
     fn push(&mut self, g: crate::symbolic::ExprId, direction: Direction) -> usize {
-        self.conditions.push(EventCondition { g, spec: EventSpec { direction, terminal: false } });
+        self.conditions.push(EventCondition { g, spec: EventSpec::recorded(direction) });
         self.conditions.len() - 1
     }
 }
@@ -44,8 +44,12 @@ impl Engine {
             };
             let level = arena.num(Number::float(event.level));
             let g = arena.sub(e, level);
-            conditions
-                .push(EventCondition { g, spec: EventSpec { direction: event.direction, terminal: event.terminal } });
+            let spec = if event.terminal {
+                EventSpec::terminal(event.direction)
+            } else {
+                EventSpec::recorded(event.direction)
+            };
+            conditions.push(EventCondition { g, spec });
         }
         Ok(EventPlan { arena, conditions })
     }

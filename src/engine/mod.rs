@@ -31,6 +31,7 @@ mod potential;
 mod query;
 pub mod report;
 pub mod run;
+mod section;
 pub mod settings;
 
 use std::sync::Arc;
@@ -50,6 +51,7 @@ pub use portrait::{AnimationFrames, EnergyPortrait, PhaseAxis, Rod};
 pub use query::PrintPlace;
 pub use report::*;
 pub use run::TrajectoryTable;
+pub use section::{DEFAULT_SECTION_TIME, SECTION_TIME_CAP, SectionSettings};
 pub use settings::{EventSetting, PotentialSettings, RunSettings, SearchSettings};
 
 /// What a name given to [`Engine::set`] stands for.

@@ -246,6 +246,70 @@ pub struct PeriodReport {
     pub spread: f64,
 }
 
+/// The `poincare` report: the points of a Poincaré section, in time order.
+#[derive(Clone, Debug)]
+pub struct SectionReport {
+    /// The surface as written (`x = 0`).
+    pub label: String,
+    /// Which crossings count.
+    pub direction: crate::numeric::ode::Direction,
+    /// The names of the state's components (`q`, then `q'`).
+    pub state_names: Vec<String>,
+    /// The points.
+    pub points: Vec<SectionPoint>,
+    /// The number of points asked for (`n N`), if any.
+    pub asked: Option<usize>,
+    /// The final time of the run: T of the settings, or the time cap with a count.
+    pub t_end: f64,
+    /// The time reached.
+    pub t: f64,
+    /// Why the run ended: [`StopReason::Event`] at the last point asked
+    /// for, [`StopReason::Reached`] at `t_end`, or an early stop (an
+    /// interruption keeps the points found before it).
+    pub stop: StopReason,
+    /// The integrator.
+    pub method: Method,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+    /// The energy, when it is conserved.
+    pub energy: Option<SectionEnergy>,
+    /// Seconds per stage.
+    pub timing: Timing,
+}
+
+impl SectionReport {
+    /// Whether the run ended for another reason than its final time or the last point asked for.
+    pub fn stopped_early(&self) -> bool {
+        !matches!(self.stop, StopReason::Reached | StopReason::Event { .. })
+    }
+}
+
+/// One point of a Poincaré section.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SectionPoint {
+    /// The time of the crossing.
+    pub t: f64,
+    /// The state (q, q') there, in the order of [`SectionReport::state_names`].
+    pub state: Vec<f64>,
+    /// The expressions asked for (a plot's axes) there.
+    pub values: Vec<f64>,
+}
+
+/// The energy on a Poincaré section of a conservative system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SectionEnergy {
+    /// h at the initial state: the energy surface the points lie on.
+    pub initial: f64,
+    /// The largest |h − h₀| over the points.
+    pub max_deviation: f64,
+}
+
 /// What a period measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PeriodKind {

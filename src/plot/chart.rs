@@ -185,8 +185,21 @@ pub fn draw_figure<DB: DrawingBackend>(
     let mut next_colour = 0;
     let mut legend_entries = 0;
     for series in &figure.series {
+        if series.stroke == Stroke::Dots {
+            let colour = PALETTE[next_colour % PALETTE.len()];
+            next_colour += 1;
+            let radius = px(2) as i32;
+            let inside = series.paths.iter().flatten().copied().filter(|&(x, y)| bounds.contains(x, y));
+            let annotation =
+                chart.draw_series(inside.map(|p| Circle::new(p, radius, colour.filled()))).map_err(draw_error)?;
+            if let Some(label) = &series.label {
+                legend_entries += 1;
+                annotation.label(label.as_str()).legend(move |(x, y)| Circle::new((x, y), radius, colour.filled()));
+            }
+            continue;
+        }
         let style = match series.stroke {
-            Stroke::Data => {
+            Stroke::Data | Stroke::Dots => {
                 let c = PALETTE[next_colour % PALETTE.len()];
                 next_colour += 1;
                 c.stroke_width(px(2))

@@ -92,6 +92,9 @@ pub enum Stroke {
     Faint,
     /// An emphasized curve (a separatrix): dark red, 2 px.
     Highlight,
+    /// Points, not a curve (a Poincaré section): a dot of the next colour
+    /// of the palette at every point, nothing between them.
+    Dots,
 }
 
 /// One series: polylines sharing a label and a stroke. Non-finite points

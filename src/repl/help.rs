@@ -228,6 +228,13 @@ pub static ENTRIES: &[Entry] = &[
         example: "period theta",
     },
     Entry {
+        name: "poincare",
+        kind: Kind::Command,
+        usage: "poincare EXPR = C [rising|falling] [n N] [plot EXPR vs EXPR] [to \"FILE.csv\" | \"FILE.png\"]",
+        summary: "The Poincaré section of the motion from `init`: every state where EXPR crosses C, located on the dense output, with the energy there (for a conservative system). It runs with the last `simulate`'s settings (or `simulate 100`'s); `n N` goes on until N points (up to 1000 times the final time). `plot a vs b` draws the points as dots; `to` writes the figure or, for `.csv`, the points. Ctrl-C keeps the points found.",
+        example: "poincare x = 0 rising n 300 plot y' vs y",
+    },
+    Entry {
         name: "plot",
         kind: Kind::Command,
         usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes",

@@ -57,6 +57,7 @@ impl Session {
             CommandKind::Animate { file, fps, duration } => self.animate(file, fps.as_ref(), duration.as_ref(), span),
             CommandKind::Events(conditions) => self.events(conditions),
             CommandKind::Period(coordinate) => self.period(coordinate.as_ref(), span),
+            CommandKind::Poincare(section) => self.poincare(section, span),
         }
     }
 

@@ -79,6 +79,18 @@ pub enum CommandError {
     /// `duration` not positive.
     #[error("`duration` must be positive")]
     DurationNotPositive,
+    /// `poincare … n N` with N not a whole number from 1.
+    #[error("the number of points must be a whole number from 1, not {count}")]
+    NotAPointCount {
+        /// The number given.
+        count: f64,
+    },
+    /// `poincare … to FILE` with a file that is neither CSV nor a figure.
+    #[error("a Poincaré section is written as `.csv` (its points) or `.png`/`.svg` (a figure), not `{path}`")]
+    SectionFile {
+        /// The file name given.
+        path: String,
+    },
     /// A file could not be written.
     #[error("cannot write `{path}`: {reason}")]
     CannotWrite {
@@ -108,6 +120,8 @@ impl CommandError {
             CommandError::NotAGif { .. } | CommandError::FramesPerSecond { .. } | CommandError::DurationNotPositive => {
                 "bad-animation"
             }
+            CommandError::NotAPointCount { .. } => "bad-option",
+            CommandError::SectionFile { .. } => "bad-plot-file",
             CommandError::CannotWrite { .. } => "cannot-write",
             CommandError::PlotFormat(_) => "bad-plot-file",
             CommandError::Plot(_) => "plot-failed",
@@ -141,6 +155,8 @@ impl CommandError {
             CommandError::PlottedVector => "plot components, e.g. `plot r.y vs r.x` for the path of a point",
             CommandError::ExportedVector => "export components, e.g. `r.x, r.y`",
             CommandError::NotAGif { .. } => "give a file name ending in `.gif`",
+            CommandError::NotAPointCount { .. } => "write e.g. `n 500`",
+            CommandError::SectionFile { .. } => "write e.g. `to \"section.csv\"` or `to \"section.png\"`",
             CommandError::FramesPerSecond { .. } => "GIF viewers do not show more than 50 frames per second",
             CommandError::PlotFormat(_) => "write e.g. `to \"out.png\"` or `to \"out.svg\"`",
             CommandError::Plot(crate::plot::PlotError::Io { .. }) => "check that the folder exists and is writable",

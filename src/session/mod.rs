@@ -9,6 +9,7 @@
 //! the engine's errors at the command. It reads and writes the files
 //! commands name (`use`, `export`, `plot … to`); it does no numerics.
 
+mod chaos;
 mod commands;
 pub mod error;
 mod events;

@@ -25,6 +25,16 @@ pub enum Report {
     EventsArmed(Vec<(String, crate::numeric::ode::Direction)>),
     /// `period [q]`.
     Period(PeriodReport),
+    /// `poincare`: the section, the labels of the expressions evaluated at
+    /// its points (a figure's ordinate and abscissa), and the file written.
+    Section {
+        /// The points and how they were found.
+        section: SectionReport,
+        /// The labels of [`SectionPoint::values`], as written.
+        axes: Vec<String>,
+        /// The figure or CSV file written, if any.
+        wrote: Option<(String, Written)>,
+    },
     /// `set`: each name (with `'` for a velocity) and its new value.
     Set(Vec<(String, f64)>),
     /// Model statements were taken in (REPL feedback): what each defined.
@@ -93,6 +103,16 @@ pub enum Written {
     Trajectory {
         /// Samples (rows).
         samples: usize,
+    },
+    /// The points of a Poincaré section as CSV.
+    SectionPoints {
+        /// Points (rows).
+        points: usize,
+    },
+    /// A figure of a Poincaré section.
+    SectionFigure {
+        /// Points drawn.
+        points: usize,
     },
     /// A plot of expressions.
     Series {

@@ -270,6 +270,19 @@ pub struct Simulate {
     pub until: Option<EventCondition>,
 }
 
+/// `poincare x = 0 rising n 500 plot y' vs y to "p.png"`: a Poincaré section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Section {
+    /// The surface and the direction of the crossings that count.
+    pub condition: EventCondition,
+    /// `n N`: run until N points.
+    pub count: Option<Expr>,
+    /// `plot a vs b`: the ordinate and abscissa of a figure of the points.
+    pub plot: Option<(Expr, Expr)>,
+    /// `to "FILE"`: a figure (`.png`, `.svg`) or the points as CSV (`.csv`).
+    pub to: Option<StrLit>,
+}
+
 /// `y = 0 [rising | falling]`: an expression crossing a level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EventCondition {
@@ -394,6 +407,8 @@ pub enum CommandKind {
     Events(Vec<EventCondition>),
     /// `period [q]`: the period of a coordinate along the last run.
     Period(Option<Ident>),
+    /// `poincare EXPR = c [rising|falling] [n N] [plot a vs b] [to "FILE"]`.
+    Poincare(Section),
     /// `print expr [at …]`.
     Print {
         /// What to print.

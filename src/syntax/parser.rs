@@ -24,7 +24,8 @@ use pest::iterators::Pair;
 
 use super::ast::{
     Assign, Ast, Command, CommandKind, CoordDef, CrossingDirection, Domain, Energy, EventCondition, Expr, Ident, Item,
-    ItemKind, LinearizeAbout, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
+    ItemKind, LinearizeAbout, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Section, Simulate, Stmt,
+    StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};
@@ -272,6 +273,7 @@ impl Lower {
                 parts(stmt).map(|c| self.lower_event_condition(c)).collect::<Lowered<Vec<_>>>()?,
             )),
             Rule::period_cmd => command(CommandKind::Period(parts(stmt).next().map(|p| self.lower_ident(&p)))),
+            Rule::poincare_cmd => command(CommandKind::Poincare(self.lower_poincare_cmd(stmt)?)),
             _ => Err(self.internal(&stmt)),
         }
     }
@@ -605,6 +607,29 @@ impl Lower {
             }
         }
         Ok(simulate)
+    }
+
+    /// `poincare_cmd`: `poincare EXPR = c [rising|falling]` and its options.
+    fn lower_poincare_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<Section> {
+        let mut options = parts(pair);
+        let condition = self.lower_event_condition(child(&mut options, "grammar: poincare has a surface"))?;
+        let mut section = Section { condition, count: None, plot: None, to: None };
+        let mut seen = Vec::new();
+        for option in options {
+            once(&mut seen, &option, self.span(&option))?;
+            match option.as_rule() {
+                Rule::section_count => section.count = Some(self.lower_single_expr(option)?),
+                Rule::section_plot => {
+                    let mut axes = parts(option);
+                    let y = self.lower_value(child(&mut axes, "grammar: plot has an ordinate"))?;
+                    let x = self.lower_value(child(&mut axes, "grammar: plot has an abscissa"))?;
+                    section.plot = Some((y, x));
+                }
+                Rule::plot_file => section.to = Some(self.lower_plot_file(option)),
+                _ => return Err(self.internal(&option)),
+            }
+        }
+        Ok(section)
     }
 
     /// `event_condition`: `expr = level [rising | falling]`.

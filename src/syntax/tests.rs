@@ -199,6 +199,11 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Period(q) => {
                 format!("(period{})", q.as_ref().map_or(String::new(), |q| format!(" {}", q.name)))
             }
+            CommandKind::Poincare(s) => {
+                let plot = s.plot.as_ref().map_or(String::new(), |(y, x)| format!(" plot=({} vs {})", e(y), e(x)));
+                let to = s.to.as_ref().map_or(String::new(), |f| format!(" to={:?}", f.value));
+                format!("(poincare {}{}{plot}{to})", show_event(&s.condition), opt("n", &s.count))
+            }
         },
     }
 }
@@ -421,6 +426,13 @@ fn command_forms() {
         ("events x' = 0 falling, y = h rising", "(events (= (' x) 0 falling) (= y h rising))"),
         ("period", "(period)"),
         ("period theta", "(period theta)"),
+        ("poincare x = 0 rising", "(poincare (= x 0 rising))"),
+        ("poincare x = 0 n 300", "(poincare (= x 0) n=300)"),
+        (
+            "poincare q2 = 0 rising n 500 plot q1 vs q1' to \"p.png\"",
+            "(poincare (= q2 0 rising) n=500 plot=(q1 vs (' q1)) to=\"p.png\")",
+        ),
+        ("poincare x = 0 to \"p.csv\" n 2*k", "(poincare (= x 0) n=(* 2 k) to=\"p.csv\")"),
         ("plot theta", "(plot (series theta))"),
         ("plot theta, x vs t to \"out.png\"", "(plot (series theta x vs=t) to=\"out.png\")"),
         ("plot x'' vs x", "(plot (series ('' x) vs=x))"),

@@ -258,3 +258,26 @@ fn a_fast_rolling_disk_stays_upright_and_wobbles_at_the_closed_form_rate() {
     let (positions, velocities) = report.expect("a constrained run reports its residual");
     assert!(positions < 1e-10 && velocities < 1e-10, "{positions} {velocities}");
 }
+
+#[test]
+fn henon_heiles_section_lies_on_its_energy_surface_on_one_closed_curve() {
+    let r = reports("henon_heiles");
+    let section = r
+        .iter()
+        .find_map(|x| if let Report::Section { section, .. } = x { Some(section) } else { None })
+        .expect("the example takes a section");
+    assert_eq!(section.points.len(), 300);
+    let energy = |s: &[f64]| {
+        let (x, y, vx, vy) = (s[0], s[1], s[2], s[3]);
+        (vx * vx + vy * vy) / 2.0 + (x * x + y * y) / 2.0 + x * x * y - y * y * y / 3.0
+    };
+    for p in &section.points {
+        assert!(p.state[0].abs() < 1e-10 && p.state[2] > 0.0, "on x = 0, rising: {:?}", p.state);
+        assert!((energy(&p.state) - 0.125).abs() < 1e-10, "h = {}", energy(&p.state));
+    }
+    // A regular orbit: the points (y, y') turn round one centre, between the
+    // turning points of y on the section, y0 = 0.1 being the innermost.
+    let ys: Vec<f64> = section.points.iter().map(|p| p.state[1]).collect();
+    let lowest = ys.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!((lowest - 0.1).abs() < 1e-3, "the curve's lowest y is the start's: {lowest}");
+}

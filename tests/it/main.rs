@@ -4,6 +4,7 @@
 
 mod analysis;
 mod bodies;
+mod chaos;
 mod cli;
 mod constrained_analysis;
 mod constraints;

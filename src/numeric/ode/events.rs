@@ -62,8 +62,22 @@ impl Direction {
 pub struct EventSpec {
     /// Which crossings count.
     pub direction: Direction,
-    /// Whether the first crossing that counts ends the run there.
-    pub terminal: bool,
+    /// The run ends at this crossing of the event (`Some(1)`: the first
+    /// that counts, as `until` asks; `Some(500)`: a Poincaré section of
+    /// 500 points); `None`: the crossings are only recorded.
+    pub stop_after: Option<usize>,
+}
+
+impl EventSpec {
+    /// An event whose crossings are recorded and never end the run.
+    pub fn recorded(direction: Direction) -> EventSpec {
+        EventSpec { direction, stop_after: None }
+    }
+
+    /// An event whose first crossing that counts ends the run.
+    pub fn terminal(direction: Direction) -> EventSpec {
+        EventSpec { direction, stop_after: Some(1) }
+    }
 }
 
 /// The event functions g_k(t, y) of a run.
@@ -120,6 +134,8 @@ pub(super) struct EventWatch<'a> {
     row: Vec<f64>,
     /// The crossings found so far, in time order.
     pub(super) crossings: Vec<Crossing>,
+    /// The crossings found so far of each event.
+    counts: Vec<usize>,
 }
 
 /// A bracket of one crossing within a step, in t.
@@ -149,13 +165,15 @@ impl<'a> EventWatch<'a> {
             state: vec![0.0; y0.len()],
             row: vec![0.0; k],
             crossings: Vec::new(),
+            counts: vec![0; k],
         })
     }
 
     /// Looks for crossings in the accepted step from `t_a` to `t_b` (ending
     /// at `y_b`), with `interpolate(t, out)` the step's dense output; records
-    /// those that count up to and including the first terminal one, whose
-    /// index into the crossings it returns. The state of a crossing is
+    /// those that count up to and including the first that ends the run (an
+    /// event's crossing number [`EventSpec::stop_after`]), whose index into
+    /// the crossings it returns. The state of a crossing is
     /// projected by `rhs` (onto a constrained system's manifold).
     pub(super) fn scan(
         &mut self,
@@ -231,7 +249,8 @@ impl<'a> EventWatch<'a> {
             }
             super::check_finite(&y)?;
             self.crossings.push(Crossing { event, t, y, rising });
-            if self.specs[event].terminal {
+            self.counts[event] += 1;
+            if self.specs[event].stop_after.is_some_and(|n| self.counts[event] >= n) {
                 return Ok(Some(self.crossings.len() - 1));
             }
         }

@@ -732,7 +732,7 @@ struct Level {
 
 impl Level {
     fn new(level: f64, direction: Direction, terminal: bool) -> Level {
-        Level { specs: vec![EventSpec { direction, terminal }], level }
+        Level { specs: vec![EventSpec { direction, stop_after: terminal.then_some(1) }], level }
     }
 }
 
@@ -804,4 +804,21 @@ fn a_terminal_event_ends_the_run_at_the_crossing_to_the_tolerance() {
     // The grid samples before the event are all there, none after it.
     let grid = outcome.trajectory.t.iter().filter(|&&t| t < t_event).count();
     assert_eq!(grid, (t_event / 0.25).floor() as usize + 1);
+}
+
+#[test]
+fn an_event_that_stops_after_n_crossings_ends_the_run_at_the_nth() {
+    // cos t rises through 0 at 3π/2 + 2πk: the fifth is at 3π/2 + 8π.
+    let options = Options::new(0.0, 100.0).with_tolerances(1e-13, 1e-13);
+    let mut events = Level::new(0.0, Direction::Rising, false);
+    events.specs[0].stop_after = Some(5);
+    let outcome =
+        integrate_with_events(&mut Oscillator, Method::Dop853, &[1.0, 0.0], &options, &mut NoMonitor, &mut events)
+            .unwrap();
+    assert_eq!(outcome.crossings.len(), 5);
+    let t_fifth = 1.5 * std::f64::consts::PI + 8.0 * std::f64::consts::PI;
+    assert_eq!(outcome.stop, StopReason::Event { t: outcome.crossings[4].t, event: 0 });
+    assert!((outcome.crossings[4].t - t_fifth).abs() < 1e-11, "{:?}", outcome.crossings[4]);
+    let (t_last, _) = outcome.trajectory.last().unwrap();
+    assert_eq!(t_last, outcome.crossings[4].t, "the run ends at the fifth crossing");
 }

@@ -3,7 +3,8 @@
 //! The data is computed by the engine; this only words and styles it.
 
 use crate::analysis::{NormalModes, StationaryKind};
-use crate::engine::{AnimationFrames, EnergyPortrait, PotentialCurve};
+use crate::engine::{AnimationFrames, EnergyPortrait, PotentialCurve, SectionReport};
+use crate::numeric::ode::Direction;
 use crate::plot::modes::significant;
 use crate::plot::{Anchor, Animation, Body, Figure, Link, Marker, MarkerKind, ModePanel, Series, Stroke, padded_range};
 
@@ -22,6 +23,33 @@ pub fn series(labels: &[String], x_label: Option<&str>, xs: &[f64], columns: &[V
     for (label, values) in labels.iter().zip(columns) {
         figure.series.push(Series::data(label.clone(), xs.iter().copied().zip(values.iter().copied()).collect()));
     }
+    figure
+}
+
+/// `poincare … plot a vs b`: the points of the section as dots, a against
+/// b, titled with the surface and, for a conservative system, the energy.
+pub fn section(report: &SectionReport, axes: &[String]) -> Figure {
+    let (y_label, x_label) = match axes {
+        [y, x, ..] => (y.clone(), x.clone()),
+        _ => (String::new(), String::new()),
+    };
+    let surface = match report.direction {
+        Direction::Rising => format!("{} (rising)", report.label),
+        Direction::Falling => format!("{} (falling)", report.label),
+        Direction::Either => report.label.clone(),
+    };
+    let mut title = format!("Poincaré section {surface}");
+    if let Some(energy) = report.energy {
+        title += &format!(", h = {}", significant(energy.initial, 6));
+    }
+    let mut figure = Figure::new(title, x_label, y_label);
+    let points = report.points.iter().filter_map(|p| match p.values[..] {
+        [y, x, ..] => Some((x, y)),
+        _ => None,
+    });
+    let count = report.points.len();
+    let label = format!("{count} point{}", if count == 1 { "" } else { "s" });
+    figure.series.push(Series { label: Some(label), paths: vec![points.collect()], stroke: Stroke::Dots });
     figure
 }
 

@@ -5,7 +5,8 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use super::super::report::{
-    EquilibriaReport, LinearizeReport, LinearizedAbout, ModesReport, PeriodKind, PrintedAt, Report,
+    EquilibriaReport, LinearizeReport, LinearizedAbout, ModesReport, PeriodKind, PrintedAt, Report, SectionReport,
+    Written,
 };
 use crate::analysis::{Equilibrium, Stability};
 use crate::numeric::ode::{Direction, StopReason};
@@ -168,7 +169,33 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Modes(m) => modes(m)?,
         Report::Linearize(r) => linearize(r)?,
         Report::Wrote { path, content } => json!({"wrote": path, "contents": super::text::written(content)}),
+        Report::Section { section, axes, wrote } => poincare(section, axes, wrote.as_ref())?,
     })
+}
+
+/// `poincare`: every point with its time, state and the values asked for (null where absent).
+fn poincare(s: &SectionReport, axes: &[String], wrote: Option<&(String, Written)>) -> Result<Value, NonFinite> {
+    let mut points = Vec::with_capacity(s.points.len());
+    for p in &s.points {
+        let (state, values) =
+            (named(s.state_names.iter().cloned(), &p.state, "state")?, named(axes.to_vec(), &p.values, "value")?);
+        points.push(json!({"t": finite(p.t, "section time")?, "state": state, "values": values}));
+    }
+    let energy = match s.energy {
+        Some(e) => {
+            json!({"initial": finite(e.initial, "energy")?, "max_deviation": finite(e.max_deviation, "energy deviation")?})
+        }
+        None => Value::Null,
+    };
+    let (t, stop) = (&s.timing, &s.stop);
+    Ok(json!({
+        "section": {"event": s.label, "direction": direction(s.direction)}, "points": points, "count": s.points.len(),
+        "asked": s.asked, "t_end": finite(s.t_end, "final time")?, "t": finite(s.t, "t")?, "method": s.method.name(),
+        "steps": s.steps, "rhs_evals": s.rhs_evals, "energy": energy,
+        "timing": {"parse": t.parse, "derive": t.derive, "compile": t.compile, "integrate": t.integrate},
+        "stopped": s.stopped_early().then(|| json!({"code": super::text::stop_code(stop), "message": stop.to_string()})),
+        "wrote": wrote.map(|(path, content)| json!({"path": path, "contents": super::text::written(content)})),
+    }))
 }
 
 fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {

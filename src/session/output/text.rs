@@ -4,7 +4,7 @@ use std::fmt::Write;
 
 use super::super::report::{
     CrossingReport, Definition, EquilibriaReport, HamiltonianReport, LinearizeReport, LinearizedAbout, ModesReport,
-    NotConserved, PeriodKind, PrintedAt, Report, SimReport, Warning, Written,
+    NotConserved, PeriodKind, PrintedAt, Report, SectionReport, SimReport, Warning, Written,
 };
 use super::figure::{short, stationary_word};
 use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
@@ -193,6 +193,12 @@ pub fn render(report: &Report) -> String {
         }
         Report::Wrote { path, content } => {
             let _ = writeln!(out, "wrote {path} ({})", written(content));
+        }
+        Report::Section { section, axes, wrote } => {
+            section_text(&mut out, section, axes);
+            if let Some((path, content)) = wrote {
+                let _ = writeln!(out, "wrote {path} ({})", written(content));
+            }
         }
         Report::Equilibria(e) => equilibria(&mut out, e),
         Report::Modes(m) => modes(&mut out, m),
@@ -776,6 +782,8 @@ fn precise(x: f64) -> String {
 pub fn written(content: &Written) -> String {
     match content {
         Written::Trajectory { samples } => format!("{samples} samples"),
+        Written::SectionPoints { points } => format!("{points} points of the section"),
+        Written::SectionFigure { points } => format!("Poincaré section, {points} points"),
         Written::Series { title, points } => format!("plot of {title}, {points} points"),
         Written::PhasePath { coordinate, points } => format!("phase portrait of {coordinate}, {points} points"),
         Written::EnergyLevels { separatrix_levels, equilibria } => format!(
@@ -822,6 +830,59 @@ pub fn written(content: &Written) -> String {
             significant(*from, 4),
             significant(*to, 4)
         ),
+    }
+}
+
+/// A Poincaré section: how it was found, the energy on it, and its first points.
+fn section_text(out: &mut String, s: &SectionReport, axes: &[String]) {
+    let count = s.points.len();
+    let _ = writeln!(
+        out,
+        "Poincaré section {}: {count} point{} in t = 0 → {} with {} (rtol {:e}, atol {:e}): {} steps, {} right-hand sides",
+        event_name(&s.label, s.direction),
+        if count == 1 { "" } else { "s" },
+        number(s.t),
+        s.method.name(),
+        s.rtol,
+        s.atol,
+        s.steps,
+        s.rhs_evals
+    );
+    if let Some(e) = s.energy {
+        let h = crate::syntax::diagnostic::format_number(e.initial);
+        let _ =
+            writeln!(out, "  energy h = {h} on the section (max |h − h₀| = {:.1e} over the points)", e.max_deviation);
+    }
+    let ending = match (&s.stop, s.asked) {
+        (StopReason::Event { .. }, Some(n)) => format!("stopped at point {n}, as asked"),
+        (StopReason::Reached, Some(n)) if count < n => format!(
+            "only {count} of the {n} points asked for by t = {} (the time cap: 1000 times the run's final time)",
+            number(s.t_end)
+        ),
+        (StopReason::Interrupted { t }, _) => {
+            format!("interrupted at t = {}: the points found before are kept", number(*t))
+        }
+        (stop, _) if s.stopped_early() => format!("the run stopped early: {stop}; the points found before are kept"),
+        _ => String::new(),
+    };
+    if !ending.is_empty() {
+        let _ = writeln!(out, "  {ending}");
+    }
+    let header: Vec<String> =
+        ["t"].iter().map(|t| t.to_string()).chain(s.state_names.iter().chain(axes).cloned()).collect();
+    let rows: Vec<Vec<String>> = s
+        .points
+        .iter()
+        .take(MAX_LISTED_CROSSINGS)
+        .map(|p| [&[p.t][..], &p.state, &p.values].concat().into_iter().map(number).collect())
+        .collect();
+    let width = rows.iter().flatten().chain(&header).map(|c| c.chars().count()).max().unwrap_or(0);
+    for row in (count > 0).then_some(&header).into_iter().chain(&rows) {
+        let _ = writeln!(out, "  {}", row.iter().map(|c| format!("{c:>width$}")).collect::<Vec<_>>().join("  "));
+    }
+    if count > MAX_LISTED_CROSSINGS {
+        let more = count - MAX_LISTED_CROSSINGS;
+        let _ = writeln!(out, "  … {more} more (all of them with --json, or `to \"points.csv\"`)");
     }
 }
 

@@ -1,0 +1,230 @@
+//! Poincaré sections of the Hénon–Heiles system against its energy
+//! surface, an independent fixed-step reference integrator, and the shape
+//! of regular and chaotic orbits; and the errors of `poincare`.
+
+use mech::session::report::SectionReport;
+use mech::session::{Mode, Report, Session};
+
+use super::support::{errors, run};
+
+/// The Hénon–Heiles model at energy `energy`, started on the section x = 0
+/// at y = y0 with y' = 0 (x' > 0 from the energy).
+fn henon_heiles(energy: &str, y0: f64) -> String {
+    format!(
+        "param E = {energy}, y0 = {y0}\ncoord x, y\nL = (x'^2 + y'^2)/2 - (x^2 + y^2)/2 - x^2*y + y^3/3\n\
+         init x = 0, y = y0, y' = 0, x' = sqrt(2*E - y0^2 + 2*y0^3/3)\n"
+    )
+}
+
+/// The energy of a Hénon–Heiles state (x, y, x', y'), written out independently of mech.
+fn hh_energy(s: &[f64]) -> f64 {
+    let (x, y, vx, vy) = (s[0], s[1], s[2], s[3]);
+    (vx * vx + vy * vy) / 2.0 + (x * x + y * y) / 2.0 + x * x * y - y * y * y / 3.0
+}
+
+/// The Hénon–Heiles right-hand side, for the reference integrator.
+fn hh_rhs(s: &[f64; 4]) -> [f64; 4] {
+    let (x, y, vx, vy) = (s[0], s[1], s[2], s[3]);
+    [vx, vy, -x - 2.0 * x * y, -y - x * x + y * y]
+}
+
+/// The section report of a script, which must succeed.
+fn section(src: &str) -> SectionReport {
+    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
+    reports
+        .into_iter()
+        .find_map(|r| match r {
+            Report::Section { section, .. } => Some(section),
+            _ => None,
+        })
+        .expect("the script takes a section")
+}
+
+/// The times at which x rises through 0 over [0, t_end], by classical RK4
+/// with step h, each located by cubic Hermite interpolation and bisection.
+fn rk4_rising_crossings(y0: [f64; 4], t_end: f64, h: f64) -> Vec<f64> {
+    let mut s = y0;
+    let mut times = Vec::new();
+    let steps = (t_end / h).round() as usize;
+    for k in 0..steps {
+        let k1 = hh_rhs(&s);
+        let at = |k: &[f64; 4], c: f64| std::array::from_fn::<f64, 4, _>(|i| s[i] + c * h * k[i]);
+        let k2 = hh_rhs(&at(&k1, 0.5));
+        let k3 = hh_rhs(&at(&k2, 0.5));
+        let k4 = hh_rhs(&at(&k3, 1.0));
+        let next: [f64; 4] = std::array::from_fn(|i| s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        if s[0] < 0.0 && next[0] >= 0.0 {
+            // x on the step: Hermite from x, x' at both ends.
+            let (x0, x1, v0, v1) = (s[0], next[0], s[2], next[2]);
+            let x_at = |theta: f64| {
+                let (h00, h10) =
+                    (2.0 * theta.powi(3) - 3.0 * theta.powi(2) + 1.0, theta.powi(3) - 2.0 * theta.powi(2) + theta);
+                let (h01, h11) = (-2.0 * theta.powi(3) + 3.0 * theta.powi(2), theta.powi(3) - theta.powi(2));
+                h00 * x0 + h10 * h * v0 + h01 * x1 + h11 * h * v1
+            };
+            let (mut a, mut b) = (0.0, 1.0);
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                if x_at(m) < 0.0 { a = m } else { b = m }
+            }
+            times.push((k as f64 + 0.5 * (a + b)) * h);
+        }
+        s = next;
+    }
+    times
+}
+
+#[test]
+fn every_point_of_a_henon_heiles_section_lies_on_the_energy_surface_and_the_plane() {
+    for y0 in [0.1, -0.2] {
+        let src = format!("{}simulate 10 rtol 1e-12 atol 1e-12\npoincare x = 0 rising n 300", henon_heiles("1/8", y0));
+        let s = section(&src);
+        assert_eq!(s.points.len(), 300, "y0 = {y0}");
+        assert!(matches!(s.stop, mech::StopReason::Event { .. }), "stopped at the 300th point: {:?}", s.stop);
+        let energy = s.energy.expect("Hénon–Heiles conserves its energy");
+        assert!((energy.initial - 0.125).abs() < 1e-14, "h0 = {}", energy.initial);
+        assert!(energy.max_deviation < 1e-10, "max |h − h0| = {}", energy.max_deviation);
+        let mut last = 0.0;
+        for p in &s.points {
+            assert!(p.t > last, "points in time order");
+            last = p.t;
+            assert!(p.state[0].abs() < 1e-10, "x = {} on the section x = 0 at t = {}", p.state[0], p.t);
+            assert!(p.state[2] > 0.0, "x rises through the section: x' = {}", p.state[2]);
+            assert!((hh_energy(&p.state) - 0.125).abs() < 1e-10, "h = {} at t = {}", hh_energy(&p.state), p.t);
+        }
+    }
+}
+
+#[test]
+fn the_crossings_over_a_fixed_time_are_those_of_a_tiny_step_reference() {
+    // The chaotic orbit (y0 = −0.2) amplifies the reference's own error
+    // (about 1e-10) by some 10⁴ over the run: its times agree less closely.
+    for (y0, time_tolerance) in [(0.1, 1e-8), (-0.2, 1e-4)] {
+        let t_end = 200.0;
+        let src = format!("{}simulate {t_end} rtol 1e-12 atol 1e-12\npoincare x = 0 rising", henon_heiles("1/8", y0));
+        let s = section(&src);
+        assert!(s.stop.is_reached());
+        let vx0 = (2.0 * 0.125 - y0 * y0 + 2.0 * y0.powi(3) / 3.0).sqrt();
+        let reference = rk4_rising_crossings([0.0, y0, vx0, 0.0], t_end, 1e-3);
+        assert_eq!(s.points.len(), reference.len(), "y0 = {y0}: mech vs RK4 (h = 1e-3)");
+        for (p, t) in s.points.iter().zip(&reference) {
+            assert!((p.t - t).abs() < time_tolerance, "y0 = {y0}: crossing at {} vs {t}", p.t);
+        }
+        // Both directions: the falling crossings lie between the rising ones.
+        let both =
+            section(&format!("{}simulate {t_end} rtol 1e-12 atol 1e-12\npoincare x = 0", henon_heiles("1/8", y0)));
+        let rising = both.points.iter().filter(|p| p.state[2] > 0.0).count();
+        assert_eq!(rising, reference.len());
+        assert!((both.points.len() as i64 - 2 * rising as i64).abs() <= 1, "{} crossings", both.points.len());
+    }
+}
+
+/// How far a set of points in the plane is from one closed curve around
+/// its centroid: with the coordinates scaled to unit spread, the points
+/// ordered by angle about the centroid, the largest jump in radius between
+/// neighbours relative to the mean radius (small for points on a smooth
+/// closed curve, of order one for points scattered over an area).
+fn radius_roughness(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (cx, cy) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
+    let spread = |f: &dyn Fn(&(f64, f64)) -> f64| (points.iter().map(|p| f(p).powi(2)).sum::<f64>() / n).sqrt();
+    let (sx, sy) = (spread(&|p| p.0 - cx), spread(&|p| p.1 - cy));
+    let mut polar: Vec<(f64, f64)> = points
+        .iter()
+        .map(|p| {
+            let (u, v) = ((p.0 - cx) / sx, (p.1 - cy) / sy);
+            (v.atan2(u), u.hypot(v))
+        })
+        .collect();
+    polar.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mean = polar.iter().map(|p| p.1).sum::<f64>() / n;
+    let jumps = (0..polar.len()).map(|i| (polar[(i + 1) % polar.len()].1 - polar[i].1).abs());
+    jumps.fold(0.0, f64::max) / mean
+}
+
+#[test]
+fn a_regular_orbit_lies_on_one_closed_curve_and_a_chaotic_one_does_not() {
+    let curve = |energy: &str, y0: f64| {
+        let src = format!(
+            "{}simulate 10 rtol 1e-12 atol 1e-12\npoincare x = 0 rising n 300 plot y' vs y to \"{}\"",
+            henon_heiles(energy, y0),
+            std::env::temp_dir().join(format!("mech_section_{y0}.png")).display()
+        );
+        let s = section(&src);
+        let points: Vec<(f64, f64)> = s.points.iter().map(|p| (p.values[1], p.values[0])).collect();
+        for (p, (y, vy)) in s.points.iter().zip(&points) {
+            assert_eq!((p.state[1], p.state[3]), (*y, *vy), "the plotted values are y and y'");
+        }
+        radius_roughness(&points)
+    };
+    // A torus of the regular region at E = 1/8, and at E = 1/12.
+    for (energy, y0) in [("1/8", 0.1), ("1/12", 0.1), ("1/12", 0.2)] {
+        let roughness = curve(energy, y0);
+        assert!(roughness < 0.05, "E = {energy}, y0 = {y0}: roughness {roughness}");
+    }
+    // The chaotic sea at E = 1/8.
+    let roughness = curve("1/8", -0.2);
+    assert!(roughness > 0.5, "chaotic: roughness {roughness}");
+}
+
+#[test]
+fn a_section_writes_its_points_as_csv_and_an_interrupted_one_keeps_its_points() {
+    let path = std::env::temp_dir().join("mech_section_points.csv");
+    let src = format!(
+        "{}simulate 10 rtol 1e-12 atol 1e-12\npoincare x = 0 rising n 25 plot y' vs y to \"{}\"",
+        henon_heiles("1/8", 0.1),
+        path.display()
+    );
+    let s = section(&src);
+    let text = std::fs::read_to_string(&path).expect("the CSV is written");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "t,x,y,x',y',y',y");
+    assert_eq!(lines.len(), 26);
+    let first: Vec<f64> = lines[1].split(',').map(|c| c.parse().expect("a number")).collect();
+    assert_eq!(first[0], s.points[0].t);
+    assert_eq!(&first[1..5], &s.points[0].state[..]);
+
+    // A display that stops the run at t = 50 (as Ctrl-C does): the points before are kept.
+    struct StopAt50;
+    impl mech::Monitor for StopAt50 {
+        fn on_step(&mut self, t: f64) -> bool {
+            t < 50.0
+        }
+    }
+    let mut session = Session::new(Mode::Script);
+    session.set_progress(Box::new(StopAt50));
+    let src = format!("{}poincare x = 0 rising n 300", henon_heiles("1/8", 0.1));
+    let id = session.add_source("stopped.mech", src);
+    let mut sections = Vec::new();
+    session
+        .run_source(id, &mut |_, r| {
+            if let Report::Section { section, .. } = r {
+                sections.push(section)
+            }
+        })
+        .expect("an interrupted section is not an error");
+    let s = &sections[0];
+    assert!(matches!(s.stop, mech::StopReason::Interrupted { .. }), "{:?}", s.stop);
+    assert!(s.points.len() >= 7 && s.points.iter().all(|p| p.t < 51.0), "{} points", s.points.len());
+    let text =
+        mech::session::output::text::render(&Report::Section { section: s.clone(), axes: Vec::new(), wrote: None });
+    assert!(text.contains("interrupted at t = "), "{text}");
+}
+
+#[test]
+fn bad_sections_are_located() {
+    let model = henon_heiles("1/8", 0.1);
+    let (d, text) = errors(&format!("{model}poincare x = 0 rising n 0"));
+    assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("bad-option"), "{text}");
+    assert!(text.contains("whole number"), "{text}");
+    let (_, text) = errors(&format!("{model}poincare x = 0 to \"p.txt\""));
+    assert!(text.contains(".csv") && text.contains("p.txt"), "{text}");
+    let (_, text) = errors(&format!("{model}poincare x = 0 plot (x, y) vs y"));
+    assert!(text.contains("scalar"), "{text}");
+    let (_, text) = errors(&format!("{model}poincare (x, y) = 0"));
+    assert!(text.contains("vector") || text.contains("number"), "{text}");
+    let (_, text) = errors(&format!("{model}poincare x = 0 n 5 n 6"));
+    assert!(text.contains("given twice"), "{text}");
+    let (_, text) = errors(&format!("{model}poincare z = 0"));
+    assert!(text.contains("`z`"), "{text}");
+}
