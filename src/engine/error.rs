@@ -314,6 +314,15 @@ pub enum EngineError {
         /// How many maxima it has along the run.
         turning_points: usize,
     },
+    /// `lyapunov` on a model with constraints (its tangent equations are not derived).
+    #[error("Lyapunov exponents are not computed for a model with constraints yet")]
+    LyapunovConstrained,
+    /// `lyapunov` over a final time that is not positive.
+    #[error("the time of `lyapunov` must be positive, not {t}")]
+    LyapunovTime {
+        /// The time given.
+        t: f64,
+    },
     /// A particle's position is undefined at a frame.
     #[error("the position of `{name}` is undefined at t = {t}")]
     PositionUndefined {
@@ -363,6 +372,8 @@ impl EngineError {
             }
             EngineError::AnimationTooLong { .. } => "animation-too-long",
             EngineError::PositionUndefined { .. } => "position-undefined",
+            EngineError::LyapunovConstrained => "lyapunov-constrained",
+            EngineError::LyapunovTime { .. } => "bad-option",
         })
     }
 
@@ -529,6 +540,10 @@ impl EngineError {
                 "`animate` draws `particle`s; `plot r.y vs r.x` draws the path of any point".into()
             }
             EngineError::AnimationTooLong { .. } => "simulate for longer, or ask for a shorter `duration`".into(),
+            EngineError::LyapunovConstrained => "write the model in independent coordinates (the constraints \
+                 solved), as a pendulum's angle instead of x, y with x² + y² = l²"
+                .into(),
+            EngineError::LyapunovTime { .. } => "write e.g. `lyapunov 1000`".into(),
             EngineError::NotPeriodic { .. } => {
                 "simulate for longer (two maxima, or for an angle two full turns, are needed), or name another \
                  coordinate: `period x`"

@@ -26,6 +26,7 @@ pub mod error;
 mod events;
 mod expression;
 mod linearize;
+mod lyapunov;
 mod portrait;
 mod potential;
 mod query;
@@ -47,6 +48,7 @@ use crate::syntax::source::{SourceId, Sources};
 
 pub use error::{ConstrainedFeature, EngineError, NoEquilibrium, TimeDependence, TrajectoryUse};
 pub use expression::Expressions;
+pub use lyapunov::{DEFAULT_LYAPUNOV_TIME, LYAPUNOV_INTERVALS};
 pub use portrait::{AnimationFrames, EnergyPortrait, PhaseAxis, Rod};
 pub use query::PrintPlace;
 pub use report::*;

@@ -310,6 +310,46 @@ pub struct SectionEnergy {
     pub max_deviation: f64,
 }
 
+/// The `lyapunov` report: the exponents and how their estimate converged.
+#[derive(Clone, Debug)]
+pub struct LyapunovReport {
+    /// λ_1 ≥ … (one, or the whole spectrum of 2n), in 1/time, at the time reached.
+    pub exponents: Vec<f64>,
+    /// The estimates after each re-orthonormalisation: (t, λ_1..).
+    pub history: Vec<(f64, Vec<f64>)>,
+    /// The time asked for.
+    pub t_end: f64,
+    /// The time reached (`t_end` unless the run stopped early).
+    pub t: f64,
+    /// The state there, by name (`q`, then `q'`).
+    pub state: Vec<(String, f64)>,
+    /// The interval between re-orthonormalisations.
+    pub interval: f64,
+    /// Why the run ended.
+    pub stop: StopReason,
+    /// The integrator.
+    pub method: Method,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Right-hand-side evaluations (of the state with its tangent vectors).
+    pub rhs_evals: usize,
+    /// Whether the energy is conserved (then the spectrum sums to zero).
+    pub conservative: bool,
+    /// Seconds per stage (`compile`: the tangent kernel).
+    pub timing: Timing,
+}
+
+impl LyapunovReport {
+    /// Whether the run ended before its final time.
+    pub fn stopped_early(&self) -> bool {
+        !self.stop.is_reached()
+    }
+}
+
 /// What a period measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PeriodKind {

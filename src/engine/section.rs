@@ -53,7 +53,7 @@ impl Engine {
     /// `values` is undefined at a point.
     pub fn poincare(&mut self, settings: &SectionSettings, monitor: &mut dyn Monitor) -> Result<SectionReport, Error> {
         let base = self.last_settings.clone().unwrap_or_else(|| RunSettings::new(DEFAULT_SECTION_TIME));
-        let run_settings = section_run(&base, settings.count);
+        let run_settings = replay(&base, settings.count.map(|_| SECTION_TIME_CAP * base.t_end));
         let mut events: Vec<EventSetting> = base.events.iter().filter(|e| e.terminal).cloned().collect();
         events.push(EventSetting { terminal: false, ..settings.section.clone() });
         let mut plan = self.event_plan(&events)?;
@@ -188,12 +188,12 @@ fn names_in(e: &Expr, out: &mut Vec<String>) {
     }
 }
 
-/// The settings of a section's run from those of the last `simulate`: in
-/// (q, q'); with a count, to [`SECTION_TIME_CAP`] times the final time. The
+/// The settings of a run that takes the last `simulate`'s again (a
+/// section's, an exponent's): in (q, q'), to `t_end` when given. The
 /// steps are those the settings take: an adaptive method's do not depend on
-/// the sampling, which is dropped (only the crossings are wanted); a fixed
-/// step stays what it was (`dt`, else T/1000).
-fn section_run(base: &RunSettings, count: Option<usize>) -> RunSettings {
+/// the sampling, which is dropped (only crossings or tangent vectors are
+/// wanted); a fixed step stays what it was (`dt`, else T/1000).
+pub(super) fn replay(base: &RunSettings, t_end: Option<f64>) -> RunSettings {
     let mut run = base.clone();
     run.canonical = false;
     run.events.clear();
@@ -209,8 +209,8 @@ fn section_run(base: &RunSettings, count: Option<usize>) -> RunSettings {
     } else if run.dt.is_none() {
         run.dt = Some(base.t_end / 1000.0);
     }
-    if count.is_some() {
-        run.t_end = SECTION_TIME_CAP * base.t_end;
+    if let Some(t_end) = t_end {
+        run.t_end = t_end;
     }
     run
 }

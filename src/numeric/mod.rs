@@ -4,10 +4,12 @@
 //! (`eigen`), Newton's method (`newton`), roots and extrema on a bracket
 //! (`roots`), Gauss–Legendre quadrature (`quadrature`), and the saddle-point systems of constrained mechanics
 //! (`saddle`), with the fixed points of piecewise-affine maps that
-//! constraint forces inside friction forces need (`piecewise`).
+//! constraint forces inside friction forces need (`piecewise`), and
+//! Lyapunov exponents by Benettin's re-orthonormalisation (`lyapunov`).
 
 pub mod eigen;
 pub mod linalg;
+pub mod lyapunov;
 pub mod newton;
 pub mod ode;
 pub mod piecewise;

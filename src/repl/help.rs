@@ -235,6 +235,13 @@ pub static ENTRIES: &[Entry] = &[
         example: "poincare x = 0 rising n 300 plot y' vs y",
     },
     Entry {
+        name: "lyapunov",
+        kind: Kind::Command,
+        usage: "lyapunov [T] [spectrum]",
+        summary: "The largest Lyapunov exponent (with `spectrum`: all 2n) of the motion from `init` over [0, T] (default 1000), from the tangent equations derived from the equations of motion and compiled beside them; Benettin's method, re-orthonormalising every T/1000, with the last `simulate`'s method and tolerances. Prints how the estimate converged. Not for models with constraints.",
+        example: "lyapunov 2000 spectrum",
+    },
+    Entry {
         name: "plot",
         kind: Kind::Command,
         usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes",

@@ -1,5 +1,6 @@
 //! The commands about chaos: `poincare` (the points where the motion
-//! crosses a surface, drawn or written as CSV). Arguments are checked where
+//! crosses a surface, drawn or written as CSV) and `lyapunov` (the
+//! exponents of the tangent equations). Arguments are checked where
 //! they are written, the engine computes, and its errors are put at the
 //! part of the command at fault.
 
@@ -87,5 +88,15 @@ impl Session {
             }
         };
         Ok(Report::Section { section: report, axes: labels, wrote })
+    }
+
+    /// `lyapunov [T] [spectrum]`.
+    pub(super) fn lyapunov(&mut self, t_end: Option<&Expr>, spectrum: bool, span: Span) -> Result<Report, Diagnostics> {
+        let time = t_end.map(|e| self.constant(e, "the time")).transpose()?;
+        let (engine, mut watch) = self.engine_and_watch();
+        engine.lyapunov(time, spectrum, &mut watch).map(Report::Lyapunov).map_err(|e| match (e, t_end) {
+            (e @ Error::Engine(EngineError::LyapunovTime { .. }), Some(t)) => at(e, t.span),
+            (e, _) => at(e, span),
+        })
     }
 }

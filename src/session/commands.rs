@@ -58,6 +58,7 @@ impl Session {
             CommandKind::Events(conditions) => self.events(conditions),
             CommandKind::Period(coordinate) => self.period(coordinate.as_ref(), span),
             CommandKind::Poincare(section) => self.poincare(section, span),
+            CommandKind::Lyapunov { t_end, spectrum } => self.lyapunov(t_end.as_ref(), *spectrum, span),
         }
     }
 

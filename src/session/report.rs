@@ -25,6 +25,8 @@ pub enum Report {
     EventsArmed(Vec<(String, crate::numeric::ode::Direction)>),
     /// `period [q]`.
     Period(PeriodReport),
+    /// `lyapunov`.
+    Lyapunov(LyapunovReport),
     /// `poincare`: the section, the labels of the expressions evaluated at
     /// its points (a figure's ordinate and abscissa), and the file written.
     Section {

@@ -20,6 +20,7 @@ pub mod prepare;
 pub mod rhs;
 pub mod run;
 pub mod samples;
+pub mod tangent;
 
 pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical, simulate_canonical_with_events};
 pub use compiled::{CompiledExprs, CompiledSystem};
@@ -28,3 +29,4 @@ pub use events::{CompiledEvents, EventCondition, EventsOfRun};
 pub use rhs::MechanicalRhs;
 pub use run::{EnergyStats, Simulation, StateVariables, advance, simulate, simulate_with_events, state_at_time};
 pub use samples::Samples;
+pub use tangent::{CompiledTangent, TangentFlow};

@@ -409,6 +409,13 @@ pub enum CommandKind {
     Period(Option<Ident>),
     /// `poincare EXPR = c [rising|falling] [n N] [plot a vs b] [to "FILE"]`.
     Poincare(Section),
+    /// `lyapunov [T] [spectrum]`.
+    Lyapunov {
+        /// The time, when given.
+        t_end: Option<Expr>,
+        /// `spectrum`: every exponent.
+        spectrum: bool,
+    },
     /// `print expr [at …]`.
     Print {
         /// What to print.

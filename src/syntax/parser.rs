@@ -274,6 +274,16 @@ impl Lower {
             )),
             Rule::period_cmd => command(CommandKind::Period(parts(stmt).next().map(|p| self.lower_ident(&p)))),
             Rule::poincare_cmd => command(CommandKind::Poincare(self.lower_poincare_cmd(stmt)?)),
+            Rule::lyapunov_cmd => {
+                let (mut t_end, mut spectrum) = (None, false);
+                for part in parts(stmt) {
+                    match part.as_rule() {
+                        Rule::spectrum_flag => spectrum = true,
+                        _ => t_end = Some(self.lower_value(part)?),
+                    }
+                }
+                command(CommandKind::Lyapunov { t_end, spectrum })
+            }
             _ => Err(self.internal(&stmt)),
         }
     }

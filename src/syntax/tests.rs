@@ -199,6 +199,9 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Period(q) => {
                 format!("(period{})", q.as_ref().map_or(String::new(), |q| format!(" {}", q.name)))
             }
+            CommandKind::Lyapunov { t_end, spectrum } => {
+                format!("(lyapunov{}{})", opt("t", t_end), if *spectrum { " spectrum" } else { "" })
+            }
             CommandKind::Poincare(s) => {
                 let plot = s.plot.as_ref().map_or(String::new(), |(y, x)| format!(" plot=({} vs {})", e(y), e(x)));
                 let to = s.to.as_ref().map_or(String::new(), |f| format!(" to={:?}", f.value));
@@ -427,6 +430,10 @@ fn command_forms() {
         ("period", "(period)"),
         ("period theta", "(period theta)"),
         ("poincare x = 0 rising", "(poincare (= x 0 rising))"),
+        ("lyapunov", "(lyapunov)"),
+        ("lyapunov 500", "(lyapunov t=500)"),
+        ("lyapunov spectrum", "(lyapunov spectrum)"),
+        ("lyapunov 2*T0 spectrum", "(lyapunov t=(* 2 T0) spectrum)"),
         ("poincare x = 0 n 300", "(poincare (= x 0) n=300)"),
         (
             "poincare q2 = 0 rising n 500 plot q1 vs q1' to \"p.png\"",

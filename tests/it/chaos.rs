@@ -228,3 +228,154 @@ fn bad_sections_are_located() {
     let (_, text) = errors(&format!("{model}poincare z = 0"));
     assert!(text.contains("`z`"), "{text}");
 }
+
+/// The Lyapunov report of a script, which must succeed (the last one).
+fn exponents(src: &str) -> mech::session::report::LyapunovReport {
+    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
+    reports
+        .into_iter()
+        .filter_map(|r| match r {
+            Report::Lyapunov(l) => Some(l),
+            _ => None,
+        })
+        .last()
+        .expect("the script computes exponents")
+}
+
+/// The double pendulum (unit masses and lengths) from θ1 = θ2 = `angle` at rest.
+fn double_pendulum(angle: f64) -> String {
+    format!(
+        "param m1 = 1, m2 = 1, l1 = 1, l2 = 1, g = 9.81\ncoord theta1: angle, theta2: angle\n\
+         let r1 = l1*(sin(theta1), -cos(theta1))\nlet r2 = r1 + l2*(sin(theta2), -cos(theta2))\n\
+         particle bob1 mass m1 at r1\nparticle bob2 mass m2 at r2\ngravity (0, -g)\n\
+         init theta1 = {angle}, theta2 = {angle}\n"
+    )
+}
+
+#[test]
+fn the_tangent_kernel_is_the_jacobian_of_the_right_hand_side() {
+    let models = [
+        double_pendulum(1.0),
+        henon_heiles("1/8", 0.1),
+        // Velocity- and time-dependent forces, a mass matrix that depends on q.
+        "param m = 1, k = 20, g = 9.81, c = 0.3, F0 = 0.7\ncoord r, phi: angle\n\
+         particle bob mass m at r*(sin(phi), -cos(phi))\ngravity (0, -g)\nV = 1/2*k*(r - 1)^2\n\
+         force on phi (-c*phi' + F0*cos(2*t))\ndissipation 1/2*c*r'^2*r\ninit r = 1.2, phi = 0.4\n"
+            .to_string(),
+    ];
+    let mut rng = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        lo + (hi - lo) * ((rng >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    for src in &models {
+        let mut engine = mech::Engine::from_source("model.mech", src).expect("the model loads");
+        let compiled = engine.compiled().expect("compiles").clone();
+        let system = engine.system().expect("derived");
+        let tangent = mech::simulation::CompiledTangent::compile(system, &compiled).expect("the tangent compiles");
+        let mut flow = tangent.flow(&compiled, 1);
+        let mut rhs = mech::simulation::MechanicalRhs::new(&compiled);
+        let d = 2 * compiled.n;
+        for _ in 0..20 {
+            let t = uniform(0.0, 3.0);
+            let y: Vec<f64> = (0..d)
+                .map(|i| if i < d / 2 { uniform(-1.0, 1.0) + 1.5 * (i % 2) as f64 * 0.0 } else { uniform(-2.0, 2.0) })
+                .collect();
+            let y: Vec<f64> = y
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| if src.contains("coord r,") && i == 0 { 1.0 + 0.3 * v } else { v })
+                .collect();
+            let jacobian = flow.jacobian(t, &y).expect("regular state");
+            for j in 0..d {
+                let h = 1e-6 * (1.0 + y[j].abs());
+                let (mut plus, mut minus) = (y.clone(), y.clone());
+                plus[j] += h;
+                minus[j] -= h;
+                let (mut f_plus, mut f_minus) = (vec![0.0; d], vec![0.0; d]);
+                mech::numeric::ode::OdeSystem::rhs(&mut rhs, t, &plus, &mut f_plus).unwrap();
+                mech::numeric::ode::OdeSystem::rhs(&mut rhs, t, &minus, &mut f_minus).unwrap();
+                for i in 0..d {
+                    let fd = (f_plus[i] - f_minus[i]) / (2.0 * h);
+                    let exact = jacobian[i * d + j];
+                    assert!((fd - exact).abs() < 1e-6 * (1.0 + exact.abs()), "∂f{i}/∂y{j}: {exact} vs {fd}\n{src}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_regular_orbit_s_largest_exponent_decays_towards_zero() {
+    // A harmonic oscillator (tangent vectors bounded) and a pendulum at
+    // small amplitude (tangent vectors growing linearly through the shear
+    // of its period with amplitude): |λ₁(T)| ≤ 2 ln T / T (a bounded
+    // vector's estimate may dip below zero), the bound falling with T.
+    let oscillator = "param w = 2\ncoord x\nL = x'^2/2 - w^2*x^2/2\ninit x = 1\n";
+    let pendulum = "param g = 9.81, l = 1\ncoord theta: angle\nL = l^2*theta'^2/2 + g*l*cos(theta)\ninit theta = 0.1\n";
+    for model in [oscillator, pendulum] {
+        let l = exponents(&format!("{model}simulate 1 rtol 1e-11 atol 1e-11\nlyapunov 2000"));
+        let at = |t: f64| l.history.iter().find(|(s, _)| (s - t).abs() < 1e-9).expect("a time of the history").1[0];
+        for t in [20.0, 200.0, 2000.0] {
+            assert!(at(t).abs() < 2.0 * t.ln() / t, "λ₁({t}) = {}", at(t));
+        }
+        assert!(at(2000.0).abs() < 0.01, "λ₁(2000) = {}", at(2000.0));
+    }
+}
+
+#[test]
+fn a_hamiltonian_spectrum_comes_in_plus_minus_pairs() {
+    // Hénon–Heiles in its chaotic sea: M = 1, so phase-space volume in
+    // (q, q') is kept and the spectrum sums to zero to the integration error.
+    let l =
+        exponents(&format!("{}simulate 1 rtol 1e-12 atol 1e-12\nlyapunov 2000 spectrum", henon_heiles("1/8", -0.2)));
+    let s = &l.exponents;
+    assert_eq!(s.len(), 4);
+    let sum: f64 = s.iter().sum();
+    assert!(sum.abs() < 1e-6, "Σλ = {sum}: {s:?}");
+    assert!(s[0] > 0.02, "chaotic: {s:?}");
+    assert!((s[0] + s[3]).abs() < 0.1 * s[0] && s[1].abs() < 0.1 * s[0] && s[2].abs() < 0.1 * s[0], "{s:?}");
+    for pair in l.history.iter().map(|(_, e)| e.iter().sum::<f64>()) {
+        assert!(pair.abs() < 1e-6, "the sum after every interval: {pair}");
+    }
+
+    // The double pendulum in (q, q'): volume is kept in (q, p) = (q, M q'),
+    // so Σλ·T = ln det M(q₀) − ln det M(q(T)), with det M = 2 − cos²(θ1 − θ2).
+    let l = exponents(&format!("{}simulate 1 rtol 1e-12 atol 1e-12\nlyapunov 500 spectrum", double_pendulum(2.0)));
+    let value = |name: &str| l.state.iter().find(|(n, _)| n == name).expect("named").1;
+    let det = |d: f64| 2.0 - d.cos().powi(2);
+    let expected = (det(0.0).ln() - det(value("theta1") - value("theta2")).ln()) / l.t;
+    let sum: f64 = l.exponents.iter().sum();
+    assert!((sum - expected).abs() < 1e-6, "Σλ = {sum} vs {expected}: {:?}", l.exponents);
+    let s = &l.exponents;
+    assert!(s[0] > 1.0 && (s[0] + s[3]).abs() < 0.05 * s[0] && s[1].abs() < 0.05 * s[0], "{s:?}");
+}
+
+#[test]
+fn a_chaotic_double_pendulum_s_largest_exponent_agrees_across_integrators() {
+    // After t ≈ 20 the runs follow different trajectories of the chaotic
+    // sea, so their finite-time estimates differ by the spread of those
+    // (about 1.5 % at T = 3000 and still at 10⁴ from this start): they agree
+    // on λ₁ ≈ 1.35 to within 3 %, not to the tolerance.
+    let settings = ["rtol 1e-10 atol 1e-10", "rtol 1e-12 atol 1e-12", "method rk45 rtol 1e-9 atol 1e-9"];
+    let found: Vec<f64> = settings
+        .iter()
+        .map(|s| exponents(&format!("{}simulate 1 {s}\nlyapunov 3000", double_pendulum(2.5))).exponents[0])
+        .collect();
+    for &l in &found {
+        assert!((l - found[0]).abs() < 0.03 * found[0], "{found:?}");
+        assert!((l - 1.35).abs() < 0.05, "{found:?}");
+    }
+}
+
+#[test]
+fn bad_lyapunov_commands_are_located() {
+    let (d, text) = errors(&format!("{}lyapunov -5", henon_heiles("1/8", 0.1)));
+    assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("bad-option"), "{text}");
+    let constrained = "param l = 1, g = 9.81\ncoord x, y\nparticle p mass 1 at (x, y)\ngravity (0, -g)\n\
+                       constraint rod: x^2 + y^2 = l^2\ninit x = 1\nlyapunov 10";
+    let (d, text) = errors(constrained);
+    assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("lyapunov-constrained"), "{text}");
+}

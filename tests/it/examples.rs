@@ -280,4 +280,9 @@ fn henon_heiles_section_lies_on_its_energy_surface_on_one_closed_curve() {
     let ys: Vec<f64> = section.points.iter().map(|p| p.state[1]).collect();
     let lowest = ys.iter().copied().fold(f64::INFINITY, f64::min);
     assert!((lowest - 0.1).abs() < 1e-3, "the curve's lowest y is the start's: {lowest}");
+    // The regular orbit's spectrum: near zero, summing to zero.
+    let l = r.iter().find_map(|x| if let Report::Lyapunov(l) = x { Some(l) } else { None }).expect("exponents");
+    assert_eq!(l.exponents.len(), 4);
+    assert!(l.exponents.iter().all(|x| x.abs() < 2.0 * 1000f64.ln() / 1000.0), "{:?}", l.exponents);
+    assert!(l.exponents.iter().sum::<f64>().abs() < 1e-6, "{:?}", l.exponents);
 }

@@ -5,8 +5,8 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use super::super::report::{
-    EquilibriaReport, LinearizeReport, LinearizedAbout, ModesReport, PeriodKind, PrintedAt, Report, SectionReport,
-    Written,
+    EquilibriaReport, LinearizeReport, LinearizedAbout, LyapunovReport, ModesReport, PeriodKind, PrintedAt, Report,
+    SectionReport, Written,
 };
 use crate::analysis::{Equilibrium, Stability};
 use crate::numeric::ode::{Direction, StopReason};
@@ -170,7 +170,26 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Linearize(r) => linearize(r)?,
         Report::Wrote { path, content } => json!({"wrote": path, "contents": super::text::written(content)}),
         Report::Section { section, axes, wrote } => poincare(section, axes, wrote.as_ref())?,
+        Report::Lyapunov(l) => lyapunov(l)?,
     })
+}
+
+/// `lyapunov`: the exponents and every estimate of the history.
+fn lyapunov(l: &LyapunovReport) -> Result<Value, NonFinite> {
+    let numbers = |xs: &[f64], what: &str| xs.iter().map(|&x| finite(x, what)).collect::<Result<Vec<_>, _>>();
+    let mut history = Vec::with_capacity(l.history.len());
+    for (t, estimate) in &l.history {
+        history.push(json!({"t": finite(*t, "time")?, "exponents": numbers(estimate, "exponent")?}));
+    }
+    let (t, stop) = (&l.timing, &l.stop);
+    Ok(json!({
+        "exponents": numbers(&l.exponents, "exponent")?, "sum": finite(l.exponents.iter().sum(), "sum")?,
+        "history": history, "t_end": finite(l.t_end, "final time")?, "t": finite(l.t, "t")?,
+        "state": named(l.state.iter().map(|(n, _)| n.clone()), &l.state.iter().map(|(_, v)| *v).collect::<Vec<_>>(), "state")?,
+        "interval": finite(l.interval, "interval")?, "method": l.method.name(), "steps": l.steps, "rhs_evals": l.rhs_evals,
+        "timing": {"parse": t.parse, "derive": t.derive, "compile": t.compile, "integrate": t.integrate},
+        "stopped": l.stopped_early().then(|| json!({"code": super::text::stop_code(stop), "message": stop.to_string()})),
+    }))
 }
 
 /// `poincare`: every point with its time, state and the values asked for (null where absent).

@@ -3,8 +3,8 @@
 use std::fmt::Write;
 
 use super::super::report::{
-    CrossingReport, Definition, EquilibriaReport, HamiltonianReport, LinearizeReport, LinearizedAbout, ModesReport,
-    NotConserved, PeriodKind, PrintedAt, Report, SectionReport, SimReport, Warning, Written,
+    CrossingReport, Definition, EquilibriaReport, HamiltonianReport, LinearizeReport, LinearizedAbout, LyapunovReport,
+    ModesReport, NotConserved, PeriodKind, PrintedAt, Report, SectionReport, SimReport, Warning, Written,
 };
 use super::figure::{short, stationary_word};
 use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
@@ -194,6 +194,7 @@ pub fn render(report: &Report) -> String {
         Report::Wrote { path, content } => {
             let _ = writeln!(out, "wrote {path} ({})", written(content));
         }
+        Report::Lyapunov(l) => lyapunov_text(&mut out, l),
         Report::Section { section, axes, wrote } => {
             section_text(&mut out, section, axes);
             if let Some((path, content)) = wrote {
@@ -830,6 +831,39 @@ pub fn written(content: &Written) -> String {
             significant(*from, 4),
             significant(*to, 4)
         ),
+    }
+}
+
+/// Lyapunov exponents: the value, the run, and the estimate at times 1, 2, 5, 10, … intervals.
+fn lyapunov_text(out: &mut String, l: &LyapunovReport) {
+    let values: Vec<String> = l.exponents.iter().map(|&x| crate::syntax::diagnostic::format_number(x)).collect();
+    let what = if l.exponents.len() == 1 { "largest Lyapunov exponent λ₁" } else { "Lyapunov spectrum λ" };
+    let _ = writeln!(out, "{what} = {} (per unit time) over t = 0 → {}", values.join(", "), number(l.t));
+    let _ = writeln!(
+        out,
+        "  {} (rtol {:e}, atol {:e}), tangent vectors re-orthonormalised every {}: {} steps, {} right-hand sides",
+        l.method.name(),
+        l.rtol,
+        l.atol,
+        number(l.interval),
+        l.steps,
+        l.rhs_evals
+    );
+    if l.exponents.len() > 1 && l.conservative {
+        let sum: f64 = l.exponents.iter().sum();
+        let _ = writeln!(
+            out,
+            "  sum = {sum:.1e} (a conservative flow keeps dq dp: the sum is ln(det M(q₀)/det M(q(t)))/t, 0 for constant M)"
+        );
+    }
+    if l.stopped_early() {
+        let _ = writeln!(out, "  the run stopped early: {}; the estimate is that of t = {}", l.stop, number(l.t));
+    }
+    let _ = writeln!(out, "  convergence (t: estimate):");
+    let shown = (0..10).flat_map(|p| [1, 2, 5].map(|m| m * 10usize.pow(p))).take_while(|&i| i <= l.history.len());
+    for (t, estimate) in shown.map(|i| &l.history[i - 1]) {
+        let values: Vec<String> = estimate.iter().map(|&x| number(x)).collect();
+        let _ = writeln!(out, "    {:>12}: {}", number(*t), values.join(", "));
     }
 }
 

@@ -1,0 +1,94 @@
+//! Lyapunov exponents (`lyapunov [T] [spectrum]`): the motion from the
+//! initial state with its tangent equations, compiled from the symbolic
+//! derivatives of the equations of motion, integrated by Benettin's method
+//! with the settings of the last `simulate`.
+
+use std::time::Instant;
+
+use crate::Error;
+use crate::numeric::lyapunov::benettin;
+use crate::numeric::ode::{Method, Monitor, Options};
+use crate::simulation::CompiledTangent;
+
+use super::Engine;
+use super::error::EngineError;
+use super::report::LyapunovReport;
+use super::section::replay;
+use super::settings::RunSettings;
+
+/// The time of `lyapunov` when none is given.
+pub const DEFAULT_LYAPUNOV_TIME: f64 = 1000.0;
+/// The tangent vectors are re-orthonormalised this many times over the run.
+pub const LYAPUNOV_INTERVALS: f64 = 1000.0;
+
+impl Engine {
+    /// The largest Lyapunov exponent (or, with `spectrum`, all 2n) of the
+    /// motion from the initial state over `[0, t_end]` (default
+    /// [`DEFAULT_LYAPUNOV_TIME`]), in 1/time: the tangent vectors are
+    /// re-orthonormalised every `t_end / 1000`, and the estimate after each
+    /// interval is the report's history. The method, tolerances and inputs
+    /// are the last `simulate`'s (DOP853 at 10⁻⁹ before any), in (q, q').
+    /// An interrupted run keeps the estimate of the intervals it finished.
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::LyapunovConstrained`] for a model with constraints,
+    /// [`EngineError::LyapunovTime`] for a time that is not positive,
+    /// [`EngineError::CannotStart`] for settings the integrator refuses,
+    /// and as [`Engine::compiled`].
+    pub fn lyapunov(
+        &mut self,
+        t_end: Option<f64>,
+        spectrum: bool,
+        monitor: &mut dyn Monitor,
+    ) -> Result<LyapunovReport, Error> {
+        let t_end = t_end.unwrap_or(DEFAULT_LYAPUNOV_TIME);
+        if !(t_end.is_finite() && t_end > 0.0) {
+            return Err(EngineError::LyapunovTime { t: t_end }.into());
+        }
+        if !self.loaded()?.system.constraints.is_empty() {
+            return Err(EngineError::LyapunovConstrained.into());
+        }
+        let base = self.last_settings.clone().unwrap_or_else(|| RunSettings::new(t_end));
+        let settings = replay(&base, Some(t_end));
+        self.drive(&settings.inputs)?;
+        let (y0, _) = self.consistent_initial_state()?;
+        let start = Instant::now();
+        self.compiled()?;
+        let loaded = self.loaded()?;
+        let compiled = loaded.derived.compiled.as_ref().ok_or(EngineError::NoModel)?;
+        let tangent = CompiledTangent::compile(&loaded.system, compiled)?;
+        let compile = start.elapsed().as_secs_f64();
+        let n = compiled.n;
+        let k = if spectrum { 2 * n } else { 1 };
+        let method = settings.method.unwrap_or(Method::Dop853);
+        let mut options = Options::new(0.0, t_end).with_tolerances(settings.rtol, settings.atol);
+        if !method.is_adaptive() {
+            options = options.with_step(settings.dt.unwrap_or(base.t_end / 1000.0));
+        }
+        let interval = t_end / LYAPUNOV_INTERVALS;
+        let mut flow = tangent.flow(compiled, k);
+        let start = Instant::now();
+        let found = benettin(&mut flow, (2 * n, k), method, &y0, &options, interval, monitor)
+            .map_err(EngineError::CannotStart)?;
+        let mut timing = self.timing.clone();
+        timing.compile = compile;
+        timing.integrate = start.elapsed().as_secs_f64();
+        Ok(LyapunovReport {
+            exponents: found.exponents,
+            history: found.history,
+            t_end,
+            t: found.t,
+            state: found.y.iter().enumerate().map(|(i, &v)| (compiled.state_name(i), v)).collect(),
+            interval,
+            stop: found.stop,
+            method,
+            rtol: settings.rtol,
+            atol: settings.atol,
+            steps: found.steps,
+            rhs_evals: found.rhs_evals,
+            conservative: compiled.energy_conserved,
+            timing,
+        })
+    }
+}
