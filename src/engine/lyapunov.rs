@@ -12,7 +12,7 @@ use crate::simulation::CompiledTangent;
 
 use super::Engine;
 use super::error::EngineError;
-use super::report::LyapunovReport;
+use super::report::{LyapunovReport, RunSummary};
 use super::section::replay;
 use super::settings::RunSettings;
 
@@ -77,18 +77,20 @@ impl Engine {
         Ok(LyapunovReport {
             exponents: found.exponents,
             history: found.history,
-            t_end,
-            t: found.t,
             state: found.y.iter().enumerate().map(|(i, &v)| (compiled.state_name(i), v)).collect(),
             interval,
-            stop: found.stop,
-            method,
-            rtol: settings.rtol,
-            atol: settings.atol,
-            steps: found.steps,
-            rhs_evals: found.rhs_evals,
             conservative: compiled.energy_conserved,
-            timing,
+            run: RunSummary {
+                t_end,
+                t: found.t,
+                stop: found.stop,
+                method,
+                rtol: settings.rtol,
+                atol: settings.atol,
+                steps: found.steps,
+                rhs_evals: found.rhs_evals,
+                timing,
+            },
         })
     }
 }

@@ -259,13 +259,23 @@ pub struct SectionReport {
     pub points: Vec<SectionPoint>,
     /// The number of points asked for (`n N`), if any.
     pub asked: Option<usize>,
-    /// The final time of the run: T of the settings, or the time cap with a count.
+    /// The run: to T of the settings, or the time cap with a count; it
+    /// stops with [`StopReason::Event`] at the last point asked for (an
+    /// interruption keeps the points found before it).
+    pub run: RunSummary,
+    /// The energy, when it is conserved.
+    pub energy: Option<SectionEnergy>,
+}
+
+/// How the run behind a report went (a section's, the exponents'): the
+/// integrator, its cost, and why it ended.
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    /// The final time asked for.
     pub t_end: f64,
     /// The time reached.
     pub t: f64,
-    /// Why the run ended: [`StopReason::Event`] at the last point asked
-    /// for, [`StopReason::Reached`] at `t_end`, or an early stop (an
-    /// interruption keeps the points found before it).
+    /// Why the run ended.
     pub stop: StopReason,
     /// The integrator.
     pub method: Method,
@@ -277,14 +287,12 @@ pub struct SectionReport {
     pub steps: usize,
     /// Right-hand-side evaluations.
     pub rhs_evals: usize,
-    /// The energy, when it is conserved.
-    pub energy: Option<SectionEnergy>,
     /// Seconds per stage.
     pub timing: Timing,
 }
 
-impl SectionReport {
-    /// Whether the run ended for another reason than its final time or the last point asked for.
+impl RunSummary {
+    /// Whether the run ended for another reason than its final time or a terminal event.
     pub fn stopped_early(&self) -> bool {
         !matches!(self.stop, StopReason::Reached | StopReason::Event { .. })
     }
@@ -317,37 +325,15 @@ pub struct LyapunovReport {
     pub exponents: Vec<f64>,
     /// The estimates after each re-orthonormalisation: (t, λ_1..).
     pub history: Vec<(f64, Vec<f64>)>,
-    /// The time asked for.
-    pub t_end: f64,
-    /// The time reached (`t_end` unless the run stopped early).
-    pub t: f64,
-    /// The state there, by name (`q`, then `q'`).
+    /// The state at the time reached, by name (`q`, then `q'`).
     pub state: Vec<(String, f64)>,
     /// The interval between re-orthonormalisations.
     pub interval: f64,
-    /// Why the run ended.
-    pub stop: StopReason,
-    /// The integrator.
-    pub method: Method,
-    /// Relative tolerance.
-    pub rtol: f64,
-    /// Absolute tolerance.
-    pub atol: f64,
-    /// Accepted steps.
-    pub steps: usize,
-    /// Right-hand-side evaluations (of the state with its tangent vectors).
-    pub rhs_evals: usize,
-    /// Whether the energy is conserved (then the spectrum sums to zero).
+    /// Whether the energy is conserved (then phase-space volume is kept).
     pub conservative: bool,
-    /// Seconds per stage (`compile`: the tangent kernel).
-    pub timing: Timing,
-}
-
-impl LyapunovReport {
-    /// Whether the run ended before its final time.
-    pub fn stopped_early(&self) -> bool {
-        !self.stop.is_reached()
-    }
+    /// The run (right-hand sides of the state with its tangent vectors;
+    /// `compile` in its timing is the tangent kernel's).
+    pub run: RunSummary,
 }
 
 /// What a period measures.

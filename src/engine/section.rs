@@ -14,7 +14,7 @@ use crate::syntax::ast::{Expr, ExprKind};
 
 use super::Engine;
 use super::error::EngineError;
-use super::report::{SectionEnergy, SectionPoint, SectionReport};
+use super::report::{RunSummary, SectionEnergy, SectionPoint, SectionReport};
 use super::run::TrajectoryTable;
 use super::settings::{EventSetting, RunSettings};
 
@@ -91,16 +91,18 @@ impl Engine {
             state_names,
             points,
             asked: settings.count,
-            t_end: run_settings.t_end,
-            t: traj.last().map_or(0.0, |(t, _)| t),
-            stop: run.sim.outcome.stop.clone(),
-            method: run.sim.method,
-            rtol: run_settings.rtol,
-            atol: run_settings.atol,
-            steps: run.sim.outcome.steps,
-            rhs_evals: run.sim.outcome.rhs_evals,
+            run: RunSummary {
+                t_end: run_settings.t_end,
+                t: traj.last().map_or(0.0, |(t, _)| t),
+                stop: run.sim.outcome.stop.clone(),
+                method: run.sim.method,
+                rtol: run_settings.rtol,
+                atol: run_settings.atol,
+                steps: run.sim.outcome.steps,
+                rhs_evals: run.sim.outcome.rhs_evals,
+                timing,
+            },
             energy,
-            timing,
         })
     }
 

@@ -275,13 +275,7 @@ impl Lower {
             Rule::period_cmd => command(CommandKind::Period(parts(stmt).next().map(|p| self.lower_ident(&p)))),
             Rule::poincare_cmd => command(CommandKind::Poincare(self.lower_poincare_cmd(stmt)?)),
             Rule::lyapunov_cmd => {
-                let (mut t_end, mut spectrum) = (None, false);
-                for part in parts(stmt) {
-                    match part.as_rule() {
-                        Rule::spectrum_flag => spectrum = true,
-                        _ => t_end = Some(self.lower_value(part)?),
-                    }
-                }
+                let (t_end, spectrum) = self.lower_value_and_flag(stmt, Rule::spectrum_flag)?;
                 command(CommandKind::Lyapunov { t_end, spectrum })
             }
             _ => Err(self.internal(&stmt)),
@@ -290,14 +284,22 @@ impl Lower {
 
     /// `modes_cmd`: `modes [N] [full]`.
     fn lower_modes_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
-        let (mut number, mut full) = (None, false);
+        let (number, full) = self.lower_value_and_flag(pair, Rule::full_flag)?;
+        Ok(CommandKind::Modes { number, full })
+    }
+
+    /// A command of an optional value and an optional flag (`modes [N]
+    /// [full]`, `lyapunov [T] [spectrum]`): the value, and whether the flag is there.
+    fn lower_value_and_flag(&self, pair: Pair<'_, Rule>, flag: Rule) -> Lowered<(Option<Expr>, bool)> {
+        let (mut value, mut flagged) = (None, false);
         for part in parts(pair) {
-            match part.as_rule() {
-                Rule::full_flag => full = true,
-                _ => number = Some(self.lower_value(part)?),
+            if part.as_rule() == flag {
+                flagged = true;
+            } else {
+                value = Some(self.lower_value(part)?);
             }
         }
-        Ok(CommandKind::Modes { number, full })
+        Ok((value, flagged))
     }
 
     /// `linearize_cmd`: `linearize [N]` or `linearize at q = …, q' = …`.

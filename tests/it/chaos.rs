@@ -80,7 +80,7 @@ fn every_point_of_a_henon_heiles_section_lies_on_the_energy_surface_and_the_plan
         let src = format!("{}simulate 10 rtol 1e-12 atol 1e-12\npoincare x = 0 rising n 300", henon_heiles("1/8", y0));
         let s = section(&src);
         assert_eq!(s.points.len(), 300, "y0 = {y0}");
-        assert!(matches!(s.stop, mech::StopReason::Event { .. }), "stopped at the 300th point: {:?}", s.stop);
+        assert!(matches!(s.run.stop, mech::StopReason::Event { .. }), "stopped at the 300th point: {:?}", s.run.stop);
         let energy = s.energy.expect("Hénon–Heiles conserves its energy");
         assert!((energy.initial - 0.125).abs() < 1e-14, "h0 = {}", energy.initial);
         assert!(energy.max_deviation < 1e-10, "max |h − h0| = {}", energy.max_deviation);
@@ -103,7 +103,7 @@ fn the_crossings_over_a_fixed_time_are_those_of_a_tiny_step_reference() {
         let t_end = 200.0;
         let src = format!("{}simulate {t_end} rtol 1e-12 atol 1e-12\npoincare x = 0 rising", henon_heiles("1/8", y0));
         let s = section(&src);
-        assert!(s.stop.is_reached());
+        assert!(s.run.stop.is_reached());
         let vx0 = (2.0 * 0.125 - y0 * y0 + 2.0 * y0.powi(3) / 3.0).sqrt();
         let reference = rk4_rising_crossings([0.0, y0, vx0, 0.0], t_end, 1e-3);
         assert_eq!(s.points.len(), reference.len(), "y0 = {y0}: mech vs RK4 (h = 1e-3)");
@@ -204,7 +204,7 @@ fn a_section_writes_its_points_as_csv_and_an_interrupted_one_keeps_its_points() 
         })
         .expect("an interrupted section is not an error");
     let s = &sections[0];
-    assert!(matches!(s.stop, mech::StopReason::Interrupted { .. }), "{:?}", s.stop);
+    assert!(matches!(s.run.stop, mech::StopReason::Interrupted { .. }), "{:?}", s.run.stop);
     assert!(s.points.len() >= 7 && s.points.iter().all(|p| p.t < 51.0), "{} points", s.points.len());
     let text =
         mech::session::output::text::render(&Report::Section { section: s.clone(), axes: Vec::new(), wrote: None });
@@ -346,7 +346,7 @@ fn a_hamiltonian_spectrum_comes_in_plus_minus_pairs() {
     let l = exponents(&format!("{}simulate 1 rtol 1e-12 atol 1e-12\nlyapunov 500 spectrum", double_pendulum(2.0)));
     let value = |name: &str| l.state.iter().find(|(n, _)| n == name).expect("named").1;
     let det = |d: f64| 2.0 - d.cos().powi(2);
-    let expected = (det(0.0).ln() - det(value("theta1") - value("theta2")).ln()) / l.t;
+    let expected = (det(0.0).ln() - det(value("theta1") - value("theta2")).ln()) / l.run.t;
     let sum: f64 = l.exponents.iter().sum();
     assert!((sum - expected).abs() < 1e-6, "Σλ = {sum} vs {expected}: {:?}", l.exponents);
     let s = &l.exponents;

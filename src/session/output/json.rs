@@ -6,7 +6,7 @@ use serde_json::{Map, Value, json};
 
 use super::super::report::{
     EquilibriaReport, LinearizeReport, LinearizedAbout, LyapunovReport, ModesReport, PeriodKind, PrintedAt, Report,
-    SectionReport, Written,
+    RunSummary, SectionReport, Written,
 };
 use crate::analysis::{Equilibrium, Stability};
 use crate::numeric::ode::{Direction, StopReason};
@@ -181,15 +181,27 @@ fn lyapunov(l: &LyapunovReport) -> Result<Value, NonFinite> {
     for (t, estimate) in &l.history {
         history.push(json!({"t": finite(*t, "time")?, "exponents": numbers(estimate, "exponent")?}));
     }
-    let (t, stop) = (&l.timing, &l.stop);
-    Ok(json!({
-        "exponents": numbers(&l.exponents, "exponent")?, "sum": finite(l.exponents.iter().sum(), "sum")?,
-        "history": history, "t_end": finite(l.t_end, "final time")?, "t": finite(l.t, "t")?,
-        "state": named(l.state.iter().map(|(n, _)| n.clone()), &l.state.iter().map(|(_, v)| *v).collect::<Vec<_>>(), "state")?,
-        "interval": finite(l.interval, "interval")?, "method": l.method.name(), "steps": l.steps, "rhs_evals": l.rhs_evals,
+    let mut doc = run_json(&l.run)?;
+    doc.insert("exponents".into(), json!(numbers(&l.exponents, "exponent")?));
+    doc.insert("sum".into(), finite(l.exponents.iter().sum(), "sum")?);
+    doc.insert("history".into(), json!(history));
+    let (names, values): (Vec<String>, Vec<f64>) = l.state.iter().cloned().unzip();
+    doc.insert("state".into(), named(names, &values, "state")?);
+    doc.insert("interval".into(), finite(l.interval, "interval")?);
+    Ok(Value::Object(doc))
+}
+
+/// The run behind a report: final time, time reached, method, cost,
+/// timing, and `stopped` after an early stop.
+fn run_json(r: &RunSummary) -> Result<Map<String, Value>, NonFinite> {
+    let (t, stop) = (&r.timing, &r.stop);
+    let value = json!({
+        "t_end": finite(r.t_end, "final time")?, "t": finite(r.t, "t")?, "method": r.method.name(),
+        "rtol": r.rtol, "atol": r.atol, "steps": r.steps, "rhs_evals": r.rhs_evals,
         "timing": {"parse": t.parse, "derive": t.derive, "compile": t.compile, "integrate": t.integrate},
-        "stopped": l.stopped_early().then(|| json!({"code": super::text::stop_code(stop), "message": stop.to_string()})),
-    }))
+        "stopped": r.stopped_early().then(|| json!({"code": super::text::stop_code(stop), "message": stop.to_string()})),
+    });
+    Ok(value.as_object().cloned().unwrap_or_default())
 }
 
 /// `poincare`: every point with its time, state and the values asked for (null where absent).
@@ -206,15 +218,15 @@ fn poincare(s: &SectionReport, axes: &[String], wrote: Option<&(String, Written)
         }
         None => Value::Null,
     };
-    let (t, stop) = (&s.timing, &s.stop);
-    Ok(json!({
-        "section": {"event": s.label, "direction": direction(s.direction)}, "points": points, "count": s.points.len(),
-        "asked": s.asked, "t_end": finite(s.t_end, "final time")?, "t": finite(s.t, "t")?, "method": s.method.name(),
-        "steps": s.steps, "rhs_evals": s.rhs_evals, "energy": energy,
-        "timing": {"parse": t.parse, "derive": t.derive, "compile": t.compile, "integrate": t.integrate},
-        "stopped": s.stopped_early().then(|| json!({"code": super::text::stop_code(stop), "message": stop.to_string()})),
-        "wrote": wrote.map(|(path, content)| json!({"path": path, "contents": super::text::written(content)})),
-    }))
+    let mut doc = run_json(&s.run)?;
+    doc.insert("section".into(), json!({"event": s.label, "direction": direction(s.direction)}));
+    doc.insert("points".into(), json!(points));
+    doc.insert("count".into(), json!(s.points.len()));
+    doc.insert("asked".into(), json!(s.asked));
+    doc.insert("energy".into(), energy);
+    let wrote = wrote.map(|(path, content)| json!({"path": path, "contents": super::text::written(content)}));
+    doc.insert("wrote".into(), json!(wrote));
+    Ok(Value::Object(doc))
 }
 
 fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {

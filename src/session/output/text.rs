@@ -4,7 +4,7 @@ use std::fmt::Write;
 
 use super::super::report::{
     CrossingReport, Definition, EquilibriaReport, HamiltonianReport, LinearizeReport, LinearizedAbout, LyapunovReport,
-    ModesReport, NotConserved, PeriodKind, PrintedAt, Report, SectionReport, SimReport, Warning, Written,
+    ModesReport, NotConserved, PeriodKind, PrintedAt, Report, RunSummary, SectionReport, SimReport, Warning, Written,
 };
 use super::figure::{short, stationary_word};
 use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
@@ -838,17 +838,9 @@ pub fn written(content: &Written) -> String {
 fn lyapunov_text(out: &mut String, l: &LyapunovReport) {
     let values: Vec<String> = l.exponents.iter().map(|&x| crate::syntax::diagnostic::format_number(x)).collect();
     let what = if l.exponents.len() == 1 { "largest Lyapunov exponent λ₁" } else { "Lyapunov spectrum λ" };
-    let _ = writeln!(out, "{what} = {} (per unit time) over t = 0 → {}", values.join(", "), number(l.t));
-    let _ = writeln!(
-        out,
-        "  {} (rtol {:e}, atol {:e}), tangent vectors re-orthonormalised every {}: {} steps, {} right-hand sides",
-        l.method.name(),
-        l.rtol,
-        l.atol,
-        number(l.interval),
-        l.steps,
-        l.rhs_evals
-    );
+    let _ = writeln!(out, "{what} = {} (per unit time) over t = 0 → {}", values.join(", "), number(l.run.t));
+    let every = format!("tangent vectors re-orthonormalised every {}", number(l.interval));
+    let _ = writeln!(out, "  {}", run_text(&l.run, &every));
     if l.exponents.len() > 1 && l.conservative {
         let sum: f64 = l.exponents.iter().sum();
         let _ = writeln!(
@@ -856,8 +848,9 @@ fn lyapunov_text(out: &mut String, l: &LyapunovReport) {
             "  sum = {sum:.1e} (a conservative flow keeps dq dp: the sum is ln(det M(q₀)/det M(q(t)))/t, 0 for constant M)"
         );
     }
-    if l.stopped_early() {
-        let _ = writeln!(out, "  the run stopped early: {}; the estimate is that of t = {}", l.stop, number(l.t));
+    if l.run.stopped_early() {
+        let _ =
+            writeln!(out, "  the run stopped early: {}; the estimate is that of t = {}", l.run.stop, number(l.run.t));
     }
     let _ = writeln!(out, "  convergence (t: estimate):");
     let shown = (0..10).flat_map(|p| [1, 2, 5].map(|m| m * 10usize.pow(p))).take_while(|&i| i <= l.history.len());
@@ -867,36 +860,42 @@ fn lyapunov_text(out: &mut String, l: &LyapunovReport) {
     }
 }
 
+/// The run behind a report: `dop853 (rtol …, atol …), WHAT: N steps, M right-hand sides`.
+fn run_text(r: &RunSummary, what: &str) -> String {
+    format!(
+        "{} (rtol {:e}, atol {:e}), {what}: {} steps, {} right-hand sides",
+        r.method.name(),
+        r.rtol,
+        r.atol,
+        r.steps,
+        r.rhs_evals
+    )
+}
+
 /// A Poincaré section: how it was found, the energy on it, and its first points.
 fn section_text(out: &mut String, s: &SectionReport, axes: &[String]) {
     let count = s.points.len();
-    let _ = writeln!(
-        out,
-        "Poincaré section {}: {count} point{} in t = 0 → {} with {} (rtol {:e}, atol {:e}): {} steps, {} right-hand sides",
-        event_name(&s.label, s.direction),
-        if count == 1 { "" } else { "s" },
-        number(s.t),
-        s.method.name(),
-        s.rtol,
-        s.atol,
-        s.steps,
-        s.rhs_evals
-    );
+    let points = format!("{count} point{}", if count == 1 { "" } else { "s" });
+    let surface = event_name(&s.label, s.direction);
+    let _ = writeln!(out, "Poincaré section {surface}: {points} in t = 0 → {}", number(s.run.t));
+    let _ = writeln!(out, "  {}", run_text(&s.run, "events located on the dense output"));
     if let Some(e) = s.energy {
         let h = crate::syntax::diagnostic::format_number(e.initial);
         let _ =
             writeln!(out, "  energy h = {h} on the section (max |h − h₀| = {:.1e} over the points)", e.max_deviation);
     }
-    let ending = match (&s.stop, s.asked) {
+    let ending = match (&s.run.stop, s.asked) {
         (StopReason::Event { .. }, Some(n)) => format!("stopped at point {n}, as asked"),
         (StopReason::Reached, Some(n)) if count < n => format!(
             "only {count} of the {n} points asked for by t = {} (the time cap: 1000 times the run's final time)",
-            number(s.t_end)
+            number(s.run.t_end)
         ),
         (StopReason::Interrupted { t }, _) => {
             format!("interrupted at t = {}: the points found before are kept", number(*t))
         }
-        (stop, _) if s.stopped_early() => format!("the run stopped early: {stop}; the points found before are kept"),
+        (stop, _) if s.run.stopped_early() => {
+            format!("the run stopped early: {stop}; the points found before are kept")
+        }
         _ => String::new(),
     };
     if !ending.is_empty() {
