@@ -317,6 +317,9 @@ pub enum EngineError {
     /// `lyapunov` on a model with constraints (its tangent equations are not derived).
     #[error("Lyapunov exponents are not computed for a model with constraints yet")]
     LyapunovConstrained,
+    /// `plot lyapunov` before any `lyapunov`.
+    #[error("no Lyapunov exponents computed yet")]
+    NoExponents,
     /// `lyapunov` over a final time that is not positive.
     #[error("the time of `lyapunov` must be positive, not {t}")]
     LyapunovTime {
@@ -374,6 +377,7 @@ impl EngineError {
             EngineError::PositionUndefined { .. } => "position-undefined",
             EngineError::LyapunovConstrained => "lyapunov-constrained",
             EngineError::LyapunovTime { .. } => "bad-option",
+            EngineError::NoExponents => "no-exponents",
         })
     }
 
@@ -544,6 +548,7 @@ impl EngineError {
                  solved), as a pendulum's angle instead of x, y with x² + y² = l²"
                 .into(),
             EngineError::LyapunovTime { .. } => "write e.g. `lyapunov 1000`".into(),
+            EngineError::NoExponents => "run `lyapunov [T]` first".into(),
             EngineError::NotPeriodic { .. } => {
                 "simulate for longer (two maxima, or for an angle two full turns, are needed), or name another \
                  coordinate: `period x`"

@@ -74,7 +74,7 @@ impl Engine {
         let mut timing = self.timing.clone();
         timing.compile = compile;
         timing.integrate = start.elapsed().as_secs_f64();
-        Ok(LyapunovReport {
+        let report = LyapunovReport {
             exponents: found.exponents,
             history: found.history,
             state: found.y.iter().enumerate().map(|(i, &v)| (compiled.state_name(i), v)).collect(),
@@ -91,6 +91,13 @@ impl Engine {
                 rhs_evals: found.rhs_evals,
                 timing,
             },
-        })
+        };
+        self.last_lyapunov = Some(report.clone());
+        Ok(report)
+    }
+
+    /// The report of the last [`Engine::lyapunov`], if any.
+    pub fn last_lyapunov(&self) -> Option<&LyapunovReport> {
+        self.last_lyapunov.as_ref()
     }
 }

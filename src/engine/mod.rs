@@ -77,6 +77,8 @@ pub struct Engine {
     /// The last simulation, kept also when it stopped early (and across
     /// model changes, as long as the number of coordinates is the same).
     last_run: Option<Simulation>,
+    /// The last Lyapunov exponents, for `plot lyapunov`.
+    last_lyapunov: Option<LyapunovReport>,
     /// The settings of the last run (`period` runs it again, watching the
     /// coordinate's turning points).
     last_settings: Option<RunSettings>,

@@ -244,8 +244,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "plot",
         kind: Kind::Command,
-        usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes",
-        summary: "Draws expressions of the last trajectory, a phase portrait (against q' or, with `vs p`, the momentum; with `grid`: the flow around it, level sets and separatrices, cyclic momenta held at `init`), the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates), or the normal-mode shapes.",
+        usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes   |   plot lyapunov",
+        summary: "Draws expressions of the last trajectory, a phase portrait (against q' or, with `vs p`, the momentum; with `grid`: the flow around it, level sets and separatrices, cyclic momenta held at `init`), the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates), or the normal-mode shapes, or how the estimates of the last `lyapunov` converged.",
         example: "plot theta vs t to \"theta.png\"",
     },
     Entry {

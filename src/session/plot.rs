@@ -77,6 +77,13 @@ impl Session {
                 write(&figure::potential(&curve), &file, to, span)?;
                 Ok(Report::Wrote { path: file, content: Written::Potential(curve) })
             }
+            PlotKind::Lyapunov => {
+                let file = self.plot_file(to, "lyapunov.png".into(), span)?;
+                let report = self.engine.last_lyapunov().ok_or_else(|| at(EngineError::NoExponents.into(), span))?;
+                write(&figure::lyapunov(report), &file, to, span)?;
+                let content = Written::Convergence { exponents: report.exponents.len(), points: report.history.len() };
+                Ok(Report::Wrote { path: file, content })
+            }
             PlotKind::Modes => {
                 let file = self.plot_file(to, "modes.png".into(), span)?;
                 let settings = self.last_search.clone();

@@ -111,6 +111,13 @@ pub enum Written {
         /// Points (rows).
         points: usize,
     },
+    /// The convergence of Lyapunov exponents.
+    Convergence {
+        /// Exponents drawn.
+        exponents: usize,
+        /// Points per curve.
+        points: usize,
+    },
     /// A figure of a Poincaré section.
     SectionFigure {
         /// Points drawn.

@@ -343,6 +343,8 @@ pub enum PlotKind {
     },
     /// `plot modes`.
     Modes,
+    /// `plot lyapunov`: the convergence of the last `lyapunov`.
+    Lyapunov,
 }
 
 /// The commands of SPEC §4 (REPL-only `:` commands are not part of the language).

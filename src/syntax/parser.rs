@@ -689,6 +689,7 @@ impl Lower {
             Rule::plot_phase => self.lower_plot_phase(form)?,
             Rule::plot_potential => self.lower_plot_potential(form)?,
             Rule::plot_modes => PlotKind::Modes,
+            Rule::plot_lyapunov => PlotKind::Lyapunov,
             _ => return Err(self.internal(&form)),
         };
         let to = parts.next().map(|file| self.lower_plot_file(file));

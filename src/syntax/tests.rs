@@ -180,6 +180,7 @@ fn show_stmt(stmt: &Stmt) -> String {
                         format!("(potential {}{}{}{held})", coord.name, opt("from", from), opt("to", to))
                     }
                     PlotKind::Modes => "modes".into(),
+                    PlotKind::Lyapunov => "lyapunov".into(),
                 };
                 let to = to.as_ref().map_or(String::new(), |f| format!(" to={:?}", f.value));
                 format!("(plot {kind}{to})")
@@ -431,6 +432,7 @@ fn command_forms() {
         ("period theta", "(period theta)"),
         ("poincare x = 0 rising", "(poincare (= x 0 rising))"),
         ("lyapunov", "(lyapunov)"),
+        ("plot lyapunov to \"l.png\"", "(plot lyapunov to=\"l.png\")"),
         ("lyapunov 500", "(lyapunov t=500)"),
         ("lyapunov spectrum", "(lyapunov spectrum)"),
         ("lyapunov 2*T0 spectrum", "(lyapunov t=(* 2 T0) spectrum)"),

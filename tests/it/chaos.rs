@@ -379,3 +379,20 @@ fn bad_lyapunov_commands_are_located() {
     let (d, text) = errors(constrained);
     assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("lyapunov-constrained"), "{text}");
 }
+
+#[test]
+fn plot_lyapunov_draws_the_convergence_of_the_last_exponents() {
+    let (_, text) = errors(&format!("{}plot lyapunov", henon_heiles("1/8", 0.1)));
+    assert!(text.contains("no Lyapunov exponents"), "{text}");
+    let path = std::env::temp_dir().join("mech_lyapunov.png");
+    let src = format!("{}lyapunov 50 spectrum\nplot lyapunov to \"{}\"", henon_heiles("1/8", -0.2), path.display());
+    let reports = run(&src).unwrap_or_else(|e| panic!("{e}"));
+    let wrote = reports.iter().find_map(|r| match r {
+        Report::Wrote { content: mech::session::Written::Convergence { exponents, points }, .. } => {
+            Some((*exponents, *points))
+        }
+        _ => None,
+    });
+    assert_eq!(wrote, Some((4, 1000)));
+    assert!(std::fs::metadata(&path).expect("the figure is written").len() > 1000);
+}

@@ -125,10 +125,10 @@ fn the_session_does_no_numerics() {
         }
     }
     // The bound grows with the commands (events, period and linearize added
-    // about 400 lines of arguments and text, poincare and lyapunov about 310
-    // with their text, JSON and figure): it catches a stage's work moving
-    // in, not new commands.
-    assert!(lines < 3400, "src/session has {lines} lines; move what is not the command language to its stage");
+    // about 400 lines of arguments and text, poincare, lyapunov and plot
+    // lyapunov about 360 with their text, JSON and figures): it catches a
+    // stage's work moving in, not new commands.
+    assert!(lines < 3450, "src/session has {lines} lines; move what is not the command language to its stage");
 }
 
 #[test]

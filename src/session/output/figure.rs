@@ -3,7 +3,7 @@
 //! The data is computed by the engine; this only words and styles it.
 
 use crate::analysis::{NormalModes, StationaryKind};
-use crate::engine::{AnimationFrames, EnergyPortrait, PotentialCurve, SectionReport};
+use crate::engine::{AnimationFrames, EnergyPortrait, LyapunovReport, PotentialCurve, SectionReport};
 use crate::numeric::ode::Direction;
 use crate::plot::modes::significant;
 use crate::plot::{Anchor, Animation, Body, Figure, Link, Marker, MarkerKind, ModePanel, Series, Stroke, padded_range};
@@ -50,6 +50,20 @@ pub fn section(report: &SectionReport, axes: &[String]) -> Figure {
     let count = report.points.len();
     let label = format!("{count} point{}", if count == 1 { "" } else { "s" });
     figure.series.push(Series { label: Some(label), paths: vec![points.collect()], stroke: Stroke::Dots });
+    figure
+}
+
+/// `plot lyapunov`: each exponent's estimate against log₁₀ t, titled with the values reached.
+pub fn lyapunov(report: &LyapunovReport) -> Figure {
+    let values: Vec<String> = report.exponents.iter().map(|&x| significant(x, 4)).collect();
+    let title = format!("Lyapunov exponents at t = {}: {}", short(report.run.t), values.join(", "));
+    let mut figure = Figure::new(title, "log10 t", "estimate (per unit time)");
+    for i in 0..report.exponents.len() {
+        let points = report.history.iter().map(|(t, e)| (t.log10(), e[i])).collect();
+        figure.series.push(Series::data(format!("λ{}", i + 1), points));
+    }
+    let all: Vec<f64> = report.history.iter().flat_map(|(_, e)| e.iter().copied()).collect();
+    figure.y_range = crate::plot::robust_range(&all, &[]);
     figure
 }
 

@@ -785,6 +785,12 @@ pub fn written(content: &Written) -> String {
         Written::Trajectory { samples } => format!("{samples} samples"),
         Written::SectionPoints { points } => format!("{points} points of the section"),
         Written::SectionFigure { points } => format!("Poincaré section, {points} points"),
+        Written::Convergence { exponents, points } => {
+            format!(
+                "convergence of {exponents} Lyapunov exponent{}, {points} points",
+                if *exponents == 1 { "" } else { "s" }
+            )
+        }
         Written::Series { title, points } => format!("plot of {title}, {points} points"),
         Written::PhasePath { coordinate, points } => format!("phase portrait of {coordinate}, {points} points"),
         Written::EnergyLevels { separatrix_levels, equilibria } => format!(
@@ -881,8 +887,8 @@ fn section_text(out: &mut String, s: &SectionReport, axes: &[String]) {
     let _ = writeln!(out, "  {}", run_text(&s.run, "events located on the dense output"));
     if let Some(e) = s.energy {
         let h = crate::syntax::diagnostic::format_number(e.initial);
-        let _ =
-            writeln!(out, "  energy h = {h} on the section (max |h − h₀| = {:.1e} over the points)", e.max_deviation);
+        let deviation = format!(" (max |h − h₀| = {:.1e} over the points)", e.max_deviation);
+        let _ = writeln!(out, "  energy h = {h} on the section{}", if count > 0 { deviation.as_str() } else { "" });
     }
     let ending = match (&s.run.stop, s.asked) {
         (StopReason::Event { .. }, Some(n)) => format!("stopped at point {n}, as asked"),

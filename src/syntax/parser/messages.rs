@@ -146,6 +146,7 @@ fn token_phrase(rule: Rule) -> Option<&'static str> {
         R::section_count => "`n`",
         R::section_plot => "`plot`",
         R::spectrum_flag => "`spectrum`",
+        R::plot_lyapunov => "`lyapunov`",
         R::anim_fps => "`fps`",
         R::anim_duration => "`duration`",
         R::body_angle => "`angle`",
