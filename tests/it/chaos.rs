@@ -209,6 +209,26 @@ fn a_section_writes_its_points_as_csv_and_an_interrupted_one_keeps_its_points() 
     let text =
         mech::session::output::text::render(&Report::Section { section: s.clone(), axes: Vec::new(), wrote: None });
     assert!(text.contains("interrupted at t = "), "{text}");
+
+    // The exponents of an interrupted run are those of the intervals it finished.
+    let id = session.add_source("stopped_lyapunov.mech", "lyapunov 1000");
+    let mut found = Vec::new();
+    session
+        .run_source(id, &mut |_, r| {
+            if let Report::Lyapunov(l) = r {
+                found.push(l)
+            }
+        })
+        .expect("an interrupted run is not an error");
+    let l = &found[0];
+    assert!(matches!(l.run.stop, mech::StopReason::Interrupted { .. }), "{:?}", l.run.stop);
+    assert!(
+        l.run.t <= 50.0 && (49..=50).contains(&l.history.len()),
+        "{} intervals to t = {}",
+        l.history.len(),
+        l.run.t
+    );
+    assert_eq!(l.history.last().map(|(_, e)| e.clone()), Some(l.exponents.clone()));
 }
 
 #[test]

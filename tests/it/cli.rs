@@ -202,3 +202,24 @@ fn every_example_in_the_help_text_runs() {
     assert!(ran >= 15, "only {ran} examples found");
     let _ = std::fs::remove_dir_all(&scratch);
 }
+
+#[test]
+fn poincare_and_lyapunov_json_give_every_point_the_exponents_and_the_timing() {
+    let (code, out, err) = mech(&["run", "examples/henon_heiles.mech", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON document");
+    let outputs = v["outputs"].as_array().expect("outputs");
+    let section = outputs.iter().find(|o| o.get("points").is_some()).expect("the section");
+    assert_eq!(section["count"], serde_json::json!(300));
+    assert_eq!(section["points"].as_array().map(Vec::len), Some(300));
+    assert_eq!(section["section"]["direction"], serde_json::json!("rising"));
+    assert!(section["points"][0]["state"]["y'"].is_number());
+    assert!(section["energy"]["max_deviation"].as_f64().is_some_and(|d| d < 1e-10));
+    for stage in ["parse", "derive", "compile", "integrate"] {
+        assert!(section["timing"][stage].is_number(), "timing.{stage}");
+    }
+    let exponents = outputs.iter().find(|o| o.get("exponents").is_some()).expect("the exponents");
+    assert_eq!(exponents["exponents"].as_array().map(Vec::len), Some(4));
+    assert_eq!(exponents["history"].as_array().map(Vec::len), Some(1000));
+    assert!(exponents["sum"].as_f64().is_some_and(|s| s.abs() < 1e-6));
+}
