@@ -26,11 +26,13 @@ pub mod error;
 mod events;
 mod expression;
 mod linearize;
+mod lyapunov;
 mod portrait;
 mod potential;
 mod query;
 pub mod report;
 pub mod run;
+mod section;
 pub mod settings;
 
 use std::sync::Arc;
@@ -46,10 +48,12 @@ use crate::syntax::source::{SourceId, Sources};
 
 pub use error::{ConstrainedFeature, EngineError, NoEquilibrium, TimeDependence, TrajectoryUse};
 pub use expression::Expressions;
+pub use lyapunov::{DEFAULT_LYAPUNOV_TIME, LYAPUNOV_INTERVALS};
 pub use portrait::{AnimationFrames, EnergyPortrait, PhaseAxis, Rod};
 pub use query::PrintPlace;
 pub use report::*;
 pub use run::TrajectoryTable;
+pub use section::{DEFAULT_SECTION_TIME, SECTION_TIME_CAP, SectionSettings};
 pub use settings::{EventSetting, PotentialSettings, RunSettings, SearchSettings};
 
 /// What a name given to [`Engine::set`] stands for.
@@ -73,6 +77,8 @@ pub struct Engine {
     /// The last simulation, kept also when it stopped early (and across
     /// model changes, as long as the number of coordinates is the same).
     last_run: Option<Simulation>,
+    /// The last Lyapunov exponents, for `plot lyapunov`.
+    last_lyapunov: Option<LyapunovReport>,
     /// The settings of the last run (`period` runs it again, watching the
     /// coordinate's turning points).
     last_settings: Option<RunSettings>,

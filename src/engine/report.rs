@@ -246,6 +246,96 @@ pub struct PeriodReport {
     pub spread: f64,
 }
 
+/// The `poincare` report: the points of a Poincaré section, in time order.
+#[derive(Clone, Debug)]
+pub struct SectionReport {
+    /// The surface as written (`x = 0`).
+    pub label: String,
+    /// Which crossings count.
+    pub direction: crate::numeric::ode::Direction,
+    /// The names of the state's components (`q`, then `q'`).
+    pub state_names: Vec<String>,
+    /// The points.
+    pub points: Vec<SectionPoint>,
+    /// The number of points asked for (`n N`), if any.
+    pub asked: Option<usize>,
+    /// The run: to T of the settings, or the time cap with a count; it
+    /// stops with [`StopReason::Event`] at the last point asked for (an
+    /// interruption keeps the points found before it).
+    pub run: RunSummary,
+    /// The energy, when it is conserved.
+    pub energy: Option<SectionEnergy>,
+}
+
+/// How the run behind a report went (a section's, the exponents'): the
+/// integrator, its cost, and why it ended.
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    /// The final time asked for.
+    pub t_end: f64,
+    /// The time reached.
+    pub t: f64,
+    /// Why the run ended.
+    pub stop: StopReason,
+    /// The integrator.
+    pub method: Method,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+    /// Seconds per stage.
+    pub timing: Timing,
+}
+
+impl RunSummary {
+    /// Whether the run ended for another reason than its final time or a terminal event.
+    pub fn stopped_early(&self) -> bool {
+        !matches!(self.stop, StopReason::Reached | StopReason::Event { .. })
+    }
+}
+
+/// One point of a Poincaré section.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SectionPoint {
+    /// The time of the crossing.
+    pub t: f64,
+    /// The state (q, q') there, in the order of [`SectionReport::state_names`].
+    pub state: Vec<f64>,
+    /// The expressions asked for (a plot's axes) there.
+    pub values: Vec<f64>,
+}
+
+/// The energy on a Poincaré section of a conservative system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SectionEnergy {
+    /// h at the initial state: the energy surface the points lie on.
+    pub initial: f64,
+    /// The largest |h − h₀| over the points.
+    pub max_deviation: f64,
+}
+
+/// The `lyapunov` report: the exponents and how their estimate converged.
+#[derive(Clone, Debug)]
+pub struct LyapunovReport {
+    /// λ_1 ≥ … (one, or the whole spectrum of 2n), in 1/time, at the time reached.
+    pub exponents: Vec<f64>,
+    /// The estimates after each re-orthonormalisation: (t, λ_1..).
+    pub history: Vec<(f64, Vec<f64>)>,
+    /// The state at the time reached, by name (`q`, then `q'`).
+    pub state: Vec<(String, f64)>,
+    /// The interval between re-orthonormalisations.
+    pub interval: f64,
+    /// Whether the energy is conserved (then phase-space volume is kept).
+    pub conservative: bool,
+    /// The run (right-hand sides of the state with its tangent vectors;
+    /// `compile` in its timing is the tangent kernel's).
+    pub run: RunSummary,
+}
+
 /// What a period measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PeriodKind {

@@ -228,10 +228,24 @@ pub static ENTRIES: &[Entry] = &[
         example: "period theta",
     },
     Entry {
+        name: "poincare",
+        kind: Kind::Command,
+        usage: "poincare EXPR = C [rising|falling] [n N] [plot EXPR vs EXPR] [to \"FILE.csv\" | \"FILE.png\"]",
+        summary: "The Poincaré section of the motion from `init`: every state where EXPR crosses C, located on the dense output, with the energy there (for a conservative system). It runs with the last `simulate`'s settings (or `simulate 100`'s); `n N` goes on until N points (up to 1000 times the final time). `plot a vs b` draws the points as dots; `to` writes the figure or, for `.csv`, the points. Ctrl-C keeps the points found.",
+        example: "poincare x = 0 rising n 300 plot y' vs y",
+    },
+    Entry {
+        name: "lyapunov",
+        kind: Kind::Command,
+        usage: "lyapunov [T] [spectrum]",
+        summary: "The largest Lyapunov exponent (with `spectrum`: all 2n) of the motion from `init` over [0, T] (default 1000), from the tangent equations derived from the equations of motion and compiled beside them; Benettin's method, re-orthonormalising every T/1000, with the last `simulate`'s method and tolerances. Prints how the estimate converged. Not for models with constraints.",
+        example: "lyapunov 2000 spectrum",
+    },
+    Entry {
         name: "plot",
         kind: Kind::Command,
-        usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes",
-        summary: "Draws expressions of the last trajectory, a phase portrait (against q' or, with `vs p`, the momentum; with `grid`: the flow around it, level sets and separatrices, cyclic momenta held at `init`), the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates), or the normal-mode shapes.",
+        usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes   |   plot lyapunov",
+        summary: "Draws expressions of the last trajectory, a phase portrait (against q' or, with `vs p`, the momentum; with `grid`: the flow around it, level sets and separatrices, cyclic momenta held at `init`), the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates), or the normal-mode shapes, or how the estimates of the last `lyapunov` converged.",
         example: "plot theta vs t to \"theta.png\"",
     },
     Entry {

@@ -57,6 +57,8 @@ impl Session {
             CommandKind::Animate { file, fps, duration } => self.animate(file, fps.as_ref(), duration.as_ref(), span),
             CommandKind::Events(conditions) => self.events(conditions),
             CommandKind::Period(coordinate) => self.period(coordinate.as_ref(), span),
+            CommandKind::Poincare(section) => self.poincare(section, span),
+            CommandKind::Lyapunov { t_end, spectrum } => self.lyapunov(t_end.as_ref(), *spectrum, span),
         }
     }
 

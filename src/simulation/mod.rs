@@ -24,6 +24,7 @@ pub mod rhs;
 pub mod run;
 pub mod samples;
 pub mod switching;
+pub mod tangent;
 
 pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical, simulate_canonical_with_events};
 pub use compiled::{CompiledExprs, CompiledSystem};
@@ -33,3 +34,4 @@ pub use rhs::MechanicalRhs;
 pub use run::{EnergyStats, Simulation, StateVariables, advance, simulate, simulate_with_events, state_at_time};
 pub use samples::Samples;
 pub use switching::Switching;
+pub use tangent::{CompiledTangent, TangentFlow};

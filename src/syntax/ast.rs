@@ -270,6 +270,19 @@ pub struct Simulate {
     pub until: Option<EventCondition>,
 }
 
+/// `poincare x = 0 rising n 500 plot y' vs y to "p.png"`: a Poincaré section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Section {
+    /// The surface and the direction of the crossings that count.
+    pub condition: EventCondition,
+    /// `n N`: run until N points.
+    pub count: Option<Expr>,
+    /// `plot a vs b`: the ordinate and abscissa of a figure of the points.
+    pub plot: Option<(Expr, Expr)>,
+    /// `to "FILE"`: a figure (`.png`, `.svg`) or the points as CSV (`.csv`).
+    pub to: Option<StrLit>,
+}
+
 /// `y = 0 [rising | falling]`: an expression crossing a level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EventCondition {
@@ -330,6 +343,8 @@ pub enum PlotKind {
     },
     /// `plot modes`.
     Modes,
+    /// `plot lyapunov`: the convergence of the last `lyapunov`.
+    Lyapunov,
 }
 
 /// The commands of SPEC §4 (REPL-only `:` commands are not part of the language).
@@ -394,6 +409,15 @@ pub enum CommandKind {
     Events(Vec<EventCondition>),
     /// `period [q]`: the period of a coordinate along the last run.
     Period(Option<Ident>),
+    /// `poincare EXPR = c [rising|falling] [n N] [plot a vs b] [to "FILE"]`.
+    Poincare(Section),
+    /// `lyapunov [T] [spectrum]`.
+    Lyapunov {
+        /// The time, when given.
+        t_end: Option<Expr>,
+        /// `spectrum`: every exponent.
+        spectrum: bool,
+    },
     /// `print expr [at …]`.
     Print {
         /// What to print.

@@ -24,7 +24,8 @@ use pest::iterators::Pair;
 
 use super::ast::{
     Assign, Ast, Command, CommandKind, CoordDef, CrossingDirection, Domain, Energy, EventCondition, Expr, Ident, Item,
-    ItemKind, LinearizeAbout, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
+    ItemKind, LinearizeAbout, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Section, Simulate, Stmt,
+    StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};
@@ -272,20 +273,33 @@ impl Lower {
                 parts(stmt).map(|c| self.lower_event_condition(c)).collect::<Lowered<Vec<_>>>()?,
             )),
             Rule::period_cmd => command(CommandKind::Period(parts(stmt).next().map(|p| self.lower_ident(&p)))),
+            Rule::poincare_cmd => command(CommandKind::Poincare(self.lower_poincare_cmd(stmt)?)),
+            Rule::lyapunov_cmd => {
+                let (t_end, spectrum) = self.lower_value_and_flag(stmt, Rule::spectrum_flag)?;
+                command(CommandKind::Lyapunov { t_end, spectrum })
+            }
             _ => Err(self.internal(&stmt)),
         }
     }
 
     /// `modes_cmd`: `modes [N] [full]`.
     fn lower_modes_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<CommandKind> {
-        let (mut number, mut full) = (None, false);
+        let (number, full) = self.lower_value_and_flag(pair, Rule::full_flag)?;
+        Ok(CommandKind::Modes { number, full })
+    }
+
+    /// A command of an optional value and an optional flag (`modes [N]
+    /// [full]`, `lyapunov [T] [spectrum]`): the value, and whether the flag is there.
+    fn lower_value_and_flag(&self, pair: Pair<'_, Rule>, flag: Rule) -> Lowered<(Option<Expr>, bool)> {
+        let (mut value, mut flagged) = (None, false);
         for part in parts(pair) {
-            match part.as_rule() {
-                Rule::full_flag => full = true,
-                _ => number = Some(self.lower_value(part)?),
+            if part.as_rule() == flag {
+                flagged = true;
+            } else {
+                value = Some(self.lower_value(part)?);
             }
         }
-        Ok(CommandKind::Modes { number, full })
+        Ok((value, flagged))
     }
 
     /// `linearize_cmd`: `linearize [N]` or `linearize at q = …, q' = …`.
@@ -607,6 +621,29 @@ impl Lower {
         Ok(simulate)
     }
 
+    /// `poincare_cmd`: `poincare EXPR = c [rising|falling]` and its options.
+    fn lower_poincare_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<Section> {
+        let mut options = parts(pair);
+        let condition = self.lower_event_condition(child(&mut options, "grammar: poincare has a surface"))?;
+        let mut section = Section { condition, count: None, plot: None, to: None };
+        let mut seen = Vec::new();
+        for option in options {
+            once(&mut seen, &option, self.span(&option))?;
+            match option.as_rule() {
+                Rule::section_count => section.count = Some(self.lower_single_expr(option)?),
+                Rule::section_plot => {
+                    let mut axes = parts(option);
+                    let y = self.lower_value(child(&mut axes, "grammar: plot has an ordinate"))?;
+                    let x = self.lower_value(child(&mut axes, "grammar: plot has an abscissa"))?;
+                    section.plot = Some((y, x));
+                }
+                Rule::plot_file => section.to = Some(self.lower_plot_file(option)),
+                _ => return Err(self.internal(&option)),
+            }
+        }
+        Ok(section)
+    }
+
     /// `event_condition`: `expr = level [rising | falling]`.
     fn lower_event_condition(&self, pair: Pair<'_, Rule>) -> Lowered<EventCondition> {
         let span = self.span(&pair);
@@ -652,6 +689,7 @@ impl Lower {
             Rule::plot_phase => self.lower_plot_phase(form)?,
             Rule::plot_potential => self.lower_plot_potential(form)?,
             Rule::plot_modes => PlotKind::Modes,
+            Rule::plot_lyapunov => PlotKind::Lyapunov,
             _ => return Err(self.internal(&form)),
         };
         let to = parts.next().map(|file| self.lower_plot_file(file));

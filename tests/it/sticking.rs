@@ -150,3 +150,20 @@ fn user_events_and_the_sampling_grid_run_across_the_switches() {
         assert!((t - 0.5 * i as f64).abs() < 1e-12, "sample {i} at {t}");
     }
 }
+
+#[test]
+fn a_section_counts_its_points_across_the_switches() {
+    // x = 0 falling is crossed once per swing to the left (swings 1, 3, 5,
+    // from 1, 0.7, 0.4, each about +d): the third point, which ends the run,
+    // is in the fifth swing, x = d + (0.4 − d) cos ω(t − t4), t4 = 4π/ω.
+    let (d, omega) = (0.075_f64, 2.0_f64);
+    let reports =
+        super::support::run(&format!("{SPRING_BLOCK}\nsimulate 20 rtol 1e-12 atol 1e-12\npoincare x = 0 falling n 3"))
+            .expect("runs");
+    let Some(mech::Report::Section { section, .. }) = reports.last() else { panic!("{reports:?}") };
+    assert_eq!(section.points.len(), 3, "{:?}", section.points);
+    let t4 = 4.0 * std::f64::consts::PI / omega;
+    let expected = t4 + (-d / (0.4 - d)).acos() / omega;
+    assert_close(section.points[2].t, expected, 1e-10, "the third crossing to the left");
+    assert_close(section.run.t, expected, 1e-10, "the run ends there");
+}

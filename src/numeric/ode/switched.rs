@@ -101,7 +101,11 @@ pub fn integrate_switched(
         };
         core.borrow_mut().pin_sides(t, &y);
         let mut rhs = Segment { core: &core, mode };
-        let mut watched = SegmentEvents::new(&core, mode, events);
+        // Only crossings that count are recorded.
+        let already: Vec<usize> = (0..user_events)
+            .map(|e| whole.as_ref().map_or(0, |w| w.crossings.iter().filter(|c| c.event == e).count()))
+            .collect();
+        let mut watched = SegmentEvents::new(&core, mode, events, &already);
         let segment =
             match super::integrate_with_events(&mut rhs, method, &y, &segment_options, &mut forward, &mut watched) {
                 Ok(segment) => segment,
@@ -454,21 +458,31 @@ enum Watched {
 }
 
 impl<'c, 's, 'u> SegmentEvents<'c, 's, 'u> {
-    fn new(core: &'c RefCell<Core<'s>>, mode: Mode, user: &'u mut dyn EventFunctions) -> Self {
+    fn new(core: &'c RefCell<Core<'s>>, mode: Mode, user: &'u mut dyn EventFunctions, already: &[usize]) -> Self {
         let count = core.borrow().surfaces.count();
         let mut switching: Vec<Watched> =
             (0..count).filter(|&k| mode != Mode::Sliding(k)).map(Watched::Surface).collect();
         if let Mode::Sliding(k) = mode {
             switching.extend([Watched::PlusRate(k), Watched::MinusRate(k)]);
         }
-        let mut specs = user.specs().to_vec();
+        // A user's event that ends the run at its N-th crossing counts those of
+        // the earlier segments.
+        let mut specs: Vec<EventSpec> = user
+            .specs()
+            .iter()
+            .zip(already)
+            .map(|(spec, &found)| EventSpec {
+                stop_after: spec.stop_after.map(|n| n.saturating_sub(found).max(1)),
+                ..*spec
+            })
+            .collect();
         specs.extend(switching.iter().map(|w| EventSpec {
             direction: match w {
                 Watched::Surface(_) => Direction::Either,
                 Watched::PlusRate(_) => Direction::Rising,
                 Watched::MinusRate(_) => Direction::Falling,
             },
-            terminal: true,
+            stop_after: Some(1),
         }));
         SegmentEvents { core, user, specs, switching }
     }

@@ -5,7 +5,8 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use super::super::report::{
-    EquilibriaReport, LinearizeReport, LinearizedAbout, ModesReport, PeriodKind, PrintedAt, Report,
+    EquilibriaReport, LinearizeReport, LinearizedAbout, LyapunovReport, ModesReport, PeriodKind, PrintedAt, Report,
+    RunSummary, SectionReport, Written,
 };
 use crate::analysis::{Equilibrium, Stability};
 use crate::numeric::ode::{Direction, StopReason};
@@ -168,7 +169,64 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Modes(m) => modes(m)?,
         Report::Linearize(r) => linearize(r)?,
         Report::Wrote { path, content } => json!({"wrote": path, "contents": super::text::written(content)}),
+        Report::Section { section, axes, wrote } => poincare(section, axes, wrote.as_ref())?,
+        Report::Lyapunov(l) => lyapunov(l)?,
     })
+}
+
+/// `lyapunov`: the exponents and every estimate of the history.
+fn lyapunov(l: &LyapunovReport) -> Result<Value, NonFinite> {
+    let numbers = |xs: &[f64], what: &str| xs.iter().map(|&x| finite(x, what)).collect::<Result<Vec<_>, _>>();
+    let mut history = Vec::with_capacity(l.history.len());
+    for (t, estimate) in &l.history {
+        history.push(json!({"t": finite(*t, "time")?, "exponents": numbers(estimate, "exponent")?}));
+    }
+    let mut doc = run_json(&l.run)?;
+    doc.insert("exponents".into(), json!(numbers(&l.exponents, "exponent")?));
+    doc.insert("sum".into(), finite(l.exponents.iter().sum(), "sum")?);
+    doc.insert("history".into(), json!(history));
+    let (names, values): (Vec<String>, Vec<f64>) = l.state.iter().cloned().unzip();
+    doc.insert("state".into(), named(names, &values, "state")?);
+    doc.insert("interval".into(), finite(l.interval, "interval")?);
+    Ok(Value::Object(doc))
+}
+
+/// The run behind a report: final time, time reached, method, cost,
+/// timing, and `stopped` after an early stop.
+fn run_json(r: &RunSummary) -> Result<Map<String, Value>, NonFinite> {
+    let (t, stop) = (&r.timing, &r.stop);
+    let value = json!({
+        "t_end": finite(r.t_end, "final time")?, "t": finite(r.t, "t")?, "method": r.method.name(),
+        "rtol": r.rtol, "atol": r.atol, "steps": r.steps, "rhs_evals": r.rhs_evals,
+        "timing": {"parse": t.parse, "derive": t.derive, "compile": t.compile, "integrate": t.integrate},
+        "stopped": r.stopped_early().then(|| json!({"code": super::text::stop_code(stop), "message": stop.to_string()})),
+    });
+    Ok(value.as_object().cloned().unwrap_or_default())
+}
+
+/// `poincare`: every point with its time, state and the values asked for (null where absent).
+fn poincare(s: &SectionReport, axes: &[String], wrote: Option<&(String, Written)>) -> Result<Value, NonFinite> {
+    let mut points = Vec::with_capacity(s.points.len());
+    for p in &s.points {
+        let (state, values) =
+            (named(s.state_names.iter().cloned(), &p.state, "state")?, named(axes.to_vec(), &p.values, "value")?);
+        points.push(json!({"t": finite(p.t, "section time")?, "state": state, "values": values}));
+    }
+    let energy = match s.energy {
+        Some(e) => {
+            json!({"initial": finite(e.initial, "energy")?, "max_deviation": finite(e.max_deviation, "energy deviation")?})
+        }
+        None => Value::Null,
+    };
+    let mut doc = run_json(&s.run)?;
+    doc.insert("section".into(), json!({"event": s.label, "direction": direction(s.direction)}));
+    doc.insert("points".into(), json!(points));
+    doc.insert("count".into(), json!(s.points.len()));
+    doc.insert("asked".into(), json!(s.asked));
+    doc.insert("energy".into(), energy);
+    let wrote = wrote.map(|(path, content)| json!({"path": path, "contents": super::text::written(content)}));
+    doc.insert("wrote".into(), json!(wrote));
+    Ok(Value::Object(doc))
 }
 
 fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {

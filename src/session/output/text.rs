@@ -3,8 +3,8 @@
 use std::fmt::Write;
 
 use super::super::report::{
-    CrossingReport, Definition, EquilibriaReport, HamiltonianReport, LinearizeReport, LinearizedAbout, ModesReport,
-    NotConserved, PeriodKind, PrintedAt, Report, SimReport, Warning, Written,
+    CrossingReport, Definition, EquilibriaReport, HamiltonianReport, LinearizeReport, LinearizedAbout, LyapunovReport,
+    ModesReport, NotConserved, PeriodKind, PrintedAt, Report, RunSummary, SectionReport, SimReport, Warning, Written,
 };
 use super::figure::{short, stationary_word};
 use crate::analysis::{Domain, ModeKind, Stability, StationaryKind};
@@ -193,6 +193,13 @@ pub fn render(report: &Report) -> String {
         }
         Report::Wrote { path, content } => {
             let _ = writeln!(out, "wrote {path} ({})", written(content));
+        }
+        Report::Lyapunov(l) => lyapunov_text(&mut out, l),
+        Report::Section { section, axes, wrote } => {
+            section_text(&mut out, section, axes);
+            if let Some((path, content)) = wrote {
+                let _ = writeln!(out, "wrote {path} ({})", written(content));
+            }
         }
         Report::Equilibria(e) => equilibria(&mut out, e),
         Report::Modes(m) => modes(&mut out, m),
@@ -778,6 +785,14 @@ fn precise(x: f64) -> String {
 pub fn written(content: &Written) -> String {
     match content {
         Written::Trajectory { samples } => format!("{samples} samples"),
+        Written::SectionPoints { points } => format!("{points} points of the section"),
+        Written::SectionFigure { points } => format!("Poincaré section, {points} points"),
+        Written::Convergence { exponents, points } => {
+            format!(
+                "convergence of {exponents} Lyapunov exponent{}, {points} points",
+                if *exponents == 1 { "" } else { "s" }
+            )
+        }
         Written::Series { title, points } => format!("plot of {title}, {points} points"),
         Written::PhasePath { coordinate, points } => format!("phase portrait of {coordinate}, {points} points"),
         Written::EnergyLevels { separatrix_levels, equilibria } => format!(
@@ -824,6 +839,91 @@ pub fn written(content: &Written) -> String {
             significant(*from, 4),
             significant(*to, 4)
         ),
+    }
+}
+
+/// Lyapunov exponents: the value, the run, and the estimate at times 1, 2, 5, 10, … intervals.
+fn lyapunov_text(out: &mut String, l: &LyapunovReport) {
+    let values: Vec<String> = l.exponents.iter().map(|&x| crate::syntax::diagnostic::format_number(x)).collect();
+    let what = if l.exponents.len() == 1 { "largest Lyapunov exponent λ₁" } else { "Lyapunov spectrum λ" };
+    let _ = writeln!(out, "{what} = {} (per unit time) over t = 0 → {}", values.join(", "), number(l.run.t));
+    let every = format!("tangent vectors re-orthonormalised every {}", number(l.interval));
+    let _ = writeln!(out, "  {}", run_text(&l.run, &every));
+    if l.exponents.len() > 1 && l.conservative {
+        let sum: f64 = l.exponents.iter().sum();
+        let _ = writeln!(
+            out,
+            "  sum = {sum:.1e} (a conservative flow keeps dq dp: the sum is ln(det M(q₀)/det M(q(t)))/t, 0 for constant M)"
+        );
+    }
+    if l.run.stopped_early() {
+        let _ =
+            writeln!(out, "  the run stopped early: {}; the estimate is that of t = {}", l.run.stop, number(l.run.t));
+    }
+    let _ = writeln!(out, "  convergence (t: estimate):");
+    let shown = (0..10).flat_map(|p| [1, 2, 5].map(|m| m * 10usize.pow(p))).take_while(|&i| i <= l.history.len());
+    for (t, estimate) in shown.map(|i| &l.history[i - 1]) {
+        let values: Vec<String> = estimate.iter().map(|&x| number(x)).collect();
+        let _ = writeln!(out, "    {:>12}: {}", number(*t), values.join(", "));
+    }
+}
+
+/// The run behind a report: `dop853 (rtol …, atol …), WHAT: N steps, M right-hand sides`.
+fn run_text(r: &RunSummary, what: &str) -> String {
+    format!(
+        "{} (rtol {:e}, atol {:e}), {what}: {} steps, {} right-hand sides",
+        r.method.name(),
+        r.rtol,
+        r.atol,
+        r.steps,
+        r.rhs_evals
+    )
+}
+
+/// A Poincaré section: how it was found, the energy on it, and its first points.
+fn section_text(out: &mut String, s: &SectionReport, axes: &[String]) {
+    let count = s.points.len();
+    let points = format!("{count} point{}", if count == 1 { "" } else { "s" });
+    let surface = event_name(&s.label, s.direction);
+    let _ = writeln!(out, "Poincaré section {surface}: {points} in t = 0 → {}", number(s.run.t));
+    let _ = writeln!(out, "  {}", run_text(&s.run, "events located on the dense output"));
+    if let Some(e) = s.energy {
+        let h = crate::syntax::diagnostic::format_number(e.initial);
+        let deviation = format!(" (max |h − h₀| = {:.1e} over the points)", e.max_deviation);
+        let _ = writeln!(out, "  energy h = {h} on the section{}", if count > 0 { deviation.as_str() } else { "" });
+    }
+    let ending = match (&s.run.stop, s.asked) {
+        (StopReason::Event { .. }, Some(n)) => format!("stopped at point {n}, as asked"),
+        (StopReason::Reached, Some(n)) if count < n => format!(
+            "only {count} of the {n} points asked for by t = {} (the time cap: 1000 times the run's final time)",
+            number(s.run.t_end)
+        ),
+        (StopReason::Interrupted { t }, _) => {
+            format!("interrupted at t = {}: the points found before are kept", number(*t))
+        }
+        (stop, _) if s.run.stopped_early() => {
+            format!("the run stopped early: {stop}; the points found before are kept")
+        }
+        _ => String::new(),
+    };
+    if !ending.is_empty() {
+        let _ = writeln!(out, "  {ending}");
+    }
+    let header: Vec<String> =
+        ["t"].iter().map(|t| t.to_string()).chain(s.state_names.iter().chain(axes).cloned()).collect();
+    let rows: Vec<Vec<String>> = s
+        .points
+        .iter()
+        .take(MAX_LISTED_CROSSINGS)
+        .map(|p| [&[p.t][..], &p.state, &p.values].concat().into_iter().map(number).collect())
+        .collect();
+    let width = rows.iter().flatten().chain(&header).map(|c| c.chars().count()).max().unwrap_or(0);
+    for row in (count > 0).then_some(&header).into_iter().chain(&rows) {
+        let _ = writeln!(out, "  {}", row.iter().map(|c| format!("{c:>width$}")).collect::<Vec<_>>().join("  "));
+    }
+    if count > MAX_LISTED_CROSSINGS {
+        let more = count - MAX_LISTED_CROSSINGS;
+        let _ = writeln!(out, "  … {more} more (all of them with --json, or `to \"points.csv\"`)");
     }
 }
 
