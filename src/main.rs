@@ -225,6 +225,49 @@ Examples:
         #[arg(verbatim_doc_comment, long, value_name = "OUT")]
         csv: Option<PathBuf>,
     },
+    /// Run a command at many values of a parameter, in parallel; one row per value
+    ///
+    /// Loads the model (the file's commands are not run) and runs COMMAND at STEPS
+    /// evenly spaced values of the parameter P from A to B (ends included), on every
+    /// core (RAYON_NUM_THREADS limits the threads). COMMAND is `equilibria` unless
+    /// given: `equilibria [x in a..b]` (a bifurcation diagram: the branches are followed
+    /// and their folds, pitchforks and Hopf points located), `modes [N]`, `simulate T
+    /// [options]` (final state, energy and its drift) or `simulate T … period [q]`.
+    /// --shard i/N runs only the i-th of N contiguous slices of the values (i from 1),
+    /// so that a job array covers a large sweep: the slices' CSV files, each with its
+    /// header, concatenate (headers dropped but the first) to the whole sweep's.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech sweep examples/bead_hoop_sweep.mech w 2 5 --steps 200 --csv bead.csv
+  mech sweep examples/bead_hoop_sweep.mech w 2 5 --steps 200 --shard 2/4 --csv part2.csv
+  mech sweep model.mech A 0.1 3 --steps 60 --command 'simulate 20 period' --csv periods.csv"
+    )]
+    Sweep {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// The parameter swept (a `param` of the model)
+        parameter: String,
+        /// The first value
+        #[arg(allow_negative_numbers = true)]
+        from: f64,
+        /// The last value
+        #[arg(allow_negative_numbers = true)]
+        to: f64,
+        /// How many values, ends included
+        #[arg(long, value_name = "N", default_value_t = 50)]
+        steps: usize,
+        /// The command run at each value, as written in a .mech file
+        #[arg(long, value_name = "COMMAND", default_value = "equilibria")]
+        command: String,
+        /// Only slice I of N of the values (I from 1 to N)
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Write the rows to this CSV file
+        #[arg(long, value_name = "OUT")]
+        csv: Option<PathBuf>,
+    },
     /// Explain a statement, command or topic of the language (the REPL's `:help`)
     ///
     /// Without TOPIC, lists the subcommands, every model statement, command, REPL
@@ -304,6 +347,16 @@ fn main() -> ExitCode {
         Some(Cmd::Eom { model, latex }) => eom(&mut session, &model, latex),
         Some(Cmd::Equilibria { model }) => analysis(&mut session, &model, false),
         Some(Cmd::Modes { model }) => analysis(&mut session, &model, true),
+        Some(Cmd::Sweep { model, parameter, from, to, steps, command, shard, csv }) => {
+            let line = SweepLine { parameter, from, to, steps, command, csv };
+            match sweep(&mut session, &model, &line, shard.as_deref()) {
+                Err(Usage(message)) => {
+                    eprintln!("error: {message}");
+                    return ExitCode::from(2);
+                }
+                Ok(result) => result,
+            }
+        }
         Some(Cmd::Simulate { model, t_end, dt, method, rtol, atol, csv }) => {
             let settings = RunSettings {
                 t_end,
@@ -532,6 +585,77 @@ fn simulate(
         }
         None => Ok(()),
     }
+}
+
+/// A command-line mistake (exit status 2).
+struct Usage(String);
+
+/// What `mech sweep` runs, as given on the command line.
+struct SweepLine {
+    parameter: String,
+    from: f64,
+    to: f64,
+    steps: usize,
+    command: String,
+    csv: Option<PathBuf>,
+}
+
+/// `mech sweep`: the sweep written as a `sweep` command and run on the model.
+fn sweep(
+    session: &mut Session,
+    args: &ModelArgs,
+    line: &SweepLine,
+    shard: Option<&str>,
+) -> Result<Result<(), Diagnostics>, Usage> {
+    let shard = match shard {
+        None => None,
+        Some(text) => {
+            let parsed = text.split_once('/').and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
+            match parsed {
+                Some((index, count)) if index >= 1 && index <= count => Some(mech::engine::Shard { index, count }),
+                _ => return Err(Usage(format!("`--shard {text}`: expected I/N with 1 <= I <= N, e.g. `--shard 2/8`"))),
+            }
+        }
+    };
+    for (name, v) in [("FROM", line.from), ("TO", line.to)] {
+        if !v.is_finite() {
+            return Err(Usage(format!("{name} `{v}` must be a finite number")));
+        }
+    }
+    if line.steps == 0 {
+        return Err(Usage("`--steps 0`: a sweep takes at least one value".into()));
+    }
+    let csv = match &line.csv {
+        None => String::new(),
+        Some(path) => {
+            let path = path.display().to_string();
+            if path.contains('"') || path.contains('\n') {
+                return Err(Usage(format!("`--csv {path}`: the file name cannot contain `\"` or a newline")));
+            }
+            format!(" to \"{path}\"")
+        }
+    };
+    if line.command.contains('\n') {
+        return Err(Usage("`--command` is one command on one line".into()));
+    }
+    let text = format!(
+        "sweep {} in ({:?})..({:?}) steps {} {}{csv}",
+        line.parameter, line.from, line.to, line.steps, line.command
+    );
+    Ok((|| {
+        load_model(session, &args.file)?;
+        apply_sets(session, &args.set)?;
+        session.set_shard(shard);
+        session.set_progress(Box::new(TerminalProgress::on_stderr()));
+        let id = session.add_source("<command line>", text);
+        let mut failure = None;
+        session.run_source(id, &mut |_, report: Report| {
+            if let Err(e) = print_report(&report, args.json) {
+                failure = Some(e);
+            }
+        })?;
+        failure.map_or(Ok(()), Err)
+    })())
 }
 
 /// Writes to stdout; a closed pipe (`mech run … | head`) ends the program

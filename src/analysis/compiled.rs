@@ -29,6 +29,7 @@ use super::constrained::{ConstrainedSystem, ConstraintLayout};
 use super::system::MechanicalSystem;
 
 /// The compiled kernels of one autonomous system, with parameter values baked in at call time.
+#[derive(Clone)]
 pub struct CompiledMechanics {
     /// The number of coordinates.
     n: usize,
@@ -68,6 +69,7 @@ pub struct CompiledMechanics {
 }
 
 /// What the general kernels are compiled from.
+#[derive(Clone)]
 struct GeneralSource {
     /// The arena holding the expressions below.
     arena: ExprArena,

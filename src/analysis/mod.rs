@@ -28,6 +28,7 @@
 
 pub mod compiled;
 pub mod constrained;
+pub mod continuation;
 pub mod domain;
 pub mod equilibria;
 pub mod linear;
@@ -44,6 +45,9 @@ mod tests;
 
 pub use compiled::CompiledMechanics;
 pub use constrained::{ConstrainedSystem, ConstraintLayout, OnManifold, multipliers_at_rest};
+pub use continuation::{
+    Bifurcation, BifurcationKind, Branch, BranchPoint, Continuation, Family, GridValue, continue_branches,
+};
 pub use domain::Domain;
 pub use equilibria::{
     Continuum, ContinuumBranch, CoordRange, Curve, Equilibrium, EquilibriumSet, SearchOptions, coordinate_scales,

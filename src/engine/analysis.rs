@@ -26,24 +26,25 @@ use super::report::{EquilibriaReport, EquilibriumRow, FamilyRow, ModesReport};
 use super::settings::SearchSettings;
 
 /// What the analyses keep between requests; dropped with the model.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(super) struct Prepared {
     /// The reduced and compiled system for the held momenta last asked for.
-    system: Option<PreparedSystem>,
+    pub(super) system: Option<PreparedSystem>,
     /// The whole model compiled (cyclic coordinates kept), for `linearize` and `modes … full`.
     pub(super) whole: Option<CompiledMechanics>,
 }
 
 /// A model ready for analysis: reduced (if it has cyclic coordinates) and compiled.
-struct PreparedSystem {
+#[derive(Clone)]
+pub(super) struct PreparedSystem {
     /// The held momenta it was built for, bit for bit.
     key: Vec<u64>,
     /// The Routh reduction, when there are cyclic coordinates.
-    reduction: Option<Reduction>,
+    pub(super) reduction: Option<Reduction>,
     /// The compiled kernels; `None` when every coordinate is cyclic.
-    mechanics: Option<CompiledMechanics>,
+    pub(super) mechanics: Option<CompiledMechanics>,
     /// The names of the searched coordinates.
-    coordinates: Vec<String>,
+    pub(super) coordinates: Vec<String>,
     /// The names of the cyclic coordinates.
     cyclic: Vec<String>,
     /// The parameter values and coordinate scales the kernels were last given, bit for bit.
@@ -241,7 +242,7 @@ impl Engine {
     }
 
     /// Checks the ranges and momenta of a search against the model.
-    fn check_search(&self, settings: &SearchSettings) -> Result<(), EngineError> {
+    pub(super) fn check_search(&self, settings: &SearchSettings) -> Result<(), EngineError> {
         let cyclic = self.cyclic_coordinates();
         for (name, lo, hi) in &settings.ranges {
             self.check_searchable(name, &cyclic)?;
@@ -298,7 +299,7 @@ impl Engine {
 
     /// Reduces and compiles the model for these held momenta, unless that is
     /// cached; in either case brings parameters and coordinate scales up to date.
-    fn prepare(&mut self, momenta: &[f64]) -> Result<(), Error> {
+    pub(super) fn prepare(&mut self, momenta: &[f64]) -> Result<(), Error> {
         let key: Vec<u64> = momenta.iter().map(|p| p.to_bits()).collect();
         let params = self.parameter_values();
         let (init_q, _) = self.initial_state()?;

@@ -314,6 +314,28 @@ pub enum EngineError {
         /// How many maxima it has along the run.
         turning_points: usize,
     },
+    /// `sweep` names something that is not a parameter.
+    #[error("`{name}` is not a parameter of the model, so it cannot be swept")]
+    NotAParameter {
+        /// The name given.
+        name: String,
+        /// The model's parameters.
+        parameters: Vec<String>,
+    },
+    /// `sweep` was asked to run a command it cannot run per value.
+    #[error("`{command}` cannot be swept")]
+    NotSweepable {
+        /// The command's keyword.
+        command: String,
+    },
+    /// A sweep's slice does not exist (`--shard i/N` with i outside 1..=N).
+    #[error("there is no slice {index} of {count}")]
+    NoSuchShard {
+        /// The 1-based slice asked for.
+        index: usize,
+        /// The number of slices.
+        count: usize,
+    },
     /// A particle's position is undefined at a frame.
     #[error("the position of `{name}` is undefined at t = {t}")]
     PositionUndefined {
@@ -363,6 +385,9 @@ impl EngineError {
             }
             EngineError::AnimationTooLong { .. } => "animation-too-long",
             EngineError::PositionUndefined { .. } => "position-undefined",
+            EngineError::NotAParameter { .. } => "not-a-parameter",
+            EngineError::NotSweepable { .. } => "not-sweepable",
+            EngineError::NoSuchShard { .. } => "no-such-shard",
         })
     }
 
@@ -534,6 +559,15 @@ impl EngineError {
                  coordinate: `period x`"
                     .into()
             }
+            EngineError::NotAParameter { parameters, .. } => format!(
+                "the parameters are {}; to sweep an initial value, give it a parameter: \
+                 `param A = 0.5` and `init theta = A`",
+                list(parameters.iter())
+            ),
+            EngineError::NotSweepable { .. } => {
+                "a sweep runs `equilibria`, `modes`, `simulate T` or `simulate T period` at each value".into()
+            }
+            EngineError::NoSuchShard { count, .. } => format!("slices are numbered 1 to {count}: `--shard 1/{count}`"),
             _ => return Vec::new(),
         };
         vec![hint]

@@ -32,6 +32,8 @@ mod query;
 pub mod report;
 pub mod run;
 pub mod settings;
+pub mod sweep;
+pub mod sweep_table;
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -51,6 +53,7 @@ pub use query::PrintPlace;
 pub use report::*;
 pub use run::TrajectoryTable;
 pub use settings::{EventSetting, PotentialSettings, RunSettings, SearchSettings};
+pub use sweep::{DEFAULT_STEPS, Shard, SweepKind, SweepOutcome, SweepReport, SweepRow, SweepSettings, SweepTask};
 
 /// What a name given to [`Engine::set`] stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,7 +67,7 @@ pub enum Target {
 }
 
 /// One model and what is known about it (see the module documentation).
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Engine {
     /// Every text seen (files, the stdlib, REPL lines), for diagnostics.
     sources: Sources,
@@ -84,6 +87,7 @@ pub struct Engine {
 }
 
 /// A loaded model: the frozen system, the values set, the derived cache.
+#[derive(Clone)]
 struct Loaded {
     system: Arc<System>,
     /// The slot of every symbol of the system.
@@ -104,7 +108,7 @@ struct SetValues {
 
 /// What is derived from a system on first use and kept until the model
 /// changes (then it is replaced as a whole, never reset piece by piece).
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct Derived {
     compiled: Option<crate::simulation::CompiledSystem>,
     /// The inputs `compiled` is driven by (name, expression of t as text); empty for the model itself.

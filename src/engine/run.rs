@@ -280,7 +280,7 @@ impl Engine {
     /// [`EngineError::InputNotOfTime`] for a bad input, [`Error::Invalid`]
     /// for an expression that does not lower, [`Error::Derive`] and
     /// [`Error::Jit`] when the driven model cannot be derived or compiled.
-    fn drive(&mut self, inputs: &[(String, crate::syntax::ast::Expr)]) -> Result<(), Error> {
+    pub(super) fn drive(&mut self, inputs: &[(String, crate::syntax::ast::Expr)]) -> Result<(), Error> {
         let loaded = self.loaded()?;
         let mut model = loaded.system.model.clone();
         let declared: Vec<String> = model.params.iter().filter(|p| p.input).map(|p| p.name.clone()).collect();

@@ -193,8 +193,18 @@ pub fn draw_figure<DB: DrawingBackend>(
             }
             Stroke::Faint => FAINT.stroke_width(px(1)),
             Stroke::Highlight => HIGHLIGHT.stroke_width(px(2)),
+            Stroke::Dashed => PALETTE[(next_colour + PALETTE.len() - 1) % PALETTE.len()].stroke_width(px(2)),
         };
-        let pieces = clipped_paths(series, &bounds);
+        let mut pieces = clipped_paths(series, &bounds);
+        if series.stroke == Stroke::Dashed {
+            let (on, off) = (f64::from(px(9)), f64::from(px(6)));
+            let mut dashed = Vec::new();
+            for piece in &pieces {
+                let pixels: Vec<(i32, i32)> = piece.iter().map(|p| chart.backend_coord(p)).collect();
+                dashed.extend(dashes(piece, &pixels, on, off));
+            }
+            pieces = dashed;
+        }
         let annotation = if style.stroke_width > 1 && resolution != Resolution::Vector {
             // Plotters' wide lines leave gaps on steep segments: wide curves
             // are drawn as filled quadrilaterals with round joins instead.
@@ -291,6 +301,44 @@ fn draw_wide<DB: DrawingBackend>(
         root.draw(&Circle::new(p, radius, fill))?;
     }
     Ok(())
+}
+
+/// A polyline cut into dashes `on` pixels long with gaps of `off` pixels,
+/// measured along its pixel image `pixels` (the map to pixels is affine,
+/// so cutting in data space at the pixel fractions is exact).
+fn dashes(points: &[(f64, f64)], pixels: &[(i32, i32)], on: f64, off: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    let (mut drawing, mut left) = (true, on);
+    for (w, px) in points.windows(2).zip(pixels.windows(2)) {
+        let (a, b) = (w[0], w[1]);
+        let length = f64::from(px[1].0 - px[0].0).hypot(f64::from(px[1].1 - px[0].1));
+        let at = |s: f64| (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1));
+        if drawing && current.is_empty() {
+            current.push(a);
+        }
+        let mut done = 0.0;
+        while length - done > left {
+            done += left;
+            let point = at(done / length);
+            if drawing {
+                current.push(point);
+                out.push(std::mem::take(&mut current));
+            } else {
+                current.push(point);
+            }
+            drawing = !drawing;
+            left = if drawing { on } else { off };
+        }
+        left -= length - done;
+        if drawing {
+            current.push(b);
+        }
+    }
+    if drawing && current.len() >= 2 {
+        out.push(current);
+    }
+    out
 }
 
 /// A tick label: six significant digits at most, trailing zeros dropped,

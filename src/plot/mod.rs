@@ -92,6 +92,8 @@ pub enum Stroke {
     Faint,
     /// An emphasized curve (a separatrix): dark red, 2 px.
     Highlight,
+    /// The colour of the data curve before it, 2 px, dashed (an unstable branch beside a stable one).
+    Dashed,
 }
 
 /// One series: polylines sharing a label and a stroke. Non-finite points
@@ -233,4 +235,30 @@ pub fn robust_range(values: &[f64], markers: &[Marker]) -> Option<(f64, f64)> {
     let lo = (q1 - widen).max(finite[0]);
     let hi = (q3 + widen).min(finite[len - 1]);
     padded_range([lo, hi].into_iter().chain(markers.iter().map(|m| m.y)), 0.08)
+}
+
+/// A curve of flagged points (a branch and its stability) cut where the
+/// flag changes, each piece running to the midpoint between the last point
+/// of one kind and the first of the next, so that the pieces join.
+pub fn pieces_by_flag(points: &[(f64, f64, bool)]) -> Vec<(bool, Vec<(f64, f64)>)> {
+    let mut pieces: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
+    for (i, &(x, y, stable)) in points.iter().enumerate() {
+        match pieces.last_mut() {
+            Some((kind, piece)) if *kind == stable => piece.push((x, y)),
+            _ => {
+                let mut piece = Vec::new();
+                if i > 0 {
+                    let (x0, y0, _) = points[i - 1];
+                    let middle = (0.5 * (x0 + x), 0.5 * (y0 + y));
+                    if let Some((_, previous)) = pieces.last_mut() {
+                        previous.push(middle);
+                    }
+                    piece.push(middle);
+                }
+                piece.push((x, y));
+                pieces.push((stable, piece));
+            }
+        }
+    }
+    pieces
 }

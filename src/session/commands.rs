@@ -57,6 +57,7 @@ impl Session {
             CommandKind::Animate { file, fps, duration } => self.animate(file, fps.as_ref(), duration.as_ref(), span),
             CommandKind::Events(conditions) => self.events(conditions),
             CommandKind::Period(coordinate) => self.period(coordinate.as_ref(), span),
+            CommandKind::Sweep(sweep) => self.sweep(sweep, span),
         }
     }
 
@@ -83,34 +84,9 @@ impl Session {
 
     /// `simulate T [dt …] [method …] [rtol …] [atol …] [canonical]`.
     fn simulate(&mut self, s: &ast::Simulate, span: Span) -> Result<Report, Diagnostics> {
-        let t_end = self.constant(&s.t_end, "the final time")?;
-        if t_end < 0.0 {
-            return Err(CommandError::NegativeFinalTime.at(s.t_end.span).into());
-        }
-        let positive = |session: &Session, e: &Option<Expr>, what: &str| -> Result<Option<f64>, Diagnostics> {
-            let Some(e) = e else { return Ok(None) };
-            let x = session.constant(e, what)?;
-            if x > 0.0 { Ok(Some(x)) } else { Err(CommandError::NotPositive { what: what.into() }.at(e.span).into()) }
-        };
-        let dt = positive(self, &s.dt, "`dt`")?;
-        let rtol = positive(self, &s.rtol, "`rtol`")?.unwrap_or(1e-9);
-        let atol = positive(self, &s.atol, "`atol`")?.unwrap_or(1e-9);
-        let inputs = s.inputs.iter().map(|a| (a.name.name.clone(), a.value.clone())).collect();
+        let mut settings = self.run_settings(s)?;
         // The events of `events` are for the next run that starts.
-        let mut events = self.pending_events.clone();
-        if let Some(until) = &s.until {
-            events.push(self.event_setting(until, true)?);
-        }
-        let settings = RunSettings {
-            t_end,
-            dt,
-            method: s.method.map(|(m, _)| method_of(m)),
-            rtol,
-            atol,
-            canonical: s.canonical,
-            events,
-            inputs,
-        };
+        settings.events.splice(0..0, self.pending_events.iter().cloned());
         let method_span = s.method.map_or(span, |(_, sp)| sp);
         let (engine, mut watch) = self.engine_and_watch();
         let simulated = engine.simulate(&settings, &mut watch);
@@ -136,6 +112,37 @@ impl Session {
                 Err(at(e, place.unwrap_or(span)))
             }
         }
+    }
+
+    /// The settings of `simulate T …` as written (with its `until`, not the armed `events`).
+    pub(super) fn run_settings(&self, s: &ast::Simulate) -> Result<RunSettings, Diagnostics> {
+        let t_end = self.constant(&s.t_end, "the final time")?;
+        if t_end < 0.0 {
+            return Err(CommandError::NegativeFinalTime.at(s.t_end.span).into());
+        }
+        let positive = |session: &Session, e: &Option<Expr>, what: &str| -> Result<Option<f64>, Diagnostics> {
+            let Some(e) = e else { return Ok(None) };
+            let x = session.constant(e, what)?;
+            if x > 0.0 { Ok(Some(x)) } else { Err(CommandError::NotPositive { what: what.into() }.at(e.span).into()) }
+        };
+        let dt = positive(self, &s.dt, "`dt`")?;
+        let rtol = positive(self, &s.rtol, "`rtol`")?.unwrap_or(1e-9);
+        let atol = positive(self, &s.atol, "`atol`")?.unwrap_or(1e-9);
+        let inputs = s.inputs.iter().map(|a| (a.name.name.clone(), a.value.clone())).collect();
+        let mut events = Vec::new();
+        if let Some(until) = &s.until {
+            events.push(self.event_setting(until, true)?);
+        }
+        Ok(RunSettings {
+            t_end,
+            dt,
+            method: s.method.map(|(m, _)| method_of(m)),
+            rtol,
+            atol,
+            canonical: s.canonical,
+            events,
+            inputs,
+        })
     }
 
     /// `export "FILE.csv" [expr, …]`: the last trajectory with a header row.
@@ -171,6 +178,17 @@ impl Session {
     /// `equilibria [x in a..b, …] [p_phi = v, …]`.
     fn equilibria(&mut self, ranges: &[SearchRange], momenta: &[Assign], span: Span) -> Result<Report, Diagnostics> {
         self.engine.require_autonomous("equilibria").map_err(|e| at(e.into(), span))?;
+        let settings = self.search_settings(ranges, momenta)?;
+        self.last_search = settings.clone();
+        self.engine.equilibria(&settings).map(Report::Equilibria).map_err(|e| at(e, span))
+    }
+
+    /// The settings of `equilibria [x in a..b, …] [p_phi = v, …]`, checked where written.
+    pub(super) fn search_settings(
+        &self,
+        ranges: &[SearchRange],
+        momenta: &[Assign],
+    ) -> Result<SearchSettings, Diagnostics> {
         let cyclic = self.engine.cyclic_coordinates();
         let mut settings = SearchSettings::default();
         for range in ranges {
@@ -185,8 +203,7 @@ impl Session {
             settings.ranges.push((name.clone(), lo, hi));
         }
         settings.momenta = self.held_momenta(momenta, &cyclic)?;
-        self.last_search = settings.clone();
-        self.engine.equilibria(&settings).map(Report::Equilibria).map_err(|e| at(e, span))
+        Ok(settings)
     }
 
     /// The cyclic coordinates and values of `p_<coord> = …` in a command.
@@ -228,7 +245,7 @@ impl Session {
     }
 
     /// The value of `N` in `modes N` or `at equilibrium N`: a whole number from 1.
-    fn equilibrium_number(&self, e: &Expr) -> Result<usize, Diagnostics> {
+    pub(super) fn equilibrium_number(&self, e: &Expr) -> Result<usize, Diagnostics> {
         let x = self.constant(e, "the equilibrium number")?;
         if x < 1.0 || x.fract() != 0.0 || x > 1e9 {
             return Err(CommandError::NotAnEquilibriumNumber { number: x }.at(e.span).into());

@@ -55,6 +55,28 @@ pub enum CommandError {
         /// The number given.
         number: f64,
     },
+    /// `sweep … steps N` with N not a whole number from 1.
+    #[error("a sweep takes a whole number of values from 1, not `{steps}`")]
+    SweepSteps {
+        /// The number given.
+        steps: f64,
+    },
+    /// `sweep … plot y vs x` with x not the swept parameter.
+    #[error("a sweep is plotted against its parameter `{parameter}`, not `{name}`")]
+    SweepAgainst {
+        /// The abscissa given.
+        name: String,
+        /// The swept parameter.
+        parameter: String,
+    },
+    /// `sweep … plot y` with y not a column of the rows.
+    #[error("`{name}` is not a column of this sweep")]
+    UnknownSweepColumn {
+        /// The name given.
+        name: String,
+        /// The columns that can be plotted.
+        columns: Vec<String>,
+    },
     /// A vector where a plotted expression must be a scalar.
     #[error("a plotted expression must be a scalar, not a vector")]
     PlottedVector,
@@ -104,6 +126,8 @@ impl CommandError {
             CommandError::NegativeFinalTime | CommandError::NotPositive { .. } => "bad-option",
             CommandError::EmptySearchRange { .. } | CommandError::EmptyPlotRange { .. } => "empty-range",
             CommandError::NotAnEquilibriumNumber { .. } => "not-an-equilibrium-number",
+            CommandError::SweepSteps { .. } => "bad-option",
+            CommandError::SweepAgainst { .. } | CommandError::UnknownSweepColumn { .. } => "bad-sweep-plot",
             CommandError::PlottedVector | CommandError::ExportedVector | CommandError::SetVector => "not-a-scalar",
             CommandError::NotAGif { .. } | CommandError::FramesPerSecond { .. } | CommandError::DurationNotPositive => {
                 "bad-animation"
@@ -142,6 +166,15 @@ impl CommandError {
             CommandError::ExportedVector => "export components, e.g. `r.x, r.y`",
             CommandError::NotAGif { .. } => "give a file name ending in `.gif`",
             CommandError::FramesPerSecond { .. } => "GIF viewers do not show more than 50 frames per second",
+            CommandError::SweepSteps { .. } => {
+                "write e.g. `steps 200` (the ends count: `steps 11` over 0..1 is 0, 0.1, …, 1)"
+            }
+            CommandError::SweepAgainst { parameter, .. } => {
+                return vec![format!("write `plot … vs {parameter}`, or leave out `vs`")];
+            }
+            CommandError::UnknownSweepColumn { columns, .. } => {
+                return vec![format!("the columns are {}", crate::engine::error::list(columns.iter()))];
+            }
             CommandError::PlotFormat(_) => "write e.g. `to \"out.png\"` or `to \"out.svg\"`",
             CommandError::Plot(crate::plot::PlotError::Io { .. }) => "check that the folder exists and is writable",
             CommandError::Plot(crate::plot::PlotError::UnsupportedFormat { .. }) => {

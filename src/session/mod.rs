@@ -16,6 +16,7 @@ mod files;
 pub mod output;
 mod plot;
 pub mod report;
+mod sweep;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -65,6 +66,8 @@ pub struct Session {
     cancel: CancelToken,
     /// Shows the progress of long computations, when the front end has a display.
     progress: Option<Box<dyn Monitor + Send>>,
+    /// The slice of every sweep's values this session runs (`mech sweep --shard i/N`).
+    shard: Option<crate::engine::Shard>,
 }
 
 impl Session {
@@ -81,6 +84,7 @@ impl Session {
             plots_written: 0,
             cancel: CancelToken::new(),
             progress: None,
+            shard: None,
         }
     }
 

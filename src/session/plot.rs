@@ -103,7 +103,7 @@ impl Session {
     }
 
     /// The file a plot goes to: as given (checked for a known extension), or `default`.
-    fn plot_file(&self, to: Option<&StrLit>, default: String, span: Span) -> Result<String, Diagnostics> {
+    pub(super) fn plot_file(&self, to: Option<&StrLit>, default: String, span: Span) -> Result<String, Diagnostics> {
         if self.engine.system().is_none() {
             return Err(at(EngineError::NoModel.into(), span));
         }
@@ -294,7 +294,7 @@ impl Session {
 }
 
 /// Writes a figure; an error points at the file name (or the command).
-fn write(fig: &crate::plot::Figure, file: &str, to: Option<&StrLit>, span: Span) -> Result<(), Diagnostics> {
+pub(super) fn write(fig: &crate::plot::Figure, file: &str, to: Option<&StrLit>, span: Span) -> Result<(), Diagnostics> {
     crate::plot::write_figure(fig, Path::new(file))
         .map_err(|e| Diagnostics::from(CommandError::Plot(e).at(to.map_or(span, |f| f.span))))
 }

@@ -2,6 +2,7 @@
 //! report, or saying what a model statement defined or which file a
 //! command wrote. Commands never print; `output` renders these.
 
+pub use crate::engine::SweepReport;
 pub use crate::engine::report::*;
 
 /// What a command produced.
@@ -37,6 +38,13 @@ pub enum Report {
     Modes(ModesReport),
     /// `linearize`.
     Linearize(LinearizeReport),
+    /// `sweep`: the rows, and the files written (`to`, `plot`).
+    Swept {
+        /// The rows and, for `equilibria`, the branches and bifurcations.
+        sweep: SweepReport,
+        /// The files written: path and content.
+        files: Vec<(String, Written)>,
+    },
     /// A file was written (`export`, `plot`, `animate`).
     Wrote {
         /// Path.
@@ -93,6 +101,11 @@ pub enum Written {
     Trajectory {
         /// Samples (rows).
         samples: usize,
+    },
+    /// The rows of a sweep as CSV, with this many rows.
+    SweepRows {
+        /// Rows (one per value, or per equilibrium of a value).
+        rows: usize,
     },
     /// A plot of expressions.
     Series {

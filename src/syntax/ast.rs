@@ -394,6 +394,8 @@ pub enum CommandKind {
     Events(Vec<EventCondition>),
     /// `period [q]`: the period of a coordinate along the last run.
     Period(Option<Ident>),
+    /// `sweep P in a..b [steps N] COMMAND [to "FILE"] [plot … vs P]`.
+    Sweep(Box<Sweep>),
     /// `print expr [at …]`.
     Print {
         /// What to print.
@@ -401,6 +403,38 @@ pub enum CommandKind {
         /// Where to evaluate it, when given.
         at: Option<PrintAt>,
     },
+}
+
+/// `sweep P in a..b [steps N] COMMAND [then] [to "FILE"] [plot y, … vs P [to "FILE"]]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// The swept parameter.
+    pub parameter: Ident,
+    /// The first value.
+    pub from: Expr,
+    /// The last value.
+    pub to: Expr,
+    /// `steps N`: how many values, ends included.
+    pub steps: Option<Expr>,
+    /// The command run at each value.
+    pub command: Box<Command>,
+    /// A command run after it at each value (`simulate T period`: the `period`).
+    pub then: Option<Box<Command>>,
+    /// `to "FILE"`: where the rows are written as CSV.
+    pub csv: Option<StrLit>,
+    /// `plot y, … vs P [to "FILE"]`: columns drawn against the parameter.
+    pub plot: Option<SweepPlot>,
+}
+
+/// `plot theta, phi vs w [to "FILE"]` after a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepPlot {
+    /// The columns drawn (coordinates for `equilibria`, columns of the rows otherwise).
+    pub columns: Vec<Ident>,
+    /// `vs P`: the abscissa, which must be the swept parameter.
+    pub against: Option<Ident>,
+    /// Output file, if given.
+    pub to: Option<StrLit>,
 }
 
 /// What `linearize` linearizes about.

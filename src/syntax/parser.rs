@@ -16,6 +16,7 @@
 mod expr;
 mod layout;
 mod messages;
+mod sweep;
 
 use std::ops::Range;
 
@@ -253,25 +254,33 @@ impl Lower {
             Rule::input_stmt => {
                 item(ItemKind::Input(parts(stmt).map(|p| self.lower_defined_ident(p)).collect::<Lowered<_>>()?))
             }
-            Rule::eom_cmd => command(CommandKind::Eom),
-            Rule::lagrangian_cmd => command(CommandKind::Lagrangian),
-            Rule::hamiltonian_cmd => command(CommandKind::Hamiltonian),
-            Rule::momenta_cmd => command(CommandKind::Momenta),
-            Rule::conserved_cmd => command(CommandKind::Conserved),
-            Rule::equilibria_cmd => command(self.lower_equilibria_cmd(stmt)?),
-            Rule::modes_cmd => command(self.lower_modes_cmd(stmt)?),
-            Rule::linearize_cmd => command(self.lower_linearize_cmd(stmt)?),
-            Rule::simulate_cmd => command(CommandKind::Simulate(self.lower_simulate_cmd(stmt)?)),
-            Rule::plot_cmd => command(self.lower_plot_cmd(stmt)?),
-            Rule::animate_cmd => command(self.lower_animate_cmd(stmt)?),
-            Rule::set_cmd => command(CommandKind::Set(self.lower_assigns(stmt)?)),
-            Rule::export_cmd => command(self.lower_export_cmd(stmt)?),
-            Rule::print_cmd => command(self.lower_print_cmd(stmt)?),
-            Rule::integral_cmd => command(CommandKind::Integral(self.lower_single_expr(stmt)?)),
-            Rule::events_cmd => command(CommandKind::Events(
+            _ => command(self.lower_command(stmt)?),
+        }
+    }
+
+    /// A command's pair (one of the `command` rule's alternatives) lowered.
+    fn lower_command(&self, stmt: Pair<'_, Rule>) -> Lowered<CommandKind> {
+        match stmt.as_rule() {
+            Rule::eom_cmd => Ok(CommandKind::Eom),
+            Rule::lagrangian_cmd => Ok(CommandKind::Lagrangian),
+            Rule::hamiltonian_cmd => Ok(CommandKind::Hamiltonian),
+            Rule::momenta_cmd => Ok(CommandKind::Momenta),
+            Rule::conserved_cmd => Ok(CommandKind::Conserved),
+            Rule::equilibria_cmd => self.lower_equilibria_cmd(stmt),
+            Rule::modes_cmd => self.lower_modes_cmd(stmt),
+            Rule::linearize_cmd => self.lower_linearize_cmd(stmt),
+            Rule::simulate_cmd => Ok(CommandKind::Simulate(self.lower_simulate_cmd(stmt)?)),
+            Rule::plot_cmd => self.lower_plot_cmd(stmt),
+            Rule::animate_cmd => self.lower_animate_cmd(stmt),
+            Rule::set_cmd => Ok(CommandKind::Set(self.lower_assigns(stmt)?)),
+            Rule::export_cmd => self.lower_export_cmd(stmt),
+            Rule::print_cmd => self.lower_print_cmd(stmt),
+            Rule::integral_cmd => Ok(CommandKind::Integral(self.lower_single_expr(stmt)?)),
+            Rule::events_cmd => Ok(CommandKind::Events(
                 parts(stmt).map(|c| self.lower_event_condition(c)).collect::<Lowered<Vec<_>>>()?,
             )),
-            Rule::period_cmd => command(CommandKind::Period(parts(stmt).next().map(|p| self.lower_ident(&p)))),
+            Rule::period_cmd => Ok(CommandKind::Period(parts(stmt).next().map(|p| self.lower_ident(&p)))),
+            Rule::sweep_cmd => Ok(CommandKind::Sweep(Box::new(self.lower_sweep_cmd(stmt)?))),
             _ => Err(self.internal(&stmt)),
         }
     }

@@ -199,6 +199,32 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Period(q) => {
                 format!("(period{})", q.as_ref().map_or(String::new(), |q| format!(" {}", q.name)))
             }
+            CommandKind::Sweep(sweep) => {
+                let command = |c: &super::ast::Command| show_stmt(&Stmt::Command(c.clone()));
+                let mut out = format!("(sweep {} {} {}", sweep.parameter.name, e(&sweep.from), e(&sweep.to));
+                if let Some(steps) = &sweep.steps {
+                    out.push_str(&format!(" steps={}", e(steps)));
+                }
+                out.push_str(&format!(" {}", command(&sweep.command)));
+                if let Some(then) = &sweep.then {
+                    out.push_str(&format!(" {}", command(then)));
+                }
+                if let Some(csv) = &sweep.csv {
+                    out.push_str(&format!(" to={:?}", csv.value));
+                }
+                if let Some(plot) = &sweep.plot {
+                    let columns: Vec<&str> = plot.columns.iter().map(|c| c.name.as_str()).collect();
+                    out.push_str(&format!(" (plot {}", columns.join(" ")));
+                    if let Some(x) = &plot.against {
+                        out.push_str(&format!(" vs={}", x.name));
+                    }
+                    if let Some(to) = &plot.to {
+                        out.push_str(&format!(" to={:?}", to.value));
+                    }
+                    out.push(')');
+                }
+                out + ")"
+            }
         },
     }
 }
@@ -421,6 +447,14 @@ fn command_forms() {
         ("events x' = 0 falling, y = h rising", "(events (= (' x) 0 falling) (= y h rising))"),
         ("period", "(period)"),
         ("period theta", "(period theta)"),
+        ("sweep w in 0..10 equilibria", "(sweep w 0 10 (equilibria))"),
+        (
+            "sweep w in 0..10 steps 200 equilibria theta in -1..1 plot theta vs w to \"b.png\"",
+            "(sweep w 0 10 steps=200 (equilibria (in theta (neg 1) 1)) (plot theta vs=w to=\"b.png\"))",
+        ),
+        ("sweep E in 0.01..0.2 steps 50 simulate 100 period", "(sweep E 0.01 0.2 steps=50 (simulate 100) (period))"),
+        ("sweep k in 1..2 modes to \"m.csv\"", "(sweep k 1 2 (modes) to=\"m.csv\")"),
+        ("sweep k in 1..2 modes 2 plot omega_1", "(sweep k 1 2 (modes 2) (plot omega_1))"),
         ("plot theta", "(plot (series theta))"),
         ("plot theta, x vs t to \"out.png\"", "(plot (series theta x vs=t) to=\"out.png\")"),
         ("plot x'' vs x", "(plot (series ('' x) vs=x))"),

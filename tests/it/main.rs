@@ -24,4 +24,5 @@ mod robustness;
 mod simulate;
 mod stdlib;
 mod support;
+mod sweep;
 mod tidy;

@@ -125,9 +125,10 @@ fn the_session_does_no_numerics() {
         }
     }
     // The bound grows with the commands (events, period and linearize added
-    // about 400 lines of arguments and text): it catches a stage's work
+    // about 400 lines of arguments and text; sweep about 450: its arguments,
+    // its text, JSON and CSV, and its figures): it catches a stage's work
     // moving in, not new commands.
-    assert!(lines < 3200, "src/session has {lines} lines; move what is not the command language to its stage");
+    assert!(lines < 3600, "src/session has {lines} lines; move what is not the command language to its stage");
 }
 
 #[test]

@@ -2,8 +2,8 @@
 //! `plot` (series, phase portraits, potentials, mode shapes) and `animate`.
 //! The data is computed by the engine; this only words and styles it.
 
-use crate::analysis::{NormalModes, StationaryKind};
-use crate::engine::{AnimationFrames, EnergyPortrait, PotentialCurve};
+use crate::analysis::{Continuation, NormalModes, Stability, StationaryKind};
+use crate::engine::{AnimationFrames, EnergyPortrait, PotentialCurve, SweepReport};
 use crate::plot::modes::significant;
 use crate::plot::{Anchor, Animation, Body, Figure, Link, Marker, MarkerKind, ModePanel, Series, Stroke, padded_range};
 
@@ -161,4 +161,48 @@ pub fn animation(frames: AnimationFrames, frame_delay: u16) -> Animation {
         positions: frames.positions,
         frame_delay,
     }
+}
+
+/// `sweep … equilibria plot q vs P`: the bifurcation diagram, each branch
+/// of each coordinate named drawn solid where it is stable and dashed where
+/// it is not, the bifurcations marked.
+pub fn bifurcation_diagram(report: &SweepReport, continuation: &Continuation, columns: &[String]) -> Figure {
+    let p = &report.parameter;
+    let mut figure = Figure::new(format!("{} vs {p}: equilibria", columns.join(", ")), p.clone(), columns.join(", "));
+    for name in columns {
+        let Some(c) = report.names.iter().position(|n| n == name) else { continue };
+        let (mut stable, mut unstable) = (Vec::new(), Vec::new());
+        for (index, branch) in continuation.branches.iter().enumerate() {
+            let mut points: Vec<(f64, f64, bool)> =
+                branch.points.iter().map(|b| (b.p, b.q[c], b.stability == Stability::Stable)).collect();
+            // A branch born or ended at a bifurcation is drawn from (or to) the point located.
+            for b in continuation.bifurcations.iter().filter(|b| b.others.contains(&index)) {
+                let (Some(&first), Some(&last)) = (points.first(), points.last()) else { continue };
+                if (b.p - first.0).abs() <= (b.p - last.0).abs() {
+                    points.insert(0, (b.p, b.q[c], first.2));
+                } else {
+                    points.push((b.p, b.q[c], last.2));
+                }
+            }
+            for piece in crate::plot::pieces_by_flag(&points) {
+                if piece.0 { stable.push(piece.1) } else { unstable.push(piece.1) }
+            }
+        }
+        figure.series.push(Series { label: Some(format!("{name} stable")), paths: stable, stroke: Stroke::Data });
+        figure.series.push(Series { label: Some(format!("{name} unstable")), paths: unstable, stroke: Stroke::Dashed });
+        for b in &continuation.bifurcations {
+            let label = super::sweep::bifurcation_word(b.kind).to_string();
+            figure.markers.push(Marker { x: b.p, y: b.q[c], label, kind: MarkerKind::Neutral });
+        }
+    }
+    figure
+}
+
+/// `sweep … plot a, b vs P`: columns of the rows against the parameter.
+pub fn sweep_columns(parameter: &str, names: &[String], columns: Vec<Vec<(f64, f64)>>) -> Figure {
+    let mut figure = Figure::new(format!("{} vs {parameter}", names.join(", ")), parameter, names.join(", "));
+    for (name, points) in names.iter().zip(columns) {
+        figure.series.push(Series::data(name.clone(), points));
+    }
+    figure
 }

@@ -168,6 +168,7 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Modes(m) => modes(m)?,
         Report::Linearize(r) => linearize(r)?,
         Report::Wrote { path, content } => json!({"wrote": path, "contents": super::text::written(content)}),
+        Report::Swept { sweep, files } => super::sweep::json(sweep, files)?,
     })
 }
 

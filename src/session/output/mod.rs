@@ -5,4 +5,5 @@
 pub mod csv;
 pub mod figure;
 pub mod json;
+pub mod sweep;
 pub mod text;

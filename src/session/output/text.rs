@@ -194,6 +194,7 @@ pub fn render(report: &Report) -> String {
         Report::Wrote { path, content } => {
             let _ = writeln!(out, "wrote {path} ({})", written(content));
         }
+        Report::Swept { sweep, files } => super::sweep::text(&mut out, sweep, files),
         Report::Equilibria(e) => equilibria(&mut out, e),
         Report::Modes(m) => modes(&mut out, m),
         Report::Linearize(r) => linearize(&mut out, r),
@@ -776,6 +777,7 @@ fn precise(x: f64) -> String {
 pub fn written(content: &Written) -> String {
     match content {
         Written::Trajectory { samples } => format!("{samples} samples"),
+        Written::SweepRows { rows } => format!("{rows} rows"),
         Written::Series { title, points } => format!("plot of {title}, {points} points"),
         Written::PhasePath { coordinate, points } => format!("phase portrait of {coordinate}, {points} points"),
         Written::EnergyLevels { separatrix_levels, equilibria } => format!(

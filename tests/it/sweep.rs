@@ -1,0 +1,174 @@
+//! `sweep`: rows per value in parameter order, the bead on a spinning
+//! hoop's pitchfork and branches against the closed forms, a fold and a Hopf
+//! point located, pendulum periods against the elliptic integral, and
+//! slices of a sweep concatenating to the whole.
+
+use mech::Engine;
+use mech::analysis::{BifurcationKind, Stability};
+use mech::engine::{RunSettings, SearchSettings, Shard, SweepOutcome, SweepSettings, SweepTask};
+use mech::numeric::ode::NoMonitor;
+
+use super::support::{assert_close, mech_cli, pendulum_period, temp_path};
+
+/// The bead on a hoop of radius a spinning at w about its vertical diameter, θ from the bottom.
+fn bead(a: f64, g: f64) -> Engine {
+    let src = format!(
+        "param m = 1, a = {a}, g = {g}, w = 1\ncoord theta: angle\n\
+         L = 1/2*m*a^2*(theta'^2 + w^2*sin(theta)^2) + m*g*a*cos(theta)\n"
+    );
+    Engine::from_source("bead.mech", &src).expect("model loads")
+}
+
+fn sweep(parameter: &str, from: f64, to: f64, steps: usize, task: SweepTask) -> SweepSettings {
+    SweepSettings { parameter: parameter.into(), from, to, steps, shard: None, task }
+}
+
+#[test]
+fn the_bead_on_a_hoop_has_a_pitchfork_at_w_squared_g_over_a() {
+    for (a, g) in [(1.0_f64, 9.81_f64), (0.5, 9.81), (2.0, 1.62)] {
+        let w_c = (g / a).sqrt();
+        let mut engine = bead(a, g);
+        let settings = sweep("w", 0.5 * w_c, 1.6 * w_c, 45, SweepTask::Equilibria(SearchSettings::default()));
+        let report = engine.sweep(&settings, &mut NoMonitor).expect("sweeps");
+        assert_eq!(report.rows.len(), 45);
+        assert!(report.rows.windows(2).all(|r| r[0].index + 1 == r[1].index && r[0].value < r[1].value));
+        let continuation = report.continuation.as_ref().expect("continuation");
+        let bifurcations = &continuation.bifurcations;
+        assert_eq!(bifurcations.len(), 1, "{bifurcations:?}");
+        let b = &bifurcations[0];
+        assert_eq!(b.kind, BifurcationKind::Pitchfork);
+        assert!((b.p - w_c).abs() < 1e-10, "pitchfork at {} vs {w_c}", b.p);
+        assert!(b.q[0].abs() < 1e-12);
+        assert_eq!((b.below, b.above), (Stability::Stable, Stability::Unstable));
+        assert_eq!(b.others.len(), 2, "two branches are born");
+        for row in &report.rows {
+            let SweepOutcome::Equilibria(e) = &row.outcome else { panic!("equilibria") };
+            let w = row.value;
+            if (w - w_c).abs() < 1e-9 * w_c {
+                // On the pitchfork itself the bottom is degenerate: K = 0.
+                let bottom = e.points.iter().find(|p| p.point.q[0] == 0.0).expect("the bottom");
+                assert_eq!(bottom.point.stability, Stability::Marginal);
+                continue;
+            }
+            let bottom = e.points.iter().find(|p| p.point.q[0].abs() < 1e-12).expect("the bottom");
+            let expected = if w < w_c { Stability::Stable } else { Stability::Unstable };
+            assert_eq!(bottom.point.stability, expected, "bottom at w = {w}");
+            let off: Vec<_> =
+                e.points.iter().filter(|p| p.point.q[0].abs() > 1e-6 && p.point.q[0].abs() < 3.0).collect();
+            if w < w_c {
+                assert!(off.is_empty(), "no off-axis equilibrium at w = {w}");
+            } else {
+                assert_eq!(off.len(), 2, "two off-axis equilibria at w = {w}");
+                let theta0 = (g / (a * w * w)).acos();
+                for p in off {
+                    assert_close(p.point.q[0].abs(), theta0, 1e-10, "θ(w) = acos(g/(a w²))");
+                    assert_eq!(p.point.stability, Stability::Stable);
+                }
+            }
+        }
+        // The branches: the bottom, the top, and the two born at the pitchfork.
+        assert_eq!(continuation.branches.len(), 4);
+        for &c in &b.others {
+            let branch = &continuation.branches[c];
+            assert!(branch.points.iter().all(|p| p.p > w_c && p.stability == Stability::Stable));
+            for p in &branch.points {
+                assert_close(p.q[0].abs(), (g / (a * p.p * p.p)).acos(), 1e-10, "branch");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_fold_and_a_hopf_point_are_located() {
+    // V = x³/3 − k x: equilibria x = ±√k, born together at k = 0.
+    let mut fold = Engine::from_source("fold.mech", "param k = 1\ncoord x\nL = 1/2*x'^2 - (x^3/3 - k*x)\n").unwrap();
+    let settings = sweep("k", -1.0, 1.0, 20, SweepTask::Equilibria(SearchSettings::default()));
+    let report = fold.sweep(&settings, &mut NoMonitor).expect("sweeps");
+    let bifurcations = &report.continuation.as_ref().expect("continuation").bifurcations;
+    assert_eq!(bifurcations.len(), 1, "{bifurcations:?}");
+    assert_eq!(bifurcations[0].kind, BifurcationKind::Fold);
+    assert!(bifurcations[0].p.abs() < 1e-6, "fold at {}", bifurcations[0].p);
+    // An oscillator with damping c: a complex pair crosses the imaginary axis at c = 0.
+    let src = "param c = 1, k = 4\ncoord x\nL = 1/2*x'^2 - 1/2*k*x^2 + 1/3*x^3\nforce on x -c*x'\n";
+    let mut hopf = Engine::from_source("hopf.mech", src).unwrap();
+    let settings = sweep("c", -0.5, 0.7, 13, SweepTask::Equilibria(SearchSettings::default()));
+    let report = hopf.sweep(&settings, &mut NoMonitor).expect("sweeps");
+    let bifurcations = &report.continuation.as_ref().expect("continuation").bifurcations;
+    let hopf: Vec<_> = bifurcations.iter().filter(|b| b.kind == BifurcationKind::Hopf).collect();
+    assert_eq!(hopf.len(), 1, "{bifurcations:?}");
+    assert!(hopf[0].p.abs() < 1e-10, "Hopf at c = {}", hopf[0].p);
+    assert_eq!((hopf[0].below, hopf[0].above), (Stability::Unstable, Stability::Stable));
+}
+
+#[test]
+fn a_sweep_of_simulate_period_matches_the_elliptic_integral() {
+    let src = "param l = 1, g = 9.81, A = 0.1\ncoord theta: angle\n\
+               L = 1/2*l^2*theta'^2 + g*l*cos(theta)\ninit theta = A\n";
+    let mut engine = Engine::from_source("pendulum.mech", src).unwrap();
+    let run = RunSettings::new(20.0).with_tolerances(1e-12, 1e-12);
+    let settings = sweep("A", 0.1, 2.5, 9, SweepTask::Period { run, coordinate: None });
+    let report = engine.sweep(&settings, &mut NoMonitor).expect("sweeps");
+    assert_eq!(report.rows.len(), 9);
+    let omega0 = 9.81f64.sqrt();
+    for row in &report.rows {
+        let SweepOutcome::Period(sim, period) = &row.outcome else { panic!("{:?}", row.outcome) };
+        let expected = pendulum_period(omega0, row.value);
+        assert_close(period.period, expected, 1e-8 * expected, "period at the amplitude");
+        let energy = sim.energy.as_ref().expect("energy");
+        assert!(energy.max_rel_drift < 1e-9, "drift {}", energy.max_rel_drift);
+    }
+    // The engine's own values are untouched.
+    assert_eq!(engine.parameter_values(), vec![1.0, 9.81, 0.1]);
+}
+
+#[test]
+fn slices_of_a_sweep_concatenate_to_the_whole() {
+    let model = format!("{}/examples/bead_hoop_sweep.mech", env!("CARGO_MANIFEST_DIR"));
+    let whole = temp_path("sweep_whole.csv");
+    let (code, _, err) =
+        mech_cli(&["sweep", &model, "w", "2", "5", "--steps", "37", "--command", "simulate 3", "--csv", &whole]);
+    assert_eq!(code, 0, "{err}");
+    let whole = std::fs::read_to_string(&whole).unwrap();
+    let mut joined = String::new();
+    for i in 1..=4 {
+        let part = temp_path(&format!("sweep_part{i}.csv"));
+        let shard = format!("{i}/4");
+        let args = ["sweep", &model, "w", "2", "5", "--steps", "37", "--command", "simulate 3", "--shard", &shard];
+        let (code, _, err) = mech_cli(&[&args[..], &["--csv", &part]].concat());
+        assert_eq!(code, 0, "{err}");
+        let text = std::fs::read_to_string(&part).unwrap();
+        let (header, rows) = text.split_once('\n').unwrap();
+        if i == 1 {
+            joined.push_str(header);
+            joined.push('\n');
+        }
+        joined.push_str(rows);
+    }
+    assert_eq!(joined, whole);
+    assert_eq!(whole.lines().count(), 38);
+    // The same through the engine: a slice is the matching rows of the whole.
+    let mut engine = bead(1.0, 9.81);
+    let mut settings = sweep("w", 2.0, 5.0, 10, SweepTask::Equilibria(SearchSettings::default()));
+    settings.shard = Some(Shard { index: 2, count: 3 });
+    let report = engine.sweep(&settings, &mut NoMonitor).unwrap();
+    let indices: Vec<usize> = report.rows.iter().map(|r| r.index).collect();
+    assert_eq!(indices, vec![3, 4, 5]);
+}
+
+#[test]
+fn sweep_errors_are_located_and_typed() {
+    let model = format!("{}/examples/bead_hoop_sweep.mech", env!("CARGO_MANIFEST_DIR"));
+    let (code, _, err) = mech_cli(&["sweep", &model, "theta", "0", "1"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("not a parameter") && err.contains("<command line>:1:7"), "{err}");
+    let (code, _, err) = mech_cli(&["sweep", &model, "w", "0", "1", "--command", "eom"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("`eom` cannot be swept"), "{err}");
+    let (code, _, err) = mech_cli(&["sweep", &model, "w", "0", "1", "--shard", "5/4"]);
+    assert_eq!(code, 2, "{err}");
+    let mut engine = bead(1.0, 9.81);
+    let settings = sweep("m", 0.5, 1.0, 3, SweepTask::Modes { search: SearchSettings::default(), number: None });
+    let report = engine.sweep(&settings, &mut NoMonitor).unwrap();
+    assert_eq!(report.rows.len(), 3);
+    assert!(report.rows.iter().all(|r| matches!(r.outcome, SweepOutcome::Modes(_))));
+}
