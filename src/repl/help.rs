@@ -228,6 +228,13 @@ pub static ENTRIES: &[Entry] = &[
         example: "period theta",
     },
     Entry {
+        name: "sweep",
+        kind: Kind::Command,
+        usage: "sweep P in A..B [steps N] equilibria [ranges] | modes [N] | simulate T [options] [period [q]]   [to \"FILE.csv\"] [plot COLUMN, … [vs P] [to \"FILE\"]]",
+        summary: "Runs a command at N evenly spaced values of the parameter P (default 50, ends included), in parallel on every core, one row per value (one per equilibrium for `equilibria`); `to` writes the rows as CSV. For `equilibria` the branches are followed from value to value and their folds, pitchforks, transcritical and Hopf points located by bisection; `plot q vs P` draws the bifurcation diagram (stable solid, unstable dashed). `simulate T` gives the final state and the energy drift, `simulate T period` also the period. To sweep an initial value, give it a parameter (`param A = 0.5`, `init theta = A`). Ctrl-C keeps the rows finished.",
+        example: "sweep w in 2..5 steps 61 equilibria plot theta vs w",
+    },
+    Entry {
         name: "plot",
         kind: Kind::Command,
         usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes",

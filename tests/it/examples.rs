@@ -90,6 +90,20 @@ fn bead_on_a_fast_hoop_settles_off_the_bottom() {
 }
 
 #[test]
+fn bead_hoop_sweep_finds_the_pitchfork_at_w_squared_g_over_a() {
+    let r = reports("bead_hoop_sweep");
+    assert_close(printed(&r)[0], 9.81f64.sqrt(), 1e-12, "printed sqrt(g/a)");
+    let Some(Report::Swept { sweep, .. }) = r.iter().find(|r| matches!(r, Report::Swept { .. })) else {
+        panic!("a sweep")
+    };
+    assert_eq!(sweep.rows.len(), 61);
+    let bifurcations = &sweep.continuation.as_ref().expect("branches").bifurcations;
+    assert_eq!(bifurcations.len(), 1, "{bifurcations:?}");
+    assert_eq!(bifurcations[0].kind, mech::analysis::BifurcationKind::Pitchfork);
+    assert_close(bifurcations[0].p, 9.81f64.sqrt(), 1e-10, "the pitchfork at w = sqrt(g/a)");
+}
+
+#[test]
 fn kepler_circular_orbit_and_epicycles() {
     let r = reports("kepler");
     // p_phi = m r0^2 phi'0 = 1.2; a circular orbit has r = p^2/(G M m^2).

@@ -172,3 +172,53 @@ fn sweep_errors_are_located_and_typed() {
     assert_eq!(report.rows.len(), 3);
     assert!(report.rows.iter().all(|r| matches!(r.outcome, SweepOutcome::Modes(_))));
 }
+
+/// Stops the sweep once `after` values are done, as Ctrl-C does.
+struct StopAfter {
+    after: f64,
+}
+
+impl mech::Monitor for StopAfter {
+    fn on_step(&mut self, done: f64) -> bool {
+        done < self.after
+    }
+}
+
+#[test]
+fn rows_do_not_depend_on_the_threads_and_a_stopped_sweep_keeps_its_finished_rows() {
+    let src = "param l = 1, g = 9.81, A = 0.1\ncoord theta: angle\n\
+               L = 1/2*l^2*theta'^2 + g*l*cos(theta)\ninit theta = A\n";
+    let run = RunSettings::new(30.0);
+    let settings = sweep("A", 0.1, 3.0, 24, SweepTask::Simulate(run));
+    let rows_with = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool");
+        let mut engine = Engine::from_source("pendulum.mech", src).unwrap();
+        let report = pool.install(|| engine.sweep(&settings, &mut NoMonitor)).expect("sweeps");
+        assert_eq!(report.threads, threads);
+        let rows: Vec<(usize, f64, Vec<(String, f64)>, usize)> = report
+            .rows
+            .iter()
+            .map(|r| match &r.outcome {
+                SweepOutcome::Simulation(s) => (r.index, r.value, s.state.clone(), s.steps),
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        rows
+    };
+    let one = rows_with(1);
+    assert_eq!(one.len(), 24);
+    assert!(one.iter().enumerate().all(|(i, r)| r.0 == i));
+    assert_eq!(rows_with(3), one, "the same rows, bit for bit, on 1 and 3 threads");
+    // One worker and long runs, stopped once the first row is in.
+    let long = sweep("A", 0.1, 3.0, 24, SweepTask::Simulate(RunSettings::new(3000.0)));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool");
+    let mut engine = Engine::from_source("pendulum.mech", src).unwrap();
+    let report = pool.install(|| engine.sweep(&long, &mut StopAfter { after: 1.0 })).expect("sweeps");
+    assert!(report.interrupted);
+    assert!(!report.rows.is_empty() && report.rows.len() < 24, "{} rows", report.rows.len());
+    assert!(report.rows.windows(2).all(|r| r[0].index < r[1].index));
+    for row in &report.rows {
+        let SweepOutcome::Simulation(s) = &row.outcome else { panic!("finished rows only") };
+        assert_eq!(s.stop, mech::StopReason::Reached);
+    }
+}
