@@ -36,10 +36,10 @@
 
 use nalgebra::DMatrix;
 
-use super::equilibria::{DEGENERATE_TOLERANCE, Equilibrium};
+use super::equilibria::{DEGENERATE_TOLERANCE, Equilibrium, StaticForcing};
 use super::stability::{CLEANUP_TOLERANCE, Stability, analyze, linearize};
 use super::system::{MechanicalSystem, coordinate_difference, coordinate_scale};
-use crate::numeric::newton::{self, NewtonOptions, NonlinearEquations};
+use crate::numeric::newton::{self, NewtonOptions};
 
 /// A family of systems along one parameter p.
 pub trait Family {
@@ -347,7 +347,7 @@ fn correct(system: &mut dyn MechanicalSystem, start: &[f64]) -> Option<Vec<f64>>
     let n = system.n_coords();
     let scales: Vec<f64> = (0..n).map(|a| coordinate_scale(system, a)).collect();
     let residual_scale = force_scale(system, start, &scales);
-    let mut equations = AtRest { system, residual_scale, zero: vec![0.0; n], dfdqd: vec![0.0; n * n] };
+    let mut equations = StaticForcing::new(system, residual_scale);
     let options =
         NewtonOptions { residual_tolerance: NEWTON_TOLERANCE, max_iterations: 60, step_scale: scales, max_step: 0.5 };
     let solution = newton::solve(&mut equations, start, &options).ok()?;
@@ -374,41 +374,6 @@ fn force_scale(system: &mut dyn MechanicalSystem, q: &[f64], scales: &[f64]) -> 
     }
     let overall = largest.iter().fold(0.0_f64, |acc, &l| acc.max(l));
     largest.iter().map(|&l| if l > 1e-12 * overall && l > 0.0 { l } else { overall.max(1.0) }).collect()
-}
-
-/// F(q, 0) with each equation divided by its scale, as Newton's equations.
-struct AtRest<'s> {
-    /// The system at the current parameter value.
-    system: &'s mut dyn MechanicalSystem,
-    /// The scale of each equation.
-    residual_scale: Vec<f64>,
-    /// Zero velocities.
-    zero: Vec<f64>,
-    /// Scratch for ∂F/∂q'.
-    dfdqd: Vec<f64>,
-}
-
-impl NonlinearEquations for AtRest<'_> {
-    fn dim(&self) -> usize {
-        self.residual_scale.len()
-    }
-
-    fn residual(&mut self, x: &[f64], out: &mut [f64]) {
-        self.system.forcing(x, &self.zero, out);
-        for (r, s) in out.iter_mut().zip(&self.residual_scale) {
-            *r /= s;
-        }
-    }
-
-    fn jacobian(&mut self, x: &[f64], out: &mut [f64]) {
-        let n = self.residual_scale.len();
-        self.system.forcing_jacobians(x, &self.zero, out, &mut self.dfdqd);
-        for (row, s) in out.chunks_mut(n).zip(&self.residual_scale) {
-            for entry in row {
-                *entry /= s;
-            }
-        }
-    }
 }
 
 /// The max-norm distance of two configurations in coordinate scales, angles modulo 2π.

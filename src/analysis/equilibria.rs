@@ -429,7 +429,7 @@ pub(super) struct StaticForcing<'s, S: ?Sized> {
 
 impl<'s, S: MechanicalSystem + ?Sized> StaticForcing<'s, S> {
     /// Wraps `system` with the given equation scales.
-    fn new(system: &'s mut S, residual_scale: Vec<f64>) -> Self {
+    pub(super) fn new(system: &'s mut S, residual_scale: Vec<f64>) -> Self {
         let n = residual_scale.len();
         StaticForcing { system, residual_scale, zero_velocity: vec![0.0; n], dfdqd: vec![0.0; n * n] }
     }

@@ -219,9 +219,17 @@ pub fn draw_figure<DB: DrawingBackend>(
         if let Some(label) = &series.label {
             legend_entries += 1;
             let length = px(24) as i32;
-            annotation
-                .label(label.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + length, y)], style));
+            // A dashed series shows a gap in the middle of its legend line.
+            let (first_end, second_start) = if series.stroke == Stroke::Dashed {
+                (length * 3 / 8, length * 5 / 8)
+            } else {
+                (length / 2, length / 2)
+            };
+            annotation.label(label.as_str()).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (first_end, 0)], style)
+                    + PathElement::new(vec![(second_start, 0), (length, 0)], style)
+            });
         }
     }
     for m in &figure.markers {

@@ -222,3 +222,27 @@ fn rows_do_not_depend_on_the_threads_and_a_stopped_sweep_keeps_its_finished_rows
         assert_eq!(s.stop, mech::StopReason::Reached);
     }
 }
+
+#[test]
+fn the_bifurcation_diagram_and_the_rows_are_written() {
+    let png = temp_path("bead_bifurcation.png");
+    let csv = temp_path("bead_rows.csv");
+    let src = format!(
+        "param m = 1, a = 1, g = 9.81, w = 1\ncoord theta: angle\n\
+         L = 1/2*m*a^2*(theta'^2 + w^2*sin(theta)^2) + m*g*a*cos(theta)\n\
+         sweep w in 2..5 steps 31 equilibria to \"{csv}\" plot theta vs w to \"{png}\"\n"
+    );
+    let reports = super::support::run(&src).expect("runs");
+    let Some(mech::Report::Swept { files, .. }) = reports.last() else { panic!("a sweep") };
+    assert_eq!(files.len(), 2);
+    let image = image::open(&png).expect("a PNG").to_rgb8();
+    assert_eq!(image.dimensions(), (800, 560));
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert!(rows.starts_with("w,equilibrium,theta,stability,omega_1,error\n"), "{rows}");
+    // 2 equilibria at the 12 values below the pitchfork (2.0 … 3.1), 4 at the 19 above.
+    assert_eq!(rows.lines().count(), 1 + 2 * 12 + 4 * 19);
+    // A column that the rows do not have is a located error.
+    let bad = "param k = 1\ncoord x\nL = 1/2*x'^2 - 1/2*k*x^2\nsweep k in 1..2 steps 3 simulate 1 plot energy, speed\n";
+    let error = super::support::run(bad).expect_err("no such column");
+    assert!(error.contains("`speed` is not a column of this sweep"), "{error}");
+}
