@@ -283,7 +283,7 @@ impl Engine {
         let stop = CancelToken::new();
         let (sender, receiver) = mpsc::channel::<SweepRow>();
         let mut rows = Vec::with_capacity(values.len());
-        monitor.begin(0.0, values.len() as f64);
+        monitor.begin_values(values.len());
         std::thread::scope(|scope| {
             let token = stop.clone();
             scope.spawn(move || {

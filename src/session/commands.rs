@@ -352,6 +352,12 @@ impl Monitor for Watch<'_> {
         }
     }
 
+    fn begin_values(&mut self, count: usize) {
+        if let Some(p) = self.progress.as_mut() {
+            p.begin_values(count);
+        }
+    }
+
     fn on_step(&mut self, t: f64) -> bool {
         let shown = self.progress.as_mut().is_none_or(|p| p.on_step(t));
         shown && !self.cancel.is_cancelled()

@@ -246,3 +246,23 @@ fn the_bifurcation_diagram_and_the_rows_are_written() {
     let error = super::support::run(bad).expect_err("no such column");
     assert!(error.contains("`speed` is not a column of this sweep"), "{error}");
 }
+
+#[test]
+fn mech_sweep_json_lists_columns_rows_and_bifurcations() {
+    // Workers take clones of one engine: it must be `Send`, `Sync` and `Clone`.
+    fn shareable<T: Send + Sync + Clone>() {}
+    shareable::<Engine>();
+    let model = format!("{}/examples/bead_hoop_sweep.mech", env!("CARGO_MANIFEST_DIR"));
+    let (code, out, err) = mech_cli(&["sweep", &model, "w", "2", "5", "--steps", "16", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).expect("one JSON document");
+    let sweep = &doc["sweep"];
+    assert_eq!(sweep["columns"][0], "w");
+    assert_eq!(sweep["parameter"], "w");
+    assert!(sweep["rows"].as_array().is_some_and(|r| r.len() > 16));
+    let bifurcations = sweep["bifurcations"].as_array().expect("bifurcations");
+    assert_eq!(bifurcations.len(), 1);
+    assert_eq!(bifurcations[0]["kind"], "pitchfork");
+    let w = bifurcations[0]["value"].as_f64().unwrap();
+    assert!((w - 9.81f64.sqrt()).abs() < 1e-10, "{w}");
+}

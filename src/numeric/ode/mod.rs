@@ -436,6 +436,13 @@ pub trait Monitor {
 
     /// The run is over (reached its end, failed or was interrupted).
     fn end(&mut self) {}
+
+    /// A computation over `count` values begins (a sweep): `on_step` is then
+    /// told how many are done. By default the same as [`Monitor::begin`]
+    /// from 0 to `count`.
+    fn begin_values(&mut self, count: usize) {
+        self.begin(0.0, count as f64);
+    }
 }
 
 /// A cancellation flag shared between the code that runs a computation and
