@@ -231,7 +231,7 @@ fn link<F: Family>(family: &mut F, grid: &[GridValue]) -> Vec<Branch> {
         for &b in &open {
             let points = &branches[b].points;
             let Some(last) = points.last() else { continue };
-            let Some(q) = carry(family, last, value.p) else { continue };
+            let Some(q) = carry(family, (last.p, &last.q), value.p) else { continue };
             let nearest = family.at(value.p, |s| {
                 value
                     .points
@@ -284,13 +284,13 @@ fn shadowed<F: Family>(family: &mut F, value: &GridValue, j: usize) -> bool {
     })
 }
 
-/// The point of a branch carried from `last` to `p`: steps along the
+/// The point of a branch carried from (`from`, `start`) to `p`: steps along the
 /// branch, each predicted by the tangent dq/dp = −(∂F/∂q)⁻¹ ∂F/∂p (∂F/∂p
 /// by central differences) and corrected by Newton, each step short enough
 /// that q moves at most [`MAX_PREDICTED_MOVE`] coordinate scales, and
 /// halved when Newton fails.
-fn carry<F: Family>(family: &mut F, last: &BranchPoint, p: f64) -> Option<Vec<f64>> {
-    let (mut at, mut q) = (last.p, last.q.clone());
+fn carry<F: Family>(family: &mut F, (from, start): (f64, &[f64]), p: f64) -> Option<Vec<f64>> {
+    let (mut at, mut q) = (from, start.to_vec());
     let whole = p - at;
     if whole == 0.0 {
         return Some(q);
@@ -461,13 +461,10 @@ fn locate_crossing<F: Family>(
             break;
         }
         let mid = 0.5 * (left.p + right.p);
-        let Some((q, tests)) = family.at(mid, |s| {
-            let q = correct(s, &left.q)?;
-            let tests = tests_at(s, &q)?;
-            Some((q, tests))
-        }) else {
-            break;
-        };
+        // The trial point is carried along the branch, so that the bisection
+        // stays on it where another branch crosses.
+        let Some(q) = carry(family, (left.p, &left.q), mid) else { break };
+        let Some(tests) = family.at(mid, |s| tests_at(s, &q)) else { break };
         if predicate(&tests, &at_lo) {
             left = End { p: mid, q };
         } else {

@@ -79,7 +79,7 @@ fn the_bead_on_a_hoop_has_a_pitchfork_at_w_squared_g_over_a() {
 }
 
 #[test]
-fn a_fold_and_a_hopf_point_are_located() {
+fn a_fold_a_transcritical_crossing_and_a_hopf_point_are_located() {
     // V = x³/3 − k x: equilibria x = ±√k, born together at k = 0.
     let mut fold = Engine::from_source("fold.mech", "param k = 1\ncoord x\nL = 1/2*x'^2 - (x^3/3 - k*x)\n").unwrap();
     let settings = sweep("k", -1.0, 1.0, 20, SweepTask::Equilibria(SearchSettings::default()));
@@ -88,6 +88,17 @@ fn a_fold_and_a_hopf_point_are_located() {
     assert_eq!(bifurcations.len(), 1, "{bifurcations:?}");
     assert_eq!(bifurcations[0].kind, BifurcationKind::Fold);
     assert!(bifurcations[0].p.abs() < 1e-6, "fold at {}", bifurcations[0].p);
+    // V = x³/3 − k x²/2: the equilibria x = 0 and x = k cross at k = 0 and exchange stability.
+    let src = "param k = 1\ncoord x\nL = 1/2*x'^2 - (x^3/3 - k*x^2/2)\n";
+    for steps in [20, 21] {
+        let mut exchange = Engine::from_source("transcritical.mech", src).unwrap();
+        let settings = sweep("k", -1.0, 1.0, steps, SweepTask::Equilibria(SearchSettings::default()));
+        let report = exchange.sweep(&settings, &mut NoMonitor).expect("sweeps");
+        let bifurcations = &report.continuation.as_ref().expect("continuation").bifurcations;
+        assert_eq!(bifurcations.len(), 1, "{bifurcations:?}");
+        assert_eq!(bifurcations[0].kind, BifurcationKind::Transcritical);
+        assert!(bifurcations[0].p.abs() < 1e-10, "transcritical at {}", bifurcations[0].p);
+    }
     // An oscillator with damping c: a complex pair crosses the imaginary axis at c = 0.
     let src = "param c = 1, k = 4\ncoord x\nL = 1/2*x'^2 - 1/2*k*x^2 + 1/3*x^3\nforce on x -c*x'\n";
     let mut hopf = Engine::from_source("hopf.mech", src).unwrap();
