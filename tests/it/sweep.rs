@@ -221,12 +221,12 @@ fn rows_do_not_depend_on_the_threads_and_a_stopped_sweep_keeps_its_finished_rows
     assert!(one.iter().enumerate().all(|(i, r)| r.0 == i));
     assert_eq!(rows_with(3), one, "the same rows, bit for bit, on 1 and 3 threads");
     // One worker and long runs, stopped once the first row is in.
-    let long = sweep("A", 0.1, 3.0, 24, SweepTask::Simulate(RunSettings::new(3000.0)));
+    let long = sweep("A", 0.1, 3.0, 200, SweepTask::Simulate(RunSettings::new(3000.0)));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool");
     let mut engine = Engine::from_source("pendulum.mech", src).unwrap();
     let report = pool.install(|| engine.sweep(&long, &mut StopAfter { after: 1.0 })).expect("sweeps");
     assert!(report.interrupted);
-    assert!(!report.rows.is_empty() && report.rows.len() < 24, "{} rows", report.rows.len());
+    assert!(!report.rows.is_empty() && report.rows.len() < 200, "{} rows", report.rows.len());
     assert!(report.rows.windows(2).all(|r| r[0].index < r[1].index));
     for row in &report.rows {
         let SweepOutcome::Simulation(s) = &row.outcome else { panic!("finished rows only") };
