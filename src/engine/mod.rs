@@ -34,6 +34,8 @@ pub mod report;
 pub mod run;
 mod section;
 pub mod settings;
+pub mod sweep;
+pub mod sweep_table;
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -55,6 +57,7 @@ pub use report::*;
 pub use run::TrajectoryTable;
 pub use section::{DEFAULT_SECTION_TIME, SECTION_TIME_CAP, SectionSettings};
 pub use settings::{EventSetting, PotentialSettings, RunSettings, SearchSettings};
+pub use sweep::{DEFAULT_STEPS, Shard, SweepKind, SweepOutcome, SweepReport, SweepRow, SweepSettings, SweepTask};
 
 /// What a name given to [`Engine::set`] stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,7 +71,7 @@ pub enum Target {
 }
 
 /// One model and what is known about it (see the module documentation).
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Engine {
     /// Every text seen (files, the stdlib, REPL lines), for diagnostics.
     sources: Sources,
@@ -90,6 +93,7 @@ pub struct Engine {
 }
 
 /// A loaded model: the frozen system, the values set, the derived cache.
+#[derive(Clone)]
 struct Loaded {
     system: Arc<System>,
     /// The slot of every symbol of the system.
@@ -110,7 +114,7 @@ struct SetValues {
 
 /// What is derived from a system on first use and kept until the model
 /// changes (then it is replaced as a whole, never reset piece by piece).
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct Derived {
     compiled: Option<crate::simulation::CompiledSystem>,
     /// The inputs `compiled` is driven by (name, expression of t as text); empty for the model itself.

@@ -26,4 +26,5 @@ mod simulate;
 mod stdlib;
 mod sticking;
 mod support;
+mod sweep;
 mod tidy;

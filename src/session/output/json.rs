@@ -171,6 +171,7 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Wrote { path, content } => json!({"wrote": path, "contents": super::text::written(content)}),
         Report::Section { section, axes, wrote } => poincare(section, axes, wrote.as_ref())?,
         Report::Lyapunov(l) => lyapunov(l)?,
+        Report::Swept { sweep, files } => super::sweep::json(sweep, files)?,
     })
 }
 

@@ -201,6 +201,7 @@ pub fn render(report: &Report) -> String {
                 let _ = writeln!(out, "wrote {path} ({})", written(content));
             }
         }
+        Report::Swept { sweep, files } => super::sweep::text(&mut out, sweep, files),
         Report::Equilibria(e) => equilibria(&mut out, e),
         Report::Modes(m) => modes(&mut out, m),
         Report::Linearize(r) => linearize(&mut out, r),
@@ -793,6 +794,7 @@ pub fn written(content: &Written) -> String {
                 if *exponents == 1 { "" } else { "s" }
             )
         }
+        Written::SweepRows { rows } => format!("{rows} rows"),
         Written::Series { title, points } => format!("plot of {title}, {points} points"),
         Written::PhasePath { coordinate, points } => format!("phase portrait of {coordinate}, {points} points"),
         Written::EnergyLevels { separatrix_levels, equilibria } => format!(
