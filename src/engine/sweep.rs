@@ -25,7 +25,7 @@ use crate::numeric::ode::{CancelToken, Monitor};
 
 use super::analysis::on_manifold;
 use super::error::EngineError;
-use super::report::{EquilibriaReport, ModesReport, PeriodReport, SimReport};
+use super::report::{EquilibriaReport, LyapunovReport, ModesReport, PeriodReport, SimReport};
 use super::settings::{RunSettings, SearchSettings};
 use super::{Engine, Target};
 
@@ -50,6 +50,13 @@ pub enum SweepTask {
         /// The coordinate; `None`: the first.
         coordinate: Option<String>,
     },
+    /// `lyapunov [T] [spectrum]`: the exponents, with the last `simulate`'s settings.
+    Lyapunov {
+        /// The time; `None`: the default.
+        t_end: Option<f64>,
+        /// Every exponent, not only the largest.
+        spectrum: bool,
+    },
 }
 
 /// Which command a sweep ran, whatever each value gave.
@@ -63,6 +70,8 @@ pub enum SweepKind {
     Simulate,
     /// `simulate … period`.
     Period,
+    /// `lyapunov`.
+    Lyapunov,
 }
 
 impl SweepTask {
@@ -73,6 +82,7 @@ impl SweepTask {
             SweepTask::Modes { .. } => SweepKind::Modes,
             SweepTask::Simulate(_) => SweepKind::Simulate,
             SweepTask::Period { .. } => SweepKind::Period,
+            SweepTask::Lyapunov { .. } => SweepKind::Lyapunov,
         }
     }
 }
@@ -185,6 +195,8 @@ pub enum SweepOutcome {
     Simulation(Box<SimReport>),
     /// The run and the period along it.
     Period(Box<SimReport>, PeriodReport),
+    /// The Lyapunov exponents.
+    Lyapunov(Box<LyapunovReport>),
     /// The request failed at this value (the other rows stand).
     Failed(Arc<Error>),
 }
@@ -265,6 +277,16 @@ impl Engine {
                     Ok((0..2 * compiled.n).map(|i| compiled.state_name(i)).collect())
                 }
             }
+            SweepTask::Lyapunov { spectrum, .. } => {
+                if !self.loaded()?.system.constraints.is_empty() {
+                    return Err(EngineError::LyapunovConstrained.into());
+                }
+                let inputs = self.last_settings.as_ref().map(|s| s.inputs.clone()).unwrap_or_default();
+                self.drive(&inputs)?;
+                let n = self.compiled()?.n;
+                let k = if *spectrum { 2 * n } else { 1 };
+                Ok((1..=k).map(|i| format!("lambda_{i}")).collect())
+            }
         }
     }
 
@@ -333,6 +355,9 @@ impl Engine {
                 let period = self.period(coordinate.as_deref(), token)?;
                 Ok(SweepOutcome::Period(Box::new(r), period))
             }),
+            SweepTask::Lyapunov { t_end, spectrum } => {
+                self.lyapunov(*t_end, *spectrum, token).map(|l| SweepOutcome::Lyapunov(Box::new(l)))
+            }
         };
         outcome.unwrap_or_else(|e| SweepOutcome::Failed(Arc::new(e)))
     }

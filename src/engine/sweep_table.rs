@@ -9,7 +9,9 @@
 //! - `modes`: `P, equilibrium, omega_1…omega_n`;
 //! - `simulate`: `P, q…, q'…, energy, energy_drift, steps, stop`, the state
 //!   and energy at the end (the drift is max |h − h₀|/|h₀|);
-//! - `simulate … period`: the same, then `period, cycles`.
+//! - `simulate … period`: the same, then `period, cycles`;
+//! - `lyapunov`: `P, lambda_1…lambda_k, steps, stop` (k = 1, or 2n with
+//!   `spectrum`).
 //!
 //! Every table ends with `error`: the code of the error at a value where the
 //! command failed (the other cells then empty), else empty.
@@ -46,6 +48,7 @@ enum Shape {
     Modes,
     Simulation,
     Period,
+    Lyapunov,
 }
 
 /// The table of a sweep (see the module documentation).
@@ -72,6 +75,10 @@ pub fn table(report: &SweepReport) -> SweepTable {
                 header.extend(["period", "cycles"].map(String::from));
             }
         }
+        Shape::Lyapunov => {
+            header.extend(report.names.iter().cloned());
+            header.extend(["steps", "stop"].map(String::from));
+        }
     }
     header.push("error".into());
     let width = header.len();
@@ -89,6 +96,7 @@ fn shape(report: &SweepReport) -> Shape {
         SweepKind::Modes => Shape::Modes,
         SweepKind::Simulate => Shape::Simulation,
         SweepKind::Period => Shape::Period,
+        SweepKind::Lyapunov => Shape::Lyapunov,
     }
 }
 
@@ -134,6 +142,13 @@ fn rows_of(row: &SweepRow, n: usize, width: usize) -> Vec<Vec<Cell>> {
             let mut cells = run_cells(p, sim);
             cells.push(Cell::Number(period.period));
             cells.push(Cell::Number(period.cycles as f64));
+            vec![padded(cells)]
+        }
+        SweepOutcome::Lyapunov(l) => {
+            let mut cells = vec![p];
+            cells.extend(l.exponents.iter().map(|&x| Cell::Number(x)));
+            cells.push(Cell::Number(l.run.steps as f64));
+            cells.push(Cell::Word(stop_word(&l.run.stop)));
             vec![padded(cells)]
         }
         SweepOutcome::Failed(error) => {

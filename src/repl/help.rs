@@ -244,8 +244,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "sweep",
         kind: Kind::Command,
-        usage: "sweep P in A..B [steps N] equilibria [ranges] | modes [N] | simulate T [options] [period [q]]   [to \"FILE.csv\"] [plot COLUMN, … [vs P] [to \"FILE\"]]",
-        summary: "Runs a command at N evenly spaced values of the parameter P (default 50, ends included), in parallel on every core, one row per value (one per equilibrium for `equilibria`); `to` writes the rows as CSV. For `equilibria` the branches are followed from value to value and their folds, pitchforks, transcritical and Hopf points located by bisection; `plot q vs P` draws the bifurcation diagram (stable solid, unstable dashed). `simulate T` gives the final state and the energy drift, `simulate T period` also the period. To sweep an initial value, give it a parameter (`param A = 0.5`, `init theta = A`). Ctrl-C keeps the rows finished.",
+        usage: "sweep P in A..B [steps N] equilibria [ranges] | modes [N] | simulate T [options] [period [q]] | lyapunov [T] [spectrum]   [to \"FILE.csv\"] [plot COLUMN, … [vs P] [to \"FILE\"]]",
+        summary: "Runs a command at N evenly spaced values of the parameter P (default 50, ends included), in parallel on every core, one row per value (one per equilibrium for `equilibria`); `to` writes the rows as CSV. For `equilibria` the branches are followed from value to value and their folds, pitchforks, transcritical and Hopf points located by bisection; `plot q vs P` draws the bifurcation diagram (stable solid, unstable dashed). `simulate T` gives the final state and the energy drift, `simulate T period` also the period, `lyapunov` the exponents. To sweep an initial value, give it a parameter (`param A = 0.5`, `init theta = A`). Ctrl-C keeps the rows finished.",
         example: "sweep w in 2..5 steps 61 equilibria plot theta vs w",
     },
     Entry {

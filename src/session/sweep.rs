@@ -140,6 +140,13 @@ impl Session {
                     _ => Ok(SweepTask::Simulate(run)),
                 }
             }
+            CommandKind::Lyapunov { t_end, spectrum } => {
+                let t_end = match t_end {
+                    None => None,
+                    Some(e) => Some(self.engine.constant(e, "the time of `lyapunov`").map_err(|err| at(err, e.span))?),
+                };
+                Ok(SweepTask::Lyapunov { t_end, spectrum: *spectrum })
+            }
             _ => Err(not_sweepable(command)),
         }
     }

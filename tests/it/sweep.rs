@@ -277,3 +277,27 @@ fn mech_sweep_json_lists_columns_rows_and_bifurcations() {
     let w = bifurcations[0]["value"].as_f64().unwrap();
     assert!((w - 9.81f64.sqrt()).abs() < 1e-10, "{w}");
 }
+
+#[test]
+fn a_sweep_of_lyapunov_gives_the_saddle_s_exponents_plus_and_minus_root_k_over_m() {
+    // x'' = (k/m) x about the top of an inverted potential: the flow
+    // stretches by e^{√(k/m) t} along one direction and shrinks along the
+    // other, so λ = ±√(k/m); a finite time T leaves the random start's
+    // projection on the unstable direction, an error of order 1/T.
+    let t_end = 200.0;
+    let src = format!(
+        "param m = 1.5, k = 1\ncoord x\nT = 1/2*m*x'^2\nV = -1/2*k*x^2\ninit x = 0.001\n\
+         simulate 1 rtol 1e-12 atol 1e-12\nsweep k in 1..4 steps 4 lyapunov {t_end} spectrum"
+    );
+    let reports = super::support::run(&src).expect("runs");
+    let Some(mech::Report::Swept { sweep, .. }) = reports.last() else { panic!("{reports:?}") };
+    assert_eq!(sweep.names, ["lambda_1", "lambda_2"]);
+    for row in &sweep.rows {
+        let SweepOutcome::Lyapunov(l) = &row.outcome else { panic!("{:?}", row.outcome) };
+        let rate = (row.value / 1.5_f64).sqrt();
+        assert!((l.exponents[0] - rate).abs() < 2.0 / t_end, "k = {}: {:?} vs {rate}", row.value, l.exponents);
+        assert!((l.exponents[0] + l.exponents[1]).abs() < 1e-9, "the flow keeps area: {:?}", l.exponents);
+    }
+    let table = mech::engine::sweep_table::table(sweep);
+    assert_eq!(table.header, ["k", "lambda_1", "lambda_2", "steps", "stop", "error"]);
+}
