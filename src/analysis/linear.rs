@@ -539,7 +539,7 @@ fn state_space_decomposition(
         DVector::zeros(0)
     } else {
         let basis = DMatrix::from_columns(&columns);
-        basis.clone().svd(true, true).solve(&x0, 1e-12).unwrap_or_else(|_| DVector::zeros(columns.len()))
+        basis.svd(true, true).solve(&x0, 1e-12).unwrap_or_else(|_| DVector::zeros(columns.len()))
     };
     let rebuilt = columns.iter().zip(coefficients.iter()).fold(DVector::zeros(2 * n), |acc, (c, &k)| acc + c * k);
     let left = &x0 - rebuilt;

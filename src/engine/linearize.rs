@@ -275,7 +275,7 @@ pub(super) fn decompose<S: MechanicalSystem + ?Sized>(
     (q0, v0): (&[f64], &[f64]),
     v_star: &[f64],
     kept: impl Fn(usize) -> usize,
-) -> Result<Option<ModalDecomposition>, AnalysisError> {
+) -> Result<ModalDecomposition, AnalysisError> {
     let n = modes.equilibrium.len();
     let mut deviation = Vec::with_capacity(n);
     let mut velocity_deviation = Vec::with_capacity(n);
@@ -287,7 +287,7 @@ pub(super) fn decompose<S: MechanicalSystem + ?Sized>(
         deviation.push(coordinate_difference(x, modes.equilibrium[a], system.is_angle(a)));
         velocity_deviation.push(w - v_star.get(a).copied().unwrap_or(0.0));
     }
-    analysis::modal_decomposition(system, modes, deviation, velocity_deviation).map(Some)
+    analysis::modal_decomposition(system, modes, deviation, velocity_deviation)
 }
 
 /// A matrix as rows (−0.0 written as 0).

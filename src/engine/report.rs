@@ -478,8 +478,9 @@ pub struct ModesReport {
     /// `coordinates`, with their zero modes), not reduced away.
     pub full: bool,
     /// The initial state (`init`, with `set` applied) in the normal
-    /// coordinates of these modes; `None` unless the modes are natural.
-    pub decomposition: Option<crate::analysis::ModalDecomposition>,
+    /// coordinates of these modes (natural ones, or gyroscopic and damped
+    /// ones in the state-space eigenvectors).
+    pub decomposition: crate::analysis::ModalDecomposition,
 }
 
 /// What a `linearize` report is about.

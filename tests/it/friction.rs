@@ -11,9 +11,9 @@
 use std::collections::HashMap;
 
 use mech::numeric::ode::Undetermined;
-use mech::{Engine, Method, NoMonitor, RunSettings, StopReason};
+use mech::{Engine, Method, RunSettings, StopReason};
 
-use super::support::{assert_close, derive, eval_many};
+use super::support::{assert_close, derive, eval_many, simulated};
 
 /// A box of mass m on the ground y = 0, pushed by (P cos α, −P sin α)
 /// (α = 0: horizontally), with Coulomb friction μ|N| against its sliding.
@@ -32,12 +32,6 @@ init x' = {v0}
 
 /// Simulates `src` to `t_end` with tight tolerances (or `settings`) and
 /// returns the engine holding the run.
-fn simulated(src: &str, settings: RunSettings) -> (Engine, mech::engine::SimReport) {
-    let mut engine = Engine::from_source("friction.mech", src).expect("the model loads");
-    let report = engine.simulate(&settings, &mut NoMonitor).expect("the run starts");
-    (engine, report)
-}
-
 fn tight(t_end: f64) -> RunSettings {
     RunSettings::new(t_end).with_tolerances(1e-12, 1e-12)
 }

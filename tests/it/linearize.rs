@@ -223,7 +223,7 @@ fn the_zero_mode_carries_the_free_drift() {
     // η₀' = u₀ᵀ M δq' = ((M + m) δx' + m l δθ')/√(M + m) = m l θ'(0) (1 − cos θ(0))/√(M + m).
     let (big, m, l) = (2.0_f64, 0.5_f64, 1.5_f64);
     let full = modes(&format!("{BLOCK_AND_PENDULUM}\nmodes full"));
-    let d = full.decomposition.expect("natural modes");
+    let d = full.decomposition;
     assert!(d.complete(), "{d:?}");
     let zero = d.amplitudes[0];
     assert!(zero.amplitude.is_none() && zero.phase.is_none());
@@ -236,7 +236,7 @@ fn the_zero_mode_carries_the_free_drift() {
 #[test]
 fn a_pure_mode_start_has_amplitude_only_in_that_mode() {
     let pure = modes(&format!("{CHAIN}\ninit x1 = 0.2, x2 = -0.2\nmodes"));
-    let d = pure.decomposition.expect("natural modes");
+    let d = pure.decomposition;
     assert!(d.amplitudes[0].coordinate.abs() < 1e-15 && d.amplitudes[0].velocity.abs() < 1e-15, "{d:?}");
     let second = d.amplitudes[1];
     // u₂ = (1, −1)/√(2m): η = u₂ᵀ M δq = √(2m) · 0.2.
@@ -248,7 +248,7 @@ fn a_pure_mode_start_has_amplitude_only_in_that_mode() {
 fn a_general_start_is_rebuilt_from_its_normal_coordinates() {
     let (x1, x2, v1, v2) = (0.31, -0.07, 0.4, 0.9);
     let m = modes(&format!("{CHAIN}\ninit x1 = {x1}, x2 = {x2}, x1' = {v1}, x2' = {v2}\nmodes"));
-    let d = m.decomposition.expect("natural modes");
+    let d = m.decomposition;
     let mut q = [0.0; 2];
     let mut v = [0.0; 2];
     for (mode, a) in m.modes.modes.iter().zip(&d.amplitudes) {
@@ -533,7 +533,7 @@ print x at end
 print y at end";
     let reports = run(src).expect("runs");
     let Report::Modes(modes) = &reports[0] else { panic!("{:?}", reports[0]) };
-    let d = modes.decomposition.as_ref().expect("a decomposition");
+    let d = &modes.decomposition;
     assert!(d.complete(), "the modes carry the whole deviation: {:?}", d.unexplained);
     assert!(modes.modes.modes.iter().all(|m| m.damping_rate > 0.0), "damped");
     let t = 1.3;

@@ -2,9 +2,9 @@
 //! in Filippov's sense, against closed forms (a block on a spring, a block
 //! on a moving belt, a box sliding to rest on the ground).
 
-use mech::{Engine, Method, NoMonitor, RunSettings};
+use mech::{Method, RunSettings};
 
-use super::support::assert_close;
+use super::support::{assert_close, simulated};
 
 /// m x'' = −k x − μ m g sign(x') from x = A at rest: each half-cycle is a
 /// half-oscillation (ω = √(k/m)) about ∓d, d = μ m g / k, so each turning
@@ -16,12 +16,6 @@ T = 1/2*m*x'^2
 V = 1/2*k*x^2
 force on x -mu*m*g*sign(x')
 init x = A";
-
-fn run(src: &str, settings: RunSettings) -> (Engine, mech::engine::SimReport) {
-    let mut engine = Engine::from_source("sticking.mech", src).expect("the model loads");
-    let report = engine.simulate(&settings, &mut NoMonitor).expect("the run starts");
-    (engine, report)
-}
 
 fn get(report: &mech::engine::SimReport, name: &str) -> f64 {
     report.state.iter().find(|(n, _)| n == name).map(|v| v.1).expect("a state component")
@@ -45,7 +39,7 @@ fn a_block_on_a_spring_with_dry_friction_sticks_where_the_spring_cannot_overcome
     let (turning, t_stick) = spring_block_closed_form(1.0, d, omega);
     let stuck_at = *turning.last().expect("a turning point");
     assert!((stuck_at - 0.05).abs() < 1e-12 && turning.len() == 8, "{turning:?}");
-    let (engine, report) = run(SPRING_BLOCK, RunSettings::new(20.0).with_tolerances(1e-12, 1e-12));
+    let (engine, report) = simulated(SPRING_BLOCK, RunSettings::new(20.0).with_tolerances(1e-12, 1e-12));
     assert!(report.stop.is_reached(), "{:?}", report.stop);
     assert_close(get(&report, "x"), stuck_at, 1e-10, "where the block sticks");
     assert_eq!(get(&report, "x'"), 0.0, "stuck: at rest exactly");
@@ -63,7 +57,7 @@ fn a_block_on_a_spring_with_dry_friction_sticks_where_the_spring_cannot_overcome
         assert_close(trajectory.state(sample)[0], x, 1e-10, "turning point");
     }
     // A fixed step sticks too (no dithering by μ g dt), at the same place.
-    let (_, report) = run(SPRING_BLOCK, RunSettings::new(20.0).with_method(Method::Rk4).with_dt(0.001));
+    let (_, report) = simulated(SPRING_BLOCK, RunSettings::new(20.0).with_method(Method::Rk4).with_dt(0.001));
     assert_close(get(&report, "x"), stuck_at, 1e-10, "rk4 sticks at the same place");
     assert_eq!(get(&report, "x'"), 0.0);
 }
@@ -72,12 +66,12 @@ fn a_block_on_a_spring_with_dry_friction_sticks_where_the_spring_cannot_overcome
 fn a_block_at_rest_stays_while_the_spring_is_weaker_than_static_friction() {
     // Released at x = 0.05 < d = 0.075 the block never moves; at 0.1 it does.
     let held = SPRING_BLOCK.replace("A = 1", "A = 0.05");
-    let (engine, report) = run(&held, RunSettings::new(5.0));
+    let (engine, report) = simulated(&held, RunSettings::new(5.0));
     assert!(report.stop.is_reached());
     let trajectory = &engine.last_run().expect("a run").outcome.trajectory;
     assert!(trajectory.iter().all(|(_, y)| y[0] == 0.05 && y[1] == 0.0), "held by static friction");
     let (_, report) =
-        run(&SPRING_BLOCK.replace("A = 1", "A = 0.1"), RunSettings::new(5.0).with_tolerances(1e-12, 1e-12));
+        simulated(&SPRING_BLOCK.replace("A = 1", "A = 0.1"), RunSettings::new(5.0).with_tolerances(1e-12, 1e-12));
     // One half-oscillation about d: 0.1 → 2d − 0.1 = 0.05, then stuck.
     assert_close(get(&report, "x"), 0.05, 1e-10, "one swing, then stuck");
 }
@@ -99,7 +93,7 @@ init x' = v"
     let (d, omega) = (mu * m * g / k, (k / m).sqrt());
     let t_slip = d / v;
     let (engine, report) =
-        run(&src, RunSettings::new(t_slip + std::f64::consts::PI / (2.0 * omega)).with_tolerances(1e-12, 1e-12));
+        simulated(&src, RunSettings::new(t_slip + std::f64::consts::PI / (2.0 * omega)).with_tolerances(1e-12, 1e-12));
     assert!(report.stop.is_reached(), "{:?}", report.stop);
     assert_close(get(&report, "x"), d + v / omega, 1e-10, "a quarter swing after slipping");
     assert_close(get(&report, "x'"), 0.0, 1e-10, "at the top of the swing");
@@ -122,7 +116,7 @@ fn a_box_that_slides_to_rest_on_the_ground_stays_at_rest() {
     let (g, mu, v0) = (9.81_f64, 0.3, 3.0);
     let src = "param m = 2, g = 9.81, mu = 0.3\ncoord x, y\nparticle box mass m at (x, y)\ngravity (0, -g)\n\
                constraint ground: y = 0\nforce at (x, y) (-mu*|ground|*sign(x'), 0)\ninit x' = 3\n";
-    let (engine, report) = run(src, RunSettings::new(3.0).with_tolerances(1e-12, 1e-12));
+    let (engine, report) = simulated(src, RunSettings::new(3.0).with_tolerances(1e-12, 1e-12));
     assert!(report.stop.is_reached(), "{:?}", report.stop);
     assert_close(get(&report, "x"), v0 * v0 / (2.0 * mu * g), 1e-10, "stopping distance");
     assert_eq!(get(&report, "x'"), 0.0, "at rest");

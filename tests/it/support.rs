@@ -44,6 +44,13 @@ pub fn session_after(src: &str) -> (Session, Vec<Report>) {
     (session, reports)
 }
 
+/// A model loaded into an engine and run with `settings` (the run must start).
+pub fn simulated(src: &str, settings: mech::RunSettings) -> (mech::Engine, mech::engine::SimReport) {
+    let mut engine = mech::Engine::from_source("model.mech", src).expect("the model loads");
+    let report = engine.simulate(&settings, &mut mech::NoMonitor).expect("the run starts");
+    (engine, report)
+}
+
 /// The last simulation of a session.
 pub fn last_run(session: &Session) -> &mech::simulation::Simulation {
     session.last_run().expect("the script simulates")

@@ -160,6 +160,14 @@ impl Recorder {
 
 /// Whether two times are equal to within a few ulps (rounding of `t0 + k dt`
 /// against the step times).
+/// Whether `t` is a time of the `dt` grid of `options` (to a few ulps);
+/// false without a grid.
+pub(super) fn on_grid(options: &Options, t: f64) -> bool {
+    let Some(dt) = options.dt else { return false };
+    let origin = options.grid_origin.unwrap_or(options.t0);
+    same_time(origin + ((t - origin) / dt).round() * dt, t)
+}
+
 fn same_time(a: f64, b: f64) -> bool {
     (a - b).abs() <= 8.0 * f64::EPSILON * a.abs().max(b.abs())
 }

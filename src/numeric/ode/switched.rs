@@ -131,14 +131,10 @@ pub fn integrate_switched(
             joined.stop = StopReason::TooManySteps { t: t_next };
             break joined;
         }
-        if let Some(dt) = options.dt {
-            // The switch is not a sample of a run on a grid (unless it is on it).
-            let origin = options.grid_origin.unwrap_or(options.t0);
-            let on_grid = origin + ((t_next - origin) / dt).round() * dt;
-            if (on_grid - t_next).abs() > 8.0 * f64::EPSILON * t_next.abs().max(1.0) {
-                joined.trajectory.t.pop();
-                joined.trajectory.y.truncate(joined.trajectory.t.len() * joined.trajectory.dim);
-            }
+        // The switch is not a sample of a run on a grid (unless it is on it).
+        if options.dt.is_some() && !super::dense::on_grid(options, t_next) {
+            joined.trajectory.t.pop();
+            joined.trajectory.y.truncate(joined.trajectory.t.len() * joined.trajectory.dim);
         }
         mode = core.borrow_mut().enter(transition, t_next, &mut y_next);
         (t, y) = (t_next, y_next);
@@ -217,6 +213,19 @@ impl Sides {
     fn attract(self) -> bool {
         self.plus < 0.0 && self.minus > 0.0
     }
+
+    /// The side the motion goes to when the sides do not attract: the one
+    /// both fields carry it to, else (both point away, or a field is
+    /// tangent) `heading`, the way it was going.
+    fn goes_to(self, heading: Option<Side>) -> Option<Side> {
+        if self.plus > 0.0 && self.minus >= 0.0 {
+            Some(Side::Plus)
+        } else if self.minus < 0.0 && self.plus <= 0.0 {
+            Some(Side::Minus)
+        } else {
+            heading
+        }
+    }
 }
 
 impl<'s> Core<'s> {
@@ -246,20 +255,17 @@ impl<'s> Core<'s> {
             if s != 0.0 {
                 continue;
             }
-            let Some(sides) = self.sides(k, t, y) else { continue };
-            if sides.attract() {
-                self.put_on(k, t, y);
-                return Mode::Sliding(k);
-            }
-            let side = if sides.plus > 0.0 && sides.minus >= 0.0 {
-                Some(Side::Plus)
-            } else if sides.minus < 0.0 && sides.plus <= 0.0 {
-                Some(Side::Minus)
-            } else {
-                None
-            };
-            if let Some(side) = side {
-                self.put_off(k, t, y, side);
+            match self.sides(k, t, y) {
+                Some(sides) if sides.attract() => {
+                    self.put_on(k, t, y);
+                    return Mode::Sliding(k);
+                }
+                Some(sides) => {
+                    if let Some(side) = sides.goes_to(None) {
+                        self.put_off(k, t, y, side);
+                    }
+                }
+                None => {}
             }
         }
         Mode::Free
@@ -268,28 +274,20 @@ impl<'s> Core<'s> {
     /// The mode after `transition` at `(t, y)`, with `y` put on the side
     /// the next segment starts on.
     fn enter(&mut self, transition: Transition, t: f64, y: &mut [f64]) -> Mode {
-        match transition {
-            Transition::Leaves { k, side } => {
-                self.put_off(k, t, y, side);
-                Mode::Free
-            }
+        let (k, side) = match transition {
+            Transition::Leaves { k, side } => (k, side),
             Transition::Reached { k, rising } => {
                 let Some(sides) = self.sides(k, t, y) else { return Mode::Free };
                 if sides.attract() {
                     self.put_on(k, t, y);
                     return Mode::Sliding(k);
                 }
-                let side = match (sides.plus > 0.0, sides.minus > 0.0) {
-                    (true, true) => Side::Plus,
-                    (false, false) => Side::Minus,
-                    // Both sides point away: it goes on the way it was going.
-                    _ if rising => Side::Plus,
-                    _ => Side::Minus,
-                };
-                self.put_off(k, t, y, side);
-                Mode::Free
+                let heading = if rising { Side::Plus } else { Side::Minus };
+                (k, sides.goes_to(Some(heading)).unwrap_or(heading))
             }
-        }
+        };
+        self.put_off(k, t, y, side);
+        Mode::Free
     }
 
     /// Pins a free segment starting at `(t, y)` to the side of each surface
@@ -332,74 +330,72 @@ impl<'s> Core<'s> {
         Ok(())
     }
 
-    /// Moves `y` onto surface `k` along ∇s (to first order).
-    fn put_on(&mut self, k: usize, t: f64, y: &mut [f64]) -> bool {
+    /// Writes into `on` the state `y` moved onto surface `k` along ∇s (to
+    /// first order; `y` itself where s does not depend on the state).
+    fn project(&mut self, k: usize, t: f64, y: &[f64]) {
         let (s, _) = self.surfaces.eval(k, t, y, &mut self.gradient);
         let norm2: f64 = self.gradient.iter().map(|g| g * g).sum();
-        if s == 0.0 || norm2 == 0.0 || !norm2.is_finite() || !s.is_finite() {
-            return false;
+        let moves = s != 0.0 && s.is_finite() && norm2 != 0.0 && norm2.is_finite();
+        for ((o, &yi), g) in self.on.iter_mut().zip(y).zip(&self.gradient) {
+            *o = if moves { yi - s * g / norm2 } else { yi };
         }
-        for (yi, g) in y.iter_mut().zip(&self.gradient) {
-            *yi -= s * g / norm2;
-        }
-        true
+    }
+
+    /// Moves `y` onto surface `k`; whether it changed.
+    fn put_on(&mut self, k: usize, t: f64, y: &mut [f64]) -> bool {
+        self.project(k, t, y);
+        let changed = self.on != y;
+        y.copy_from_slice(&self.on);
+        changed
     }
 
     /// Moves `y` (on or next to surface `k`) just to `side` of it.
     fn put_off(&mut self, k: usize, t: f64, y: &mut [f64], side: Side) {
-        self.on.copy_from_slice(y);
-        let mut on = std::mem::take(&mut self.on);
-        self.put_on(k, t, &mut on);
-        if self.moved_off(k, t, &on, side) {
+        self.project(k, t, y);
+        if self.moved_off(k, t, side).is_some() {
             y.copy_from_slice(&self.moved);
         }
-        self.on = on;
     }
 
     /// Writes into `moved` the state `on` moved along ∇s_k by the smallest
-    /// of a few amounts that puts s_k strictly on `side`; false when none
-    /// does (a surface that does not depend on the state).
-    fn moved_off(&mut self, k: usize, t: f64, on: &[f64], side: Side) -> bool {
-        let (_, _) = self.surfaces.eval(k, t, on, &mut self.gradient);
+    /// of a few amounts that puts s_k strictly on `side`, and returns
+    /// ∂s_k/∂t at `on` (with ∇s_k there left in `gradient`); `None` when no
+    /// amount does (a surface that does not depend on the state).
+    fn moved_off(&mut self, k: usize, t: f64, side: Side) -> Option<f64> {
+        let (_, ds_dt) = self.surfaces.eval(k, t, &self.on, &mut self.gradient);
         let norm2: f64 = self.gradient.iter().map(|g| g * g).sum();
         if norm2 == 0.0 || !norm2.is_finite() {
-            return false;
+            return None;
         }
         let sign = if side == Side::Plus { 1.0 } else { -1.0 };
         for eta in [1e-150, 1e-100, 1e-50, 1e-20, 1e-15, 1e-13, 1e-11, 1e-9] {
-            for ((m, o), g) in self.moved.iter_mut().zip(on).zip(&self.gradient) {
+            for ((m, o), g) in self.moved.iter_mut().zip(&self.on).zip(&self.gradient) {
                 *m = o + sign * eta * g / norm2;
             }
             let (s, _) = self.surfaces.eval(k, t, &self.moved, &mut self.probe);
             if sign * s > 0.0 {
-                return true;
+                return Some(ds_dt);
             }
         }
-        false
+        None
     }
 
     /// ṡ₊ and ṡ₋ of surface `k` at `(t, y)` (taken as on the surface), with
     /// the two fields left in `plus` and `minus`; `None` when a side's field
     /// cannot be evaluated or the surface does not depend on the state.
     fn sides(&mut self, k: usize, t: f64, y: &[f64]) -> Option<Sides> {
-        let mut on = std::mem::take(&mut self.on);
-        on.copy_from_slice(y);
-        self.put_on(k, t, &mut on);
-        let rate = |core: &mut Core<'_>, side: Side| -> Option<f64> {
-            if !core.moved_off(k, t, &on, side) {
+        self.project(k, t, y);
+        let mut rates = [0.0; 2];
+        for (rate, side) in rates.iter_mut().zip([Side::Plus, Side::Minus]) {
+            let ds_dt = self.moved_off(k, t, side)?;
+            let field = if side == Side::Plus { &mut self.plus } else { &mut self.minus };
+            self.system.rhs(t, &self.moved, field).ok()?;
+            *rate = ds_dt + self.gradient.iter().zip(field.iter()).map(|(g, f)| g * f).sum::<f64>();
+            if !rate.is_finite() {
                 return None;
             }
-            let mut field = std::mem::take(if side == Side::Plus { &mut core.plus } else { &mut core.minus });
-            let ok = core.system.rhs(t, &core.moved, &mut field).is_ok();
-            let (_, ds_dt) = core.surfaces.eval(k, t, &on, &mut core.gradient);
-            let rate = ds_dt + core.gradient.iter().zip(&field).map(|(g, f)| g * f).sum::<f64>();
-            *(if side == Side::Plus { &mut core.plus } else { &mut core.minus }) = field;
-            (ok && rate.is_finite()).then_some(rate)
-        };
-        let plus = rate(self, Side::Plus);
-        let minus = rate(self, Side::Minus);
-        self.on = on;
-        Some(Sides { plus: plus?, minus: minus? })
+        }
+        Some(Sides { plus: rates[0], minus: rates[1] })
     }
 }
 

@@ -464,30 +464,26 @@ fn modes(m: &ModesReport) -> Result<Value, NonFinite> {
     if m.full {
         doc.insert("full".into(), json!(true));
     }
-    if let Some(d) = &m.decomposition {
-        let amplitudes = d
-            .amplitudes
-            .iter()
-            .map(|a| {
-                let optional = |x: Option<f64>, what| x.map_or(Ok(Value::Null), |x| finite(x, what));
-                Ok(json!({"coordinate": finite(a.coordinate, "normal coordinate")?,
-                          "velocity": finite(a.velocity, "normal velocity")?,
-                          "amplitude": optional(a.amplitude, "amplitude")?, "phase": optional(a.phase, "phase")?}))
-            })
-            .collect::<Result<Vec<Value>, NonFinite>>()?;
-        let (q, v) = d.unexplained;
-        let mut initial = json!({"amplitudes": amplitudes,
-                                 "unexplained": [finite(q, "unexplained")?, finite(v, "unexplained")?]});
-        if !d.non_oscillating.is_empty() {
-            let coefficients = d
-                .non_oscillating
-                .iter()
-                .map(|&c| finite(c, "coefficient"))
-                .collect::<Result<Vec<Value>, NonFinite>>()?;
-            initial["non_oscillating"] = Value::Array(coefficients);
-        }
-        doc.insert("initial".into(), initial);
+    let d = &m.decomposition;
+    let amplitudes = d
+        .amplitudes
+        .iter()
+        .map(|a| {
+            let optional = |x: Option<f64>, what| x.map_or(Ok(Value::Null), |x| finite(x, what));
+            Ok(json!({"coordinate": finite(a.coordinate, "normal coordinate")?,
+                      "velocity": finite(a.velocity, "normal velocity")?,
+                      "amplitude": optional(a.amplitude, "amplitude")?, "phase": optional(a.phase, "phase")?}))
+        })
+        .collect::<Result<Vec<Value>, NonFinite>>()?;
+    let (q, v) = d.unexplained;
+    let mut initial = json!({"amplitudes": amplitudes,
+                             "unexplained": [finite(q, "unexplained")?, finite(v, "unexplained")?]});
+    if !d.non_oscillating.is_empty() {
+        let coefficients =
+            d.non_oscillating.iter().map(|&c| finite(c, "coefficient")).collect::<Result<Vec<Value>, NonFinite>>()?;
+        initial["non_oscillating"] = Value::Array(coefficients);
     }
+    doc.insert("initial".into(), initial);
     Ok(Value::Object(doc))
 }
 

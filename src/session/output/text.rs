@@ -565,7 +565,7 @@ fn modes(out: &mut String, m: &ModesReport) {
 
 /// The initial state in the normal coordinates of the modes, when it is not the equilibrium.
 fn amplitudes(out: &mut String, m: &ModesReport) {
-    let Some(d) = &m.decomposition else { return };
+    let d = &m.decomposition;
     if d.deviation.iter().chain(&d.velocity_deviation).all(|&x| x == 0.0) {
         return;
     }
