@@ -392,6 +392,16 @@ impl SearchBox {
             .fold(0.0_f64, |acc, (c, (&a, &b))| acc.max((coordinate_difference(a, b, c.is_angle) / c.scale).abs()))
     }
 
+    /// Whether [`SearchBox::distance`]`(p, q) <= tolerance`, deciding at
+    /// the first coordinate that differs by more (the duplicate test of
+    /// every converged start against every point found so far).
+    pub(super) fn within(&self, p: &[f64], q: &[f64], tolerance: f64) -> bool {
+        self.coords
+            .iter()
+            .zip(p.iter().zip(q))
+            .all(|(c, (&a, &b))| (coordinate_difference(a, b, c.is_angle) / c.scale).abs() <= tolerance)
+    }
+
     /// (p − q) in coordinate scales, angle differences wrapped into (−π, π].
     pub(super) fn scaled_difference(&self, p: &[f64], q: &[f64]) -> Vec<f64> {
         self.coords
@@ -520,8 +530,8 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         }
         let duplicate = self.points.iter().any(|p| {
             let tolerance = if p.degenerate { DEGENERATE_TOLERANCE } else { DUPLICATE_TOLERANCE };
-            self.search_box.distance(&p.q, &q) <= tolerance
-        }) || self.singular.iter().any(|p| self.search_box.distance(p, &q) <= DUPLICATE_TOLERANCE);
+            self.search_box.within(&p.q, &q, tolerance)
+        }) || self.singular.iter().any(|p| self.search_box.within(p, &q, DUPLICATE_TOLERANCE));
         if duplicate {
             return Ok(());
         }
@@ -682,7 +692,7 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
     /// Whether `q` lies on `branch` (its offset across the branch is within the degenerate tolerance).
     fn on_branch(&self, branch: &Branch, q: &[f64]) -> bool {
         if let Some(curve) = &branch.curve {
-            return curve.points.iter().any(|p| self.search_box.distance(p, q) <= CURVE_TOLERANCE);
+            return curve.points.iter().any(|p| self.search_box.within(p, q, CURVE_TOLERANCE));
         }
         let mut delta = DVector::from_vec(self.search_box.scaled_difference(q, &branch.q));
         for t in &branch.tangent {

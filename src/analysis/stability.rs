@@ -206,9 +206,8 @@ pub fn analyze(linearization: &Linearization) -> Result<StabilityAnalysis, Analy
 
 /// The natural route: K a = λ M a.
 fn analyze_natural(linearization: &Linearization) -> Result<StabilityAnalysis, AnalysisError> {
-    let generalized = eigen::generalized_symmetric_eigen(&linearization.stiffness, &linearization.mass)
+    let lambdas = &eigen::generalized_symmetric_eigenvalues(&linearization.stiffness, &linearization.mass)
         .map_err(|e| linearization.mass_error(e))?;
-    let lambdas = &generalized.eigenvalues;
     let zero = natural_zero_threshold(lambdas);
     let mut eigenvalues = Vec::with_capacity(2 * lambdas.len());
     let mut frequencies = Vec::new();

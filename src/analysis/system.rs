@@ -105,6 +105,11 @@ pub(crate) fn eval_static_jacobians<S: MechanicalSystem + ?Sized>(
 
 /// Maps an angle into (−π, π].
 pub(crate) fn normalize_angle(theta: f64) -> f64 {
+    // Most angles are already in range: they are returned as they are,
+    // without the division of `rem_euclid`.
+    if theta > -PI && theta <= PI {
+        return theta;
+    }
     let r = theta.rem_euclid(2.0 * PI);
     if r > PI { r - 2.0 * PI } else { r }
 }

@@ -4,7 +4,8 @@
 //! - [`generalized_symmetric_eigen`] solves K a = λ M a for symmetric K and
 //!   symmetric positive definite M by Cholesky (M = L Lᵀ), the symmetric
 //!   eigenproblem of L⁻¹ K L⁻ᵀ, and back-substitution a = L⁻ᵀ v. Eigenvalues
-//!   come out ascending and eigenvectors M-orthonormal (aᵢᵀ M aⱼ = δᵢⱼ).
+//!   come out ascending and eigenvectors M-orthonormal (aᵢᵀ M aⱼ = δᵢⱼ);
+//!   [`generalized_symmetric_eigenvalues`] gives the eigenvalues alone.
 //! - [`eigenvalues`] returns all (complex) eigenvalues of a general real
 //!   matrix from its real Schur form, after diagonal balancing.
 //! - [`near_null_space`] returns the smallest singular values of A − μI and
@@ -80,20 +81,9 @@ pub const PIVOT_RATIO_TOLERANCE: f64 = 1e-14;
 /// [`PIVOT_RATIO_TOLERANCE`] times the largest diagonal entry of M.
 pub fn generalized_symmetric_eigen(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<GeneralizedEigen, EigenError> {
     let n = m.nrows();
-    check_square(m, n)?;
-    check_square(k, n)?;
-    check_finite(m)?;
-    check_finite(k)?;
-    if n == 0 {
+    let Some((l_inv, reduced)) = reduced_problem(k, m)? else {
         return Ok(GeneralizedEigen { eigenvalues: Vec::new(), eigenvectors: DMatrix::zeros(0, 0) });
-    }
-    let k_sym = symmetrized(k);
-    let l = checked_cholesky(m)?.unpack();
-    // L⁻¹ by forward substitution on the identity.
-    let l_inv = l
-        .solve_lower_triangular(&DMatrix::identity(n, n))
-        .ok_or(EigenError::NotPositiveDefinite { pivot_ratio: 0.0 })?;
-    let reduced = symmetrized(&(&l_inv * &k_sym * l_inv.transpose()));
+    };
     let eigen = SymmetricEigen::try_new(reduced, f64::EPSILON, iteration_limit(n))
         .ok_or(EigenError::NoConvergence { decomposition: "symmetric eigen" })?;
     let mut order: Vec<usize> = (0..n).collect();
@@ -106,6 +96,42 @@ pub fn generalized_symmetric_eigen(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result
         eigenvectors.set_column(dest, &back.column(src));
     }
     Ok(GeneralizedEigen { eigenvalues, eigenvectors })
+}
+
+/// The eigenvalues λ of K a = λ M a, ascending, as
+/// [`generalized_symmetric_eigen`] computes them, without the eigenvectors
+/// (the stability of an equilibrium needs only these; skipping the
+/// accumulation of the rotations halves the cost of the decomposition).
+///
+/// The symmetric tridiagonal QR iteration with Wilkinson shifts converges
+/// for every finite symmetric matrix, and both inputs are checked finite,
+/// so no iteration limit is needed here.
+pub fn generalized_symmetric_eigenvalues(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Vec<f64>, EigenError> {
+    let Some((_, reduced)) = reduced_problem(k, m)? else { return Ok(Vec::new()) };
+    let mut eigenvalues: Vec<f64> = reduced.symmetric_eigenvalues().iter().copied().collect();
+    eigenvalues.sort_by(f64::total_cmp);
+    Ok(eigenvalues)
+}
+
+/// L⁻¹ and the symmetric L⁻¹ K L⁻ᵀ, with M = L Lᵀ, after the checks of
+/// [`generalized_symmetric_eigen`]; `None` for 0 × 0 matrices.
+fn reduced_problem(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Option<(DMatrix<f64>, DMatrix<f64>)>, EigenError> {
+    let n = m.nrows();
+    check_square(m, n)?;
+    check_square(k, n)?;
+    check_finite(m)?;
+    check_finite(k)?;
+    if n == 0 {
+        return Ok(None);
+    }
+    let k_sym = symmetrized(k);
+    let l = checked_cholesky(m)?.unpack();
+    // L⁻¹ by forward substitution on the identity.
+    let l_inv = l
+        .solve_lower_triangular(&DMatrix::identity(n, n))
+        .ok_or(EigenError::NotPositiveDefinite { pivot_ratio: 0.0 })?;
+    let reduced = symmetrized(&(&l_inv * &k_sym * l_inv.transpose()));
+    Ok(Some((l_inv, reduced)))
 }
 
 /// Cholesky factorization M = L Lᵀ of the symmetrized (M + Mᵀ)/2, rejecting
@@ -376,6 +402,25 @@ mod unit_tests {
         let jordan = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
         let defective = near_null_space(&jordan, Complex::new(1.0, 0.0), 2).expect("svd");
         assert!(defective.singular_values[0] < 1e-14 && defective.singular_values[1] > 0.5);
+    }
+
+    #[test]
+    fn eigenvalues_alone_are_those_of_the_full_decomposition() {
+        for (n, seed) in [(1, 1), (3, 2), (10, 3)] {
+            let (k, m) = (spd(n, seed), spd(n, seed + 100));
+            let full = generalized_symmetric_eigen(&k, &m).expect("positive definite");
+            let alone = generalized_symmetric_eigenvalues(&k, &m).expect("positive definite");
+            assert_eq!(alone.len(), n);
+            for (a, b) in alone.iter().zip(&full.eigenvalues) {
+                assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "n = {n}: {alone:?} vs {:?}", full.eigenvalues);
+            }
+        }
+        let singular = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
+        let k = DMatrix::identity(2, 2);
+        assert!(matches!(
+            generalized_symmetric_eigenvalues(&k, &singular),
+            Err(EigenError::NotPositiveDefinite { .. })
+        ));
     }
 
     /// A deterministic pseudo-random symmetric positive definite n×n matrix.
