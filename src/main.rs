@@ -371,13 +371,19 @@ fn main() -> ExitCode {
             simulate(&mut session, &model, settings, csv.as_deref())
         }
     };
-    match result {
+    let code = match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(diagnostics) => {
             eprint!("{}", render(session.sources(), &diagnostics, colour));
             ExitCode::from(1)
         }
-    }
+    };
+    // The process is about to exit and the OS takes its memory back at
+    // once: freeing the arenas, kernels and runs one by one would only add
+    // to the wall time (a tenth of a short `mech run`). Every output has
+    // been written and flushed by now.
+    std::mem::forget(session);
+    code
 }
 
 /// `mech help [TOPIC]`: the REPL's help table (one text for both), with the

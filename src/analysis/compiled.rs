@@ -315,6 +315,30 @@ impl MechanicalSystem for CompiledMechanics {
         self.scales.get(a).copied().unwrap_or(1.0)
     }
 
+    /// A copy without the symbolic sources of the kernels compiled on first
+    /// use (the kernels already compiled are shared): at rest it needs none.
+    fn fork_at_rest(&self) -> Option<Box<dyn MechanicalSystem + Send>> {
+        Some(Box::new(CompiledMechanics {
+            n: self.n,
+            names: self.names.clone(),
+            angles: self.angles.clone(),
+            scales: self.scales.clone(),
+            params: self.params.clone(),
+            mass: self.mass.clone(),
+            static_forcing: self.static_forcing.clone(),
+            static_jacobians: self.static_jacobians.clone(),
+            general_source: None,
+            general: self.general.clone(),
+            mass_derivatives: self.mass_derivatives.clone(),
+            n_inputs: self.n_inputs,
+            input_jacobian: self.input_jacobian.clone(),
+            constraints: self.constraints.clone(),
+            n_constraints: self.n_constraints,
+            vars: self.vars.clone(),
+            jacobian_scratch: self.jacobian_scratch.clone(),
+        }))
+    }
+
     fn n_inputs(&self) -> usize {
         self.n_inputs
     }

@@ -64,6 +64,7 @@ use nalgebra::{DMatrix, DVector, SVD};
 
 use super::AnalysisError;
 use super::domain::Domain;
+use super::refine::{Analyzed, Refined, refine_in_parallel};
 use super::stability::{Linearization, SYMMETRY_TOLERANCE, Stability, StabilityAnalysis, analyze, linearize};
 use super::starts::{defined_starts, unit_sequence};
 use super::system::{MechanicalSystem, coordinate_difference, coordinate_scale, normalize_angle};
@@ -273,8 +274,16 @@ pub fn find_equilibria<S: MechanicalSystem + ?Sized>(
         singular: Vec::new(),
     };
     search.newton.step_scale = search.search_box.coords.iter().map(|c| c.scale).collect();
+    // Every start's own work done beforehand on every core when the system
+    // can be copied; otherwise one start after another.
+    let mut refined =
+        refine_in_parallel(&search.equations, &search.search_box, &search.newton, &starts).map(Vec::into_iter);
     for start in &starts {
-        match search.refine_start(start) {
+        let done = match refined.as_mut().and_then(Iterator::next) {
+            Some(done) => done,
+            None => refine(&mut search.equations, &search.search_box, &search.newton, start, false),
+        };
+        match search.record(done) {
             // A point where the model is undefined is no equilibrium: that start is dropped.
             Err(AnalysisError::NonFinite { .. } | AnalysisError::NonFiniteConfiguration { .. }) | Ok(()) => {}
             Err(other) => return Err(other),
@@ -444,6 +453,16 @@ impl<'s, S: MechanicalSystem + ?Sized> StaticForcing<'s, S> {
         StaticForcing { system, residual_scale, zero_velocity: vec![0.0; n], dfdqd: vec![0.0; n * n] }
     }
 
+    /// The system.
+    pub(super) fn system(&self) -> &S {
+        self.system
+    }
+
+    /// The scale of each equation.
+    pub(super) fn residual_scale(&self) -> &[f64] {
+        &self.residual_scale
+    }
+
     /// max |Fₐ(q, 0)| / scaleₐ, or infinity when F is not finite.
     pub(super) fn scaled_residual(&mut self, q: &[f64]) -> f64 {
         let mut out = vec![0.0; q.len()];
@@ -522,9 +541,12 @@ struct Branch {
 }
 
 impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
-    /// Runs Newton from one start and records what it converges to.
-    fn refine_start(&mut self, start: &[f64]) -> Result<(), AnalysisError> {
-        let Some(mut q) = self.converge(start) else { return Ok(()) };
+    /// Records what one start converged to (see [`refine`]): dropped when it
+    /// lies on a family or duplicates a point found before, else analyzed
+    /// (unless that was done already) and kept as a point, a family or a
+    /// degenerate point.
+    fn record(&mut self, refined: Option<Refined>) -> Result<(), AnalysisError> {
+        let Some(Refined { converged: q, snapped, analysis }) = refined else { return Ok(()) };
         if self.branches.iter().any(|b| self.on_branch(b, &q)) {
             return Ok(());
         }
@@ -535,8 +557,12 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         if duplicate {
             return Ok(());
         }
-        self.snap(&mut q, SNAP_TOLERANCE);
-        let Some((linearization, analysis)) = self.analyze_at(&q)? else { return Ok(()) };
+        let mut q = snapped;
+        let (linearization, analysis) = match analysis {
+            Some(done) => done?,
+            None => analyzed(&mut *self.equations.system, &q)?,
+        };
+        let Some((linearization, analysis)) = self.settle(linearization, analysis)? else { return Ok(()) };
         if !self.possibly_degenerate(&linearization, &analysis) {
             self.points.push(Candidate { q, analysis, degenerate: false });
             return Ok(());
@@ -558,27 +584,23 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         Ok(())
     }
 
-    /// Newton from `start`; the normalized, verified solution inside the box, if any.
-    fn converge(&mut self, start: &[f64]) -> Option<Vec<f64>> {
-        let solution = newton::solve(&mut self.equations, start, &self.newton).ok()?;
-        let mut q = solution.x;
-        self.search_box.normalize(&mut q);
-        let verified = self.equations.scaled_residual(&q) <= VERIFY_TOLERANCE;
-        (verified && self.search_box.accepts(&q)).then_some(q)
-    }
-
-    /// Linearizes and analyzes at `q`; `None` (and a note in `singular`) when M is singular there.
-    fn analyze_at(&mut self, q: &[f64]) -> Result<Option<(Linearization, StabilityAnalysis)>, AnalysisError> {
-        let linearization = linearize(&mut *self.equations.system, q)?;
-        self.analyze_linearization(linearization)
-    }
-
     /// Analyzes a linearization; `None` (and a note in `singular`) when its M is singular.
     fn analyze_linearization(
         &mut self,
         linearization: Linearization,
     ) -> Result<Option<(Linearization, StabilityAnalysis)>, AnalysisError> {
-        match analyze(&linearization) {
+        let analysis = analyze(&linearization);
+        self.settle(linearization, analysis)
+    }
+
+    /// A linearization with its analysis; `None` (and a note in `singular`)
+    /// when the analysis found its M singular.
+    fn settle(
+        &mut self,
+        linearization: Linearization,
+        analysis: Result<StabilityAnalysis, AnalysisError>,
+    ) -> Result<Option<(Linearization, StabilityAnalysis)>, AnalysisError> {
+        match analysis {
             Ok(analysis) => Ok(Some((linearization, analysis))),
             Err(AnalysisError::MassMatrixNotPositiveDefinite { .. }) => {
                 self.singular.push(linearization.q);
@@ -655,38 +677,9 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         Ok(self.analyze_linearization(linearization)?.map(|(_, analysis)| analysis))
     }
 
-    /// Snaps coordinates within `tolerance` scales of 0 (or an angle of π) onto it,
-    /// keeping the snap only if the residual stays verified: all at once when
-    /// that works, otherwise one coordinate at a time.
+    /// [`snap`] with this search's equations and box.
     fn snap(&mut self, q: &mut [f64], tolerance: f64) {
-        let mut snaps: Vec<(usize, f64)> = Vec::new();
-        for (a, c) in self.search_box.coords.iter().enumerate() {
-            let targets: &[f64] = if c.is_angle { &[0.0, PI] } else { &[0.0] };
-            for &target in targets {
-                let offset = coordinate_difference(q[a], target, c.is_angle) / c.scale;
-                if q[a] != target && offset.abs() <= tolerance {
-                    snaps.push((a, target));
-                }
-            }
-        }
-        if snaps.is_empty() {
-            return;
-        }
-        let original = q.to_vec();
-        for &(a, target) in &snaps {
-            q[a] = target;
-        }
-        if self.equations.scaled_residual(q) <= VERIFY_TOLERANCE {
-            return;
-        }
-        q.copy_from_slice(&original);
-        for &(a, target) in &snaps {
-            let old = q[a];
-            q[a] = target;
-            if self.equations.scaled_residual(q) > VERIFY_TOLERANCE {
-                q[a] = old;
-            }
-        }
+        snap(&mut self.equations, &self.search_box, q, tolerance);
     }
 
     /// Whether `q` lies on `branch` (its offset across the branch is within the degenerate tolerance).
@@ -833,6 +826,87 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
 }
 
 /// An angle mapped into (−π, π]; any other coordinate as it is.
+/// Newton from `start` on the scaled static equations; the normalized,
+/// verified solution inside the box, if any.
+fn converge<S: MechanicalSystem + ?Sized>(
+    equations: &mut StaticForcing<'_, S>,
+    search_box: &SearchBox,
+    newton: &NewtonOptions,
+    start: &[f64],
+) -> Option<Vec<f64>> {
+    let solution = newton::solve(equations, start, newton).ok()?;
+    let mut q = solution.x;
+    search_box.normalize(&mut q);
+    let verified = equations.scaled_residual(&q) <= VERIFY_TOLERANCE;
+    (verified && search_box.accepts(&q)).then_some(q)
+}
+
+/// What one start gives on its own, whatever the other starts found: the
+/// point Newton converges to and that point snapped ([`SNAP_TOLERANCE`]),
+/// with the linearization and analysis at the snapped point when
+/// `with_analysis` (else they are left to [`Search::record`], which needs
+/// them only for a new point). `None` when Newton finds no point.
+pub(super) fn refine<S: MechanicalSystem + ?Sized>(
+    equations: &mut StaticForcing<'_, S>,
+    search_box: &SearchBox,
+    newton: &NewtonOptions,
+    start: &[f64],
+    with_analysis: bool,
+) -> Option<Refined> {
+    let converged = converge(equations, search_box, newton, start)?;
+    let mut snapped = converged.clone();
+    snap(equations, search_box, &mut snapped, SNAP_TOLERANCE);
+    let analysis = with_analysis.then(|| analyzed(&mut *equations.system, &snapped));
+    Some(Refined { converged, snapped, analysis })
+}
+
+/// The linearization at `q` and its analysis (whose failure, such as a
+/// singular M, is for the caller to judge).
+fn analyzed<S: MechanicalSystem + ?Sized>(system: &mut S, q: &[f64]) -> Result<Analyzed, AnalysisError> {
+    let linearization = linearize(system, q)?;
+    let analysis = analyze(&linearization);
+    Ok((linearization, analysis))
+}
+
+/// Snaps coordinates within `tolerance` scales of 0 (or an angle of π) onto it,
+/// keeping the snap only if the residual stays verified: all at once when
+/// that works, otherwise one coordinate at a time.
+fn snap<S: MechanicalSystem + ?Sized>(
+    equations: &mut StaticForcing<'_, S>,
+    search_box: &SearchBox,
+    q: &mut [f64],
+    tolerance: f64,
+) {
+    let mut snaps: Vec<(usize, f64)> = Vec::new();
+    for (a, c) in search_box.coords.iter().enumerate() {
+        let targets: &[f64] = if c.is_angle { &[0.0, PI] } else { &[0.0] };
+        for &target in targets {
+            let offset = coordinate_difference(q[a], target, c.is_angle) / c.scale;
+            if q[a] != target && offset.abs() <= tolerance {
+                snaps.push((a, target));
+            }
+        }
+    }
+    if snaps.is_empty() {
+        return;
+    }
+    let original = q.to_vec();
+    for &(a, target) in &snaps {
+        q[a] = target;
+    }
+    if equations.scaled_residual(q) <= VERIFY_TOLERANCE {
+        return;
+    }
+    q.copy_from_slice(&original);
+    for &(a, target) in &snaps {
+        let old = q[a];
+        q[a] = target;
+        if equations.scaled_residual(q) > VERIFY_TOLERANCE {
+            q[a] = old;
+        }
+    }
+}
+
 fn normalize_angle_if(x: f64, is_angle: bool) -> f64 {
     if is_angle { normalize_angle(x) } else { x }
 }

@@ -34,6 +34,7 @@ pub mod equilibria;
 pub mod linear;
 pub mod modes;
 pub mod potential;
+mod refine;
 pub mod stability;
 mod starts;
 pub mod steady;

@@ -42,6 +42,13 @@ pub trait MechanicalSystem {
         let _ = (q, out);
         false
     }
+    /// An independent copy for another thread (the same compiled kernels,
+    /// its own scratch) that answers every query at rest (q' = 0) as this
+    /// system does, or `None` (the default) when the system cannot be
+    /// copied; the equilibrium search then refines its starts one by one.
+    fn fork_at_rest(&self) -> Option<Box<dyn MechanicalSystem + Send>> {
+        None
+    }
     /// Moves a start of the equilibrium search to a configuration the system
     /// can take (onto a constraint manifold), so that the starts cover it
     /// evenly; the default leaves `q` as it is.
