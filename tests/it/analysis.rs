@@ -5,7 +5,7 @@
 
 use std::f64::consts::PI;
 
-use mech::analysis::{CompiledMechanics, MechanicalSystem, ModeKind, Stability};
+use mech::analysis::{CompiledMechanics, MechanicalSystem, ModeKind, SearchOptions, Stability, find_equilibria};
 use mech::session::Report;
 use mech::session::report::{EquilibriaReport, ModesReport};
 
@@ -552,4 +552,34 @@ fn a_steady_motion_at_the_euler_angle_singularity_is_listed_apart_not_as_a_motio
     }
     assert_eq!(e.singular.len(), 1, "{e:?}");
     assert!(e.singular[0][0].abs() < 1e-6, "{:?}", e.singular);
+}
+
+#[test]
+fn the_search_finds_the_same_points_on_one_core_and_on_several() {
+    // The starts are refined on every core and recorded in start order
+    // (ARCHITECTURE.md): the set must not depend on the number of threads,
+    // bit for bit — for many isolated points (the 6-link chain, 2⁶
+    // equilibria, more than the starts reach), for a ring of minima with an
+    // isolated maximum, and for a degenerate point (x⁴).
+    let models = [
+        n_link(6),
+        "param m = 1\ncoord x, y\nL = 1/2*m*(x'^2 + y'^2) - (x^2 + y^2 - 1)^2".to_string(),
+        "coord x, y\nL = 1/2*(x'^2 + y'^2) - x^4 - (y^2 - 1)^2".to_string(),
+    ];
+    for model in &models {
+        let system = derive(model);
+        let params = system.model.parameter_values(&Default::default());
+        let scales = vec![1.0; system.n_coords()];
+        let search = |threads: usize| {
+            let mut compiled = CompiledMechanics::compile(&system, params.clone(), scales.clone()).expect("compiles");
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool");
+            pool.install(|| find_equilibria(&mut compiled, &SearchOptions::default())).expect("searches")
+        };
+        let (one, two) = (search(1), search(2));
+        assert!(!one.points.is_empty(), "{model}");
+        assert_eq!(one, two, "{model}");
+        // Two threads do take the parallel path: the compiled system can be copied.
+        let compiled = CompiledMechanics::compile(&system, params.clone(), scales.clone()).expect("compiles");
+        assert!(compiled.fork_at_rest().is_some());
+    }
 }
