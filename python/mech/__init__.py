@@ -253,6 +253,12 @@ class Model:
         )
         return Run(native)
 
+    def set(self, **values: float) -> None:
+        """Gives parameters or initial values new values for every later
+        command (`m.set(g=1.62, theta=0.3)`); nothing is recompiled."""
+        for name, value in values.items():
+            self._native.set(name, float(value))
+
     @property
     def last_run(self) -> Optional[Run]:
         """The last run, also one stopped by Ctrl-C."""
@@ -261,3 +267,10 @@ class Model:
 
     def __repr__(self) -> str:
         return f"<mech.Model of {', '.join(self.coordinates)}>"
+
+
+def load_ipython_extension(ipython: Any) -> None:
+    """`%load_ext mech`: registers the `%%mech` cell magic (see `mech.magic`)."""
+    from .magic import MechMagics
+
+    ipython.register_magics(MechMagics)

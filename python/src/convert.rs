@@ -5,7 +5,8 @@
 
 use mech::engine::{EomReport, EquilibriaReport, ModesReport};
 use mech::syntax::render::render;
-use mech::{Engine, Error};
+use mech::syntax::source::Sources;
+use mech::{Diagnostics, Engine, Error};
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -16,19 +17,26 @@ use super::MechError;
 /// has them.
 pub fn error(engine: Option<&Engine>, error: &Error) -> PyErr {
     let diagnostics = error.to_diagnostics(None);
-    let (message, place) = match engine {
-        Some(engine) => {
-            let sources = engine.sources();
-            let place = diagnostics.0.iter().find_map(|d| d.span).map(|span| {
-                let (line, column) = sources.line_col(span.source, span.start as usize);
-                (sources.get(span.source).name.clone(), line, column)
-            });
-            (render(sources, &diagnostics, false), place)
-        }
-        None => (error.to_string(), None),
-    };
+    match engine {
+        Some(engine) => located(engine.sources(), &diagnostics),
+        None => raise(error.to_string(), None, &diagnostics),
+    }
+}
+
+/// Diagnostics as a `MechError`: the message rendered against `sources`,
+/// the place of the first located one.
+pub fn located(sources: &Sources, diagnostics: &Diagnostics) -> PyErr {
+    let place = diagnostics.0.iter().find_map(|d| d.span).map(|span| {
+        let (line, column) = sources.line_col(span.source, span.start as usize);
+        (sources.get(span.source).name.clone(), line, column)
+    });
+    raise(render(sources, diagnostics, false), place, diagnostics)
+}
+
+/// The `MechError` with its fields.
+fn raise(message: String, place: Option<(String, usize, usize)>, diagnostics: &Diagnostics) -> PyErr {
     let hints: Vec<String> = diagnostics.0.iter().flat_map(|d| d.hints.iter().cloned()).collect();
-    let code = error.code().0.to_string();
+    let code = diagnostics.0.iter().find_map(|d| d.code).map_or("invalid-model", |c| c.0).to_string();
     Python::attach(|py| {
         let err = MechError::new_err(message.trim_end().to_string());
         let value = err.value(py);

@@ -13,6 +13,7 @@
 
 mod convert;
 mod run;
+mod script;
 
 use std::time::{Duration, Instant};
 
@@ -157,6 +158,12 @@ impl Model {
         Ok(run)
     }
 
+    /// Gives parameter or initial value `name` a value for every later
+    /// command (the model's own value until then; no recompilation).
+    fn set(&mut self, name: &str, value: f64) -> PyResult<()> {
+        self.engine.set(name, value).map(|_| ()).map_err(|e| convert::error(Some(&self.engine), &e.into()))
+    }
+
     /// The last run (also one interrupted by Ctrl-C), or `None`.
     #[getter]
     fn last_run(&self, py: Python<'_>) -> Option<Py<Run>> {
@@ -208,6 +215,7 @@ impl Monitor for Interruptible {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<Run>()?;
+    m.add_function(wrap_pyfunction!(script::run_script, m)?)?;
     m.add("MechError", m.py().get_type::<MechError>())?;
     Ok(())
 }
