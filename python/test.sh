@@ -10,7 +10,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     "maturin==1.16.0" "pytest>=8" "numpy>=1.21" "pandas>=2" \
-    "ipykernel>=6" "nbclient>=0.10" "nbformat>=5" "dask[distributed]>=2024"
+    "ipykernel>=6" "nbclient>=0.10" "nbformat>=5" "dask[distributed]>=2024" "sympy>=1.12"
 rm -rf target/wheels
 "$venv/bin/maturin" build --release --quiet -m python/Cargo.toml -o target/wheels
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps target/wheels/mech-*.whl

@@ -23,7 +23,7 @@ this package binds the same engine, never its printed output.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Union
+from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Tuple, Union
 import os
 
 import numpy as np
@@ -39,13 +39,23 @@ __all__ = ["Model", "Run", "MechError", "Equations", "Equation", "Equilibrium", 
 
 @dataclass(frozen=True)
 class Equation:
-    """One Euler–Lagrange equation Σ_b M_ab q_b'' = F_a, in mech syntax and LaTeX."""
+    """One Euler–Lagrange equation Σ_b M_ab q_b'' = F_a: in mech syntax
+    (`lhs`, `rhs`), LaTeX, and as SymPy reads it (`sympy`: both sides, with
+    `q'` written `q_dot` and `q''` written `q_ddot`)."""
 
     coordinate: str
     lhs: str
     rhs: str
     latex: str
+    sympy: Tuple[str, str]
     solved: Optional[str]
+
+    def to_sympy(self) -> Any:
+        """The equation as a `sympy.Eq` (SymPy installed)."""
+        import sympy
+
+        lhs, rhs = self.sympy
+        return sympy.Eq(sympy.sympify(lhs), sympy.sympify(rhs))
 
     def __str__(self) -> str:
         return f"{self.lhs} = {self.rhs}"
@@ -205,7 +215,7 @@ class Model:
     def eom(self) -> Equations:
         """The equations of motion M q'' = F."""
         d = self._native.eom()
-        d["equations"] = [Equation(**e) for e in d["equations"]]
+        d["equations"] = [Equation(**{**e, "sympy": tuple(e["sympy"])}) for e in d["equations"]]
         return Equations(**d)
 
     def equilibria(self) -> Equilibria:

@@ -72,6 +72,7 @@ pub fn eom<'py>(py: Python<'py>, report: &EomReport) -> PyResult<Bound<'py, PyDi
         r.set_item("lhs", &row.lhs)?;
         r.set_item("rhs", &row.rhs)?;
         r.set_item("latex", &row.latex)?;
+        r.set_item("sympy", &row.sympy)?;
         r.set_item("solved", &row.solved)?;
         rows.append(r)?;
     }

@@ -166,3 +166,28 @@ def test_from_file_runs_an_example(examples):
     model = mech.Model.from_file(examples / "double_pendulum.mech")
     assert model.coordinates
     assert model.simulate(1).stop == "reached"
+
+
+def test_the_equations_in_sympy_form_agree_with_sympys_euler_equations():
+    # SymPy's own Euler–Lagrange operator on the double pendulum's L, against
+    # mech's equations read back by sympify: M q'' − F = −(∂L/∂q − d/dt ∂L/∂q').
+    sympy = pytest.importorskip("sympy")
+    from sympy.calculus.euler import euler_equations
+
+    t, m, l, g = sympy.symbols("t m l g")
+    th1, th2 = sympy.Function("theta1")(t), sympy.Function("theta2")(t)
+    x1, y1 = l * sympy.sin(th1), -l * sympy.cos(th1)
+    x2, y2 = x1 + l * sympy.sin(th2), y1 - l * sympy.cos(th2)
+    T = m / 2 * (x1.diff(t) ** 2 + y1.diff(t) ** 2 + x2.diff(t) ** 2 + y2.diff(t) ** 2)
+    V = m * g * (y1 + y2)
+    theirs = euler_equations(T - V, [th1, th2], t)
+    names = {}
+    for name, f in (("theta1", th1), ("theta2", th2)):
+        names[f.diff(t, 2)] = sympy.Symbol(f"{name}_ddot")
+        names[f.diff(t)] = sympy.Symbol(f"{name}_dot")
+        names[f] = sympy.Symbol(name)
+    eom = mech.Model(DOUBLE).eom()
+    for equation, their in zip(eom.equations, theirs):
+        ours = equation.to_sympy()
+        their_expr = their.lhs.subs(names)
+        assert sympy.simplify(ours.lhs - ours.rhs + their_expr) == 0, (equation, their)

@@ -56,6 +56,7 @@ impl Engine {
                 lhs: arena.to_text(lhs),
                 rhs: arena.to_text(rhs),
                 latex: format!("{} = {}", arena.to_latex(lhs), arena.to_latex(rhs)),
+                sympy: (arena.to_sympy(lhs), arena.to_sympy(rhs)),
                 solved: solved.as_ref().map(|s| arena.to_text(s[a])),
             });
         }

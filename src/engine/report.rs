@@ -17,6 +17,8 @@ pub struct EomRow {
     pub rhs: String,
     /// The same row in LaTeX.
     pub latex: String,
+    /// The two sides as SymPy's `sympify` reads them (`q'` is `q_dot`).
+    pub sympy: (String, String),
     /// q_a'' solved explicitly (one or two coordinates only).
     pub solved: Option<String>,
 }

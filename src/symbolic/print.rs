@@ -17,6 +17,10 @@ pub enum Style {
     Text,
     /// LaTeX: `\frac{1}{2} m l^{2} \dot{\theta}^{2}`.
     Latex,
+    /// What SymPy's `sympify` reads: `1/2*m*l**2*theta_dot**2` (a velocity
+    /// `q'` is the symbol `q_dot`, an acceleration `q_ddot`; `Abs`, `Min`,
+    /// `Max`).
+    Sympy,
 }
 
 const PREC_ADD: u8 = 1;
@@ -33,6 +37,11 @@ impl ExprArena {
     /// The expression as LaTeX (math mode, no delimiters).
     pub fn to_latex(&self, id: ExprId) -> String {
         Printer::new(self, Style::Latex).expr(id, 0)
+    }
+
+    /// The expression as SymPy reads it ([`Style::Sympy`]).
+    pub fn to_sympy(&self, id: ExprId) -> String {
+        Printer::new(self, Style::Sympy).expr(id, 0)
     }
 }
 
@@ -120,6 +129,8 @@ impl<'a> Printer<'a> {
                     let head =
                         if known.contains(&name) { format!("\\{name}") } else { format!("\\operatorname{{{name}}}") };
                     format!("{head}\\left({}\\right)", args.join(", "))
+                } else if self.style == Style::Sympy {
+                    format!("{}({})", sympy_function(name), args.join(", "))
                 } else {
                     format!("{name}({})", args.join(", "))
                 };
@@ -257,7 +268,12 @@ impl<'a> Printer<'a> {
         if e == Number::ratio(1, 2) {
             return self.sqrt(b);
         }
-        format!("{}^{}", self.expr(b, PREC_POW + 1), self.exponent_number(e))
+        format!("{}{}{}", self.expr(b, PREC_POW + 1), self.power_operator(), self.exponent_number(e))
+    }
+
+    /// `^`, or `**` for SymPy.
+    fn power_operator(&self) -> &'static str {
+        if self.style == Style::Sympy { "**" } else { "^" }
     }
 
     fn power(&self, b: ExprId, e: ExprId) -> (String, u8) {
@@ -265,10 +281,11 @@ impl<'a> Printer<'a> {
             if n == Number::ratio(1, 2) {
                 return (self.sqrt(b), PREC_ATOM);
             }
-            return (format!("{}^{}", self.expr(b, PREC_POW + 1), self.exponent_number(n)), PREC_POW);
+            let power = format!("{}{}{}", self.expr(b, PREC_POW + 1), self.power_operator(), self.exponent_number(n));
+            return (power, PREC_POW);
         }
         let exp = if self.latex() { format!("{{{}}}", self.expr(e, 0)) } else { self.expr(e, PREC_POW + 1) };
-        (format!("{}^{}", self.expr(b, PREC_POW + 1), exp), PREC_POW)
+        (format!("{}{}{}", self.expr(b, PREC_POW + 1), self.power_operator(), exp), PREC_POW)
     }
 
     fn sqrt(&self, b: ExprId) -> String {
@@ -304,10 +321,33 @@ impl<'a> Printer<'a> {
     }
 
     fn symbol(&self, name: &str) -> String {
-        if !self.latex() {
-            return name.to_string();
+        match self.style {
+            Style::Text => name.to_string(),
+            Style::Latex => latex_symbol(name),
+            Style::Sympy => sympy_symbol(name),
         }
-        latex_symbol(name)
+    }
+}
+
+/// `theta1'` → `theta1_dot`, `x''` → `x_ddot`, more primes → `x_d3`, …
+pub fn sympy_symbol(name: &str) -> String {
+    let primes = name.chars().rev().take_while(|&c| c == '\'').count();
+    let base = &name[..name.len() - primes];
+    match primes {
+        0 => base.to_string(),
+        1 => format!("{base}_dot"),
+        2 => format!("{base}_ddot"),
+        k => format!("{base}_d{k}"),
+    }
+}
+
+/// The SymPy name of a mech function where the two differ.
+fn sympy_function(name: &str) -> &str {
+    match name {
+        "abs" => "Abs",
+        "min" => "Min",
+        "max" => "Max",
+        other => other,
     }
 }
 
