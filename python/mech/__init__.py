@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Tuple, Union
+import html
 import os
 
 import numpy as np
@@ -34,7 +35,7 @@ from ._native import MechError
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-__all__ = ["Model", "Run", "MechError", "Equations", "Equation", "Equilibrium", "Equilibria", "Modes"]
+__all__ = ["Model", "Run", "MechError", "Equations", "Equation", "Equilibrium", "Equilibria", "Modes", "Linearization"]
 
 
 @dataclass(frozen=True)
@@ -138,6 +139,29 @@ class Modes:
     exponents: np.ndarray
 
 
+@dataclass(frozen=True)
+class Linearization:
+    """The linearization about a state: M, K = −∂F/∂q, the damping C and
+    gyroscopic G parts of −∂F/∂q', the first-order A over (δq, δq'), its
+    eigenvalues and stability; with inputs, B of d/dt δy = A δy + B δu."""
+
+    coordinates: List[str]
+    q: np.ndarray
+    v: np.ndarray
+    mass: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    gyroscopic: np.ndarray
+    first_order: np.ndarray
+    eigenvalues: np.ndarray
+    stability: str
+    natural: bool
+    omega_squared: np.ndarray
+    inputs: List[str]
+    input_matrix: np.ndarray
+    directions: Optional[np.ndarray]
+
+
 class Run:
     """A simulation: sample times `t`, the states (one row per sample, q then
     q'), and each column by name (`run["theta"]`, `run["theta'"]`), all
@@ -182,6 +206,17 @@ class Run:
 
     def __repr__(self) -> str:
         return f"<mech.Run {len(self)} samples of t, {', '.join(self.names)}; stop: {self.stop}>"
+
+    def _repr_html_(self) -> str:
+        rows = "".join(
+            f"<tr><td>{html.escape(name)}</td><td>{self[name][0]:.6g}</td><td>{self[name][-1]:.6g}</td></tr>"
+            for name in self.columns
+        )
+        return (
+            f"<p>mech run: {len(self)} samples, {html.escape(self.stats['method'])}, "
+            f"{self.stats['steps']} steps, stop: {html.escape(self.stop)}</p>"
+            f"<table><tr><th></th><th>first</th><th>last</th></tr>{rows}</table>"
+        )
 
 
 class Model:
@@ -232,6 +267,13 @@ class Model:
         of `equilibria()`; the first stable one by default)."""
         return Modes(**self._native.modes(number))
 
+    def linearize(self, number: Optional[int] = None, *, at: Optional[Mapping[str, float]] = None) -> Linearization:
+        """The linearization about equilibrium `number` (1-based, as in
+        `modes`), or about the state `at` (values of coordinates and
+        velocities, `"theta'"` for a velocity, the rest from `init`)."""
+        values = None if at is None else {k: float(v) for k, v in at.items()}
+        return Linearization(**self._native.linearize(number, values))
+
     def simulate(
         self,
         t_end: float,
@@ -277,6 +319,16 @@ class Model:
 
     def __repr__(self) -> str:
         return f"<mech.Model of {', '.join(self.coordinates)}>"
+
+    def _repr_html_(self) -> str:
+        params = ", ".join(f"{html.escape(k)} = {v:g}" for k, v in self.parameters.items())
+        equations = "".join(
+            f"<li><code>{html.escape(str(e))}</code></li>" for e in self.eom().equations
+        )
+        return (
+            f"<p>mech model of {html.escape(', '.join(self.coordinates))}"
+            f"{'; ' + params if params else ''}</p><ul>{equations}</ul>"
+        )
 
 
 def load_ipython_extension(ipython: Any) -> None:

@@ -3,7 +3,7 @@
 //! rendered message (file:line:column, the source underlined) and the
 //! fields `code`, `file`, `line`, `column`, `hints`.
 
-use mech::engine::{EomReport, EquilibriaReport, ModesReport};
+use mech::engine::{EomReport, EquilibriaReport, LinearizeReport, ModesReport};
 use mech::syntax::render::render;
 use mech::syntax::source::Sources;
 use mech::{Diagnostics, Engine, Error};
@@ -151,5 +151,34 @@ pub fn modes<'py>(py: Python<'py>, report: &ModesReport) -> PyResult<Bound<'py, 
     d.set_item("shapes", matrix(py, shapes, n, k)?)?;
     d.set_item("mass_normalized", matrix(py, normalized, n, k)?)?;
     d.set_item("exponents", modes.real_modes.iter().map(|m| m.exponent).collect::<Vec<_>>().into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Rows of equal length as a 2-D array (`0 × 0` when there are none).
+fn rows<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let width = rows.first().map_or(0, Vec::len);
+    matrix(py, rows.concat(), rows.len(), width)
+}
+
+/// The `linearize` report: M, K, C, G, A (and B with inputs) as 2-D arrays.
+pub fn linearize<'py>(py: Python<'py>, report: &LinearizeReport) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("coordinates", &report.coordinates)?;
+    d.set_item("q", report.q.clone().into_pyarray(py))?;
+    d.set_item("v", report.v.clone().into_pyarray(py))?;
+    d.set_item("mass", rows(py, &report.mass)?)?;
+    d.set_item("stiffness", rows(py, &report.stiffness)?)?;
+    d.set_item("damping", rows(py, &report.damping)?)?;
+    d.set_item("gyroscopic", rows(py, &report.gyroscopic)?)?;
+    d.set_item("first_order", rows(py, &report.first_order)?)?;
+    let eigenvalues: Vec<numpy::Complex64> =
+        report.eigenvalues.iter().map(|&(re, im)| numpy::Complex64::new(re, im)).collect();
+    d.set_item("eigenvalues", eigenvalues.into_pyarray(py))?;
+    d.set_item("stability", format!("{:?}", report.stability).to_lowercase())?;
+    d.set_item("natural", report.natural)?;
+    d.set_item("omega_squared", report.omega_squared.clone().into_pyarray(py))?;
+    d.set_item("inputs", &report.inputs)?;
+    d.set_item("input_matrix", rows(py, &report.input_matrix)?)?;
+    d.set_item("directions", report.directions.as_ref().map(|z| rows(py, z)).transpose()?)?;
     Ok(d)
 }

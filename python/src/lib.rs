@@ -98,6 +98,28 @@ impl Model {
         convert::modes(py, &report)
     }
 
+    /// The linearization about equilibrium `number` (as `modes`), or about
+    /// the state `at` (coordinate and velocity values by name, the rest
+    /// from `init`): M, K, C, G and A = [[0, I], [−M⁻¹K, −M⁻¹(C + G)]].
+    #[pyo3(signature = (number = None, at = None))]
+    fn linearize<'py>(
+        &mut self,
+        py: Python<'py>,
+        number: Option<usize>,
+        at: Option<std::collections::HashMap<String, f64>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let report = match at {
+            Some(values) => {
+                let mut values: Vec<(String, f64)> = values.into_iter().collect();
+                values.sort_by(|a, b| a.0.cmp(&b.0));
+                self.engine.linearize_at(&values)
+            }
+            None => self.engine.linearize(&SearchSettings::default(), number),
+        }
+        .map_err(|e| convert::error(Some(&self.engine), &e))?;
+        convert::linearize(py, &report)
+    }
+
     /// Integrates from the initial state to `t_end`. `params` and `init`
     /// hold values for this run only (no recompilation); `method` is one of
     /// mech's integrator names (`dop853`, `rk45`, `rk4`, …).

@@ -191,3 +191,26 @@ def test_the_equations_in_sympy_form_agree_with_sympys_euler_equations():
         ours = equation.to_sympy()
         their_expr = their.lhs.subs(names)
         assert sympy.simplify(ours.lhs - ours.rhs + their_expr) == 0, (equation, their)
+
+
+def test_linearize_gives_the_matrices_of_the_double_pendulum():
+    lin = mech.Model(DOUBLE).linearize()
+    g = 9.81
+    np.testing.assert_allclose(lin.mass, [[2, 1], [1, 1]], atol=1e-12)
+    np.testing.assert_allclose(lin.stiffness, [[2 * g, 0], [0, g]], atol=1e-12)
+    np.testing.assert_allclose(lin.first_order[:2, 2:], np.eye(2), atol=1e-15)
+    assert lin.stability == "stable" and lin.natural
+    np.testing.assert_allclose(lin.omega_squared, [(2 - math.sqrt(2)) * g, (2 + math.sqrt(2)) * g], rtol=1e-12)
+    # About a state given by value: the inverted pendulum is unstable.
+    upright = mech.Model("param g = 9.81\ncoord theta: angle\nL = 1/2*theta'^2 + g*cos(theta)").linearize(at={"theta": math.pi})
+    assert upright.stability == "unstable"
+    assert upright.stiffness[0, 0] == pytest.approx(-g, rel=1e-12)
+
+
+def test_models_and_runs_show_themselves_in_notebooks():
+    model = mech.Model(DOUBLE)
+    page = model._repr_html_()
+    assert "theta1, theta2" in page and "g = 9.81" in page and "theta1&#x27;&#x27;" in page
+    run = model.simulate(1, dt=0.5)
+    table = run._repr_html_()
+    assert "3 samples" in table and "<td>theta2&#x27;</td>" in table
