@@ -214,3 +214,26 @@ def test_models_and_runs_show_themselves_in_notebooks():
     run = model.simulate(1, dt=0.5)
     table = run._repr_html_()
     assert "3 samples" in table and "<td>theta2&#x27;</td>" in table
+
+
+def test_the_gil_is_released_while_integrating():
+    model = mech.Model(n_link(5))
+    model.simulate(1e-3)  # compiled beforehand: the thread below only integrates
+    done = threading.Event()
+
+    def integrate():
+        model.simulate(300, method="dop853", rtol=1e-12, atol=1e-12)
+        done.set()
+
+    worker = threading.Thread(target=integrate)
+    started = time.perf_counter()
+    worker.start()
+    ticks = 0
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    elapsed = time.perf_counter() - started
+    # This thread kept running: about one tick per millisecond of the run.
+    assert elapsed > 0.05, "the run is long enough to tell"
+    assert ticks > 0.15 * elapsed / 0.001, (ticks, elapsed)
