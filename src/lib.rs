@@ -57,6 +57,7 @@ pub mod session;
 pub mod simulation;
 pub mod symbolic;
 pub mod syntax;
+pub mod units;
 
 pub use engine::{
     ConservedReport, EomReport, EquilibriaReport, HamiltonianReport, ModesReport, PotentialCurve, PotentialSettings,

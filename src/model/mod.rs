@@ -13,6 +13,7 @@ pub mod error;
 pub mod lower;
 pub mod stdlib;
 pub mod ty;
+pub mod units;
 
 use std::collections::HashMap;
 
@@ -162,6 +163,9 @@ pub struct Model {
     pub lagrangian_span: Span,
     /// Warnings found while building (never errors).
     pub warnings: Diagnostics,
+    /// The dimensions of coordinates and parameters when the model writes
+    /// units (and so was checked); `None` for a model without units.
+    pub dimensions: Option<crate::units::Dimensions>,
     scope: Scope,
 }
 
@@ -212,7 +216,9 @@ impl Model {
         if errors.has_errors() {
             return Err(errors);
         }
-        model.ok_or(errors)
+        let mut model = model.ok_or(errors)?;
+        model.dimensions = units::check_dimensions(&collected.items)?;
+        Ok(model)
     }
 
     /// The index of a coordinate by name.
@@ -355,6 +361,8 @@ struct Builder {
     scope: Scope,
     coords: Vec<Coord>,
     params: Vec<(Ident, Expr)>,
+    /// The unit written after each parameter's value (parallel to `params`).
+    param_units: Vec<Option<crate::syntax::ast::UnitExpr>>,
     /// The names declared with `input` (among `params`, with the value 0).
     inputs: Vec<String>,
     /// Multipliers of the constraints, in order: (name, symbol).
@@ -375,7 +383,7 @@ impl Builder {
                         match self.scope.define(&d.name, Binding::Coord { index, q, velocity, acceleration }) {
                             Ok(()) => self.coords.push(Coord {
                                 name: d.name.name.clone(),
-                                angle: d.angle,
+                                angle: d.angle || units::is_angle(d.unit.as_ref()),
                                 domain: None,
                                 q,
                                 velocity,
@@ -391,7 +399,10 @@ impl Builder {
                     for d in defs {
                         let s = self.arena.symbol(&d.name.name);
                         match self.scope.define(&d.name, Binding::Param(s)) {
-                            Ok(()) => self.params.push((d.name.clone(), d.value.clone())),
+                            Ok(()) => {
+                                self.params.push((d.name.clone(), d.value.clone()));
+                                self.param_units.push(d.unit.clone());
+                            }
                             Err(e) => errors.push(e.to_diagnostic()),
                         }
                     }
@@ -407,6 +418,7 @@ impl Builder {
                         match self.scope.define(name, Binding::Param(s)) {
                             Ok(()) => {
                                 self.params.push((name.clone(), zero));
+                                self.param_units.push(None);
                                 self.inputs.push(name.name.clone());
                             }
                             Err(e) => errors.push(e.to_diagnostic()),
@@ -450,6 +462,7 @@ impl Builder {
         let mut params = Vec::with_capacity(self.params.len());
         for (i, (name, value)) in self.params.iter().enumerate() {
             let Ok(def) = lw.lower_scalar(value).map_err(&mut report) else { continue };
+            let def = units::in_si(lw.arena, def, self.param_units[i].as_ref());
             let mut later: Vec<SymbolId> = param_symbols[i..].to_vec();
             later.push(time);
             later.extend(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]));
@@ -638,6 +651,7 @@ impl Builder {
                                 });
                             };
                             let v = lw.lower_scalar(&a.value)?;
+                            let v = units::in_si(lw.arena, v, a.unit.as_ref());
                             if let Some(bad) = non_constant(lw.arena, v, &dynamic) {
                                 return Err(ModelError::NotConstant {
                                     what: "an initial value".into(),
@@ -782,6 +796,7 @@ impl Builder {
             constraints,
             lagrangian_span,
             warnings: Diagnostics::new(),
+            dimensions: None,
             scope: self.scope,
         })
     }

@@ -70,6 +70,8 @@ pub struct ParamDef {
     pub name: Ident,
     /// Constant expression.
     pub value: Expr,
+    /// The unit written after the value (`9.81 m/s^2`), if any.
+    pub unit: Option<UnitExpr>,
 }
 
 /// One name inside `coord`.
@@ -79,6 +81,8 @@ pub struct CoordDef {
     pub name: Ident,
     /// `: angle` was given (2π-periodic).
     pub angle: bool,
+    /// The unit after `:` (`x: m`, `theta: rad`), if one other than `angle` was given.
+    pub unit: Option<UnitExpr>,
     /// `in LOW..HIGH`: the physical domain, if given.
     pub domain: Option<Domain>,
 }
@@ -103,6 +107,28 @@ pub struct Assign {
     pub velocity: bool,
     /// The value, a constant expression.
     pub value: Expr,
+    /// The unit written after the value (`init x = 30 cm`), if any.
+    pub unit: Option<UnitExpr>,
+}
+
+/// A unit as written (`m/s^2`, `kg*m^2`, `N·m`): named units with integer
+/// powers, quotients and parentheses folded into the powers (`m/s^2` is
+/// `m^1`, `s^-2`). Whether the names are units is for `units` to say.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitExpr {
+    /// The named units in the order written, each with its power.
+    pub factors: Vec<UnitFactor>,
+    /// The whole unit.
+    pub span: Span,
+}
+
+/// One named unit of a [`UnitExpr`] with its power (`s` in `m/s^2` has power −2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitFactor {
+    /// The unit's name with its prefix (`cm`, `kg`, `deg`).
+    pub name: Ident,
+    /// Its integer power (negative in a denominator).
+    pub power: i32,
 }
 
 /// Which energy a `T = …`, `V = …` or `L = …` statement gives.

@@ -17,6 +17,7 @@ mod expr;
 mod layout;
 mod messages;
 mod sweep;
+mod unit;
 
 use std::ops::Range;
 
@@ -378,7 +379,8 @@ impl Lower {
         let mut parts = parts(pair);
         let name = self.lower_defined_ident(child(&mut parts, "grammar: param_def starts with a name"))?;
         let value = self.lower_value(child(&mut parts, "grammar: param_def has a value"))?;
-        Ok(ParamDef { name, value })
+        let unit = parts.next().map(|u| self.lower_unit(u)).transpose()?;
+        Ok(ParamDef { name, value, unit })
     }
 
     /// `coord_stmt`.
@@ -390,12 +392,12 @@ impl Lower {
     fn lower_coord_def(&self, pair: Pair<'_, Rule>) -> Lowered<CoordDef> {
         let mut parts = parts(pair).peekable();
         let name = self.lower_defined_ident(child(&mut parts, "grammar: coord_def starts with a name"))?;
-        let angle = match parts.next_if(|p| p.as_rule() == Rule::coord_kind) {
-            Some(kind) => self.lower_coord_kind(&kind).map(|()| true)?,
-            None => false,
+        let (angle, unit) = match parts.next_if(|p| p.as_rule() == Rule::coord_unit) {
+            Some(written) => self.lower_coord_unit(written)?,
+            None => (false, None),
         };
         let domain = parts.next().map(|d| self.lower_coord_domain(d)).transpose()?;
-        Ok(CoordDef { name, angle, domain })
+        Ok(CoordDef { name, angle, unit, domain })
     }
 
     /// `coord_domain`: `in LOW..HIGH`, either end possibly unbounded.
@@ -419,15 +421,6 @@ impl Lower {
         let lo = end("grammar: a domain has a lower end", "-")?;
         let hi = end("grammar: a domain has an upper end", "+")?;
         Ok(Domain { lo, hi, span })
-    }
-
-    /// `coord_kind`: only `angle` is known.
-    fn lower_coord_kind(&self, pair: &Pair<'_, Rule>) -> Lowered<()> {
-        if pair.as_str() == "angle" {
-            return Ok(());
-        }
-        Err(Diagnostic::error(self.span(pair), format!("unknown coordinate kind `{}`", pair.as_str()))
-            .with_hint("the only kind is `angle` (2π-periodic); write just the name for any other coordinate"))
     }
 
     /// `let_stmt`.
@@ -556,13 +549,14 @@ impl Lower {
         parts(pair).map(|assign| self.lower_assign(assign)).collect()
     }
 
-    /// `assign`: `theta = 0.3` or `theta' = 0`.
+    /// `assign` and `valued_assign`: `theta = 0.3`, `theta' = 0`, `x = 30 cm`.
     fn lower_assign(&self, pair: Pair<'_, Rule>) -> Lowered<Assign> {
         let mut parts = parts(pair).peekable();
         let name = self.lower_ident(&child(&mut parts, "grammar: assign starts with a name"));
         let velocity = parts.next_if(|p| p.as_rule() == Rule::velocity_mark).is_some();
         let value = self.lower_value(child(&mut parts, "grammar: assign has a value"))?;
-        Ok(Assign { name, velocity, value })
+        let unit = parts.next().map(|u| self.lower_unit(u)).transpose()?;
+        Ok(Assign { name, velocity, value, unit })
     }
 
     /// `equilibria_cmd`.
@@ -592,7 +586,7 @@ impl Lower {
         let mut parts = parts(pair);
         let name = self.lower_ident(&child(&mut parts, "grammar: a held momentum has a name"));
         let value = self.lower_value(child(&mut parts, "grammar: a held momentum has a value"))?;
-        Ok(Assign { name, velocity: false, value })
+        Ok(Assign { name, velocity: false, value, unit: None })
     }
 
     /// `simulate_cmd`, with its options in any order, each at most once.

@@ -61,6 +61,26 @@ fn show(ast: &Ast) -> String {
     ast.stmts.iter().map(show_stmt).collect::<Vec<_>>().join("\n")
 }
 
+/// A unit as ` [m s^-2]` (nothing without one).
+fn show_unit(unit: Option<&super::ast::UnitExpr>) -> String {
+    let Some(unit) = unit else { return String::new() };
+    let factors: Vec<String> = unit
+        .factors
+        .iter()
+        .map(|f| if f.power == 1 { f.name.name.clone() } else { format!("{}^{}", f.name.name, f.power) })
+        .collect();
+    format!(" [{}]", factors.join(" "))
+}
+
+/// What follows a coordinate's name: `:angle`, `:[m]` or nothing.
+fn coord_suffix(angle: bool, unit: Option<&super::ast::UnitExpr>) -> String {
+    match (angle, unit) {
+        (true, _) => ":angle".to_string(),
+        (false, Some(_)) => format!(":{}", show_unit(unit).trim_start()),
+        (false, None) => String::new(),
+    }
+}
+
 /// One statement as an S-expression.
 fn show_stmt(stmt: &Stmt) -> String {
     let e = show_expr;
@@ -68,7 +88,10 @@ fn show_stmt(stmt: &Stmt) -> String {
     let assigns = |assigns: &[super::ast::Assign]| {
         let shown: Vec<_> = assigns
             .iter()
-            .map(|a| format!("({} {} {})", if a.velocity { "='" } else { "=" }, a.name.name, e(&a.value)))
+            .map(|a| {
+                let unit = show_unit(a.unit.as_ref());
+                format!("({} {} {}{unit})", if a.velocity { "='" } else { "=" }, a.name.name, e(&a.value))
+            })
             .collect();
         shown.join(" ")
     };
@@ -76,12 +99,15 @@ fn show_stmt(stmt: &Stmt) -> String {
     match stmt {
         Stmt::Item(item) => match &item.kind {
             ItemKind::Param(defs) => {
-                let defs: Vec<_> = defs.iter().map(|d| format!("(= {} {})", d.name.name, e(&d.value))).collect();
+                let defs: Vec<_> = defs
+                    .iter()
+                    .map(|d| format!("(= {} {}{})", d.name.name, e(&d.value), show_unit(d.unit.as_ref())))
+                    .collect();
                 format!("(param {})", defs.join(" "))
             }
             ItemKind::Coord(defs) => {
                 let defs: Vec<_> =
-                    defs.iter().map(|d| format!("{}{}", d.name.name, if d.angle { ":angle" } else { "" })).collect();
+                    defs.iter().map(|d| format!("{}{}", d.name.name, coord_suffix(d.angle, d.unit.as_ref()))).collect();
                 format!("(coord {})", defs.join(" "))
             }
             ItemKind::Let { name, value } => format!("(let {} {})", name.name, e(value)),
@@ -383,6 +409,12 @@ fn statement_forms() {
         ("param g = pi^2", "(param (= g (^ pi 2)))"),
         ("coord theta: angle, x", "(coord theta:angle x)"),
         ("coord x", "(coord x)"),
+        ("param m = 2 kg, g = 9.81 m/s^2, k = 40 N/m", "(param (= m 2 [kg]) (= g 9.81 [m s^-2]) (= k 40 [N m^-1]))"),
+        ("param c = 1 (kg*m)/s^2, e = 3 N·m", "(param (= c 1 [kg m s^-2]) (= e 3 [N m]))"),
+        ("param r = 2*l cm", "(param (= r (* 2 l) [cm]))"),
+        ("coord x: m, theta: angle, phi: deg in 0..90", "(coord x:[m] theta:angle phi:[deg])"),
+        ("init x = 30 cm, x' = 0.5 m/s, theta = 0.3", "(init (= x 30 [cm]) (=' x 0.5 [m s^-1]) (= theta 0.3))"),
+        ("set g = 1.62 m/s^2", "(set (= g 1.62 [m s^-2]))"),
         ("let r = l*(sin(theta), -cos(theta))", "(let r (* l (vec (sin theta) (neg (cos theta)))))"),
         ("let phi = omega*t", "(let phi (* omega t))"),
         ("fn polar(r, phi) = r*(cos(phi), sin(phi))", "(fn polar (r phi) (* r (vec (cos phi) (sin phi))))"),
@@ -701,7 +733,8 @@ fn error_messages_and_spans() {
         ("animate \"a.gif\" fps 1 fps 2", "1:23-1:28 `fps` is given twice"),
         ("let y = 2x", "1:10-1:11 expected an operator or end of line, found `x`"),
         ("let z = .5", "1:9-1:10 expected an expression, found `.`"),
-        ("coord x: length", "1:10-1:16 unknown coordinate kind `length`"),
+        ("coord x: m/", "1:12-1:12 expected a unit after `/`"),
+        ("param m = 2 kg^99", "1:13-1:18 the power of this unit is too large"),
         ("let w = 1e999", "1:9-1:14 number `1e999` is too large"),
         ("let v = r.w", "1:10-1:12 unknown component `.w`"),
         ("let v = x'''", "1:10-1:13 too many primes: 3 time derivatives"),

@@ -110,7 +110,7 @@ fn expectation(rule: Rule) -> Option<(u8, String)> {
         R::ident => (2, "a name"),
         R::add_op | R::mul_op | R::pow_op | R::primes | R::component => (3, "an operator"),
         R::string | R::string_body => (4, "a string in double quotes"),
-        R::coord_kind => (4, "`angle`"),
+        R::coord_unit | R::unit | R::unit_power | R::unit_name => (4, "a unit"),
         R::EOI => (6, "end of line"),
         _ => (5, token_phrase(rule)?),
     };
