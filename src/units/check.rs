@@ -231,7 +231,11 @@ impl<'a> Checker<'a> {
                 let what = energy_expectation(*which);
                 self.expect(what, *target_span, value)
             }
-            ItemKind::Dissipation(value) => self.expect(Expectation::Dissipation, item.span, value),
+            ItemKind::Dissipation(value) => {
+                // The statement starts with its keyword.
+                let keyword = Span::new(item.span.source, item.span.start as usize, item.span.start as usize + 11);
+                self.expect(Expectation::Dissipation, keyword, value)
+            }
             ItemKind::Particle { name, mass, position } => {
                 let (Some(m), Some(r)) = (self.side(mass)?, self.side(position)?) else { return Ok(()) };
                 masses.push((name.name.clone(), m, r));
@@ -343,11 +347,7 @@ impl<'a> Checker<'a> {
 
     /// The common dimension of expressions that must agree, or the error
     /// `mismatch(first, other)` for the first one that does not.
-    fn agree(
-        &mut self,
-        exprs: &[&'a Expr],
-        mismatch: impl Fn(Side, Side) -> UnitsError,
-    ) -> Result<Dim, UnitsError> {
+    fn agree(&mut self, exprs: &[&'a Expr], mismatch: impl Fn(Side, Side) -> UnitsError) -> Result<Dim, UnitsError> {
         let mut first: Option<Side> = None;
         for e in exprs {
             let Some(side) = self.side(e)? else { continue };
@@ -444,7 +444,9 @@ impl<'a> Checker<'a> {
         }
         match constant_ratio(exponent) {
             Some((p, q)) => Ok(d.pow_ratio(p, q).map_or(Dim::Any, Dim::Of)),
-            None => Err(UnitsError::VariablePower { base: Side { span: base.span, dimension: d }, exponent: exponent.span }),
+            None => {
+                Err(UnitsError::VariablePower { base: Side { span: base.span, dimension: d }, exponent: exponent.span })
+            }
         }
     }
 
@@ -469,7 +471,9 @@ impl<'a> Checker<'a> {
             checker.agree(&refs, |first, other| UnitsError::Arguments { function: name.to_string(), first, other })
         };
         match (name, args) {
-            ("sqrt", [x]) => return Ok(self.infer(x)?.known().map_or(Dim::Any, |d| d.pow_ratio(1, 2).map_or(Dim::Any, Dim::Of))),
+            ("sqrt", [x]) => {
+                return Ok(self.infer(x)?.known().map_or(Dim::Any, |d| d.pow_ratio(1, 2).map_or(Dim::Any, Dim::Of)));
+            }
             ("dot" | "cross", [a, b]) => return Ok(self.infer(a)?.zip(self.infer(b)?, Dimension::mul)),
             _ => {}
         }
@@ -480,8 +484,17 @@ impl<'a> Checker<'a> {
             return Ok(Dim::Any);
         };
         match f {
-            Func::Sin | Func::Cos | Func::Tan | Func::Asin | Func::Acos | Func::Atan | Func::Sinh | Func::Cosh
-            | Func::Tanh | Func::Exp | Func::Log => {
+            Func::Sin
+            | Func::Cos
+            | Func::Tan
+            | Func::Asin
+            | Func::Acos
+            | Func::Atan
+            | Func::Sinh
+            | Func::Cosh
+            | Func::Tanh
+            | Func::Exp
+            | Func::Log => {
                 for a in args {
                     if let Some(argument) = self.side(a)?
                         && !argument.dimension.is_dimensionless()

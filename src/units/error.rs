@@ -208,6 +208,17 @@ pub enum UnitsError {
 }
 
 impl UnitsError {
+    /// Every code a dimension error may have.
+    pub const CODES: &'static [Code] = &[
+        Code("unknown-unit"),
+        Code("mixed-dimensions"),
+        Code("not-an-energy"),
+        Code("wrong-force-dimension"),
+        Code("not-dimensionless"),
+        Code("variable-power"),
+        Code("wrong-initial-unit"),
+    ];
+
     /// The stable code of this kind of error.
     pub fn code(&self) -> Code {
         Code(match self {
@@ -258,21 +269,21 @@ impl UnitsError {
             UnitsError::Arguments { first, other, .. } => {
                 pair((first, is(first, "this argument")), (other, is(other, "this argument")))
             }
-            UnitsError::ConstraintSides { lhs, rhs } => {
-                pair((lhs, is(lhs, "this side")), (rhs, is(rhs, "this side")))
-            }
+            UnitsError::ConstraintSides { lhs, rhs } => pair((lhs, is(lhs, "this side")), (rhs, is(rhs, "this side"))),
             UnitsError::Expected { what, target, found } => {
                 let wanted = Side { span: *target, dimension: what.dimension() };
                 pair((&wanted, is(&wanted, "this")), (found, is(found, "this")))
             }
             UnitsError::NotDimensionless { function, function_span, argument } => {
                 let wanted = Side { span: *function_span, dimension: Dimension::NONE };
-                pair((&wanted, format!("`{function}` takes a dimensionless argument")), (argument, is(argument, "this")))
+                pair(
+                    (&wanted, format!("`{function}` takes a dimensionless argument")),
+                    (argument, is(argument, "this")),
+                )
             }
             UnitsError::Exponent { base, exponent } => {
                 let wanted = Side { span: base.span, dimension: Dimension::NONE };
-                let d = pair((&wanted, is(base, "the base")), (exponent, is(exponent, "this exponent")));
-                d
+                pair((&wanted, is(base, "the base")), (exponent, is(exponent, "this exponent")))
             }
             UnitsError::VariablePower { base, exponent } => Diagnostic::error(*exponent, message.clone())
                 .with_label(*exponent, "this exponent is dimensionless but not a constant number")
@@ -303,14 +314,17 @@ impl UnitsError {
                     None => d,
                 }
             }
-            UnitsError::Particle { mass, position, .. } | UnitsError::Rotation { inertia: mass, angle: position, .. } => {
+            UnitsError::Particle { mass, position, .. }
+            | UnitsError::Rotation { inertia: mass, angle: position, .. } => {
                 let rate = position.dimension.div(Dimension::TIME).powi(2);
                 let wanted = Dimension::ENERGY.div(rate);
                 let d = Diagnostic::error(mass.span, message.clone())
                     .with_label(mass.span, is(mass, "this"))
                     .with_label(position.span, is(position, "this"));
                 match mass.dimension.fix_towards(wanted) {
-                    Some(hint) => d.with_hint(format!("{} (for the mass or inertia)", hint.trim_end_matches('?')) + "?"),
+                    Some(hint) => {
+                        d.with_hint(format!("{} (for the mass or inertia)", hint.trim_end_matches('?')) + "?")
+                    }
                     None => d,
                 }
             }

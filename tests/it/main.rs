@@ -28,3 +28,4 @@ mod sticking;
 mod support;
 mod sweep;
 mod tidy;
+mod units;

@@ -43,7 +43,10 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("simulation", &["numeric", "jit", "derive", "symbolic", "model", "syntax"]),
     ("plot", &["numeric"]),
     ("engine", &["syntax", "symbolic", "numeric", "units", "model", "derive", "jit", "analysis", "simulation", "plot"]),
-    ("session", &["engine", "syntax", "symbolic", "numeric", "units", "model", "derive", "analysis", "simulation", "plot"]),
+    (
+        "session",
+        &["engine", "syntax", "symbolic", "numeric", "units", "model", "derive", "analysis", "simulation", "plot"],
+    ),
     ("repl", &["session", "syntax"]),
 ];
 

@@ -1,0 +1,212 @@
+//! Units and dimensions (SPEC §13): values in units converted to SI, models
+//! with units checked, and every kind of dimensional mistake a located
+//! error with both spans labelled and both dimensions named.
+
+use super::support::{errors, run};
+
+/// Parameters and coordinates with units that the cases below build on.
+const BASE: &str = "param m = 2 kg, k = 40 N/m, l = 1 m, g = 9.81 m/s^2, b = 0.5 kg/s, n = 2, t_max = 10 s
+coord x: m, theta: angle, y: m
+";
+
+/// A kinetic energy in which every coordinate moves.
+const KINETIC: &str = "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\n";
+
+/// (the model after [`BASE`], the source of both labelled spans, the
+/// dimensions both must show): each a dimensional mistake.
+const CASES: &[(&str, [&str; 2], [&str; 2])] = &[
+    // Sums whose terms disagree.
+    (
+        "T = 1/2*m*x'^2 + 1/2*m*x' + m*y'^2 + m*theta'^2",
+        ["1/2*m*x'^2", "1/2*m*x'"],
+        ["kg·m²/s² (energy)", "kg·m/s (momentum)"],
+    ),
+    ("L = 1/2*m*(x'^2 + y'^2) - k*x", ["1/2*m*(x'^2 + y'^2)", "k*x"], ["kg·m²/s² (energy)", "kg·m/s² (force)"]),
+    ("T = 1/2*m*(x'^2 + y'^2 + theta'^2)", ["x'^2", "theta'^2"], ["m²/s²", "1/s²"]),
+    (
+        "let h = l*cos(theta)\nT = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*h + m*h",
+        ["m*g*h", "m*h"],
+        ["kg·m²/s² (energy)", "kg·m"],
+    ),
+    (
+        "fn spring(c, d) = 1/2*c*d^2\nT = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = spring(k, x) + m*x",
+        ["spring(k, x)", "m*x"],
+        ["kg·m²/s² (energy)", "kg·m"],
+    ),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = 1/2*k*x^2 + t",
+        ["1/2*k*x^2", "t"],
+        ["kg·m²/s² (energy)", "s (time)"],
+    ),
+    (
+        "param w = sqrt(k/m) + g\nT = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2",
+        ["sqrt(k/m)", "g"],
+        ["1/s (frequency)", "m/s² (acceleration)"],
+    ),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*sqrt(x^2 + l)", ["x^2", "l"], ["m² (area)", "m (length)"]),
+    // An energy that is not one.
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = k*x", ["V", "k*x"], ["kg·m²/s² (energy)", "kg·m/s² (force)"]),
+    (
+        "T = 1/2*m*l*(x'^2/l^2 + y'^2/l^2 + theta'^2)",
+        ["T", "1/2*m*l*(x'^2/l^2 + y'^2/l^2 + theta'^2)"],
+        ["kg·m²/s² (energy)", "kg·m/s² (force)"],
+    ),
+    ("L = 1/2*m*x'", ["L", "1/2*m*x'"], ["kg·m²/s² (energy)", "kg·m/s (momentum)"]),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\ndissipation 1/2*m*x'^2",
+        ["dissipation", "1/2*m*x'^2"],
+        ["kg·m²/s³ (power)", "kg·m²/s² (energy)"],
+    ),
+    // Functions of quantities that must be pure numbers.
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*l*sin(x)", ["sin", "x"], ["dimensionless", "m (length)"]),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*l*cos(x')",
+        ["cos", "x'"],
+        ["dimensionless", "m/s (velocity)"],
+    ),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*l*exp(-t)", ["exp", "-t"], ["dimensionless", "s (time)"]),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*l*log(m)", ["log", "m"], ["dimensionless", "kg (mass)"]),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*l*tan(t)", ["tan", "t"], ["dimensionless", "s (time)"]),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*l*sinh(y')",
+        ["sinh", "y'"],
+        ["dimensionless", "m/s (velocity)"],
+    ),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*l*2^t", ["2", "t"], ["dimensionless", "s (time)"]),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*x^l", ["x", "l"], ["m (length)", "m (length)"]),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = k*x^n", ["x", "n"], ["m (length)", "dimensionless"]),
+    // Arguments, components and constraint sides that disagree.
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = m*g*l*atan2(x, t)", ["x", "t"], ["m (length)", "s (time)"]),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nV = k*l*min(x, t)", ["x", "t"], ["m (length)", "s (time)"]),
+    ("let r = (x, theta)\nparticle bob mass m at r\nT = 1/2*m*y'^2", ["x", "theta"], ["m (length)", "dimensionless"]),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nconstraint x' = l", ["x'", "l"], ["m/s (velocity)", "m (length)"]),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nconstraint rod: x^2 + y^2 = l",
+        ["x^2 + y^2", "l"],
+        ["m² (area)", "m (length)"],
+    ),
+    // Initial values in the wrong unit.
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\ninit x = 0.5 s", ["x", "0.5 s"], ["m (length)", "s (time)"]),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\ninit x' = 2 m", ["x", "2 m"], ["m/s (velocity)", "m (length)"]),
+    ("T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\ninit y = 0.5", ["y", "0.5"], ["m (length)", "dimensionless"]),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\ninit theta = 3 cm",
+        ["theta", "3 cm"],
+        ["dimensionless", "m (length)"],
+    ),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\ninit theta' = 1 m/s",
+        ["theta", "1 m/s"],
+        ["1/s (frequency)", "m/s (velocity)"],
+    ),
+    // Forces that are not energy per unit of their coordinate.
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nforce on x -b*x",
+        ["x", "-b*x"],
+        ["kg·m/s² (force)", "kg·m/s (momentum)"],
+    ),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nforce on theta -b*theta'",
+        ["theta", "-b*theta'"],
+        ["kg·m²/s² (energy)", "kg/s²"],
+    ),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nforce at (x, y) (-b*x, 0)",
+        ["(x, y)", "(-b*x, 0)"],
+        ["m (length)", "kg·m/s (momentum)"],
+    ),
+    // Particles, bodies and gravity.
+    ("particle bob mass n at (x, y)\nT = 1/2*m*l^2*theta'^2", ["n", "(x, y)"], ["dimensionless", "m (length)"]),
+    (
+        "T = 1/2*m*(x'^2 + y'^2)\nbody rod mass m at (x, y) inertia m angle theta",
+        ["m", "theta"],
+        ["kg (mass)", "dimensionless"],
+    ),
+    (
+        "particle bob mass m at (x, y)\nT = 1/2*m*l^2*theta'^2\ngravity (0, -k)",
+        ["(0, -k)", "m"],
+        ["kg/s² (stiffness)", "kg (mass)"],
+    ),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\ncoord r: m in 0..t_max",
+        ["r", "t_max"],
+        ["m (length)", "s (time)"],
+    ),
+];
+
+/// The source text of a span of `src`.
+fn text_of(src: &str, span: mech::syntax::span::Span) -> &str {
+    src.get(span.range()).unwrap_or_default()
+}
+
+#[test]
+fn every_dimensional_mistake_shows_both_spans_and_both_dimensions() {
+    assert!(CASES.len() >= 30);
+    let failures: Vec<String> =
+        CASES.iter().filter_map(|&(model, spans, dimensions)| mistake(model, spans, dimensions)).collect();
+    assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), CASES.len(), failures.join("\n"));
+}
+
+/// What is wrong with the error for one case, if anything.
+fn mistake(model: &str, spans: [&str; 2], dimensions: [&str; 2]) -> Option<String> {
+    let src = format!("{BASE}{model}\n");
+    let (diagnostics, text) = errors(&src);
+    let first = &diagnostics.0[0];
+    if !first.code.is_some_and(|c| mech::units::UnitsError::CODES.contains(&c)) {
+        return Some(format!("not a dimension error for {model:?}:\n{text}"));
+    }
+    let labelled: Vec<&str> = first.labels.iter().map(|l| text_of(&src, l.span)).collect();
+    if let Some(want) = spans.iter().find(|want| !labelled.contains(want)) {
+        return Some(format!("no label on `{want}` for {model:?}; labels on {labelled:?}:\n{text}"));
+    }
+    let primary = first.span.map(|s| text_of(&src, s));
+    if !primary.is_some_and(|p| spans.contains(&p)) {
+        return Some(format!("primary span {primary:?} for {model:?}"));
+    }
+    if let Some(dimension) = dimensions.iter().find(|d| !text.contains(*d)) {
+        return Some(format!("`{dimension}` not shown for {model:?}:\n{text}"));
+    }
+    (!text.contains("bad.mech:")).then(|| format!("not located for {model:?}:\n{text}"))
+}
+
+#[test]
+fn a_missing_factor_is_suggested() {
+    let src = format!("{BASE}T = 1/2*m*l*theta'^2 + 1/2*m*l*(x'^2 + y'^2)/l^2\n");
+    let (_, text) = errors(&src);
+    assert!(text.contains("hint: multiply by a length?"), "{text}");
+    let src = format!("{BASE}L = 1/2*m*x'\n");
+    let (_, text) = errors(&src);
+    assert!(text.contains("hint: multiply by a velocity?"), "{text}");
+}
+
+#[test]
+fn an_unknown_unit_is_located_with_a_suggestion() {
+    let (d, text) = errors("param m = 2 kgg\ncoord x: m\nT = 1/2*m*x'^2\n");
+    assert_eq!(d.0[0].code, Some(mech::Code("unknown-unit")));
+    assert!(text.contains("bad.mech:1:13") && text.contains("did you mean `kg`?"), "{text}");
+    let (_, text) = errors("coord x: length\nT = 1/2*x'^2\n");
+    assert!(text.contains("unknown unit `length`") && text.contains("bad.mech:1:10"), "{text}");
+}
+
+#[test]
+fn a_model_without_units_is_not_checked() {
+    // The same mistake as a case above, with no unit anywhere: no error.
+    let src = "param m = 2, k = 40\ncoord x\nT = 1/2*m*x'^2\nV = 1/2*k*x^2 + k*x\n";
+    assert!(run(src).is_ok());
+}
+
+#[test]
+fn zero_and_derived_parameters_fit_their_dimensions() {
+    let src = format!(
+        "{BASE}param w = sqrt(k/m), x0 = 0, v0 = l*w\n{KINETIC}V = 1/2*k*(x - x0)^2 + m*g*l*(1 - cos(theta)) + 1/2*m*w^2*y^2\n\
+         init x = 30 cm, x' = v0, y = 0, theta = 90 deg, theta' = w\n"
+    );
+    let (session, _) = super::support::session_after(&src);
+    let model = &session.system().expect("the model loads").model;
+    let at = |name: &str| model.init[model.coord_index(name).expect("a coordinate")].clone();
+    let value = |e| model.eval_constant(e, &model.parameter_values(&Default::default()));
+    assert_eq!(value(at("x").position.expect("x has an initial value")), 0.3);
+    assert_eq!(value(at("theta").position.expect("theta has an initial value")), std::f64::consts::FRAC_PI_2);
+    let w = (40.0f64 / 2.0).sqrt();
+    assert!((value(at("x").velocity.expect("x' has an initial value")) - w).abs() < 1e-12);
+}
