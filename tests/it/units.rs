@@ -210,3 +210,33 @@ fn zero_and_derived_parameters_fit_their_dimensions() {
     let w = (40.0f64 / 2.0).sqrt();
     assert!((value(at("x").velocity.expect("x' has an initial value")) - w).abs() < 1e-12);
 }
+
+/// The numbers a script reports: every simulation's final state, every
+/// equilibrium's coordinates, every mode's ω and every printed value.
+fn numbers(src: &str) -> Vec<f64> {
+    use mech::session::Report;
+    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
+    let mut out = Vec::new();
+    for r in &reports {
+        match r {
+            Report::Simulation(s) => out.extend(s.state.iter().map(|(_, v)| *v)),
+            Report::Equilibria(e) => out.extend(e.points.iter().flat_map(|p| p.point.q.iter().copied())),
+            Report::Modes(m) => out.extend(m.modes.modes.iter().map(|mode| mode.omega)),
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => out.extend(v.iter().copied()),
+            _ => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn every_example_with_units_gives_the_numbers_of_its_unitless_twin() {
+    for name in ["spring_pendulum", "double_pendulum"] {
+        let with_units = std::fs::read_to_string(format!("examples/{name}.mech")).expect("the example exists");
+        let without = std::fs::read_to_string(format!("tests/data/units/{name}.mech")).expect("its twin exists");
+        assert!(with_units.contains(" kg") && !without.contains(" kg"), "{name}: one with units, one without");
+        let (a, b) = (numbers(&with_units), numbers(&without));
+        assert!(a.len() > 3, "{name} reports numbers");
+        assert_eq!(a, b, "{name}: the same numbers with and without units");
+    }
+}
