@@ -93,6 +93,7 @@ impl Engine {
                 points: vec![EquilibriumRow { point, velocities, multipliers: Vec::new() }],
                 families: Vec::new(),
                 singular: Vec::new(),
+                units: None,
             });
         };
         let mut options = SearchOptions::default();
@@ -172,6 +173,7 @@ impl Engine {
             modes,
             full: false,
             decomposition,
+            units: report.units,
         })
     }
 
@@ -400,6 +402,7 @@ fn report_of(
         points,
         families,
         singular,
+        units: system.model.dimensions.as_ref().map(|d| d.units_of(prepared.coordinates.iter().cloned())),
     }
 }
 

@@ -112,12 +112,13 @@ impl Engine {
         Ok(ModesReport {
             number: index + 1,
             on_family,
-            coordinates,
             cyclic: report.cyclic,
             momenta: report.momenta,
             velocities,
             modes,
             full: true,
+            units: self.units_of(coordinates.iter().cloned()),
+            coordinates,
             decomposition,
         })
     }

@@ -279,6 +279,21 @@ impl Engine {
         self.loaded.as_ref().map(|l| l.system.as_ref())
     }
 
+    /// The units of named quantities (coordinates, velocities, momenta) in a
+    /// model with units; `None` for a model without.
+    pub fn units_of(&self, names: impl IntoIterator<Item = String>) -> Option<crate::units::NamedUnits> {
+        self.system()?.model.dimensions.as_ref().map(|d| d.units_of(names))
+    }
+
+    /// Column names with their units, `x [m]`, `t [s]`, in a model with
+    /// units (names without a unit, and every name in a model without
+    /// units, are left as they are).
+    pub fn with_units(&self, names: Vec<String>) -> Vec<String> {
+        let Some(units) = self.units_of(names.iter().cloned()) else { return names };
+        let unit = |n: &str| if n == "t" { Some("s") } else { units.get(n) };
+        names.into_iter().map(|n| unit(&n).map_or_else(|| n.clone(), |u| format!("{n} [{u}]"))).collect()
+    }
+
     /// The loaded model, or [`EngineError::NoModel`].
     fn loaded(&self) -> Result<&Loaded, EngineError> {
         self.loaded.as_deref().ok_or(EngineError::NoModel)

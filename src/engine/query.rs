@@ -82,7 +82,8 @@ impl Engine {
             let values: Vec<f64> = loaded.valuation.eval_many(&lowered.arena, components, &state.values(t, &params));
             values.iter().all(|x| x.is_finite()).then_some(values)
         });
-        Ok(PrintReport { expr, value, at })
+        let unit = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_expression(e));
+        Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)) })
     }
 
     /// The state at `place`, its time, and what to call it; the state is

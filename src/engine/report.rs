@@ -111,6 +111,9 @@ pub struct PrintReport {
     pub value: Option<Vec<f64>>,
     /// Which state it was evaluated at.
     pub at: PrintedAt,
+    /// Its unit in SI base units, in a model with units (`None` otherwise,
+    /// or when the expression's dimension is not definite).
+    pub unit: Option<String>,
 }
 
 /// The `integral` report: ∫ EXPR dt along the last trajectory.
@@ -193,6 +196,8 @@ pub struct SimReport {
     pub events: Vec<EventReport>,
     /// Their crossings, in time order (the terminal one last).
     pub crossings: Vec<CrossingReport>,
+    /// The state's units (and the energy's), in a model with units.
+    pub units: Option<crate::units::NamedUnits>,
 }
 
 impl SimReport {
@@ -455,6 +460,8 @@ pub struct EquilibriaReport {
     pub families: Vec<FamilyRow>,
     /// Configurations with F = 0 where the mass matrix is singular (coordinate singularities).
     pub singular: Vec<Vec<f64>>,
+    /// The coordinates' units, in a model with units.
+    pub units: Option<crate::units::NamedUnits>,
 }
 
 /// The `modes` report: normal modes about one equilibrium or steady motion.
@@ -481,6 +488,8 @@ pub struct ModesReport {
     /// coordinates of these modes (natural ones, or gyroscopic and damped
     /// ones in the state-space eigenvectors).
     pub decomposition: crate::analysis::ModalDecomposition,
+    /// The coordinates' units, in a model with units.
+    pub units: Option<crate::units::NamedUnits>,
 }
 
 /// What a `linearize` report is about.

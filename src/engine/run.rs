@@ -210,6 +210,7 @@ impl Engine {
         let mut report = report_of(&*run.state_name, &run.sim, &run.y0, settings, run.timing, run.canonical);
         report.warnings = run.warnings;
         report.warnings.extend(self.domain_warnings(&run.sim));
+        report.units = self.units_of(report.state.iter().map(|(name, _)| name.clone()));
         self.last_run = Some(run.sim);
         self.last_settings = Some(settings.clone());
         Ok(report)
@@ -615,5 +616,6 @@ fn report_of(
             .filter(|c| c.event < settings.events.len())
             .map(|c| CrossingReport { event: c.event, t: c.t, rising: c.rising, state: c.y.clone() })
             .collect(),
+        units: None,
     }
 }

@@ -78,7 +78,8 @@ pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
         if let ItemKind::Coord(defs) = &item.kind {
             for d in defs {
                 let dimension = checker.coords.get(d.name.name.as_str()).copied().unwrap_or(Dimension::NONE);
-                dimensions.coords.push((d.name.name.clone(), dimension));
+                let angle = d.angle || d.unit.as_ref().and_then(|u| Unit::resolve(u).ok()).is_some_and(|u| u.angle);
+                dimensions.coords.push((d.name.name.clone(), dimension, angle));
             }
         }
         if let ItemKind::Param(defs) = &item.kind {
@@ -89,7 +90,16 @@ pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
         }
     }
     checker.statements(items);
+    dimensions.statements = items.to_vec();
     if checker.errors.is_empty() { Ok(dimensions) } else { Err(checker.errors) }
+}
+
+/// The dimension of an expression over the names of `items`, when it has a
+/// definite one and no mismatch inside.
+pub(super) fn dimension_of(items: &[Item], e: &Expr) -> Option<Dimension> {
+    let mut checker = Checker::default();
+    checker.declare(items);
+    checker.infer(e).ok()?.known()
 }
 
 /// The value's span with its unit's.

@@ -99,6 +99,21 @@ impl Dimension {
         Some(Dimension { scaled })
     }
 
+    /// The unit outputs label a quantity of this dimension with: SI base
+    /// units (`m`, `kg·m/s²`), `1` for a pure number, and for an angle
+    /// (`angle`) `rad`, `rad/s`, `rad/s²`.
+    pub fn unit_text(self, angle: bool) -> String {
+        if angle {
+            let per_time = self.div(Dimension::NONE);
+            for (k, text) in [(0, "rad"), (1, "rad/s"), (2, "rad/s²")] {
+                if per_time == Dimension::TIME.powi(-k) {
+                    return text.to_string();
+                }
+            }
+        }
+        self.to_string()
+    }
+
     /// The familiar name of this dimension, if it has one (`energy`, `force`).
     pub fn name(self) -> Option<&'static str> {
         NAMES.iter().find(|(d, _)| *d == self).map(|(_, name)| *name)

@@ -15,7 +15,7 @@ pub mod dimension;
 pub mod error;
 pub mod table;
 
-use crate::syntax::ast::{Energy, Item, ItemKind};
+use crate::syntax::ast::{Energy, Expr, Item, ItemKind};
 
 pub use check::check;
 pub use dimension::Dimension;
@@ -23,13 +23,56 @@ pub use error::{Expectation, Side, UnitsError};
 pub use table::{Scale, Unit};
 
 /// The dimensions of a checked model's coordinates and parameters, in
-/// declaration order (a parameter's is `None` when it fits any, as `0` does).
+/// declaration order (a parameter's is `None` when it fits any, as `0` does),
+/// with the statements, so that expressions written later (`print`) can be
+/// given their dimension too.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Dimensions {
-    /// Each coordinate's name and dimension.
-    pub coords: Vec<(String, Dimension)>,
+    /// Each coordinate's name, dimension, and whether it is an angle.
+    pub coords: Vec<(String, Dimension, bool)>,
     /// Each parameter's name and dimension.
     pub params: Vec<(String, Option<Dimension>)>,
+    /// The model's statements (`use`s expanded).
+    statements: Vec<Item>,
+}
+
+impl Dimensions {
+    /// The dimension of an expression written after the model (in a
+    /// command), when it has a definite one and no mismatch inside.
+    pub fn of_expression(&self, e: &Expr) -> Option<Dimension> {
+        check::dimension_of(&self.statements, e)
+    }
+
+    /// The unit of a coordinate (`x`), its velocity (`x'`) or its momentum
+    /// (`p_x`), as outputs label it: SI base units, `rad` and `rad/s` for angles.
+    pub fn unit_of(&self, name: &str) -> Option<String> {
+        let coord = |n: &str| self.coords.iter().find(|(c, _, _)| c == n).map(|&(_, d, angle)| (d, angle));
+        if let Some((d, angle)) = coord(name) {
+            return Some(d.unit_text(angle));
+        }
+        if let Some((d, angle)) = name.strip_suffix('\'').and_then(coord) {
+            return Some(d.div(Dimension::TIME).unit_text(angle));
+        }
+        let (d, _) = name.strip_prefix("p_").and_then(coord)?;
+        Some(Dimension::ENERGY.mul(Dimension::TIME).div(d).unit_text(false))
+    }
+
+    /// The units of named quantities, those with one, for a report.
+    pub fn units_of(&self, names: impl IntoIterator<Item = String>) -> NamedUnits {
+        NamedUnits(names.into_iter().filter_map(|n| self.unit_of(&n).map(|u| (n, u))).collect())
+    }
+}
+
+/// Quantities of a report with their units as outputs print them
+/// (`x` → `m`, `x'` → `m/s`, `theta` → `rad`), in the report's order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NamedUnits(pub Vec<(String, String)>);
+
+impl NamedUnits {
+    /// The unit of a name, if it has one.
+    pub fn get(&self, name: &str) -> Option<&str> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, u)| u.as_str())
+    }
 }
 
 /// True when a statement writes a unit: a parameter's or an initial value's

@@ -206,7 +206,8 @@ fn csv_from_the_command_line_holds_every_step_then_the_dt_grid() {
     ]);
     assert_eq!(code, 0, "{err}");
     let (header, rows) = read_csv(&csv);
-    assert_eq!(header, ["t", "theta1", "theta2", "theta1'", "theta2'"]);
+    // The example is written with units, so each column names its unit.
+    assert_eq!(header, ["t [s]", "theta1 [rad]", "theta2 [rad]", "theta1' [rad/s]", "theta2' [rad/s]"]);
     assert_eq!(rows.len(), 21);
     let trajectory = &reference()["trajectories"]["2"];
     let ts = floats(&trajectory["t"]);

@@ -2,6 +2,8 @@
 //! types in mech; non-finite numbers are refused, never written.
 
 use serde::Serialize;
+
+use crate::units::NamedUnits;
 use serde_json::{Map, Value, json};
 
 use super::super::report::{
@@ -134,7 +136,11 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
                 PrintedAt::Time(t) => json!({"state": "time", "t": finite(t, "time")?}),
                 PrintedAt::Equilibrium(n) => json!({"state": "equilibrium", "number": n}),
             };
-            json!({"expr": expr, "value": v, "at": at})
+            let mut doc = json!({"expr": expr, "value": v, "at": at});
+            if let Some(unit) = &p.unit {
+                doc["unit"] = json!(unit);
+            }
+            doc
         }
         Report::Integral(i) => json!({
             "integral": finite(i.value, "integral")?,
@@ -302,7 +308,17 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
     if let StopReason::Event { t, event } = s.stop {
         doc.insert("stopped_at_event".into(), json!({"event": event, "t": finite(t, "event time")?}));
     }
+    units_field(&mut doc, s.units.as_ref(), &[("t", "s"), ("energy", "kg·m²/s²")]);
     Ok(Value::Object(doc))
+}
+
+/// `"units": {"x": "m", "x'": "m/s", …}` with the report's own quantities
+/// (`extra`), in a model with units; nothing in a model without.
+fn units_field(doc: &mut Map<String, Value>, units: Option<&NamedUnits>, extra: &[(&str, &str)]) {
+    let Some(units) = units else { return };
+    let mut map: Map<String, Value> = units.0.iter().map(|(n, u)| (n.clone(), json!(u))).collect();
+    map.extend(extra.iter().map(|(n, u)| (n.to_string(), json!(u))));
+    doc.insert("units".into(), Value::Object(map));
 }
 
 /// The word of an event's direction.
@@ -375,6 +391,7 @@ fn equilibria(e: &EquilibriaReport) -> Result<Value, NonFinite> {
     }
     let mut top = Map::new();
     top.insert("equilibria".into(), Value::Array(points));
+    units_field(&mut top, e.units.as_ref(), &[("frequencies", "rad/s"), ("eigenvalues", "1/s")]);
     if !e.families.is_empty() {
         let mut families = Vec::with_capacity(e.families.len());
         for family in &e.families {
@@ -484,6 +501,7 @@ fn modes(m: &ModesReport) -> Result<Value, NonFinite> {
         initial["non_oscillating"] = Value::Array(coefficients);
     }
     doc.insert("initial".into(), initial);
+    units_field(&mut doc, m.units.as_ref(), &[("omega", "rad/s"), ("frequency", "Hz"), ("period", "s")]);
     Ok(Value::Object(doc))
 }
 

@@ -101,11 +101,11 @@ pub fn render(report: &Report) -> String {
             };
             match value {
                 Some(v) if v.len() == 1 => {
-                    let _ = writeln!(out, "{shown} = {}{place}", number(v[0]));
+                    let _ = writeln!(out, "{shown} = {}{}{place}", number(v[0]), with_unit(p.unit.as_deref()));
                 }
                 Some(v) => {
                     let vs: Vec<String> = v.iter().map(|&x| number(x)).collect();
-                    let _ = writeln!(out, "{shown} = ({}){place}", vs.join(", "));
+                    let _ = writeln!(out, "{shown} = ({}){}{place}", vs.join(", "), with_unit(p.unit.as_deref()));
                 }
                 None => {
                     let _ = writeln!(out, "{shown}");
@@ -164,7 +164,8 @@ pub fn render(report: &Report) -> String {
                 s.rhs_evals,
                 ms(s.timing.integrate)
             );
-            let state: Vec<String> = s.state.iter().map(|(n, v)| format!("{n} = {}", number(*v))).collect();
+            let unit = |n: &str| with_unit(s.units.as_ref().and_then(|u| u.get(n)));
+            let state: Vec<String> = s.state.iter().map(|(n, v)| format!("{n} = {}{}", number(*v), unit(n))).collect();
             let _ = writeln!(out, "  final state: {}", state.join(", "));
             for w in &s.warnings {
                 let _ = writeln!(out, "  warning: {}", warning(w));
@@ -330,6 +331,14 @@ fn growth_rate(eigenvalues: &[(f64, f64)]) -> f64 {
 }
 
 /// Text of an `equilibria` report.
+/// ` m` after a value in a unit (nothing for a pure number or no unit).
+fn with_unit(unit: Option<&str>) -> String {
+    match unit {
+        Some(u) if u != "1" => format!(" {u}"),
+        _ => String::new(),
+    }
+}
+
 fn equilibria(out: &mut String, e: &EquilibriaReport) {
     let steady = !e.cyclic.is_empty();
     let count = e.points.len() + e.families.len();
@@ -367,7 +376,11 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
         let _ = writeln!(out, "{} {noun} of {}{held}:", e.points.len(), e.coordinates.join(", "));
         let any_unstable = e.points.iter().any(|p| p.point.stability == Stability::Unstable);
         let mut header = vec!["#".to_string()];
-        header.extend(e.coordinates.iter().cloned());
+        let unit = |c: &String| match e.units.as_ref().and_then(|u| u.get(c)) {
+            Some(u) => format!("{c} ({u})"),
+            None => c.clone(),
+        };
+        header.extend(e.coordinates.iter().map(unit));
         header.extend(e.cyclic.iter().map(|c| format!("{c}'")));
         header.extend(e.constraints.iter().cloned());
         header.push("stability".into());
