@@ -285,6 +285,29 @@ impl Engine {
         self.system()?.model.dimensions.as_ref().map(|d| d.units_of(names))
     }
 
+    /// A value written with a unit for the quantity `name` (`set l = 50 cm`),
+    /// in SI: the unit must be known and, in a model with units, of the
+    /// quantity's dimension. `spans` are the name's and the value's (with its unit).
+    pub fn value_in_si(
+        &self,
+        name: &str,
+        value: f64,
+        unit: &crate::syntax::ast::UnitExpr,
+        spans: (crate::syntax::span::Span, crate::syntax::span::Span),
+    ) -> Result<f64, crate::units::UnitsError> {
+        use crate::units::{Side, UnitsError};
+        let resolved = crate::units::Unit::resolve(unit)?;
+        let wanted = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_name(name));
+        match wanted {
+            Some(dimension) if dimension != resolved.dimension => Err(UnitsError::Set {
+                name: name.to_string(),
+                target: Side { span: spans.0, dimension },
+                value: Side { span: spans.1, dimension: resolved.dimension },
+            }),
+            _ => Ok(resolved.scale.apply(value)),
+        }
+    }
+
     /// Column names with their units, `x [m]`, `t [s]`, in a model with
     /// units (names without a unit, and every name in a model without
     /// units, are left as they are).

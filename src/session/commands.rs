@@ -77,6 +77,13 @@ impl Session {
                 e => at(e, a.value.span),
             })?;
             let name = if a.velocity { format!("{}'", a.name.name) } else { a.name.name.clone() };
+            let value = match &a.unit {
+                Some(unit) => self
+                    .engine
+                    .value_in_si(&name, value, unit, (a.name.span, a.value.span.to(unit.span)))
+                    .map_err(|e| Diagnostics::from(e.to_diagnostic()))?,
+                None => value,
+            };
             let target = self.engine.resolve(&name).map_err(|e| at(e.into(), a.name.span))?;
             self.engine.set_target(target, value).map_err(|e| at(e.into(), a.value.span))?;
             done.push((name, value));

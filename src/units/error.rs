@@ -145,6 +145,16 @@ pub enum UnitsError {
         /// The value is a plain number with no unit.
         bare: bool,
     },
+    /// A value given with `set` in a unit of another dimension than its target's.
+    #[error("`{name}` is {}, but the value given is {}", .target.dimension.describe(), .value.dimension.describe())]
+    Set {
+        /// The parameter, coordinate or velocity set.
+        name: String,
+        /// Its name in `set`, with its dimension.
+        target: Side,
+        /// The value with its unit.
+        value: Side,
+    },
     /// A coordinate's domain whose end is not in the coordinate's dimension.
     #[error("`{name}` is {}, but this end of its domain is {}", .coord.dimension.describe(), .end.dimension.describe())]
     Domain {
@@ -217,6 +227,7 @@ impl UnitsError {
         Code("not-dimensionless"),
         Code("variable-power"),
         Code("wrong-initial-unit"),
+        Code("wrong-unit"),
     ];
 
     /// The stable code of this kind of error.
@@ -237,6 +248,7 @@ impl UnitsError {
             UnitsError::NotDimensionless { .. } | UnitsError::Exponent { .. } => "not-dimensionless",
             UnitsError::VariablePower { .. } => "variable-power",
             UnitsError::Init { .. } => "wrong-initial-unit",
+            UnitsError::Set { .. } => "wrong-unit",
         })
     }
 
@@ -296,6 +308,9 @@ impl UnitsError {
                 } else {
                     d
                 }
+            }
+            UnitsError::Set { name, target, value } => {
+                pair((target, is(target, &format!("`{name}`"))), (value, is(value, "this value")))
             }
             UnitsError::Domain { name, coord, end } => {
                 pair((coord, is(coord, &format!("`{name}`"))), (end, is(end, "this end")))

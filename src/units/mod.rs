@@ -57,6 +57,15 @@ impl Dimensions {
         Some(Dimension::ENERGY.mul(Dimension::TIME).div(d).unit_text(false))
     }
 
+    /// The dimension of a parameter, coordinate (`x`) or velocity (`x'`),
+    /// when it has a definite one.
+    pub fn of_name(&self, name: &str) -> Option<Dimension> {
+        let coord = |n: &str| self.coords.iter().find(|(c, _, _)| c == n).map(|&(_, d, _)| d);
+        coord(name)
+            .or_else(|| name.strip_suffix('\'').and_then(coord).map(|d| d.div(Dimension::TIME)))
+            .or_else(|| self.params.iter().find(|(p, _)| p == name).and_then(|&(_, d)| d))
+    }
+
     /// The units of named quantities, those with one, for a report.
     pub fn units_of(&self, names: impl IntoIterator<Item = String>) -> NamedUnits {
         NamedUnits(names.into_iter().filter_map(|n| self.unit_of(&n).map(|u| (n, u))).collect())

@@ -33,6 +33,16 @@ impl Scale {
         self.ratio.to_f64() * std::f64::consts::PI.powi(self.pi_power)
     }
 
+    /// `x` in the unit, in SI: multiplied by the numerator and divided by
+    /// the denominator (so `50 cm` is exactly `0.5`), then by π's power.
+    pub fn apply(self, x: f64) -> f64 {
+        let rational = match self.ratio {
+            Number::Rational(p, q) => x * p as f64 / q as f64,
+            Number::Float(r) => x * r,
+        };
+        rational * std::f64::consts::PI.powi(self.pi_power)
+    }
+
     /// The product of two scales.
     fn mul(self, other: Scale) -> Scale {
         Scale { ratio: self.ratio.mul(other.ratio), pi_power: self.pi_power + other.pi_power }

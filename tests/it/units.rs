@@ -240,3 +240,42 @@ fn every_example_with_units_gives_the_numbers_of_its_unitless_twin() {
         assert_eq!(a, b, "{name}: the same numbers with and without units");
     }
 }
+
+#[test]
+fn set_converts_a_value_in_units_and_checks_its_dimension() {
+    let src = format!("{BASE}{KINETIC}V = 1/2*k*x^2\nset l = 50 cm, x = 20 cm\nprint l\nprint x at start\n");
+    let reports = run(&src).expect("the script runs");
+    let values: Vec<f64> = reports
+        .iter()
+        .filter_map(|r| match r {
+            mech::Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(values, [0.5, 0.2]);
+    let (d, text) = errors(&format!("{BASE}{KINETIC}set g = 2 s\n"));
+    assert_eq!(d.0[0].code, Some(mech::Code("wrong-unit")));
+    assert!(text.contains("m/s² (acceleration)") && text.contains("s (time)"), "{text}");
+}
+
+#[test]
+fn outputs_carry_units_in_a_model_with_units() {
+    use mech::session::output::json;
+    let src = format!(
+        "{BASE}{KINETIC}V = 1/2*k*x^2 + 1/2*k*y^2 + m*g*l*(1 - cos(theta))\nequilibria\nmodes\nsimulate 1\nprint m*x'\n"
+    );
+    let reports = run(&src).expect("the script runs");
+    let doc = |i: usize| json::render(&reports[i]).expect("finite");
+    let (eq, modes, sim) = (doc(0), doc(1), doc(2));
+    assert_eq!(eq["units"]["x"], "m");
+    assert_eq!(eq["units"]["theta"], "rad");
+    assert_eq!(modes["units"]["omega"], "rad/s");
+    assert_eq!(modes["units"]["frequency"], "Hz");
+    assert_eq!(modes["units"]["period"], "s");
+    assert_eq!(sim["units"]["x'"], "m/s");
+    assert_eq!(sim["units"]["theta'"], "rad/s");
+    assert_eq!(doc(3)["unit"], "kg·m/s");
+    // A model without units has no `units` field at all.
+    let plain = run("param k = 1\ncoord x\nT = 1/2*x'^2\nV = 1/2*k*x^2\nequilibria\n").expect("runs");
+    assert!(json::render(&plain[0]).expect("finite").get("units").is_none());
+}
