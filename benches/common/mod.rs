@@ -27,6 +27,18 @@ pub fn chain_source(n: usize) -> String {
     src
 }
 
+/// [`chain_source`] with units on its parameters, coordinates and initial
+/// angles (`m = 1 kg`, `q1: rad`, `q1 = 0.5 rad`), so `mech` checks its dimensions.
+pub fn chain_source_with_units(n: usize) -> String {
+    let mut src =
+        chain_source(n).replacen("param m = 1, l = 1, g = 9.81", "param m = 1 kg, l = 1 m, g = 9.81 m/s^2", 1);
+    for i in 1..=n {
+        src = src.replacen(&format!("q{i}: angle"), &format!("q{i}: rad"), 1);
+        src = src.replacen(&format!("q{i} = 0.5"), &format!("q{i} = 0.5 rad"), 1);
+    }
+    src
+}
+
 /// A session with `source` parsed and derived (what `mech check` does).
 pub fn load(source: &str) -> Session {
     let mut session = Session::new(Mode::Script);
