@@ -284,7 +284,10 @@ impl UnitsError {
             UnitsError::ConstraintSides { lhs, rhs } => pair((lhs, is(lhs, "this side")), (rhs, is(rhs, "this side"))),
             UnitsError::Expected { what, target, found } => {
                 let wanted = Side { span: *target, dimension: what.dimension() };
-                pair((&wanted, is(&wanted, "this")), (found, is(found, "this")))
+                pair(
+                    (&wanted, format!("{} must be {}", what.words(), wanted.dimension.describe())),
+                    (found, is(found, "this")),
+                )
             }
             UnitsError::NotDimensionless { function, function_span, argument } => {
                 let wanted = Side { span: *function_span, dimension: Dimension::NONE };
@@ -302,11 +305,18 @@ impl UnitsError {
                 .with_label(base.span, is(base, "the base"))
                 .with_hint("write the power as a number (`x^2`, `x^(1/2)`), or make the base dimensionless"),
             UnitsError::Init { name, coord, value, bare } => {
-                let d = pair((coord, is(coord, &format!("`{name}`"))), (value, is(value, "this value")));
+                let d = Diagnostic::error(value.span, message.clone())
+                    .with_label(value.span, is(value, "this value"))
+                    .with_label(coord.span, is(coord, &format!("`{name}`")));
+                let wanted = coord.dimension.unit_text(false);
                 if *bare && !coord.dimension.is_dimensionless() {
-                    d.with_hint(format!("a number alone is dimensionless; write it with a unit of {}", coord.dimension))
+                    d.with_hint(format!(
+                        "a number alone is dimensionless; write it with its unit, in {wanted} or a multiple"
+                    ))
+                } else if coord.dimension.is_dimensionless() {
+                    d.with_hint("give the value as a pure number, or in rad or deg")
                 } else {
-                    d
+                    d.with_hint(format!("give the value in {wanted} or a multiple of it"))
                 }
             }
             UnitsError::Set { name, target, value } => {
