@@ -4,7 +4,9 @@
 //! stages, each a plain value: source → [`syntax::ast::Ast`] →
 //! [`model::Model`] → [`derive::System`] (symbolic M(q,t) q'' = F, frozen
 //! once derived) → compiled kernels ([`simulation::CompiledSystem`]) →
-//! simulations and analyses.
+//! simulations and analyses. A model that writes units (`param m = 2 kg`)
+//! has its dimensions checked by [`units`] while it is built, and its
+//! values converted to SI (`docs/units.md`).
 //!
 //! [`Engine`] holds one model and answers with typed reports: the
 //! equations, simulations, equilibria, normal modes, potentials. Its errors

@@ -1,7 +1,7 @@
-//! The table of units: SI base and derived units, the non-SI units
-//! mechanics uses (`deg`, `min`, `h`, `g₀`-free: constants live in the
-//! stdlib), SI prefixes, and [`Unit::resolve`] from a unit as written to its
-//! [`Dimension`] and its factor to SI.
+//! The table of units: SI base and derived units, the few non-SI units
+//! mechanics uses (`deg`, `min`, `h`, `t`), SI prefixes, and
+//! [`Unit::resolve`] from a unit as written to its [`Dimension`] and its
+//! factor to SI.
 
 use crate::symbolic::Number;
 use crate::syntax::ast::{UnitExpr, UnitFactor};
