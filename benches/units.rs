@@ -19,6 +19,13 @@ fn check_with_and_without_units(c: &mut Criterion) {
         let with_units = chain_source_with_units(n);
         group.bench_with_input(BenchmarkId::new("without units", n), &plain, |b, source| b.iter(|| load(source)));
         group.bench_with_input(BenchmarkId::new("with units", n), &with_units, |b, source| b.iter(|| load(source)));
+        // The checking alone, on the parsed statements.
+        let mut sources = mech::syntax::source::Sources::new();
+        let id = sources.add("chain.mech", with_units.clone());
+        let items = mech::syntax::parse(&sources, id).expect("the chain parses").into_items();
+        group.bench_with_input(BenchmarkId::new("dimensions only", n), &items, |b, items| {
+            b.iter(|| mech::units::check(items).expect("the chain's dimensions agree"))
+        });
     }
     group.finish();
 }
