@@ -402,7 +402,10 @@ fn report_of(
         points,
         families,
         singular,
-        units: system.model.dimensions.as_ref().map(|d| d.units_of(prepared.coordinates.iter().cloned())),
+        units: system.model.dimensions.as_ref().map(|d| {
+            let velocities = prepared.cyclic.iter().map(|c| format!("{c}'"));
+            d.units_of(prepared.coordinates.iter().cloned().chain(velocities))
+        }),
     }
 }
 

@@ -6,6 +6,7 @@ pub static STDLIB: &[(&str, &str)] = &[
     ("stdlib/coords", include_str!("../../stdlib/coords.mech")),
     ("stdlib/bodies", include_str!("../../stdlib/bodies.mech")),
     ("stdlib/rotations", include_str!("../../stdlib/rotations.mech")),
+    ("stdlib/constants", include_str!("../../stdlib/constants.mech")),
 ];
 
 /// The embedded text of a stdlib path (`stdlib/coords` or `stdlib/coords.mech`).

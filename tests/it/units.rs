@@ -279,3 +279,21 @@ fn outputs_carry_units_in_a_model_with_units() {
     let plain = run("param k = 1\ncoord x\nT = 1/2*x'^2\nV = 1/2*k*x^2\nequilibria\n").expect("runs");
     assert!(json::render(&plain[0]).expect("finite").get("units").is_none());
 }
+
+#[test]
+fn the_stdlib_constants_carry_their_units() {
+    let orbit = "use \"stdlib/coords\"\nuse \"stdlib/constants\"\nparam M = 5.972e24 kg, m = 1000 kg
+coord r: m, phi: angle\nparticle sat mass m at polar(r, phi)\nV = -G*M*m/r
+init r = 7000 km, phi' = 1.0e-3 rad/s\nequilibria r in 1e6..1e8\n";
+    let reports = run(orbit).expect("the orbit runs");
+    let mech::Report::Equilibria(e) = &reports[0] else { panic!("equilibria first") };
+    // The circular orbit of angular momentum p = m r0² φ0': r = p²/(G M m²).
+    let p = 1000.0 * 7.0e6f64.powi(2) * 1.0e-3;
+    let expected = p * p / (6.6743e-11 * 5.972e24 * 1000.0f64.powi(2));
+    let r = e.points[0].point.q[0];
+    assert!((r - expected).abs() < 1e-9 * expected, "r = {r}, expected {expected}");
+    assert_eq!(e.units.as_ref().and_then(|u| u.get("phi'")), Some("rad/s"));
+    // Without the satellite's mass the potential is an energy per mass.
+    let (_, text) = errors(&orbit.replace("V = -G*M*m/r", "V = -G*M/r"));
+    assert!(text.contains("m²/s² (energy per mass)") && text.contains("hint: multiply by a mass?"), "{text}");
+}

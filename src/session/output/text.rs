@@ -381,7 +381,7 @@ fn equilibria(out: &mut String, e: &EquilibriaReport) {
             None => c.clone(),
         };
         header.extend(e.coordinates.iter().map(unit));
-        header.extend(e.cyclic.iter().map(|c| format!("{c}'")));
+        header.extend(e.cyclic.iter().map(|c| unit(&format!("{c}'"))));
         header.extend(e.constraints.iter().cloned());
         header.push("stability".into());
         header.push("ω (rad/s)".into());
