@@ -1,10 +1,10 @@
 //! The units stage: physical dimensions ([`Dimension`]), the table of
 //! units with SI prefixes ([`Unit::resolve`]), and the checking of a
-//! model's dimensions ([`check`]) — SPEC §13.
+//! model's dimensions ([`check()`]) — SPEC §13.
 //!
 //! Entry points: [`uses_units`] says whether a model writes any unit (only
 //! then is it checked: a model without units behaves exactly as before);
-//! [`check`] infers every expression's dimension over the model's
+//! [`check()`] infers every expression's dimension over the model's
 //! statements and returns the dimensions of the coordinates and
 //! parameters, or every mismatch found ([`UnitsError`], each with both
 //! spans). `model` calls both, and converts values written in units to SI
