@@ -297,3 +297,24 @@ init r = 7000 km, phi' = 1.0e-3 rad/s\nequilibria r in 1e6..1e8\n";
     let (_, text) = errors(&orbit.replace("V = -G*M*m/r", "V = -G*M/r"));
     assert!(text.contains("m²/s² (energy per mass)") && text.contains("hint: multiply by a mass?"), "{text}");
 }
+
+#[test]
+fn a_dimension_error_from_the_command_line_exits_1_located() {
+    let path = super::support::temp_path("pendulum_units.mech");
+    let src =
+        "param m = 2 kg, l = 50 cm, g = 9.81 m/s^2\ncoord theta: angle\nT = 1/2*m*l*theta'^2\nV = -m*g*l*cos(theta)\n";
+    std::fs::write(&path, src).expect("writable");
+    let (code, out, err) = super::support::mech_cli(&["check", &path]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(err.contains("pendulum_units.mech:3:5"), "{err}");
+    assert!(err.contains("kg·m²/s² (energy)") && err.contains("kg·m/s² (force)"), "{err}");
+    assert!(err.contains("hint: multiply by a length?"), "{err}");
+    // With the missing length, the same file checks, and its JSON carries units.
+    std::fs::write(&path, src.replace("1/2*m*l*theta'^2", "1/2*m*l^2*theta'^2")).expect("writable");
+    let (code, out, err) = super::support::mech_cli(&["modes", &path, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(doc["units"]["theta"], "rad");
+    let omega = doc["modes"][0]["omega"].as_f64().expect("ω");
+    assert!((omega - (9.81f64 / 0.5).sqrt()).abs() < 1e-9, "ω = {omega}: 50 cm is 0.5 m");
+}
