@@ -5,7 +5,7 @@
 
 use crate::symbolic::{ExprArena, ExprId, Number};
 use crate::syntax::ast::{Item, UnitExpr};
-use crate::syntax::diagnostic::Diagnostics;
+use crate::syntax::diagnostic::{Diagnostic, Diagnostics};
 use crate::units::{Dimensions, Unit};
 
 /// `value` (already lowered) in SI: multiplied by its unit's factor when
@@ -35,5 +35,14 @@ pub fn check_dimensions(items: &[Item]) -> Result<Option<Dimensions>, Diagnostic
     }
     crate::units::check(items)
         .map(Some)
-        .map_err(|errors| Diagnostics(errors.iter().map(|e| e.to_diagnostic()).collect()))
+        .map_err(|errors| Diagnostics(errors.iter().map(|e| with_unitless_hint(items, e.to_diagnostic())).collect()))
+}
+
+/// Adds a hint naming each parameter written without a unit (so a pure
+/// number) that the mismatched expression uses: the most common cause.
+fn with_unitless_hint(items: &[Item], diagnostic: Diagnostic) -> Diagnostic {
+    let Some(span) = diagnostic.span else { return diagnostic };
+    crate::units::check::unitless_parameters_within(items, span).into_iter().fold(diagnostic, |d, name| {
+        d.with_hint(format!("`{name}` is written without a unit, so it is a pure number; did it need one?"))
+    })
 }

@@ -539,3 +539,78 @@ fn collect_terms<'a>(e: &'a Expr, terms: &mut Vec<&'a Expr>) {
         _ => terms.push(e),
     }
 }
+
+/// The parameters written as a plain number with no unit (so pure numbers)
+/// that are used by name inside `span`: the likely culprits of a mismatch there.
+pub fn unitless_parameters_within(items: &[Item], span: Span) -> Vec<String> {
+    let unitless: Vec<&str> = items
+        .iter()
+        .filter_map(|item| match &item.kind {
+            ItemKind::Param(defs) => Some(defs),
+            _ => None,
+        })
+        .flatten()
+        .filter(|d| d.unit.is_none() && matches!(d.value.kind, ExprKind::Number { value, .. } if value != 0.0))
+        .map(|d| d.name.name.as_str())
+        .collect();
+    let mut found: Vec<String> = Vec::new();
+    let mut visit = |e: &Expr| {
+        if let ExprKind::Name(name) = &e.kind
+            && e.span.source == span.source
+            && span.start <= e.span.start
+            && e.span.end <= span.end
+            && unitless.contains(&name.as_str())
+            && !found.contains(name)
+        {
+            found.push(name.clone());
+        }
+    };
+    for item in items {
+        for e in item_exprs(&item.kind) {
+            walk(e, &mut visit);
+        }
+    }
+    found
+}
+
+/// Calls `visit` on `e` and every subexpression.
+fn walk<'a>(e: &'a Expr, visit: &mut impl FnMut(&'a Expr)) {
+    visit(e);
+    match &e.kind {
+        ExprKind::Number { .. } | ExprKind::Name(_) => {}
+        ExprKind::Neg(inner) | ExprKind::Component(inner, _) | ExprKind::Abs(inner) | ExprKind::Prime(inner, _) => {
+            walk(inner, visit)
+        }
+        ExprKind::Binary(_, a, b) => {
+            walk(a, visit);
+            walk(b, visit);
+        }
+        ExprKind::Call { args: many, .. } | ExprKind::Vector(many) => many.iter().for_each(|x| walk(x, visit)),
+    }
+}
+
+/// The expressions a statement writes.
+fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
+    match kind {
+        ItemKind::Param(defs) => defs.iter().map(|d| &d.value).collect(),
+        ItemKind::Coord(defs) => {
+            defs.iter().filter_map(|d| d.domain.as_ref()).flat_map(|d| d.lo.iter().chain(d.hi.iter())).collect()
+        }
+        ItemKind::Let { value, .. } | ItemKind::Energy { value, .. } | ItemKind::ForceOn { value, .. } => vec![value],
+        ItemKind::Fn { body, .. } => vec![body],
+        ItemKind::Particle { mass, position, .. } => vec![mass, position],
+        ItemKind::Gravity(e) | ItemKind::Dissipation(e) => vec![e],
+        ItemKind::Body { mass, position, inertia, orientation, .. } => {
+            let mut v = vec![mass, position, inertia];
+            match orientation {
+                Orientation::Angle(a) => v.push(a),
+                Orientation::Euler(angles) => v.extend(angles.iter()),
+            }
+            v
+        }
+        ItemKind::Constraint { lhs, rhs, .. } => vec![lhs, rhs],
+        ItemKind::ForceAt { point, force } => vec![point, force],
+        ItemKind::Init(assigns) => assigns.iter().map(|a| &a.value).collect(),
+        ItemKind::Use(_) | ItemKind::Input(_) => Vec::new(),
+    }
+}

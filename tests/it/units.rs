@@ -318,3 +318,11 @@ fn a_dimension_error_from_the_command_line_exits_1_located() {
     let omega = doc["modes"][0]["omega"].as_f64().expect("ω");
     assert!((omega - (9.81f64 / 0.5).sqrt()).abs() < 1e-9, "ω = {omega}: 50 cm is 0.5 m");
 }
+
+#[test]
+fn a_parameter_without_a_unit_is_named_as_the_likely_cause() {
+    let src = "param m = 2 kg, c = 0.3\ncoord x: m\nT = 1/2*m*x'^2\nforce on x -c*x'\n";
+    let (_, text) = errors(src);
+    assert!(text.contains("`c` is written without a unit, so it is a pure number"), "{text}");
+    assert!(text.contains("hint: multiply by a damping coefficient?"), "{text}");
+}
