@@ -184,10 +184,11 @@ pub fn render(report: &Report) -> String {
             if let Some(e) = &s.energy {
                 let _ = writeln!(
                     out,
-                    "  {}: {} → {} (max relative drift {:.1e})",
+                    "  {}: {} → {}{} (max relative drift {:.1e})",
                     if s.canonical { "H" } else { "energy" },
                     number(e.initial),
                     number(e.final_),
+                    with_unit(s.units.as_ref().map(|_| "kg·m²/s²")),
                     e.max_rel_drift
                 );
             }
