@@ -77,6 +77,13 @@ impl Session {
                 e => at(e, a.value.span),
             })?;
             let name = if a.velocity { format!("{}'", a.name.name) } else { a.name.name.clone() };
+            let value = match &a.unit {
+                Some(unit) => self
+                    .engine
+                    .value_in_si(&name, value, unit, (a.name.span, a.value.span.to(unit.span)))
+                    .map_err(|e| Diagnostics::from(e.to_diagnostic()))?,
+                None => value,
+            };
             let target = self.engine.resolve(&name).map_err(|e| at(e.into(), a.name.span))?;
             self.engine.set_target(target, value).map_err(|e| at(e.into(), a.value.span))?;
             done.push((name, value));
@@ -162,6 +169,7 @@ impl Session {
             e @ Error::Engine(EngineError::UndefinedOnTrajectory { index, .. }) => at(e, exprs[index].span),
             e => at(e, span),
         })?;
+        table.header = self.engine.with_units(std::mem::take(&mut table.header));
         table.header.extend(exprs.iter().map(|e| self.source_text(e).replace(',', ";")));
         let samples = table.rows.len();
         super::files::write_text(&file.value, &super::output::csv::render(&table))
@@ -173,6 +181,7 @@ impl Session {
     pub fn trajectory_csv(&mut self, exprs: &[Expr]) -> Result<String, Diagnostics> {
         let lowered = self.engine.expressions(&exprs.iter().collect::<Vec<_>>()).map_err(|e| e.to_diagnostics(None))?;
         let mut table = self.engine.trajectory_table(&lowered).map_err(|e| e.to_diagnostics(None))?;
+        table.header = self.engine.with_units(std::mem::take(&mut table.header));
         table.header.extend(exprs.iter().map(|e| self.source_text(e).replace(',', ";")));
         Ok(super::output::csv::render(&table))
     }
