@@ -348,6 +348,37 @@ pub enum EngineError {
         /// The number of slices.
         count: usize,
     },
+    /// `plot poincare` on a surface other than a coordinate at a level.
+    #[error("the surface of `plot poincare` must be a coordinate at a level, such as `x = 0`")]
+    OverlaySurface,
+    /// An axis of `plot poincare` that is not a coordinate or a velocity
+    /// (other than the surface's, and not both the same).
+    #[error("{} of `plot poincare` must be a coordinate or a velocity other than the surface's and the other axis's", match .index {
+        0 => "the ordinate",
+        1 => "the abscissa",
+        _ => "the axes",
+    })]
+    OverlayAxis {
+        /// 0: the ordinate, 1: the abscissa, 2: both are missing.
+        index: usize,
+    },
+    /// `plot poincare` on a model whose energy is not conserved, or which has constraints.
+    #[error("`plot poincare` starts its orbits at one energy, which needs a conserved energy and no constraints")]
+    OverlayNotConservative,
+    /// No start on the section has the energy asked for.
+    #[error("no state on the section near the initial values has energy {energy}")]
+    OverlayUnreachable {
+        /// The energy.
+        energy: f64,
+    },
+    /// The region of the energy on the section does not end along an axis.
+    #[error("the region of energy {energy} on the section does not end along `{axis}`")]
+    OverlayUnbounded {
+        /// The energy.
+        energy: f64,
+        /// The axis.
+        axis: String,
+    },
     /// A particle's position is undefined at a frame.
     #[error("the position of `{name}` is undefined at t = {t}")]
     PositionUndefined {
@@ -403,6 +434,9 @@ impl EngineError {
             EngineError::NotAParameter { .. } => "not-a-parameter",
             EngineError::NotSweepable { .. } => "not-sweepable",
             EngineError::NoSuchShard { .. } => "no-such-shard",
+            EngineError::OverlaySurface | EngineError::OverlayAxis { .. } => "bad-overlay",
+            EngineError::OverlayNotConservative => "not-conservative",
+            EngineError::OverlayUnreachable { .. } | EngineError::OverlayUnbounded { .. } => "energy-unreachable",
         })
     }
 
@@ -588,6 +622,21 @@ impl EngineError {
                 "a sweep runs `equilibria`, `modes`, `simulate T` or `simulate T period` at each value".into()
             }
             EngineError::NoSuchShard { count, .. } => format!("slices are numbered 1 to {count}: `--shard 1/{count}`"),
+            EngineError::OverlaySurface | EngineError::OverlayAxis { .. } => {
+                "write e.g. `plot poincare x = 0 rising y' vs y`: the starts are on x = 0 with x' solved from the \
+                 energy, on a grid over y and y'"
+                    .into()
+            }
+            EngineError::OverlayNotConservative => {
+                "`poincare` takes the section of the motion from `init`, whatever the model".into()
+            }
+            EngineError::OverlayUnreachable { .. } => {
+                "give an energy above the least on the section (`energy E`), or `init` values where it is reached"
+                    .into()
+            }
+            EngineError::OverlayUnbounded { .. } => {
+                "give an energy below the escape energy, so that the motion stays in a bounded region".into()
+            }
             _ => return Vec::new(),
         };
         vec![hint]

@@ -299,25 +299,45 @@ impl Engine {
         task: &SweepTask,
         monitor: &mut dyn Monitor,
     ) -> (Vec<SweepRow>, bool) {
+        let (rows, interrupted) = self.in_parallel(values, monitor, |engine, &(index, value), token| SweepRow {
+            index,
+            value,
+            outcome: engine.sweep_value(target, value, task, token),
+        });
+        (rows.into_iter().map(|(_, row)| row).collect(), interrupted)
+    }
+
+    /// `work` on each item, shared out over the rayon workers (each with its
+    /// own clone of this engine, without its last run, and a cancel token),
+    /// while this thread tells `monitor` how many items are done and stops
+    /// the workers when it says so: the results finished, with the indices
+    /// of their items, in item order, and whether some were left undone.
+    pub(super) fn in_parallel<I: Sync, T: Send>(
+        &self,
+        items: &[I],
+        monitor: &mut dyn Monitor,
+        work: impl Fn(&mut Engine, &I, &mut CancelToken) -> T + Sync,
+    ) -> (Vec<(usize, T)>, bool) {
         let mut base = self.clone();
         base.last_run = None;
         let base = &base;
+        let work = &work;
         let stop = CancelToken::new();
-        let (sender, receiver) = mpsc::channel::<SweepRow>();
-        let mut rows = Vec::with_capacity(values.len());
-        monitor.begin_values(values.len());
+        let (sender, receiver) = mpsc::channel::<(usize, T)>();
+        let mut done = Vec::with_capacity(items.len());
+        monitor.begin_values(items.len());
         std::thread::scope(|scope| {
             let token = stop.clone();
             scope.spawn(move || {
-                values.par_iter().for_each_init(
+                items.par_iter().enumerate().for_each_init(
                     || (base.clone(), token.clone()),
-                    |(engine, token), &(index, value)| {
+                    |(engine, token), (index, item)| {
                         if token.is_cancelled() {
                             return;
                         }
-                        let outcome = engine.sweep_value(target, value, task, token);
+                        let result = work(engine, item, token);
                         if !token.is_cancelled() {
-                            let _ = sender.send(SweepRow { index, value, outcome });
+                            let _ = sender.send((index, result));
                         }
                     },
                 );
@@ -325,19 +345,19 @@ impl Engine {
             });
             loop {
                 match receiver.recv_timeout(Duration::from_millis(50)) {
-                    Ok(row) => rows.push(row),
+                    Ok(result) => done.push(result),
                     Err(RecvTimeoutError::Timeout) => {}
                     Err(RecvTimeoutError::Disconnected) => break,
                 }
-                if !stop.is_cancelled() && !monitor.on_step(rows.len() as f64) {
+                if !stop.is_cancelled() && !monitor.on_step(done.len() as f64) {
                     stop.cancel();
                 }
             }
         });
         monitor.end();
-        rows.sort_by_key(|r| r.index);
-        let interrupted = rows.len() < values.len();
-        (rows, interrupted)
+        done.sort_by_key(|(index, _)| *index);
+        let interrupted = done.len() < items.len();
+        (done, interrupted)
     }
 
     /// The task at one value (on a worker's own engine).

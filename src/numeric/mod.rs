@@ -5,7 +5,9 @@
 //! (`roots`), Gauss–Legendre quadrature (`quadrature`), and the saddle-point systems of constrained mechanics
 //! (`saddle`), with the fixed points of piecewise-affine maps that
 //! constraint forces inside friction forces need (`piecewise`), and
-//! Lyapunov exponents by Benettin's re-orthonormalisation (`lyapunov`).
+//! Lyapunov exponents by Benettin's re-orthonormalisation (`lyapunov`), and
+//! states of one energy and the window of a plane where it is reached
+//! (`shell`).
 
 pub mod eigen;
 pub mod linalg;
@@ -16,3 +18,4 @@ pub mod piecewise;
 pub mod quadrature;
 pub mod roots;
 pub mod saddle;
+pub mod shell;

@@ -7,8 +7,8 @@
 use std::path::Path;
 
 use crate::Error;
-use crate::engine::{EngineError, SectionSettings};
-use crate::syntax::ast::{Expr, Section};
+use crate::engine::{DEFAULT_OVERLAY_GRID, EngineError, MAX_OVERLAY_GRID, OverlaySettings, SectionSettings};
+use crate::syntax::ast::{Expr, Overlay, Section, StrLit};
 use crate::syntax::diagnostic::Diagnostics;
 use crate::syntax::span::Span;
 
@@ -33,16 +33,7 @@ impl Session {
     /// `poincare EXPR = c [rising|falling] [n N] [plot a vs b] [to "FILE"]`.
     pub(super) fn poincare(&mut self, section: &Section, span: Span) -> Result<Report, Diagnostics> {
         let setting = self.event_setting(&section.condition, false)?;
-        let count = match &section.count {
-            None => None,
-            Some(e) => {
-                let n = self.constant(e, "the number of points")?;
-                if !(1.0..=1e9).contains(&n) || n.fract() != 0.0 {
-                    return Err(CommandError::NotAPointCount { count: n }.at(e.span).into());
-                }
-                Some(n as usize)
-            }
-        };
+        let count = self.point_count(section.count.as_ref())?;
         let file = match &section.to {
             None => section.plot.as_ref().map(|_| SectionFile::Figure(DEFAULT_SECTION_FIGURE.into())),
             Some(to) => {
@@ -88,6 +79,64 @@ impl Session {
             }
         };
         Ok(Report::Section { section: report, axes: labels, wrote })
+    }
+
+    /// `plot poincare EXPR = c [rising|falling] [A vs B] [energy E] [grid N] [n N]`.
+    pub(super) fn plot_poincare(
+        &mut self,
+        overlay: &Overlay,
+        to: Option<&StrLit>,
+        span: Span,
+    ) -> Result<Report, Diagnostics> {
+        let file = self.plot_file(to, DEFAULT_SECTION_FIGURE.into(), span)?;
+        let section = self.event_setting(&overlay.condition, false)?;
+        let count = self.point_count(overlay.count.as_ref())?;
+        let energy = overlay.energy.as_ref().map(|e| self.constant(e, "the energy")).transpose()?;
+        let grid = match &overlay.grid {
+            None => DEFAULT_OVERLAY_GRID,
+            Some(e) => {
+                let grid = self.constant(e, "the grid")?;
+                if !(1.0..=MAX_OVERLAY_GRID as f64).contains(&grid) || grid.fract() != 0.0 {
+                    return Err(CommandError::NotAGridSize { grid, max: MAX_OVERLAY_GRID }.at(e.span).into());
+                }
+                grid as usize
+            }
+        };
+        let (axes, labels): (Vec<Expr>, Vec<String>) = match &overlay.axes {
+            Some((y, x)) => (vec![y.clone(), x.clone()], vec![self.source_text(y), self.source_text(x)]),
+            None => self.engine.default_section_axes(&overlay.condition.expr).into_iter().unzip(),
+        };
+        let settings =
+            OverlaySettings { section: SectionSettings { section, count, values: axes.clone() }, energy, grid };
+        let (engine, mut watch) = self.engine_and_watch();
+        let report = engine.poincare_overlay(&settings, &mut watch).map_err(|e| match e {
+            e @ Error::Engine(EngineError::OverlayAxis { index }) => at(e, axes.get(index).map_or(span, |a| a.span)),
+            e @ Error::Engine(EngineError::OverlaySurface) => at(e, overlay.condition.expr.span),
+            e @ Error::Engine(EngineError::OverlayUnreachable { .. }) => {
+                at(e, overlay.energy.as_ref().map_or(span, |e| e.span))
+            }
+            e => at(e, span),
+        })?;
+        super::plot::write(&figure::overlay(&report, &labels), &file, to, span)?;
+        let content = Written::SectionOverlay {
+            orbits: report.orbits.len(),
+            points: report.points(),
+            skipped: report.skipped,
+            energy: report.energy,
+            max_deviation: report.max_deviation,
+            interrupted: report.interrupted,
+        };
+        Ok(Report::Wrote { path: file, content })
+    }
+
+    /// The number of points of `n N`, checked.
+    fn point_count(&self, count: Option<&Expr>) -> Result<Option<usize>, Diagnostics> {
+        let Some(e) = count else { return Ok(None) };
+        let n = self.constant(e, "the number of points")?;
+        if !(1.0..=1e9).contains(&n) || n.fract() != 0.0 {
+            return Err(CommandError::NotAPointCount { count: n }.at(e.span).into());
+        }
+        Ok(Some(n as usize))
     }
 
     /// `lyapunov [T] [spectrum]`.

@@ -107,6 +107,14 @@ pub enum CommandError {
         /// The number given.
         count: f64,
     },
+    /// `plot poincare … grid N` with N not a whole number in range.
+    #[error("the grid of `plot poincare` must be a whole number from 1 to {max}, not {grid}")]
+    NotAGridSize {
+        /// The number given.
+        grid: f64,
+        /// The largest allowed.
+        max: usize,
+    },
     /// `poincare … to FILE` with a file that is neither CSV nor a figure.
     #[error("a Poincaré section is written as `.csv` (its points) or `.png`/`.svg` (a figure), not `{path}`")]
     SectionFile {
@@ -144,7 +152,7 @@ impl CommandError {
             CommandError::NotAGif { .. } | CommandError::FramesPerSecond { .. } | CommandError::DurationNotPositive => {
                 "bad-animation"
             }
-            CommandError::NotAPointCount { .. } => "bad-option",
+            CommandError::NotAPointCount { .. } | CommandError::NotAGridSize { .. } => "bad-option",
             CommandError::SectionFile { .. } => "bad-plot-file",
             CommandError::CannotWrite { .. } => "cannot-write",
             CommandError::PlotFormat(_) => "bad-plot-file",
@@ -180,6 +188,7 @@ impl CommandError {
             CommandError::ExportedVector => "export components, e.g. `r.x, r.y`",
             CommandError::NotAGif { .. } => "give a file name ending in `.gif`",
             CommandError::NotAPointCount { .. } => "write e.g. `n 500`",
+            CommandError::NotAGridSize { .. } => "write e.g. `grid 6` (6 × 6 starts)",
             CommandError::SectionFile { .. } => "write e.g. `to \"section.csv\"` or `to \"section.png\"`",
             CommandError::FramesPerSecond { .. } => "GIF viewers do not show more than 50 frames per second",
             CommandError::SweepSteps { .. } => {

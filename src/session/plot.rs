@@ -84,6 +84,7 @@ impl Session {
                 let content = Written::Convergence { exponents: report.exponents.len(), points: report.history.len() };
                 Ok(Report::Wrote { path: file, content })
             }
+            PlotKind::Poincare(overlay) => self.plot_poincare(overlay, to, span),
             PlotKind::Modes => {
                 let file = self.plot_file(to, "modes.png".into(), span)?;
                 let settings = self.last_search.clone();

@@ -131,6 +131,21 @@ pub enum Written {
         /// Points drawn.
         points: usize,
     },
+    /// The sections of a grid of orbits at one energy (`plot poincare`).
+    SectionOverlay {
+        /// The orbits drawn.
+        orbits: usize,
+        /// Their points, all together.
+        points: usize,
+        /// Grid points where the energy cannot be reached.
+        skipped: usize,
+        /// The energy of the starts.
+        energy: f64,
+        /// The largest |h − energy| over the points.
+        max_deviation: f64,
+        /// Stopped (Ctrl-C) before every orbit was done.
+        interrupted: bool,
+    },
     /// The rows of a sweep as CSV, with this many rows.
     SweepRows {
         /// Rows (one per value, or per equilibrium of a value).

@@ -345,6 +345,24 @@ pub enum PlotKind {
     Modes,
     /// `plot lyapunov`: the convergence of the last `lyapunov`.
     Lyapunov,
+    /// `plot poincare x = 0 rising …`: the sections of a grid of starts at one energy.
+    Poincare(Overlay),
+}
+
+/// `plot poincare x = 0 rising [y' vs y] [energy E] [grid N] [n N]`: the
+/// Poincaré sections of many orbits at one energy, on one figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Overlay {
+    /// The surface and the direction of the crossings that count.
+    pub condition: EventCondition,
+    /// `y' vs y`: the ordinate and abscissa (coordinates or velocities).
+    pub axes: Option<(Expr, Expr)>,
+    /// `energy E`: the energy of every start.
+    pub energy: Option<Expr>,
+    /// `grid N`: N × N starts over the section.
+    pub grid: Option<Expr>,
+    /// `n N`: points per orbit.
+    pub count: Option<Expr>,
 }
 
 /// The commands of SPEC §4 (REPL-only `:` commands are not part of the language).

@@ -16,6 +16,7 @@
 mod expr;
 mod layout;
 mod messages;
+mod section;
 mod sweep;
 
 use std::ops::Range;
@@ -25,8 +26,7 @@ use pest::iterators::Pair;
 
 use super::ast::{
     Assign, Ast, Command, CommandKind, CoordDef, CrossingDirection, Domain, Energy, EventCondition, Expr, Ident, Item,
-    ItemKind, LinearizeAbout, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Section, Simulate, Stmt,
-    StrLit,
+    ItemKind, LinearizeAbout, Method, Orientation, ParamDef, PlotKind, PrintAt, SearchRange, Simulate, Stmt, StrLit,
 };
 use super::diagnostic::{Code, Diagnostic, Diagnostics};
 use super::source::{SourceId, Sources};
@@ -630,29 +630,6 @@ impl Lower {
         Ok(simulate)
     }
 
-    /// `poincare_cmd`: `poincare EXPR = c [rising|falling]` and its options.
-    fn lower_poincare_cmd(&self, pair: Pair<'_, Rule>) -> Lowered<Section> {
-        let mut options = parts(pair);
-        let condition = self.lower_event_condition(child(&mut options, "grammar: poincare has a surface"))?;
-        let mut section = Section { condition, count: None, plot: None, to: None };
-        let mut seen = Vec::new();
-        for option in options {
-            once(&mut seen, &option, self.span(&option))?;
-            match option.as_rule() {
-                Rule::section_count => section.count = Some(self.lower_single_expr(option)?),
-                Rule::section_plot => {
-                    let mut axes = parts(option);
-                    let y = self.lower_value(child(&mut axes, "grammar: plot has an ordinate"))?;
-                    let x = self.lower_value(child(&mut axes, "grammar: plot has an abscissa"))?;
-                    section.plot = Some((y, x));
-                }
-                Rule::plot_file => section.to = Some(self.lower_plot_file(option)),
-                _ => return Err(self.internal(&option)),
-            }
-        }
-        Ok(section)
-    }
-
     /// `event_condition`: `expr = level [rising | falling]`.
     fn lower_event_condition(&self, pair: Pair<'_, Rule>) -> Lowered<EventCondition> {
         let span = self.span(&pair);
@@ -699,6 +676,7 @@ impl Lower {
             Rule::plot_potential => self.lower_plot_potential(form)?,
             Rule::plot_modes => PlotKind::Modes,
             Rule::plot_lyapunov => PlotKind::Lyapunov,
+            Rule::plot_poincare => PlotKind::Poincare(self.lower_plot_poincare(form)?),
             _ => return Err(self.internal(&form)),
         };
         let to = parts.next().map(|file| self.lower_plot_file(file));

@@ -181,6 +181,16 @@ fn show_stmt(stmt: &Stmt) -> String {
                     }
                     PlotKind::Modes => "modes".into(),
                     PlotKind::Lyapunov => "lyapunov".into(),
+                    PlotKind::Poincare(o) => {
+                        let axes = o.axes.as_ref().map_or(String::new(), |(y, x)| format!(" ({} vs {})", e(y), e(x)));
+                        format!(
+                            "(poincare {}{axes}{}{}{})",
+                            show_event(&o.condition),
+                            opt("energy", &o.energy),
+                            opt("grid", &o.grid),
+                            opt("n", &o.count)
+                        )
+                    }
                 };
                 let to = to.as_ref().map_or(String::new(), |f| format!(" to={:?}", f.value));
                 format!("(plot {kind}{to})")

@@ -3,7 +3,9 @@
 //! The data is computed by the engine; this only words and styles it.
 
 use crate::analysis::{Continuation, NormalModes, Stability, StationaryKind};
-use crate::engine::{AnimationFrames, EnergyPortrait, LyapunovReport, PotentialCurve, SectionReport, SweepReport};
+use crate::engine::{
+    AnimationFrames, EnergyPortrait, LyapunovReport, OverlayReport, PotentialCurve, SectionReport, SweepReport,
+};
 use crate::numeric::ode::Direction;
 use crate::plot::modes::significant;
 use crate::plot::{Anchor, Animation, Body, Figure, Link, Marker, MarkerKind, ModePanel, Series, Stroke, padded_range};
@@ -33,12 +35,7 @@ pub fn section(report: &SectionReport, axes: &[String]) -> Figure {
         [y, x, ..] => (y.clone(), x.clone()),
         _ => (String::new(), String::new()),
     };
-    let surface = match report.direction {
-        Direction::Rising => format!("{} (rising)", report.label),
-        Direction::Falling => format!("{} (falling)", report.label),
-        Direction::Either => report.label.clone(),
-    };
-    let mut title = format!("Poincaré section {surface}");
+    let mut title = format!("Poincaré section {}", surface_label(&report.label, report.direction));
     if let Some(energy) = report.energy {
         title += &format!(", h = {}", significant(energy.initial, 6));
     }
@@ -51,6 +48,34 @@ pub fn section(report: &SectionReport, axes: &[String]) -> Figure {
     let label = format!("{count} point{}", if count == 1 { "" } else { "s" });
     figure.series.push(Series { label: Some(label), paths: vec![points.collect()], stroke: Stroke::Dots });
     figure
+}
+
+/// `plot poincare`: each orbit's points as dots of its own colour, titled
+/// with the surface, the energy and the number of orbits.
+pub fn overlay(report: &OverlayReport, axes: &[String]) -> Figure {
+    let [y, x] = report.axes;
+    let label = |i: usize, axis: usize| axes.get(i).cloned().unwrap_or_else(|| report.state_names[axis].clone());
+    let title = format!(
+        "Poincaré sections {}, h = {}: {} orbits",
+        surface_label(&report.label, report.direction),
+        significant(report.energy, 6),
+        report.orbits.len()
+    );
+    let mut figure = Figure::new(title, label(1, x), label(0, y));
+    for orbit in &report.orbits {
+        let points = orbit.section.points.iter().map(|p| (p.state[x], p.state[y])).collect();
+        figure.series.push(Series { label: None, paths: vec![points], stroke: Stroke::Dots });
+    }
+    figure
+}
+
+/// A surface and its direction, for a title: `x = 0 (rising)`.
+fn surface_label(label: &str, direction: Direction) -> String {
+    match direction {
+        Direction::Rising => format!("{label} (rising)"),
+        Direction::Falling => format!("{label} (falling)"),
+        Direction::Either => label.to_string(),
+    }
 }
 
 /// `plot lyapunov`: each exponent's estimate against log₁₀ t, titled with the values reached.

@@ -788,6 +788,15 @@ pub fn written(content: &Written) -> String {
         Written::Trajectory { samples } => format!("{samples} samples"),
         Written::SectionPoints { points } => format!("{points} points of the section"),
         Written::SectionFigure { points } => format!("Poincaré section, {points} points"),
+        Written::SectionOverlay { orbits, points, skipped, energy, max_deviation, interrupted } => format!(
+            "Poincaré sections of {orbits} orbit{} at h = {} ({points} points, max |h − E| = {:.1e}; {skipped} \
+             grid point{} outside the energy surface skipped){}",
+            if *orbits == 1 { "" } else { "s" },
+            number(*energy),
+            max_deviation,
+            if *skipped == 1 { "" } else { "s" },
+            if *interrupted { ", interrupted" } else { "" }
+        ),
         Written::Convergence { exponents, points } => {
             format!(
                 "convergence of {exponents} Lyapunov exponent{}, {points} points",
