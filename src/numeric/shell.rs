@@ -15,10 +15,13 @@
 use super::roots::{Extremum, golden_section};
 
 /// The coefficients (a, b, c) of the quadratic a s² + b s + c through
-/// g(−1), g(0) and g(1).
+/// g(−σ), g(0) and g(σ), with σ = max(1, √|g(0)|) so that a σ² is not lost
+/// beside a large g(0).
 pub fn quadratic_through(g: &dyn Fn(f64) -> f64) -> (f64, f64, f64) {
-    let (minus, zero, plus) = (g(-1.0), g(0.0), g(1.0));
-    (0.5 * (plus + minus) - zero, 0.5 * (plus - minus), zero)
+    let zero = g(0.0);
+    let sigma = zero.abs().sqrt().max(1.0);
+    let (minus, plus) = (g(-sigma), g(sigma));
+    ((0.5 * (plus + minus) - zero) / (sigma * sigma), 0.5 * (plus - minus) / sigma, zero)
 }
 
 /// The least value of g, taken as the quadratic through g(−1), g(0),
@@ -31,7 +34,7 @@ pub fn quadratic_minimum(g: &dyn Fn(f64) -> f64) -> f64 {
 
 /// The s on the side of `sign` (s > 0 for a positive sign, s < 0 for a
 /// negative one) where g(s) = level, g being quadratic in s: the root of
-/// the quadratic through g(−1), g(0), g(1), polished by Newton's steps on g
+/// the quadratic through three values ([`quadratic_through`]), polished by Newton's steps on g
 /// itself. `None` when there is no such root, or when g is not quadratic
 /// enough for the polished root to reach the level to `tol`.
 pub fn quadratic_level(g: &dyn Fn(f64) -> f64, level: f64, sign: f64, tol: f64) -> Option<f64> {

@@ -231,7 +231,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "poincare",
         kind: Kind::Command,
         usage: "poincare EXPR = C [rising|falling] [n N] [plot EXPR vs EXPR] [to \"FILE.csv\" | \"FILE.png\"]",
-        summary: "The Poincaré section of the motion from `init`: every state where EXPR crosses C, located on the dense output, with the energy there (for a conservative system). It runs with the last `simulate`'s settings (or `simulate 100`'s); `n N` goes on until N points (up to 1000 times the final time). `plot a vs b` draws the points as dots; `to` writes the figure or, for `.csv`, the points. Ctrl-C keeps the points found.",
+        summary: "The Poincaré section of the motion from `init`: every state where EXPR crosses C, located on the dense output, with the energy there (for a conservative system). It runs with the last `simulate`'s settings (or `simulate 100`'s); `n N` goes on until N points (up to 1000 times the final time). `plot a vs b` draws the points as dots; `to` writes the figure or, for `.csv`, the points. Ctrl-C keeps the points found. `plot poincare` overlays many orbits at one energy.",
         example: "poincare x = 0 rising n 300 plot y' vs y",
     },
     Entry {
@@ -251,8 +251,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "plot",
         kind: Kind::Command,
-        usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes   |   plot lyapunov",
-        summary: "Draws expressions of the last trajectory, a phase portrait (against q' or, with `vs p`, the momentum; with `grid`: the flow around it, level sets and separatrices, cyclic momenta held at `init`), the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates), or the normal-mode shapes, or how the estimates of the last `lyapunov` converged.",
+        usage: "plot EXPR, … [vs EXPR] [aspect equal] [to \"FILE\"]   |   plot phase COORD [from A to B] [vs p] [grid]   |   plot potential COORD [from A to B] [, p_phi = P]   |   plot modes   |   plot lyapunov   |   plot poincare COORD = C [rising|falling] [EXPR vs EXPR] [energy E] [grid N] [n N]",
+        summary: "Draws expressions of the last trajectory, a phase portrait (against q' or, with `vs p`, the momentum; with `grid`: the flow around it, level sets and separatrices, cyclic momenta held at `init`), the potential (the effective potential, cyclic momenta held, when there are cyclic coordinates), or the normal-mode shapes, or how the estimates of the last `lyapunov` converged. `plot poincare` overlays the sections of a grid of orbits at one energy (default: that of `init`): N × N starts (default 6) over the plotted coordinates or velocities (default: the first other coordinate's velocity against it), each with the surface coordinate's velocity solved from the energy, those where it cannot be reached skipped; each orbit's points in its own colour.",
         example: "plot theta vs t to \"theta.png\"",
     },
     Entry {

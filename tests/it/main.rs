@@ -18,6 +18,7 @@ mod friction;
 mod hamiltonian;
 mod jit_vs_eval;
 mod linearize;
+mod overlay;
 mod plot;
 mod queries;
 mod repl;
