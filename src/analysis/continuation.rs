@@ -29,13 +29,20 @@
 //!   on that predicate;
 //! - the stability class, for any other change (kind **stability change**).
 //!
-//! Two branches that end in the same interval, neither continuing (or two
-//! that are born in it), meet in a **fold** (saddle-node): the fold is
-//! located by bisection on whether Newton, started from the branch's last
-//! point, still finds an equilibrium.
+//! A branch that ends between two values (or is born between them) with no
+//! zero crossing to account for it is followed from its end by
+//! pseudo-arclength continuation (`arclength.rs`): where it turns back in
+//! the parameter it meets a **fold** (saddle-node), located where dp/ds
+//! changes sign, and the path round it comes back to the other half — the
+//! branch ending (or born) in the same interval that it reaches, or, when
+//! no search found that half, the path's own point. Where the path cannot be
+//! followed, two such ends are paired by distance and the fold located by
+//! bisection on whether Newton, started from the branch's last point, still
+//! finds an equilibrium.
 
 use nalgebra::DMatrix;
 
+use super::arclength::{NoTurn, round_fold};
 use super::equilibria::{DEGENERATE_TOLERANCE, Equilibrium, StaticForcing};
 use super::stability::{CLEANUP_TOLERANCE, Stability, analyze, linearize};
 use super::system::{MechanicalSystem, coordinate_difference, coordinate_scale};
@@ -129,6 +136,10 @@ pub const BISECTION_TOLERANCE: f64 = 1e-13;
 const NEWTON_TOLERANCE: f64 = 1e-13;
 /// The largest number of bisection steps.
 const MAX_BISECTIONS: usize = 200;
+/// A path round a fold comes back to the other half's end when closer than
+/// this (in coordinate scales): the two are solved to Newton's tolerance
+/// from different starts.
+const FOLD_LINK_TOLERANCE: f64 = 1e-6;
 
 /// The branches through the grid's equilibria and their bifurcations (see the module documentation).
 pub fn continue_branches<F: Family>(family: &mut F, grid: &[GridValue]) -> Continuation {
@@ -343,7 +354,7 @@ fn tangent<F: Family>(family: &mut F, p: f64, q: &[f64], width: f64) -> Option<V
 }
 
 /// Newton's method on F(q, 0) = 0 from `start`.
-fn correct(system: &mut dyn MechanicalSystem, start: &[f64]) -> Option<Vec<f64>> {
+pub(super) fn correct(system: &mut dyn MechanicalSystem, start: &[f64]) -> Option<Vec<f64>> {
     let n = system.n_coords();
     let scales: Vec<f64> = (0..n).map(|a| coordinate_scale(system, a)).collect();
     let residual_scale = force_scale(system, start, &scales);
@@ -355,7 +366,7 @@ fn correct(system: &mut dyn MechanicalSystem, start: &[f64]) -> Option<Vec<f64>>
 }
 
 /// A scale for each force component near `q`: the largest |Fₐ| at q ± half a scale along each coordinate.
-fn force_scale(system: &mut dyn MechanicalSystem, q: &[f64], scales: &[f64]) -> Vec<f64> {
+pub(super) fn force_scale(system: &mut dyn MechanicalSystem, q: &[f64], scales: &[f64]) -> Vec<f64> {
     let n = q.len();
     let zero = vec![0.0; n];
     let mut out = vec![0.0; n];
@@ -487,11 +498,13 @@ fn locate_crossing<F: Family>(
 /// zero crossing accounts for.
 fn folds<F: Family>(family: &mut F, branches: &[Branch], attributed: &[bool], grid: &[GridValue]) -> Vec<Bifurcation> {
     let mut found = Vec::new();
-    let mut used = attributed.to_vec();
+    // Which ends are taken: [the start, the end] of each branch (a branch
+    // between two folds takes part in both).
+    let mut used: Vec<[bool; 2]> = attributed.iter().map(|&a| [a, a]).collect();
     for k in 0..grid.len().saturating_sub(1) {
         for forward in [true, false] {
             let ends: Vec<usize> = (0..branches.len())
-                .filter(|&c| !used[c])
+                .filter(|&c| !used[c][usize::from(forward)])
                 .filter(|&c| {
                     if forward {
                         ended_in(&branches[c], (k, k + 1), grid.len())
@@ -501,25 +514,61 @@ fn folds<F: Family>(family: &mut F, branches: &[Branch], attributed: &[bool], gr
                 })
                 .collect();
             let mut remaining = ends;
-            while remaining.len() >= 2 {
+            while !remaining.is_empty() {
                 let first = remaining.remove(0);
                 let end_of = |c: usize| {
                     let points = &branches[c].points;
                     if forward { points.last() } else { points.first() }
                 };
                 let Some(a) = end_of(first) else { continue };
-                let nearest = remaining
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(i, &c)| end_of(c).map(|e| (i, family.at(a.p, |s| scaled_distance(s, &a.q, &e.q)))))
-                    .min_by(|x, y| x.1.total_cmp(&y.1));
-                let Some((i, _)) = nearest else { break };
+                let beyond = if forward { grid[k + 1].p } else { grid[k].p };
+                let nearest_to = |family: &mut F, remaining: &[usize], q: &[f64]| {
+                    remaining
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(i, &c)| end_of(c).map(|e| (i, family.at(a.p, |s| scaled_distance(s, q, &e.q)))))
+                        .min_by(|x, y| x.1.total_cmp(&y.1))
+                };
+                // Round the fold by pseudo-arclength: the other half is the end
+                // its path comes back to (or, found by no search, the path's own).
+                let turn = round_fold(family, (a.p, &a.q), beyond);
+                if let Ok(turn) = turn {
+                    let partner = turn.back.as_ref().and_then(|back| {
+                        nearest_to(family, &remaining, back).filter(|&(_, d)| d <= FOLD_LINK_TOLERANCE)
+                    });
+                    let others = partner.map(|(i, _)| remaining.remove(i)).into_iter().collect::<Vec<_>>();
+                    let above = match (others.first().and_then(|&c| end_of(c)), &turn.back) {
+                        (Some(other), _) => other.stability,
+                        (None, Some(back)) => {
+                            family.at(a.p, |s| tests_at(s, back)).map_or(a.stability, |t| t.stability)
+                        }
+                        (None, None) => a.stability,
+                    };
+                    used[first][usize::from(forward)] = true;
+                    others.iter().for_each(|&c| used[c][usize::from(forward)] = true);
+                    found.push(Bifurcation {
+                        kind: BifurcationKind::Fold,
+                        p: turn.p,
+                        q: turn.q,
+                        branch: first,
+                        below: a.stability,
+                        above,
+                        others,
+                    });
+                    continue;
+                }
+                // A branch that goes on past the interval has no fold there. One
+                // that cannot be followed is paired with the nearest other end,
+                // and the fold located where Newton stops finding the branch.
+                if turn == Err(NoTurn::Continues) {
+                    continue;
+                }
+                let Some((i, _)) = nearest_to(family, &remaining, &a.q) else { continue };
                 let second = remaining.remove(i);
                 let Some(other) = end_of(second) else { continue };
-                let beyond = if forward { grid[k + 1].p } else { grid[k].p };
                 let (p, q) = locate_fold(family, a, beyond);
-                used[first] = true;
-                used[second] = true;
+                used[first][usize::from(forward)] = true;
+                used[second][usize::from(forward)] = true;
                 found.push(Bifurcation {
                     kind: BifurcationKind::Fold,
                     p,

@@ -26,6 +26,7 @@
 //!
 //! Errors are [`AnalysisError`]; nothing here panics on user input.
 
+mod arclength;
 pub mod compiled;
 pub mod constrained;
 pub mod continuation;

@@ -87,7 +87,7 @@ fn a_fold_a_transcritical_crossing_and_a_hopf_point_are_located() {
     let bifurcations = &report.continuation.as_ref().expect("continuation").bifurcations;
     assert_eq!(bifurcations.len(), 1, "{bifurcations:?}");
     assert_eq!(bifurcations[0].kind, BifurcationKind::Fold);
-    assert!(bifurcations[0].p.abs() < 1e-6, "fold at {}", bifurcations[0].p);
+    assert!(bifurcations[0].p.abs() < 1e-8, "fold at {}", bifurcations[0].p);
     // V = x³/3 − k x²/2: the equilibria x = 0 and x = k cross at k = 0 and exchange stability.
     let src = "param k = 1\ncoord x\nL = 1/2*x'^2 - (x^3/3 - k*x^2/2)\n";
     for steps in [20, 21] {
@@ -109,6 +109,35 @@ fn a_fold_a_transcritical_crossing_and_a_hopf_point_are_located() {
     assert_eq!(hopf.len(), 1, "{bifurcations:?}");
     assert!(hopf[0].p.abs() < 1e-10, "Hopf at c = {}", hopf[0].p);
     assert_eq!((hopf[0].below, hopf[0].above), (Stability::Unstable, Stability::Stable));
+}
+
+#[test]
+fn pseudo_arclength_continuation_rounds_the_folds_of_a_cusp_potential() {
+    // V = x⁴/4 − x²/2 − p x: equilibria x³ − x = p, three for |p| < 2/(3√3)
+    // (the middle one unstable), one outside; the outer branches end in folds
+    // at p = ±2/(3√3), x = ∓1/√3, where they meet the middle one.
+    let src = "param p = 0\ncoord x\nL = 1/2*x'^2 - (x^4/4 - x^2/2 - p*x)\n";
+    let p_fold = 2.0 / (3.0 * 3f64.sqrt());
+    let search = SearchSettings { ranges: vec![("x".into(), -2.0, 2.0)], ..SearchSettings::default() };
+    for steps in [20, 21, 33] {
+        let mut engine = Engine::from_source("cusp.mech", src).unwrap();
+        let settings = sweep("p", -1.0, 1.0, steps, SweepTask::Equilibria(search.clone()));
+        let report = engine.sweep(&settings, &mut NoMonitor).expect("sweeps");
+        let continuation = report.continuation.as_ref().expect("continuation");
+        let folds = &continuation.bifurcations;
+        assert_eq!(folds.len(), 2, "{folds:?}");
+        for (fold, sign) in folds.iter().zip([-1.0, 1.0]) {
+            assert_eq!(fold.kind, BifurcationKind::Fold);
+            assert!((fold.p - sign * p_fold).abs() < 1e-8, "fold at p = {} vs {}", fold.p, sign * p_fold);
+            assert!((fold.q[0] + sign / 3f64.sqrt()).abs() < 1e-4, "fold at x = {}", fold.q[0]);
+            // The path round the fold reaches the middle, unstable branch.
+            assert_eq!(fold.others.len(), 1, "{fold:?}");
+            let middle = &continuation.branches[fold.others[0]];
+            assert!(middle.points.iter().all(|q| q.stability == Stability::Unstable && q.q[0].abs() < 0.6));
+            let stabilities = [fold.below, fold.above];
+            assert!(stabilities.contains(&Stability::Stable) && stabilities.contains(&Stability::Unstable));
+        }
+    }
 }
 
 #[test]
