@@ -138,7 +138,7 @@ impl Session {
         if ast.stmts.is_empty() && self.mode == Mode::Script {
             return Err(self.empty_file(id));
         }
-        // A simulation that stops early fails its command, but the commands
+        // A simulation (or a section's run) that stops early fails its command, but the commands
         // after it still run (so `export` and `plot` can show what went
         // wrong); the failures are returned at the end.
         let mut failures = Diagnostics::new();
@@ -153,14 +153,10 @@ impl Session {
                 Stmt::Command(cmd) => {
                     self.take_items(std::mem::take(&mut pending)).map_err(|e| with_failures(&failures, e))?;
                     let report = self.execute(&cmd).map_err(|e| with_failures(&failures, e))?;
-                    let failure = report.stopped_run().map(output::text::stop_failure);
+                    let failure = output::text::stopped_early(&report);
                     on_report(self, report);
-                    if let Some(message) = failure {
-                        failures.push(
-                            Diagnostic::error(cmd.span, message).with_code(STOPPED_EARLY).with_hint(
-                                "the trajectory up to that point is kept: `export` writes it, `plot` shows it",
-                            ),
-                        );
+                    if let Some((message, hint)) = failure {
+                        failures.push(Diagnostic::error(cmd.span, message).with_code(STOPPED_EARLY).with_hint(hint));
                     }
                 }
             }

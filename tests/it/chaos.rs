@@ -196,13 +196,15 @@ fn a_section_writes_its_points_as_csv_and_an_interrupted_one_keeps_its_points() 
     let src = format!("{}poincare x = 0 rising n 300", henon_heiles("1/8", 0.1));
     let id = session.add_source("stopped.mech", src);
     let mut sections = Vec::new();
-    session
-        .run_source(id, &mut |_, r| {
-            if let Report::Section { section, .. } = r {
-                sections.push(section)
-            }
-        })
-        .expect("an interrupted section is not an error");
+    // As an interrupted `simulate` does, the section is reported, then its command fails.
+    let failed = session.run_source(id, &mut |_, r| {
+        if let Report::Section { section, .. } = r {
+            sections.push(section)
+        }
+    });
+    let Err(d) = failed else { panic!("an interrupted section fails its command") };
+    assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("stopped-early"));
+    assert!(d.0[0].message.starts_with("interrupted at t = "), "{}", d.0[0].message);
     let s = &sections[0];
     assert!(matches!(s.run.stop, mech::StopReason::Interrupted { .. }), "{:?}", s.run.stop);
     assert!(s.points.len() >= 7 && s.points.iter().all(|p| p.t < 51.0), "{} points", s.points.len());

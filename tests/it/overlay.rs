@@ -165,3 +165,29 @@ fn bad_overlays_are_located() {
     let (d, text) = errors(&format!("{driven}plot poincare x = 0 rising"));
     assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("not-conservative"), "{text}");
 }
+
+#[test]
+fn an_interrupted_overlay_draws_the_orbits_finished_and_fails_its_command() {
+    // A display that says stop at its first call (as Ctrl-C does).
+    struct StopNow;
+    impl mech::Monitor for StopNow {
+        fn on_step(&mut self, _: f64) -> bool {
+            false
+        }
+    }
+    let path = temp_path("interrupted_overlay.png");
+    let mut session = mech::Session::new(mech::Mode::Script);
+    session.set_progress(Box::new(StopNow));
+    let src = format!("{HENON_HEILES}plot poincare x = 0 rising grid 6 n 300 to \"{path}\"");
+    let id = session.add_source("stopped.mech", src);
+    let mut written = Vec::new();
+    let failed = session.run_source(id, &mut |_, r| written.push(r));
+    let Err(d) = failed else { panic!("an interrupted overlay fails its command") };
+    assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("stopped-early"), "{}", d.0[0].message);
+    let Some(Report::Wrote { content: Written::SectionOverlay { orbits, skipped, interrupted, .. }, .. }) =
+        written.last()
+    else {
+        panic!("the overlay is reported: {written:?}")
+    };
+    assert!(*interrupted && orbits + skipped < 36, "{orbits} orbits, {skipped} skipped");
+}

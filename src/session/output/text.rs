@@ -982,6 +982,27 @@ fn events_text(out: &mut String, s: &SimReport) {
     }
 }
 
+/// Why a command's run stopped before it was done, and what is kept, when
+/// it did: a simulation, a section, an overlay of sections. The report is
+/// shown, then the command fails with this.
+pub fn stopped_early(report: &Report) -> Option<(String, &'static str)> {
+    match report {
+        Report::Simulation(s) if s.stopped_early() => {
+            Some((stop_failure(s), "the trajectory up to that point is kept: `export` writes it, `plot` shows it"))
+        }
+        Report::Section { section, .. } if section.run.stopped_early() => {
+            let last = section.points.last().map(|p| p.state.clone()).unwrap_or_default();
+            let state: Vec<(String, f64)> = section.state_names.iter().cloned().zip(last).collect();
+            let message = stop_message(&section.run.stop, &state, &[]).unwrap_or_default();
+            Some((message, "the points found before are kept (and written, with `to`)"))
+        }
+        Report::Wrote { content: Written::SectionOverlay { orbits, interrupted: true, .. }, .. } => {
+            Some((format!("interrupted after {orbits} orbits"), "the orbits finished are drawn"))
+        }
+        _ => None,
+    }
+}
+
 /// Why a run stopped early, in physics words naming the quantity at fault
 /// and the time reached (the message of the failed command).
 pub fn stop_failure(s: &SimReport) -> String {
