@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use crate::derive::System;
 use crate::jit::{self, JitError, Kernel, KernelSpec};
 use crate::numeric::ode::{EventFunctions, EventSpec, RhsError};
-use crate::symbolic::{ExprArena, ExprId, SymbolId};
+use crate::symbolic::{ExprArena, ExprId, Node, SymbolId};
 
 use super::canonical::CanonicalRhs;
 use super::compiled::CompiledSystem;
@@ -36,6 +36,8 @@ pub struct CompiledEvents {
     specs: Vec<EventSpec>,
     /// Whether some g reads q'' or λ.
     needs_dynamics: bool,
+    /// Per event: `Some((i, c))` when g is state component i plus the constant c.
+    components: Vec<Option<(usize, f64)>>,
     /// Coordinates and multipliers.
     n: usize,
     m: usize,
@@ -66,6 +68,7 @@ impl CompiledEvents {
         vars.extend(model.coords.iter().map(|c| c.acceleration));
         vars.extend(system.constraints.iter().map(|c| c.multiplier));
         let needs_dynamics = outputs.iter().any(|&g| arena.depends_on_any(g, &vars[state_vars..]));
+        let components = outputs.iter().map(|&g| state_component(&arena, g, &vars[1..state_vars])).collect();
         let params: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
         let spec = KernelSpec { name: "events", vars: &vars, params: &params, outputs: &outputs };
         let compiled = jit::compile(&arena, &[spec])?;
@@ -73,6 +76,7 @@ impl CompiledEvents {
             kernel: compiled.kernel(0).clone(),
             specs: conditions.iter().map(|c| c.spec).collect(),
             needs_dynamics,
+            components,
             n: model.coords.len(),
             m: system.constraints.len(),
         })
@@ -144,6 +148,31 @@ impl EventFunctions for EventsOfRun<'_> {
             self.solve_dynamics(t, y);
         }
         self.events.kernel.call(&self.vars, self.params, out);
+    }
+
+    fn component(&self, event: usize) -> Option<(usize, f64)> {
+        self.events.components.get(event).copied().flatten()
+    }
+}
+
+/// `Some((i, c))` when g is `state[i]` or `c + state[i]` (a component of
+/// the state at a level), which the kernel computes as that one addition.
+fn state_component(arena: &ExprArena, g: ExprId, state: &[SymbolId]) -> Option<(usize, f64)> {
+    let index = |e: ExprId| match arena.node(e) {
+        Node::Sym(s) => state.iter().position(|v| v == s),
+        _ => None,
+    };
+    match arena.node(g) {
+        Node::Sym(_) => index(g).map(|i| (i, 0.0)),
+        Node::Add(terms) => match terms[..] {
+            [a, b] => match (arena.node(a), arena.node(b)) {
+                (Node::Num(c), _) => index(b).map(|i| (i, c.to_f64())),
+                (_, Node::Num(c)) => index(a).map(|i| (i, c.to_f64())),
+                _ => None,
+            },
+            _ => None,
+        },
+        _ => None,
     }
 }
 

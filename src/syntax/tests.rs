@@ -478,6 +478,13 @@ fn command_forms() {
             "(poincare (= q2 0 rising) n=500 plot=(q1 vs (' q1)) to=\"p.png\")",
         ),
         ("poincare x = 0 to \"p.csv\" n 2*k", "(poincare (= x 0) n=(* 2 k) to=\"p.csv\")"),
+        ("plot poincare x = 0", "(plot (poincare (= x 0)))"),
+        (
+            "plot poincare x = 0 rising y' vs y energy 1/12 grid 6 n 200 to \"h.png\"",
+            "(plot (poincare (= x 0 rising) ((' y) vs y) energy=(/ 1 12) grid=6 n=200) to=\"h.png\")",
+        ),
+        ("plot poincare x = 0 n 5 grid 2 y vs y'", "(plot (poincare (= x 0) (y vs (' y)) grid=2 n=5))"),
+        ("plot poincare", "(plot (series poincare))"),
         ("sweep w in 0..10 equilibria", "(sweep w 0 10 (equilibria))"),
         (
             "sweep w in 0..10 steps 200 equilibria theta in -1..1 plot theta vs w to \"b.png\"",

@@ -12,7 +12,7 @@
 //! [`StopReason::NonFinite`]. A trial that fails in the right-hand side stops
 //! the run at once.
 
-use super::dense::{HermiteEnds, hermite};
+use super::dense::HermiteEnds;
 use super::{Rhs, Run, StepFailure, StopReason};
 
 /// Consecutive non-finite trial steps after which the run gives up.
@@ -236,7 +236,7 @@ fn finish_step<P: EmbeddedPair>(
         && match pair.end_derivatives() {
             Some([f_a, f_b]) => {
                 let ends = HermiteEnds { y_a: y, y_b: y_new, f_a, f_b };
-                run.events_may_cross([t, t_new], y_new, &mut |s, out| hermite((s - t) / h, h, ends, out))
+                run.events_may_cross([t, t_new], y_new, h, ends)
             }
             None => true,
         };

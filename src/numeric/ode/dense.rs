@@ -187,6 +187,14 @@ pub(super) fn hermite(theta: f64, h: f64, ends: HermiteEnds<'_>, out: &mut [f64]
     }
 }
 
+/// Component `i` of [`hermite`]'s interpolant, alone.
+pub(super) fn hermite_component(theta: f64, h: f64, ends: HermiteEnds<'_>, i: usize) -> f64 {
+    let HermiteEnds { y_a, y_b, f_a, f_b } = ends;
+    let diff = y_b[i] - y_a[i];
+    let correction = (1.0 - 2.0 * theta) * diff + (theta - 1.0) * h * f_a[i] + theta * h * f_b[i];
+    y_a[i] + theta * diff + theta * (theta - 1.0) * correction
+}
+
 /// The data at both ends of a step for [`hermite`].
 #[derive(Clone, Copy)]
 pub(super) struct HermiteEnds<'a> {

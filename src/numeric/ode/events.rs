@@ -27,6 +27,7 @@
 //! takes the same steps and samples as one without (a terminal event ends it
 //! at the event instead).
 
+use super::dense::{HermiteEnds, hermite, hermite_component};
 use super::{Rhs, StepFailure};
 
 /// Points per step at which each event function is sampled (besides the
@@ -89,6 +90,14 @@ pub trait EventFunctions {
     /// [`EventFunctions::specs`]). A value that is not finite carries no
     /// information: no crossing is looked for next to it.
     fn eval(&mut self, t: f64, y: &[f64], out: &mut [f64]);
+
+    /// `Some((i, c))` when g_event is one component of the state plus a
+    /// constant, y_i + c (`x = 0`, `theta = pi`), exactly as `eval` computes
+    /// it: the screen of a step then reads that component's interpolant and
+    /// evaluates nothing. `None` by default.
+    fn component(&self, _event: usize) -> Option<(usize, f64)> {
+        None
+    }
 }
 
 /// No events: what [`super::integrate`] watches.
@@ -136,6 +145,8 @@ pub(super) struct EventWatch<'a> {
     pub(super) crossings: Vec<Crossing>,
     /// The crossings found so far of each event.
     counts: Vec<usize>,
+    /// When every g is a component of the state plus a constant, those (i, c).
+    components: Option<Vec<(usize, f64)>>,
 }
 
 /// A bracket of one crossing within a step, in t.
@@ -156,6 +167,7 @@ impl<'a> EventWatch<'a> {
         let k = specs.len();
         let mut start = vec![0.0; k];
         functions.eval(t0, y0, &mut start);
+        let components = (0..k).map(|event| functions.component(event).filter(|&(i, _)| i < y0.len())).collect();
         Some(EventWatch {
             functions,
             specs,
@@ -166,6 +178,7 @@ impl<'a> EventWatch<'a> {
             row: vec![0.0; k],
             crossings: Vec::new(),
             counts: vec![0; k],
+            components,
         })
     }
 
@@ -274,19 +287,27 @@ impl<'a> EventWatch<'a> {
         }
     }
 
-    /// Whether the step from `t_a` to `t_b` may hold a crossing, judged on a
-    /// cheap interpolant (`screen`): a change of sign between its samples,
-    /// or a sample closer to zero than both neighbours. When not, the step
-    /// is done with (its end values start the next one) and the method's
-    /// own dense output is never needed for it.
-    pub(super) fn may_cross(
-        &mut self,
-        [t_a, t_b]: [f64; 2],
-        y_b: &[f64],
-        screen: &mut dyn FnMut(f64, &mut [f64]),
-    ) -> bool {
-        self.sample([t_a, t_b], y_b, screen);
+    /// Whether the step from `t_a` to `t_b` may hold a crossing, judged on
+    /// the cubic Hermite interpolant of its ends (`ends`, step `h`): a change
+    /// of sign between its samples, or a sample closer to zero than both
+    /// neighbours. When not, the step is done with (its end values start the
+    /// next one) and the method's own dense output is never needed for it.
+    /// Events that are components of the state read only that component's
+    /// cubic.
+    pub(super) fn may_cross(&mut self, [t_a, t_b]: [f64; 2], y_b: &[f64], h: f64, ends: HermiteEnds<'_>) -> bool {
         let k = self.specs.len();
+        match &self.components {
+            Some(components) => {
+                for (event, &(i, c)) in components.iter().enumerate() {
+                    self.values[event] = self.start[event];
+                    for j in 1..SAMPLES {
+                        self.values[j * k + event] = hermite_component(j as f64 / SAMPLES as f64, h, ends, i) + c;
+                    }
+                    self.values[SAMPLES * k + event] = y_b[i] + c;
+                }
+            }
+            None => self.sample([t_a, t_b], y_b, &mut |s, out| hermite((s - t_a) / h, h, ends, out)),
+        }
         let may = (0..k).any(|event| {
             let g = |j: usize| self.values[j * k + event];
             let changes = (0..SAMPLES).any(|j| (g(j) >= 0.0) != (g(j + 1) >= 0.0));

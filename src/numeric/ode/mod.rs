@@ -793,9 +793,9 @@ impl Run<'_> {
     }
 
     /// Whether the events may cross in the step from `t_a` to `t_b`, judged
-    /// on the interpolant `screen` (see [`EventWatch::may_cross`]).
-    fn events_may_cross(&mut self, ends: [f64; 2], y_b: &[f64], screen: &mut dyn FnMut(f64, &mut [f64])) -> bool {
-        self.events.as_mut().is_some_and(|watch| watch.may_cross(ends, y_b, screen))
+    /// on the cubic Hermite interpolant of its ends (see [`EventWatch::may_cross`]).
+    fn events_may_cross(&mut self, ends: [f64; 2], y_b: &[f64], h: f64, hermite: dense::HermiteEnds<'_>) -> bool {
+        self.events.as_mut().is_some_and(|watch| watch.may_cross(ends, y_b, h, hermite))
     }
 
     /// Tells the monitor about an accepted step ending at `t`; returns whether
