@@ -916,3 +916,45 @@ fn an_event_that_stops_after_n_crossings_ends_the_run_at_the_nth() {
     let (t_last, _) = outcome.trajectory.last().unwrap();
     assert_eq!(t_last, outcome.crossings[4].t, "the run ends at the fifth crossing");
 }
+
+/// [`Level`], telling the watch that g is y_0 − level (so the screen reads y_0's cubic).
+struct ComponentLevel(Level);
+
+impl EventFunctions for ComponentLevel {
+    fn specs(&self) -> &[EventSpec] {
+        &self.0.specs
+    }
+
+    fn eval(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
+        self.0.eval(t, y, out);
+    }
+
+    fn component(&self, _event: usize) -> Option<(usize, f64)> {
+        Some((0, -self.0.level))
+    }
+}
+
+#[test]
+fn screening_a_component_event_on_its_own_cubic_finds_the_same_crossings() {
+    let cases: [(&mut dyn OdeSystem, [f64; 2], f64, Options); 2] = [
+        (&mut Oscillator, [1.0, 0.0], 0.3, Options::new(0.0, 100.0).with_tolerances(1e-10, 1e-10)),
+        // The pair of crossings 0.02 apart inside one step (the dip case).
+        (
+            &mut Parabola,
+            [1e-4 - 3.45 * 3.45, 6.9],
+            0.0,
+            Options::new(0.0, 6.0).with_step(1.0).with_tolerances(1e-3, 1e-3),
+        ),
+    ];
+    for (system, y0, level, options) in cases {
+        for method in [Method::Dop853, Method::Dopri5] {
+            let mut plain = Level::new(level, Direction::Either, false);
+            let mut component = ComponentLevel(Level::new(level, Direction::Either, false));
+            let a = integrate_with_events(system, method, &y0, &options, &mut NoMonitor, &mut plain).unwrap();
+            let b = integrate_with_events(system, method, &y0, &options, &mut NoMonitor, &mut component).unwrap();
+            assert!(!a.crossings.is_empty());
+            assert_eq!(a.crossings, b.crossings, "{method}");
+            assert_eq!(a.steps, b.steps, "{method}");
+        }
+    }
+}
