@@ -117,6 +117,9 @@ impl Session {
             }
             e => at(e, span),
         })?;
+        if report.orbits.is_empty() && report.interrupted {
+            return Err(CommandError::NoOrbitDone.at(span).into());
+        }
         super::plot::write(&figure::overlay(&report, &labels), &file, to, span)?;
         let content = Written::SectionOverlay {
             orbits: report.orbits.len(),

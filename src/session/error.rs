@@ -115,6 +115,9 @@ pub enum CommandError {
         /// The largest allowed.
         max: usize,
     },
+    /// `plot poincare` stopped (Ctrl-C) before any orbit was done: nothing to draw.
+    #[error("interrupted before any orbit was done, so nothing was drawn")]
+    NoOrbitDone,
     /// `poincare … to FILE` with a file that is neither CSV nor a figure.
     #[error("a Poincaré section is written as `.csv` (its points) or `.png`/`.svg` (a figure), not `{path}`")]
     SectionFile {
@@ -153,6 +156,7 @@ impl CommandError {
                 "bad-animation"
             }
             CommandError::NotAPointCount { .. } | CommandError::NotAGridSize { .. } => "bad-option",
+            CommandError::NoOrbitDone => "stopped-early",
             CommandError::SectionFile { .. } => "bad-plot-file",
             CommandError::CannotWrite { .. } => "cannot-write",
             CommandError::PlotFormat(_) => "bad-plot-file",
