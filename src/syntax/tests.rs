@@ -207,6 +207,16 @@ fn show_stmt(stmt: &Stmt) -> String {
                     }
                     PlotKind::Modes => "modes".into(),
                     PlotKind::Lyapunov => "lyapunov".into(),
+                    PlotKind::Poincare(o) => {
+                        let axes = o.axes.as_ref().map_or(String::new(), |(y, x)| format!(" ({} vs {})", e(y), e(x)));
+                        format!(
+                            "(poincare {}{axes}{}{}{})",
+                            show_event(&o.condition),
+                            opt("energy", &o.energy),
+                            opt("grid", &o.grid),
+                            opt("n", &o.count)
+                        )
+                    }
                 };
                 let to = to.as_ref().map_or(String::new(), |f| format!(" to={:?}", f.value));
                 format!("(plot {kind}{to})")
@@ -500,6 +510,13 @@ fn command_forms() {
             "(poincare (= q2 0 rising) n=500 plot=(q1 vs (' q1)) to=\"p.png\")",
         ),
         ("poincare x = 0 to \"p.csv\" n 2*k", "(poincare (= x 0) n=(* 2 k) to=\"p.csv\")"),
+        ("plot poincare x = 0", "(plot (poincare (= x 0)))"),
+        (
+            "plot poincare x = 0 rising y' vs y energy 1/12 grid 6 n 200 to \"h.png\"",
+            "(plot (poincare (= x 0 rising) ((' y) vs y) energy=(/ 1 12) grid=6 n=200) to=\"h.png\")",
+        ),
+        ("plot poincare x = 0 n 5 grid 2 y vs y'", "(plot (poincare (= x 0) (y vs (' y)) grid=2 n=5))"),
+        ("plot poincare", "(plot (series poincare))"),
         ("sweep w in 0..10 equilibria", "(sweep w 0 10 (equilibria))"),
         (
             "sweep w in 0..10 steps 200 equilibria theta in -1..1 plot theta vs w to \"b.png\"",

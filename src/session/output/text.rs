@@ -802,6 +802,15 @@ pub fn written(content: &Written) -> String {
         Written::Trajectory { samples } => format!("{samples} samples"),
         Written::SectionPoints { points } => format!("{points} points of the section"),
         Written::SectionFigure { points } => format!("Poincaré section, {points} points"),
+        Written::SectionOverlay { orbits, points, skipped, energy, max_deviation, interrupted } => format!(
+            "Poincaré sections of {orbits} orbit{} at h = {} ({points} points, max |h − E| = {:.1e}; {skipped} \
+             grid point{} outside the energy surface skipped){}",
+            if *orbits == 1 { "" } else { "s" },
+            number(*energy),
+            max_deviation,
+            if *skipped == 1 { "" } else { "s" },
+            if *interrupted { ", interrupted" } else { "" }
+        ),
         Written::Convergence { exponents, points } => {
             format!(
                 "convergence of {exponents} Lyapunov exponent{}, {points} points",
@@ -984,6 +993,27 @@ fn events_text(out: &mut String, s: &SimReport) {
         if count > MAX_LISTED_CROSSINGS {
             let _ = writeln!(out, "    … {} more (all of them with --json)", count - MAX_LISTED_CROSSINGS);
         }
+    }
+}
+
+/// Why a command's run stopped before it was done, and what is kept, when
+/// it did: a simulation, a section, an overlay of sections. The report is
+/// shown, then the command fails with this.
+pub fn stopped_early(report: &Report) -> Option<(String, &'static str)> {
+    match report {
+        Report::Simulation(s) if s.stopped_early() => {
+            Some((stop_failure(s), "the trajectory up to that point is kept: `export` writes it, `plot` shows it"))
+        }
+        Report::Section { section, .. } if section.run.stopped_early() => {
+            let last = section.points.last().map(|p| p.state.clone()).unwrap_or_default();
+            let state: Vec<(String, f64)> = section.state_names.iter().cloned().zip(last).collect();
+            let message = stop_message(&section.run.stop, &state, &[]).unwrap_or_default();
+            Some((message, "the points found before are kept (and written, with `to`)"))
+        }
+        Report::Wrote { content: Written::SectionOverlay { orbits, interrupted: true, .. }, .. } => {
+            Some((format!("interrupted after {orbits} orbits"), "the orbits finished are drawn"))
+        }
+        _ => None,
     }
 }
 
