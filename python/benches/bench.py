@@ -11,7 +11,6 @@
 
 import argparse
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -21,8 +20,8 @@ import mech
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def n_link(n):
-    return subprocess.run([sys.executable, str(ROOT.parent / "shared" / "baseline" / "npendulum.py"), str(n)], capture_output=True, text=True, check=True).stdout
+sys.path.insert(0, str(ROOT / "python" / "tests"))
+from conftest import n_link  # noqa: E402  (the model the reference states were computed for)
 
 
 def derive_and_jit(n, repeats=7):

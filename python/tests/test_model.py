@@ -11,7 +11,7 @@ import pytest
 
 import mech
 
-from conftest import SHARED, n_link
+from conftest import REFERENCE, n_link
 
 
 DOUBLE = """param m = 1, l = 1, g = 9.81
@@ -50,7 +50,7 @@ def test_equilibria_of_the_double_pendulum():
     assert upright and upright[0].stability == "unstable"
 
 
-@pytest.mark.parametrize("case", json.loads((SHARED / "reference" / "reference_states.json").read_text())["cases"], ids=lambda c: f"n{c['n']}-T{c['T']}")
+@pytest.mark.parametrize("case", json.loads((REFERENCE / "reference_states.json").read_text())["cases"], ids=lambda c: f"n{c['n']}-T{c['T']}")
 def test_simulation_matches_the_reference_states(case):
     model = mech.Model(n_link(case["n"]))
     run = model.simulate(case["T"], method="dop853", rtol=1e-12, atol=1e-12)
