@@ -112,7 +112,7 @@ impl CompiledMechanics {
         let mut at_rest = no_time.clone();
         at_rest.extend(vs.iter().map(|&v| (v, zero)));
 
-        let mass: Vec<ExprId> = system.mass_matrix.iter().map(|&m| arena.substitute(m, &at_rest)).collect();
+        let mass: Vec<ExprId> = arena.substitute_many(&system.mass_matrix, &at_rest);
         let static_forcing = static_forcing(system, &mut arena, &at_rest);
         let static_jacobians = static_jacobians(system, &mut arena, &static_forcing, &at_rest);
         let constraints = constraints_at_rest(system, &mut arena, &at_rest);
@@ -231,7 +231,7 @@ impl CompiledMechanics {
     fn ensure_general(&mut self) -> bool {
         if self.general.is_none() {
             let Some(source) = self.general_source.as_mut() else { return false };
-            source.forcing = source.forcing.iter().map(|&f| source.arena.substitute(f, &source.no_time)).collect();
+            source.forcing = source.arena.substitute_many(&source.forcing, &source.no_time);
             let mut jacobians = Vec::with_capacity(2 * self.n * self.n);
             let (qs, vs) = source.vars.split_at(self.n);
             for &f in &source.forcing {
@@ -419,16 +419,15 @@ fn constraints_at_rest(system: &System, arena: &mut ExprArena, at_rest: &HashMap
 fn static_forcing(system: &System, arena: &mut ExprArena, at_rest: &HashMap<SymbolId, ExprId>) -> Vec<ExprId> {
     let model = &system.model;
     let lagrangian_at_rest = arena.substitute(model.lagrangian, at_rest);
-    let mut out = Vec::with_capacity(system.n_coords());
+    let mut sums = Vec::with_capacity(system.n_coords());
     for (a, coord) in model.coords.iter().enumerate() {
         let potential_force = arena.diff(lagrangian_at_rest, coord.q);
         let momentum_rate = arena.diff(system.momenta[a], model.time);
         let dissipative = arena.diff(model.dissipation, coord.velocity);
         let terms = [potential_force, arena.neg(momentum_rate), model.forces[a], arena.neg(dissipative)];
-        let sum = arena.add(&terms);
-        out.push(arena.substitute(sum, at_rest));
+        sums.push(arena.add(&terms));
     }
-    out
+    arena.substitute_many(&sums, at_rest)
 }
 
 /// [∂F/∂q, ∂F/∂q'] at q' = 0 and t = 0, row-major, from the parts of F
@@ -458,8 +457,9 @@ fn static_jacobians(
             out.push(arena.diff(f0, q));
         }
     }
-    let momenta_at_rest: Vec<ExprId> = system.momenta.iter().map(|&p| arena.substitute(p, at_rest)).collect();
+    let momenta_at_rest: Vec<ExprId> = arena.substitute_many(&system.momenta, at_rest);
     let dissipation_rates: Vec<ExprId> = vs.iter().map(|&v| arena.diff(model.dissipation, v)).collect();
+    let mut sums = Vec::with_capacity(n * n);
     for a in 0..n {
         for c in 0..n {
             let gyroscopic_ca = arena.diff(momenta_at_rest[c], qs[a]);
@@ -468,9 +468,9 @@ fn static_jacobians(
             let force_rate = arena.diff(model.forces[a], vs[c]);
             let damping = arena.diff(dissipation_rates[a], vs[c]);
             let terms = [gyroscopic_ca, arena.neg(gyroscopic_ac), arena.neg(mass_rate), force_rate, arena.neg(damping)];
-            let sum = arena.add(&terms);
-            out.push(arena.substitute(sum, at_rest));
+            sums.push(arena.add(&terms));
         }
     }
+    out.extend(arena.substitute_many(&sums, at_rest));
     out
 }

@@ -91,7 +91,7 @@ impl System {
         let zero = arena.zero();
         let at_rest: std::collections::HashMap<SymbolId, ExprId> =
             self.model.coords.iter().map(|c| (c.velocity, zero)).collect();
-        let forcing: Vec<ExprId> = self.forcing.iter().map(|&f| arena.substitute(f, &at_rest)).collect();
+        let forcing: Vec<ExprId> = arena.substitute_many(&self.forcing, &at_rest);
         self.force_multipliers
             .iter()
             .map(|&k| &self.constraints[k])

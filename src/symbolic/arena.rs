@@ -331,12 +331,18 @@ impl ExprArena {
     pub fn topological_order(&self, roots: &[ExprId]) -> Vec<ExprId> {
         let mut seen = vec![false; self.len()];
         let mut stack: Vec<ExprId> = roots.to_vec();
+        let mut order: Vec<ExprId> = Vec::new();
         while let Some(id) = stack.pop() {
             if std::mem::replace(&mut seen[id.index()], true) {
                 continue;
             }
+            order.push(id);
             stack.extend(self.node(id).children().iter().copied().filter(|c| !seen[c.index()]));
         }
-        (0..self.len() as u32).map(ExprId).filter(|id| seen[id.index()]).collect()
+        // Children are interned before their parents, so ascending ids are a
+        // topological order; sorting what was reached costs its own size,
+        // not the arena's (a small expression in a large arena).
+        order.sort_unstable();
+        order
     }
 }

@@ -233,16 +233,23 @@ impl ExprArena {
 
     /// Replaces symbols by expressions everywhere in `e`.
     pub fn substitute(&mut self, e: ExprId, map: &HashMap<SymbolId, ExprId>) -> ExprId {
+        self.substitute_many(&[e], map)[0]
+    }
+
+    /// [`ExprArena::substitute`] of each of `es`, with the subexpressions
+    /// they share rebuilt once (the entries of a mass matrix or a force
+    /// vector share most of theirs).
+    pub fn substitute_many(&mut self, es: &[ExprId], map: &HashMap<SymbolId, ExprId>) -> Vec<ExprId> {
         let keys: Vec<SymbolId> = map.keys().copied().collect();
         let mut memo: HashMap<ExprId, ExprId> = HashMap::new();
-        for id in self.topological_order(&[e]) {
+        for id in self.topological_order(es) {
             if !self.depends_on_any(id, &keys) {
                 continue;
             }
             let new = self.rebuild(id, &|c| memo.get(&c).copied().unwrap_or(c), map);
             memo.insert(id, new);
         }
-        memo.get(&e).copied().unwrap_or(e)
+        es.iter().map(|e| memo.get(e).copied().unwrap_or(*e)).collect()
     }
 
     /// Rebuilds node `id` through the canonical builders with its children
