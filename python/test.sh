@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the Python package's wheel (maturin, release, abi3) into a venv of
-# its own and runs its tests with pytest. Used by `scripts/test`; needs
+# its own and runs its tests with pytest. The README's test command runs
+# it after `cargo test --release`; needs
 # python3 with venv and the package registry (maturin, numpy, pytest, pandas).
 set -euo pipefail
 cd "$(dirname "$0")/.."
