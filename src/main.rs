@@ -563,13 +563,9 @@ fn simulate(
     settings: RunSettings,
     csv: Option<&Path>,
 ) -> Result<(), Diagnostics> {
-    for (name, v) in [("--t-end", settings.t_end), ("--rtol", settings.rtol), ("--atol", settings.atol)] {
-        if !v.is_finite() || v < 0.0 || (name != "--t-end" && v == 0.0) {
-            return Err(usage(format!("`{name} {v}` must be a positive finite number")));
-        }
-    }
-    if let Some(dt) = settings.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
-        return Err(usage(format!("`--dt {dt}` must be a positive finite number")));
+    if let Some((name, v)) = settings.invalid_setting() {
+        let flag = name.replace('_', "-");
+        return Err(usage(format!("`--{flag} {v}` must be a positive finite number")));
     }
     load_model(session, &args.file)?;
     apply_sets(session, &args.set)?;

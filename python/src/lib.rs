@@ -136,17 +136,12 @@ impl Model {
         params: Option<std::collections::HashMap<String, f64>>,
         init: Option<std::collections::HashMap<String, f64>>,
     ) -> PyResult<Py<Run>> {
-        for (name, v) in [("t_end", t_end), ("rtol", rtol), ("atol", atol)] {
-            if !v.is_finite() || v < 0.0 || (name != "t_end" && v == 0.0) {
-                return Err(PyValueError::new_err(format!("`{name} = {v}` must be a positive finite number")));
-            }
-        }
         let mut settings = RunSettings::new(t_end).with_tolerances(rtol, atol);
         if let Some(dt) = dt {
-            if !(dt.is_finite() && dt > 0.0) {
-                return Err(PyValueError::new_err(format!("`dt = {dt}` must be a positive finite number")));
-            }
             settings = settings.with_dt(dt);
+        }
+        if let Some((name, v)) = settings.invalid_setting() {
+            return Err(PyValueError::new_err(format!("`{name} = {v}` must be a positive finite number")));
         }
         if let Some(name) = method {
             let method = Method::from_name(name).ok_or_else(|| {

@@ -60,6 +60,20 @@ impl RunSettings {
         }
     }
 
+    /// The first setting that is out of range, by its name (`t_end`,
+    /// `rtol`, `atol`, `dt`) with its value: `t_end` must be finite and
+    /// not negative, the others finite and positive.
+    pub fn invalid_setting(&self) -> Option<(&'static str, f64)> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let checks = [
+            ("t_end", self.t_end, self.t_end.is_finite() && self.t_end >= 0.0),
+            ("rtol", self.rtol, positive(self.rtol)),
+            ("atol", self.atol, positive(self.atol)),
+            ("dt", self.dt.unwrap_or(1.0), self.dt.is_none_or(positive)),
+        ];
+        checks.into_iter().find(|&(_, _, ok)| !ok).map(|(name, value, _)| (name, value))
+    }
+
     /// With a sampling interval.
     pub fn with_dt(mut self, dt: f64) -> RunSettings {
         self.dt = Some(dt);
