@@ -222,7 +222,8 @@ def test_the_gil_is_released_while_integrating():
     done = threading.Event()
 
     def integrate():
-        model.simulate(300, method="dop853", rtol=1e-12, atol=1e-12)
+        # About half a second on a fast machine: long enough to tell.
+        model.simulate(3000, method="dop853", rtol=1e-12, atol=1e-12)
         done.set()
 
     worker = threading.Thread(target=integrate)
