@@ -296,8 +296,10 @@ struct ModelArgs {
     file: PathBuf,
     /// Change a parameter, or an initial value (`theta=0.3`, `theta'=1`), before the first command
     ///
-    /// Repeatable. The value is a plain number; a `set` command in the file still
-    /// changes it afterwards. An unknown name is an error.
+    /// Repeatable. The value is a number or a constant expression, with a unit
+    /// if you like (`--set l="50 cm"`: in a model with units it must be a
+    /// length); a `set` command in the file still changes it afterwards.
+    /// An unknown name is an error.
     #[arg(verbatim_doc_comment, long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Print one JSON document on stdout instead of text (`run`: {"outputs": [...]}, one entry per command)
@@ -470,17 +472,18 @@ fn load_model(session: &mut Session, path: &Path) -> Result<(), Diagnostics> {
     session.load_model_only(id)
 }
 
+/// Each `--set NAME=VALUE` is read as the command `set NAME = VALUE`, so a
+/// value may be an expression and carry a unit (`--set l="50 cm"`), checked
+/// against the quantity's dimension, and errors point into the option.
 fn apply_sets(session: &mut Session, sets: &[String]) -> Result<(), Diagnostics> {
     for s in sets {
         let fail = |msg: String| Diagnostics::from(Diagnostic::error_unlocated(msg));
         let (name, value) = s.split_once('=').ok_or_else(|| fail(format!("`--set {s}`: expected NAME=VALUE")))?;
-        let value: f64 = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| fail(format!("`--set {s}`: `{}` is not a finite number", value.trim())))?;
-        session.set_override(name.trim(), value)?;
+        if s.contains(['\n', '\r']) {
+            return Err(fail(format!("`--set {s}`: one value per `--set`, on one line")));
+        }
+        let id = session.add_source(format!("--set {s}"), format!("set {} = {}", name.trim(), value.trim()));
+        session.run_source(id, &mut |_, _| {})?;
     }
     Ok(())
 }

@@ -40,8 +40,9 @@ impl Engine {
     ///
     /// # Errors
     ///
-    /// [`Error::Invalid`] for an unknown name or a type error (located in
-    /// the expression), [`EngineError::NoModel`].
+    /// [`Error::Invalid`] for an unknown name, a type error or, in a model
+    /// with units, a dimension mismatch (located in the expression),
+    /// [`EngineError::NoModel`].
     pub fn expressions(&self, exprs: &[&Expr]) -> Result<Expressions, Error> {
         let mut lowered = self.model_expressions(exprs)?;
         let driven_by = &self.loaded()?.derived.driven_by;
@@ -82,6 +83,10 @@ impl Engine {
         let mut values = Vec::with_capacity(exprs.len());
         for e in exprs {
             let value = model.lower_expression(e).map_err(|err| self.invalid(err.to_diagnostic().into()))?;
+            // In a model with units, a command's expression is checked as the model's are.
+            if let Some(dimensions) = &model.dimensions {
+                dimensions.of_expression(e).map_err(|err| self.invalid(err.to_diagnostic().into()))?;
+            }
             values.push(value.components());
         }
         Ok(Expressions { arena: model.arena, values })

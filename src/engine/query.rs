@@ -82,7 +82,8 @@ impl Engine {
             let values: Vec<f64> = loaded.valuation.eval_many(&lowered.arena, components, &state.values(t, &params));
             values.iter().all(|x| x.is_finite()).then_some(values)
         });
-        let unit = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_expression(e));
+        // Checked as it was lowered: a mismatch never gets here.
+        let unit = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_expression(e).ok()?);
         Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)) })
     }
 

@@ -94,12 +94,12 @@ pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
     if checker.errors.is_empty() { Ok(dimensions) } else { Err(checker.errors) }
 }
 
-/// The dimension of an expression over the names of `items`, when it has a
-/// definite one and no mismatch inside.
-pub(super) fn dimension_of(items: &[Item], e: &Expr) -> Option<Dimension> {
+/// The dimension of an expression over the names of `items` (`None` when
+/// it fits any), or the first mismatch inside it.
+pub(super) fn dimension_of(items: &[Item], e: &Expr) -> Result<Option<Dimension>, UnitsError> {
     let mut checker = Checker::default();
     checker.declare(items);
-    checker.infer(e).ok()?.known()
+    Ok(checker.infer(e)?.known())
 }
 
 /// The value's span with its unit's.

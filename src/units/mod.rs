@@ -38,8 +38,13 @@ pub struct Dimensions {
 
 impl Dimensions {
     /// The dimension of an expression written after the model (in a
-    /// command), when it has a definite one and no mismatch inside.
-    pub fn of_expression(&self, e: &Expr) -> Option<Dimension> {
+    /// command: `print`, `plot`, `export`, an event), `None` when it fits
+    /// any (as `0` does).
+    ///
+    /// # Errors
+    ///
+    /// The first mismatch inside it (terms that disagree, `sin` of a length…).
+    pub fn of_expression(&self, e: &Expr) -> Result<Option<Dimension>, UnitsError> {
         check::dimension_of(&self.statements, e)
     }
 

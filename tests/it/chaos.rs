@@ -215,13 +215,15 @@ fn a_section_writes_its_points_as_csv_and_an_interrupted_one_keeps_its_points() 
     // The exponents of an interrupted run are those of the intervals it finished.
     let id = session.add_source("stopped_lyapunov.mech", "lyapunov 1000");
     let mut found = Vec::new();
-    session
-        .run_source(id, &mut |_, r| {
-            if let Report::Lyapunov(l) = r {
-                found.push(l)
-            }
-        })
-        .expect("an interrupted run is not an error");
+    let failed = session.run_source(id, &mut |_, r| {
+        if let Report::Lyapunov(l) = r {
+            found.push(l)
+        }
+    });
+    // As a section does, the exponents are reported, then the command fails.
+    let Err(d) = failed else { panic!("an interrupted lyapunov fails its command") };
+    assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("stopped-early"));
+    assert!(d.0[0].message.starts_with("interrupted at t = "), "{}", d.0[0].message);
     let l = &found[0];
     assert!(matches!(l.run.stop, mech::StopReason::Interrupted { .. }), "{:?}", l.run.stop);
     assert!(

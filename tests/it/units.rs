@@ -317,6 +317,16 @@ fn a_dimension_error_from_the_command_line_exits_1_located() {
     assert_eq!(doc["units"]["theta"], "rad");
     let omega = doc["modes"][0]["omega"].as_f64().expect("ω");
     assert!((omega - (9.81f64 / 0.5).sqrt()).abs() < 1e-9, "ω = {omega}: 50 cm is 0.5 m");
+    // `--set` takes a unit, converted to SI and checked against the quantity's dimension.
+    let (code, out, err) =
+        super::support::mech_cli(&["modes", &path, "--set", "l=2 m", "--set", "g=162 cm/s^2", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    let omega = doc["modes"][0]["omega"].as_f64().expect("ω");
+    assert!((omega - (1.62f64 / 2.0).sqrt()).abs() < 1e-12, "ω = {omega}: 162 cm/s² on a 2 m string");
+    let (code, out, err) = super::support::mech_cli(&["modes", &path, "--set", "l=2 s"]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(err.contains("--set l=2 s:1:9") && err.contains("m (length)") && err.contains("s (time)"), "{err}");
 }
 
 #[test]
@@ -325,4 +335,34 @@ fn a_parameter_without_a_unit_is_named_as_the_likely_cause() {
     let (_, text) = errors(src);
     assert!(text.contains("`c` is written without a unit, so it is a pure number"), "{text}");
     assert!(text.contains("hint: multiply by a damping coefficient?"), "{text}");
+}
+
+#[test]
+fn expressions_in_commands_are_checked_too() {
+    let model = format!("{BASE}{KINETIC}V = 1/2*k*x^2 + 1/2*k*y^2 + m*g*l*(1 - cos(theta))\n");
+    // Each command's expression, with the two parts that disagree and their dimensions.
+    let cases = [
+        ("print x + x'", ["x", "x'"], ["m (length)", "m/s (velocity)"]),
+        ("simulate 1\nplot x + x' vs t", ["x", "x'"], ["m (length)", "m/s (velocity)"]),
+        ("simulate 1\nexport \"u.csv\" t, m*x' + k*x", ["m*x'", "k*x"], ["kg·m/s (momentum)", "kg·m/s² (force)"]),
+        ("events sin(x) = 0\nsimulate 1", ["x", "x"], ["m (length)", "m (length)"]),
+    ];
+    for (command, spans, dimensions) in cases {
+        let src = format!("{model}{command}\n");
+        let (d, text) = errors(&src);
+        let first = &d.0[0];
+        let command_start = src.len() - command.len() - 1;
+        assert!(
+            first.span.is_some_and(|s| s.start as usize >= command_start),
+            "located in the command `{command}`:\n{text}"
+        );
+        for (span, dimension) in spans.iter().zip(dimensions) {
+            assert!(text.contains(span) && text.contains(dimension), "`{command}`: {dimension}\n{text}");
+        }
+    }
+    // What agrees is accepted, and `print` names its unit.
+    let reports = run(&format!("{model}simulate 1\nplot x + l*theta vs t to \"ok.svg\"\nprint m*x'^2/2 + k*x^2/2\n"))
+        .expect("consistent expressions run");
+    let Some(mech::Report::Print(p)) = reports.last() else { panic!("print last") };
+    assert_eq!(p.unit.as_deref(), Some("kg·m²/s²"));
 }

@@ -997,7 +997,7 @@ fn events_text(out: &mut String, s: &SimReport) {
 }
 
 /// Why a command's run stopped before it was done, and what is kept, when
-/// it did: a simulation, a section, an overlay of sections. The report is
+/// it did: a simulation, a section, an overlay of sections, the exponents. The report is
 /// shown, then the command fails with this.
 pub fn stopped_early(report: &Report) -> Option<(String, &'static str)> {
     match report {
@@ -1009,6 +1009,10 @@ pub fn stopped_early(report: &Report) -> Option<(String, &'static str)> {
             let state: Vec<(String, f64)> = section.state_names.iter().cloned().zip(last).collect();
             let message = stop_message(&section.run.stop, &state, &[]).unwrap_or_default();
             Some((message, "the points found before are kept (and written, with `to`)"))
+        }
+        Report::Lyapunov(l) if l.run.stopped_early() => {
+            let message = stop_message(&l.run.stop, &l.state, &[]).unwrap_or_default();
+            Some((message, "the estimate of the intervals finished is shown"))
         }
         Report::Wrote { content: Written::SectionOverlay { orbits, interrupted: true, .. }, .. } => {
             Some((format!("interrupted after {orbits} orbits"), "the orbits finished are drawn"))
