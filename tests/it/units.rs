@@ -361,7 +361,8 @@ fn expressions_in_commands_are_checked_too() {
         }
     }
     // What agrees is accepted, and `print` names its unit.
-    let reports = run(&format!("{model}simulate 1\nplot x + l*theta vs t to \"ok.svg\"\nprint m*x'^2/2 + k*x^2/2\n"))
+    let figure = super::support::temp_path("consistent_units.svg");
+    let reports = run(&format!("{model}simulate 1\nplot x + l*theta vs t to \"{figure}\"\nprint m*x'^2/2 + k*x^2/2\n"))
         .expect("consistent expressions run");
     let Some(mech::Report::Print(p)) = reports.last() else { panic!("print last") };
     assert_eq!(p.unit.as_deref(), Some("kg·m²/s²"));
