@@ -14,8 +14,8 @@ use crate::symbolic::{ExprArena, ExprId, SymbolId};
 use super::domains::coordinate_domains;
 use super::error::{ConstrainedFeature, EngineError};
 use super::report::{
-    CanonicalRow, ConservedReport, ConstraintReport, EomReport, EomRow, HamiltonianReport, LagrangianReport,
-    MomentumRow, NotConserved,
+    CanonicalRow, ConservedReport, ConstraintReport, EomReport, EomRow, FictitiousReport, FictitiousRow,
+    HamiltonianReport, LagrangianReport, MomentumRow, NotConserved,
 };
 use super::{Engine, Loaded};
 
@@ -131,12 +131,39 @@ impl Engine {
             Some(NotConserved::Work)
         };
         let arena = &mut system.model.arena.scratch();
+        let jacobi =
+            system.model.frames.iter().any(|f| matches!(f.motion, crate::model::frames::Motion::Rotating { .. }));
+        // In a rotating frame h = Σ q' p − L has the velocities' cross terms
+        // of T to cancel: expanded, it reads T₂ − T₀ + V.
+        let energy = if jacobi { arena.expand(system.energy) } else { system.energy };
         Ok(ConservedReport {
-            energy: text(arena, system.energy),
+            energy: text(arena, energy),
             energy_conserved: system.energy_conserved,
             reason,
             momenta: momentum_rows(system, arena).into_iter().filter(|m| m.conserved).collect(),
+            jacobi,
         })
+    }
+
+    /// The generalized fictitious forces of the model's moving frames
+    /// (SPEC §10): per coordinate, the centrifugal, Coriolis, Euler and
+    /// translational parts of m r''·∂r/∂q_a for the particles placed in them.
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::NoModel`].
+    pub fn fictitious(&self) -> Result<FictitiousReport, EngineError> {
+        let model = &self.loaded()?.system.model;
+        let arena = &mut model.arena.scratch();
+        let forces = crate::model::frames::generalized_fictitious_forces(model, arena);
+        let rows = forces
+            .into_iter()
+            .map(|(a, kind, q)| {
+                let q = arena.expand(q);
+                FictitiousRow { coord: model.coords[a].name.clone(), kind, expr: text(arena, q) }
+            })
+            .collect();
+        Ok(FictitiousReport { frames: model.frames.iter().map(|f| f.name.clone()).collect(), rows })
     }
 
     /// H (or its structured form) and Hamilton's equations.

@@ -84,6 +84,30 @@ pub struct ConservedReport {
     pub reason: Option<NotConserved>,
     /// Conserved momenta (cyclic coordinates).
     pub momenta: Vec<MomentumRow>,
+    /// Whether h is the Jacobi integral rather than the energy: the model
+    /// is written in a rotating frame (SPEC §10).
+    pub jacobi: bool,
+}
+
+/// The `fictitious` report: the generalized fictitious forces of the
+/// model's moving frames, per coordinate.
+#[derive(Clone, Debug)]
+pub struct FictitiousReport {
+    /// The model's frames (none: it is written in an inertial frame).
+    pub frames: Vec<String>,
+    /// Each nonzero generalized force.
+    pub rows: Vec<FictitiousRow>,
+}
+
+/// One generalized fictitious force Q_a on one coordinate.
+#[derive(Clone, Debug)]
+pub struct FictitiousRow {
+    /// The coordinate q_a.
+    pub coord: String,
+    /// Centrifugal, Coriolis, Euler or translational.
+    pub kind: crate::model::frames::Fictitious,
+    /// Q_a in mech syntax.
+    pub expr: String,
 }
 
 /// Why the energy function is not conserved.

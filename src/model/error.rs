@@ -159,6 +159,47 @@ pub enum ModelError {
         /// Where.
         span: Span,
     },
+    /// A frame's axis, fixed point or origin that is not a vector of the right size.
+    #[error("{what} of a frame must be a 2- or 3-vector")]
+    FrameVector {
+        /// What it is.
+        what: String,
+        /// The expression.
+        span: Span,
+    },
+    /// A rotating frame's axis: not a 3-vector, or of zero length.
+    #[error("{}", if *zero { "the axis of a rotating frame has zero length" } else { "the axis of a rotating frame must be a 3-vector" })]
+    FrameAxis {
+        /// The axis.
+        span: Span,
+        /// Whether it has zero length (else it has the wrong size).
+        zero: bool,
+    },
+    /// `in NAME` where no frame has that name.
+    #[error("unknown frame `{name}`")]
+    UnknownFrame {
+        /// The name.
+        name: String,
+        /// Where it is used.
+        span: Span,
+        /// The frames there are.
+        frames: Vec<String>,
+    },
+    /// A gravity that cannot act on a particle as written.
+    #[error("{}", match frame {
+        Some(f) => format!("gravity is fixed in frame `{f}`, but `{particle}` is not in it"),
+        None => format!("gravity acts across the axis of the frame of `{particle}`, whose rate changes in time"),
+    })]
+    FrameGravity {
+        /// The particle.
+        particle: String,
+        /// The frame gravity is fixed in, if any.
+        frame: Option<String>,
+        /// The gravity statement.
+        span: Span,
+        /// The particle's statement.
+        particle_span: Span,
+    },
 }
 
 impl ModelError {
@@ -187,6 +228,9 @@ impl ModelError {
             ModelError::NonFinite { .. } => "not-finite",
             ModelError::MultiplierInModel { .. } => "multiplier-in-model",
             ModelError::NotSupported { .. } => "not-supported",
+            ModelError::FrameVector { .. } | ModelError::FrameAxis { .. } => "bad-frame",
+            ModelError::UnknownFrame { .. } => "unknown-frame",
+            ModelError::FrameGravity { .. } => "frame-gravity",
         })
     }
 
@@ -253,6 +297,23 @@ impl ModelError {
                  (friction `-mu*|ground|*sign(x')`) or in commands (`print`, `export`) after the model",
             ),
             ModelError::NotSupported { span, .. } => located(*span),
+            ModelError::FrameVector { span, .. } => located(*span),
+            ModelError::FrameAxis { span, .. } => {
+                located(*span).with_hint("the axis is a direction in space: `about (0, 0, 1)` turns about z")
+            }
+            ModelError::UnknownFrame { span, frames, .. } => located(*span).with_hint(if frames.is_empty() {
+                "declare it first: `frame spin rotating w about (0, 0, 1)`".to_string()
+            } else {
+                format!("the frames are {}", frames.iter().map(|f| format!("`{f}`")).collect::<Vec<_>>().join(", "))
+            }),
+            ModelError::FrameGravity { span, particle_span, frame, .. } => {
+                located(*span).with_label(*particle_span, "this particle").with_hint(match frame {
+                    Some(f) => format!("place the particle `in {f}`, or give gravity in inertial axes"),
+                    None => "a field fixed in the frame is written `gravity (…) in FRAME`; an inertial one \
+                             across the axis needs a constant rate"
+                        .to_string(),
+                })
+            }
         }
     }
 }

@@ -10,6 +10,7 @@
 
 pub mod bodies;
 pub mod error;
+pub mod frames;
 pub mod lower;
 pub mod stdlib;
 pub mod ty;
@@ -98,8 +99,10 @@ pub struct Point {
     pub name: String,
     /// Its mass.
     pub mass: ExprId,
-    /// Its position components.
+    /// Its position components (in its frame's coordinates when it has one).
     pub position: Vec<ExprId>,
+    /// The frame its position is written in; `None`: the inertial frame.
+    pub frame: Option<frames::FrameId>,
 }
 
 /// A constraint `lhs = rhs` on the motion, with its Lagrange multiplier.
@@ -157,6 +160,8 @@ pub struct Model {
     pub points: Vec<Point>,
     /// Rigid bodies.
     pub bodies: Vec<RigidBody>,
+    /// Moving reference frames, in declaration order.
+    pub frames: Vec<frames::Frame>,
     /// Constraints, in declaration order.
     pub constraints: Vec<Constraint>,
     /// The span of the statement that defines the Lagrangian (for later errors).
@@ -170,7 +175,7 @@ pub struct Model {
 }
 
 /// The `(symbol, rate)` pairs of the total time derivative d/dt.
-fn time_rates(arena: &mut ExprArena, time: SymbolId, coords: &[Coord]) -> Vec<(SymbolId, ExprId)> {
+pub(crate) fn time_rates(arena: &mut ExprArena, time: SymbolId, coords: &[Coord]) -> Vec<(SymbolId, ExprId)> {
     let one = arena.one();
     let mut rates = vec![(time, one)];
     for c in coords {
@@ -519,7 +524,8 @@ impl Builder {
         let mut energy_spans: HashMap<&'static str, Span> = HashMap::new();
         let mut first_energy_source: Option<(String, Span)> = None;
         let mut points: Vec<Point> = Vec::new();
-        let mut gravity: Option<(Vec<ExprId>, Span)> = None;
+        let mut point_spans: Vec<Span> = Vec::new();
+        let mut gravity: Option<(Vec<ExprId>, Span, Option<frames::FrameId>)> = None;
         let mut forces: Vec<Vec<ExprId>> = vec![Vec::new(); n];
         let mut point_forces: Vec<(Vec<ExprId>, Vec<ExprId>, Span)> = Vec::new();
         let mut dissipation: Vec<ExprId> = Vec::new();
@@ -553,6 +559,29 @@ impl Builder {
         let mut constraints: Vec<Constraint> = Vec::new();
         let mut constraint_count = 0;
 
+        // Frames first, so that particles and fields can be placed in any of them.
+        let moving: Vec<SymbolId> = dynamic[1..].to_vec();
+        let mut frame_list: Vec<frames::Frame> = Vec::new();
+        for item in items {
+            let ItemKind::Frame { name, motion } = &item.kind else { continue };
+            if let Some(previous) = frame_list.iter().find(|f| f.name == name.name) {
+                report(ModelError::Duplicate { name: name.name.clone(), span: name.span, previous: previous.span });
+                continue;
+            }
+            match frames::Frame::lower(&mut lw, &name.name, motion, item.span, &moving, &param_symbols) {
+                Ok(frame) => frame_list.push(frame),
+                Err(e) => report(e),
+            }
+        }
+        let frame_of = |name: &crate::syntax::ast::Ident| match frame_list.iter().position(|f| f.name == name.name) {
+            Some(i) => Ok(frames::FrameId(i)),
+            None => Err(ModelError::UnknownFrame {
+                name: name.name.clone(),
+                span: name.span,
+                frames: frame_list.iter().map(|f| f.name.clone()).collect(),
+            }),
+        };
+
         for item in items {
             let r: Result<(), ModelError> = (|| {
                 match &item.kind {
@@ -584,7 +613,8 @@ impl Builder {
                             Energy::Lagrangian => lagrangian = Some((e, item.span)),
                         }
                     }
-                    ItemKind::Particle { name, mass, position } => {
+                    ItemKind::Particle { name, mass, position, frame } => {
+                        let frame = frame.as_ref().map(frame_of).transpose()?;
                         let m = lw.lower_scalar(mass)?;
                         let r = match lw.lower(position)? {
                             Value::Vector(v) => v,
@@ -595,15 +625,20 @@ impl Builder {
                             no_acceleration(lw.arena, c, "a position", position.span)?;
                         }
                         let rates = lw.rates.clone();
-                        let v: Vec<ExprId> = r.iter().map(|&c| lw.arena.chain(c, &rates)).collect();
+                        let v: Vec<ExprId> = match frame {
+                            None => r.iter().map(|&c| lw.arena.chain(c, &rates)).collect(),
+                            Some(f) => frame_list[f.0].velocity(lw.arena, &r, &rates).to_vec(),
+                        };
                         let v2 = ty::dot(lw.arena, &v, &v);
                         let half = lw.arena.num(crate::symbolic::Number::ratio(1, 2));
                         kinetic.push(lw.arena.mul(&[half, m, v2]));
                         first_energy_source.get_or_insert((format!("particle `{}`", name.name), item.span));
-                        points.push(Point { name: name.name.clone(), mass: m, position: r });
+                        points.push(Point { name: name.name.clone(), mass: m, position: r, frame });
+                        point_spans.push(item.span);
                     }
-                    ItemKind::Gravity(g) => {
-                        if let Some((_, prev)) = &gravity {
+                    ItemKind::Gravity { field: g, frame } => {
+                        let frame = frame.as_ref().map(frame_of).transpose()?;
+                        if let Some((_, prev, _)) = &gravity {
                             return Err(ModelError::Duplicate {
                                 name: "gravity".into(),
                                 span: item.span,
@@ -614,7 +649,7 @@ impl Builder {
                         for &c in &field {
                             no_acceleration(lw.arena, c, "a gravitational field", g.span)?;
                         }
-                        gravity = Some((field, item.span));
+                        gravity = Some((field, item.span, frame));
                     }
                     ItemKind::ForceOn { coord, value } => {
                         let Some(Binding::Coord { index, .. }) = lw.scope.get(&coord.name).cloned() else {
@@ -707,7 +742,8 @@ impl Builder {
                     | ItemKind::Coord(_)
                     | ItemKind::Fn { .. }
                     | ItemKind::Use(_)
-                    | ItemKind::Input(_) => {}
+                    | ItemKind::Input(_)
+                    | ItemKind::Frame { .. } => {}
                 }
                 Ok(())
             })();
@@ -716,12 +752,37 @@ impl Builder {
             }
         }
 
-        // Gravity acts on every particle and every body's centre of mass: V -= m g·r.
-        if let Some((g, _)) = &gravity {
-            let masses = points.iter().map(|p| (p.mass, &p.position)).chain(bodies.iter().map(|b| (b.mass, &b.centre)));
+        // Gravity acts on every particle and every body's centre of mass: V -= m g·r,
+        // r the inertial position (see `frames` for particles in moving frames).
+        if let Some((g, span, fixed_in)) = &gravity {
+            let bodies_at = bodies.iter().map(|b| (b.mass, &b.centre, None, b.name.as_str(), b.span));
+            let points_at =
+                points.iter().zip(&point_spans).map(|(p, s)| (p.mass, &p.position, p.frame, p.name.as_str(), *s));
             let mut terms = Vec::new();
-            for (mass, position) in masses {
-                let gr = ty::dot(lw.arena, g, position);
+            for (mass, position, frame, name, particle_span) in points_at.chain(bodies_at) {
+                let misplaced = |frame: Option<String>| ModelError::FrameGravity {
+                    particle: name.to_string(),
+                    frame,
+                    span: *span,
+                    particle_span,
+                };
+                let gr = match (fixed_in, frame) {
+                    (None, None) => ty::dot(lw.arena, g, position),
+                    (Some(fixed), Some(f)) if *fixed == f => ty::dot(lw.arena, g, position),
+                    (Some(fixed), _) => {
+                        report(misplaced(Some(frame_list[fixed.0].name.clone())));
+                        continue;
+                    }
+                    (None, Some(f)) => {
+                        match frame_list[f.0].field_potential(lw.arena, g, position, time, &param_symbols) {
+                            Some(gr) => gr,
+                            None => {
+                                report(misplaced(None));
+                                continue;
+                            }
+                        }
+                    }
+                };
                 terms.push(lw.arena.mul(&[mass, gr]));
             }
             for term in terms {
@@ -793,6 +854,7 @@ impl Builder {
             init,
             points,
             bodies,
+            frames: frame_list,
             constraints,
             lagrangian_span,
             warnings: Diagnostics::new(),

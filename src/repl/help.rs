@@ -96,15 +96,22 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "particle",
         kind: Kind::Statement,
-        usage: "particle NAME mass EXPR at POINT",
-        summary: "A point mass at a position given in the coordinates; adds 1/2*m*|r'|^2 to T.",
+        usage: "particle NAME mass EXPR at POINT [in FRAME]",
+        summary: "A point mass at a position given in the coordinates; adds 1/2*m*|v|^2 to T, v = r' (or, in a moving frame, its inertial velocity).",
         example: "particle bob mass m at l*(sin(theta), -cos(theta))",
+    },
+    Entry {
+        name: "frame",
+        kind: Kind::Statement,
+        usage: "frame NAME rotating RATE about AXIS [at POINT] | frame NAME accelerating ORIGIN",
+        summary: "A moving reference frame to place particles `in`: turning at RATE (may depend on t) about a fixed axis, or translating with its origin at ORIGIN(t). T is built in the inertial frame.",
+        example: "frame spin rotating w about (0, 0, 1)",
     },
     Entry {
         name: "gravity",
         kind: Kind::Statement,
-        usage: "gravity VECTOR",
-        summary: "A uniform field acting on every particle and body.",
+        usage: "gravity VECTOR [in FRAME]",
+        summary: "A uniform field acting on every particle and body (`in FRAME`: fixed in that frame, in its coordinates).",
         example: "gravity (0, -g)",
     },
     Entry {
@@ -184,6 +191,13 @@ pub static ENTRIES: &[Entry] = &[
         usage: "conserved",
         summary: "The energy function h and whether it is conserved, and the conserved momenta.",
         example: "conserved",
+    },
+    Entry {
+        name: "fictitious",
+        kind: Kind::Command,
+        usage: "fictitious",
+        summary: "The generalized fictitious forces of the moving frames, per coordinate: centrifugal, Coriolis, Euler and translational.",
+        example: "fictitious",
     },
     Entry {
         name: "equilibria",

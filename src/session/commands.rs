@@ -28,6 +28,7 @@ impl Session {
             CommandKind::Lagrangian => self.engine.lagrangian().map(Report::Lagrangian).map_err(|e| at(e.into(), span)),
             CommandKind::Momenta => self.engine.momenta().map(Report::Momenta).map_err(|e| at(e.into(), span)),
             CommandKind::Conserved => self.engine.conserved().map(Report::Conserved).map_err(|e| at(e.into(), span)),
+            CommandKind::Fictitious => self.engine.fictitious().map(Report::Fictitious).map_err(|e| at(e.into(), span)),
             CommandKind::Hamiltonian => self.engine.hamiltonian().map(Report::Hamiltonian).map_err(|e| {
                 let mut d = at(e, span);
                 for diagnostic in &mut d.0 {

@@ -354,7 +354,11 @@ fn replace_redefinition(items: &mut Vec<Item>, new: &Item) {
                 _ => true,
             });
         }
-        ItemKind::Gravity(_) => items.retain(|i| !matches!(i.kind, ItemKind::Gravity(_))),
+        ItemKind::Gravity { .. } => items.retain(|i| !matches!(i.kind, ItemKind::Gravity { .. })),
+        ItemKind::Frame { name, .. } => {
+            let n = name.name.clone();
+            items.retain(|i| !matches!(&i.kind, ItemKind::Frame { name: old, .. } if old.name == n));
+        }
         ItemKind::Constraint { name: Some(name), .. } => {
             let n = name.name.clone();
             items.retain(|i| !matches!(&i.kind, ItemKind::Constraint { name: Some(old), .. } if old.name == n));

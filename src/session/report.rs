@@ -18,6 +18,8 @@ pub enum Report {
     Hamiltonian(HamiltonianReport),
     /// `conserved`.
     Conserved(ConservedReport),
+    /// `fictitious`.
+    Fictitious(crate::engine::report::FictitiousReport),
     /// `print expr`.
     Print(PrintReport),
     /// `integral expr`.

@@ -142,6 +142,24 @@ pub enum Energy {
     Lagrangian,
 }
 
+/// How a `frame` moves relative to the inertial one.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FrameMotion {
+    /// `rotating w about AXIS [at POINT]`: turning at the rate `w` (which
+    /// may depend on t) about the fixed axis through `POINT` (the origin
+    /// when absent).
+    Rotating {
+        /// The angular velocity's magnitude.
+        rate: Expr,
+        /// The axis (a 3-vector, any length but zero).
+        axis: Expr,
+        /// The fixed point the axis goes through.
+        at: Option<Expr>,
+    },
+    /// `accelerating R`: translating, its origin at R(t).
+    Accelerating(Expr),
+}
+
 /// How a `body` is oriented.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Orientation {
@@ -185,17 +203,31 @@ pub enum ItemKind {
         /// The expression.
         value: Expr,
     },
-    /// `particle bob mass m at r`.
+    /// `particle bob mass m at r [in FRAME]`.
     Particle {
         /// Particle name.
         name: Ident,
         /// Mass expression.
         mass: Expr,
-        /// Position (2- or 3-vector).
+        /// Position (2- or 3-vector), in the coordinates of `frame` when given.
         position: Expr,
+        /// `in FRAME`: the frame the position is written in.
+        frame: Option<Ident>,
     },
-    /// `gravity (0, -g)`.
-    Gravity(Expr),
+    /// `gravity (0, -g) [in FRAME]`.
+    Gravity {
+        /// The field.
+        field: Expr,
+        /// `in FRAME`: the frame the field is fixed in (its coordinates).
+        frame: Option<Ident>,
+    },
+    /// `frame NAME rotating w about AXIS [at POINT]` or `frame NAME accelerating R`.
+    Frame {
+        /// The frame's name.
+        name: Ident,
+        /// How it moves.
+        motion: FrameMotion,
+    },
     /// `body rod mass M at c inertia I angle phi` or `… inertia (I1, I2, I3) euler (φ, θ, ψ)`.
     Body {
         /// Body name.
@@ -404,6 +436,8 @@ pub enum CommandKind {
     Momenta,
     /// `conserved`.
     Conserved,
+    /// `fictitious`.
+    Fictitious,
     /// `equilibria [x in a..b, …] [p_phi = 2, …]`.
     Equilibria {
         /// Search ranges given by the user.

@@ -14,6 +14,7 @@
 //!    `Lower::lower_line`, and keyword and punctuation tokens are skipped.
 
 mod expr;
+mod frame;
 mod layout;
 mod messages;
 mod section;
@@ -247,7 +248,8 @@ impl Lower {
             Rule::use_stmt => item(self.lower_use_stmt(stmt)),
             Rule::energy_stmt => item(self.lower_energy_stmt(stmt)?),
             Rule::particle_stmt => item(self.lower_particle_stmt(stmt)?),
-            Rule::gravity_stmt => item(ItemKind::Gravity(self.lower_single_expr(stmt)?)),
+            Rule::gravity_stmt => item(self.lower_gravity_stmt(stmt)?),
+            Rule::frame_stmt => item(self.lower_frame_stmt(stmt)?),
             Rule::body_stmt => item(self.lower_body_stmt(stmt)?),
             Rule::constraint_stmt => item(self.lower_constraint_stmt(stmt)?),
             Rule::force_stmt => item(self.lower_force_stmt(stmt)?),
@@ -268,6 +270,7 @@ impl Lower {
             Rule::hamiltonian_cmd => Ok(CommandKind::Hamiltonian),
             Rule::momenta_cmd => Ok(CommandKind::Momenta),
             Rule::conserved_cmd => Ok(CommandKind::Conserved),
+            Rule::fictitious_cmd => Ok(CommandKind::Fictitious),
             Rule::equilibria_cmd => self.lower_equilibria_cmd(stmt),
             Rule::modes_cmd => self.lower_modes_cmd(stmt),
             Rule::linearize_cmd => self.lower_linearize_cmd(stmt),
@@ -478,7 +481,16 @@ impl Lower {
         let name = self.lower_defined_ident(child(&mut parts, "grammar: particle has a name"))?;
         let mass = self.lower_value(child(&mut parts, "grammar: particle has a mass"))?;
         let position = self.lower_value(child(&mut parts, "grammar: particle has a position"))?;
-        Ok(ItemKind::Particle { name, mass, position })
+        let frame = self.lower_frame_ref(parts.next())?;
+        Ok(ItemKind::Particle { name, mass, position, frame })
+    }
+
+    /// `gravity_stmt`.
+    fn lower_gravity_stmt(&self, pair: Pair<'_, Rule>) -> Lowered<ItemKind> {
+        let mut parts = parts(pair);
+        let field = self.lower_value(child(&mut parts, "grammar: gravity has a field"))?;
+        let frame = self.lower_frame_ref(parts.next())?;
+        Ok(ItemKind::Gravity { field, frame })
     }
 
     /// `body_stmt`.

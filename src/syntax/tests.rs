@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use proptest::prelude::*;
 
 use super::ast::{
-    Ast, BinOp, CommandKind, Energy, Expr, ExprKind, ItemKind, LinearizeAbout, Orientation, PlotKind, Stmt,
+    Ast, BinOp, CommandKind, Energy, Expr, ExprKind, FrameMotion, ItemKind, LinearizeAbout, Orientation, PlotKind, Stmt,
 };
 use super::diagnostic::{Diagnostic, Diagnostics};
 use super::parse;
@@ -124,10 +124,21 @@ fn show_stmt(stmt: &Stmt) -> String {
                 };
                 format!("({which} {})", e(value))
             }
-            ItemKind::Particle { name, mass, position } => {
-                format!("(particle {} {} {})", name.name, e(mass), e(position))
+            ItemKind::Particle { name, mass, position, frame } => {
+                let frame = frame.as_ref().map_or_else(String::new, |f| format!(" (in {})", f.name));
+                format!("(particle {} {} {}{frame})", name.name, e(mass), e(position))
             }
-            ItemKind::Gravity(g) => format!("(gravity {})", e(g)),
+            ItemKind::Gravity { field, frame } => {
+                let frame = frame.as_ref().map_or_else(String::new, |f| format!(" (in {})", f.name));
+                format!("(gravity {}{frame})", e(field))
+            }
+            ItemKind::Frame { name, motion } => match motion {
+                FrameMotion::Rotating { rate, axis, at } => {
+                    let at = at.as_ref().map_or_else(String::new, |p| format!(" (at {})", e(p)));
+                    format!("(frame {} (rotating {} {}{at}))", name.name, e(rate), e(axis))
+                }
+                FrameMotion::Accelerating(r) => format!("(frame {} (accelerating {}))", name.name, e(r)),
+            },
             ItemKind::Body { name, mass, position, inertia, orientation } => {
                 let orientation = match orientation {
                     Orientation::Angle(a) => format!("(angle {})", e(a)),
@@ -153,6 +164,7 @@ fn show_stmt(stmt: &Stmt) -> String {
             CommandKind::Hamiltonian => "(hamiltonian)".into(),
             CommandKind::Momenta => "(momenta)".into(),
             CommandKind::Conserved => "(conserved)".into(),
+            CommandKind::Fictitious => "(fictitious)".into(),
             CommandKind::Equilibria { ranges, momenta } => {
                 let mut parts: Vec<_> =
                     ranges.iter().map(|r| format!("(in {} {} {})", r.coord.name, e(&r.from), e(&r.to))).collect();
@@ -323,7 +335,12 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
             }
             ItemKind::Fn { body, .. } => out.push(body),
             ItemKind::Particle { mass, position, .. } => out.extend([mass, position]),
-            ItemKind::Gravity(x) | ItemKind::Dissipation(x) => out.push(x),
+            ItemKind::Gravity { field: x, .. } | ItemKind::Dissipation(x) => out.push(x),
+            ItemKind::Frame { motion: FrameMotion::Rotating { rate, axis, at }, .. } => {
+                out.extend([rate, axis]);
+                out.extend(at);
+            }
+            ItemKind::Frame { motion: FrameMotion::Accelerating(r), .. } => out.push(r),
             ItemKind::Body { mass, position, inertia, orientation, .. } => {
                 out.extend([mass, position, inertia]);
                 match orientation {

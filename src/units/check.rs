@@ -16,7 +16,7 @@
 use std::collections::HashMap;
 
 use crate::symbolic::{Func, Number};
-use crate::syntax::ast::{BinOp, Expr, ExprKind, Ident, Item, ItemKind, Orientation, UnitExpr};
+use crate::syntax::ast::{BinOp, Expr, ExprKind, FrameMotion, Ident, Item, ItemKind, Orientation, UnitExpr};
 use crate::syntax::span::Span;
 
 use super::dimension::Dimension;
@@ -246,7 +246,7 @@ impl<'a> Checker<'a> {
                 let keyword = Span::new(item.span.source, item.span.start as usize, item.span.start as usize + 11);
                 self.expect(Expectation::Dissipation, keyword, value)
             }
-            ItemKind::Particle { name, mass, position } => {
+            ItemKind::Particle { name, mass, position, .. } => {
                 let (Some(m), Some(r)) = (self.side(mass)?, self.side(position)?) else { return Ok(()) };
                 masses.push((name.name.clone(), m, r));
                 self.kinetic(&name.name, m, r, false)
@@ -269,7 +269,7 @@ impl<'a> Checker<'a> {
                     _ => Ok(()),
                 }
             }
-            ItemKind::Gravity(field) => {
+            ItemKind::Gravity { field, .. } => {
                 *gravity = self.side(field)?;
                 Ok(())
             }
@@ -329,7 +329,12 @@ impl<'a> Checker<'a> {
                 self.let_dim(&name.name);
                 Ok(())
             }
-            ItemKind::Param(_) | ItemKind::Fn { .. } | ItemKind::Use(_) | ItemKind::Input(_) => Ok(()),
+            // A frame's rate, axis and origin are not checked yet (docs/frames.md).
+            ItemKind::Param(_)
+            | ItemKind::Fn { .. }
+            | ItemKind::Use(_)
+            | ItemKind::Input(_)
+            | ItemKind::Frame { .. } => Ok(()),
         }
     }
 
@@ -599,7 +604,13 @@ fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
         ItemKind::Let { value, .. } | ItemKind::Energy { value, .. } | ItemKind::ForceOn { value, .. } => vec![value],
         ItemKind::Fn { body, .. } => vec![body],
         ItemKind::Particle { mass, position, .. } => vec![mass, position],
-        ItemKind::Gravity(e) | ItemKind::Dissipation(e) => vec![e],
+        ItemKind::Gravity { field: e, .. } | ItemKind::Dissipation(e) => vec![e],
+        ItemKind::Frame { motion: FrameMotion::Rotating { rate, axis, at }, .. } => {
+            let mut v = vec![rate, axis];
+            v.extend(at);
+            v
+        }
+        ItemKind::Frame { motion: FrameMotion::Accelerating(r), .. } => vec![r],
         ItemKind::Body { mass, position, inertia, orientation, .. } => {
             let mut v = vec![mass, position, inertia];
             match orientation {

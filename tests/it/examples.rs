@@ -322,3 +322,33 @@ fn henon_heiles_section_lies_on_its_energy_surface_on_one_closed_curve() {
     assert!(l.exponents.iter().all(|x| x.abs() < 2.0 * 1000f64.ln() / 1000.0), "{:?}", l.exponents);
     assert!(l.exponents.iter().sum::<f64>().abs() < 1e-6, "{:?}", l.exponents);
 }
+
+#[test]
+fn the_lagrange_points_of_earth_and_moon_with_stable_l4_and_l5() {
+    let r = reports("lagrange_points");
+    let mu: f64 = 0.01215;
+    let points = equilibria(&r);
+    assert_eq!(points.len(), 5, "L1 to L5");
+    let Some(Report::Equilibria(e)) = r.iter().find(|x| matches!(x, Report::Equilibria(_))) else {
+        panic!("equilibria")
+    };
+    let root = (1.0 - 27.0 * mu * (1.0 - mu)).sqrt();
+    for p in e.points.iter().filter(|p| p.point.q[1].abs() > 0.1) {
+        assert_close(p.point.q[0], 0.5 - mu, 1e-10, "L4/L5 x");
+        assert_close(p.point.q[1].abs(), 3f64.sqrt() / 2.0, 1e-10, "L4/L5 |y|");
+        assert_close(p.point.frequencies[0], ((1.0 - root) / 2.0).sqrt(), 1e-8, "slow L4 frequency");
+        assert_close(p.point.frequencies[1], ((1.0 + root) / 2.0).sqrt(), 1e-8, "fast L4 frequency");
+    }
+}
+
+#[test]
+fn foucault_s_plane_of_swing_turns_at_w_sin_latitude() {
+    let r = reports("foucault");
+    let values = printed(&r);
+    let (rate, angle) = (values[0], values[1]);
+    assert_close(rate, 0.02 * (48.85f64.to_radians()).sin(), 1e-12, "W sin(lat)");
+    // After 17 swings, at a turning point, the plane has turned by −W sin(lat)·t, to
+    // O(W/ω0) = 1% (W is exaggerated; the bob starts at rest in the turning laboratory).
+    let t = 59.087;
+    assert!((angle + t * rate).abs() < 0.015 * t * rate, "turned {angle}, expected {}", -t * rate);
+}

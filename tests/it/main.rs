@@ -14,6 +14,7 @@ mod docs;
 mod domains;
 mod events;
 mod examples;
+mod frames;
 mod friction;
 mod hamiltonian;
 mod jit_vs_eval;

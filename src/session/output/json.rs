@@ -122,7 +122,12 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Conserved(c) => {
             let momenta: Map<String, Value> =
                 c.momenta.iter().map(|m| (format!("p_{}", m.coord), json!(m.expr))).collect();
-            json!({"energy": c.energy, "energy_conserved": c.energy_conserved, "momenta": momenta})
+            json!({"energy": c.energy, "energy_conserved": c.energy_conserved, "jacobi": c.jacobi, "momenta": momenta})
+        }
+        Report::Fictitious(f) => {
+            let rows: Vec<Value> =
+                f.rows.iter().map(|r| json!({"coord": r.coord, "kind": r.kind.name(), "expr": r.expr})).collect();
+            json!({"frames": f.frames, "fictitious": rows})
         }
         Report::Print(p) => {
             let expr = &p.expr;

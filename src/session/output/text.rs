@@ -73,15 +73,17 @@ pub fn render(report: &Report) -> String {
             }
         }
         Report::Hamiltonian(h) => hamiltonian(&mut out, h),
+        Report::Fictitious(f) => fictitious_text(&mut out, f),
         Report::Conserved(c) => {
+            let energy = if c.jacobi { "Jacobi integral h" } else { "energy h" };
             if c.energy_conserved {
-                let _ = writeln!(out, "energy h = {}   (conserved)", c.energy);
+                let _ = writeln!(out, "{energy} = {}   (conserved)", c.energy);
             } else {
                 let reason = match c.reason {
                     Some(NotConserved::ExplicitTime) => "L depends on t explicitly",
                     Some(NotConserved::Work) | None => "forces or dissipation do work on the system",
                 };
-                let _ = writeln!(out, "energy h = {}   (not conserved: {reason})", c.energy);
+                let _ = writeln!(out, "{energy} = {}   (not conserved: {reason})", c.energy);
             }
             for m in &c.momenta {
                 let _ = writeln!(out, "p_{} = {}   (conserved: {} is cyclic)", m.coord, m.expr, m.coord);
@@ -890,6 +892,25 @@ fn lyapunov_text(out: &mut String, l: &LyapunovReport) {
     for (t, estimate) in shown.map(|i| &l.history[i - 1]) {
         let values: Vec<String> = estimate.iter().map(|&x| number(x)).collect();
         let _ = writeln!(out, "    {:>12}: {}", number(*t), values.join(", "));
+    }
+}
+
+/// `fictitious`: each coordinate's generalized fictitious forces, by kind.
+fn fictitious_text(out: &mut String, f: &crate::engine::report::FictitiousReport) {
+    if f.frames.is_empty() {
+        let _ = writeln!(out, "no moving frame: the model is written in an inertial frame");
+        return;
+    }
+    let _ = writeln!(out, "generalized fictitious forces (frame {}):", f.frames.join(", "));
+    let width = f.rows.iter().map(|r| r.coord.len()).max().unwrap_or(0);
+    let mut last = "";
+    for r in &f.rows {
+        let coord = if r.coord == last { String::new() } else { format!("{}:", r.coord) };
+        let _ = writeln!(out, "  {coord:w$}  {:13}  {}", r.kind.name(), r.expr, w = width + 1);
+        last = &r.coord;
+    }
+    if f.rows.is_empty() {
+        let _ = writeln!(out, "  none: nothing moves relative to the frames");
     }
 }
 

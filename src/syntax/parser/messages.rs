@@ -233,6 +233,11 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_potential => ("potential", "`potential`"),
         R::kw_fps => ("fps", "`fps`"),
         R::kw_duration => ("duration", "`duration`"),
+        R::kw_frame => ("frame", "`frame`"),
+        R::kw_rotating => ("rotating", "`rotating`"),
+        R::kw_accelerating => ("accelerating", "`accelerating`"),
+        R::kw_about => ("about", "`about`"),
+        R::kw_fictitious => ("fictitious", "`fictitious`"),
         _ => return None,
     })
 }
