@@ -158,3 +158,16 @@ pub enum TimeDependent {
     /// A generalized force depends on t.
     Force,
 }
+
+/// T + V (in `arena`) when it equals the energy function h, as it does for
+/// T quadratic in the velocities (particles and bodies on fixed
+/// constraints); `None` when the model gives L alone, or when h is not
+/// the energy: a prescribed motion or a rotating frame adds T₁ and T₀, and
+/// h = T₂ − T₀ + V is then the Jacobi integral.
+pub fn energy_as_t_plus_v(model: &Model, energy: ExprId, arena: &mut ExprArena) -> Option<ExprId> {
+    let (kinetic, potential) = (model.kinetic?, model.potential?);
+    let total = arena.add2(kinetic, potential);
+    let difference = arena.sub(energy, total);
+    let mut rng = Rng::new(0x0e1e_4617);
+    is_identically_zero(arena, difference, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng).then_some(total)
+}

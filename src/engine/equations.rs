@@ -131,10 +131,11 @@ impl Engine {
             Some(NotConserved::Work)
         };
         let arena = &mut system.model.arena.scratch();
-        let jacobi =
-            system.model.frames.iter().any(|f| matches!(f.motion, crate::model::frames::Motion::Rotating { .. }));
-        // In a rotating frame h = Σ q' p − L has the velocities' cross terms
-        // of T to cancel: expanded, it reads T₂ − T₀ + V.
+        // With T given, h that is not T + V is the Jacobi integral T₂ − T₀ + V
+        // (a rotating frame, a prescribed motion); expanded, its velocities'
+        // cross terms cancel.
+        let jacobi = system.model.kinetic.is_some()
+            && crate::derive::conservation::energy_as_t_plus_v(&system.model, system.energy, arena).is_none();
         let energy = if jacobi { arena.expand(system.energy) } else { system.energy };
         Ok(ConservedReport {
             energy: text(arena, energy),

@@ -84,8 +84,9 @@ pub struct ConservedReport {
     pub reason: Option<NotConserved>,
     /// Conserved momenta (cyclic coordinates).
     pub momenta: Vec<MomentumRow>,
-    /// Whether h is the Jacobi integral rather than the energy: the model
-    /// is written in a rotating frame (SPEC §10).
+    /// Whether h is the Jacobi integral T₂ − T₀ + V rather than the energy
+    /// T + V: the model is written in a rotating frame, or with a
+    /// prescribed motion (SPEC §10).
     pub jacobi: bool,
 }
 

@@ -4,7 +4,6 @@
 use super::prepare::Preparer;
 use crate::derive::System;
 use crate::jit::{self, JitError, Kernel, KernelSpec};
-use crate::symbolic::identity::{Rng, is_identically_zero};
 use crate::symbolic::{ExprArena, ExprId, SymbolId};
 
 /// Native kernels of a system: M(t, q) and F(t, q, q') together, and the
@@ -196,11 +195,5 @@ impl CompiledSystem {
 /// which is far smaller than h = Σ q_a' p_a − L as derived (a fifth of it
 /// for the planar chain); h itself otherwise.
 fn energy_expression(system: &System, arena: &mut ExprArena) -> ExprId {
-    let model = &system.model;
-    let (Some(kinetic), Some(potential)) = (model.kinetic, model.potential) else { return system.energy };
-    let total = arena.add2(kinetic, potential);
-    let difference = arena.sub(system.energy, total);
-    let mut rng = Rng::new(0x0e1e_4617);
-    let equal = is_identically_zero(arena, difference, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng);
-    if equal { total } else { system.energy }
+    crate::derive::conservation::energy_as_t_plus_v(&system.model, system.energy, arena).unwrap_or(system.energy)
 }

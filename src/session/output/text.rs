@@ -75,7 +75,11 @@ pub fn render(report: &Report) -> String {
         Report::Hamiltonian(h) => hamiltonian(&mut out, h),
         Report::Fictitious(f) => fictitious_text(&mut out, f),
         Report::Conserved(c) => {
-            let energy = if c.jacobi { "Jacobi integral h" } else { "energy h" };
+            let energy = match (c.jacobi, c.energy_conserved) {
+                (true, true) => "Jacobi integral h",
+                (true, false) => "energy function h",
+                (false, _) => "energy h",
+            };
             if c.energy_conserved {
                 let _ = writeln!(out, "{energy} = {}   (conserved)", c.energy);
             } else {
