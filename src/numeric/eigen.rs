@@ -81,7 +81,7 @@ pub const PIVOT_RATIO_TOLERANCE: f64 = 1e-14;
 /// [`PIVOT_RATIO_TOLERANCE`] times the largest diagonal entry of M.
 pub fn generalized_symmetric_eigen(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<GeneralizedEigen, EigenError> {
     let n = m.nrows();
-    let Some((l_inv, reduced)) = reduced_problem(k, m)? else {
+    let Some((l, reduced)) = reduced_problem(k, m)? else {
         return Ok(GeneralizedEigen { eigenvalues: Vec::new(), eigenvectors: DMatrix::zeros(0, 0) });
     };
     let eigen = SymmetricEigen::try_new(reduced, f64::EPSILON, iteration_limit(n))
@@ -90,7 +90,10 @@ pub fn generalized_symmetric_eigen(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result
     order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
     let eigenvalues: Vec<f64> = order.iter().map(|&j| eigen.eigenvalues[j]).collect();
     // The vectors v of the reduced problem map back to a = L⁻ᵀ v, which are M-orthonormal.
-    let back = l_inv.transpose() * &eigen.eigenvectors;
+    let back = l
+        .transpose()
+        .solve_upper_triangular(&eigen.eigenvectors)
+        .ok_or(EigenError::NotPositiveDefinite { pivot_ratio: 0.0 })?;
     let mut eigenvectors = DMatrix::zeros(n, n);
     for (dest, &src) in order.iter().enumerate() {
         eigenvectors.set_column(dest, &back.column(src));
@@ -113,7 +116,7 @@ pub fn generalized_symmetric_eigenvalues(k: &DMatrix<f64>, m: &DMatrix<f64>) -> 
     Ok(eigenvalues)
 }
 
-/// L⁻¹ and the symmetric L⁻¹ K L⁻ᵀ, with M = L Lᵀ, after the checks of
+/// L and the symmetric L⁻¹ K L⁻ᵀ, with M = L Lᵀ, after the checks of
 /// [`generalized_symmetric_eigen`]; `None` for 0 × 0 matrices.
 fn reduced_problem(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Option<(DMatrix<f64>, DMatrix<f64>)>, EigenError> {
     let n = m.nrows();
@@ -126,12 +129,12 @@ fn reduced_problem(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Option<(DMatrix
     }
     let k_sym = symmetrized(k);
     let l = checked_cholesky(m)?.unpack();
-    // L⁻¹ by forward substitution on the identity.
-    let l_inv = l
-        .solve_lower_triangular(&DMatrix::identity(n, n))
-        .ok_or(EigenError::NotPositiveDefinite { pivot_ratio: 0.0 })?;
-    let reduced = symmetrized(&(&l_inv * &k_sym * l_inv.transpose()));
-    Ok(Some((l_inv, reduced)))
+    // L⁻¹ K L⁻ᵀ by two forward substitutions, no inverse formed: X = L⁻¹ K,
+    // then L⁻¹ Xᵀ, as K is symmetric.
+    let singular = EigenError::NotPositiveDefinite { pivot_ratio: 0.0 };
+    let x = l.solve_lower_triangular(&k_sym).ok_or(singular.clone())?;
+    let reduced = symmetrized(&l.solve_lower_triangular(&x.transpose()).ok_or(singular)?);
+    Ok(Some((l, reduced)))
 }
 
 /// Cholesky factorization M = L Lᵀ of the symmetrized (M + Mᵀ)/2, rejecting
