@@ -397,5 +397,10 @@ fn energy_stats(system: &CompiledHamiltonian, outcome: &Outcome) -> Option<Energ
         max_rel_drift = max_rel_drift.max((h - initial).abs() / scale);
         last = h;
     }
-    (initial.is_finite() && last.is_finite()).then_some(EnergyStats { initial, final_: last, max_rel_drift })
+    (initial.is_finite() && last.is_finite()).then_some(EnergyStats {
+        initial,
+        final_: last,
+        max_rel_drift,
+        jacobi: false,
+    })
 }

@@ -30,6 +30,10 @@ pub struct CompiledSystem {
     pub params: Vec<f64>,
     /// Whether h is conserved.
     pub energy_conserved: bool,
+    /// Whether h is the Jacobi integral T₂ − T₀ + V rather than the energy
+    /// T + V (a rotating frame or a prescribed motion; false when the model
+    /// gives L alone, where T + V is not known).
+    pub energy_is_jacobi: bool,
     /// The constraint kernels, when the system has constraints.
     pub constraints: Option<super::constrained::CompiledConstraints>,
     /// How F depends on the multipliers, when it does (friction μ|N|).
@@ -101,7 +105,11 @@ impl CompiledSystem {
             .iter()
             .map(|&f| expander.expand(&mut arena, f).unwrap_or_else(|| preparer.cancel_terms(&mut arena, f)))
             .collect();
-        let energy_expr = energy_expression(system, &mut arena);
+        let t_plus_v = crate::derive::conservation::energy_as_t_plus_v(&system.model, system.energy, &mut arena);
+        let energy_is_jacobi = system.model.kinetic.is_some() && t_plus_v.is_none();
+        // T + V when it equals h: far smaller than h = Σ q_a' p_a − L as
+        // derived (a fifth of it for the planar chain).
+        let energy_expr = t_plus_v.unwrap_or(system.energy);
         let mut dynamics = mass.clone();
         dynamics.extend(&forcing);
         let energy = [energy_expr];
@@ -142,6 +150,7 @@ impl CompiledSystem {
             energy: compiled.kernel(1).clone(),
             params,
             energy_conserved: system.energy_conserved,
+            energy_is_jacobi,
             exprs: CompiledExprs {
                 arena,
                 multipliers: dynamics_vars[vars.len()..].to_vec(),
@@ -188,12 +197,4 @@ impl CompiledSystem {
         self.energy.call(vars, &self.params, &mut out);
         out[0]
     }
-}
-
-/// The energy function to compile: T + V when that equals h (T quadratic
-/// in the velocities, as for particles and bodies on fixed constraints),
-/// which is far smaller than h = Σ q_a' p_a − L as derived (a fifth of it
-/// for the planar chain); h itself otherwise.
-fn energy_expression(system: &System, arena: &mut ExprArena) -> ExprId {
-    crate::derive::conservation::energy_as_t_plus_v(&system.model, system.energy, arena).unwrap_or(system.energy)
 }

@@ -16,6 +16,9 @@ pub struct EnergyStats {
     pub final_: f64,
     /// max |h − h₀| / |h₀| over the samples (absolute when h₀ = 0).
     pub max_rel_drift: f64,
+    /// Whether h is the Jacobi integral T₂ − T₀ + V, not the energy T + V
+    /// (a rotating frame or a prescribed motion).
+    pub jacobi: bool,
 }
 
 /// The outcome of a run plus energy bookkeeping.
@@ -111,6 +114,7 @@ pub(super) fn energy_stats(system: &CompiledSystem, outcome: &Outcome) -> Option
         initial,
         final_: last,
         max_rel_drift,
+        jacobi: system.energy_is_jacobi,
     })
 }
 

@@ -58,6 +58,15 @@ fn the_bead_on_a_spinning_hoop_leaves_the_bottom_at_cos_theta_g_over_a_w2() {
     assert!(out.contains("theta:  centrifugal    a^2*m*w^2*cos(theta)*sin(theta)"), "{out}");
     assert!(!out.contains("Coriolis"), "a one-coordinate bead feels no generalized Coriolis force:\n{out}");
     assert!(out.contains("Jacobi integral h = ") && out.contains("(conserved)"), "{out}");
+    // A run says so too, and keeps it to the tolerance.
+    let reports = run(&format!("{HOOP}init theta = 0.3\nsimulate 5 rtol 1e-12 atol 1e-12\n")).expect("runs");
+    let Some(Report::Simulation(s)) = reports.last() else { panic!("a run") };
+    let energy = s.energy.as_ref().expect("h is conserved");
+    assert!(energy.jacobi && energy.max_rel_drift < 1e-10, "{energy:?}");
+    assert!(mech::session::output::text::render(&reports[0]).contains("Jacobi integral: "));
+    let plain = run("coord x\nT = x'^2/2\nV = x^2/2\ninit x = 1\nsimulate 1\n").expect("runs");
+    let Some(Report::Simulation(s)) = plain.last() else { panic!("a run") };
+    assert!(s.energy.as_ref().is_some_and(|e| !e.jacobi), "T + V is the energy");
 }
 
 #[test]

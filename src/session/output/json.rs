@@ -258,6 +258,7 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
                 "initial": finite(e.initial, "initial energy")?,
                 "final": finite(e.final_, "final energy")?,
                 "max_rel_drift": finite(e.max_rel_drift, "energy drift")?,
+                "jacobi": e.jacobi,
             }),
         );
     }

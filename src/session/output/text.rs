@@ -191,7 +191,13 @@ pub fn render(report: &Report) -> String {
                 let _ = writeln!(
                     out,
                     "  {}: {} → {}{} (max relative drift {:.1e})",
-                    if s.canonical { "H" } else { "energy" },
+                    if s.canonical {
+                        "H"
+                    } else if e.jacobi {
+                        "Jacobi integral"
+                    } else {
+                        "energy"
+                    },
                     number(e.initial),
                     number(e.final_),
                     with_unit(s.units.as_ref().map(|_| "kg·m²/s²")),
