@@ -352,3 +352,19 @@ fn foucault_s_plane_of_swing_turns_at_w_sin_latitude() {
     let t = 59.087;
     assert!((angle + t * rate).abs() < 0.015 * t * rate, "turned {angle}, expected {}", -t * rate);
 }
+
+#[test]
+fn the_bead_on_a_spinning_parabola_loses_the_bottom_at_w2_equal_g_k() {
+    let r = reports("rotating_parabola");
+    let (g, k) = (9.81f64, 2.0f64);
+    assert_close(printed(&r)[0], (g * k).sqrt(), 1e-12, "the critical rate");
+    let found: Vec<_> = r.iter().filter_map(|x| if let Report::Equilibria(e) = x { Some(e) } else { None }).collect();
+    assert_eq!(found.len(), 2);
+    let below = &found[0].points[0].point;
+    assert_eq!(below.stability, mech::analysis::Stability::Stable);
+    assert_close(below.frequencies[0], (g * k - 16.0).sqrt(), 1e-10, "ω² = g k − w² at w = 4");
+    let above = &found[1].points[0].point;
+    assert_eq!(above.stability, mech::analysis::Stability::Unstable);
+    let growth = above.eigenvalues.iter().map(|&(re, _)| re).fold(f64::MIN, f64::max);
+    assert_close(growth, (25.0 - g * k).sqrt(), 1e-10, "growth √(w² − g k) at w = 5");
+}
