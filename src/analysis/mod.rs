@@ -35,6 +35,7 @@ pub mod equilibria;
 pub mod linear;
 pub mod modes;
 pub mod potential;
+pub mod principal;
 mod refine;
 pub mod stability;
 mod starts;

@@ -6,6 +6,7 @@
 //! command.
 
 use crate::analysis::PotentialKind;
+use crate::analysis::principal::TensorError;
 use crate::numeric::ode::{RhsError, SetupError};
 use crate::simulation::constrained::ProjectionError;
 use crate::syntax::diagnostic::{Code, Diagnostic};
@@ -379,6 +380,15 @@ pub enum EngineError {
         /// The axis.
         axis: String,
     },
+    /// `principal` or `body … inertia` given something other than a 3×3 matrix.
+    #[error("expected a 3×3 tensor, found {found}")]
+    NotATensor {
+        /// What it is (`a 2-vector`, `a 2×2 matrix`).
+        found: String,
+    },
+    /// A tensor that is not symmetric, or not one a body can have.
+    #[error("{0}")]
+    BadTensor(crate::analysis::principal::TensorError),
     /// A particle's position is undefined at a frame.
     #[error("the position of `{name}` is undefined at t = {t}")]
     PositionUndefined {
@@ -397,6 +407,13 @@ impl EngineError {
             EngineError::UnknownName { .. } => "unknown-name",
             EngineError::NotFinite { .. } | EngineError::NotFiniteConstant { .. } => "not-finite",
             EngineError::NotANumber { .. } => "not-a-number",
+            EngineError::NotATensor { .. } => "not-a-tensor",
+            EngineError::BadTensor(reason) => match reason {
+                TensorError::NotSymmetric { .. } => "not-symmetric",
+                TensorError::NegativeMoment { .. } => "negative-moment",
+                TensorError::Triangle { .. } => "triangle-inequality",
+                TensorError::Eigen(_) => "not-finite",
+            },
             EngineError::NotConstant { .. } => "not-constant",
             EngineError::UnknownCoordinate { .. } => "unknown-coordinate",
             EngineError::CyclicSearched { .. } | EngineError::CyclicPotential { .. } => "cyclic-coordinate",
@@ -498,6 +515,17 @@ impl EngineError {
     pub fn hints(&self) -> Vec<String> {
         let hint: String = match self {
             EngineError::NoModel => "declare coordinates and a Lagrangian first, or `:load FILE`".into(),
+            EngineError::NotATensor { .. } => {
+                "write it by rows, `[[A, -F, -E], [-F, B, -D], [-E, -D, C]]`, or with `inertia SHAPE …`".into()
+            }
+            EngineError::BadTensor(TensorError::NotSymmetric { .. }) => {
+                "an inertia tensor equals its transpose: entry (i, j) is entry (j, i)".into()
+            }
+            EngineError::BadTensor(TensorError::NegativeMoment { .. } | TensorError::Triangle { .. }) => {
+                "a body's principal moments are not negative and none exceeds the sum of the other two; check the \
+                 signs of the products of inertia (off the diagonal they are −∫xy dm)"
+                    .into()
+            }
             EngineError::UnknownName { .. } => {
                 "`set` changes parameters (`set g = 1.62`) and initial values (`set theta' = 0`)".into()
             }

@@ -17,8 +17,11 @@ use super::error::EngineError;
 pub struct Expressions {
     /// The arena the expressions live in.
     pub arena: ExprArena,
-    /// Each expression's components: one for a scalar, two or three for a vector.
+    /// Each expression's components: one for a scalar, two or three for a
+    /// vector, a matrix's entries row by row.
     pub values: Vec<Vec<ExprId>>,
+    /// For each expression that is a matrix, its entries per row.
+    pub columns: Vec<Option<usize>>,
 }
 
 impl Expressions {
@@ -79,12 +82,13 @@ impl Engine {
     /// As [`Engine::expressions`].
     pub(super) fn model_expressions(&self, exprs: &[&Expr]) -> Result<Expressions, Error> {
         let mut model = self.scratch_model()?;
-        let mut values = Vec::with_capacity(exprs.len());
+        let (mut values, mut columns) = (Vec::with_capacity(exprs.len()), Vec::with_capacity(exprs.len()));
         for e in exprs {
             let value = model.lower_expression(e).map_err(|err| self.invalid(err.to_diagnostic().into()))?;
             values.push(value.components());
+            columns.push(value.columns());
         }
-        Ok(Expressions { arena: model.arena, values })
+        Ok(Expressions { arena: model.arena, values, columns })
     }
 
     /// The value of a constant written in a command (`simulate 10`, `dt

@@ -25,6 +25,7 @@ mod equations;
 pub mod error;
 mod events;
 mod expression;
+mod inertia;
 mod linearize;
 mod lyapunov;
 mod overlay;

@@ -83,7 +83,8 @@ impl Engine {
             values.iter().all(|x| x.is_finite()).then_some(values)
         });
         let unit = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_expression(e));
-        Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)) })
+        let columns = lowered.columns[0];
+        Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)), columns })
     }
 
     /// The state at `place`, its time, and what to call it; the state is

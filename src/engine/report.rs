@@ -116,6 +116,9 @@ pub struct PrintReport {
     /// Its unit in SI base units, in a model with units (`None` otherwise,
     /// or when the expression's dimension is not definite).
     pub unit: Option<String>,
+    /// For a matrix, the entries per row (`expr` and `value` hold its
+    /// entries row by row); `None` for a scalar or a vector.
+    pub columns: Option<usize>,
 }
 
 /// The `integral` report: ∫ EXPR dt along the last trajectory.
@@ -590,4 +593,32 @@ impl PotentialCurve {
     pub fn effective(&self) -> bool {
         self.kind == PotentialKind::Effective
     }
+}
+
+/// The `inertia …` report: a tensor with the parts it was made of.
+#[derive(Clone, Debug)]
+pub struct InertiaReport {
+    /// The total mass.
+    pub mass: f64,
+    /// The centre of mass.
+    pub centre: [f64; 3],
+    /// The point the tensor is about.
+    pub point: [f64; 3],
+    /// The tensor about the centre of mass.
+    pub about_centre: [[f64; 3]; 3],
+    /// The parallel-axis shift M (|d|² E − d dᵀ), d = centre − point.
+    pub shift: [[f64; 3]; 3],
+    /// The tensor about the point.
+    pub tensor: [[f64; 3]; 3],
+    /// Its principal moments and axes.
+    pub principal: crate::analysis::principal::PrincipalAxes,
+}
+
+/// The `principal I` report: a tensor's principal moments and axes.
+#[derive(Clone, Debug)]
+pub struct PrincipalReport {
+    /// The tensor.
+    pub tensor: [[f64; 3]; 3],
+    /// Its principal moments (ascending) and axes.
+    pub principal: crate::analysis::principal::PrincipalAxes,
 }

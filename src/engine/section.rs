@@ -187,6 +187,9 @@ fn names_in(e: &Expr, out: &mut Vec<String>) {
             names_in(b, out);
         }
         ExprKind::Call { args, .. } | ExprKind::Vector(args) => args.iter().for_each(|a| names_in(a, out)),
+        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) => {
+            e.children().into_iter().for_each(|a| names_in(a, out))
+        }
     }
 }
 

@@ -133,7 +133,7 @@ pub(super) fn lower_body(
     };
     let mass = lw.lower_scalar(stmt.mass)?;
     no_acceleration(lw.arena, &[mass], "a mass", stmt.mass.span)?;
-    let centre = lw.lower(stmt.position)?.components();
+    let centre = lw.lower_point(stmt.position)?;
     no_acceleration(lw.arena, &centre, "a position", stmt.position.span)?;
     let inertia_value = lw.lower(stmt.inertia)?;
     let (inertia, orientation) = match stmt.orientation {

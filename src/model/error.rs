@@ -151,6 +151,71 @@ pub enum ModelError {
         /// The expression that uses it.
         span: Span,
     },
+    /// Operands whose shapes do not fit: a sum of matrices of two shapes, a
+    /// product whose inner sizes differ.
+    #[error("cannot {operation} {left} and {right}")]
+    ShapeMismatch {
+        /// `add`, `subtract` or `multiply`.
+        operation: &'static str,
+        /// The left operand's type.
+        left: Ty,
+        /// The right operand's type.
+        right: Ty,
+        /// The whole operation.
+        span: Span,
+        /// The left operand.
+        left_span: Span,
+        /// The right operand.
+        right_span: Span,
+    },
+    /// An index outside its vector or matrix.
+    #[error("index {index} is out of range for {of}")]
+    IndexOutOfRange {
+        /// The index as written.
+        index: i64,
+        /// What is indexed.
+        of: Ty,
+        /// How many entries (or rows) it has.
+        len: usize,
+        /// The index.
+        span: Span,
+    },
+    /// An index that is not a constant whole number.
+    #[error("an index is a whole number written as a constant")]
+    BadIndex {
+        /// The index.
+        span: Span,
+    },
+    /// `inertia NAME …` with a shape the stdlib does not have.
+    #[error("unknown shape `{name}`")]
+    UnknownShape {
+        /// The name as written.
+        name: String,
+        /// Where.
+        span: Span,
+        /// A shape with a similar name.
+        suggestion: Option<String>,
+    },
+    /// A shape given a size it does not have, or missing one it needs.
+    #[error("{message}")]
+    ShapeSize {
+        /// What is wrong, in words.
+        message: String,
+        /// The size (or the shape) at fault.
+        span: Span,
+        /// How the shape is written.
+        usage: String,
+    },
+    /// A body's inertia tensor that is not symmetric.
+    #[error("the inertia tensor is not symmetric: entry ({i}, {j}) differs from entry ({j}, {i})")]
+    NotSymmetric {
+        /// The row of the first entry, from 1.
+        i: usize,
+        /// Its column, from 1.
+        j: usize,
+        /// The tensor.
+        span: Span,
+    },
     /// Language that parses but whose meaning arrives in a later version.
     #[error("{what} is not supported yet")]
     NotSupported {
@@ -187,6 +252,12 @@ impl ModelError {
             ModelError::NonFinite { .. } => "not-finite",
             ModelError::MultiplierInModel { .. } => "multiplier-in-model",
             ModelError::NotSupported { .. } => "not-supported",
+            ModelError::ShapeMismatch { .. } => "shape-mismatch",
+            ModelError::IndexOutOfRange { .. } => "index-out-of-range",
+            ModelError::BadIndex { .. } => "bad-index",
+            ModelError::UnknownShape { .. } => "unknown-shape",
+            ModelError::ShapeSize { .. } => "shape-size",
+            ModelError::NotSymmetric { .. } => "not-symmetric",
         })
     }
 
@@ -214,6 +285,8 @@ impl ModelError {
                 let d = located(*span);
                 if *found == Ty::Scalar {
                     d
+                } else if matches!(found, Ty::Matrix { .. }) {
+                    d.with_hint("take an entry (`I[1][2]`), `det`, `trace`, or multiply by a vector (`I * w`)")
                 } else {
                     d.with_hint("take a component (`r.x`), a norm (`|r|`) or a `dot` product")
                 }
@@ -253,6 +326,32 @@ impl ModelError {
                  (friction `-mu*|ground|*sign(x')`) or in commands (`print`, `export`) after the model",
             ),
             ModelError::NotSupported { span, .. } => located(*span),
+            ModelError::ShapeMismatch { operation, left_span, right_span, left, right, .. } => {
+                let hint = if *operation == "multiply" {
+                    "a product `A * B` needs as many columns in A as rows in B (a vector is a column)"
+                } else {
+                    "matrices add entry by entry, so both have the same shape"
+                };
+                Diagnostic::error(*right_span, message)
+                    .with_label(*left_span, format!("this is {left}"))
+                    .with_label(*right_span, format!("this is {right}"))
+                    .with_hint(hint)
+            }
+            ModelError::IndexOutOfRange { span, len, .. } => {
+                located(*span).with_hint(format!("indices count from 1: here from 1 to {len}"))
+            }
+            ModelError::BadIndex { span } => located(*span).with_hint("write `I[1][2]`: row 1, column 2, from 1"),
+            ModelError::UnknownShape { span, suggestion, .. } => {
+                let d = located(*span);
+                match suggestion {
+                    Some(s) => d.with_hint(format!("did you mean `{s}`?")),
+                    None => d.with_hint(format!("the shapes are {}", super::inertia::SHAPE_NAMES.join(", "))),
+                }
+            }
+            ModelError::ShapeSize { span, usage, .. } => located(*span).with_hint(format!("write `{usage}`")),
+            ModelError::NotSymmetric { span, .. } => {
+                located(*span).with_hint("an inertia tensor equals its transpose: entry (i, j) is entry (j, i)")
+            }
         }
     }
 }

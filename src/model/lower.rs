@@ -1,6 +1,7 @@
 //! Lowering expressions: AST → [`Value`] over the arena, with names
-//! resolved through a [`Scope`], component-wise vector algebra, type
-//! checking, `fn` inlining and `'` as the total time derivative.
+//! resolved through a [`Scope`], component-wise vector algebra, matrices
+//! (`matrix.rs`) and inertia tensors (`inertia.rs`), type checking, `fn`
+//! inlining and `'` as the total time derivative.
 
 use std::collections::HashMap;
 
@@ -9,13 +10,14 @@ use crate::syntax::ast::{Axis, BinOp, Expr, ExprKind, Ident};
 use crate::syntax::span::Span;
 
 use super::error::{ModelError, suggest};
+use super::matrix::{self, MATRIX_FUNCTIONS};
 use super::ty::{Ty, Value, common_length, dot};
 
 /// Names the language gives a fixed meaning.
 pub const RESERVED: &[&str] = &["t", "pi", "L", "T", "V"];
 
 /// Functions built into the language besides the table in `symbolic::func`.
-pub const BUILTINS: &[&str] = &["sqrt", "dot", "cross"];
+pub const BUILTINS: &[&str] = &["sqrt", "dot", "cross", "transpose", "det", "trace", "inverse"];
 
 /// What a name stands for.
 #[derive(Clone, Debug)]
@@ -106,7 +108,8 @@ pub struct Lowerer<'a> {
     calls: Vec<String>,
 }
 
-type Locals = HashMap<String, Value>;
+/// The arguments of the `fn` being inlined, by parameter name.
+pub(super) type Locals = HashMap<String, Value>;
 
 impl<'a> Lowerer<'a> {
     /// A lowerer over a scope; `rates` drive `'`.
@@ -134,13 +137,21 @@ impl<'a> Lowerer<'a> {
     pub fn lower_vector(&mut self, e: &Expr) -> Result<Vec<ExprId>, ModelError> {
         match self.lower(e)? {
             Value::Vector(v) => Ok(v),
-            Value::Scalar(_) => {
-                Err(ModelError::TypeMismatch { expected: "a vector".into(), found: Ty::Scalar, span: e.span })
-            }
+            other => Err(mismatch("a vector", &other, e.span)),
         }
     }
 
-    fn lower_in(&mut self, e: &Expr, locals: &Locals) -> Result<Value, ModelError> {
+    /// Lowers a position: a vector, or a scalar on a line.
+    pub fn lower_point(&mut self, e: &Expr) -> Result<Vec<ExprId>, ModelError> {
+        match self.lower(e)? {
+            Value::Vector(v) => Ok(v),
+            Value::Scalar(x) => Ok(vec![x]),
+            other => Err(mismatch("a position (a vector)", &other, e.span)),
+        }
+    }
+
+    /// Lowers with the arguments of the `fn` being inlined in scope.
+    pub(super) fn lower_in(&mut self, e: &Expr, locals: &Locals) -> Result<Value, ModelError> {
         match &e.kind {
             ExprKind::Number { text, value } => {
                 if !value.is_finite() {
@@ -168,6 +179,47 @@ impl<'a> Lowerer<'a> {
                 }
                 Ok(Value::Vector(comps))
             }
+            ExprKind::Matrix(rows) => {
+                let mut lowered = Vec::with_capacity(rows.len());
+                for row in rows {
+                    let mut entries = Vec::with_capacity(row.len());
+                    for entry in row {
+                        let v = self.lower_in(entry, locals)?;
+                        entries.push(scalar(&v, entry.span)?);
+                    }
+                    lowered.push(entries);
+                }
+                Ok(Value::Matrix(lowered))
+            }
+            ExprKind::Index(x, index) => {
+                let v = self.lower_in(x, locals)?;
+                let i = self.lower_in(index, locals)?;
+                let i = scalar(&i, index.span)?;
+                let Some(i) = self.arena.as_number(i).and_then(|n| n.as_integer()) else {
+                    return Err(ModelError::BadIndex { span: index.span });
+                };
+                let of = v.ty();
+                let out_of_range = |len: usize| ModelError::IndexOutOfRange { index: i, of, len, span: index.span };
+                let at = |len: usize| usize::try_from(i).ok().filter(|&i| (1..=len).contains(&i)).map(|i| i - 1);
+                match v {
+                    Value::Vector(comps) => {
+                        at(comps.len()).map(|k| Value::Scalar(comps[k])).ok_or_else(|| out_of_range(comps.len()))
+                    }
+                    Value::Matrix(rows) => {
+                        let n = rows.len();
+                        at(n).map(|k| Value::Vector(rows[k].clone())).ok_or_else(|| out_of_range(n))
+                    }
+                    Value::Scalar(_) => Err(ModelError::TypeMismatch {
+                        expected: "a vector or a matrix (to index)".into(),
+                        found: Ty::Scalar,
+                        span: x.span,
+                    }),
+                }
+            }
+            ExprKind::Inertia(inertia) => {
+                let parts = super::inertia::lower_inertia(self, inertia, locals)?;
+                Ok(Value::Matrix(parts.tensor))
+            }
             ExprKind::Component(x, axis) => {
                 let v = self.lower_in(x, locals)?;
                 match v {
@@ -179,11 +231,7 @@ impl<'a> Lowerer<'a> {
                         };
                         Ok(Value::Scalar(comps.get(i).copied().unwrap_or_else(|| self.arena.zero())))
                     }
-                    Value::Scalar(_) => Err(ModelError::TypeMismatch {
-                        expected: "a vector (to take a component of)".into(),
-                        found: Ty::Scalar,
-                        span: x.span,
-                    }),
+                    other => Err(mismatch("a vector (to take a component of)", &other, x.span)),
                 }
             }
             ExprKind::Abs(x) => match self.lower_in(x, locals)? {
@@ -192,6 +240,11 @@ impl<'a> Lowerer<'a> {
                     let d = dot(self.arena, &v, &v);
                     Ok(Value::Scalar(self.arena.sqrt(d)))
                 }
+                other => Err(mismatch(
+                    "a scalar or a vector (for `|…|`; `det(A)` is a matrix's determinant)",
+                    &other,
+                    x.span,
+                )),
             },
             ExprKind::Prime(x, order) => {
                 let mut v = self.lower_in(x, locals)?;
@@ -208,6 +261,9 @@ impl<'a> Lowerer<'a> {
         match v {
             Value::Scalar(s) => Value::Scalar(f(self.arena, s)),
             Value::Vector(cs) => Value::Vector(cs.into_iter().map(|c| f(self.arena, c)).collect()),
+            Value::Matrix(rows) => {
+                Value::Matrix(rows.into_iter().map(|r| r.into_iter().map(|c| f(self.arena, c)).collect()).collect())
+            }
         }
     }
 
@@ -256,8 +312,11 @@ impl<'a> Lowerer<'a> {
     }
 
     fn binary(&mut self, op: BinOp, a: Value, b: Value, sa: Span, sb: Span) -> Result<Value, ModelError> {
-        use Value::{Scalar, Vector};
+        use Value::{Matrix, Scalar, Vector};
         let ar = &mut *self.arena;
+        if matches!(a, Matrix(_)) || matches!(b, Matrix(_)) {
+            return matrix::binary(ar, op, a, b, sa, sb);
+        }
         Ok(match (op, a, b) {
             (BinOp::Add, Scalar(x), Scalar(y)) => Scalar(ar.add2(x, y)),
             (BinOp::Sub, Scalar(x), Scalar(y)) => Scalar(ar.sub(x, y)),
@@ -297,6 +356,7 @@ impl<'a> Lowerer<'a> {
             (BinOp::Div, _, v @ Vector(_)) => return Err(mismatch("a scalar divisor", &v, sb)),
             (BinOp::Pow, v @ Vector(_), _) => return Err(mismatch("a scalar base", &v, sa)),
             (BinOp::Pow, _, v @ Vector(_)) => return Err(mismatch("a scalar exponent", &v, sb)),
+            (_, Matrix(_), _) | (_, _, Matrix(_)) => unreachable!("matrix operands are handled by `matrix::binary`"),
         })
     }
 
@@ -331,13 +391,7 @@ impl<'a> Lowerer<'a> {
                 for a in args {
                     match self.lower_in(a, locals)? {
                         Value::Vector(v) => vs.push(v),
-                        Value::Scalar(_) => {
-                            return Err(ModelError::TypeMismatch {
-                                expected: "a vector".into(),
-                                found: Ty::Scalar,
-                                span: a.span,
-                            });
-                        }
+                        other => return Err(mismatch("a vector", &other, a.span)),
                     }
                 }
                 if name == "dot" {
@@ -353,6 +407,21 @@ impl<'a> Lowerer<'a> {
                     ar.sub(p, q)
                 };
                 return Ok(Value::Vector(vec![c(1, 2), c(2, 0), c(0, 1)]));
+            }
+            _ if MATRIX_FUNCTIONS.contains(&name) => {
+                arity(1)?;
+                let v = self.lower_in(&args[0], locals)?;
+                let span = args[0].span;
+                let ar = &mut *self.arena;
+                return Ok(match name {
+                    "transpose" => match v {
+                        Value::Matrix(rows) => Value::Matrix(matrix::transpose(&rows)),
+                        other => return Err(mismatch("a matrix (the argument of `transpose`)", &other, span)),
+                    },
+                    "det" => Value::Scalar(matrix::det(ar, &matrix::square(v, name, span)?)),
+                    "trace" => Value::Scalar(matrix::trace(ar, &matrix::square(v, name, span)?)),
+                    _ => Value::Matrix(matrix::inverse(ar, &matrix::square(v, name, span)?)),
+                });
             }
             _ => {}
         }

@@ -10,7 +10,9 @@
 
 pub mod bodies;
 pub mod error;
+pub mod inertia;
 pub mod lower;
+pub mod matrix;
 pub mod stdlib;
 pub mod ty;
 pub mod units;
@@ -25,6 +27,7 @@ use crate::syntax::span::Span;
 
 pub use bodies::RigidBody;
 pub use error::ModelError;
+pub use inertia::InertiaParts;
 pub use lower::{BUILTINS, Binding, Lowerer, Scope};
 pub use ty::Value;
 
@@ -279,6 +282,14 @@ impl Model {
         let rates = time_rates(&mut self.arena, self.time, &self.coords);
         let mut lowerer = Lowerer::new(&mut self.arena, &mut self.scope, self.time, rates);
         lowerer.lower(e)
+    }
+
+    /// Lowers an `inertia` expression written as a command to its tensor
+    /// and the parts it was made of (mass, centre of mass, shift).
+    pub fn lower_inertia(&mut self, inertia: &crate::syntax::ast::Inertia) -> Result<InertiaParts, ModelError> {
+        let rates = time_rates(&mut self.arena, self.time, &self.coords);
+        let mut lowerer = Lowerer::new(&mut self.arena, &mut self.scope, self.time, rates);
+        inertia::lower_inertia(&mut lowerer, inertia, &lower::Locals::new())
     }
 
     /// Makes a name known in this model's scope (multipliers, momenta).
@@ -586,10 +597,7 @@ impl Builder {
                     }
                     ItemKind::Particle { name, mass, position } => {
                         let m = lw.lower_scalar(mass)?;
-                        let r = match lw.lower(position)? {
-                            Value::Vector(v) => v,
-                            Value::Scalar(x) => vec![x],
-                        };
+                        let r = lw.lower_point(position)?;
                         no_acceleration(lw.arena, m, "a mass", mass.span)?;
                         for &c in &r {
                             no_acceleration(lw.arena, c, "a position", position.span)?;

@@ -1,5 +1,6 @@
-//! Values of expressions in the model language: scalars and 2- or
-//! 3-vectors, with the rule that a 2-vector meets a 3-vector as `(x, y, 0)`.
+//! Values of expressions in the model language: scalars, 2- or 3-vectors,
+//! with the rule that a 2-vector meets a 3-vector as `(x, y, 0)`, and
+//! matrices (by rows, at most 3×3: inertia tensors, rotations).
 
 use crate::symbolic::{ExprArena, ExprId};
 
@@ -10,6 +11,8 @@ pub enum Value {
     Scalar(ExprId),
     /// A vector of 2 or 3 component expressions.
     Vector(Vec<ExprId>),
+    /// A matrix, by rows, every row as long (at most 3 × 3).
+    Matrix(Vec<Vec<ExprId>>),
 }
 
 /// The type of a [`Value`], for messages.
@@ -21,15 +24,23 @@ pub enum Ty {
     Vec2,
     /// A 3-vector.
     Vec3,
+    /// A matrix of `rows` rows and `cols` columns.
+    Matrix {
+        /// Its rows.
+        rows: usize,
+        /// Its columns.
+        cols: usize,
+    },
 }
 
 impl std::fmt::Display for Ty {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Ty::Scalar => "a scalar",
-            Ty::Vec2 => "a 2-vector",
-            Ty::Vec3 => "a 3-vector",
-        })
+        match self {
+            Ty::Scalar => f.write_str("a scalar"),
+            Ty::Vec2 => f.write_str("a 2-vector"),
+            Ty::Vec3 => f.write_str("a 3-vector"),
+            Ty::Matrix { rows, cols } => write!(f, "a {rows}×{cols} matrix"),
+        }
     }
 }
 
@@ -40,6 +51,7 @@ impl Value {
             Value::Scalar(_) => Ty::Scalar,
             Value::Vector(v) if v.len() == 2 => Ty::Vec2,
             Value::Vector(_) => Ty::Vec3,
+            Value::Matrix(rows) => Ty::Matrix { rows: rows.len(), cols: rows.first().map_or(0, Vec::len) },
         }
     }
 
@@ -47,15 +59,24 @@ impl Value {
     pub fn as_scalar(&self) -> Option<ExprId> {
         match self {
             Value::Scalar(e) => Some(*e),
-            Value::Vector(_) => None,
+            Value::Vector(_) | Value::Matrix(_) => None,
         }
     }
 
-    /// Every component expression (one for a scalar).
+    /// Every component expression (one for a scalar; a matrix's entries row by row).
     pub fn components(&self) -> Vec<ExprId> {
         match self {
             Value::Scalar(e) => vec![*e],
             Value::Vector(v) => v.clone(),
+            Value::Matrix(rows) => rows.iter().flatten().copied().collect(),
+        }
+    }
+
+    /// The number of columns of a matrix (`None` for a scalar or a vector).
+    pub fn columns(&self) -> Option<usize> {
+        match self {
+            Value::Matrix(rows) => rows.first().map(Vec::len),
+            Value::Scalar(_) | Value::Vector(_) => None,
         }
     }
 }

@@ -352,6 +352,31 @@ fn block_eigenvalues(a: f64, b: f64, c: f64, d: f64) -> (Complex<f64>, Complex<f
     }
 }
 
+/// The eigenvalues of a symmetric 3 × 3 matrix, ascending, with unit
+/// eigenvectors (`vectors[k]` belongs to `values[k]`), by nalgebra's
+/// symmetric QR iteration on the symmetric part of `a`.
+///
+/// # Errors
+///
+/// [`EigenError::NonFinite`] for an entry that is NaN or infinite, and
+/// [`EigenError::NoConvergence`] if the iteration does not converge.
+pub fn symmetric_eigen3(a: &[[f64; 3]; 3]) -> Result<([f64; 3], [[f64; 3]; 3]), EigenError> {
+    if a.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(EigenError::NonFinite);
+    }
+    let m = nalgebra::Matrix3::from_fn(|i, j| 0.5 * (a[i][j] + a[j][i]));
+    let eigen = SymmetricEigen::try_new(m, f64::EPSILON, 1000)
+        .ok_or(EigenError::NoConvergence { decomposition: "symmetric eigen" })?;
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&i, &j| eigen.eigenvalues[i].total_cmp(&eigen.eigenvalues[j]));
+    let values = order.map(|k| eigen.eigenvalues[k]);
+    let vectors = order.map(|k| {
+        let v = eigen.eigenvectors.column(k);
+        [v[0], v[1], v[2]]
+    });
+    Ok((values, vectors))
+}
+
 #[cfg(test)]
 mod unit_tests {
     use super::*;

@@ -60,6 +60,8 @@ impl Session {
             CommandKind::Poincare(section) => self.poincare(section, span),
             CommandKind::Lyapunov { t_end, spectrum } => self.lyapunov(t_end.as_ref(), *spectrum, span),
             CommandKind::Sweep(sweep) => self.sweep(sweep, span),
+            CommandKind::Inertia(inertia) => self.engine.inertia(inertia).map(Report::Inertia).map_err(|e| at(e, span)),
+            CommandKind::Principal(e) => self.engine.principal(e).map(Report::Principal).map_err(|err| at(err, e.span)),
         }
     }
 

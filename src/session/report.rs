@@ -22,6 +22,10 @@ pub enum Report {
     Print(PrintReport),
     /// `integral expr`.
     Integral(IntegralReport),
+    /// `inertia …`.
+    Inertia(InertiaReport),
+    /// `principal I`.
+    Principal(PrincipalReport),
     /// `events …`: the events the next `simulate` watches, by name and direction.
     EventsArmed(Vec<(String, crate::numeric::ode::Direction)>),
     /// `period [q]`.

@@ -464,6 +464,10 @@ pub enum CommandKind {
     },
     /// `sweep P in a..b [steps N] COMMAND [to "FILE"] [plot … vs P]`.
     Sweep(Box<Sweep>),
+    /// `inertia …`: a tensor with its principal axes and the shift applied.
+    Inertia(Inertia),
+    /// `principal I`: the principal moments and axes of a tensor.
+    Principal(Expr),
     /// `print expr [at …]`.
     Print {
         /// What to print.
@@ -536,6 +540,34 @@ pub struct Expr {
     pub span: Span,
 }
 
+impl Expr {
+    /// The subexpressions written directly inside this one, in source order.
+    pub fn children(&self) -> Vec<&Expr> {
+        match &self.kind {
+            ExprKind::Number { .. } | ExprKind::Name(_) => vec![],
+            ExprKind::Neg(x) | ExprKind::Component(x, _) | ExprKind::Abs(x) | ExprKind::Prime(x, _) => vec![x],
+            ExprKind::Binary(_, a, b) | ExprKind::Index(a, b) => vec![a, b],
+            ExprKind::Call { args, .. } | ExprKind::Vector(args) => args.iter().collect(),
+            ExprKind::Matrix(rows) => rows.iter().flatten().collect(),
+            ExprKind::Inertia(inertia) => inertia.exprs(),
+        }
+    }
+}
+
+impl Inertia {
+    /// Every expression written in it, in source order.
+    pub fn exprs(&self) -> Vec<&Expr> {
+        let mut out: Vec<&Expr> = match &self.source {
+            InertiaSource::Shape { mass, sizes, .. } => {
+                std::iter::once(mass).chain(sizes.iter().map(|(_, e)| e)).collect()
+            }
+            InertiaSource::Particles(points) => points.iter().flat_map(|(m, p)| [m, p]).collect(),
+        };
+        out.extend(self.rotated.iter().chain(self.about.iter()));
+        out
+    }
+}
+
 /// Binary operators.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BinOp {
@@ -593,4 +625,40 @@ pub enum ExprKind {
     Abs(Box<Expr>),
     /// `e'` (order 1) or `e''` (order 2): total time derivative.
     Prime(Box<Expr>, u8),
+    /// `[[a, b], [c, d]]`: a matrix, by rows (the parser checks every row is as long).
+    Matrix(Vec<Vec<Expr>>),
+    /// `e[i]`: entry i of a vector, row i of a matrix (from 1).
+    Index(Box<Expr>, Box<Expr>),
+    /// `inertia …`: an inertia tensor.
+    Inertia(Box<Inertia>),
+}
+
+/// `inertia SHAPE mass M … [rotated R] [about P]` or `inertia of particles
+/// [(m, P), …] [about P]` (SPEC §9).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inertia {
+    /// What the tensor is of.
+    pub source: InertiaSource,
+    /// `rotated R`: a rotation matrix turning the shape first.
+    pub rotated: Option<Expr>,
+    /// `about P`: the point the tensor is about (the origin when absent).
+    pub about: Option<Expr>,
+    /// The whole `inertia …`.
+    pub span: Span,
+}
+
+/// The mass distribution of an `inertia` expression.
+#[derive(Debug, Clone, PartialEq)]
+pub enum InertiaSource {
+    /// A stdlib shape, its centre of mass at the origin.
+    Shape {
+        /// The shape's name as written (`cube`, `rod`, …).
+        shape: Ident,
+        /// `mass M`.
+        mass: Expr,
+        /// Its dimensions as written: `(length, l)`, `(radius, R)`, ….
+        sizes: Vec<(Ident, Expr)>,
+    },
+    /// `of particles [(m, P), …]`: point masses and their positions.
+    Particles(Vec<(Expr, Expr)>),
 }

@@ -15,6 +15,7 @@
 
 mod expr;
 mod layout;
+mod matrix;
 mod messages;
 mod section;
 mod sweep;
@@ -176,7 +177,20 @@ type Lowered<T> = Result<T, Diagnostic>;
 fn is_token(rule: Rule) -> bool {
     use Rule as R;
     keyword(rule).is_some()
-        || matches!(rule, R::eq | R::comma | R::colon | R::lparen | R::rparen | R::bar | R::dotdot | R::pow_op | R::EOI)
+        || matches!(
+            rule,
+            R::eq
+                | R::comma
+                | R::colon
+                | R::lparen
+                | R::rparen
+                | R::lbracket
+                | R::rbracket
+                | R::bar
+                | R::dotdot
+                | R::pow_op
+                | R::EOI
+        )
 }
 
 /// The meaningful children of a pair (tokens skipped).
@@ -288,6 +302,10 @@ impl Lower {
                 Ok(CommandKind::Lyapunov { t_end, spectrum })
             }
             Rule::sweep_cmd => Ok(CommandKind::Sweep(Box::new(self.lower_sweep_cmd(stmt)?))),
+            Rule::inertia_cmd => Ok(CommandKind::Inertia(
+                self.lower_inertia(child(&mut parts(stmt), "grammar: inertia_cmd is an inertia"))?,
+            )),
+            Rule::principal_cmd => Ok(CommandKind::Principal(self.lower_single_expr(stmt)?)),
             _ => Err(self.internal(&stmt)),
         }
     }

@@ -270,6 +270,8 @@ fn show_stmt(stmt: &Stmt) -> String {
                 }
                 out + ")"
             }
+            CommandKind::Inertia(inertia) => show_inertia(inertia),
+            CommandKind::Principal(x) => format!("(principal {})", e(x)),
         },
     }
 }
@@ -309,7 +311,34 @@ fn show_expr(expr: &Expr) -> String {
         ExprKind::Component(inner, axis) => format!("(. {} {})", show_expr(inner), format!("{axis:?}").to_lowercase()),
         ExprKind::Abs(inner) => format!("(abs {})", show_expr(inner)),
         ExprKind::Prime(inner, order) => format!("({} {})", "'".repeat(*order as usize), show_expr(inner)),
+        ExprKind::Matrix(rows) => {
+            let rows: Vec<String> = rows
+                .iter()
+                .map(|r| format!("(row{})", r.iter().map(|a| format!(" {}", show_expr(a))).collect::<String>()))
+                .collect();
+            format!("(matrix {})", rows.join(" "))
+        }
+        ExprKind::Index(inner, index) => format!("([] {} {})", show_expr(inner), show_expr(index)),
+        ExprKind::Inertia(inertia) => show_inertia(inertia),
     }
+}
+
+/// An `inertia` expression as an S-expression.
+fn show_inertia(inertia: &super::ast::Inertia) -> String {
+    let source = match &inertia.source {
+        super::ast::InertiaSource::Shape { shape, mass, sizes } => {
+            let sizes: String = sizes.iter().map(|(w, e)| format!(" {}={}", w.name, show_expr(e))).collect();
+            format!("{} mass={}{sizes}", shape.name, show_expr(mass))
+        }
+        super::ast::InertiaSource::Particles(points) => {
+            let points: Vec<String> =
+                points.iter().map(|(m, p)| format!("({} {})", show_expr(m), show_expr(p))).collect();
+            format!("particles {}", points.join(" "))
+        }
+    };
+    let rotated = inertia.rotated.as_ref().map_or(String::new(), |r| format!(" rotated={}", show_expr(r)));
+    let about = inertia.about.as_ref().map_or(String::new(), |p| format!(" about={}", show_expr(p)));
+    format!("(inertia {source}{rotated}{about})")
 }
 
 /// Every expression node directly in a statement.
@@ -341,7 +370,8 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Print { expr: x, .. } => out.push(x),
-            CommandKind::Integral(x) => out.push(x),
+            CommandKind::Integral(x) | CommandKind::Principal(x) => out.push(x),
+            CommandKind::Inertia(inertia) => out.extend(inertia.exprs()),
             CommandKind::Plot { kind: PlotKind::Series { exprs, against, .. }, .. } => {
                 out.extend(exprs.iter().chain(against.iter()))
             }
@@ -360,8 +390,10 @@ fn children(expr: &Expr) -> Vec<&Expr> {
     match &expr.kind {
         ExprKind::Number { .. } | ExprKind::Name(_) => vec![],
         ExprKind::Neg(x) | ExprKind::Component(x, _) | ExprKind::Abs(x) | ExprKind::Prime(x, _) => vec![x],
-        ExprKind::Binary(_, a, b) => vec![a, b],
+        ExprKind::Binary(_, a, b) | ExprKind::Index(a, b) => vec![a, b],
         ExprKind::Call { args, .. } | ExprKind::Vector(args) => args.iter().collect(),
+        ExprKind::Matrix(rows) => rows.iter().flatten().collect(),
+        ExprKind::Inertia(inertia) => inertia.exprs(),
     }
 }
 
@@ -573,6 +605,53 @@ fn contextual_words_are_not_swallowed() {
 }
 
 // ------------------------------------------------------------ expressions
+
+#[test]
+fn matrices_indices_and_inertia() {
+    let cases = [
+        ("[[a, b], [c, d]]", "(matrix (row a b) (row c d))"),
+        ("[[1, -F], [-F, 2]] * (1, 0)", "(* (matrix (row 1 (neg F)) (row (neg F) 2)) (vec 1 0))"),
+        ("I[1][2]", "([] ([] I 1) 2)"),
+        ("I[1]'", "(' ([] I 1))"),
+        ("2*I[k+1]^2", "(* 2 (^ ([] I (+ k 1)) 2))"),
+        ("inertia cube mass M size a", "(inertia cube mass=M size=a)"),
+        (
+            "inertia cube mass M size a about (a/2, a/2, a/2)",
+            "(inertia cube mass=M size=a about=(vec (/ a 2) (/ a 2) (/ a 2)))",
+        ),
+        (
+            "inertia cylinder mass m radius r height h rotated R about p",
+            "(inertia cylinder mass=m radius=r height=h rotated=R about=p)",
+        ),
+        ("inertia of particles [(m, (0, 0)), (2*m, (a, 0))]", "(inertia particles (m (vec 0 0)) ((* 2 m) (vec a 0)))"),
+        ("(inertia rod mass m length l) + J", "(+ (inertia rod mass=m length=l) J)"),
+        ("inertia rod mass m length l + J", "(inertia rod mass=m length=(+ l J))"),
+        ("inertia*2", "(* inertia 2)"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(shown_expr(text), expected, "{text}");
+    }
+    assert_eq!(shown("principal I"), "(principal I)");
+    assert_eq!(shown("inertia sphere mass M radius R"), "(inertia sphere mass=M radius=R)");
+    assert_eq!(
+        shown("body b mass m at c inertia inertia disk mass m radius r euler (p, q, s)"),
+        "(body b m c (inertia disk mass=m radius=r) (euler p q s))"
+    );
+    let multi = shown("let I = [\n  [1, 0],\n  [0, 1]\n]");
+    assert_eq!(multi, "(let I (matrix (row 1 0) (row 0 1)))");
+}
+
+#[test]
+fn bad_matrices_and_inertia_are_located() {
+    let cases = [
+        ("let I = [[1, 2], [3]]", "1:18-1:21 this row has 1 entries, the first row has 2"),
+        ("let I = inertia cube mass M size a about p about q", "1:44-1:51 `about` is given twice"),
+        ("let I = [1, 2]", "1:10-1:11 expected `[`, found `1`"),
+    ];
+    for (text, expected) in cases {
+        assert_eq!(errors(text), [expected], "{text:?}");
+    }
+}
 
 #[test]
 fn precedence_and_associativity() {

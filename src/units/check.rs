@@ -435,6 +435,22 @@ impl<'a> Checker<'a> {
                 self.agree(&components, |first, other| UnitsError::Components { first, other })?
             }
             ExprKind::Call { func, args } => self.call(func, args)?,
+            ExprKind::Matrix(rows) => {
+                let entries: Vec<&Expr> = rows.iter().flatten().collect();
+                self.agree(&entries, |first, other| UnitsError::Components { first, other })?
+            }
+            ExprKind::Index(inner, index) => {
+                self.infer(index)?;
+                self.infer(inner)?
+            }
+            ExprKind::Inertia(inertia) => {
+                // The parts are checked; the tensor's own dimension (mass ×
+                // length²) is left open.
+                for part in inertia.exprs() {
+                    self.infer(part)?;
+                }
+                Dim::Any
+            }
         })
     }
 
@@ -586,6 +602,9 @@ fn walk<'a>(e: &'a Expr, visit: &mut impl FnMut(&'a Expr)) {
             walk(b, visit);
         }
         ExprKind::Call { args: many, .. } | ExprKind::Vector(many) => many.iter().for_each(|x| walk(x, visit)),
+        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) => {
+            e.children().into_iter().for_each(|x| walk(x, visit))
+        }
     }
 }
 

@@ -140,8 +140,16 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
             if let Some(unit) = &p.unit {
                 doc["unit"] = json!(unit);
             }
+            if let Some(columns) = p.columns {
+                doc["columns"] = json!(columns);
+            }
             doc
         }
+        Report::Inertia(r) => super::inertia::inertia_json(r)?,
+        Report::Principal(r) => json!({
+            "tensor": super::inertia::tensor_json(&r.tensor)?,
+            "principal": super::inertia::principal_json(&r.principal)?,
+        }),
         Report::Integral(i) => json!({
             "integral": finite(i.value, "integral")?,
             "expr": i.expr,

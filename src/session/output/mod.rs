@@ -4,6 +4,7 @@
 
 pub mod csv;
 pub mod figure;
+pub mod inertia;
 pub mod json;
 pub mod sweep;
 pub mod text;

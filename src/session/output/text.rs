@@ -1,5 +1,6 @@
 //! Human-readable text for reports.
 
+use super::inertia;
 use std::fmt::Write;
 
 use super::super::report::{
@@ -90,6 +91,7 @@ pub fn render(report: &Report) -> String {
                 let _ = writeln!(out, "no cyclic coordinates");
             }
         }
+        Report::Print(p) if p.columns.is_some() => inertia::print_matrix(&mut out, p),
         Report::Print(p) => {
             let (expr, value) = (&p.expr, &p.value);
             let shown = if expr.len() == 1 { expr[0].clone() } else { format!("({})", expr.join(", ")) };
@@ -112,6 +114,8 @@ pub fn render(report: &Report) -> String {
                 }
             }
         }
+        Report::Inertia(r) => inertia::inertia(&mut out, r),
+        Report::Principal(r) => inertia::principal(&mut out, &r.tensor, &r.principal),
         Report::Integral(i) => {
             let _ = writeln!(
                 out,

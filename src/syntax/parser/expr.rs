@@ -11,15 +11,15 @@ use super::super::span::Span;
 use super::{Lower, Lowered, MAX_EXPR_DEPTH, MAX_NESTING, Rule, child, parts};
 
 /// An expression under construction, with the depth of its tree.
-struct Deep {
+pub(super) struct Deep {
     /// The expression.
-    expr: Expr,
+    pub(super) expr: Expr,
     /// Levels in its tree (a leaf is 1).
-    depth: usize,
+    pub(super) depth: usize,
 }
 
 /// Builds an expression node, refusing trees deeper than [`MAX_EXPR_DEPTH`].
-fn node(kind: ExprKind, span: Span, depth: usize) -> Lowered<Deep> {
+pub(super) fn node(kind: ExprKind, span: Span, depth: usize) -> Lowered<Deep> {
     if depth > MAX_EXPR_DEPTH {
         return Err(Diagnostic::error(span, "expression is nested too deeply")
             .with_hint("an expression tree may be at most 1024 levels deep; split it with `let`"));
@@ -53,7 +53,7 @@ impl Lower {
     }
 
     /// `expr`: terms joined by `add_op`, left-associative.
-    fn lower_expr(&self, pair: Pair<'_, Rule>) -> Lowered<Deep> {
+    pub(super) fn lower_expr(&self, pair: Pair<'_, Rule>) -> Lowered<Deep> {
         let mut parts = parts(pair);
         let mut acc = self.lower_term(child(&mut parts, "grammar: expr starts with a term"))?;
         while let Some(op) = parts.next() {
@@ -134,6 +134,13 @@ impl Lower {
             let kind = match suffix.as_rule() {
                 Rule::primes => ExprKind::Prime(inner, self.lower_primes(&suffix)?),
                 Rule::component => ExprKind::Component(inner, self.lower_component(&suffix)?),
+                Rule::index => {
+                    let index =
+                        self.lower_expr(child(&mut super::parts(suffix), "grammar: an index holds an expression"))?;
+                    let depth = acc.depth.max(index.depth) + 1;
+                    acc = node(ExprKind::Index(inner, Box::new(index.expr)), span, depth)?;
+                    continue;
+                }
                 _ => return Err(self.internal(&suffix)),
             };
             acc = node(kind, span, acc.depth + 1)?;
@@ -172,6 +179,8 @@ impl Lower {
             Rule::call => self.lower_call(operand),
             Rule::paren => self.lower_paren(operand),
             Rule::abs => self.lower_abs(operand),
+            Rule::matrix => self.lower_matrix(operand),
+            Rule::inertia_expr => self.lower_inertia_expr(operand),
             _ => Err(self.internal(&operand)),
         }
     }

@@ -86,6 +86,16 @@ impl Layout {
                     depth = depth.saturating_sub(1);
                     nesting.parens = nesting.parens.saturating_sub(1);
                 }
+                // A matrix's rows may go on several lines; an unclosed `[`
+                // is the grammar's to report.
+                b'[' => {
+                    depth += 1;
+                    nesting.parens += 1;
+                }
+                b']' => {
+                    depth = depth.saturating_sub(1);
+                    nesting.parens = nesting.parens.saturating_sub(1);
+                }
                 b'|' if nesting.opens_operand() => nesting.bars += 1,
                 b'|' => nesting.bars = nesting.bars.saturating_sub(1),
                 _ => {}
@@ -153,8 +163,8 @@ pub fn ends_inside_statement(text: &str) -> bool {
                 continue;
             }
             b'"' => in_string = true,
-            b'(' => open += 1,
-            b')' => open = open.saturating_sub(1),
+            b'(' | b'[' => open += 1,
+            b')' | b']' => open = open.saturating_sub(1),
             _ => {}
         }
         last = Some(byte);

@@ -106,9 +106,11 @@ fn expectation(rule: Rule) -> Option<(u8, String)> {
         | R::call_head
         | R::paren
         | R::abs
+        | R::matrix
+        | R::inertia_expr
         | R::neg => (EXPRESSION, "an expression"),
         R::ident => (2, "a name"),
-        R::add_op | R::mul_op | R::pow_op | R::primes | R::component => (3, "an operator"),
+        R::add_op | R::mul_op | R::pow_op | R::primes | R::component | R::index => (3, "an operator"),
         R::string | R::string_body => (4, "a string in double quotes"),
         R::coord_unit | R::unit | R::unit_power | R::unit_name => (4, "a unit"),
         R::EOI => (6, "end of line"),
@@ -127,6 +129,12 @@ fn token_phrase(rule: Rule) -> Option<&'static str> {
         R::colon => "`:`",
         R::lparen => "`(`",
         R::rparen => "`)`",
+        R::lbracket => "`[`",
+        R::rbracket => "`]`",
+        R::inertia_rotated => "`rotated`",
+        R::inertia_about => "`about`",
+        R::shape_size | R::shape_word => "a size (`length`, `radius`, `height`, `sides`, `size`)",
+        R::point_mass => "`(mass, position)`",
         R::bar => "`|`",
         R::dotdot => "`..`",
         R::velocity_mark => "`'`",
@@ -198,6 +206,11 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_inertia => ("inertia", "`inertia`"),
         R::kw_angle => ("angle", "`angle`"),
         R::kw_euler => ("euler", "`euler`"),
+        R::kw_principal => ("principal", "`principal`"),
+        R::kw_of => ("of", "`of`"),
+        R::kw_particles => ("particles", "`particles`"),
+        R::kw_rotated => ("rotated", "`rotated`"),
+        R::kw_about => ("about", "`about`"),
         R::kw_on => ("on", "`on`"),
         R::kw_in => ("in", "`in`"),
         R::kw_inf => ("inf", "`inf`"),
