@@ -136,12 +136,15 @@ fn check_symmetric(t: &[[f64; 3]; 3]) -> Result<(), TensorError> {
     Ok(())
 }
 
-/// A unit vector with its largest component positive (a sign convention).
+/// A unit vector with its largest component positive (a sign convention;
+/// of components equal to rounding, the first), components at rounding
+/// level set to zero.
 fn canonical(v: [f64; 3]) -> [f64; 3] {
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let largest = v.iter().copied().fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
-    let s = if largest < 0.0 { -1.0 } else { 1.0 } / norm;
-    v.map(|x| s * x)
+    let largest = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let lead = v.iter().copied().find(|x| x.abs() >= largest * (1.0 - 1e-9)).unwrap_or(1.0);
+    let s = if lead < 0.0 { -1.0 } else { 1.0 } / norm;
+    v.map(|x| if x.abs() <= 1e-15 * norm { 0.0 } else { s * x })
 }
 
 /// An orthonormal pair perpendicular to the unit vector `n`, chosen from

@@ -3,7 +3,7 @@
 //! values, and its principal axes found by `analysis::principal`.
 
 use crate::Error;
-use crate::analysis::principal::principal_axes;
+use crate::analysis::principal::{check_physical, principal_axes};
 use crate::model::{Model, Value};
 use crate::symbolic::{ExprId, SymbolId};
 use crate::syntax::ast::{Expr, Inertia};
@@ -73,6 +73,36 @@ impl Engine {
         Ok([[x[0], x[1], x[2]], [x[3], x[4], x[5]], [x[6], x[7], x[8]]])
     }
 
+    /// Checks that every 3-D body's inertia is one a body can have at the
+    /// parameters' values: a symmetric tensor with no negative principal
+    /// moment, none larger than the sum of the other two. Inertias that
+    /// depend on the motion are left alone.
+    ///
+    /// # Errors
+    ///
+    /// [`EngineError::BadTensor`], located at the body's inertia.
+    pub(super) fn check_body_tensors(&self, model: &Model, params: &[f64]) -> Result<(), Error> {
+        let dynamic = dynamic_symbols(model);
+        for body in &model.bodies {
+            if body.inertia.len() < 3 || body.inertia.iter().any(|&e| model.arena.depends_on_any(e, &dynamic)) {
+                continue;
+            }
+            let x: Vec<f64> = body.inertia.iter().map(|&e| model.eval_constant(e, params)).collect();
+            let tensor = match x[..] {
+                [a, b, c] => [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]],
+                _ => [[x[0], x[1], x[2]], [x[3], x[4], x[5]], [x[6], x[7], x[8]]],
+            };
+            if tensor.iter().flatten().any(|v| !v.is_finite()) {
+                continue;
+            }
+            if let Err(reason) = check_physical(&tensor) {
+                let error = Error::from(EngineError::BadTensor(reason));
+                return Err(self.invalid(error.to_diagnostics(Some(body.inertia_span))));
+            }
+        }
+        Ok(())
+    }
+
     /// The values of expressions of the parameters at their current values.
     ///
     /// # Errors
@@ -80,9 +110,7 @@ impl Engine {
     /// [`EngineError::NotConstant`] for one that depends on t or the
     /// state, [`EngineError::NotFiniteConstant`] for NaN or an infinity.
     fn constants(&self, model: &Model, es: &[ExprId], what: &str) -> Result<Vec<f64>, Error> {
-        let dynamic: Vec<SymbolId> = std::iter::once(model.time)
-            .chain(model.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
-            .collect();
+        let dynamic = dynamic_symbols(model);
         let params = self.parameter_values();
         es.iter()
             .map(|&e| {
@@ -98,4 +126,9 @@ impl Engine {
             })
             .collect()
     }
+}
+
+/// Time, the coordinates and their derivatives: what a constant does not depend on.
+fn dynamic_symbols(model: &Model) -> Vec<SymbolId> {
+    std::iter::once(model.time).chain(model.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration])).collect()
 }

@@ -194,6 +194,8 @@ impl Engine {
         let system = System::derive(model)?;
         self.timing.derive = start.elapsed().as_secs_f64();
         let values = self.carried_values(&system);
+        let params = system.model.parameter_values_with(&values.params);
+        self.check_body_tensors(&system.model, &params)?;
         self.held_values.clear();
         self.loaded = Some(Box::new(Loaded {
             valuation: Valuation::of(&system),

@@ -8,7 +8,11 @@
 //! - 3-D: `body NAME mass M at c inertia (I1, I2, I3) euler (phi, theta, psi)`
 //!   gives T = ½ M |c'|² + ½ Σ I_i ω_i², with I_i the principal moments about
 //!   the centre of mass and ω_i the body-frame angular velocity from z-x-z
-//!   Euler angles (see [`body_angular_velocity`]).
+//!   Euler angles (see [`body_angular_velocity`]); with a full tensor,
+//!   `inertia I` for a 3×3 matrix in the body's axes (products of inertia
+//!   included), T = ½ M |c'|² + ½ ωᵀ I ω. Whether the tensor is symmetric,
+//!   with no negative moment and the triangle inequalities, depends on the
+//!   parameters' values: the engine checks it when the model loads.
 
 use crate::symbolic::{ExprArena, ExprId, Func, Number, SymbolId};
 use crate::syntax::ast::{Expr, Ident, Orientation as AstOrientation};
@@ -42,9 +46,12 @@ pub struct RigidBody {
     pub mass: ExprId,
     /// The position of its centre of mass.
     pub centre: Vec<ExprId>,
-    /// The moment of inertia about the centre (planar: one entry) or the
-    /// three principal moments (I1, I2, I3) about the centre (3-D).
+    /// The moment of inertia about the centre (planar: one entry), the
+    /// three principal moments (I1, I2, I3) about the centre (3-D), or the
+    /// nine entries of a full tensor in body axes, row by row.
     pub inertia: Vec<ExprId>,
+    /// Where the inertia is written.
+    pub inertia_span: Span,
     /// Its orientation.
     pub orientation: Orientation,
     /// The statement that declares it.
@@ -61,15 +68,31 @@ impl RigidBody {
         }
     }
 
-    /// T = ½ M |c'|² + ½ Σ I_i ω_i².
+    /// The tensor in body axes by rows, when the body has a full tensor.
+    pub fn tensor(&self) -> Option<[[ExprId; 3]; 3]> {
+        (self.inertia.len() == 9).then(|| {
+            let e = &self.inertia;
+            [[e[0], e[1], e[2]], [e[3], e[4], e[5]], [e[6], e[7], e[8]]]
+        })
+    }
+
+    /// T = ½ M |c'|² + ½ Σ I_i ω_i² (principal moments) or ½ M |c'|² + ½ Σ ω_i I_ij ω_j.
     pub fn kinetic_energy(&self, arena: &mut ExprArena, rates: &[(SymbolId, ExprId)]) -> ExprId {
         let velocity: Vec<ExprId> = self.centre.iter().map(|&c| arena.chain(c, rates)).collect();
         let speed2 = dot(arena, &velocity, &velocity);
         let omega = self.angular_velocity(arena, rates);
         let mut terms = vec![arena.mul2(self.mass, speed2)];
-        for (&moment, &w) in self.inertia.iter().zip(&omega) {
-            let w2 = arena.powi(w, 2);
-            terms.push(arena.mul2(moment, w2));
+        if let Some(tensor) = self.tensor() {
+            for (i, row) in tensor.iter().enumerate() {
+                for (j, &entry) in row.iter().enumerate() {
+                    terms.push(arena.mul(&[omega[i], entry, omega[j]]));
+                }
+            }
+        } else {
+            for (&moment, &w) in self.inertia.iter().zip(&omega) {
+                let w2 = arena.powi(w, 2);
+                terms.push(arena.mul2(moment, w2));
+            }
         }
         let twice = arena.add(&terms);
         let half = arena.num(Number::ratio(1, 2));
@@ -109,7 +132,7 @@ pub(super) struct BodyStmt<'a> {
     pub mass: &'a Expr,
     /// `at c`.
     pub position: &'a Expr,
-    /// `inertia I` or `inertia (I1, I2, I3)`.
+    /// `inertia I`, `inertia (I1, I2, I3)` or a full tensor.
     pub inertia: &'a Expr,
     /// `angle phi` or `euler (phi, theta, psi)`.
     pub orientation: &'a AstOrientation,
@@ -152,9 +175,10 @@ pub(super) fn lower_body(
         AstOrientation::Euler(angles) => {
             let moments = match &inertia_value {
                 Value::Vector(v) if v.len() == 3 => v.clone(),
+                Value::Matrix(rows) if rows.len() == 3 && rows[0].len() == 3 => rows.concat(),
                 other => {
                     return Err(ModelError::TypeMismatch {
-                        expected: "three principal moments of inertia `(I1, I2, I3)`".into(),
+                        expected: "three principal moments of inertia `(I1, I2, I3)` or a 3×3 tensor".into(),
                         found: other.ty(),
                         span: stmt.inertia.span,
                     });
@@ -169,5 +193,13 @@ pub(super) fn lower_body(
         }
     };
     no_acceleration(lw.arena, &inertia, "a moment of inertia", stmt.inertia.span)?;
-    Ok(RigidBody { name: stmt.name.name.clone(), mass, centre, inertia, orientation, span: stmt.span })
+    Ok(RigidBody {
+        name: stmt.name.name.clone(),
+        mass,
+        centre,
+        inertia,
+        inertia_span: stmt.inertia.span,
+        orientation,
+        span: stmt.span,
+    })
 }

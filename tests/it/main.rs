@@ -16,6 +16,7 @@ mod events;
 mod examples;
 mod friction;
 mod hamiltonian;
+mod inertia;
 mod jit_vs_eval;
 mod linearize;
 mod overlay;
