@@ -110,8 +110,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "body",
         kind: Kind::Statement,
-        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)",
-        summary: "A rigid body: planar (moment of inertia and angle) or 3-D (principal moments, z-x-z Euler angles).",
+        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)   |   … inertia TENSOR euler (PHI, THETA, PSI)",
+        summary: "A rigid body: planar (moment of inertia and angle) or 3-D (principal moments, or a full symmetric 3×3 tensor about the centre of mass in body axes, with z-x-z Euler angles).",
         example: "body rod mass m at l/2*(sin(theta), -cos(theta)) inertia m*l^2/12 angle theta",
     },
     Entry {
@@ -282,6 +282,20 @@ pub static ENTRIES: &[Entry] = &[
         usage: "print EXPR [at start | at end | at t = T | at equilibrium N]",
         summary: "An expression, simplified, and its value: at the end of the last run when there is one (it says so), else at the initial state; or at the state named.",
         example: "print 1/2*m*x'^2 + 1/2*k*x^2 at t = 2.5",
+    },
+    Entry {
+        name: "inertia",
+        kind: Kind::Command,
+        usage: "inertia SHAPE mass M [SIZES] [rotated R] [about P]   |   inertia of particles [(m, P), …] [about P]",
+        summary: "An inertia tensor (also an expression: `let I = inertia …`), with the parallel-axis shift to P and the principal moments and axes. Shapes have their centre of mass at the origin and their axis along z: rod length l, hoop/disk/sphere/shell/hemisphere radius R, cylinder/cone radius R height h, cuboid sides (a, b, c), cube size a, plate sides (a, b).",
+        example: "inertia cube mass 1 size 2 about (1, 1, 1)",
+    },
+    Entry {
+        name: "principal",
+        kind: Kind::Command,
+        usage: "principal TENSOR",
+        summary: "The principal moments (ascending) and axes of a symmetric 3×3 tensor; equal moments are named (axially symmetric, spherical top).",
+        example: "principal [[2, -1, 0], [-1, 2, 0], [0, 0, 1]]",
     },
     Entry {
         name: "integral",

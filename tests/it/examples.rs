@@ -322,3 +322,29 @@ fn henon_heiles_section_lies_on_its_energy_surface_on_one_closed_curve() {
     assert!(l.exponents.iter().all(|x| x.abs() < 2.0 * 1000f64.ln() / 1000.0), "{:?}", l.exponents);
     assert!(l.exponents.iter().sum::<f64>().abs() < 1e-6, "{:?}", l.exponents);
 }
+
+#[test]
+fn cube_corner_has_principal_moments_ma2_over_6_and_11ma2_over_12() {
+    let r = reports("cube_corner");
+    let tensors: Vec<&mech::session::report::InertiaReport> =
+        r.iter().filter_map(|x| if let Report::Inertia(i) = x { Some(i) } else { None }).collect();
+    let corner = tensors[0];
+    // M = a = 1: 2/3 on the diagonal, −1/4 off it, principal 1/6, 11/12, 11/12.
+    for i in 0..3 {
+        for j in 0..3 {
+            let expected = if i == j { 2.0 / 3.0 } else { -0.25 };
+            assert_close(corner.tensor[i][j], expected, 1e-15, "the tensor about the corner");
+        }
+    }
+    for (m, e) in corner.principal.moments.iter().zip([1.0 / 6.0, 11.0 / 12.0, 11.0 / 12.0]) {
+        assert_close(*m, e, 1e-14, "a principal moment");
+    }
+    assert_eq!(corner.principal.symmetry, mech::analysis::principal::Symmetry::Axial { axis: 0 });
+    // Eight point masses M/8 at the corners: Ma²/2 about every axis through the centre.
+    for (k, m) in tensors[1].principal.moments.iter().enumerate() {
+        assert_close(*m, 0.5, 1e-15, &format!("corner masses, moment {k}"));
+    }
+    let p = printed(&r);
+    assert_close(p[0], 1.0 / 6.0, 1e-15, "the moment about the diagonal");
+    assert_close(p[1], 2.0 / 3.0, 1e-15, "the moment about an edge");
+}
