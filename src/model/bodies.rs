@@ -13,6 +13,10 @@
 //!   included), T = ½ M |c'|² + ½ ωᵀ I ω. Whether the tensor is symmetric,
 //!   with no negative moment and the triangle inequalities, depends on the
 //!   parameters' values: the engine checks it when the model loads.
+//! - `euler (a, b, c) order xyz`: any of the 12 Euler and Tait–Bryan
+//!   sequences (see [`sequence_angular_velocity`]); z-x-z without `order`.
+//! - `torque on NAME τ`: τ in space axes, whose generalized force uses the
+//!   angular velocity in space axes ([`RigidBody::space_angular_velocity`]).
 
 use crate::symbolic::{ExprArena, ExprId, Func, Number, SymbolId};
 use crate::syntax::ast::{Expr, Ident, Orientation as AstOrientation};
@@ -20,6 +24,7 @@ use crate::syntax::span::Span;
 
 use super::error::ModelError;
 use super::lower::Lowerer;
+use super::matrix::{Rows, mat_mul, mat_vec, transpose};
 use super::ty::{Value, dot};
 
 /// How a body's orientation is given.
@@ -30,10 +35,13 @@ pub enum Orientation {
         /// The orientation angle φ.
         angle: ExprId,
     },
-    /// A 3-D body oriented by z-x-z Euler angles.
+    /// A 3-D body oriented by three turns about body axes: z-x-z Euler
+    /// angles unless another sequence is given.
     Euler {
-        /// (φ, θ, ψ): precession, nutation, spin.
+        /// (φ, θ, ψ): precession, nutation, spin (or the three turns of `order`).
         angles: [ExprId; 3],
+        /// The body axes of the three turns (0 = x, 1 = y, 2 = z), in order.
+        order: [usize; 3],
     },
 }
 
@@ -64,7 +72,8 @@ impl RigidBody {
     pub fn angular_velocity(&self, arena: &mut ExprArena, rates: &[(SymbolId, ExprId)]) -> Vec<ExprId> {
         match &self.orientation {
             Orientation::Planar { angle } => vec![arena.chain(*angle, rates)],
-            Orientation::Euler { angles } => body_angular_velocity(arena, *angles, rates).to_vec(),
+            Orientation::Euler { angles, order: ZXZ } => body_angular_velocity(arena, *angles, rates).to_vec(),
+            Orientation::Euler { angles, order } => sequence_angular_velocity(arena, *angles, *order, rates).to_vec(),
         }
     }
 
@@ -74,6 +83,26 @@ impl RigidBody {
             let e = &self.inertia;
             [[e[0], e[1], e[2]], [e[3], e[4], e[5]], [e[6], e[7], e[8]]]
         })
+    }
+
+    /// The angular velocity in space axes: (0, 0, φ') for a planar body,
+    /// R ω for a 3-D body turned by R.
+    pub fn space_angular_velocity(&self, arena: &mut ExprArena, rates: &[(SymbolId, ExprId)]) -> Vec<ExprId> {
+        match &self.orientation {
+            Orientation::Planar { angle } => {
+                let zero = arena.zero();
+                vec![zero, zero, arena.chain(*angle, rates)]
+            }
+            Orientation::Euler { angles, order } => {
+                let omega = self.angular_velocity(arena, rates);
+                let r0 = rotation(arena, order[0], angles[0]);
+                let r1 = rotation(arena, order[1], angles[1]);
+                let r2 = rotation(arena, order[2], angles[2]);
+                let r01 = mat_mul(arena, &r0, &r1);
+                let r = mat_mul(arena, &r01, &r2);
+                mat_vec(arena, &r, &omega)
+            }
+        }
     }
 
     /// T = ½ M |c'|² + ½ Σ I_i ω_i² (principal moments) or ½ M |c'|² + ½ Σ ω_i I_ij ω_j.
@@ -124,6 +153,72 @@ pub fn body_angular_velocity(
     [w1, w2, w3]
 }
 
+/// The z-x-z sequence of classical Euler angles.
+pub const ZXZ: [usize; 3] = [2, 0, 2];
+
+/// The 12 sequences `order` accepts: six Tait–Bryan, six proper Euler.
+pub const SEQUENCES: &[&str] = &["xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"];
+
+/// The body-frame angular velocity of turns (a, b, c) about body axes
+/// `order` = (i, j, k): the orientation is R_i(a) R_j(b) R_k(c), and
+/// ω = c' e_k + b' R_k(c)ᵀ e_j + a' (R_j(b) R_k(c))ᵀ e_i.
+pub fn sequence_angular_velocity(
+    arena: &mut ExprArena,
+    angles: [ExprId; 3],
+    order: [usize; 3],
+    rates: &[(SymbolId, ExprId)],
+) -> [ExprId; 3] {
+    let [a, b, c] = angles.map(|x| arena.chain(x, rates));
+    let unit = |arena: &mut ExprArena, k: usize| {
+        let mut e = vec![arena.zero(); 3];
+        e[k] = arena.one();
+        e
+    };
+    let rk = rotation(arena, order[2], angles[2]);
+    let rj = rotation(arena, order[1], angles[1]);
+    let rjk = mat_mul(arena, &rj, &rk);
+    let ek = unit(arena, order[2]);
+    let ej = unit(arena, order[1]);
+    let ei = unit(arena, order[0]);
+    let along_j = mat_vec(arena, &transpose(&rk), &ej);
+    let along_i = mat_vec(arena, &transpose(&rjk), &ei);
+    let mut omega = [arena.zero(); 3];
+    for (m, slot) in omega.iter_mut().enumerate() {
+        let terms = [arena.mul2(c, ek[m]), arena.mul2(b, along_j[m]), arena.mul2(a, along_i[m])];
+        *slot = arena.add(&terms);
+    }
+    omega
+}
+
+/// The rotation by `angle` about coordinate axis `axis` (0 = x, 1 = y, 2 = z).
+fn rotation(arena: &mut ExprArena, axis: usize, angle: ExprId) -> Rows {
+    let (s, c) = (arena.call(Func::Sin, &[angle]), arena.call(Func::Cos, &[angle]));
+    let minus_s = arena.neg(s);
+    let (zero, one) = (arena.zero(), arena.one());
+    let (p, q) = ((axis + 1) % 3, (axis + 2) % 3);
+    let mut r = vec![vec![zero; 3]; 3];
+    r[axis][axis] = one;
+    (r[p][p], r[p][q], r[q][p], r[q][q]) = (c, minus_s, s, c);
+    r
+}
+
+/// The axes of `order xyz` as written, or an error naming the 12 sequences.
+fn euler_order(order: &Ident) -> Result<[usize; 3], ModelError> {
+    let bad = || ModelError::EulerOrder { found: order.name.clone(), span: order.span };
+    if !SEQUENCES.contains(&order.name.as_str()) {
+        return Err(bad());
+    }
+    let mut axes = [0; 3];
+    for (slot, ch) in axes.iter_mut().zip(order.name.chars()) {
+        *slot = match ch {
+            'x' => 0,
+            'y' => 1,
+            _ => 2,
+        };
+    }
+    Ok(axes)
+}
+
 /// The parts of a `body` statement, as written.
 pub(super) struct BodyStmt<'a> {
     /// Its name.
@@ -172,7 +267,8 @@ pub(super) fn lower_body(
             no_acceleration(lw.arena, &[angle_expr], "an orientation angle", angle.span)?;
             (vec![moment], Orientation::Planar { angle: angle_expr })
         }
-        AstOrientation::Euler(angles) => {
+        AstOrientation::Euler(angles, order) => {
+            let order = order.as_ref().map_or(Ok(ZXZ), euler_order)?;
             let moments = match &inertia_value {
                 Value::Vector(v) if v.len() == 3 => v.clone(),
                 Value::Matrix(rows) if rows.len() == 3 && rows[0].len() == 3 => rows.concat(),
@@ -189,7 +285,7 @@ pub(super) fn lower_body(
                 *slot = lw.lower_scalar(angle)?;
                 no_acceleration(lw.arena, &[*slot], "an orientation angle", angle.span)?;
             }
-            (moments, Orientation::Euler { angles: lowered })
+            (moments, Orientation::Euler { angles: lowered, order })
         }
     };
     no_acceleration(lw.arena, &inertia, "a moment of inertia", stmt.inertia.span)?;

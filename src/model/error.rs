@@ -216,6 +216,24 @@ pub enum ModelError {
         /// The tensor.
         span: Span,
     },
+    /// `torque on NAME` where no body is called NAME.
+    #[error("no body is called `{name}`")]
+    UnknownBody {
+        /// The name.
+        name: String,
+        /// Where.
+        span: Span,
+        /// A body with a similar name.
+        suggestion: Option<String>,
+    },
+    /// `euler (…) order WORD` with a word that is not one of the 12 sequences.
+    #[error("unknown Euler sequence `{found}`")]
+    EulerOrder {
+        /// The word as written.
+        found: String,
+        /// Where.
+        span: Span,
+    },
     /// Language that parses but whose meaning arrives in a later version.
     #[error("{what} is not supported yet")]
     NotSupported {
@@ -258,6 +276,8 @@ impl ModelError {
             ModelError::UnknownShape { .. } => "unknown-shape",
             ModelError::ShapeSize { .. } => "shape-size",
             ModelError::NotSymmetric { .. } => "not-symmetric",
+            ModelError::EulerOrder { .. } => "unknown-euler-sequence",
+            ModelError::UnknownBody { .. } => "unknown-body",
         })
     }
 
@@ -349,6 +369,14 @@ impl ModelError {
                 }
             }
             ModelError::ShapeSize { span, usage, .. } => located(*span).with_hint(format!("write `{usage}`")),
+            ModelError::UnknownBody { span, suggestion, .. } => match suggestion {
+                Some(s) => located(*span).with_hint(format!("did you mean `{s}`?")),
+                None => located(*span).with_hint("a torque acts on a `body` of the model"),
+            },
+            ModelError::EulerOrder { span, .. } => located(*span).with_hint(format!(
+                "the sequences are {} (the body axes of the three turns, in order; no axis twice in a row)",
+                super::bodies::SEQUENCES.join(", ")
+            )),
             ModelError::NotSymmetric { span, .. } => {
                 located(*span).with_hint("an inertia tensor equals its transpose: entry (i, j) is entry (j, i)")
             }

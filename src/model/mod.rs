@@ -533,6 +533,7 @@ impl Builder {
         let mut gravity: Option<(Vec<ExprId>, Span)> = None;
         let mut forces: Vec<Vec<ExprId>> = vec![Vec::new(); n];
         let mut point_forces: Vec<(Vec<ExprId>, Vec<ExprId>, Span)> = Vec::new();
+        let mut torques: Vec<(Ident, Vec<ExprId>)> = Vec::new();
         let mut dissipation: Vec<ExprId> = Vec::new();
         let mut init: Vec<Initial> = vec![Initial::default(); n];
         let dynamic: Vec<SymbolId> = std::iter::once(time)
@@ -645,6 +646,27 @@ impl Builder {
                         }
                         point_forces.push((r, f, item.span));
                     }
+                    ItemKind::Torque { body, value } => {
+                        let zero = lw.arena.zero();
+                        let tau = match lw.lower(value)? {
+                            Value::Scalar(s) => vec![zero, zero, s],
+                            Value::Vector(mut v) => {
+                                v.resize(3, zero);
+                                v
+                            }
+                            other => {
+                                return Err(ModelError::TypeMismatch {
+                                    expected: "a torque (a vector, or a scalar about z for a planar body)".into(),
+                                    found: other.ty(),
+                                    span: value.span,
+                                });
+                            }
+                        };
+                        for &c in &tau {
+                            only_state(lw.arena, c, "a torque", value.span)?;
+                        }
+                        torques.push((body.clone(), tau));
+                    }
                     ItemKind::Dissipation(value) => {
                         let r = lw.lower_scalar(value)?;
                         no_acceleration(lw.arena, r, "a dissipation function", value.span)?;
@@ -734,6 +756,25 @@ impl Builder {
             }
             for term in terms {
                 potential.push(lw.arena.neg(term));
+            }
+        }
+
+        // A torque τ on a body does the work τ · ω dt: Q_a += τ · ∂ω/∂q_a'
+        // with ω the body's angular velocity in space axes.
+        for (name, tau) in &torques {
+            let Some(body) = bodies.iter().find(|b| b.name == name.name) else {
+                report(ModelError::UnknownBody {
+                    name: name.name.clone(),
+                    span: name.span,
+                    suggestion: error::suggest(&name.name, bodies.iter().map(|b| b.name.as_str())),
+                });
+                continue;
+            };
+            let rates = lw.rates.clone();
+            let omega = body.space_angular_velocity(lw.arena, &rates);
+            for (a, coord) in self.coords.iter().enumerate() {
+                let partials: Vec<ExprId> = omega.iter().map(|&w| lw.arena.diff(w, coord.velocity)).collect();
+                forces[a].push(ty::dot(lw.arena, tau, &partials));
             }
         }
 

@@ -110,8 +110,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "body",
         kind: Kind::Statement,
-        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)   |   … inertia TENSOR euler (PHI, THETA, PSI)",
-        summary: "A rigid body: planar (moment of inertia and angle) or 3-D (principal moments, or a full symmetric 3×3 tensor about the centre of mass in body axes, with z-x-z Euler angles).",
+        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)   |   … inertia TENSOR euler (PHI, THETA, PSI) [order xyz]",
+        summary: "A rigid body: planar (moment of inertia and angle) or 3-D (principal moments, or a full symmetric 3×3 tensor about the centre of mass in body axes, with z-x-z Euler angles, or any of the 12 sequences with `order`: `order xyz` turns about body x, then the new y, then the newer z).",
         example: "body rod mass m at l/2*(sin(theta), -cos(theta)) inertia m*l^2/12 angle theta",
     },
     Entry {
@@ -127,6 +127,13 @@ pub static ENTRIES: &[Entry] = &[
         usage: "force on COORD EXPR   |   force at POINT VECTOR",
         summary: "A generalized force on one coordinate, or a force applied at a point; it may use a constraint's multiplier (friction -mu*|N|*sign(v)).",
         example: "force on theta -0.1*theta'",
+    },
+    Entry {
+        name: "torque",
+        kind: Kind::Statement,
+        usage: "torque on BODY (TX, TY, TZ)   |   torque on BODY T",
+        summary: "A torque on a body, in space axes (a scalar about z for a planar body); its generalized force on q is τ · ∂ω/∂q', ω the body's angular velocity in space axes.",
+        example: "torque on top (0, 0, 0.1)",
     },
     Entry {
         name: "dissipation",

@@ -147,8 +147,9 @@ pub enum Energy {
 pub enum Orientation {
     /// Planar body: `inertia I angle phi`.
     Angle(Expr),
-    /// 3-D body: `inertia (I1, I2, I3) euler (phi, theta, psi)`, z-x-z Euler angles.
-    Euler(Box<[Expr; 3]>),
+    /// 3-D body: `inertia (I1, I2, I3) euler (phi, theta, psi)`, z-x-z Euler
+    /// angles, or another sequence with `order xyz` (the word as written).
+    Euler(Box<[Expr; 3]>, Option<Ident>),
 }
 
 /// The statements of the model language (SPEC §2).
@@ -231,6 +232,13 @@ pub enum ItemKind {
         point: Expr,
         /// Force (vector).
         force: Expr,
+    },
+    /// `torque on BODY (…)`: a torque on a body, in space axes.
+    Torque {
+        /// The body.
+        body: Ident,
+        /// The torque: a vector, or a scalar about z for a planar body.
+        value: Expr,
     },
     /// `dissipation 1/2*c*x'^2`: a Rayleigh dissipation function.
     Dissipation(Expr),

@@ -125,6 +125,7 @@ pub const STATEMENT_KEYWORDS: &[&str] = &[
     "body",
     "constraint",
     "force",
+    "torque",
     "dissipation",
     "init",
     "input",
@@ -266,6 +267,12 @@ impl Lower {
             Rule::constraint_stmt => item(self.lower_constraint_stmt(stmt)?),
             Rule::force_stmt => item(self.lower_force_stmt(stmt)?),
             Rule::dissipation_stmt => item(ItemKind::Dissipation(self.lower_single_expr(stmt)?)),
+            Rule::torque_stmt => {
+                let mut children = parts(stmt);
+                let body = self.lower_ident(&child(&mut children, "grammar: torque names a body"));
+                let value = self.lower_value(child(&mut children, "grammar: torque has a value"))?;
+                item(ItemKind::Torque { body, value })
+            }
             Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
             Rule::input_stmt => {
                 item(ItemKind::Input(parts(stmt).map(|p| self.lower_defined_ident(p)).collect::<Lowered<_>>()?))
@@ -522,9 +529,11 @@ impl Lower {
 
     /// `body_euler`.
     fn lower_body_euler(&self, pair: Pair<'_, Rule>) -> Lowered<Orientation> {
-        let mut parts = parts(pair);
-        let mut angle = || self.lower_value(child(&mut parts, "grammar: euler has three angles"));
-        Ok(Orientation::Euler(Box::new([angle()?, angle()?, angle()?])))
+        let mut children = parts(pair);
+        let mut angle = || self.lower_value(child(&mut children, "grammar: euler has three angles"));
+        let angles = Box::new([angle()?, angle()?, angle()?]);
+        let order = children.next().map(|o| self.lower_ident(&child(&mut parts(o), "grammar: order names the axes")));
+        Ok(Orientation::Euler(angles, order))
     }
 
     /// `constraint_stmt`: the name is the leading `ident`, if any.

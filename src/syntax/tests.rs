@@ -131,7 +131,10 @@ fn show_stmt(stmt: &Stmt) -> String {
             ItemKind::Body { name, mass, position, inertia, orientation } => {
                 let orientation = match orientation {
                     Orientation::Angle(a) => format!("(angle {})", e(a)),
-                    Orientation::Euler(angles) => format!("(euler {})", list(&angles[..])),
+                    Orientation::Euler(angles, None) => format!("(euler {})", list(&angles[..])),
+                    Orientation::Euler(angles, Some(order)) => {
+                        format!("(euler {} order={})", list(&angles[..]), order.name)
+                    }
                 };
                 format!("(body {} {} {} {} {orientation})", name.name, e(mass), e(position), e(inertia))
             }
@@ -142,6 +145,7 @@ fn show_stmt(stmt: &Stmt) -> String {
             ItemKind::ForceOn { coord, value } => format!("(force-on {} {})", coord.name, e(value)),
             ItemKind::ForceAt { point, force } => format!("(force-at {} {})", e(point), e(force)),
             ItemKind::Dissipation(r) => format!("(dissipation {})", e(r)),
+            ItemKind::Torque { body, value } => format!("(torque {} {})", body.name, e(value)),
             ItemKind::Init(values) => format!("(init {})", assigns(values)),
             ItemKind::Input(names) => {
                 format!("(input {})", names.iter().map(|n| n.name.as_str()).collect::<Vec<_>>().join(" "))
@@ -352,12 +356,12 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
             }
             ItemKind::Fn { body, .. } => out.push(body),
             ItemKind::Particle { mass, position, .. } => out.extend([mass, position]),
-            ItemKind::Gravity(x) | ItemKind::Dissipation(x) => out.push(x),
+            ItemKind::Gravity(x) | ItemKind::Dissipation(x) | ItemKind::Torque { value: x, .. } => out.push(x),
             ItemKind::Body { mass, position, inertia, orientation, .. } => {
                 out.extend([mass, position, inertia]);
                 match orientation {
                     Orientation::Angle(a) => out.push(a),
-                    Orientation::Euler(angles) => out.extend(angles.iter()),
+                    Orientation::Euler(angles, _) => out.extend(angles.iter()),
                 }
             }
             ItemKind::Constraint { lhs, rhs, .. } => out.extend([lhs, rhs]),
@@ -632,6 +636,11 @@ fn matrices_indices_and_inertia() {
         assert_eq!(shown_expr(text), expected, "{text}");
     }
     assert_eq!(shown("principal I"), "(principal I)");
+    assert_eq!(shown("torque on top (0, 0, tau)"), "(torque top (vec 0 0 tau))");
+    assert_eq!(
+        shown("body b mass m at c inertia (1, 2, 3) euler (p, q, s) order xyz"),
+        "(body b m c (vec 1 2 3) (euler p q s order=xyz))"
+    );
     assert_eq!(shown("inertia sphere mass M radius R"), "(inertia sphere mass=M radius=R)");
     assert_eq!(
         shown("body b mass m at c inertia inertia disk mass m radius r euler (p, q, s)"),

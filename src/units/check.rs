@@ -258,7 +258,7 @@ impl<'a> Checker<'a> {
                 }
                 let angle = match orientation {
                     Orientation::Angle(a) => self.side(a)?,
-                    Orientation::Euler(angles) => {
+                    Orientation::Euler(angles, _) => {
                         let [a, b, c] = &**angles;
                         self.agree(&[a, b, c], |first, other| UnitsError::Components { first, other })?;
                         self.side(a)?
@@ -288,6 +288,8 @@ impl<'a> Checker<'a> {
                     _ => Ok(()),
                 }
             }
+            // A torque's dimension (an energy per angle) is inferred, not checked.
+            ItemKind::Torque { value, .. } => self.side(value).map(|_| ()),
             ItemKind::ForceAt { point, force } => match (self.side(point)?, self.side(force)?) {
                 (Some(point), Some(force)) if point.dimension.mul(force.dimension) != Dimension::ENERGY => {
                     Err(UnitsError::PointForce { point, force })
@@ -618,12 +620,12 @@ fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
         ItemKind::Let { value, .. } | ItemKind::Energy { value, .. } | ItemKind::ForceOn { value, .. } => vec![value],
         ItemKind::Fn { body, .. } => vec![body],
         ItemKind::Particle { mass, position, .. } => vec![mass, position],
-        ItemKind::Gravity(e) | ItemKind::Dissipation(e) => vec![e],
+        ItemKind::Gravity(e) | ItemKind::Dissipation(e) | ItemKind::Torque { value: e, .. } => vec![e],
         ItemKind::Body { mass, position, inertia, orientation, .. } => {
             let mut v = vec![mass, position, inertia];
             match orientation {
                 Orientation::Angle(a) => v.push(a),
-                Orientation::Euler(angles) => v.extend(angles.iter()),
+                Orientation::Euler(angles, _) => v.extend(angles.iter()),
             }
             v
         }

@@ -178,3 +178,130 @@ fn badly_formed_bodies_are_located_errors() {
         assert!(text.contains(words), "for {tail:?} expected `{words}` in:\n{text}");
     }
 }
+
+/// A free body with principal moments (1, 2, 2.5) in Euler angles of
+/// `order`, with the rates `init` gives.
+fn free_in_order(order: &str, init: &str) -> String {
+    format!(
+        "coord a: angle, b: angle, c: angle
+body box mass 1 at (0, 0, 0) inertia (1, 2, 2.5) euler (a, b, c) order {order}
+init {init}
+"
+    )
+}
+
+fn values(reports: &[Report]) -> Vec<f64> {
+    reports
+        .iter()
+        .filter_map(|r| match r {
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn body_fixed_xyz_angles_give_the_tait_bryan_angular_velocity() {
+    // Turns a about x, b about the new y, c about the newer z:
+    // ω = (a' cos b cos c + b' sin c, −a' cos b sin c + b' cos c, a' sin b + c').
+    let (a, b, c, da, db, dc) = (0.3_f64, 0.7_f64, -0.4_f64, 0.5, -1.1, 0.8);
+    let init = format!("a = {a}, b = {b}, c = {c}, a' = {da}, b' = {db}, c' = {dc}");
+    let reports = run(&format!("{}print T at start\n", free_in_order("xyz", &init))).expect("runs");
+    let w = [da * b.cos() * c.cos() + db * c.sin(), -da * b.cos() * c.sin() + db * c.cos(), da * b.sin() + dc];
+    let expected = 0.5 * (w[0] * w[0] + 2.0 * w[1] * w[1] + 2.5 * w[2] * w[2]);
+    assert_close(values(&reports)[0], expected, 1e-14, "T in body-fixed x-y-z angles");
+}
+
+#[test]
+fn z_y_z_angles_are_z_x_z_angles_turned_by_a_quarter() {
+    // Rz(φ) Rx(θ) Rz(ψ) = Rz(φ − π/2) Ry(θ) Rz(ψ + π/2): the same motion.
+    let zxz = "a = 0.2, b = 1.1, c = 0.4, a' = 0.3, b' = 0.5, c' = 1.2";
+    let zyz = "a = 0.2 - pi/2, b = 1.1, c = 0.4 + pi/2, a' = 0.3, b' = 0.5, c' = 1.2";
+    let end = |order: &str, init: &str| {
+        let script = format!(
+            "{}print T at start\nsimulate 3 rtol 1e-12 atol 1e-12\nprint b\nprint a\n",
+            free_in_order(order, init)
+        );
+        values(&run(&script).expect("runs"))
+    };
+    let (p, q) = (end("zxz", zxz), end("zyz", zyz));
+    assert_close(p[0], q[0], 1e-14, "the same kinetic energy");
+    assert_close(p[1], q[1], 1e-8, "the same nutation");
+    assert_close(p[2], q[2] + std::f64::consts::FRAC_PI_2, 1e-8, "precession a quarter turn apart");
+}
+
+#[test]
+fn every_euler_sequence_keeps_a_free_body_s_energy() {
+    for order in ["xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"] {
+        let init = "a = 0.3, b = 0.9, c = 0.2, a' = 0.4, b' = 0.3, c' = 0.7";
+        let script =
+            format!("{}print T at start\nsimulate 2 rtol 1e-11 atol 1e-11\nprint T\n", free_in_order(order, init));
+        let v = values(&run(&script).unwrap_or_else(|e| panic!("{order}: {e}")));
+        assert_close(v[1], v[0], 1e-8, &format!("{order}: energy"));
+    }
+}
+
+#[test]
+fn an_unknown_euler_sequence_is_located() {
+    let (d, _) = errors(&free_in_order("xxz", "a = 0"));
+    let span = d.0[0].span.expect("located");
+    assert_eq!(d.0[0].message, "unknown Euler sequence `xxz`");
+    let src = free_in_order("xxz", "a = 0");
+    assert_eq!(&src[span.start as usize..span.end as usize], "xxz");
+}
+
+#[test]
+fn a_torque_in_space_axes_turns_a_body_about_the_body_axis_it_lies_along() {
+    // Turned by a quarter about x, the body's y axis points along space z:
+    // a torque τ about space z gives ω̇ = I⁻¹ Rᵀ τ = (0, τ/I2, 0).
+    let src = "param tau = 0.7
+coord a: angle, b: angle, c: angle
+body box mass 1 at (0, 0, 0) inertia (1, 2, 2.5) euler (a, b, c) order xyz
+torque on box (0, 0, tau)
+init a = pi/2
+print a'' at start
+print b'' at start
+print c'' at start
+";
+    let v = values(&run(src).expect("runs"));
+    assert_close(v[0], 0.0, 1e-15, "a''");
+    assert_close(v[1], 0.7 / 2.0, 1e-15, "b'' = τ/I2");
+    assert_close(v[2], 0.0, 1e-15, "c''");
+    // A planar body: I φ'' = τ.
+    let planar = "param tau = 0.7
+coord phi: angle
+body d mass 1 at (0, 0) inertia 2 angle phi
+torque on d tau
+print phi''
+";
+    assert_close(values(&run(planar).expect("runs"))[0], 0.35, 1e-15, "φ'' = τ/I");
+}
+
+#[test]
+fn a_constant_torque_does_work_tau_times_the_angle_turned() {
+    // A symmetric top spun about its fixed axis 3 (Tait–Bryan, regular at
+    // rest) by a torque τ about that axis: T grows by τ Δc and c'' = τ/I3.
+    let src = "param tau = 0.3
+coord a: angle, b: angle, c: angle
+body top mass 1 at (0, 0, 0) inertia (1, 1, 2) euler (a, b, c) order xyz
+torque on top (0, 0, tau)
+init c' = 0.5
+simulate 4 rtol 1e-12 atol 1e-12
+print T
+print c
+";
+    let v = values(&run(src).expect("runs"));
+    let (w0, alpha, t) = (0.5_f64, 0.15_f64, 4.0_f64);
+    let c = w0 * t + 0.5 * alpha * t * t;
+    assert_close(v[1], c, 1e-9, "c = ω0 t + ½ (τ/I3) t²");
+    assert_close(v[0], 0.5 * 2.0 * w0 * w0 + 0.3 * c, 1e-9, "T = T0 + τ Δc");
+}
+
+#[test]
+fn a_torque_on_a_missing_body_is_located() {
+    let src = "coord phi: angle\nbody d mass 1 at (0, 0) inertia 2 angle phi\ntorque on e 1\n";
+    let (d, _) = errors(src);
+    let span = d.0[0].span.expect("located");
+    assert_eq!(&src[span.start as usize..span.end as usize], "e");
+    assert_eq!(d.0[0].message, "no body is called `e`");
+}

@@ -164,6 +164,7 @@ fn token_phrase(rule: Rule) -> Option<&'static str> {
         R::anim_duration => "`duration`",
         R::body_angle => "`angle`",
         R::body_euler => "`euler`",
+        R::euler_order => "`order`",
         _ => return keyword(rule).map(|(_, quoted)| quoted),
     })
 }
@@ -183,6 +184,7 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_constraint => ("constraint", "`constraint`"),
         R::kw_force => ("force", "`force`"),
         R::kw_dissipation => ("dissipation", "`dissipation`"),
+        R::kw_torque => ("torque", "`torque`"),
         R::kw_init => ("init", "`init`"),
         R::kw_eom => ("eom", "`eom`"),
         R::kw_lagrangian => ("lagrangian", "`lagrangian`"),
@@ -206,6 +208,7 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_inertia => ("inertia", "`inertia`"),
         R::kw_angle => ("angle", "`angle`"),
         R::kw_euler => ("euler", "`euler`"),
+        R::kw_order => ("order", "`order`"),
         R::kw_principal => ("principal", "`principal`"),
         R::kw_of => ("of", "`of`"),
         R::kw_particles => ("particles", "`particles`"),
