@@ -438,3 +438,24 @@ fn bad_tensors_and_matrices_are_located_errors() {
         assert!(got.contains(message), "{got:?} should say {message:?}");
     }
 }
+
+#[test]
+fn a_point_mass_as_in_sympy_inertia_of_point_mass() {
+    // Ported from SymPy's physics/mechanics test_functions.py
+    // (test_inertia_of_point_mass): m at r x + s y + t z has
+    // m(s² + t²) xx − m r s xy − m r t xz + m(r² + t²) yy − m s t yz + m(r² + s²) zz.
+    let (mm, r, s, t) = (0.6, 0.4, 0.7, 1.3);
+    let got = inertia("inertia of particles [(m, (a, b, c))]");
+    assert_tensor(
+        &got.tensor,
+        [
+            [mm * (s * s + t * t), -mm * r * s, -mm * r * t],
+            [-mm * r * s, mm * (r * r + t * t), -mm * s * t],
+            [-mm * r * t, -mm * s * t, mm * (r * r + s * s)],
+        ],
+        "point mass",
+    );
+    // On an axis it has no moment about that axis (SymPy's first three cases).
+    let on_x = inertia("inertia of particles [(m, (a, 0, 0))]");
+    assert_tensor(&on_x.tensor, diag(0.0, mm * r * r, mm * r * r), "on x");
+}

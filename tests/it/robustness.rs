@@ -11,6 +11,7 @@ const SEEDS: &[&str] = &[
     "param m = 1, l = 1, g = 9.81\ncoord theta: angle\nparticle bob mass m at l*(sin(theta), -cos(theta))\ngravity (0, -g)\ninit theta = 0.5\neom\nconserved\n",
     "coord x, y\nparam q = 1, B = 2\nL = 1/2*(x'^2 + y'^2) + q*B/2*(x*y' - y*x')\nmomenta\nprint |(x, y)|\n",
     "use \"stdlib/coords\"\ncoord r, phi: angle\nparticle p mass 1 at polar(r, phi)\nV = -1/r\nlagrangian\n",
+    "param M = 1, a = 2, F = 0.1\ncoord p: angle, q: angle, s: angle\nlet I = (inertia cube mass M size a about (a/2, a/2, 0)) + inertia of particles [(M, (0, a))]\nbody b mass M at (0, 0, 0) inertia [[1, -F, 0], [-F, 2, 0], [0, 0, 2.5]] euler (p, q, s) order xyz\ntorque on b (0, F, 0)\nprint I[1][2] + det(inverse(I))\ninertia rod mass M length a rotated [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]\nprincipal transpose(I) * I\n",
     "param m = 2 kg, k = 40 N/m, l = 30 cm, w = 2 Hz\ncoord x: m, theta: deg\nT = 1/2*m*x'^2 + 1/2*m*l^2*theta'^2\nV = 1/2*k*x^2 + m*l^2*w^2*cos(theta)\ninit x = 5 cm, theta = 10 deg\nprint m*x'\n",
 ];
 
