@@ -459,3 +459,28 @@ fn a_point_mass_as_in_sympy_inertia_of_point_mass() {
     let on_x = inertia("inertia of particles [(m, (a, 0, 0))]");
     assert_tensor(&on_x.tensor, diag(0.0, mm * r * r, mm * r * r), "on x");
 }
+
+#[test]
+fn the_reports_as_text_and_json() {
+    let reports = run(&format!(
+        "{MODEL}inertia cube mass 1 size 1 about (0.5, 0.5, 0.5)\nprincipal [[2, 0, 0], [0, 2, 0], [0, 0, 2]]\nprint [[1, 2], [3, 4]]\n"
+    ))
+    .expect("runs");
+    let text: Vec<String> = reports.iter().map(mech::session::output::text::render).collect();
+    assert!(text[0].contains("  [ 0.666667     -0.25     -0.25 ]"), "{}", text[0]);
+    assert!(text[0].contains("parallel-axis shift"), "{}", text[0]);
+    assert!(text[0].contains("axially symmetric (I2 = I3)"), "{}", text[0]);
+    assert!(text[1].contains("spherical top (I1 = I2 = I3)"), "{}", text[1]);
+    assert_eq!(text[2].trim(), "[[1, 2], [3, 4]] = [[1, 2], [3, 4]]");
+    let json = mech::session::output::json::render(&reports[0]).expect("finite");
+    let moments: Vec<f64> =
+        json["principal"]["moments"].as_array().expect("moments").iter().filter_map(|m| m.as_f64()).collect();
+    for (m, e) in moments.iter().zip([1.0 / 6.0, 11.0 / 12.0, 11.0 / 12.0]) {
+        assert_close(*m, e, 1e-14, "JSON moment");
+    }
+    assert_eq!(json["principal"]["symmetry"]["kind"], "axially symmetric");
+    assert_eq!(json["principal"]["symmetry"]["axis"], 1);
+    assert_close(json["tensor"][0][1].as_f64().expect("entry"), -0.25, 1e-15, "JSON tensor");
+    let print = mech::session::output::json::render(&reports[2]).expect("finite");
+    assert_eq!(print["columns"], 2);
+}
