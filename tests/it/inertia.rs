@@ -484,3 +484,28 @@ fn the_reports_as_text_and_json() {
     let print = mech::session::output::json::render(&reports[2]).expect("finite");
     assert_eq!(print["columns"], 2);
 }
+
+#[test]
+fn the_stdlib_rotation_matrices_turn_vectors_as_rot_x_y_z_do() {
+    let src = format!(
+        "use \"stdlib/rotations\"
+{MODEL}let v = (0.3, -1.2, 0.8)
+print rotation_x(0.4) * v - rot_x(v, 0.4)
+print rotation_y(0.4) * v - rot_y(v, 0.4)
+print rotation_z(0.4) * v - rot_z(v, 0.4)
+print det(rotation_z(0.2) * rotation_x(0.7) * rotation_y(-1.1))
+inertia plate mass M sides (a, b) rotated rotation_z(0.37)
+"
+    );
+    let reports = run(&src).expect("runs");
+    for r in &reports[..3] {
+        let Report::Print(PrintReport { value: Some(v), .. }) = r else { panic!("{r:?}") };
+        assert!(v.iter().all(|x| x.abs() < 1e-15), "{v:?}");
+    }
+    let Report::Print(PrintReport { value: Some(d), .. }) = &reports[3] else { panic!("det") };
+    assert_close(d[0], 1.0, 1e-15, "a rotation has determinant 1");
+    // The turned plate's product of inertia, (Ixx − Iyy) sin q cos q.
+    let Report::Inertia(plate) = &reports[4] else { panic!("inertia") };
+    let (s, c) = 0.37_f64.sin_cos();
+    assert_close(plate.tensor[0][1], (M * B * B / 12.0 - M * A * A / 12.0) * s * c, 1e-15, "Ixy");
+}
