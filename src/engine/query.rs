@@ -84,7 +84,8 @@ impl Engine {
         });
         // Checked as it was lowered: a mismatch never gets here.
         let unit = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_expression(e).ok()?);
-        Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)) })
+        let columns = lowered.columns[0];
+        Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)), columns })
     }
 
     /// The state at `place`, its time, and what to call it; the state is

@@ -11,7 +11,9 @@
 pub mod bodies;
 pub mod error;
 pub mod frames;
+pub mod inertia;
 pub mod lower;
+pub mod matrix;
 pub mod stdlib;
 pub mod ty;
 pub mod units;
@@ -26,6 +28,7 @@ use crate::syntax::span::Span;
 
 pub use bodies::RigidBody;
 pub use error::ModelError;
+pub use inertia::InertiaParts;
 pub use lower::{BUILTINS, Binding, Lowerer, Scope};
 pub use ty::Value;
 
@@ -286,6 +289,14 @@ impl Model {
         lowerer.lower(e)
     }
 
+    /// Lowers an `inertia` expression written as a command to its tensor
+    /// and the parts it was made of (mass, centre of mass, shift).
+    pub fn lower_inertia(&mut self, inertia: &crate::syntax::ast::Inertia) -> Result<InertiaParts, ModelError> {
+        let rates = time_rates(&mut self.arena, self.time, &self.coords);
+        let mut lowerer = Lowerer::new(&mut self.arena, &mut self.scope, self.time, rates);
+        inertia::lower_inertia(&mut lowerer, inertia, &lower::Locals::new())
+    }
+
     /// Makes a name known in this model's scope (multipliers, momenta).
     pub fn bind_known(&mut self, name: &str, value: Value, span: Span) {
         self.scope.set_known(name, value, span);
@@ -528,6 +539,7 @@ impl Builder {
         let mut gravity: Option<(Vec<ExprId>, Span, Option<frames::FrameId>)> = None;
         let mut forces: Vec<Vec<ExprId>> = vec![Vec::new(); n];
         let mut point_forces: Vec<(Vec<ExprId>, Vec<ExprId>, Span)> = Vec::new();
+        let mut torques: Vec<(Ident, Vec<ExprId>)> = Vec::new();
         let mut dissipation: Vec<ExprId> = Vec::new();
         let mut init: Vec<Initial> = vec![Initial::default(); n];
         let dynamic: Vec<SymbolId> = std::iter::once(time)
@@ -616,10 +628,7 @@ impl Builder {
                     ItemKind::Particle { name, mass, position, frame } => {
                         let frame = frame.as_ref().map(frame_of).transpose()?;
                         let m = lw.lower_scalar(mass)?;
-                        let r = match lw.lower(position)? {
-                            Value::Vector(v) => v,
-                            Value::Scalar(x) => vec![x],
-                        };
+                        let r = lw.lower_point(position)?;
                         no_acceleration(lw.arena, m, "a mass", mass.span)?;
                         for &c in &r {
                             no_acceleration(lw.arena, c, "a position", position.span)?;
@@ -671,6 +680,27 @@ impl Builder {
                             no_acceleration(lw.arena, c, "a position", point.span)?;
                         }
                         point_forces.push((r, f, item.span));
+                    }
+                    ItemKind::Torque { body, value } => {
+                        let zero = lw.arena.zero();
+                        let tau = match lw.lower(value)? {
+                            Value::Scalar(s) => vec![zero, zero, s],
+                            Value::Vector(mut v) => {
+                                v.resize(3, zero);
+                                v
+                            }
+                            other => {
+                                return Err(ModelError::TypeMismatch {
+                                    expected: "a torque (a vector, or a scalar about z for a planar body)".into(),
+                                    found: other.ty(),
+                                    span: value.span,
+                                });
+                            }
+                        };
+                        for &c in &tau {
+                            only_state(lw.arena, c, "a torque", value.span)?;
+                        }
+                        torques.push((body.clone(), tau));
                     }
                     ItemKind::Dissipation(value) => {
                         let r = lw.lower_scalar(value)?;
@@ -787,6 +817,25 @@ impl Builder {
             }
             for term in terms {
                 potential.push(lw.arena.neg(term));
+            }
+        }
+
+        // A torque τ on a body does the work τ · ω dt: Q_a += τ · ∂ω/∂q_a'
+        // with ω the body's angular velocity in space axes.
+        for (name, tau) in &torques {
+            let Some(body) = bodies.iter().find(|b| b.name == name.name) else {
+                report(ModelError::UnknownBody {
+                    name: name.name.clone(),
+                    span: name.span,
+                    suggestion: error::suggest(&name.name, bodies.iter().map(|b| b.name.as_str())),
+                });
+                continue;
+            };
+            let rates = lw.rates.clone();
+            let omega = body.space_angular_velocity(lw.arena, &rates);
+            for (a, coord) in self.coords.iter().enumerate() {
+                let partials: Vec<ExprId> = omega.iter().map(|&w| lw.arena.diff(w, coord.velocity)).collect();
+                forces[a].push(ty::dot(lw.arena, tau, &partials));
             }
         }
 

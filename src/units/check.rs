@@ -258,7 +258,7 @@ impl<'a> Checker<'a> {
                 }
                 let angle = match orientation {
                     Orientation::Angle(a) => self.side(a)?,
-                    Orientation::Euler(angles) => {
+                    Orientation::Euler(angles, _) => {
                         let [a, b, c] = &**angles;
                         self.agree(&[a, b, c], |first, other| UnitsError::Components { first, other })?;
                         self.side(a)?
@@ -288,6 +288,8 @@ impl<'a> Checker<'a> {
                     _ => Ok(()),
                 }
             }
+            // A torque's dimension (an energy per angle) is inferred, not checked.
+            ItemKind::Torque { value, .. } => self.side(value).map(|_| ()),
             ItemKind::ForceAt { point, force } => match (self.side(point)?, self.side(force)?) {
                 (Some(point), Some(force)) if point.dimension.mul(force.dimension) != Dimension::ENERGY => {
                     Err(UnitsError::PointForce { point, force })
@@ -440,6 +442,22 @@ impl<'a> Checker<'a> {
                 self.agree(&components, |first, other| UnitsError::Components { first, other })?
             }
             ExprKind::Call { func, args } => self.call(func, args)?,
+            ExprKind::Matrix(rows) => {
+                let entries: Vec<&Expr> = rows.iter().flatten().collect();
+                self.agree(&entries, |first, other| UnitsError::Components { first, other })?
+            }
+            ExprKind::Index(inner, index) => {
+                self.infer(index)?;
+                self.infer(inner)?
+            }
+            ExprKind::Inertia(inertia) => {
+                // The parts are checked; the tensor's own dimension (mass ×
+                // length²) is left open.
+                for part in inertia.exprs() {
+                    self.infer(part)?;
+                }
+                Dim::Any
+            }
         })
     }
 
@@ -591,6 +609,9 @@ fn walk<'a>(e: &'a Expr, visit: &mut impl FnMut(&'a Expr)) {
             walk(b, visit);
         }
         ExprKind::Call { args: many, .. } | ExprKind::Vector(many) => many.iter().for_each(|x| walk(x, visit)),
+        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) => {
+            e.children().into_iter().for_each(|x| walk(x, visit))
+        }
     }
 }
 
@@ -604,7 +625,7 @@ fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
         ItemKind::Let { value, .. } | ItemKind::Energy { value, .. } | ItemKind::ForceOn { value, .. } => vec![value],
         ItemKind::Fn { body, .. } => vec![body],
         ItemKind::Particle { mass, position, .. } => vec![mass, position],
-        ItemKind::Gravity { field: e, .. } | ItemKind::Dissipation(e) => vec![e],
+        ItemKind::Gravity { field: e, .. } | ItemKind::Dissipation(e) | ItemKind::Torque { value: e, .. } => vec![e],
         ItemKind::Frame { motion: FrameMotion::Rotating { rate, axis, at }, .. } => {
             let mut v = vec![rate, axis];
             v.extend(at);
@@ -615,7 +636,7 @@ fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
             let mut v = vec![mass, position, inertia];
             match orientation {
                 Orientation::Angle(a) => v.push(a),
-                Orientation::Euler(angles) => v.extend(angles.iter()),
+                Orientation::Euler(angles, _) => v.extend(angles.iter()),
             }
             v
         }

@@ -17,6 +17,7 @@ mod examples;
 mod frames;
 mod friction;
 mod hamiltonian;
+mod inertia;
 mod jit_vs_eval;
 mod linearize;
 mod overlay;

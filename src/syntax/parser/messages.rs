@@ -106,9 +106,11 @@ fn expectation(rule: Rule) -> Option<(u8, String)> {
         | R::call_head
         | R::paren
         | R::abs
+        | R::matrix
+        | R::inertia_expr
         | R::neg => (EXPRESSION, "an expression"),
         R::ident => (2, "a name"),
-        R::add_op | R::mul_op | R::pow_op | R::primes | R::component => (3, "an operator"),
+        R::add_op | R::mul_op | R::pow_op | R::primes | R::component | R::index => (3, "an operator"),
         R::string | R::string_body => (4, "a string in double quotes"),
         R::coord_unit | R::unit | R::unit_power | R::unit_name => (4, "a unit"),
         R::EOI => (6, "end of line"),
@@ -127,6 +129,12 @@ fn token_phrase(rule: Rule) -> Option<&'static str> {
         R::colon => "`:`",
         R::lparen => "`(`",
         R::rparen => "`)`",
+        R::lbracket => "`[`",
+        R::rbracket => "`]`",
+        R::inertia_rotated => "`rotated`",
+        R::inertia_about => "`about`",
+        R::shape_size | R::shape_word => "a size (`length`, `radius`, `height`, `sides`, `size`)",
+        R::point_mass => "`(mass, position)`",
         R::bar => "`|`",
         R::dotdot => "`..`",
         R::velocity_mark => "`'`",
@@ -156,6 +164,7 @@ fn token_phrase(rule: Rule) -> Option<&'static str> {
         R::anim_duration => "`duration`",
         R::body_angle => "`angle`",
         R::body_euler => "`euler`",
+        R::euler_order => "`order`",
         _ => return keyword(rule).map(|(_, quoted)| quoted),
     })
 }
@@ -175,6 +184,7 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_constraint => ("constraint", "`constraint`"),
         R::kw_force => ("force", "`force`"),
         R::kw_dissipation => ("dissipation", "`dissipation`"),
+        R::kw_torque => ("torque", "`torque`"),
         R::kw_init => ("init", "`init`"),
         R::kw_eom => ("eom", "`eom`"),
         R::kw_lagrangian => ("lagrangian", "`lagrangian`"),
@@ -198,6 +208,12 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_inertia => ("inertia", "`inertia`"),
         R::kw_angle => ("angle", "`angle`"),
         R::kw_euler => ("euler", "`euler`"),
+        R::kw_order => ("order", "`order`"),
+        R::kw_principal => ("principal", "`principal`"),
+        R::kw_of => ("of", "`of`"),
+        R::kw_particles => ("particles", "`particles`"),
+        R::kw_rotated => ("rotated", "`rotated`"),
+        R::kw_about => ("about", "`about`"),
         R::kw_on => ("on", "`on`"),
         R::kw_in => ("in", "`in`"),
         R::kw_inf => ("inf", "`inf`"),
@@ -236,7 +252,6 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_frame => ("frame", "`frame`"),
         R::kw_rotating => ("rotating", "`rotating`"),
         R::kw_accelerating => ("accelerating", "`accelerating`"),
-        R::kw_about => ("about", "`about`"),
         R::kw_fictitious => ("fictitious", "`fictitious`"),
         _ => return None,
     })
