@@ -62,6 +62,8 @@ pub struct RigidBody {
     pub inertia_span: Span,
     /// Its orientation.
     pub orientation: Orientation,
+    /// The frame its centre and orientation are given in; `None`: inertial.
+    pub frame: Option<super::frames::FrameId>,
     /// The statement that declares it.
     pub span: Span,
 }
@@ -105,11 +107,55 @@ impl RigidBody {
         }
     }
 
+    /// The rotation R from body axes to the axes the body is given in.
+    fn rotation_matrix(&self, arena: &mut ExprArena) -> Option<Rows> {
+        let Orientation::Euler { angles, order } = &self.orientation else { return None };
+        let r0 = rotation(arena, order[0], angles[0]);
+        let r1 = rotation(arena, order[1], angles[1]);
+        let r2 = rotation(arena, order[2], angles[2]);
+        let r01 = mat_mul(arena, &r0, &r1);
+        Some(mat_mul(arena, &r01, &r2))
+    }
+
     /// T = ½ M |c'|² + ½ Σ I_i ω_i² (principal moments) or ½ M |c'|² + ½ Σ ω_i I_ij ω_j.
-    pub fn kinetic_energy(&self, arena: &mut ExprArena, rates: &[(SymbolId, ExprId)]) -> ExprId {
-        let velocity: Vec<ExprId> = self.centre.iter().map(|&c| arena.chain(c, rates)).collect();
+    /// In a moving `frame` (the body's own), c' is the centre's inertial
+    /// velocity and ω adds the frame's angular velocity, in body axes
+    /// (Rᵀ Ω; a planar body in a frame turning about z adds Ω to φ').
+    ///
+    /// # Errors
+    ///
+    /// [`ModelError::NotSupported`] for a planar body in a frame turning
+    /// about another axis than z.
+    pub fn kinetic_energy(
+        &self,
+        arena: &mut ExprArena,
+        rates: &[(SymbolId, ExprId)],
+        frame: Option<&super::frames::Frame>,
+    ) -> Result<ExprId, ModelError> {
+        let velocity: Vec<ExprId> = match frame {
+            None => self.centre.iter().map(|&c| arena.chain(c, rates)).collect(),
+            Some(f) => f.velocity(arena, &self.centre, rates).to_vec(),
+        };
         let speed2 = dot(arena, &velocity, &velocity);
-        let omega = self.angular_velocity(arena, rates);
+        let mut omega = self.angular_velocity(arena, rates);
+        if let Some(spin) = frame.and_then(|f| f.angular_velocity(arena)) {
+            match self.rotation_matrix(arena) {
+                Some(r) => {
+                    let in_body = mat_vec(arena, &transpose(&r), &spin);
+                    omega = omega.iter().zip(&in_body).map(|(&w, &s)| arena.add2(w, s)).collect();
+                }
+                None => {
+                    let is_zero = |e: ExprId| arena.as_number(e).is_some_and(|n| n.is_zero());
+                    if !(is_zero(spin[0]) && is_zero(spin[1])) {
+                        return Err(ModelError::NotSupported {
+                            what: "a planar body in a frame turning about another axis than z".into(),
+                            span: self.span,
+                        });
+                    }
+                    omega[0] = arena.add2(omega[0], spin[2]);
+                }
+            }
+        }
         let mut terms = vec![arena.mul2(self.mass, speed2)];
         if let Some(tensor) = self.tensor() {
             for (i, row) in tensor.iter().enumerate() {
@@ -125,7 +171,7 @@ impl RigidBody {
         }
         let twice = arena.add(&terms);
         let half = arena.num(Number::ratio(1, 2));
-        arena.mul2(half, twice)
+        Ok(arena.mul2(half, twice))
     }
 }
 
@@ -296,6 +342,7 @@ pub(super) fn lower_body(
         inertia,
         inertia_span: stmt.inertia.span,
         orientation,
+        frame: None,
         span: stmt.span,
     })
 }

@@ -207,6 +207,15 @@ impl Frame {
         Ok(Frame { name: name.to_string(), motion, span })
     }
 
+    /// The frame's angular velocity ω = w n̂ (in its own axes, the same as
+    /// the inertial ones for a fixed axis); `None` for a translating frame.
+    pub fn angular_velocity(&self, arena: &mut ExprArena) -> Option<[ExprId; 3]> {
+        match &self.motion {
+            Motion::Rotating { rate, axis, .. } => Some(scaled(arena, *rate, axis)),
+            Motion::Accelerating { .. } => None,
+        }
+    }
+
     /// The inertial velocity, in the frame's components, of the point at
     /// `r` (frame coordinates): r' + ω × r, or R' + r'.
     pub fn velocity(&self, arena: &mut ExprArena, r: &[ExprId], rates: &[(SymbolId, ExprId)]) -> [ExprId; 3] {

@@ -731,9 +731,11 @@ impl Builder {
                             }
                         }
                     }
-                    ItemKind::Body { name, mass, position, inertia, orientation } => {
+                    ItemKind::Body { name, mass, position, inertia, orientation, frame } => {
+                        let frame = frame.as_ref().map(frame_of).transpose()?;
                         let stmt = bodies::BodyStmt { name, mass, position, inertia, orientation, span: item.span };
-                        let body = bodies::lower_body(&mut lw, &stmt, &accelerations)?;
+                        let mut body = bodies::lower_body(&mut lw, &stmt, &accelerations)?;
+                        body.frame = frame;
                         for (&e, span) in std::iter::once(&body.mass)
                             .map(|e| (e, mass.span))
                             .chain(body.centre.iter().map(|e| (e, position.span)))
@@ -742,7 +744,7 @@ impl Builder {
                             no_multiplier(lw.arena, e, span)?;
                         }
                         let rates = lw.rates.clone();
-                        let t = body.kinetic_energy(lw.arena, &rates);
+                        let t = body.kinetic_energy(lw.arena, &rates, frame.map(|f| &frame_list[f.0]))?;
                         no_multiplier(lw.arena, t, item.span)?;
                         kinetic.push(t);
                         first_energy_source.get_or_insert((format!("body `{}`", name.name), item.span));
@@ -785,7 +787,7 @@ impl Builder {
         // Gravity acts on every particle and every body's centre of mass: V -= m g·r,
         // r the inertial position (see `frames` for particles in moving frames).
         if let Some((g, span, fixed_in)) = &gravity {
-            let bodies_at = bodies.iter().map(|b| (b.mass, &b.centre, None, b.name.as_str(), b.span));
+            let bodies_at = bodies.iter().map(|b| (b.mass, &b.centre, b.frame, b.name.as_str(), b.span));
             let points_at =
                 points.iter().zip(&point_spans).map(|(p, s)| (p.mass, &p.position, p.frame, p.name.as_str(), *s));
             let mut terms = Vec::new();

@@ -117,7 +117,7 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "body",
         kind: Kind::Statement,
-        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)   |   … inertia TENSOR euler (PHI, THETA, PSI) [order xyz]",
+        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)   |   … inertia TENSOR euler (PHI, THETA, PSI) [order xyz]   (each [in FRAME])",
         summary: "A rigid body: planar (moment of inertia and angle) or 3-D (principal moments, or a full symmetric 3×3 tensor about the centre of mass in body axes, with z-x-z Euler angles, or any of the 12 sequences with `order`: `order xyz` turns about body x, then the new y, then the newer z).",
         example: "body rod mass m at l/2*(sin(theta), -cos(theta)) inertia m*l^2/12 angle theta",
     },

@@ -241,6 +241,8 @@ pub enum ItemKind {
         inertia: Expr,
         /// Orientation angle(s).
         orientation: Orientation,
+        /// `in FRAME`: the frame its centre and orientation are given in.
+        frame: Option<Ident>,
     },
     /// `constraint rod: x^2 + y^2 = l^2` (the name is optional).
     Constraint {

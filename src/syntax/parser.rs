@@ -531,7 +531,8 @@ impl Lower {
             Rule::body_euler => self.lower_body_euler(orientation)?,
             _ => return Err(self.internal(&orientation)),
         };
-        Ok(ItemKind::Body { name, mass, position, inertia, orientation })
+        let frame = self.lower_frame_ref(parts.next())?;
+        Ok(ItemKind::Body { name, mass, position, inertia, orientation, frame })
     }
 
     /// `body_angle`.

@@ -139,7 +139,7 @@ fn show_stmt(stmt: &Stmt) -> String {
                 }
                 FrameMotion::Accelerating(r) => format!("(frame {} (accelerating {}))", name.name, e(r)),
             },
-            ItemKind::Body { name, mass, position, inertia, orientation } => {
+            ItemKind::Body { name, mass, position, inertia, orientation, frame } => {
                 let orientation = match orientation {
                     Orientation::Angle(a) => format!("(angle {})", e(a)),
                     Orientation::Euler(angles, None) => format!("(euler {})", list(&angles[..])),
@@ -147,7 +147,8 @@ fn show_stmt(stmt: &Stmt) -> String {
                         format!("(euler {} order={})", list(&angles[..]), order.name)
                     }
                 };
-                format!("(body {} {} {} {} {orientation})", name.name, e(mass), e(position), e(inertia))
+                let frame = frame.as_ref().map_or_else(String::new, |f| format!(" (in {})", f.name));
+                format!("(body {} {} {} {} {orientation}{frame})", name.name, e(mass), e(position), e(inertia))
             }
             ItemKind::Constraint { name, lhs, rhs } => {
                 let name = name.as_ref().map_or("_", |n| n.name.as_str());

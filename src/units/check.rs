@@ -251,7 +251,7 @@ impl<'a> Checker<'a> {
                 masses.push((name.name.clone(), m, r));
                 self.kinetic(&name.name, m, r, false)
             }
-            ItemKind::Body { name, mass, position, inertia, orientation } => {
+            ItemKind::Body { name, mass, position, inertia, orientation, .. } => {
                 if let (Some(m), Some(r)) = (self.side(mass)?, self.side(position)?) {
                     masses.push((name.name.clone(), m, r));
                     self.kinetic(&name.name, m, r, false)?;

@@ -226,3 +226,32 @@ fn bad_frames_are_located() {
         errors(&format!("{base}frame spin rotating w about (0, 0, 1)\nparticle p mass 1 at (x, y) in spun\n"));
     assert!(rendered.contains("the frames are `spin`"), "{rendered}");
 }
+
+#[test]
+fn a_body_at_rest_in_space_turns_back_in_a_turning_frame() {
+    // An asymmetric body whose precession φ' = −W cancels the frame's spin
+    // is at rest in inertial space: φ = φ0 − W t while θ and ψ stay, which
+    // holds only if the frame's ω enters in body axes (Rᵀ Ω).
+    let src = "param W = 0.7\ncoord phi: angle, theta: angle, psi: angle\nframe spin rotating W about (0, 0, 1)
+body b mass 1 at (0.3, 0.1, 0) inertia (1, 2, 3) euler (phi, theta, psi) in spin
+init theta = 0.5, phi = 0.2, psi = 0.4, phi' = -W\nsimulate 10 rtol 1e-12 atol 1e-12\n";
+    let reports = run(src).unwrap_or_else(|e| panic!("{e}"));
+    let Some(Report::Simulation(s)) = reports.last() else { panic!("a run") };
+    let value = |name: &str| s.state.iter().find(|(n, _)| n == name).map(|(_, v)| *v).expect("a state");
+    assert_close(value("phi"), 0.2 - 7.0, 1e-9, "φ0 − W t");
+    assert_close(value("theta"), 0.5, 1e-10, "θ");
+    assert_close(value("psi"), 0.4, 1e-10, "ψ");
+    // A planar disc turning at −W in the frame stands still in space, and one at rest in the frame
+    // is spun at W by it: its Jacobi integral is −½ I W².
+    let planar = "param W = 0.7\ncoord a: angle\nframe spin rotating W about (0, 0, 1)
+body d mass 1 at (0, 0) inertia 0.5 angle a in spin\ninit a' = -W\nsimulate 3\n";
+    let reports = run(planar).unwrap_or_else(|e| panic!("{e}"));
+    let Some(Report::Simulation(s)) = reports.last() else { panic!("a run") };
+    assert_close(s.state[1].1, -0.7, 1e-12, "a' stays −W");
+    let energy = s.energy.as_ref().expect("conserved");
+    assert_close(energy.initial, 0.0, 1e-15, "at rest in space: T = 0");
+    let tilted =
+        "coord a: angle\nframe spin rotating 1 about (1, 0, 0)\nbody d mass 1 at (0, 0) inertia 0.5 angle a in spin\n";
+    let (d, rendered) = errors(tilted);
+    assert!(d.0[0].message.contains("planar body in a frame turning about another axis"), "{rendered}");
+}
