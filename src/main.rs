@@ -225,6 +225,28 @@ Examples:
         #[arg(verbatim_doc_comment, long, value_name = "OUT")]
         csv: Option<PathBuf>,
     },
+    /// Find the extremal of the file's functional ∫L dx between the ends its `extremize` gives
+    ///
+    /// Loads the model (`along x`, `coord y`, `L = …` the integrand) and runs each
+    /// `extremize from x = a, y = … to x = b, y = …` command of the file (its other
+    /// commands are not run): a two-point boundary-value problem, solved by
+    /// collocation with error control, with no initial guess asked. Prints the
+    /// value of the functional, the multipliers of `subject to integral G = c as
+    /// name`, the first integrals, the mesh and the error; --json prints
+    /// {"value", "multipliers", "integrals", "nodes", "residual", "path": {"x":
+    /// [...], "y": [...]}} (several commands: {"extremals": [...]}).
+    #[command(
+        verbatim_doc_comment,
+        after_help = "\
+Examples:
+  mech extremize examples/brachistochrone.mech
+  mech extremize examples/catenary.mech --json | jq .multipliers
+  mech extremize examples/brachistochrone.mech --set h=20"
+    )]
+    Extremize {
+        #[command(flatten)]
+        model: ModelArgs,
+    },
     /// Run a command at many values of a parameter, in parallel; one row per value
     ///
     /// Loads the model (the file's commands are not run) and runs COMMAND at STEPS
@@ -347,6 +369,7 @@ fn main() -> ExitCode {
         Some(Cmd::Eom { model, latex }) => eom(&mut session, &model, latex),
         Some(Cmd::Equilibria { model }) => analysis(&mut session, &model, false),
         Some(Cmd::Modes { model }) => analysis(&mut session, &model, true),
+        Some(Cmd::Extremize { model }) => extremize(&mut session, &model),
         Some(Cmd::Sweep { model, parameter, from, to, steps, command, shard, csv }) => {
             let line = SweepLine { parameter, from, to, steps, command, csv };
             match sweep(&mut session, &model, &line, shard.as_deref()) {
@@ -551,6 +574,31 @@ fn analysis(session: &mut Session, args: &ModelArgs, modes: bool) -> Result<(), 
         engine.equilibria(&settings).map(Report::Equilibria)
     };
     print_report(&report.map_err(|e| e.to_diagnostics(None))?, args.json)
+}
+
+/// `mech extremize`: the file's `extremize` commands on its model.
+fn extremize(session: &mut Session, args: &ModelArgs) -> Result<(), Diagnostics> {
+    let id = read_source(session, &args.file)?;
+    session.load_model_only(id)?;
+    apply_sets(session, &args.set)?;
+    let reports = session.extremize_commands(id)?;
+    match &reports[..] {
+        [report] => print_report(report, args.json),
+        _ if args.json => {
+            let mut all = Vec::new();
+            for r in &reports {
+                all.push(json::render(r).map_err(|e| Diagnostics::from(Diagnostic::error_unlocated(e.to_string())))?);
+            }
+            emitln(&serde_json::to_string_pretty(&serde_json::json!({"extremals": all})).unwrap_or_default());
+            Ok(())
+        }
+        _ => {
+            for r in &reports {
+                print_report(r, false)?;
+            }
+            Ok(())
+        }
+    }
 }
 
 fn usage(message: String) -> Diagnostics {

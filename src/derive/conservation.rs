@@ -82,6 +82,13 @@ pub fn check_mass_matrix(model: &Model, mass: &[ExprId]) -> Result<(), DeriveErr
             null_vector = Some(vt.row(imin).iter().copied().collect());
         }
     }
+    if model.is_path() && homogeneous_of_degree_one(model) {
+        return Err(DeriveError::ReparametrizationInvariant {
+            independent: model.independent().to_string(),
+            coords: model.coords.iter().map(|c| c.name.clone()).collect(),
+            span: model.lagrangian_span,
+        });
+    }
     let v = null_vector.unwrap_or_else(|| vec![1.0; n]);
     let vmax = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let coords: Vec<String> =
@@ -93,6 +100,25 @@ pub fn check_mass_matrix(model: &Model, mass: &[ExprId]) -> Result<(), DeriveErr
         format!("the velocities {} appear only in a combination", list.join(", "))
     };
     Err(DeriveError::SingularMassMatrix { detail, coords, span: model.lagrangian_span })
+}
+
+/// Whether L(q, λ q', t) = λ L(q, q', t) at random states for λ = 1.7: an
+/// integrand that a reparametrization of the path leaves unchanged.
+fn homogeneous_of_degree_one(model: &Model) -> bool {
+    let mut rng = Rng::new(5);
+    let mut sample = sampler(model);
+    let lambda = 1.7;
+    let velocities: Vec<SymbolId> = model.coords.iter().map(|c| c.velocity).collect();
+    (0..4).all(|_| {
+        let mut values = std::collections::HashMap::new();
+        let mut value = |s: SymbolId| *values.entry(s).or_insert_with(|| sample(s, &mut rng));
+        let plain = crate::symbolic::eval::eval(&model.arena, model.lagrangian, &mut value);
+        let scaled = crate::symbolic::eval::eval(&model.arena, model.lagrangian, &mut |s| {
+            let v = value(s);
+            if velocities.contains(&s) { lambda * v } else { v }
+        });
+        plain.is_finite() && (scaled - lambda * plain).abs() <= 1e-9 * (1.0 + scaled.abs())
+    })
 }
 
 fn evaluate_matrix(

@@ -16,6 +16,20 @@ pub enum DeriveError {
         /// The statement defining L (or the first energy).
         span: Span,
     },
+    /// The integrand of a functional `along s` is unchanged by
+    /// reparametrizing the path (homogeneous of degree one in the
+    /// derivatives, like the length √(x'² + y'²)): its M is singular at
+    /// every point, and the Euler–Lagrange equations cannot fix the
+    /// parameter along the path.
+    #[error("the integrand does not depend on how the path is parametrized, so M = ∂²L/∂q'∂q' is singular everywhere")]
+    ReparametrizationInvariant {
+        /// The independent variable (`s`).
+        independent: String,
+        /// The coordinates.
+        coords: Vec<String>,
+        /// The statement defining L.
+        span: Span,
+    },
     /// L is not quadratic in the velocities, so p = ∂L/∂q' is not linear in
     /// q' and the Legendre transform is not a linear solve.
     #[error("the Lagrangian is not quadratic in the velocities ({}), so the momenta cannot be solved for them", velocities.join(", "))]
@@ -86,6 +100,7 @@ impl DeriveError {
     pub fn code(&self) -> Code {
         Code(match self {
             DeriveError::SingularMassMatrix { .. } => "singular-mass-matrix",
+            DeriveError::ReparametrizationInvariant { .. } => "reparametrization-invariant",
             DeriveError::NotQuadratic { .. } => "not-quadratic",
             DeriveError::MomentumNameTaken { .. } => "momentum-name-taken",
             DeriveError::ConstraintWithoutCoordinates { .. } => "constraint-without-coordinates",
@@ -111,6 +126,24 @@ impl DeriveError {
                     "these velocities appear only in a combination; use that combination as one coordinate".to_string()
                 };
                 Diagnostic::error(*span, self.to_string()).with_hint(hint)
+            }
+            DeriveError::ReparametrizationInvariant { independent, coords, span } => {
+                let squares: Vec<String> = coords.iter().map(|c| format!("{c}'^2")).collect();
+                Diagnostic::error(*span, self.to_string())
+                    .with_hint(format!(
+                        "L(λ q') = λ L(q') for every λ > 0: a path and the same path traced at another speed in \
+                         `{independent}` give the same value, so the equations cannot fix where along the path each \
+                         `{independent}` is, and the {0}×{0} M has a null direction along q'",
+                        coords.len()
+                    ))
+                    .with_hint(format!(
+                        "write the curve as a graph (`along {}` with `coord {}`, L = sqrt(1 + {}'^2)), or, for \
+                         geodesics, use the energy L = 1/2*({}): its extremals are the same curves at constant speed",
+                        coords.first().map_or("x", String::as_str),
+                        coords.get(1).map_or("y", String::as_str),
+                        coords.get(1).map_or("y", String::as_str),
+                        squares.join(" + ")
+                    ))
             }
             DeriveError::NotQuadratic { span, .. } => Diagnostic::error(*span, self.to_string()).with_hint(
                 "`hamiltonian` and `simulate … canonical` need L = 1/2 q'·M(q) q' + b(q)·q' - V(q); \

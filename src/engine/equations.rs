@@ -51,7 +51,14 @@ impl Engine {
             }
             let rhs = arena.add(&forces);
             let rhs = arena.simplify(rhs);
+            let euler = system.model.is_path().then(|| {
+                let q = system.model.coords[a].q;
+                let dl = arena.diff(system.model.lagrangian, q);
+                let right = arena.add2(dl, system.model.forces[a]);
+                (text(arena, system.momenta[a]), text(arena, right))
+            });
             rows.push(EomRow {
+                euler,
                 coord: system.model.coords[a].name.clone(),
                 lhs: arena.to_text(lhs),
                 rhs: arena.to_text(rhs),
@@ -91,6 +98,7 @@ impl Engine {
             cyclic: cyclic_names(system),
             autonomous: system.autonomous,
             domains,
+            along: along(system),
         })
     }
 
@@ -131,8 +139,11 @@ impl Engine {
             Some(NotConserved::Work)
         };
         let arena = &mut system.model.arena.scratch();
+        // Along x the first integral is written as Beltrami's, L − Σ q'·∂L/∂q' = −h.
+        let first_integral = if system.model.is_path() { arena.neg(system.energy) } else { system.energy };
         Ok(ConservedReport {
-            energy: text(arena, system.energy),
+            along: along(system),
+            energy: text(arena, first_integral),
             energy_conserved: system.energy_conserved,
             reason,
             momenta: momentum_rows(system, arena).into_iter().filter(|m| m.conserved).collect(),
@@ -245,6 +256,11 @@ pub(super) fn refuse_constraints(loaded: &Loaded, feature: ConstrainedFeature) -
 fn text(arena: &mut ExprArena, e: ExprId) -> String {
     let s = arena.simplify(e);
     arena.to_text(s)
+}
+
+/// The independent variable of a model `along x`.
+pub(super) fn along(system: &System) -> Option<String> {
+    system.model.is_path().then(|| system.model.independent().to_string())
 }
 
 /// The names of the cyclic coordinates.

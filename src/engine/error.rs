@@ -379,6 +379,9 @@ pub enum EngineError {
         /// The axis.
         axis: String,
     },
+    /// `extremize` has no answer.
+    #[error(transparent)]
+    Extremize(#[from] super::extremize::ExtremizeError),
     /// A particle's position is undefined at a frame.
     #[error("the position of `{name}` is undefined at t = {t}")]
     PositionUndefined {
@@ -437,6 +440,7 @@ impl EngineError {
             EngineError::OverlaySurface | EngineError::OverlayAxis { .. } => "bad-overlay",
             EngineError::OverlayNotConservative => "not-conservative",
             EngineError::OverlayUnreachable { .. } | EngineError::OverlayUnbounded { .. } => "energy-unreachable",
+            EngineError::Extremize(e) => e.code(),
         })
     }
 
@@ -637,6 +641,7 @@ impl EngineError {
             EngineError::OverlayUnbounded { .. } => {
                 "give an energy below the escape energy, so that the motion stays in a bounded region".into()
             }
+            EngineError::Extremize(e) => return e.hints(),
             _ => return Vec::new(),
         };
         vec![hint]

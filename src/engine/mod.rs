@@ -25,6 +25,7 @@ mod equations;
 pub mod error;
 mod events;
 mod expression;
+pub mod extremize;
 mod linearize;
 mod lyapunov;
 mod overlay;
@@ -51,6 +52,9 @@ use crate::syntax::source::{SourceId, Sources};
 
 pub use error::{ConstrainedFeature, EngineError, NoEquilibrium, TimeDependence, TrajectoryUse};
 pub use expression::Expressions;
+pub use extremize::{
+    DEFAULT_EXTREMIZE_TOL, DEFAULT_MESH, ExtremizeError, ExtremizeSettings, IntegralSetting, PathEndSetting,
+};
 pub use lyapunov::{DEFAULT_LYAPUNOV_TIME, LYAPUNOV_INTERVALS};
 pub use overlay::{DEFAULT_OVERLAY_GRID, MAX_OVERLAY_GRID, OverlayOrbit, OverlayReport, OverlaySettings};
 pub use portrait::{AnimationFrames, EnergyPortrait, PhaseAxis, Rod};
@@ -315,8 +319,15 @@ impl Engine {
     /// units, are left as they are).
     pub fn with_units(&self, names: Vec<String>) -> Vec<String> {
         let Some(units) = self.units_of(names.iter().cloned()) else { return names };
-        let unit = |n: &str| if n == "t" { Some("s") } else { units.get(n) };
+        let time = self.system().is_some_and(|s| !s.model.is_path());
+        let unit = |n: &str| if n == "t" && time { Some("s") } else { units.get(n) };
         names.into_iter().map(|n| unit(&n).map_or_else(|| n.clone(), |u| format!("{n} [{u}]"))).collect()
+    }
+
+    /// The name of the independent variable: `t`, or `x` for a model
+    /// `along x` (also `t` without a model).
+    pub fn independent(&self) -> String {
+        self.system().map_or_else(|| "t".to_string(), |s| s.model.independent().to_string())
     }
 
     /// The loaded model, or [`EngineError::NoModel`].

@@ -21,6 +21,10 @@ pub struct EomRow {
     pub sympy: (String, String),
     /// q_a'' solved explicitly (one or two coordinates only).
     pub solved: Option<String>,
+    /// Along x, the Euler–Lagrange equation as written in the calculus of
+    /// variations, d/dx ∂L/∂q_a' = ∂L/∂q_a (+ Q_a): the two sides' inner
+    /// expressions, ∂L/∂q_a' and ∂L/∂q_a, simplified.
+    pub euler: Option<(String, String)>,
 }
 
 /// One constraint in the `eom` report: a row of G q'' = γ.
@@ -60,6 +64,10 @@ pub struct EomReport {
     /// The declared domains (`coord r in 0..inf`), by coordinate name, ends
     /// evaluated with the current parameters (infinite where unbounded).
     pub domains: Vec<(String, Domain)>,
+    /// The independent variable of a model `along x` (the equations are
+    /// then the Euler–Lagrange equations of the functional ∫L dx); `None`
+    /// for a motion in time.
+    pub along: Option<String>,
 }
 
 /// A momentum p_a.
@@ -84,6 +92,11 @@ pub struct ConservedReport {
     pub reason: Option<NotConserved>,
     /// Conserved momenta (cyclic coordinates).
     pub momenta: Vec<MomentumRow>,
+    /// The independent variable of a model `along x`; `None` for a motion
+    /// in time. Along x, [`ConservedReport::energy`] is the Beltrami
+    /// integral L − Σ q'·∂L/∂q' (= −h), the first integral of a functional
+    /// whose integrand does not depend on x.
+    pub along: Option<String>,
 }
 
 /// Why the energy function is not conserved.
@@ -200,6 +213,9 @@ pub struct SimReport {
     pub crossings: Vec<CrossingReport>,
     /// The state's units (and the energy's), in a model with units.
     pub units: Option<crate::units::NamedUnits>,
+    /// The independent variable of a model `along x` (the run is in x, and
+    /// `energy` tracks h = −(the Beltrami integral)); `None` for time.
+    pub along: Option<String>,
 }
 
 impl SimReport {
@@ -590,4 +606,75 @@ impl PotentialCurve {
     pub fn effective(&self) -> bool {
         self.kind == PotentialKind::Effective
     }
+}
+
+/// The extremal of a functional found by `extremize` (SPEC §8).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExtremalReport {
+    /// The independent variable (`x`).
+    pub independent: String,
+    /// The coordinates, in the order of [`ExtremalReport::path`].
+    pub coordinates: Vec<String>,
+    /// ∫L dx along the extremal (Gauss quadrature on the collocation polynomials).
+    pub value: f64,
+    /// The multipliers of the isoperimetric constraints, by name.
+    pub multipliers: Vec<(String, f64)>,
+    /// The first integrals of L + Σ λ G along the extremal.
+    pub integrals: Vec<FirstIntegral>,
+    /// Nodes of the final mesh.
+    pub nodes: usize,
+    /// The largest scaled residual of the collocation equations.
+    pub residual: f64,
+    /// The indices of the samples ([`ExtremalReport::x`]) at the nodes of the final mesh.
+    pub mesh: Vec<usize>,
+    /// The estimated error of the nodes (relative to 1 + magnitude).
+    pub error: f64,
+    /// The tolerance asked for.
+    pub tol: f64,
+    /// Rounding kept the error above the tolerance (the estimate stopped
+    /// falling as the mesh was refined); [`ExtremalReport::error`] is what was reached.
+    pub limited: bool,
+    /// The independent variable at the samples of the path.
+    pub x: Vec<f64>,
+    /// Each coordinate at the samples.
+    pub path: Vec<Vec<f64>>,
+    /// Whether an end was singular, so that the problem was solved in a
+    /// stretched variable (`engine::extremize`).
+    pub stretched: bool,
+    /// The other extremals found between the same ends, by value.
+    pub others: Vec<OtherExtremal>,
+    /// The starts tried.
+    pub starts: usize,
+    /// Newton iterations over every start and mesh.
+    pub iterations: usize,
+    /// Right-hand sides evaluated.
+    pub rhs_evals: usize,
+    /// Seconds spent in all.
+    pub seconds: f64,
+    /// Seconds spent deriving and compiling the problem.
+    pub derive_seconds: f64,
+}
+
+/// A first integral along an extremal.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FirstIntegral {
+    /// Its key (`beltrami`, `p_y`).
+    pub name: String,
+    /// Its words (`Beltrami integral L - Σ q'·∂L/∂q'`, `∂L/∂y'`).
+    pub label: String,
+    /// Its value in the middle of the path.
+    pub value: f64,
+    /// Its largest deviation from that value along the path.
+    pub deviation: f64,
+}
+
+/// Another extremal between the same ends.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OtherExtremal {
+    /// ∫L dx along it.
+    pub value: f64,
+    /// Its multipliers.
+    pub multipliers: Vec<(String, f64)>,
+    /// Nodes of its final mesh.
+    pub nodes: usize,
 }

@@ -211,6 +211,7 @@ impl Engine {
         report.warnings = run.warnings;
         report.warnings.extend(self.domain_warnings(&run.sim));
         report.units = self.units_of(report.state.iter().map(|(name, _)| name.clone()));
+        report.along = self.system().and_then(|s| s.model.is_path().then(|| s.model.independent().to_string()));
         self.last_run = Some(run.sim);
         self.last_settings = Some(settings.clone());
         Ok(report)
@@ -503,7 +504,7 @@ impl Engine {
         };
         let loaded = self.loaded()?;
         let n = compiled.n;
-        let mut header: Vec<String> = vec!["t".into()];
+        let mut header: Vec<String> = vec![self.independent()];
         header
             .extend((0..2 * n).map(|i| canonical.as_ref().map_or_else(|| compiled.state_name(i), |c| c.state_name(i))));
         let multipliers = sim.multipliers.as_ref();
@@ -617,5 +618,6 @@ fn report_of(
             .map(|c| CrossingReport { event: c.event, t: c.t, rising: c.rising, state: c.y.clone() })
             .collect(),
         units: None,
+        along: None,
     }
 }

@@ -151,6 +151,22 @@ pub enum ModelError {
         /// The expression that uses it.
         span: Span,
     },
+    /// `t` in a model `along` another variable, where it means nothing.
+    #[error("`t` is not defined in a model along `{independent}`")]
+    TimeInPath {
+        /// The independent variable.
+        independent: String,
+        /// Where `t` was written.
+        span: Span,
+    },
+    /// A second `along`.
+    #[error("the independent variable is given twice")]
+    AlongTwice {
+        /// The second `along`.
+        span: Span,
+        /// The first.
+        previous: Span,
+    },
     /// Language that parses but whose meaning arrives in a later version.
     #[error("{what} is not supported yet")]
     NotSupported {
@@ -186,6 +202,8 @@ impl ModelError {
             ModelError::Use { .. } => "use-failed",
             ModelError::NonFinite { .. } => "not-finite",
             ModelError::MultiplierInModel { .. } => "multiplier-in-model",
+            ModelError::TimeInPath { .. } => "time-in-path",
+            ModelError::AlongTwice { .. } => "along-twice",
             ModelError::NotSupported { .. } => "not-supported",
         })
     }
@@ -252,6 +270,13 @@ impl ModelError {
                 "a multiplier is the constraint force found while solving the motion; use it in a `force` \
                  (friction `-mu*|ground|*sign(x')`) or in commands (`print`, `export`) after the model",
             ),
+            ModelError::TimeInPath { span, independent } => located(*span).with_hint(format!(
+                "the model is a functional of paths `along {independent}`: `{independent}` is the independent \
+                 variable, and `'` means d/d{independent}"
+            )),
+            ModelError::AlongTwice { span, previous } => located(*span)
+                .with_label(*previous, "first given here")
+                .with_hint("a model has one independent variable: keep one `along`"),
             ModelError::NotSupported { span, .. } => located(*span),
         }
     }

@@ -216,7 +216,11 @@ impl<'a> Lowerer<'a> {
             return Ok(v.clone());
         }
         match name {
-            "t" => return Ok(Value::Scalar(self.arena.sym(self.time))),
+            "t" if self.arena.symbol_name(self.time) == "t" => return Ok(Value::Scalar(self.arena.sym(self.time))),
+            "t" => {
+                let independent = self.arena.symbol_name(self.time).to_string();
+                return Err(ModelError::TimeInPath { independent, span });
+            }
             "pi" => return Ok(Value::Scalar(self.arena.num(Number::Float(std::f64::consts::PI)))),
             _ => {}
         }

@@ -133,8 +133,14 @@ pub struct Initial {
 pub struct Model {
     /// All expression nodes.
     pub arena: ExprArena,
-    /// The time symbol `t`.
+    /// The independent variable: the time symbol `t`, or the variable of
+    /// `along x` (whose name the symbol then has), for a model that is a
+    /// functional of paths. Every stage treats both alike; only the words
+    /// of reports differ.
     pub time: SymbolId,
+    /// The `along x` statement, when the model is a functional ∫L dx of
+    /// paths rather than a motion in time.
+    pub along: Option<Span>,
     /// Generalized coordinates, in declaration order.
     pub coords: Vec<Coord>,
     /// Parameters, in declaration order.
@@ -219,6 +225,16 @@ impl Model {
         let mut model = model.ok_or(errors)?;
         model.dimensions = units::check_dimensions(&collected.items)?;
         Ok(model)
+    }
+
+    /// The name of the independent variable: `t`, or `x` in a model `along x`.
+    pub fn independent(&self) -> &str {
+        self.arena.symbol_name(self.time)
+    }
+
+    /// Whether the model is a functional of paths (`along x`), not a motion in time.
+    pub fn is_path(&self) -> bool {
+        self.along.is_some()
     }
 
     /// The index of a coordinate by name.
@@ -367,6 +383,8 @@ struct Builder {
     inputs: Vec<String>,
     /// Multipliers of the constraints, in order: (name, symbol).
     multipliers: Vec<(String, SymbolId)>,
+    /// `along x`: the independent variable's name and the statement.
+    along: Option<(Ident, Span)>,
 }
 
 impl Builder {
@@ -426,6 +444,15 @@ impl Builder {
                     }
                     Ok(())
                 }
+                ItemKind::Along(name) => match &self.along {
+                    Some((_, previous)) => Err(ModelError::AlongTwice { span: item.span, previous: *previous }),
+                    None => {
+                        self.along = Some((name.clone(), item.span));
+                        let symbol = self.arena.symbol(&name.name);
+                        let value = Value::Scalar(self.arena.sym(symbol));
+                        self.scope.define(name, Binding::Known(value))
+                    }
+                },
                 ItemKind::Let { name, value } => self.scope.define(name, Binding::Let(Box::new(value.clone()))),
                 ItemKind::Fn { name, params, body } => {
                     self.scope.define(name, Binding::Fn { params: params.clone(), body: Box::new(body.clone()) })
@@ -451,7 +478,7 @@ impl Builder {
 
     /// Pass 2: lower everything else and assemble the model.
     fn finish(mut self, items: &[Item], errors: &mut Diagnostics) -> Option<Model> {
-        let time = self.arena.symbol("t");
+        let time = self.arena.symbol(self.along.as_ref().map_or("t", |(name, _)| name.name.as_str()));
         let rates = time_rates(&mut self.arena, time, &self.coords);
         let n = self.coords.len();
         let param_symbols: Vec<SymbolId> = self.params.iter().map(|(name, _)| self.arena.symbol(&name.name)).collect();
@@ -707,7 +734,8 @@ impl Builder {
                     | ItemKind::Coord(_)
                     | ItemKind::Fn { .. }
                     | ItemKind::Use(_)
-                    | ItemKind::Input(_) => {}
+                    | ItemKind::Input(_)
+                    | ItemKind::Along(_) => {}
                 }
                 Ok(())
             })();
@@ -783,6 +811,7 @@ impl Builder {
         Some(Model {
             arena: self.arena,
             time,
+            along: self.along.as_ref().map(|(_, span)| *span),
             coords: self.coords,
             params,
             lagrangian: lagrangian_expr,

@@ -143,6 +143,13 @@ pub static ENTRIES: &[Entry] = &[
         example: "input u",
     },
     Entry {
+        name: "along",
+        kind: Kind::Statement,
+        usage: "along NAME",
+        summary: "The model is a functional ∫L dNAME of paths, not a motion in time: NAME is the independent variable (`x`), `y'` is dy/dx, `L` is the integrand. `eom` prints the Euler–Lagrange equations, `conserved` the Beltrami integral L − y'·∂L/∂y' (when L does not depend on NAME) and ∂L/∂y' of cyclic coordinates, `simulate` integrates in NAME, and `extremize` solves the boundary-value problem between two ends.",
+        example: "along x",
+    },
+    Entry {
         name: "init",
         kind: Kind::Statement,
         usage: "init NAME = VALUE, NAME' = VALUE, …",
@@ -240,6 +247,13 @@ pub static ENTRIES: &[Entry] = &[
         usage: "lyapunov [T] [spectrum]",
         summary: "The largest Lyapunov exponent (with `spectrum`: all 2n) of the motion from `init` over [0, T] (default 1000), from the tangent equations derived from the equations of motion and compiled beside them; Benettin's method, re-orthonormalising every T/1000, with the last `simulate`'s method and tolerances. Prints how the estimate converged. Not for models with constraints.",
         example: "lyapunov 2000 spectrum",
+    },
+    Entry {
+        name: "extremize",
+        kind: Kind::Command,
+        usage: "extremize from X = A, Y = YA to X = B, Y = YB | Y free   [subject to integral G = C [as NAME], …] [mesh N] [tol T]",
+        summary: "The extremal of ∫L dX between two ends, with no guess asked: a boundary-value problem of the Euler–Lagrange equations, solved by Gauss collocation (order 6 at the nodes) with Newton's method on the exact Jacobian and the mesh refined until the estimated error is below `tol` (default 1e-10; `mesh` is the first mesh, 16 intervals). `Y free` puts the natural boundary condition ∂L/∂Y' = 0 at that end; `subject to integral G = C as NAME` constrains ∫G dX, NAME being its multiplier. Starts from the straight line and bent lines; prints the value, the multipliers, the first integrals and any other extremal found, and keeps the extremal as the last trajectory (`plot y vs x`, `export`). An integrand singular at an end (a brachistochrone from rest) is solved in a stretched variable.",
+        example: "extremize from x = 0, y = 0 to x = 1, y = 2",
     },
     Entry {
         name: "sweep",

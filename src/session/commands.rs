@@ -60,6 +60,7 @@ impl Session {
             CommandKind::Poincare(section) => self.poincare(section, span),
             CommandKind::Lyapunov { t_end, spectrum } => self.lyapunov(t_end.as_ref(), *spectrum, span),
             CommandKind::Sweep(sweep) => self.sweep(sweep, span),
+            CommandKind::Extremize(x) => self.extremize(x, span),
         }
     }
 

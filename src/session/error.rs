@@ -124,6 +124,46 @@ pub enum CommandError {
         /// The file name given.
         path: String,
     },
+    /// An end of `extremize` names another variable than the model's independent one.
+    #[error("the ends are given in `{found}`, but the model's independent variable is `{expected}`")]
+    WrongIndependent {
+        /// The model's independent variable.
+        expected: String,
+        /// What the end names.
+        found: String,
+    },
+    /// An end of `extremize` gives a value to something that is not a coordinate.
+    #[error("`{name}` is not a coordinate of the model")]
+    EndNotCoordinate {
+        /// The name given.
+        name: String,
+        /// The coordinates.
+        coordinates: Vec<String>,
+    },
+    /// An end of `extremize` gives a coordinate twice.
+    #[error("`{name}` is given twice at this end")]
+    EndGivenTwice {
+        /// The coordinate.
+        name: String,
+    },
+    /// An end of `extremize` leaves a coordinate out.
+    #[error("this end does not say where `{name}` is")]
+    EndMissing {
+        /// The coordinate.
+        name: String,
+    },
+    /// `mech extremize FILE` on a file without an `extremize` command.
+    #[error("`{name}` has no `extremize` command")]
+    NoExtremize {
+        /// The file.
+        name: String,
+    },
+    /// `extremize … mesh N` with N not a whole number from 2.
+    #[error("the mesh must be a whole number of intervals from 2, not {count}")]
+    NotAMesh {
+        /// The number given.
+        count: f64,
+    },
     /// A file could not be written.
     #[error("cannot write `{path}`: {reason}")]
     CannotWrite {
@@ -159,6 +199,12 @@ impl CommandError {
             CommandError::NoOrbitDone => "stopped-early",
             CommandError::SectionFile { .. } => "bad-plot-file",
             CommandError::CannotWrite { .. } => "cannot-write",
+            CommandError::WrongIndependent { .. }
+            | CommandError::EndNotCoordinate { .. }
+            | CommandError::EndGivenTwice { .. }
+            | CommandError::EndMissing { .. } => "bad-ends",
+            CommandError::NotAMesh { .. } => "bad-option",
+            CommandError::NoExtremize { .. } => "no-extremize",
             CommandError::PlotFormat(_) => "bad-plot-file",
             CommandError::Plot(_) => "plot-failed",
         })
@@ -167,7 +213,9 @@ impl CommandError {
     /// The diagnostic at `span` (unlocated for an empty file).
     pub fn at(&self, span: Span) -> Diagnostic {
         let d = match self {
-            CommandError::EmptyFile { .. } => Diagnostic::error_unlocated(self.to_string()),
+            CommandError::EmptyFile { .. } | CommandError::NoExtremize { .. } => {
+                Diagnostic::error_unlocated(self.to_string())
+            }
             _ => Diagnostic::error(span, self.to_string()),
         };
         let mut d = d.with_code(self.code());
@@ -205,6 +253,19 @@ impl CommandError {
                 return vec![format!("the columns are {}", crate::engine::error::list(columns.iter()))];
             }
             CommandError::PlotFormat(_) => "write e.g. `to \"out.png\"` or `to \"out.svg\"`",
+            CommandError::WrongIndependent { expected, .. } => {
+                return vec![format!("write each end as `{expected} = …, y = …` (the model says `along {expected}`)")];
+            }
+            CommandError::EndNotCoordinate { coordinates, .. } => {
+                return vec![format!("the coordinates are {}", crate::engine::error::list(coordinates.iter()))];
+            }
+            CommandError::EndMissing { name } => {
+                return vec![format!("write `{name} = …`, or `{name} free` for the natural boundary condition")];
+            }
+            CommandError::NotAMesh { .. } => "write e.g. `mesh 40`",
+            CommandError::NoExtremize { .. } => {
+                "write the ends in the file: `extremize from x = 0, y = 0 to x = 1, y = 1`"
+            }
             CommandError::Plot(crate::plot::PlotError::Io { .. }) => "check that the folder exists and is writable",
             CommandError::Plot(crate::plot::PlotError::UnsupportedFormat { .. }) => {
                 "plots are `.png` or `.svg`; animations are `.gif`"

@@ -13,6 +13,7 @@ mod chaos;
 mod commands;
 pub mod error;
 mod events;
+mod extremize;
 mod files;
 pub mod output;
 mod plot;

@@ -146,7 +146,8 @@ impl Session {
         })?;
         let xs = if against.is_some() { columns.pop().unwrap_or_default() } else { samples.t.clone() };
         let labels: Vec<String> = exprs.iter().map(|e| self.source_text(e)).collect();
-        let x_label = against.map(|e| self.source_text(e));
+        let independent = self.engine.independent();
+        let x_label = against.map(|e| self.source_text(e)).or_else(|| (independent != "t").then_some(independent));
         let mut figure = figure::series(&labels, x_label.as_deref(), &xs, &columns);
         figure.equal_aspect = against.is_some_and(|x| self.is_position(x) && exprs.iter().all(|e| self.is_position(e)));
         Ok((figure, samples.len()))

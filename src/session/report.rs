@@ -50,6 +50,8 @@ pub enum Report {
     Modes(ModesReport),
     /// `linearize`.
     Linearize(LinearizeReport),
+    /// `extremize`: the extremal, kept as the last trajectory.
+    Extremal(ExtremalReport),
     /// `sweep`: the rows, and the files written (`to`, `plot`).
     Swept {
         /// The rows and, for `equilibria`, the branches and bifurcations.

@@ -17,6 +17,7 @@ pub mod constrained;
 pub mod coupled;
 pub mod events;
 pub mod expand;
+pub mod extremal;
 pub mod flow;
 pub mod portrait;
 pub mod prepare;

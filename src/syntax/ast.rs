@@ -238,6 +238,8 @@ pub enum ItemKind {
     Input(Vec<Ident>),
     /// `init theta = 0.3, theta' = 0`.
     Init(Vec<Assign>),
+    /// `along x`: the independent variable is `x`, not time (SPEC §8).
+    Along(Ident),
 }
 
 /// A command (SPEC §4), in a script or typed at the REPL.
@@ -464,6 +466,8 @@ pub enum CommandKind {
     },
     /// `sweep P in a..b [steps N] COMMAND [to "FILE"] [plot … vs P]`.
     Sweep(Box<Sweep>),
+    /// `extremize from … to … [subject to …] [mesh N] [tol T]`.
+    Extremize(Box<Extremize>),
     /// `print expr [at …]`.
     Print {
         /// What to print.
@@ -471,6 +475,59 @@ pub enum CommandKind {
         /// Where to evaluate it, when given.
         at: Option<PrintAt>,
     },
+}
+
+/// `extremize from x = a, y = ya to x = b, y = yb [subject to integral G = c
+/// as lam, …] [mesh N] [tol T]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Extremize {
+    /// The first end.
+    pub from: PathEnd,
+    /// The last end.
+    pub to: PathEnd,
+    /// `subject to integral G = c as lam, …`, in order.
+    pub constraints: Vec<IntegralCondition>,
+    /// `mesh N`: the intervals of the first mesh.
+    pub mesh: Option<Expr>,
+    /// `tol T`: the error solved to.
+    pub tol: Option<Expr>,
+}
+
+/// `x = 0, y = 10` (or `y free`): one end of a path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathEnd {
+    /// The independent variable as written (`x`).
+    pub variable: Ident,
+    /// Its value at this end.
+    pub at: Expr,
+    /// The coordinates' values there, in the order written.
+    pub values: Vec<EndValue>,
+    /// The whole end.
+    pub span: Span,
+}
+
+/// `y = 10` or `y free` at an end of a path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EndValue {
+    /// The coordinate.
+    pub coord: Ident,
+    /// Its value, or `None` for `free` (the natural boundary condition).
+    pub value: Option<Expr>,
+    /// The whole `y = 10` or `y free`.
+    pub span: Span,
+}
+
+/// `integral G = c [as lam]`: an isoperimetric constraint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegralCondition {
+    /// G.
+    pub integrand: Expr,
+    /// c.
+    pub value: Expr,
+    /// The multiplier's name, when given.
+    pub name: Option<Ident>,
+    /// The whole condition.
+    pub span: Span,
 }
 
 /// `sweep P in a..b [steps N] COMMAND [then] [to "FILE"] [plot y, … vs P [to "FILE"]]`.

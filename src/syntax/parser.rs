@@ -14,6 +14,7 @@
 //!    `Lower::lower_line`, and keyword and punctuation tokens are skipped.
 
 mod expr;
+mod extremize;
 mod layout;
 mod messages;
 mod section;
@@ -127,6 +128,7 @@ pub const STATEMENT_KEYWORDS: &[&str] = &[
     "dissipation",
     "init",
     "input",
+    "along",
 ];
 
 /// The command keywords (reserved names).
@@ -253,6 +255,7 @@ impl Lower {
             Rule::force_stmt => item(self.lower_force_stmt(stmt)?),
             Rule::dissipation_stmt => item(ItemKind::Dissipation(self.lower_single_expr(stmt)?)),
             Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
+            Rule::along_stmt => item(ItemKind::Along(self.lower_defined_ident(child(&mut parts(stmt), "grammar: along names a variable"))?)),
             Rule::input_stmt => {
                 item(ItemKind::Input(parts(stmt).map(|p| self.lower_defined_ident(p)).collect::<Lowered<_>>()?))
             }
@@ -288,6 +291,7 @@ impl Lower {
                 Ok(CommandKind::Lyapunov { t_end, spectrum })
             }
             Rule::sweep_cmd => Ok(CommandKind::Sweep(Box::new(self.lower_sweep_cmd(stmt)?))),
+            Rule::extremize_cmd => Ok(CommandKind::Extremize(Box::new(self.lower_extremize_cmd(stmt)?))),
             _ => Err(self.internal(&stmt)),
         }
     }

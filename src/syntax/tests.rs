@@ -146,6 +146,7 @@ fn show_stmt(stmt: &Stmt) -> String {
             ItemKind::Input(names) => {
                 format!("(input {})", names.iter().map(|n| n.name.as_str()).collect::<Vec<_>>().join(" "))
             }
+            ItemKind::Along(name) => format!("(along {})", name.name),
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Eom => "(eom)".into(),
@@ -244,6 +245,34 @@ fn show_stmt(stmt: &Stmt) -> String {
                 let to = s.to.as_ref().map_or(String::new(), |f| format!(" to={:?}", f.value));
                 format!("(poincare {}{}{plot}{to})", show_event(&s.condition), opt("n", &s.count))
             }
+            CommandKind::Extremize(x) => {
+                let end = |p: &super::ast::PathEnd| {
+                    let values: Vec<String> = p
+                        .values
+                        .iter()
+                        .map(|v| match &v.value {
+                            Some(value) => format!("(= {} {})", v.coord.name, e(value)),
+                            None => format!("(free {})", v.coord.name),
+                        })
+                        .collect();
+                    format!("({} {} {})", p.variable.name, e(&p.at), values.join(" "))
+                };
+                let constraints: String = x
+                    .constraints
+                    .iter()
+                    .map(|c| {
+                        let name = c.name.as_ref().map_or(String::new(), |n| format!(" as={}", n.name));
+                        format!(" (integral {} {}{name})", e(&c.integrand), e(&c.value))
+                    })
+                    .collect();
+                format!(
+                    "(extremize {} {}{constraints}{}{})",
+                    end(&x.from),
+                    end(&x.to),
+                    opt("mesh", &x.mesh),
+                    opt("tol", &x.tol)
+                )
+            }
             CommandKind::Sweep(sweep) => {
                 let command = |c: &super::ast::Command| show_stmt(&Stmt::Command(c.clone()));
                 let mut out = format!("(sweep {} {} {}", sweep.parameter.name, e(&sweep.from), e(&sweep.to));
@@ -337,7 +366,7 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
             ItemKind::Coord(defs) => {
                 out.extend(defs.iter().filter_map(|d| d.domain.as_ref()).flat_map(|d| d.lo.iter().chain(&d.hi)))
             }
-            ItemKind::Use(_) | ItemKind::Input(_) => {}
+            ItemKind::Use(_) | ItemKind::Input(_) | ItemKind::Along(_) => {}
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Print { expr: x, .. } => out.push(x),

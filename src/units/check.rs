@@ -67,11 +67,14 @@ struct Checker<'a> {
     /// The arguments of the `fn` calls being inlined, innermost last.
     locals: Vec<HashMap<&'a str, Dim>>,
     errors: Vec<UnitsError>,
+    /// The model is `along` a variable: its `L` is an integrand, of no fixed dimension.
+    path: bool,
 }
 
 /// Checks the statements of a model with units; every error found.
 pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
     let mut checker = Checker::default();
+    checker.path = items.iter().any(|i| matches!(i.kind, ItemKind::Along(_)));
     checker.declare(items);
     let mut dimensions = Dimensions::default();
     for item in items {
@@ -237,6 +240,7 @@ impl<'a> Checker<'a> {
         masses: &mut Vec<(String, Side, Side)>,
     ) -> Result<(), UnitsError> {
         match &item.kind {
+            ItemKind::Energy { .. } if self.path => Ok(()),
             ItemKind::Energy { which, target_span, value } => {
                 let what = energy_expectation(*which);
                 self.expect(what, *target_span, value)
@@ -329,7 +333,9 @@ impl<'a> Checker<'a> {
                 self.let_dim(&name.name);
                 Ok(())
             }
-            ItemKind::Param(_) | ItemKind::Fn { .. } | ItemKind::Use(_) | ItemKind::Input(_) => Ok(()),
+            ItemKind::Param(_) | ItemKind::Fn { .. } | ItemKind::Use(_) | ItemKind::Input(_) | ItemKind::Along(_) => {
+                Ok(())
+            }
         }
     }
 
@@ -611,6 +617,6 @@ fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
         ItemKind::Constraint { lhs, rhs, .. } => vec![lhs, rhs],
         ItemKind::ForceAt { point, force } => vec![point, force],
         ItemKind::Init(assigns) => assigns.iter().map(|a| &a.value).collect(),
-        ItemKind::Use(_) | ItemKind::Input(_) => Vec::new(),
+        ItemKind::Use(_) | ItemKind::Input(_) | ItemKind::Along(_) => Vec::new(),
     }
 }

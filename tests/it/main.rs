@@ -30,3 +30,4 @@ mod support;
 mod sweep;
 mod tidy;
 mod units;
+mod variations;

@@ -133,8 +133,10 @@ fn the_session_does_no_numerics() {
     // about 400 lines of arguments and text, poincare, lyapunov and plot
     // lyapunov about 360 with their text, JSON and figures, sweep about 450:
     // its arguments, its text, JSON and CSV, and its figures, plot poincare
-    // about 110): it catches a stage's work moving in, not new commands.
-    assert!(lines < 4100, "src/session has {lines} lines; move what is not the command language to its stage");
+    // about 110, extremize about 330: its ends checked against the model,
+    // its text and JSON, `mech extremize`): it catches a stage's work moving
+    // in, not new commands.
+    assert!(lines < 4500, "src/session has {lines} lines; move what is not the command language to its stage");
 }
 
 #[test]

@@ -45,6 +45,8 @@ struct Eom<'a> {
     cyclic: &'a [String],
     autonomous: bool,
     domains: Map<String, Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    along: Option<&'a str>,
 }
 
 /// The report as one JSON value.
@@ -84,6 +86,7 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
                         (name.clone(), json!([end(d.lo), end(d.hi)]))
                     })
                     .collect(),
+                along: e.along.as_deref(),
             })
             .unwrap_or(Value::Null)
         }
@@ -122,7 +125,11 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Conserved(c) => {
             let momenta: Map<String, Value> =
                 c.momenta.iter().map(|m| (format!("p_{}", m.coord), json!(m.expr))).collect();
-            json!({"energy": c.energy, "energy_conserved": c.energy_conserved, "momenta": momenta})
+            match &c.along {
+                Some(x) => json!({"along": x, "beltrami": c.energy, "beltrami_conserved": c.energy_conserved,
+                                  "momenta": momenta}),
+                None => json!({"energy": c.energy, "energy_conserved": c.energy_conserved, "momenta": momenta}),
+            }
         }
         Report::Print(p) => {
             let expr = &p.expr;
@@ -174,6 +181,7 @@ pub fn render(report: &Report) -> Result<Value, NonFinite> {
         Report::Equilibria(e) => equilibria(e)?,
         Report::Modes(m) => modes(m)?,
         Report::Linearize(r) => linearize(r)?,
+        Report::Extremal(e) => extremal(e)?,
         Report::Wrote { path, content } => json!({"wrote": path, "contents": super::text::written(content)}),
         Report::Section { section, axes, wrote } => poincare(section, axes, wrote.as_ref())?,
         Report::Lyapunov(l) => lyapunov(l)?,
@@ -236,17 +244,69 @@ fn poincare(s: &SectionReport, axes: &[String], wrote: Option<&(String, Written)
     Ok(Value::Object(doc))
 }
 
+/// `extremize` (SPEC §8): value, multipliers, first integrals, nodes, residual, path.
+fn extremal(e: &super::super::report::ExtremalReport) -> Result<Value, NonFinite> {
+    let mut multipliers = Map::new();
+    for (name, v) in &e.multipliers {
+        multipliers.insert(name.clone(), finite(*v, name)?);
+    }
+    let mut integrals = Map::new();
+    for i in &e.integrals {
+        integrals.insert(i.name.clone(), finite(i.value, &i.label)?);
+    }
+    let mut path = Map::new();
+    let numbers = |xs: &[f64], what: &str| -> Result<Value, NonFinite> {
+        Ok(Value::Array(xs.iter().map(|&x| finite(x, what)).collect::<Result<_, _>>()?))
+    };
+    path.insert(e.independent.clone(), numbers(&e.x, "the path")?);
+    for (name, values) in e.coordinates.iter().zip(&e.path) {
+        path.insert(name.clone(), numbers(values, "the path")?);
+    }
+    let mut others = Vec::new();
+    for o in &e.others {
+        let mut m = Map::new();
+        for (name, v) in &o.multipliers {
+            m.insert(name.clone(), finite(*v, name)?);
+        }
+        others.push(json!({"value": finite(o.value, "value")?, "multipliers": m, "nodes": o.nodes}));
+    }
+    Ok(json!({
+        "value": finite(e.value, "the value of the functional")?,
+        "multipliers": multipliers,
+        "integrals": integrals,
+        "nodes": e.nodes,
+        "residual": finite(e.residual, "residual")?,
+        "error": finite(e.error, "error estimate")?,
+        "stretched": e.stretched,
+        "tol": e.tol,
+        "limited": e.limited,
+        "others": others,
+        "path": path,
+        "timing": {"total": e.seconds, "derive": e.derive_seconds},
+    }))
+}
+
 fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
     let mut state = Map::new();
     for (name, v) in &s.state {
         state.insert(name.clone(), finite(*v, name)?);
     }
     let mut doc = Map::new();
-    doc.insert("t".into(), finite(s.t, "t")?);
+    let independent = s.along.as_deref().unwrap_or("t");
+    doc.insert(independent.into(), finite(s.t, independent)?);
     doc.insert("state".into(), Value::Object(state));
     doc.insert("steps".into(), json!(s.steps));
     doc.insert("rhs_evals".into(), json!(s.rhs_evals));
-    if let Some(e) = &s.energy {
+    if let (Some(e), Some(_)) = (&s.energy, &s.along) {
+        doc.insert(
+            "beltrami".into(),
+            json!({
+                "initial": finite(-e.initial, "initial Beltrami integral")?,
+                "final": finite(-e.final_, "final Beltrami integral")?,
+                "max_rel_drift": finite(e.max_rel_drift, "Beltrami integral drift")?,
+            }),
+        );
+    } else if let Some(e) = &s.energy {
         doc.insert(
             "energy".into(),
             json!({

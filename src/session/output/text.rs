@@ -23,7 +23,23 @@ pub fn render(report: &Report) -> String {
     match report {
         Report::Eom(e) => {
             let width = e.rows.iter().map(|r| r.coord.chars().count()).max().unwrap_or(0);
-            if e.constraints.is_empty() {
+            if let Some(x) = &e.along {
+                let _ = writeln!(
+                    out,
+                    "Euler–Lagrange equation{} of ∫L d{x} (d/d{x} ∂L/∂q' = ∂L/∂q; ' is d/d{x}):",
+                    if e.rows.len() == 1 { "" } else { "s" }
+                );
+                for r in &e.rows {
+                    if let Some((p, f)) = &r.euler {
+                        let _ = writeln!(out, "  {:width$}:  d/d{x} ({p}) = {f}", r.coord);
+                    }
+                }
+                let _ = writeln!(
+                    out,
+                    "the same as M q'' = F{}:",
+                    if e.constraints.is_empty() { "" } else { " + Gᵀλ" }
+                );
+            } else if e.constraints.is_empty() {
                 let _ = writeln!(out, "equations of motion (M q'' = F):");
             } else {
                 let _ = writeln!(out, "equations of motion (M q'' = F + Gᵀλ):");
@@ -57,8 +73,14 @@ pub fn render(report: &Report) -> String {
                 let domains: Vec<String> = e.domains.iter().map(|(name, d)| domain_text(name, d)).collect();
                 let _ = writeln!(out, "domains: {}", domains.join(", "));
             }
-            if !e.autonomous {
-                let _ = writeln!(out, "L depends on t explicitly (the system is not autonomous)");
+            match (&e.along, e.autonomous) {
+                (_, true) => {}
+                (Some(x), false) => {
+                    let _ = writeln!(out, "L depends on {x} explicitly (no Beltrami integral)");
+                }
+                (None, false) => {
+                    let _ = writeln!(out, "L depends on t explicitly (the system is not autonomous)");
+                }
             }
         }
         Report::Lagrangian(l) => {
@@ -73,6 +95,24 @@ pub fn render(report: &Report) -> String {
             }
         }
         Report::Hamiltonian(h) => hamiltonian(&mut out, h),
+        Report::Conserved(c) if c.along.is_some() => {
+            let x = c.along.as_deref().unwrap_or("x");
+            if c.energy_conserved {
+                let _ = writeln!(out, "Beltrami integral L - Σ q'·∂L/∂q' = {}   (constant along the extremals: L does not depend on {x})", c.energy);
+            } else {
+                let reason = match c.reason {
+                    Some(NotConserved::ExplicitTime) => format!("L depends on {x} explicitly"),
+                    Some(NotConserved::Work) | None => "forces or dissipation act on the path".to_string(),
+                };
+                let _ = writeln!(out, "Beltrami integral L - Σ q'·∂L/∂q' = {}   (not constant: {reason})", c.energy);
+            }
+            for m in &c.momenta {
+                let _ = writeln!(out, "∂L/∂{}' = {}   (constant along the extremals: {} is cyclic)", m.coord, m.expr, m.coord);
+            }
+            if c.momenta.is_empty() {
+                let _ = writeln!(out, "no cyclic coordinates");
+            }
+        }
         Report::Conserved(c) => {
             if c.energy_conserved {
                 let _ = writeln!(out, "energy h = {}   (conserved)", c.energy);
@@ -154,7 +194,9 @@ pub fn render(report: &Report) -> String {
             let ms = |x: f64| format!("{:.2} ms", 1e3 * x);
             let _ = writeln!(
                 out,
-                "simulated t = 0 → {} with {}{} (rtol {:e}, atol {:e}): {} steps, {} right-hand sides, {}",
+                "{} {} = 0 → {} with {}{} (rtol {:e}, atol {:e}): {} steps, {} right-hand sides, {}",
+                if s.along.is_some() { "integrated" } else { "simulated" },
+                s.along.as_deref().unwrap_or("t"),
                 number(s.t),
                 s.method.name(),
                 if s.canonical { " in phase space (q, p)" } else { "" },
@@ -181,7 +223,15 @@ pub fn render(report: &Report) -> String {
                 );
             }
             events_text(&mut out, s);
-            if let Some(e) = &s.energy {
+            if let (Some(e), Some(_)) = (&s.energy, &s.along) {
+                let _ = writeln!(
+                    out,
+                    "  Beltrami integral: {} → {} (max relative drift {:.1e})",
+                    number(-e.initial),
+                    number(-e.final_),
+                    e.max_rel_drift
+                );
+            } else if let Some(e) = &s.energy {
                 let _ = writeln!(
                     out,
                     "  {}: {} → {}{} (max relative drift {:.1e})",
@@ -207,8 +257,75 @@ pub fn render(report: &Report) -> String {
         Report::Equilibria(e) => equilibria(&mut out, e),
         Report::Modes(m) => modes(&mut out, m),
         Report::Linearize(r) => linearize(&mut out, r),
+        Report::Extremal(e) => extremal(&mut out, e),
     }
     out
+}
+
+/// `extremize`: the value, the multipliers, the first integrals, the other extremals.
+fn extremal(out: &mut String, e: &super::super::report::ExtremalReport) {
+    let x = &e.independent;
+    let (first, last) = (e.x.first().copied().unwrap_or(0.0), e.x.last().copied().unwrap_or(0.0));
+    let _ = writeln!(
+        out,
+        "extremal of ∫L d{x} from {x} = {} to {}: {} nodes, estimated error {:.1e}, residual {:.1e}",
+        number(first),
+        number(last),
+        e.nodes,
+        e.error,
+        e.residual
+    );
+    if e.limited {
+        let _ = writeln!(
+            out,
+            "  warning: the tolerance {:.0e} is not reached: rounding limits the error to about {:.1e}",
+            e.tol, e.error
+        );
+    }
+    let _ = writeln!(out, "  ∫L d{x} = {}", significant_digits(e.value));
+    for (name, value) in &e.multipliers {
+        let _ = writeln!(out, "  {name} = {}   (multiplier)", significant_digits(*value));
+    }
+    for i in &e.integrals {
+        let _ = writeln!(
+            out,
+            "  {} = {}   (constant along the extremal to {:.1e})",
+            i.label,
+            significant_digits(i.value),
+            i.deviation
+        );
+    }
+    if e.stretched {
+        let _ = writeln!(
+            out,
+            "  the integrand is singular at an end: solved in a stretched variable s, {x} - {x}_end ∝ s³ there"
+        );
+    }
+    for o in &e.others {
+        let multipliers: Vec<String> =
+            o.multipliers.iter().map(|(n, v)| format!(", {n} = {}", significant_digits(*v))).collect();
+        let _ = writeln!(
+            out,
+            "  another extremal between these ends: ∫L d{x} = {}{}",
+            significant_digits(o.value),
+            multipliers.concat()
+        );
+    }
+}
+
+/// A number with 12 significant digits (a functional's value, a multiplier).
+fn significant_digits(x: f64) -> String {
+    let s = format!("{x:.12e}");
+    match s.parse::<f64>() {
+        Ok(v) if v != 0.0 && (1e-4..1e6).contains(&v.abs()) => {
+            let digits = 11 - v.abs().log10().floor() as i32;
+            let t = format!("{v:.*}", digits.max(0) as usize);
+            let t = if t.contains('.') { t.trim_end_matches('0').trim_end_matches('.').to_string() } else { t };
+            t
+        }
+        Ok(v) if v == 0.0 => "0".into(),
+        _ => s,
+    }
 }
 
 /// The `hamiltonian` report: H, or its structured form with M, b and
