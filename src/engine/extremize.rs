@@ -448,7 +448,7 @@ impl Engine {
         };
         let best = &solved[0];
         let (x, states, mesh) = self.path_samples(&problem, &best.collocation);
-        let integrals = first_integrals(&problem, &x, &states, &multipliers_of(best));
+        let integrals = first_integrals(&problem, &x, &states, &mesh, &multipliers_of(best));
         let report = ExtremalReport {
             independent: independent.clone(),
             coordinates: model.coords.iter().map(|c| c.name.clone()).collect(),
@@ -855,12 +855,13 @@ fn quadrature(a: f64, b: f64, intervals: usize, f: &mut dyn FnMut(f64) -> f64) -
 
 /// The first integrals of the augmented integrand L̂ along the path: the
 /// Beltrami integral L̂ − Σ y'·∂L̂/∂y' when L̂ does not depend on x, and
-/// ∂L̂/∂y' of each cyclic coordinate; each at the sample nearest the middle,
-/// with its largest deviation over the samples where it is finite.
+/// ∂L̂/∂y' of each cyclic coordinate; each at the node in the middle of the
+/// path, with its largest deviation over the nodes where it is finite.
 fn first_integrals(
     problem: &Problem,
     x: &[f64],
     states: &[Vec<f64>],
+    mesh: &[usize],
     multipliers: &[(String, f64)],
 ) -> Vec<FirstIntegral> {
     let n = problem.n;
@@ -891,12 +892,11 @@ fn first_integrals(
             ));
         }
     }
-    let middle = x.len() / 2;
     quantities
         .into_iter()
         .map(|(name, label, f)| {
-            let values: Vec<f64> = states.iter().zip(x).map(|(s, &x)| f(&s[..n], &s[n..], x)).collect();
-            let value = values[middle];
+            let values: Vec<f64> = mesh.iter().map(|&i| f(&states[i][..n], &states[i][n..], x[i])).collect();
+            let value = values[values.len() / 2];
             let deviation = values.iter().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max((v - value).abs()));
             FirstIntegral { name, label, value, deviation }
         })
