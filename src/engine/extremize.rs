@@ -36,6 +36,7 @@ use crate::simulation::extremal::{CompiledExtremal, EndCondition};
 use crate::simulation::{Simulation, StateVariables};
 use crate::symbolic::{ExprArena, ExprId, Func, Number, SymbolId};
 use crate::syntax::ast::Expr;
+use crate::syntax::diagnostic::format_number;
 
 use super::Engine;
 use super::error::EngineError;
@@ -136,7 +137,12 @@ pub enum ExtremizeError {
         degenerate: bool,
     },
     /// An isoperimetric constraint cannot be met by the starts.
-    #[error("`integral … = {value}` (`{name}`) cannot be met: along the paths tried, the integral ranges over [{low}, {high}]")]
+    #[error(
+        "`integral … = {}` (`{name}`) cannot be met: along the paths tried, the integral ranges over [{}, {}]",
+        format_number(*value),
+        format_number(*low),
+        format_number(*high)
+    )]
     ConstraintUnreachable {
         /// The multiplier's name.
         name: String,
@@ -398,8 +404,10 @@ impl Engine {
         let mut failures: Vec<BvpFailure> = Vec::new();
         let mut iterations = 0;
         let mut rhs_evals = 0;
+        // A start that leads somewhere converges in a few iterations.
+        let first = BvpOptions { max_iterations: 30, ..options };
         for guess in &starts {
-            match bvp::solve_on_mesh(&mut bvp_system, guess.clone(), &options) {
+            match bvp::solve_on_mesh(&mut bvp_system, guess.clone(), &first) {
                 Ok(sol) => {
                     iterations += sol.iterations;
                     rhs_evals += sol.rhs_evals;
@@ -676,12 +684,12 @@ impl Engine {
             // The amplitudes whose bent path meets the constraint.
             let integral = |alpha: f64| -> f64 {
                 let f = path(alpha);
-                quadrature(s0, s1, 64, &mut |s| {
+                quadrature(s0, s1, 16, &mut |s| {
                     let [y, v, _] = f(s);
                     problem.compiled.integrands(s, &y, &v, &[0.0]).1.first().copied().unwrap_or(f64::NAN)
                 })
             };
-            let grid: Vec<f64> = (-40..=40).map(|i| 2.0 * scale * f64::from(i) / 40.0).collect();
+            let grid: Vec<f64> = (-20..=20).map(|i| 2.0 * scale * f64::from(i) / 20.0).collect();
             let values: Vec<f64> = grid.iter().map(|&alpha| integral(alpha) - constraint.value).collect();
             let mut roots = Vec::new();
             for i in 0..grid.len() - 1 {
@@ -690,7 +698,7 @@ impl Engine {
                     roots.push(grid[i]);
                 } else if f0.is_finite() && f1.is_finite() && f0.signum() != f1.signum() {
                     let mut g = |alpha: f64| integral(alpha) - constraint.value;
-                    roots.push(crate::numeric::roots::brent(&mut g, [grid[i], grid[i + 1]], [f0, f1], 1e-12 * scale));
+                    roots.push(crate::numeric::roots::brent(&mut g, [grid[i], grid[i + 1]], [f0, f1], 1e-8 * scale));
                 }
             }
             if roots.is_empty() {

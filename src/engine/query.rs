@@ -83,7 +83,7 @@ impl Engine {
             values.iter().all(|x| x.is_finite()).then_some(values)
         });
         let unit = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_expression(e));
-        Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)) })
+        Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)), independent: self.independent() })
     }
 
     /// The state at `place`, its time, and what to call it; the state is
@@ -160,7 +160,7 @@ impl Engine {
             }
         }
         let (from, to) = (times[0], times[times.len() - 1]);
-        Ok(IntegralReport { expr, value, from, to })
+        Ok(IntegralReport { expr, value, from, to, independent: self.independent() })
     }
 
     /// The last run with what reading its states needs.

@@ -129,6 +129,8 @@ pub struct PrintReport {
     /// Its unit in SI base units, in a model with units (`None` otherwise,
     /// or when the expression's dimension is not definite).
     pub unit: Option<String>,
+    /// The independent variable (`t`, or `x` along x), for the words of the place.
+    pub independent: String,
 }
 
 /// The `integral` report: ∫ EXPR dt along the last trajectory.
@@ -142,6 +144,8 @@ pub struct IntegralReport {
     pub from: f64,
     /// Its last time.
     pub to: f64,
+    /// The independent variable (`t`, or `x` along x).
+    pub independent: String,
 }
 
 /// The state a printed value belongs to.

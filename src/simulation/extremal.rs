@@ -223,7 +223,16 @@ impl CompiledExtremal {
         end: Vec<EndCondition>,
         targets: Vec<f64>,
     ) -> ExtremalBvp<'a> {
-        ExtremalBvp { compiled: self, ends, start, end, targets, legendre: None, legendre_lost: false }
+        ExtremalBvp {
+            compiled: self,
+            ends,
+            start,
+            end,
+            targets,
+            legendre: None,
+            legendre_lost: false,
+            scratch: Scratch::default(),
+        }
     }
 }
 
@@ -243,6 +252,17 @@ pub struct ExtremalBvp<'a> {
     /// Whether det M has since vanished or changed sign somewhere: the
     /// Legendre condition failed at a point the solver went to.
     legendre_lost: bool,
+    /// Buffers reused by every evaluation.
+    scratch: Scratch,
+}
+
+/// The buffers of [`ExtremalBvp::rhs`], kept between calls.
+#[derive(Default)]
+struct Scratch {
+    vars: Vec<f64>,
+    dynamics: Vec<f64>,
+    jacobian: Vec<f64>,
+    pivots: Vec<usize>,
 }
 
 impl ExtremalBvp<'_> {
@@ -321,9 +341,20 @@ impl BvpSystem for ExtremalBvp<'_> {
         let (n, m) = (c.n, c.m);
         let d = c.dim();
         let (y, v, lambda) = (&z[..n], &z[n..2 * n], &z[2 * n + m..2 * n + 2 * m]);
-        let (mut mass, mut acc) = c.mass_and_forcing(x, y, v, lambda);
-        let mut pivots = vec![0; n];
-        if dense_lu_factor(&mut mass, n, &mut pivots).is_err() {
+        // vars = [x, y, v, λ], then the accelerations for the Jacobian kernel.
+        let scratch = &mut self.scratch;
+        scratch.vars.clear();
+        scratch.vars.push(x);
+        scratch.vars.extend_from_slice(y);
+        scratch.vars.extend_from_slice(v);
+        scratch.vars.extend_from_slice(lambda);
+        scratch.dynamics.resize(n * n + n, 0.0);
+        c.dynamics.call(&scratch.vars, &c.params, &mut scratch.dynamics);
+        let (mass, forcing) = scratch.dynamics.split_at_mut(n * n);
+        let mut acc = forcing.to_vec();
+        let pivots = &mut scratch.pivots;
+        pivots.resize(n, 0);
+        if dense_lu_factor(mass, n, pivots).is_err() {
             self.legendre_lost = true;
             return Err(RhsError::new("the mass matrix is singular"));
         }
@@ -334,11 +365,13 @@ impl BvpSystem for ExtremalBvp<'_> {
             Some(sign) if det.signum() != sign => self.legendre_lost = true,
             Some(_) => {}
         }
-        dense_lu_solve(&mass, n, &pivots, &mut acc);
-        let vars = c.vars(x, y, v, lambda, Some(&acc));
-        let mut out = vec![0.0; c.jacobian.n_outputs()];
-        c.jacobian.call(&vars, &c.params, &mut out);
-        let (by_y, rest) = out.split_at(n * n);
+        dense_lu_solve(mass, n, pivots, &mut acc);
+        scratch.vars.extend_from_slice(&acc);
+        scratch.jacobian.resize(c.jacobian.n_outputs(), 0.0);
+        c.jacobian.call(&scratch.vars, &c.params, &mut scratch.jacobian);
+        let mass: &[f64] = mass;
+        let pivots: &[usize] = pivots;
+        let (by_y, rest) = scratch.jacobian.split_at(n * n);
         let (by_v, rest) = rest.split_at(n * n);
         let (by_lambda, rest) = rest.split_at(n * m);
         let (g, rest) = rest.split_at(m);
@@ -365,7 +398,7 @@ impl BvpSystem for ExtremalBvp<'_> {
             for a in 0..n {
                 column[a] = source[a * width + index];
             }
-            dense_lu_solve(&mass, n, &pivots, &mut column);
+            dense_lu_solve(mass, n, pivots, &mut column);
             for a in 0..n {
                 jac[(n + a) * d + target] = column[a];
             }

@@ -282,6 +282,9 @@ fn extremal(e: &super::super::report::ExtremalReport) -> Result<Value, NonFinite
         "limited": e.limited,
         "others": others,
         "path": path,
+        "starts": e.starts,
+        "iterations": e.iterations,
+        "rhs_evals": e.rhs_evals,
         "timing": {"total": e.seconds, "derive": e.derive_seconds},
     }))
 }

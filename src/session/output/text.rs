@@ -135,8 +135,8 @@ pub fn render(report: &Report) -> String {
             let shown = if expr.len() == 1 { expr[0].clone() } else { format!("({})", expr.join(", ")) };
             let place = match p.at {
                 PrintedAt::Start => String::new(),
-                PrintedAt::End(t) => format!("   (at the end of the last run, t = {})", number(t)),
-                PrintedAt::Time(t) => format!("   (at t = {})", number(t)),
+                PrintedAt::End(t) => format!("   (at the end of the last run, {} = {})", p.independent, number(t)),
+                PrintedAt::Time(t) => format!("   (at {} = {})", p.independent, number(t)),
                 PrintedAt::Equilibrium(n) => format!("   (at equilibrium {n})"),
             };
             match value {
@@ -153,9 +153,10 @@ pub fn render(report: &Report) -> String {
             }
         }
         Report::Integral(i) => {
+            let x = &i.independent;
             let _ = writeln!(
                 out,
-                "∫ {} dt from t = {} to {} = {}",
+                "∫ {} d{x} from {x} = {} to {} = {}",
                 i.expr,
                 number(i.from),
                 number(i.to),
