@@ -120,7 +120,9 @@ pub enum ExtremizeError {
         name: String,
     },
     /// The integrand of a constraint is not a scalar function of the path.
-    #[error("the integrand of `{name}` must be a number along the path (a function of x, the coordinates and their first derivatives)")]
+    #[error(
+        "the integrand of `{name}` must be a number along the path (a function of x, the coordinates and their first derivatives)"
+    )]
     BadIntegrand {
         /// The multiplier's name.
         name: String,
@@ -196,7 +198,9 @@ impl ExtremizeError {
                 vec!["write the curve in coordinates that satisfy the constraint, or use `subject to integral`".into()]
             }
             ExtremizeError::NameTaken { .. } => vec!["name the multiplier with `as` another name".into()],
-            ExtremizeError::BadIntegrand { .. } => vec!["write G as a scalar, e.g. `integral sqrt(1 + y'^2) = 3`".into()],
+            ExtremizeError::BadIntegrand { .. } => {
+                vec!["write G as a scalar, e.g. `integral sqrt(1 + y'^2) = 3`".into()]
+            }
             ExtremizeError::NoExtremal { tried, degenerate, .. } => {
                 let mut hints = vec![format!("tried {tried}")];
                 if *degenerate {
@@ -380,7 +384,8 @@ impl Engine {
         let start = end_conditions(&settings.from.values, &problem.shift);
         let end = end_conditions(&settings.to.values, &problem.shift);
         let targets: Vec<f64> = settings.constraints.iter().map(|c| c.value).collect();
-        let mut bvp_system = problem.compiled.problem(problem.solved_span(), start, end, targets.clone());
+        let mut bvp_system =
+            problem.compiled.problem(problem.solved_span(), start.clone(), end.clone(), targets.clone());
         // At a stretched end the equations have a regular singular point,
         // where uniform meshes converge at order three; meshes graded
         // toward it are back near the full order.
@@ -406,8 +411,21 @@ impl Engine {
         let mut rhs_evals = 0;
         // A start that leads somewhere converges in a few iterations.
         let first = BvpOptions { max_iterations: 30, ..options };
+        let mut legendre_lost = false;
         for guess in &starts {
-            match bvp::solve_on_mesh(&mut bvp_system, guess.clone(), &first) {
+            let mut solved = bvp::solve_on_mesh(&mut bvp_system, guess.clone(), &first);
+            if solved.is_err() && m > 0 {
+                // Continuation in the constraints' values, from those of the start.
+                let (start, end) = (start.clone(), end.clone());
+                let mut conditions = |targets: Vec<f64>| {
+                    problem.compiled.problem(problem.solved_span(), start.clone(), end.clone(), targets)
+                };
+                if let Ok((sol, lost)) = continued(&problem, guess, &targets, &first, &mut conditions) {
+                    solved = Ok(sol);
+                    legendre_lost |= lost;
+                }
+            }
+            match solved {
                 Ok(sol) => {
                     iterations += sol.iterations;
                     rhs_evals += sol.rhs_evals;
@@ -422,7 +440,7 @@ impl Engine {
             if let Some(e) = unreachable {
                 return Err(e.into());
             }
-            let degenerate = bvp_system.legendre_lost();
+            let degenerate = bvp_system.legendre_lost() || legendre_lost;
             return Err(self.no_extremal(&problem, &starts, &failures, settings, degenerate).into());
         }
         // Each distinct extremal to the tolerance, least value first.
@@ -474,7 +492,11 @@ impl Engine {
             stretched: problem.stretch != Stretch::None,
             others: solved[1..]
                 .iter()
-                .map(|s| OtherExtremal { value: value_of(s), multipliers: multipliers_of(s), nodes: s.collocation.x.len() })
+                .map(|s| OtherExtremal {
+                    value: value_of(s),
+                    multipliers: multipliers_of(s),
+                    nodes: s.collocation.x.len(),
+                })
                 .collect(),
             starts: starts.len(),
             iterations,
@@ -765,7 +787,10 @@ impl Engine {
         let bent = if settings.constraints.len() == 1 {
             format!("{} line{} bent to meet the constraint", starts.len(), if starts.len() == 1 { "" } else { "s" })
         } else {
-            format!("the straight line and {} bent lines (sine bumps of ±1/4, ±1/2, ±3/4 of the scale)", starts.len().saturating_sub(1))
+            format!(
+                "the straight line and {} bent lines (sine bumps of ±1/4, ±1/2, ±3/4 of the scale)",
+                starts.len().saturating_sub(1)
+            )
         };
         let reason = failures.last().map_or_else(|| "no start".to_string(), |f| f.to_string());
         ExtremizeError::NoExtremal {
@@ -879,14 +904,20 @@ fn first_integrals(
     let plain = &problem.plain;
     if system.autonomous {
         let lam = lambda.clone();
+        // Along x, Beltrami's L − Σ y'·∂L/∂y'; in time, the energy function h, its negative.
+        let (name, label, sign) = if system.model.is_path() {
+            ("beltrami", "Beltrami integral L - Σ q'·∂L/∂q'", 1.0)
+        } else {
+            ("energy", "energy h = Σ q'·∂L/∂q' - L", -1.0)
+        };
         quantities.push((
-            "beltrami".into(),
-            "Beltrami integral L - Σ q'·∂L/∂q'".into(),
+            name.into(),
+            label.into(),
             Box::new(move |y: &[f64], v: &[f64], x: f64| {
                 let (l, g) = plain.integrands(x, y, v, &lam);
                 let lhat = l + g.iter().zip(&lam).map(|(g, l)| g * l).sum::<f64>();
                 let p = plain.momenta_at(x, y, v, &lam);
-                lhat - v.iter().zip(&p).map(|(v, p)| v * p).sum::<f64>()
+                sign * (lhat - v.iter().zip(&p).map(|(v, p)| v * p).sum::<f64>())
             }),
         ));
     }
@@ -956,4 +987,56 @@ fn fitted_multipliers(problem: &Problem, path: &dyn Fn(f64) -> [Vec<f64>; 3]) ->
         }
         Err(_) => vec![0.0; m],
     }
+}
+
+/// Solves from `guess` by continuation in the constraints' values: first
+/// with the values ∫G_k the guess itself has (so that the constraints hold
+/// at the start), then moving them to `targets` in steps, halved when a
+/// step fails. Also says whether the Legendre condition failed on the way.
+fn continued<'a>(
+    problem: &'a Problem,
+    guess: &Collocation,
+    targets: &[f64],
+    options: &BvpOptions,
+    conditions: &mut dyn FnMut(Vec<f64>) -> crate::simulation::extremal::ExtremalBvp<'a>,
+) -> Result<(bvp::BvpSolution, bool), BvpFailure> {
+    let (n, m) = (problem.n, problem.m);
+    let mut own = vec![0.0; m];
+    for (s, weight, z) in guess.quadrature() {
+        let lambda = &z[2 * n + m..2 * n + 2 * m];
+        let (_, g) = problem.compiled.integrands(s, &z[..n], &z[n..2 * n], lambda);
+        for (k, g) in g.iter().enumerate() {
+            own[k] += weight * g;
+        }
+    }
+    if own.iter().any(|v| !v.is_finite()) {
+        return Err(BvpFailure::Singular);
+    }
+    let at = |t: f64| -> Vec<f64> { own.iter().zip(targets).map(|(a, b)| a + t * (b - a)).collect() };
+    let mut lost = false;
+    let mut solve = |t: f64, from: &Collocation| {
+        let mut system = conditions(at(t));
+        let solved = bvp::solve_on_mesh(&mut system, from.clone(), options);
+        lost |= system.legendre_lost();
+        solved
+    };
+    let mut current = solve(0.0, guess)?;
+    let (mut t, mut step): (f64, f64) = (0.0, 0.25);
+    while t < 1.0 {
+        let next = (t + step).min(1.0);
+        match solve(next, &current.collocation) {
+            Ok(sol) => {
+                current = sol;
+                t = next;
+                step = (2.0 * step).min(1.0);
+            }
+            Err(e) => {
+                step /= 2.0;
+                if step < 1.0 / 64.0 {
+                    return Err(e);
+                }
+            }
+        }
+    }
+    Ok((current, lost))
 }

@@ -509,7 +509,9 @@ impl<'s> Newton<'s> {
                 self.stage_value(sol, i, j, &mut y);
                 let x = sol.x[i] + C[j] * h;
                 self.rhs_evals += 1;
-                self.system.rhs(x, &y, &mut f, &mut jac).map_err(|e| BvpFailure::Undefined { x, message: e.message })?;
+                self.system
+                    .rhs(x, &y, &mut f, &mut jac)
+                    .map_err(|e| BvpFailure::Undefined { x, message: e.message })?;
                 if f.iter().chain(&jac).any(|v| !v.is_finite()) {
                     return Err(BvpFailure::Undefined { x, message: "the equations are not finite".into() });
                 }
@@ -1009,7 +1011,10 @@ mod tests {
         let mut value = [0.0; 2];
         let mut slope = [0.0; 2];
         c.eval(0.3, &mut value, &mut slope);
-        assert!((value[0] - 0.3f64.sin()).abs() < 1e-7 && (slope[0] - 0.3f64.cos()).abs() < 1e-6, "{value:?} {slope:?}");
+        assert!(
+            (value[0] - 0.3f64.sin()).abs() < 1e-7 && (slope[0] - 0.3f64.cos()).abs() < 1e-6,
+            "{value:?} {slope:?}"
+        );
     }
 
     #[test]

@@ -81,7 +81,9 @@ impl Session {
                     .constraints
                     .iter()
                     .enumerate()
-                    .find(|(k, c)| c.name.as_ref().map_or_else(|| format!("lambda{}", k + 1), |n| n.name.clone()) == *name)
+                    .find(|(k, c)| {
+                        c.name.as_ref().map_or_else(|| format!("lambda{}", k + 1), |n| n.name.clone()) == *name
+                    })
                     .map(|(_, c)| c.span),
                 Error::Engine(EngineError::Extremize(ExtremizeError::NotIncreasing { .. })) => Some(x.to.at.span),
                 Error::Engine(EngineError::Extremize(ExtremizeError::FreeAtBothEnds { coord })) => {

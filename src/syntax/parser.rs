@@ -255,7 +255,9 @@ impl Lower {
             Rule::force_stmt => item(self.lower_force_stmt(stmt)?),
             Rule::dissipation_stmt => item(ItemKind::Dissipation(self.lower_single_expr(stmt)?)),
             Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
-            Rule::along_stmt => item(ItemKind::Along(self.lower_defined_ident(child(&mut parts(stmt), "grammar: along names a variable"))?)),
+            Rule::along_stmt => item(ItemKind::Along(
+                self.lower_defined_ident(child(&mut parts(stmt), "grammar: along names a variable"))?,
+            )),
             Rule::input_stmt => {
                 item(ItemKind::Input(parts(stmt).map(|p| self.lower_defined_ident(p)).collect::<Lowered<_>>()?))
             }

@@ -164,6 +164,26 @@ fn the_catenoid_has_two_branches_until_the_rings_are_too_far_apart() {
 }
 
 #[test]
+fn several_constraints_have_one_multiplier_each() {
+    // L = y'²/2 with ∫y = 1 and ∫x y = 0.3 from (0, 0) to (1, 0): y'' = λ + μ x,
+    // a cubic; the two conditions are linear in (λ, μ): λ = −84, μ = 144.
+    let e = extremal(
+        "along x\ncoord y\nL = 1/2*y'^2\nextremize from x = 0, y = 0 to x = 1, y = 0 \
+         subject to integral y = 1 as lam, integral x*y = 0.3 as mu tol 1e-12\n",
+    );
+    let names: Vec<&str> = e.multipliers.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["lam", "mu"]);
+    assert!(
+        relative(e.multipliers[0].1, -84.0) < 1e-12 && relative(e.multipliers[1].1, 144.0) < 1e-12,
+        "{:?}",
+        e.multipliers
+    );
+    // ∫ y'²/2 for y = −42x² + 24x³ + 18x: ½ ∫ (72x² − 84x + 18)² dx.
+    let exact = 0.5 * (5184.0 / 5.0 - 12096.0 / 4.0 + 9648.0 / 3.0 - 3024.0 / 2.0 + 324.0);
+    assert!(relative(e.value, exact) < 1e-12, "{} against {exact}", e.value);
+}
+
+#[test]
 fn a_free_end_takes_the_natural_boundary_condition() {
     // L = y'²/2 + y: y'' = 1, y(0) = 0, y'(1) = 0 ⇒ y = x²/2 − x, ∫L dx = −1/6.
     let e = extremal("along x\ncoord y\nL = 1/2*y'^2 + y\nextremize from x = 0, y = 0 to x = 1, y free tol 1e-12\n");
@@ -245,7 +265,11 @@ fn the_compiled_jacobian_matches_finite_differences() {
         p.rhs(1.3, &zm, &mut fm, &mut scratch).expect("defined");
         for row in 0..d {
             let fd = (fp[row] - fm[row]) / (2.0 * e);
-            assert!((j[row * d + col] - fd).abs() < 1e-7 * (1.0 + fd.abs()), "J[{row}][{col}] {} vs {fd}", j[row * d + col]);
+            assert!(
+                (j[row * d + col] - fd).abs() < 1e-7 * (1.0 + fd.abs()),
+                "J[{row}][{col}] {} vs {fd}",
+                j[row * d + col]
+            );
         }
     }
     // The natural condition's row: ∂L/∂y' and its derivatives.
@@ -286,7 +310,8 @@ fn bad_functionals_and_ends_are_located_errors() {
     let message = failure(&format!("{base}extremize from x = 0, y free to x = 1, y free\n"));
     assert!(message.contains("free at both ends"), "{message}");
     // An integrand that is not finite anywhere on the way.
-    let message = failure("along x\ncoord y\nL = sqrt(y - 2)*sqrt(1 + y'^2)\nextremize from x = 0, y = 0 to x = 1, y = 1\n");
+    let message =
+        failure("along x\ncoord y\nL = sqrt(y - 2)*sqrt(1 + y'^2)\nextremize from x = 0, y = 0 to x = 1, y = 1\n");
     assert!(message.contains("not finite on the path"), "{message}");
     let message = failure(&format!("{base}extremize from x = 0, y = 1 to x = 1, y = 1 mesh 1.5\n"));
     assert!(message.contains("whole number of intervals"), "{message}");

@@ -34,11 +34,7 @@ pub fn render(report: &Report) -> String {
                         let _ = writeln!(out, "  {:width$}:  d/d{x} ({p}) = {f}", r.coord);
                     }
                 }
-                let _ = writeln!(
-                    out,
-                    "the same as M q'' = F{}:",
-                    if e.constraints.is_empty() { "" } else { " + Gᵀλ" }
-                );
+                let _ = writeln!(out, "the same as M q'' = F{}:", if e.constraints.is_empty() { "" } else { " + Gᵀλ" });
             } else if e.constraints.is_empty() {
                 let _ = writeln!(out, "equations of motion (M q'' = F):");
             } else {
@@ -98,7 +94,11 @@ pub fn render(report: &Report) -> String {
         Report::Conserved(c) if c.along.is_some() => {
             let x = c.along.as_deref().unwrap_or("x");
             if c.energy_conserved {
-                let _ = writeln!(out, "Beltrami integral L - Σ q'·∂L/∂q' = {}   (constant along the extremals: L does not depend on {x})", c.energy);
+                let _ = writeln!(
+                    out,
+                    "Beltrami integral L - Σ q'·∂L/∂q' = {}   (constant along the extremals: L does not depend on {x})",
+                    c.energy
+                );
             } else {
                 let reason = match c.reason {
                     Some(NotConserved::ExplicitTime) => format!("L depends on {x} explicitly"),
@@ -107,7 +107,11 @@ pub fn render(report: &Report) -> String {
                 let _ = writeln!(out, "Beltrami integral L - Σ q'·∂L/∂q' = {}   (not constant: {reason})", c.energy);
             }
             for m in &c.momenta {
-                let _ = writeln!(out, "∂L/∂{}' = {}   (constant along the extremals: {} is cyclic)", m.coord, m.expr, m.coord);
+                let _ = writeln!(
+                    out,
+                    "∂L/∂{}' = {}   (constant along the extremals: {} is cyclic)",
+                    m.coord, m.expr, m.coord
+                );
             }
             if c.momenta.is_empty() {
                 let _ = writeln!(out, "no cyclic coordinates");
