@@ -51,7 +51,14 @@ impl Engine {
             }
             let rhs = arena.add(&forces);
             let rhs = arena.simplify(rhs);
+            let euler = system.model.is_path().then(|| {
+                let q = system.model.coords[a].q;
+                let dl = arena.diff(system.model.lagrangian, q);
+                let right = arena.add2(dl, system.model.forces[a]);
+                (text(arena, system.momenta[a]), text(arena, right))
+            });
             rows.push(EomRow {
+                euler,
                 coord: system.model.coords[a].name.clone(),
                 lhs: arena.to_text(lhs),
                 rhs: arena.to_text(rhs),
@@ -91,6 +98,7 @@ impl Engine {
             cyclic: cyclic_names(system),
             autonomous: system.autonomous,
             domains,
+            along: along(system),
         })
     }
 
@@ -134,11 +142,15 @@ impl Engine {
         // With T given, h that is not T + V is the Jacobi integral T₂ − T₀ + V
         // (a rotating frame, a prescribed motion); expanded, its velocities'
         // cross terms cancel.
-        let jacobi = system.model.kinetic.is_some()
+        let jacobi = !system.model.is_path()
+            && system.model.kinetic.is_some()
             && crate::derive::conservation::energy_as_t_plus_v(&system.model, system.energy, arena).is_none();
         let energy = if jacobi { arena.expand(system.energy) } else { system.energy };
+        // Along x the first integral is written as Beltrami's, L − Σ q'·∂L/∂q' = −h.
+        let first_integral = if system.model.is_path() { arena.neg(energy) } else { energy };
         Ok(ConservedReport {
-            energy: text(arena, energy),
+            along: along(system),
+            energy: text(arena, first_integral),
             energy_conserved: system.energy_conserved,
             reason,
             momenta: momentum_rows(system, arena).into_iter().filter(|m| m.conserved).collect(),
@@ -273,6 +285,11 @@ pub(super) fn refuse_constraints(loaded: &Loaded, feature: ConstrainedFeature) -
 fn text(arena: &mut ExprArena, e: ExprId) -> String {
     let s = arena.simplify(e);
     arena.to_text(s)
+}
+
+/// The independent variable of a model `along x`.
+pub(super) fn along(system: &System) -> Option<String> {
+    system.model.is_path().then(|| system.model.independent().to_string())
 }
 
 /// The names of the cyclic coordinates.

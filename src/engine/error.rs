@@ -389,6 +389,9 @@ pub enum EngineError {
     /// A tensor that is not symmetric, or not one a body can have.
     #[error("{0}")]
     BadTensor(crate::analysis::principal::TensorError),
+    /// `extremize` has no answer.
+    #[error(transparent)]
+    Extremize(#[from] super::extremize::ExtremizeError),
     /// A particle's position is undefined at a frame.
     #[error("the position of `{name}` is undefined at t = {t}")]
     PositionUndefined {
@@ -454,6 +457,7 @@ impl EngineError {
             EngineError::OverlaySurface | EngineError::OverlayAxis { .. } => "bad-overlay",
             EngineError::OverlayNotConservative => "not-conservative",
             EngineError::OverlayUnreachable { .. } | EngineError::OverlayUnbounded { .. } => "energy-unreachable",
+            EngineError::Extremize(e) => e.code(),
         })
     }
 
@@ -665,6 +669,7 @@ impl EngineError {
             EngineError::OverlayUnbounded { .. } => {
                 "give an energy below the escape energy, so that the motion stays in a bounded region".into()
             }
+            EngineError::Extremize(e) => return e.hints(),
             _ => return Vec::new(),
         };
         vec![hint]

@@ -85,7 +85,8 @@ impl Engine {
         // Checked as it was lowered: a mismatch never gets here.
         let unit = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_expression(e).ok()?);
         let columns = lowered.columns[0];
-        Ok(PrintReport { expr, value, at, unit: unit.map(|u| u.unit_text(false)), columns })
+        let unit = unit.map(|u| u.unit_text(false));
+        Ok(PrintReport { expr, value, at, unit, columns, independent: self.independent() })
     }
 
     /// The state at `place`, its time, and what to call it; the state is
@@ -162,7 +163,7 @@ impl Engine {
             }
         }
         let (from, to) = (times[0], times[times.len() - 1]);
-        Ok(IntegralReport { expr, value, from, to })
+        Ok(IntegralReport { expr, value, from, to, independent: self.independent() })
     }
 
     /// The last run with what reading its states needs.

@@ -63,6 +63,7 @@ impl Session {
             CommandKind::Sweep(sweep) => self.sweep(sweep, span),
             CommandKind::Inertia(inertia) => self.engine.inertia(inertia).map(Report::Inertia).map_err(|e| at(e, span)),
             CommandKind::Principal(e) => self.engine.principal(e).map(Report::Principal).map_err(|err| at(err, e.span)),
+            CommandKind::Extremize(x) => self.extremize(x, span),
         }
     }
 

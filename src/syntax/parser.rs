@@ -14,6 +14,7 @@
 //!    `Lower::lower_line`, and keyword and punctuation tokens are skipped.
 
 mod expr;
+mod extremize;
 mod frame;
 mod layout;
 mod matrix;
@@ -130,6 +131,7 @@ pub const STATEMENT_KEYWORDS: &[&str] = &[
     "dissipation",
     "init",
     "input",
+    "along",
 ];
 
 /// The command keywords (reserved names).
@@ -276,6 +278,9 @@ impl Lower {
                 item(ItemKind::Torque { body, value })
             }
             Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
+            Rule::along_stmt => item(ItemKind::Along(
+                self.lower_defined_ident(child(&mut parts(stmt), "grammar: along names a variable"))?,
+            )),
             Rule::input_stmt => {
                 item(ItemKind::Input(parts(stmt).map(|p| self.lower_defined_ident(p)).collect::<Lowered<_>>()?))
             }
@@ -316,6 +321,7 @@ impl Lower {
                 self.lower_inertia(child(&mut parts(stmt), "grammar: inertia_cmd is an inertia"))?,
             )),
             Rule::principal_cmd => Ok(CommandKind::Principal(self.lower_single_expr(stmt)?)),
+            Rule::extremize_cmd => Ok(CommandKind::Extremize(Box::new(self.lower_extremize_cmd(stmt)?))),
             _ => Err(self.internal(&stmt)),
         }
     }

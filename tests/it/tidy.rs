@@ -134,9 +134,10 @@ fn the_session_does_no_numerics() {
     // lyapunov about 360 with their text, JSON and figures, sweep about 450:
     // its arguments, its text, JSON and CSV, and its figures, plot poincare
     // about 110, fictitious and the Jacobi label about 40, inertia and
-    // principal about 150 with their text and JSON): it catches a stage's
-    // work moving in, not new commands.
-    assert!(lines < 4350, "src/session has {lines} lines; move what is not the command language to its stage");
+    // principal about 150 with their text and JSON, extremize about 330:
+    // its ends checked against the model, its text and JSON, `mech
+    // extremize`): it catches a stage's work moving in, not new commands.
+    assert!(lines < 4700, "src/session has {lines} lines; move what is not the command language to its stage");
 }
 
 #[test]
