@@ -307,7 +307,7 @@ pub enum Grading {
 /// restore the full order in exact arithmetic; one and a half balances it
 /// against the rounding of the equations in the smallest intervals (seen
 /// on the brachistochrone from rest: 2·10⁻¹³ with 256 intervals).
-const GRADING_POWER: f64 = 1.5;
+pub const GRADING_POWER: f64 = 1.5;
 
 impl Grading {
     /// The density weight at u ∈ [0, 1] of the span.

@@ -184,6 +184,22 @@ fn several_constraints_have_one_multiplier_each() {
 }
 
 #[test]
+fn geodesics_on_the_sphere_are_great_circles() {
+    // The energy ½(θ'² + sin²θ φ'²) over s ∈ [0, 1] is d²/2 along the
+    // great circle, d the central angle between the ends.
+    let e = extremal(
+        "along s\ncoord th, ph\nL = 1/2*(th'^2 + sin(th)^2*ph'^2)\n\
+         extremize from s = 0, th = 1, ph = 0 to s = 1, th = 1.2, ph = 1.5 tol 1e-12\n",
+    );
+    let d = (1f64.cos() * 1.2f64.cos() + 1f64.sin() * 1.2f64.sin() * 1.5f64.cos()).acos();
+    assert!(relative(e.value, d * d / 2.0) < 1e-12, "{} against {}", e.value, d * d / 2.0);
+    // Clairaut: ∂L/∂φ' = sin²θ φ' is constant; and the speed, 2 × energy = d².
+    let names: Vec<&str> = e.integrals.iter().map(|i| i.name.as_str()).collect();
+    assert_eq!(names, ["beltrami", "p_ph"]);
+    assert!(relative(-2.0 * e.integrals[0].value, d * d) < 1e-10, "{:?}", e.integrals[0]);
+}
+
+#[test]
 fn a_free_end_takes_the_natural_boundary_condition() {
     // L = y'²/2 + y: y'' = 1, y(0) = 0, y'(1) = 0 ⇒ y = x²/2 − x, ∫L dx = −1/6.
     let e = extremal("along x\ncoord y\nL = 1/2*y'^2 + y\nextremize from x = 0, y = 0 to x = 1, y free tol 1e-12\n");
