@@ -73,8 +73,8 @@ struct Checker<'a> {
 
 /// Checks the statements of a model with units; every error found.
 pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
-    let mut checker = Checker::default();
-    checker.path = items.iter().any(|i| matches!(i.kind, ItemKind::Along(_)));
+    let mut checker =
+        Checker { path: items.iter().any(|i| matches!(i.kind, ItemKind::Along(_))), ..Checker::default() };
     checker.declare(items);
     let mut dimensions = Dimensions::default();
     for item in items {
@@ -100,7 +100,8 @@ pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
 /// The dimension of an expression over the names of `items` (`None` when
 /// it fits any), or the first mismatch inside it.
 pub(super) fn dimension_of(items: &[Item], e: &Expr) -> Result<Option<Dimension>, UnitsError> {
-    let mut checker = Checker::default();
+    let mut checker =
+        Checker { path: items.iter().any(|i| matches!(i.kind, ItemKind::Along(_))), ..Checker::default() };
     checker.declare(items);
     Ok(checker.infer(e)?.known())
 }
@@ -240,7 +241,8 @@ impl<'a> Checker<'a> {
         masses: &mut Vec<(String, Side, Side)>,
     ) -> Result<(), UnitsError> {
         match &item.kind {
-            ItemKind::Energy { .. } if self.path => Ok(()),
+            // Along x the integrand has no fixed dimension, but its parts must agree.
+            ItemKind::Energy { value, .. } if self.path => self.infer(value).map(|_| ()),
             ItemKind::Energy { which, target_span, value } => {
                 let what = energy_expectation(*which);
                 self.expect(what, *target_span, value)
@@ -431,6 +433,11 @@ impl<'a> Checker<'a> {
             }
             ExprKind::Name(name) => self.name(name),
             ExprKind::Neg(inner) | ExprKind::Component(inner, _) | ExprKind::Abs(inner) => self.infer(inner)?,
+            // Along x, x carries no unit: a derivative fits any dimension.
+            ExprKind::Prime(inner, _) if self.path => {
+                self.infer(inner)?;
+                Dim::Any
+            }
             ExprKind::Prime(inner, order) => {
                 self.infer(inner)?.zip(Dim::Of(Dimension::TIME.powi(i32::from(*order))), Dimension::div)
             }

@@ -367,3 +367,15 @@ fn expressions_in_commands_are_checked_too() {
     let Some(mech::Report::Print(p)) = reports.last() else { panic!("print last") };
     assert_eq!(p.unit.as_deref(), Some("kg·m²/s²"));
 }
+
+#[test]
+fn along_x_the_integrand_s_parts_are_checked_against_each_other() {
+    // The brachistochrone with units: x carries none, so y' fits any dimension,
+    // and the integrand (a time per length here) has no fixed dimension.
+    let model = "along x\ncoord y: m\nparam g = 9.81 m/s^2, h = 10 m\nL = sqrt((1 + y'^2)/(2*g*(h - y)))\n";
+    let reports = run(&format!("{model}extremize from x = 0, y = 10 to x = 10, y = 5\n")).expect("the model checks");
+    assert!(reports.iter().any(|r| matches!(r, mech::Report::Extremal(_))), "an extremal");
+    // Its parts must still agree: a height less a speed is a mistake.
+    let (d, text) = errors(&model.replace("(h - y)", "(h - g)"));
+    assert!(!d.0.is_empty() && text.contains("m (length)") && text.contains("m/s² (acceleration)"), "{text}");
+}
