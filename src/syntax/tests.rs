@@ -438,18 +438,6 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
     out
 }
 
-/// The children of an expression node.
-fn children(expr: &Expr) -> Vec<&Expr> {
-    match &expr.kind {
-        ExprKind::Number { .. } | ExprKind::Name(_) => vec![],
-        ExprKind::Neg(x) | ExprKind::Component(x, _) | ExprKind::Abs(x) | ExprKind::Prime(x, _) => vec![x],
-        ExprKind::Binary(_, a, b) | ExprKind::Index(a, b) => vec![a, b],
-        ExprKind::Call { args, .. } | ExprKind::Vector(args) => args.iter().collect(),
-        ExprKind::Matrix(rows) => rows.iter().flatten().collect(),
-        ExprKind::Inertia(inertia) => inertia.exprs(),
-    }
-}
-
 /// A model using every statement and command form, for span and fuzz tests.
 const CORPUS: &str = r#"# A double pendulum and friends.
 param m = 1, l = 2.5, g = 9.81   # constants
@@ -784,7 +772,7 @@ fn spans_are_exact_source_text() {
             assert_eq!(written, written.trim(), "span of {} has surrounding whitespace", show_expr(expr));
             let again = shown_expr(written);
             assert_eq!(again, show_expr(expr), "span text {written:?} does not reparse to its node");
-            pending.extend(children(expr));
+            pending.extend(expr.children());
             checked += 1;
         }
     }
