@@ -5,7 +5,8 @@
 use mech::session::Report;
 
 use super::support::{
-    assert_close, check_equations, derive, errors, last_run, measured_period, pendulum_period, run, session_after,
+    assert_close, check_equations, derive, errors, last_run, measured_period, pendulum_period, printed, run,
+    session_after,
 };
 
 #[test]
@@ -190,16 +191,6 @@ init {init}
     )
 }
 
-fn values(reports: &[Report]) -> Vec<f64> {
-    reports
-        .iter()
-        .filter_map(|r| match r {
-            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
-            _ => None,
-        })
-        .collect()
-}
-
 #[test]
 fn body_fixed_xyz_angles_give_the_tait_bryan_angular_velocity() {
     // Turns a about x, b about the new y, c about the newer z:
@@ -209,7 +200,7 @@ fn body_fixed_xyz_angles_give_the_tait_bryan_angular_velocity() {
     let reports = run(&format!("{}print T at start\n", free_in_order("xyz", &init))).expect("runs");
     let w = [da * b.cos() * c.cos() + db * c.sin(), -da * b.cos() * c.sin() + db * c.cos(), da * b.sin() + dc];
     let expected = 0.5 * (w[0] * w[0] + 2.0 * w[1] * w[1] + 2.5 * w[2] * w[2]);
-    assert_close(values(&reports)[0], expected, 1e-14, "T in body-fixed x-y-z angles");
+    assert_close(printed(&reports)[0], expected, 1e-14, "T in body-fixed x-y-z angles");
 }
 
 #[test]
@@ -222,7 +213,7 @@ fn z_y_z_angles_are_z_x_z_angles_turned_by_a_quarter() {
             "{}print T at start\nsimulate 3 rtol 1e-12 atol 1e-12\nprint b\nprint a\n",
             free_in_order(order, init)
         );
-        values(&run(&script).expect("runs"))
+        printed(&run(&script).expect("runs"))
     };
     let (p, q) = (end("zxz", zxz), end("zyz", zyz));
     assert_close(p[0], q[0], 1e-14, "the same kinetic energy");
@@ -236,7 +227,7 @@ fn every_euler_sequence_keeps_a_free_body_s_energy() {
         let init = "a = 0.3, b = 0.9, c = 0.2, a' = 0.4, b' = 0.3, c' = 0.7";
         let script =
             format!("{}print T at start\nsimulate 2 rtol 1e-11 atol 1e-11\nprint T\n", free_in_order(order, init));
-        let v = values(&run(&script).unwrap_or_else(|e| panic!("{order}: {e}")));
+        let v = printed(&run(&script).unwrap_or_else(|e| panic!("{order}: {e}")));
         assert_close(v[1], v[0], 1e-8, &format!("{order}: energy"));
     }
 }
@@ -263,7 +254,7 @@ print a'' at start
 print b'' at start
 print c'' at start
 ";
-    let v = values(&run(src).expect("runs"));
+    let v = printed(&run(src).expect("runs"));
     assert_close(v[0], 0.0, 1e-15, "a''");
     assert_close(v[1], 0.7 / 2.0, 1e-15, "b'' = τ/I2");
     assert_close(v[2], 0.0, 1e-15, "c''");
@@ -274,7 +265,7 @@ body d mass 1 at (0, 0) inertia 2 angle phi
 torque on d tau
 print phi''
 ";
-    assert_close(values(&run(planar).expect("runs"))[0], 0.35, 1e-15, "φ'' = τ/I");
+    assert_close(printed(&run(planar).expect("runs"))[0], 0.35, 1e-15, "φ'' = τ/I");
 }
 
 #[test]
@@ -290,7 +281,7 @@ simulate 4 rtol 1e-12 atol 1e-12
 print T
 print c
 ";
-    let v = values(&run(src).expect("runs"));
+    let v = printed(&run(src).expect("runs"));
     let (w0, alpha, t) = (0.5_f64, 0.15_f64, 4.0_f64);
     let c = w0 * t + 0.5 * alpha * t * t;
     assert_close(v[1], c, 1e-9, "c = ω0 t + ½ (τ/I3) t²");

@@ -3,7 +3,7 @@
 
 use mech::session::Report;
 
-use super::support::{assert_close, last_run, run, session_after};
+use super::support::{assert_close, last_run, printed, run, session_after};
 
 fn reports(name: &str) -> Vec<Report> {
     let src = std::fs::read_to_string(format!("examples/{name}.mech")).expect("example exists");
@@ -24,16 +24,6 @@ fn equilibria(reports: &[Report]) -> Vec<Vec<f64>> {
         _ => None,
     });
     eq.expect("the example prints equilibria").points.iter().map(|p| p.point.q.clone()).collect()
-}
-
-fn printed(reports: &[Report]) -> Vec<f64> {
-    reports
-        .iter()
-        .filter_map(|r| match r {
-            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
-            _ => None,
-        })
-        .collect()
 }
 
 fn final_state(reports: &[Report]) -> Vec<(String, f64)> {

@@ -8,7 +8,7 @@ use mech::analysis::principal::Symmetry;
 use mech::session::Report;
 use mech::session::report::{InertiaReport, PrincipalReport, PrintReport};
 
-use super::support::{assert_close, errors, run};
+use super::support::{assert_close, errors, printed, run};
 
 /// The script's model: one dummy coordinate (commands need a model).
 const MODEL: &str = "param M = 1.7, R = 0.3, h = 1.1, l = 0.9, a = 0.4, b = 0.7, c = 1.3, m = 0.6
@@ -312,16 +312,6 @@ let J = {tensor}
 init {init}
 "
     )
-}
-
-fn printed(reports: &[Report]) -> Vec<f64> {
-    reports
-        .iter()
-        .filter_map(|r| match r {
-            Report::Print(PrintReport { value: Some(v), .. }) => Some(v[0]),
-            _ => None,
-        })
-        .collect()
 }
 
 #[test]

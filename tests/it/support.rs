@@ -266,3 +266,14 @@ pub fn run_quietly(src: &str) {
         let _ = mech::syntax::render::render(session.sources(), &d, false);
     }
 }
+
+/// The first value of every `print` of a script's reports that has one, in order.
+pub fn printed(reports: &[Report]) -> Vec<f64> {
+    reports
+        .iter()
+        .filter_map(|r| match r {
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
+            _ => None,
+        })
+        .collect()
+}

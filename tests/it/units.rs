@@ -245,14 +245,7 @@ fn every_example_with_units_gives_the_numbers_of_its_unitless_twin() {
 fn set_converts_a_value_in_units_and_checks_its_dimension() {
     let src = format!("{BASE}{KINETIC}V = 1/2*k*x^2\nset l = 50 cm, x = 20 cm\nprint l\nprint x at start\n");
     let reports = run(&src).expect("the script runs");
-    let values: Vec<f64> = reports
-        .iter()
-        .filter_map(|r| match r {
-            mech::Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v[0]),
-            _ => None,
-        })
-        .collect();
-    assert_eq!(values, [0.5, 0.2]);
+    assert_eq!(super::support::printed(&reports), [0.5, 0.2]);
     let (d, text) = errors(&format!("{BASE}{KINETIC}set g = 2 s\n"));
     assert_eq!(d.0[0].code, Some(mech::Code("wrong-unit")));
     assert!(text.contains("m/s² (acceleration)") && text.contains("s (time)"), "{text}");
