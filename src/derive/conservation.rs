@@ -185,15 +185,32 @@ pub enum TimeDependent {
     Force,
 }
 
-/// T + V (in `arena`) when it equals the energy function h, as it does for
-/// T quadratic in the velocities (particles and bodies on fixed
-/// constraints); `None` when the model gives L alone, or when h is not
-/// the energy: a prescribed motion or a rotating frame adds T₁ and T₀, and
-/// h = T₂ − T₀ + V is then the Jacobi integral.
-pub fn energy_as_t_plus_v(model: &Model, energy: ExprId, arena: &mut ExprArena) -> Option<ExprId> {
-    let (kinetic, potential) = (model.kinetic?, model.potential?);
+/// What the energy function h of a model is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EnergyForm {
+    /// The energy: h = T + V (this expression, in the arena given), as for
+    /// T quadratic in the velocities (particles and bodies on fixed constraints).
+    TPlusV(ExprId),
+    /// The Jacobi integral T₂ − T₀ + V: T has parts T₁ and T₀ (a prescribed
+    /// motion, a rotating frame), so h is not T + V.
+    Jacobi,
+    /// Only h is known: the model gives L alone, or is a path `along x`.
+    EnergyFunction,
+}
+
+/// Which [`EnergyForm`] the energy function `energy` of `model` has (T + V
+/// built in `arena`).
+pub fn energy_form(model: &Model, energy: ExprId, arena: &mut ExprArena) -> EnergyForm {
+    let (Some(kinetic), Some(potential)) = (model.kinetic, model.potential) else { return EnergyForm::EnergyFunction };
+    if model.is_path() {
+        return EnergyForm::EnergyFunction;
+    }
     let total = arena.add2(kinetic, potential);
     let difference = arena.sub(energy, total);
     let mut rng = Rng::new(0x0e1e_4617);
-    is_identically_zero(arena, difference, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng).then_some(total)
+    if is_identically_zero(arena, difference, &mut |_, rng| rng.uniform(-2.0, 2.0), &mut rng) {
+        EnergyForm::TPlusV(total)
+    } else {
+        EnergyForm::Jacobi
+    }
 }

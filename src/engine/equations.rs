@@ -142,9 +142,8 @@ impl Engine {
         // With T given, h that is not T + V is the Jacobi integral T₂ − T₀ + V
         // (a rotating frame, a prescribed motion); expanded, its velocities'
         // cross terms cancel.
-        let jacobi = !system.model.is_path()
-            && system.model.kinetic.is_some()
-            && crate::derive::conservation::energy_as_t_plus_v(&system.model, system.energy, arena).is_none();
+        let form = crate::derive::conservation::energy_form(&system.model, system.energy, arena);
+        let jacobi = form == crate::derive::conservation::EnergyForm::Jacobi;
         let energy = if jacobi { arena.expand(system.energy) } else { system.energy };
         // Along x the first integral is written as Beltrami's, L − Σ q'·∂L/∂q' = −h.
         let first_integral = if system.model.is_path() { arena.neg(energy) } else { energy };

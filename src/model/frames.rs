@@ -29,7 +29,7 @@ use crate::syntax::span::Span;
 
 use super::error::ModelError;
 use super::lower::Lowerer;
-use super::ty::dot;
+use super::ty::{cross, dot, padded};
 
 /// The index of a frame in [`super::Model::frames`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -89,22 +89,6 @@ impl Fictitious {
             Fictitious::Translational => "translational",
         }
     }
-}
-
-/// A 2- or 3-vector as a 3-vector (z = 0 for a plane).
-pub fn padded(arena: &mut ExprArena, v: &[ExprId]) -> [ExprId; 3] {
-    let zero = arena.zero();
-    [v[0], v.get(1).copied().unwrap_or(zero), v.get(2).copied().unwrap_or(zero)]
-}
-
-/// a × b.
-pub fn cross(arena: &mut ExprArena, a: &[ExprId; 3], b: &[ExprId; 3]) -> [ExprId; 3] {
-    let mut c = |i: usize, j: usize| {
-        let p = arena.mul2(a[i], b[j]);
-        let q = arena.mul2(a[j], b[i]);
-        arena.sub(p, q)
-    };
-    [c(1, 2), c(2, 0), c(0, 1)]
 }
 
 /// k v.

@@ -11,7 +11,7 @@ use crate::syntax::span::Span;
 
 use super::error::{ModelError, suggest};
 use super::matrix::{self, MATRIX_FUNCTIONS};
-use super::ty::{Ty, Value, common_length, dot};
+use super::ty::{Ty, Value, common_length, cross, dot, padded};
 
 /// Names the language gives a fixed meaning.
 pub const RESERVED: &[&str] = &["t", "pi", "L", "T", "V"];
@@ -401,16 +401,8 @@ impl<'a> Lowerer<'a> {
                 if name == "dot" {
                     return Ok(Value::Scalar(dot(self.arena, &vs[0], &vs[1])));
                 }
-                let zero = self.arena.zero();
-                let pad = |v: &Vec<ExprId>| [v[0], v[1], v.get(2).copied().unwrap_or(zero)];
-                let (u, w) = (pad(&vs[0]), pad(&vs[1]));
-                let ar = &mut *self.arena;
-                let mut c = |i: usize, j: usize| {
-                    let p = ar.mul2(u[i], w[j]);
-                    let q = ar.mul2(u[j], w[i]);
-                    ar.sub(p, q)
-                };
-                return Ok(Value::Vector(vec![c(1, 2), c(2, 0), c(0, 1)]));
+                let (u, w) = (padded(self.arena, &vs[0]), padded(self.arena, &vs[1]));
+                return Ok(Value::Vector(cross(self.arena, &u, &w).to_vec()));
             }
             _ if MATRIX_FUNCTIONS.contains(&name) => {
                 arity(1)?;

@@ -100,3 +100,19 @@ pub fn dot(arena: &mut ExprArena, a: &[ExprId], b: &[ExprId]) -> ExprId {
     let terms: Vec<ExprId> = a.iter().zip(&b).map(|(&x, &y)| arena.mul2(x, y)).collect();
     arena.add(&terms)
 }
+
+/// A 2- or 3-vector as a 3-vector (z = 0 for a plane).
+pub fn padded(arena: &mut ExprArena, v: &[ExprId]) -> [ExprId; 3] {
+    let zero = arena.zero();
+    [v[0], v.get(1).copied().unwrap_or(zero), v.get(2).copied().unwrap_or(zero)]
+}
+
+/// a × b.
+pub fn cross(arena: &mut ExprArena, a: &[ExprId; 3], b: &[ExprId; 3]) -> [ExprId; 3] {
+    let mut c = |i: usize, j: usize| {
+        let p = arena.mul2(a[i], b[j]);
+        let q = arena.mul2(a[j], b[i]);
+        arena.sub(p, q)
+    };
+    [c(1, 2), c(2, 0), c(0, 1)]
+}

@@ -3,6 +3,7 @@
 
 use super::prepare::Preparer;
 use crate::derive::System;
+use crate::derive::conservation::{EnergyForm, energy_form};
 use crate::jit::{self, JitError, Kernel, KernelSpec};
 use crate::symbolic::{ExprArena, ExprId, SymbolId};
 
@@ -105,11 +106,14 @@ impl CompiledSystem {
             .iter()
             .map(|&f| expander.expand(&mut arena, f).unwrap_or_else(|| preparer.cancel_terms(&mut arena, f)))
             .collect();
-        let t_plus_v = crate::derive::conservation::energy_as_t_plus_v(&system.model, system.energy, &mut arena);
-        let energy_is_jacobi = system.model.kinetic.is_some() && t_plus_v.is_none();
+        let form = energy_form(&system.model, system.energy, &mut arena);
+        let energy_is_jacobi = form == EnergyForm::Jacobi;
         // T + V when it equals h: far smaller than h = Σ q_a' p_a − L as
         // derived (a fifth of it for the planar chain).
-        let energy_expr = t_plus_v.unwrap_or(system.energy);
+        let energy_expr = match form {
+            EnergyForm::TPlusV(total) => total,
+            EnergyForm::Jacobi | EnergyForm::EnergyFunction => system.energy,
+        };
         let mut dynamics = mass.clone();
         dynamics.extend(&forcing);
         let energy = [energy_expr];
