@@ -315,7 +315,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "print",
         kind: Kind::Command,
         usage: "print EXPR [at start | at end | at t = T | at equilibrium N]",
-        summary: "An expression, simplified, and its value: at the end of the last run when there is one (it says so), else at the initial state; or at the state named.",
+        summary: "An expression, simplified, and its value: at the end of the last run when there is one (it says so), else at the initial state; or at the state named. Along x (a functional), `at x = X` on the last extremal.",
         example: "print 1/2*m*x'^2 + 1/2*k*x^2 at t = 2.5",
     },
     Entry {

@@ -247,7 +247,14 @@ impl Session {
             None => (None, span),
             Some(ast::PrintAt::Start) => (Some(PrintPlace::Start), span),
             Some(ast::PrintAt::End) => (Some(PrintPlace::End), span),
-            Some(ast::PrintAt::Time(t)) => (Some(PrintPlace::Time(self.constant(t, "the time")?)), t.span),
+            Some(ast::PrintAt::Time { variable, value }) => {
+                let independent = self.engine.independent();
+                if variable.name != independent {
+                    let error = CommandError::PrintAtNotIndependent { found: variable.name.clone(), independent };
+                    return Err(error.at(variable.span).into());
+                }
+                (Some(PrintPlace::Time(self.constant(value, "the time")?)), value.span)
+            }
             Some(ast::PrintAt::Equilibrium(number)) => {
                 let number = self.equilibrium_number(number)?;
                 (Some(PrintPlace::Equilibrium { number, search: self.last_search.clone() }), span)

@@ -132,6 +132,14 @@ pub enum CommandError {
         /// What the end names.
         found: String,
     },
+    /// `print … at NAME = v` with NAME not the independent variable.
+    #[error("`print … at {found} = …` needs the independent variable, `{independent}`")]
+    PrintAtNotIndependent {
+        /// What was written.
+        found: String,
+        /// `t`, or the variable of `along x`.
+        independent: String,
+    },
     /// An end of `extremize` gives a value to something that is not a coordinate.
     #[error("`{name}` is not a coordinate of the model")]
     EndNotCoordinate {
@@ -199,6 +207,7 @@ impl CommandError {
             CommandError::NoOrbitDone => "stopped-early",
             CommandError::SectionFile { .. } => "bad-plot-file",
             CommandError::CannotWrite { .. } => "cannot-write",
+            CommandError::PrintAtNotIndependent { .. } => "bad-print-place",
             CommandError::WrongIndependent { .. }
             | CommandError::EndNotCoordinate { .. }
             | CommandError::EndGivenTwice { .. }
@@ -253,6 +262,11 @@ impl CommandError {
                 return vec![format!("the columns are {}", crate::engine::error::list(columns.iter()))];
             }
             CommandError::PlotFormat(_) => "write e.g. `to \"out.png\"` or `to \"out.svg\"`",
+            CommandError::PrintAtNotIndependent { independent, .. } => {
+                return vec![format!(
+                    "`print` evaluates along the last run, at a value of `{independent}`: write `at {independent} = …`"
+                )];
+            }
             CommandError::WrongIndependent { expected, .. } => {
                 return vec![format!("write each end as `{expected} = …, y = …` (the model says `along {expected}`)")];
             }

@@ -626,8 +626,14 @@ pub enum PrintAt {
     Start,
     /// The end of the last run.
     End,
-    /// A time of the last run.
-    Time(Expr),
+    /// A time of the last run: `t = 3`, or `x = 3` along `x` (the
+    /// variable as written, checked by the session).
+    Time {
+        /// The variable written before `=`.
+        variable: Ident,
+        /// Its value.
+        value: Expr,
+    },
     /// Equilibrium N of the last search.
     Equilibrium(Expr),
 }

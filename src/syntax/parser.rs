@@ -367,7 +367,12 @@ impl Lower {
                 Some(match place.as_rule() {
                     Rule::at_start => PrintAt::Start,
                     Rule::at_end => PrintAt::End,
-                    Rule::at_time => PrintAt::Time(self.lower_single_expr(place)?),
+                    Rule::at_time => {
+                        let mut parts = parts(place);
+                        let variable = self.lower_ident(&child(&mut parts, "grammar: `at` names a variable"));
+                        let value = self.lower_value(child(&mut parts, "grammar: `at x =` has a value"))?;
+                        PrintAt::Time { variable, value }
+                    }
                     Rule::at_equilibrium => PrintAt::Equilibrium(self.lower_single_expr(place)?),
                     _ => return Err(self.internal(&place)),
                 })

@@ -384,3 +384,25 @@ fn cube_corner_has_principal_moments_ma2_over_6_and_11ma2_over_12() {
     assert_close(p[0], 1.0 / 6.0, 1e-15, "the moment about the diagonal");
     assert_close(p[1], 2.0 / 3.0, 1e-15, "the moment about an edge");
 }
+
+#[test]
+fn fermat_bends_the_ray_by_snells_law() {
+    // x is cyclic along y: n sin θ = n x'/√(1 + x'²) is the same in air
+    // (n1 = 1, at y = -1) and in glass (n2 = 1.5, at y = 1), and equals ∂L/∂x'.
+    let reports = reports("fermat");
+    let e = reports
+        .iter()
+        .find_map(|r| match r {
+            Report::Extremal(e) => Some(e),
+            _ => None,
+        })
+        .expect("the example extremizes");
+    let p = e.integrals.iter().find(|i| i.name == "p_x").expect("x is cyclic").value;
+    let slopes = printed(&reports);
+    // n at the ends, 1 + 0.5/(1 + e^(±20)): the layer is not quite a step.
+    let n = |y: f64| 1.0 + 0.5 / (1.0 + (-y / 0.05f64).exp());
+    let sin = |s: f64| s / (1.0 + s * s).sqrt();
+    assert_close(n(-1.0) * sin(slopes[0]), p, 1e-9, "n1 sin θ1");
+    assert_close(n(1.0) * sin(slopes[1]), p, 1e-9, "n2 sin θ2");
+    assert!(sin(slopes[1]) < sin(slopes[0]), "the ray bends toward the normal in glass");
+}

@@ -242,6 +242,24 @@ fn the_extremal_is_the_last_trajectory() {
 }
 
 #[test]
+fn print_evaluates_along_the_extremal_at_a_value_of_x() {
+    // The direct ray of the mirage (n² = 1 + y, see the Fermat test):
+    // y = c² − 1 + (x − x₀)²/(4c²), y' = (x − x₀)/(2c²), x₀ = 1 − c²/2.
+    let src = "along x\ncoord y\nL = sqrt(1 + y)*sqrt(1 + y'^2)\n\
+               extremize from x = 0, y = 0 to x = 2, y = 0.5 tol 1e-12\nprint y at x = 1.3\nprint y' at x = 0.4\n";
+    let values = super::support::printed(&run(src).unwrap_or_else(|e| panic!("{e}")));
+    let c2 = (10.0 + 4.0 * 2f64.sqrt()) / 17.0;
+    let x0 = 1.0 - c2 / 2.0;
+    assert!((values[0] - (c2 - 1.0 + (1.3 - x0).powi(2) / (4.0 * c2))).abs() < 1e-10, "{values:?}");
+    assert!((values[1] - (0.4 - x0) / (2.0 * c2)).abs() < 1e-9, "{values:?}");
+    // Along x, `at t = …` names the wrong variable: a located error.
+    let e = failure(
+        "along x\ncoord y\nL = sqrt(1 + y'^2)\nextremize from x = 0, y = 0 to x = 1, y = 1\nprint y at t = 1\n",
+    );
+    assert!(e.contains(":5:12") && e.contains("write `at x = …`"), "{e}");
+}
+
+#[test]
 fn along_x_renames_the_independent_variable() {
     let reports = run("along x\ncoord y\nL = sqrt(1 + y'^2)/y\neom\nconserved\ninit y = 1, y' = 1\nsimulate 0.5\n")
         .unwrap_or_else(|e| panic!("{e}"));
@@ -365,4 +383,130 @@ fn mech_extremize_prints_json() {
         .expect("runs");
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("has no `extremize` command"));
+}
+
+/// ∫ f over [a, b] by 16-point Gauss–Legendre on `panels` equal panels.
+fn gauss(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: usize) -> f64 {
+    // Nodes and weights on [-1, 1] by Newton on the Legendre polynomial.
+    let n = 16;
+    let mut rule = Vec::new();
+    for i in 0..n {
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 0.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            let dx = p1 / dp;
+            x -= dx;
+            if dx.abs() < 1e-16 {
+                break;
+            }
+        }
+        rule.push((x, 2.0 / ((1.0 - x * x) * dp * dp)));
+    }
+    let h = (b - a) / panels as f64;
+    (0..panels)
+        .map(|k| {
+            let mid = a + (k as f64 + 0.5) * h;
+            rule.iter().map(|&(x, w)| w * f(mid + 0.5 * h * x)).sum::<f64>() * 0.5 * h
+        })
+        .sum()
+}
+
+#[test]
+fn geodesics_on_the_cone_the_torus_and_the_hyperbolic_plane() {
+    // A cone of half-angle a unrolls into a plane wedge: in the slant
+    // distance r, ½(r'² + r² sin²a φ'²) is the plane's ½|r'|² at the
+    // polar angle φ sin a, so d² = r₁² + r₂² − 2 r₁ r₂ cos(Δφ sin a).
+    let cone = extremal(
+        "along s\ncoord r, ph\nparam a = 0.5\nL = 1/2*(r'^2 + (r*sin(a))^2*ph'^2)\n\
+         extremize from s = 0, r = 1, ph = 0 to s = 1, r = 2, ph = 2 tol 1e-12\n",
+    );
+    let d2 = 1.0 + 4.0 - 4.0 * (2.0 * 0.5f64.sin()).cos();
+    assert!(relative(cone.value, d2 / 2.0) < 1e-12, "cone: {} against {}", cone.value, d2 / 2.0);
+
+    // The Poincaré half-plane, ds² = (dx² + dy²)/y²: the geodesics are
+    // semicircles on the x-axis, cosh d = 1 + |Δr|²/(2 y₁ y₂).
+    let half = extremal(
+        "along s\ncoord x, y\nL = 1/2*(x'^2 + y'^2)/y^2\n\
+         extremize from s = 0, x = 0, y = 1 to s = 1, x = 2, y = 1.5 tol 1e-12\n",
+    );
+    let d = (1.0 + (4.0 + 0.25) / (2.0 * 1.5f64)).acosh();
+    assert!(relative(half.value, d * d / 2.0) < 1e-12, "half-plane: {} against {}", half.value, d * d / 2.0);
+    // x is cyclic: ∂L/∂x' = x'/y² is constant; on the semicircle of centre
+    // c and radius ρ, traced at the constant speed d, it is d/ρ.
+    let c = (2.0f64.powi(2) + 1.5f64.powi(2) - 1.0) / 4.0;
+    let rho = (c * c + 1.0f64).sqrt();
+    let p_x = half.integrals.iter().find(|i| i.name == "p_x").expect("x is cyclic");
+    assert!(relative(p_x.value, d / rho) < 1e-10, "{p_x:?} against {}", d / rho);
+
+    // On a torus (tube radius a about a circle of radius R) the outer
+    // equator and the meridians are geodesics, and Clairaut's
+    // (R + a cos θ)² φ' is constant along every geodesic.
+    let torus = "along s\ncoord th, ph\nparam R = 2, a = 1\nL = 1/2*(a^2*th'^2 + (R + a*cos(th))^2*ph'^2)\n";
+    let equator =
+        extremal(&format!("{torus}extremize from s = 0, th = 0, ph = 0 to s = 1, th = 0, ph = 1.3 tol 1e-12\n"));
+    assert!(relative(equator.value, (3.0f64 * 1.3).powi(2) / 2.0) < 1e-12, "equator: {}", equator.value);
+    let meridian =
+        extremal(&format!("{torus}extremize from s = 0, th = 0.2, ph = 0.5 to s = 1, th = 2.5, ph = 0.5 tol 1e-12\n"));
+    assert!(relative(meridian.value, 2.3f64.powi(2) / 2.0) < 1e-12, "meridian: {}", meridian.value);
+    let oblique =
+        extremal(&format!("{torus}extremize from s = 0, th = 0.3, ph = 0 to s = 1, th = 1, ph = 1.2 tol 1e-12\n"));
+    let clairaut = oblique.integrals.iter().find(|i| i.name == "p_ph").expect("ph is cyclic");
+    assert!(clairaut.deviation < 1e-10 * clairaut.value.abs(), "{clairaut:?}");
+}
+
+#[test]
+fn fermat_rays_bend_toward_the_denser_medium() {
+    // A mirage: n² = 1 + y (denser upward). n/√(1 + y'²) = c is the
+    // Beltrami integral, so the rays are parabolas y = c² − 1 + (x − x₀)²/(4c²),
+    // and the optical length ∫n ds = ∫(1 + y)/c dx. Through (0, 0) and
+    // (2, 1/2): x₀ = 1 − c²/2 and 17c⁴/4 − 5c² + 1 = 0, two rays.
+    let rays = extremals(
+        "along x\ncoord y\nL = sqrt(1 + y)*sqrt(1 + y'^2)\n\
+         extremize from x = 0, y = 0 to x = 2, y = 0.5 tol 1e-12\n",
+    );
+    let e = &rays[0];
+    let mut lengths: Vec<(f64, f64)> = [1.0, -1.0]
+        .iter()
+        .map(|sign| {
+            let c2: f64 = (10.0 + sign * 4.0 * 2f64.sqrt()) / 17.0;
+            let (c, x0) = (c2.sqrt(), 1.0 - c2 / 2.0);
+            ((2.0 * c2 + ((2.0 - x0).powi(3) + x0.powi(3)) / (12.0 * c2)) / c, c)
+        })
+        .collect();
+    lengths.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert!(relative(e.value, lengths[0].0) < 1e-12, "{} against {:?}", e.value, lengths);
+    assert!(relative(e.integrals[0].value, lengths[0].1) < 1e-12, "{:?}", e.integrals[0]);
+    assert_eq!(e.others.len(), 1, "the second ray: {:?}", e.others);
+    assert!(relative(e.others[0].value, lengths[1].0) < 1e-12, "{:?} against {:?}", e.others, lengths);
+
+    // Snell's law: across a layer where n rises from 1 to 1.5 (a smooth
+    // step of width 0.05), the path x(y) has x cyclic, so
+    // p = n x'/√(1 + x'²) = n sin θ is the same on both sides. p is fixed
+    // by the ends: ∫ p/√(n² − p²) dy = Δx; the optical length is
+    // ∫ n²/√(n² − p²) dy.
+    let ray = extremal(
+        "along y\ncoord x\nparam n1 = 1, n2 = 1.5, eps = 0.05\n\
+         L = (n1 + (n2 - n1)/(1 + exp(-y/eps)))*sqrt(1 + x'^2)\n\
+         extremize from y = -1, x = 0 to y = 1, x = 1.5 tol 1e-12\n",
+    );
+    let n = |y: f64| 1.0 + 0.5 / (1.0 + (-y / 0.05).exp());
+    let offset = |p: f64| gauss(|y| p / (n(y).powi(2) - p * p).sqrt(), -1.0, 1.0, 400);
+    let p = bisect(|p| offset(p) - 1.5, 0.0, 0.999);
+    let length = gauss(|y| n(y).powi(2) / (n(y).powi(2) - p * p).sqrt(), -1.0, 1.0, 400);
+    let p_x = ray.integrals.iter().find(|i| i.name == "p_x").expect("x is cyclic");
+    assert!(relative(p_x.value, p) < 1e-10, "{p_x:?} against {p}");
+    assert!(relative(ray.value, length) < 1e-12, "{} against {length}", ray.value);
+    // n sin θ at the two ends, from the path's slopes.
+    let last = ray.x.len() - 1;
+    let slope = |i: usize, j: usize| (ray.path[0][j] - ray.path[0][i]) / (ray.x[j] - ray.x[i]);
+    let sin = |s: f64| s / (1.0 + s * s).sqrt();
+    let (first, end) = (sin(slope(0, 1)), sin(slope(last - 1, last)));
+    assert!((1.0 * first - p).abs() < 1e-3 && (1.5 * end - p).abs() < 1e-3, "n sin θ: {first}, {end} against {p}");
 }
