@@ -503,6 +503,16 @@ impl Engine {
             rhs_evals,
             seconds: start_time.elapsed().as_secs_f64(),
             derive_seconds: derived,
+            units: model.dimensions.as_ref().map(|d| {
+                let mut units = d.units_of(model.coords.iter().map(|c| c.name.clone()));
+                if let Some(rate) = d.rate {
+                    units.0.push((independent.clone(), rate.unit_text(false)));
+                }
+                if let Some(unit) = d.functional_unit() {
+                    units.0.push(("value".into(), unit));
+                }
+                units
+            }),
         };
         // The extremal is the last trajectory: (x, y, y') at every sample.
         let mut trajectory = Trajectory::new(2 * n);

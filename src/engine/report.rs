@@ -713,6 +713,9 @@ pub struct ExtremalReport {
     pub seconds: f64,
     /// Seconds spent deriving and compiling the problem.
     pub derive_seconds: f64,
+    /// The units of the coordinates, of the independent variable and of
+    /// the value (`"value"`), in a model with units (`along x: m`).
+    pub units: Option<crate::units::NamedUnits>,
 }
 
 /// A first integral along an extremal.

@@ -460,7 +460,7 @@ impl Builder {
                     }
                     Ok(())
                 }
-                ItemKind::Along(name) => match &self.along {
+                ItemKind::Along { variable: name, .. } => match &self.along {
                     Some((_, previous)) => Err(ModelError::AlongTwice { span: item.span, previous: *previous }),
                     None => {
                         self.along = Some((name.clone(), item.span));
@@ -803,7 +803,7 @@ impl Builder {
                     | ItemKind::Use(_)
                     | ItemKind::Input(_)
                     | ItemKind::Frame { .. }
-                    | ItemKind::Along(_) => {}
+                    | ItemKind::Along { .. } => {}
                 }
                 Ok(())
             })();

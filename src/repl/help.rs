@@ -159,9 +159,9 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "along",
         kind: Kind::Statement,
-        usage: "along NAME",
-        summary: "The model is a functional ∫L dNAME of paths, not a motion in time: NAME is the independent variable (`x`), `y'` is dy/dx, `L` is the integrand. `eom` prints the Euler–Lagrange equations, `conserved` the Beltrami integral L − y'·∂L/∂y' (when L does not depend on NAME) and ∂L/∂y' of cyclic coordinates, `simulate` integrates in NAME, and `extremize` solves the boundary-value problem between two ends.",
-        example: "along x",
+        usage: "along NAME [: UNIT]",
+        summary: "The model is a functional ∫L dNAME of paths, not a motion in time: NAME is the independent variable (`x`), `y'` is dy/dx, `L` is the integrand. `eom` prints the Euler–Lagrange equations, `conserved` the Beltrami integral L − y'·∂L/∂y' (when L does not depend on NAME) and ∂L/∂y' of cyclic coordinates, `simulate` integrates in NAME, and `extremize` solves the boundary-value problem between two ends. With a unit (`along x: m`), derivatives are per that unit and the value of ∫L dx is labelled.",
+        example: "along x: m",
     },
     Entry {
         name: "init",

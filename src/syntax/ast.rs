@@ -280,8 +280,14 @@ pub enum ItemKind {
     Input(Vec<Ident>),
     /// `init theta = 0.3, theta' = 0`.
     Init(Vec<Assign>),
-    /// `along x`: the independent variable is `x`, not time (SPEC §8).
-    Along(Ident),
+    /// `along x [: UNIT]`: the independent variable is `x`, not time (SPEC §8),
+    /// with the unit it is measured in, if written.
+    Along {
+        /// The independent variable.
+        variable: Ident,
+        /// Its unit (`along x: m`).
+        unit: Option<UnitExpr>,
+    },
 }
 
 /// A command (SPEC §4), in a script or typed at the REPL.

@@ -278,9 +278,12 @@ impl Lower {
                 item(ItemKind::Torque { body, value })
             }
             Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
-            Rule::along_stmt => item(ItemKind::Along(
-                self.lower_defined_ident(child(&mut parts(stmt), "grammar: along names a variable"))?,
-            )),
+            Rule::along_stmt => {
+                let mut parts = parts(stmt);
+                let variable = self.lower_defined_ident(child(&mut parts, "grammar: along names a variable"))?;
+                let unit = parts.find(|p| p.as_rule() == Rule::unit).map(|u| self.lower_unit(u)).transpose()?;
+                item(ItemKind::Along { variable, unit })
+            }
             Rule::input_stmt => {
                 item(ItemKind::Input(parts(stmt).map(|p| self.lower_defined_ident(p)).collect::<Lowered<_>>()?))
             }

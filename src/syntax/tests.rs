@@ -162,7 +162,7 @@ fn show_stmt(stmt: &Stmt) -> String {
             ItemKind::Input(names) => {
                 format!("(input {})", names.iter().map(|n| n.name.as_str()).collect::<Vec<_>>().join(" "))
             }
-            ItemKind::Along(name) => format!("(along {})", name.name),
+            ItemKind::Along { variable, unit } => format!("(along {}{})", variable.name, show_unit(unit.as_ref())),
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Eom => "(eom)".into(),
@@ -419,7 +419,7 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
             ItemKind::Coord(defs) => {
                 out.extend(defs.iter().filter_map(|d| d.domain.as_ref()).flat_map(|d| d.lo.iter().chain(&d.hi)))
             }
-            ItemKind::Use(_) | ItemKind::Input(_) | ItemKind::Along(_) => {}
+            ItemKind::Use(_) | ItemKind::Input(_) | ItemKind::Along { .. } => {}
         },
         Stmt::Command(command) => match &command.kind {
             CommandKind::Print { expr: x, .. } => out.push(x),
@@ -496,6 +496,8 @@ fn statement_forms() {
         ("param c = 1 (kg*m)/s^2, e = 3 N·m", "(param (= c 1 [kg m s^-2]) (= e 3 [N m]))"),
         ("param r = 2*l cm", "(param (= r (* 2 l) [cm]))"),
         ("coord x: m, theta: angle, phi: deg in 0..90", "(coord x:[m] theta:angle phi:[deg])"),
+        ("along x: cm", "(along x [cm])"),
+        ("along s", "(along s)"),
         ("init x = 30 cm, x' = 0.5 m/s, theta = 0.3", "(init (= x 30 [cm]) (=' x 0.5 [m s^-1]) (= theta 0.3))"),
         ("set g = 1.62 m/s^2", "(set (= g 1.62 [m s^-2]))"),
         ("let r = l*(sin(theta), -cos(theta))", "(let r (* l (vec (sin theta) (neg (cos theta)))))"),

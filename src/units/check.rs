@@ -16,7 +16,7 @@
 use std::collections::HashMap;
 
 use crate::symbolic::{Func, Number};
-use crate::syntax::ast::{BinOp, Expr, ExprKind, FrameMotion, Ident, Item, ItemKind, Orientation, UnitExpr};
+use crate::syntax::ast::{BinOp, Energy, Expr, ExprKind, FrameMotion, Ident, Item, ItemKind, Orientation, UnitExpr};
 use crate::syntax::span::Span;
 
 use super::dimension::Dimension;
@@ -69,12 +69,17 @@ struct Checker<'a> {
     errors: Vec<UnitsError>,
     /// The model is `along` a variable: its `L` is an integrand, of no fixed dimension.
     path: bool,
+    /// The variable of `along x: UNIT` and its unit's dimension: `y'` is
+    /// then dim(y)/dim(x). Without a unit x carries none, and a derivative
+    /// fits any dimension.
+    along: Option<(&'a str, Dimension)>,
+    /// The statement `L = …`, whose dimension `L` has along x (in time it is an energy).
+    integrand: Option<&'a Expr>,
 }
 
 /// Checks the statements of a model with units; every error found.
 pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
-    let mut checker =
-        Checker { path: items.iter().any(|i| matches!(i.kind, ItemKind::Along(_))), ..Checker::default() };
+    let mut checker = Checker::default();
     checker.declare(items);
     let mut dimensions = Dimensions::default();
     for item in items {
@@ -92,6 +97,10 @@ pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
             }
         }
     }
+    dimensions.rate = match (checker.path, checker.along) {
+        (false, _) => Some(Dimension::TIME),
+        (true, along) => along.map(|(_, d)| d),
+    };
     checker.statements(items);
     dimensions.statements = items.to_vec();
     if checker.errors.is_empty() { Ok(dimensions) } else { Err(checker.errors) }
@@ -100,10 +109,19 @@ pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
 /// The dimension of an expression over the names of `items` (`None` when
 /// it fits any), or the first mismatch inside it.
 pub(super) fn dimension_of(items: &[Item], e: &Expr) -> Result<Option<Dimension>, UnitsError> {
-    let mut checker =
-        Checker { path: items.iter().any(|i| matches!(i.kind, ItemKind::Along(_))), ..Checker::default() };
+    let mut checker = Checker::default();
     checker.declare(items);
     Ok(checker.infer(e)?.known())
+}
+
+/// The dimension of ∫L dx for a model `along x: UNIT` whose integrand has
+/// a definite dimension.
+pub(super) fn functional_dimension(items: &[Item]) -> Option<Dimension> {
+    let mut checker = Checker::default();
+    checker.declare(items);
+    let (_, x) = checker.along?;
+    let l = checker.integrand?;
+    Some(checker.infer(l).ok()?.known()?.mul(x))
 }
 
 /// The value's span with its unit's.
@@ -152,6 +170,13 @@ impl<'a> Checker<'a> {
                 ItemKind::Input(names) => {
                     for name in names {
                         self.params.insert(&name.name, Dim::Any);
+                    }
+                }
+                ItemKind::Energy { which: Energy::Lagrangian, value, .. } => self.integrand = Some(value),
+                ItemKind::Along { variable, unit } => {
+                    self.path = true;
+                    if let Some(u) = unit.as_ref().and_then(|u| self.unit(u)) {
+                        self.along = Some((&variable.name, u.dimension));
                     }
                 }
                 ItemKind::Let { name, value } => {
@@ -343,7 +368,7 @@ impl<'a> Checker<'a> {
             | ItemKind::Use(_)
             | ItemKind::Input(_)
             | ItemKind::Frame { .. }
-            | ItemKind::Along(_) => Ok(()),
+            | ItemKind::Along { .. } => Ok(()),
         }
     }
 
@@ -413,6 +438,12 @@ impl<'a> Checker<'a> {
         if let Some(d) = self.let_dim(name) {
             return d;
         }
+        if let Some((_, d)) = self.along.filter(|(x, _)| *x == name) {
+            return Dim::Of(d);
+        }
+        if let (true, "L", Some(value)) = (self.path, name, self.integrand) {
+            return self.infer(value).unwrap_or(Dim::Any);
+        }
         match name {
             "t" => Dim::Of(Dimension::TIME),
             "pi" => Dim::Of(Dimension::NONE),
@@ -433,11 +464,14 @@ impl<'a> Checker<'a> {
             }
             ExprKind::Name(name) => self.name(name),
             ExprKind::Neg(inner) | ExprKind::Component(inner, _) | ExprKind::Abs(inner) => self.infer(inner)?,
-            // Along x, x carries no unit: a derivative fits any dimension.
-            ExprKind::Prime(inner, _) if self.path => {
-                self.infer(inner)?;
-                Dim::Any
-            }
+            ExprKind::Prime(inner, order) if self.path => match self.along {
+                Some((_, x)) => self.infer(inner)?.zip(Dim::Of(x.powi(i32::from(*order))), Dimension::div),
+                // Along x with no unit, x carries none: a derivative fits any dimension.
+                None => {
+                    self.infer(inner)?;
+                    Dim::Any
+                }
+            },
             ExprKind::Prime(inner, order) => {
                 self.infer(inner)?.zip(Dim::Of(Dimension::TIME.powi(i32::from(*order))), Dimension::div)
             }
@@ -655,6 +689,6 @@ fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
         ItemKind::Constraint { lhs, rhs, .. } => vec![lhs, rhs],
         ItemKind::ForceAt { point, force } => vec![point, force],
         ItemKind::Init(assigns) => assigns.iter().map(|a| &a.value).collect(),
-        ItemKind::Use(_) | ItemKind::Input(_) | ItemKind::Along(_) => Vec::new(),
+        ItemKind::Use(_) | ItemKind::Input(_) | ItemKind::Along { .. } => Vec::new(),
     }
 }

@@ -32,6 +32,10 @@ pub struct Dimensions {
     pub coords: Vec<(String, Dimension, bool)>,
     /// Each parameter's name and dimension.
     pub params: Vec<(String, Option<Dimension>)>,
+    /// What a velocity `x'` is per: a time, the unit's dimension of
+    /// `along x: UNIT`, or `None` along a variable written without a unit
+    /// (whose derivatives then have no definite dimension).
+    pub rate: Option<Dimension>,
     /// The model's statements (`use`s expanded).
     statements: Vec<Item>,
 }
@@ -48,6 +52,12 @@ impl Dimensions {
         check::dimension_of(&self.statements, e)
     }
 
+    /// The unit of the value of ∫L dx in a model `along x: UNIT` (`s` for
+    /// the brachistochrone's time), when the integrand has a definite dimension.
+    pub fn functional_unit(&self) -> Option<String> {
+        check::functional_dimension(&self.statements).map(|d| d.unit_text(false))
+    }
+
     /// The unit of a coordinate (`x`), its velocity (`x'`) or its momentum
     /// (`p_x`), as outputs label it: SI base units, `rad` and `rad/s` for angles.
     pub fn unit_of(&self, name: &str) -> Option<String> {
@@ -56,10 +66,11 @@ impl Dimensions {
             return Some(d.unit_text(angle));
         }
         if let Some((d, angle)) = name.strip_suffix('\'').and_then(coord) {
-            return Some(d.div(Dimension::TIME).unit_text(angle));
+            return Some(d.div(self.rate?).unit_text(angle));
         }
         let (d, _) = name.strip_prefix("p_").and_then(coord)?;
-        Some(Dimension::ENERGY.mul(Dimension::TIME).div(d).unit_text(false))
+        // ∂L/∂q' with L an energy (in time) or the integrand (along x: of no fixed dimension).
+        (self.rate? == Dimension::TIME).then(|| Dimension::ENERGY.mul(Dimension::TIME).div(d).unit_text(false))
     }
 
     /// The dimension of a parameter, coordinate (`x`) or velocity (`x'`),
@@ -67,7 +78,7 @@ impl Dimensions {
     pub fn of_name(&self, name: &str) -> Option<Dimension> {
         let coord = |n: &str| self.coords.iter().find(|(c, _, _)| c == n).map(|&(_, d, _)| d);
         coord(name)
-            .or_else(|| name.strip_suffix('\'').and_then(coord).map(|d| d.div(Dimension::TIME)))
+            .or_else(|| name.strip_suffix('\'').and_then(coord).and_then(|d| Some(d.div(self.rate?))))
             .or_else(|| self.params.iter().find(|(p, _)| p == name).and_then(|&(_, d)| d))
     }
 
@@ -96,6 +107,7 @@ pub fn uses_units(items: &[Item]) -> bool {
         ItemKind::Param(defs) => defs.iter().any(|d| d.unit.is_some()),
         ItemKind::Coord(defs) => defs.iter().any(|d| d.unit.is_some()),
         ItemKind::Init(assigns) => assigns.iter().any(|a| a.unit.is_some()),
+        ItemKind::Along { unit, .. } => unit.is_some(),
         _ => false,
     })
 }

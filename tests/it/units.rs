@@ -372,3 +372,40 @@ fn along_x_the_integrand_s_parts_are_checked_against_each_other() {
     let (d, text) = errors(&model.replace("(h - y)", "(h - g)"));
     assert!(!d.0.is_empty() && text.contains("m (length)") && text.contains("m/s² (acceleration)"), "{text}");
 }
+
+#[test]
+fn along_x_with_a_unit_gives_derivatives_and_the_value_their_dimensions() {
+    // With `along x: m`, y' is m/m (a pure number) and ∫L dx of a time per
+    // length is a time: the brachistochrone's value is labelled s, and is
+    // the value of the same model without units.
+    let model = "along x: m\ncoord y: m\nparam g = 9.81 m/s^2, h = 10 m\nL = sqrt((1 + y'^2)/(2*g*(h - y)))\n";
+    let ends = "extremize from x = 0, y = 10 to x = 10, y = 5 tol 1e-10\n";
+    let extremal = |src: &str| {
+        run(src)
+            .expect("the model checks")
+            .into_iter()
+            .find_map(|r| match r {
+                mech::Report::Extremal(e) => Some(e),
+                _ => None,
+            })
+            .expect("an extremal")
+    };
+    let with_units = extremal(&format!("{model}{ends}"));
+    let units = with_units.units.as_ref().expect("units");
+    assert_eq!((units.get("value"), units.get("x"), units.get("y")), (Some("s"), Some("m"), Some("m")));
+    let plain =
+        extremal(&format!("along x\ncoord y\nparam g = 9.81, h = 10\nL = sqrt((1 + y'^2)/(2*g*(h - y)))\n{ends}"));
+    assert_eq!(with_units.value, plain.value, "units change no number");
+    // y' is a pure number and x a length: y'² added to a length, or y'·x
+    // added to 1, is a mistake.
+    for (wrong, dimensions) in
+        [("(h + y'^2)", ["m (length)", "dimensionless"]), ("(1 + y'*x)", ["m (length)", "dimensionless"])]
+    {
+        let bad = model.replace("(1 + y'^2)", wrong);
+        let (d, text) = errors(&bad);
+        assert!(!d.0.is_empty() && dimensions.iter().all(|s| text.contains(s)), "{bad}\n{text}");
+    }
+    // An unknown unit on the variable is located with a suggestion.
+    let (_, text) = errors("along x: mm2\ncoord y: m\nL = sqrt(1 + y'^2)\n");
+    assert!(text.contains("bad.mech:1:10") && text.contains("unknown unit"), "{text}");
+}

@@ -284,7 +284,7 @@ fn extremal(e: &super::super::report::ExtremalReport) -> Result<Value, NonFinite
         }
         others.push(json!({"value": finite(o.value, "value")?, "multipliers": m, "nodes": o.nodes}));
     }
-    Ok(json!({
+    let mut doc = json!({
         "value": finite(e.value, "the value of the functional")?,
         "multipliers": multipliers,
         "integrals": integrals,
@@ -300,7 +300,11 @@ fn extremal(e: &super::super::report::ExtremalReport) -> Result<Value, NonFinite
         "iterations": e.iterations,
         "rhs_evals": e.rhs_evals,
         "timing": {"total": e.seconds, "derive": e.derive_seconds},
-    }))
+    });
+    if let Value::Object(map) = &mut doc {
+        units_field(map, e.units.as_ref(), &[]);
+    }
+    Ok(doc)
 }
 
 fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {

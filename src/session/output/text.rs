@@ -303,7 +303,8 @@ fn extremal(out: &mut String, e: &super::super::report::ExtremalReport) {
             e.tol, e.error
         );
     }
-    let _ = writeln!(out, "  ∫L d{x} = {}", significant_digits(e.value));
+    let unit = e.units.as_ref().and_then(|u| u.get("value")).map(|u| format!(" {u}")).unwrap_or_default();
+    let _ = writeln!(out, "  ∫L d{x} = {}{unit}", significant_digits(e.value));
     for (name, value) in &e.multipliers {
         let _ = writeln!(out, "  {name} = {}   (multiplier)", significant_digits(*value));
     }
