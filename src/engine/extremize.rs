@@ -506,10 +506,10 @@ impl Engine {
             units: model.dimensions.as_ref().map(|d| {
                 let mut units = d.units_of(model.coords.iter().map(|c| c.name.clone()));
                 if let Some(rate) = d.rate {
-                    units.0.push((independent.clone(), rate.unit_text(false)));
+                    units.push_si(independent.clone(), rate.unit_text(false));
                 }
                 if let Some(unit) = d.functional_unit() {
-                    units.0.push(("value".into(), unit));
+                    units.push_si("value", unit);
                 }
                 units
             }),

@@ -317,14 +317,25 @@ impl Engine {
         }
     }
 
-    /// Column names with their units, `x [m]`, `t [s]`, in a model with
-    /// units (names without a unit, and every name in a model without
-    /// units, are left as they are).
-    pub fn with_units(&self, names: Vec<String>) -> Vec<String> {
-        let Some(units) = self.units_of(names.iter().cloned()) else { return names };
+    /// A trajectory table in the units its columns are shown in, in a model
+    /// with units: the names with their units, `x [m]`, `t [s]`, and a
+    /// coordinate declared in another unit (`x: cm`) converted to it, its
+    /// velocity too (names without a unit, and every column of a model
+    /// without units, are left as they are).
+    pub fn in_shown_units(&self, table: &mut run::TrajectoryTable) {
+        let Some(units) = self.units_of(table.header.iter().cloned()) else { return };
+        for row in &mut table.rows {
+            for (v, name) in row.iter_mut().zip(&table.header) {
+                *v = units.shown(name, *v);
+            }
+        }
         let time = self.system().is_some_and(|s| !s.model.is_path());
         let unit = |n: &str| if n == "t" && time { Some("s") } else { units.get(n) };
-        names.into_iter().map(|n| unit(&n).map_or_else(|| n.clone(), |u| format!("{n} [{u}]"))).collect()
+        for name in &mut table.header {
+            if let Some(u) = unit(name) {
+                *name = format!("{name} [{u}]");
+            }
+        }
     }
 
     /// The name of the independent variable: `t`, or `x` for a model

@@ -12,7 +12,7 @@ use crate::simulation::{
     CanonicalRhs, CompiledHamiltonian, CompiledSystem, ConstrainedRhs, MechanicalRhs, Simulation, StateVariables,
     advance, simulate, simulate_canonical, state_at_time,
 };
-use crate::syntax::ast::Expr;
+use crate::syntax::ast::{Expr, ExprKind};
 
 use super::Engine;
 use super::error::{EngineError, TrajectoryUse};
@@ -76,16 +76,32 @@ impl Engine {
             })
             .collect();
         let (state, t, at) = self.state_for_print(&place)?;
+        // A coordinate (or its velocity) by itself is shown in the unit it
+        // was declared in (`x: cm`); any other expression in SI.
+        let dimensions = self.system().and_then(|s| s.model.dimensions.as_ref());
+        let declared = match &e.kind {
+            ExprKind::Name(name) => Some(name.clone()),
+            ExprKind::Prime(inner, 1) => match &inner.kind {
+                ExprKind::Name(name) => Some(format!("{name}'")),
+                _ => None,
+            },
+            _ => None,
+        }
+        .and_then(|name| dimensions?.declared_unit(&name));
+        let per_si = declared.as_ref().map_or(1.0, |(_, per_si)| *per_si);
         let value = state.and_then(|state| {
             let loaded = self.loaded().ok()?;
             let params = self.parameter_values();
             let values: Vec<f64> = loaded.valuation.eval_many(&lowered.arena, components, &state.values(t, &params));
+            let values: Vec<f64> = values.into_iter().map(|v| if per_si == 1.0 { v } else { v * per_si }).collect();
             values.iter().all(|x| x.is_finite()).then_some(values)
         });
         // Checked as it was lowered: a mismatch never gets here.
-        let unit = self.system().and_then(|s| s.model.dimensions.as_ref()).and_then(|d| d.of_expression(e).ok()?);
+        let unit = match declared {
+            Some((unit, _)) => Some(unit),
+            None => dimensions.and_then(|d| d.of_expression(e).ok()?).map(|u| u.unit_text(false)),
+        };
         let columns = lowered.columns[0];
-        let unit = unit.map(|u| u.unit_text(false));
         Ok(PrintReport { expr, value, at, unit, columns, independent: self.independent() })
     }
 

@@ -173,7 +173,7 @@ impl Session {
             e @ Error::Engine(EngineError::UndefinedOnTrajectory { index, .. }) => at(e, exprs[index].span),
             e => at(e, span),
         })?;
-        table.header = self.engine.with_units(std::mem::take(&mut table.header));
+        self.engine.in_shown_units(&mut table);
         table.header.extend(exprs.iter().map(|e| self.source_text(e).replace(',', ";")));
         let samples = table.rows.len();
         super::files::write_text(&file.value, &super::output::csv::render(&table))
@@ -185,7 +185,7 @@ impl Session {
     pub fn trajectory_csv(&mut self, exprs: &[Expr]) -> Result<String, Diagnostics> {
         let lowered = self.engine.expressions(&exprs.iter().collect::<Vec<_>>()).map_err(|e| e.to_diagnostics(None))?;
         let mut table = self.engine.trajectory_table(&lowered).map_err(|e| e.to_diagnostics(None))?;
-        table.header = self.engine.with_units(std::mem::take(&mut table.header));
+        self.engine.in_shown_units(&mut table);
         table.header.extend(exprs.iter().map(|e| self.source_text(e).replace(',', ";")));
         Ok(super::output::csv::render(&table))
     }

@@ -122,6 +122,24 @@ pub struct UnitExpr {
     pub span: Span,
 }
 
+impl UnitExpr {
+    /// The unit as a label: `cm`, `km/h`, `kg·m^2`, `deg`.
+    pub fn written(&self) -> String {
+        let part = |f: &UnitFactor, power: i32| match power {
+            1 => f.name.name.clone(),
+            p => format!("{}^{p}", f.name.name),
+        };
+        let above: Vec<String> = self.factors.iter().filter(|f| f.power > 0).map(|f| part(f, f.power)).collect();
+        let below: Vec<String> = self.factors.iter().filter(|f| f.power < 0).map(|f| part(f, -f.power)).collect();
+        let above = if above.is_empty() { "1".to_string() } else { above.join("·") };
+        match below.len() {
+            0 => above,
+            1 => format!("{above}/{}", below[0]),
+            _ => format!("{above}/({})", below.join("·")),
+        }
+    }
+}
+
 /// One named unit of a [`UnitExpr`] with its power (`s` in `m/s^2` has power −2).
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnitFactor {

@@ -88,6 +88,11 @@ pub fn check(items: &[Item]) -> Result<Dimensions, Vec<UnitsError>> {
                 let dimension = checker.coords.get(d.name.name.as_str()).copied().unwrap_or(Dimension::NONE);
                 let angle = d.angle || d.unit.as_ref().and_then(|u| Unit::resolve(u).ok()).is_some_and(|u| u.angle);
                 dimensions.coords.push((d.name.name.clone(), dimension, angle));
+                if let Some((unit, resolved)) = d.unit.as_ref().and_then(|u| Unit::resolve(u).ok().map(|r| (u, r))) {
+                    if !resolved.scale.is_one() {
+                        dimensions.declared.push((d.name.name.clone(), unit.written(), 1.0 / resolved.scale.to_f64()));
+                    }
+                }
             }
         }
         if let ItemKind::Param(defs) = &item.kind {

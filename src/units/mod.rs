@@ -30,6 +30,11 @@ pub use table::{Scale, Unit};
 pub struct Dimensions {
     /// Each coordinate's name, dimension, and whether it is an angle.
     pub coords: Vec<(String, Dimension, bool)>,
+    /// Each coordinate declared in a unit that is not SI (`x: cm`, `theta:
+    /// deg`): its name, the unit as written, and how many of it make one SI
+    /// unit (100 for `cm`, 180/π for `deg`). Outputs show such a coordinate,
+    /// and its velocity, in that unit.
+    pub declared: Vec<(String, String, f64)>,
     /// Each parameter's name and dimension.
     pub params: Vec<(String, Option<Dimension>)>,
     /// What a velocity `x'` is per: a time, the unit's dimension of
@@ -59,7 +64,31 @@ impl Dimensions {
     }
 
     /// The unit of a coordinate (`x`), its velocity (`x'`) or its momentum
-    /// (`p_x`), as outputs label it: SI base units, `rad` and `rad/s` for angles.
+    /// (`p_x`), as outputs label it: the unit the coordinate was declared
+    /// in (`cm`, `cm/s`, `deg`), or SI base units, `rad` and `rad/s` for
+    /// angles; with the number of it in one SI unit (1 for SI).
+    pub fn shown(&self, name: &str) -> Option<(String, f64)> {
+        let declared = |n: &str| self.declared.iter().find(|(c, _, _)| c == n);
+        if let Some((_, unit, per_si)) = declared(name) {
+            return Some((unit.clone(), *per_si));
+        }
+        if let Some((_, unit, per_si)) = name.strip_suffix('\'').and_then(declared) {
+            let rate = self.rate?;
+            let per = if rate == Dimension::TIME { "s".to_string() } else { rate.unit_text(false) };
+            return Some((format!("{unit}/{per}"), *per_si));
+        }
+        self.unit_of(name).map(|u| (u, 1.0))
+    }
+
+    /// The unit a coordinate (`x`) or its velocity (`x'`) was declared in
+    /// when that is not SI, with the number of it in one SI unit.
+    pub fn declared_unit(&self, name: &str) -> Option<(String, f64)> {
+        let base = name.strip_suffix('\'').unwrap_or(name);
+        self.declared.iter().any(|(c, _, _)| c == base).then(|| self.shown(name)).flatten()
+    }
+
+    /// The SI unit of a coordinate (`x`), its velocity (`x'`) or its
+    /// momentum (`p_x`): SI base units, `rad` and `rad/s` for angles.
     pub fn unit_of(&self, name: &str) -> Option<String> {
         let coord = |n: &str| self.coords.iter().find(|(c, _, _)| c == n).map(|&(_, d, angle)| (d, angle));
         if let Some((d, angle)) = coord(name) {
@@ -84,19 +113,51 @@ impl Dimensions {
 
     /// The units of named quantities, those with one, for a report.
     pub fn units_of(&self, names: impl IntoIterator<Item = String>) -> NamedUnits {
-        NamedUnits(names.into_iter().filter_map(|n| self.unit_of(&n).map(|u| (n, u))).collect())
+        NamedUnits(
+            names
+                .into_iter()
+                .filter_map(|n| self.shown(&n).map(|(unit, per_si)| NamedUnit { name: n, unit, per_si }))
+                .collect(),
+        )
     }
 }
 
+/// One quantity of a report with the unit outputs show it in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedUnit {
+    /// The quantity (`x`, `x'`, `p_x`, `value`).
+    pub name: String,
+    /// Its unit as shown (`m`, `cm/s`, `deg`, `kg·m²/s`).
+    pub unit: String,
+    /// How many of the unit make one SI unit: a value of the report (in SI)
+    /// is shown as value × `per_si` (100 for `cm`; 1 for an SI unit).
+    pub per_si: f64,
+}
+
 /// Quantities of a report with their units as outputs print them
-/// (`x` → `m`, `x'` → `m/s`, `theta` → `rad`), in the report's order.
+/// (`x` → `m`, `x'` → `m/s`, `theta` → `rad`, `y` → `cm` for `coord y:
+/// cm`), in the report's order. Reports hold SI values; outputs show each
+/// in its unit with [`NamedUnits::shown`].
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct NamedUnits(pub Vec<(String, String)>);
+pub struct NamedUnits(pub Vec<NamedUnit>);
 
 impl NamedUnits {
     /// The unit of a name, if it has one.
     pub fn get(&self, name: &str) -> Option<&str> {
-        self.0.iter().find(|(n, _)| n == name).map(|(_, u)| u.as_str())
+        self.0.iter().find(|u| u.name == name).map(|u| u.unit.as_str())
+    }
+
+    /// An SI value of `name` in the unit it is shown in.
+    pub fn shown(&self, name: &str, si: f64) -> f64 {
+        match self.0.iter().find(|u| u.name == name) {
+            Some(u) if u.per_si != 1.0 => si * u.per_si,
+            _ => si,
+        }
+    }
+
+    /// Adds a quantity shown in an SI unit.
+    pub fn push_si(&mut self, name: impl Into<String>, unit: impl Into<String>) {
+        self.0.push(NamedUnit { name: name.into(), unit: unit.into(), per_si: 1.0 });
     }
 }
 

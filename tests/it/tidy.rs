@@ -136,8 +136,9 @@ fn the_session_does_no_numerics() {
     // about 110, fictitious and the Jacobi label about 40, inertia and
     // principal about 150 with their text and JSON, extremize about 330:
     // its ends checked against the model, its text and JSON, `mech
-    // extremize`): it catches a stage's work moving in, not new commands.
-    assert!(lines < 4700, "src/session has {lines} lines; move what is not the command language to its stage");
+    // extremize`), showing coordinates in their declared units about 100:
+    // it catches a stage's work moving in, not new commands.
+    assert!(lines < 4850, "src/session has {lines} lines; move what is not the command language to its stage");
 }
 
 #[test]

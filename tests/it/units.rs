@@ -409,3 +409,61 @@ fn along_x_with_a_unit_gives_derivatives_and_the_value_their_dimensions() {
     let (_, text) = errors("along x: mm2\ncoord y: m\nL = sqrt(1 + y'^2)\n");
     assert!(text.contains("bad.mech:1:10") && text.contains("unknown unit"), "{text}");
 }
+
+#[test]
+fn a_coordinate_declared_in_a_unit_is_shown_in_it() {
+    // A mass on a spring hanging under gravity, its stretch in cm, and a
+    // pendulum's angle in degrees: every output shows them in those units
+    // (the reports hold SI), their velocities per second, and the numbers
+    // are the SI ones times 100 and 180/π.
+    use mech::session::output::{json, text};
+    let spring = "param m = 200 g, k = 40 N/m, g = 9.81 m/s^2\ncoord x: UNIT\nT = m*x'^2/2\nV = k*x^2/2 - m*g*x\n\
+                  init x = 1 cm\nequilibria\nsimulate 1\nprint x\nprint x'\nprint k*x\n";
+    let in_cm = run(&spring.replace("UNIT", "cm")).expect("runs");
+    let in_m = run(&spring.replace("UNIT", "m")).expect("runs");
+    let shown = |r: &mech::Report| json::render(r).expect("finite");
+    let (eq_cm, eq_m) = (shown(&in_cm[0]), shown(&in_m[0]));
+    assert_eq!((eq_cm["units"]["x"].as_str(), eq_m["units"]["x"].as_str()), (Some("cm"), Some("m")));
+    let x0 = eq_cm["equilibria"][0]["q"]["x"].as_f64().expect("x");
+    assert!((x0 - 100.0 * 0.2 * 9.81 / 40.0).abs() < 1e-12, "x0 = mg/k = {x0} cm");
+    assert!(text::render(&in_cm[0]).contains("x (cm)"), "{}", text::render(&in_cm[0]));
+    let (sim_cm, sim_m) = (shown(&in_cm[1]), shown(&in_m[1]));
+    assert_eq!(sim_cm["units"]["x'"], "cm/s");
+    for q in ["x", "x'"] {
+        let (a, b) = (sim_cm["state"][q].as_f64().expect("x"), sim_m["state"][q].as_f64().expect("x"));
+        assert!((a - 100.0 * b).abs() < 1e-12 * a.abs(), "{q}: {a} cm against {b} m");
+    }
+    let text_cm = text::render(&in_cm[1]);
+    assert!(text_cm.contains(" cm, x' = ") && text_cm.contains(" cm/s"), "{text_cm}");
+    // `print` of the coordinate and its velocity: in cm; of an expression: in SI.
+    let (printed_cm, printed_m) = (super::support::printed(&in_cm), super::support::printed(&in_m));
+    assert!(
+        (printed_cm[0] - 100.0 * printed_m[0]).abs() < 1e-12 && (printed_cm[1] - 100.0 * printed_m[1]).abs() < 1e-9
+    );
+    assert_eq!(printed_cm[2], printed_m[2], "k x is a force, in N either way");
+    let units: Vec<Option<String>> = in_cm
+        .iter()
+        .filter_map(|r| match r {
+            mech::Report::Print(p) => Some(p.unit.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(units, [Some("cm".into()), Some("cm/s".into()), Some("kg·m/s²".into())]);
+
+    // The CSV of the run: columns labelled and converted.
+    let mut session = mech::Session::new(mech::session::Mode::Script);
+    let id = session.add_source("spring.mech", &spring.replace("UNIT", "cm"));
+    session.run_source(id, &mut |_, _| {}).expect("runs");
+    let csv = session.trajectory_csv(&[]).expect("a run");
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t [s],x [cm],x' [cm/s]"));
+    assert_eq!(lines.next(), Some("0,1,0"), "init x = 1 cm is 1 in the x [cm] column");
+
+    // An angle in degrees: the pendulum's two equilibria at 0 and 180 deg.
+    let pendulum = "param m = 1 kg, l = 1 m, g = 9.81 m/s^2\ncoord th: deg\n\
+                    particle b mass m at l*(sin(th), -cos(th))\ngravity (0, -g)\ninit th = 30 deg\nequilibria\n";
+    let eq = shown(&run(pendulum).expect("runs")[0]);
+    assert_eq!(eq["units"]["th"], "deg");
+    let angles: Vec<f64> = (0..2).map(|i| eq["equilibria"][i]["q"]["th"].as_f64().expect("th")).collect();
+    assert!(angles[0].abs() < 1e-9 && (angles[1].abs() - 180.0).abs() < 1e-9, "{angles:?}");
+}

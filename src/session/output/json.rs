@@ -51,6 +51,7 @@ struct Eom<'a> {
 
 /// The report as one JSON value.
 pub fn render(report: &Report) -> Result<Value, NonFinite> {
+    let report = &*super::shown::shown(report);
     Ok(match report {
         Report::Eom(e) => {
             let mut parameters = Map::new();
@@ -398,7 +399,7 @@ fn simulation(s: &super::super::report::SimReport) -> Result<Value, NonFinite> {
 /// (`extra`), in a model with units; nothing in a model without.
 fn units_field(doc: &mut Map<String, Value>, units: Option<&NamedUnits>, extra: &[(&str, &str)]) {
     let Some(units) = units else { return };
-    let mut map: Map<String, Value> = units.0.iter().map(|(n, u)| (n.clone(), json!(u))).collect();
+    let mut map: Map<String, Value> = units.0.iter().map(|u| (u.name.clone(), json!(u.unit))).collect();
     map.extend(extra.iter().map(|(n, u)| (n.to_string(), json!(u))));
     doc.insert("units".into(), Value::Object(map));
 }

@@ -6,5 +6,6 @@ pub mod csv;
 pub mod figure;
 pub mod inertia;
 pub mod json;
+pub mod shown;
 pub mod sweep;
 pub mod text;

@@ -21,6 +21,7 @@ pub fn number(x: f64) -> String {
 /// The report as text (ends with a newline unless empty).
 pub fn render(report: &Report) -> String {
     let mut out = String::new();
+    let report = &*super::shown::shown(report);
     match report {
         Report::Eom(e) => {
             let width = e.rows.iter().map(|r| r.coord.chars().count()).max().unwrap_or(0);
