@@ -367,12 +367,24 @@ impl<'a> Checker<'a> {
                 self.let_dim(&name.name);
                 Ok(())
             }
-            // A frame's rate, axis and origin are not checked yet (docs/frames.md).
+            // A frame turns at an angular velocity about an axis of any
+            // length (only its direction counts; its components agree)
+            // through a point; a translating frame's origin is a position.
+            ItemKind::Frame { name, motion: FrameMotion::Rotating { rate, axis, at } } => {
+                self.expect(Expectation::FrameRate, name.span, rate)?;
+                self.infer(axis)?;
+                match at {
+                    Some(at) => self.expect(Expectation::FrameOrigin, name.span, at),
+                    None => Ok(()),
+                }
+            }
+            ItemKind::Frame { name, motion: FrameMotion::Accelerating(origin) } => {
+                self.expect(Expectation::FrameOrigin, name.span, origin)
+            }
             ItemKind::Param(_)
             | ItemKind::Fn { .. }
             | ItemKind::Use(_)
             | ItemKind::Input(_)
-            | ItemKind::Frame { .. }
             | ItemKind::Along { .. } => Ok(()),
         }
     }

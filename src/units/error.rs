@@ -28,6 +28,11 @@ pub enum Expectation {
     Lagrangian,
     /// `dissipation …`: a power (energy per time).
     Dissipation,
+    /// `frame … rotating w`: an angular velocity (1/s).
+    FrameRate,
+    /// `frame … rotating w about AXIS at P` or `frame … accelerating R`:
+    /// a position (a length).
+    FrameOrigin,
 }
 
 impl Expectation {
@@ -38,6 +43,8 @@ impl Expectation {
             Expectation::Potential => "the potential energy `V`",
             Expectation::Lagrangian => "the Lagrangian `L`",
             Expectation::Dissipation => "the dissipation function",
+            Expectation::FrameRate => "a frame's rate of turning",
+            Expectation::FrameOrigin => "a frame's origin",
         }
     }
 
@@ -45,7 +52,9 @@ impl Expectation {
     pub fn dimension(self) -> Dimension {
         match self {
             Expectation::Dissipation => Dimension::ENERGY.div(Dimension::TIME),
-            _ => Dimension::ENERGY,
+            Expectation::FrameRate => Dimension::NONE.div(Dimension::TIME),
+            Expectation::FrameOrigin => Dimension::LENGTH,
+            Expectation::Kinetic | Expectation::Potential | Expectation::Lagrangian => Dimension::ENERGY,
         }
     }
 }
@@ -239,6 +248,7 @@ impl UnitsError {
             | UnitsError::Arguments { .. }
             | UnitsError::ConstraintSides { .. }
             | UnitsError::Domain { .. } => "mixed-dimensions",
+            UnitsError::Expected { what: Expectation::FrameRate | Expectation::FrameOrigin, .. } => "wrong-unit",
             UnitsError::Expected { .. }
             | UnitsError::Particle { .. }
             | UnitsError::Rotation { .. }

@@ -132,6 +132,17 @@ const CASES: &[(&str, [&str; 2], [&str; 2])] = &[
         ["r", "t_max"],
         ["m (length)", "s (time)"],
     ),
+    // Frames: a rate of turning is 1/s, an origin a position.
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nframe spin rotating k about (0, 0, 1)",
+        ["spin", "k"],
+        ["1/s (frequency)", "kg/s² (stiffness)"],
+    ),
+    (
+        "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nframe lift accelerating (0, 0, g*t)",
+        ["lift", "(0, 0, g*t)"],
+        ["m (length)", "m/s (velocity)"],
+    ),
 ];
 
 /// The source text of a span of `src`.
