@@ -513,15 +513,25 @@ impl<'a> Checker<'a> {
                 self.infer(index)?;
                 self.infer(inner)?
             }
-            ExprKind::Inertia(inertia) => {
-                // The parts are checked; the tensor's own dimension (mass ×
-                // length²) is left open.
-                for part in inertia.exprs() {
-                    self.infer(part)?;
-                }
-                Dim::Any
-            }
+            ExprKind::Inertia(inertia) => self.inertia(inertia)?,
         })
+    }
+
+    /// A tensor of inertia: mass × length², its sizes (or the particles'
+    /// positions) and the point it is about agreeing, its masses too.
+    fn inertia(&mut self, inertia: &'a crate::syntax::ast::Inertia) -> Result<Dim, UnitsError> {
+        use crate::syntax::ast::InertiaSource;
+        let (masses, mut lengths): (Vec<&Expr>, Vec<&Expr>) = match &inertia.source {
+            InertiaSource::Shape { mass, sizes, .. } => (vec![mass], sizes.iter().map(|(_, e)| e).collect()),
+            InertiaSource::Particles(points) => points.iter().map(|(m, p)| (m, p)).unzip(),
+        };
+        lengths.extend(inertia.about.iter());
+        if let Some(r) = &inertia.rotated {
+            self.infer(r)?;
+        }
+        let mass = self.agree(&masses, |first, other| UnitsError::Components { first, other })?;
+        let length = self.agree(&lengths, |first, other| UnitsError::Components { first, other })?;
+        Ok(mass.zip(length, |m, l| m.mul(l.powi(2))))
     }
 
     /// `base ^ exponent`: the exponent is a pure number, and a constant one

@@ -132,6 +132,17 @@ const CASES: &[(&str, [&str; 2], [&str; 2])] = &[
         ["r", "t_max"],
         ["m (length)", "s (time)"],
     ),
+    // A tensor of inertia is a mass times a length squared.
+    (
+        "let I = inertia rod mass m length l\nT = 1/2*m*(x'^2 + y'^2) + 1/2*I[1][1]*theta'",
+        ["1/2*m*(x'^2 + y'^2)", "1/2*I[1][1]*theta'"],
+        ["kg·m²/s² (energy)", "kg·m²/s (angular momentum)"],
+    ),
+    (
+        "let I = inertia cube mass m size l about (l, 0, g)\nT = 1/2*m*(x'^2 + y'^2) + 1/2*I[1][1]*theta'^2",
+        ["l", "g"],
+        ["m (length)", "m/s² (acceleration)"],
+    ),
     // Frames: a rate of turning is 1/s, an origin a position.
     (
         "T = 1/2*m*(x'^2 + y'^2) + 1/2*m*l^2*theta'^2\nframe spin rotating k about (0, 0, 1)",
