@@ -22,6 +22,7 @@ pub mod func;
 pub mod identity;
 pub mod node;
 pub mod print;
+mod radicals;
 pub mod rational;
 pub mod simplify;
 pub mod symbol;

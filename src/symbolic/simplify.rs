@@ -90,7 +90,8 @@ impl ExprArena {
     pub fn simplify(&mut self, e: ExprId) -> ExprId {
         let kept = self.rewrite_bottom_up(e, Form::Tidy);
         let expanded = self.expand(e);
-        if self.tree_size(expanded) < self.tree_size(kept) { expanded } else { kept }
+        let best = if self.tree_size(expanded) < self.tree_size(kept) { expanded } else { kept };
+        self.radicals_combined(best)
     }
 
     /// The `form` of a node if known, in this layer or a base below it
@@ -170,7 +171,7 @@ impl ExprArena {
 
     /// Size of the expression written out as a tree (shared nodes counted
     /// each time they appear, saturating), remembered per node.
-    fn tree_size(&mut self, e: ExprId) -> usize {
+    pub(super) fn tree_size(&mut self, e: ExprId) -> usize {
         if let Some(s) = self.known_size(e) {
             return s;
         }

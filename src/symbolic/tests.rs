@@ -399,3 +399,23 @@ fn simplified_forms_found_in_a_frozen_base_are_reused_and_new_ones_stay_in_the_s
     let one = other.one();
     assert_eq!(other.simplify(g2), one);
 }
+
+#[test]
+fn terms_over_a_common_square_root_are_combined() {
+    // The brachistochrone's Beltrami integral, L − y' ∂L/∂y' with
+    // L = √Q, Q = (1 + v²)/x: √Q − v²/(x √Q) = 1/(x √Q).
+    let (mut a, x, v, sx, sv) = setup();
+    let (one, v2) = (a.one(), a.powi(v, 2));
+    let numerator = a.add(&[one, v2]);
+    let q = a.div(numerator, x);
+    let root = a.sqrt(q);
+    let below = a.mul(&[x, root]);
+    let second = a.div(v2, below);
+    let e = a.sub(root, second);
+    let s = a.simplify(e);
+    assert_eq!(a.to_text(s), "1/(x*sqrt((y^2 + 1)/x))", "{}", a.to_text(s));
+    for (px, pv) in [(0.3, -1.2), (2.0, 0.5), (7.5, 3.0)] {
+        let (got, want) = (at(&a, s, &[(sx, px), (sv, pv)]), at(&a, e, &[(sx, px), (sv, pv)]));
+        assert!(close(got, want, 1e-14), "{got} vs {want}");
+    }
+}

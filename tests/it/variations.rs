@@ -510,3 +510,14 @@ fn fermat_rays_bend_toward_the_denser_medium() {
     let (first, end) = (sin(slope(0, 1)), sin(slope(last - 1, last)));
     assert!((1.0 * first - p).abs() < 1e-3 && (1.5 * end - p).abs() < 1e-3, "n sin θ: {first}, {end} against {p}");
 }
+
+#[test]
+fn the_euler_equation_and_beltrami_integral_print_in_the_course_s_form() {
+    // The brachistochrone: y'' = (1 + y'²)/(2(h − y)), and the Beltrami
+    // integral 1/√(2g(h − y)(1 + y'²)), not sums of square roots.
+    let src = "along x\ncoord y\nparam g = 9.81, h = 10\nL = sqrt((1 + y'^2)/(2*g*(h - y)))\neom\nconserved\n";
+    let text: String =
+        run(src).unwrap_or_else(|e| panic!("{e}")).iter().map(mech::session::output::text::render).collect();
+    assert!(text.contains("y'' = 1/(2*(h - y)) + y'^2/(2*(h - y))"), "{text}");
+    assert!(text.contains("= 1/(2*g*sqrt((y'^2 + 1)/(2*g*(h - y)))*(h - y))"), "{text}");
+}

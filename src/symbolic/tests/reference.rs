@@ -466,7 +466,14 @@ impl Reference {
         let kept = memo.get(&e).copied().unwrap_or(e);
         let expanded = self.ref_expand(e);
         let mut sizes = HashMap::new();
-        if self.ref_tree_size(expanded, &mut sizes) < self.ref_tree_size(kept, &mut sizes) { expanded } else { kept }
+        let best = if self.ref_tree_size(expanded, &mut sizes) < self.ref_tree_size(kept, &mut sizes) {
+            expanded
+        } else {
+            kept
+        };
+        // Square roots combined afterwards (`radicals.rs`), added after the
+        // simplifier was made fast: the same step on both.
+        self.arena.radicals_combined(best)
     }
 
     /// Expands products of sums everywhere (within the size limits) and
