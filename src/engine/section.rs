@@ -187,7 +187,7 @@ fn names_in(e: &Expr, out: &mut Vec<String>) {
             names_in(b, out);
         }
         ExprKind::Call { args, .. } | ExprKind::Vector(args) => args.iter().for_each(|a| names_in(a, out)),
-        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) => {
+        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) | ExprKind::BodyQuantity { .. } => {
             e.children().into_iter().for_each(|a| names_in(a, out))
         }
     }

@@ -15,6 +15,8 @@
 //!   parameters' values: the engine checks it when the model loads.
 //! - `euler (a, b, c) order xyz`: any of the 12 Euler and Tait–Bryan
 //!   sequences (see [`sequence_angular_velocity`]); z-x-z without `order`.
+//! - `rotation q`: a unit quaternion (see [`super::quaternion`]), its four
+//!   components coordinates of the model and |q| = 1 a constraint.
 //! - `torque on NAME τ`: τ in space axes, whose generalized force uses the
 //!   angular velocity in space axes ([`RigidBody::space_angular_velocity`]).
 
@@ -25,7 +27,7 @@ use crate::syntax::span::Span;
 use super::error::ModelError;
 use super::lower::Lowerer;
 use super::matrix::{Rows, mat_mul, mat_vec, transpose};
-use super::ty::{Value, dot};
+use super::ty::{Value, cross, dot, padded};
 
 /// How a body's orientation is given.
 #[derive(Clone, Debug)]
@@ -43,6 +45,24 @@ pub enum Orientation {
         /// The body axes of the three turns (0 = x, 1 = y, 2 = z), in order.
         order: [usize; 3],
     },
+    /// A 3-D body oriented by a quaternion (w, x, y, z), each component a coordinate.
+    Quaternion {
+        /// The components' position symbols, as expressions.
+        components: [ExprId; 4],
+    },
+}
+
+/// What `NAME.omega`, `NAME.L` and `NAME.axis(k)` mean for one body, as
+/// expressions of the state.
+#[derive(Clone, Debug)]
+pub struct BodyView {
+    /// ω in body axes (a frame's turning included).
+    pub omega: Vec<ExprId>,
+    /// The angular momentum about the origin, M c × c' + R I ω, in the axes
+    /// the body is given in.
+    pub momentum: Vec<ExprId>,
+    /// The rotation R from body axes to those axes, by rows: its column k is the body's axis k.
+    pub rotation: Rows,
 }
 
 /// A rigid body of the model.
@@ -76,6 +96,9 @@ impl RigidBody {
             Orientation::Planar { angle } => vec![arena.chain(*angle, rates)],
             Orientation::Euler { angles, order: ZXZ } => body_angular_velocity(arena, *angles, rates).to_vec(),
             Orientation::Euler { angles, order } => sequence_angular_velocity(arena, *angles, *order, rates).to_vec(),
+            Orientation::Quaternion { components } => {
+                super::quaternion::body_angular_velocity(arena, *components, rates).to_vec()
+            }
         }
     }
 
@@ -95,48 +118,51 @@ impl RigidBody {
                 let zero = arena.zero();
                 vec![zero, zero, arena.chain(*angle, rates)]
             }
-            Orientation::Euler { angles, order } => {
+            Orientation::Euler { .. } | Orientation::Quaternion { .. } => {
                 let omega = self.angular_velocity(arena, rates);
-                let r0 = rotation(arena, order[0], angles[0]);
-                let r1 = rotation(arena, order[1], angles[1]);
-                let r2 = rotation(arena, order[2], angles[2]);
-                let r01 = mat_mul(arena, &r0, &r1);
-                let r = mat_mul(arena, &r01, &r2);
+                let r = self.rotation_matrix(arena).unwrap_or_default();
                 mat_vec(arena, &r, &omega)
             }
         }
     }
 
-    /// The rotation R from body axes to the axes the body is given in.
+    /// The rotation R from body axes to the axes the body is given in
+    /// (`None` for a planar body).
     fn rotation_matrix(&self, arena: &mut ExprArena) -> Option<Rows> {
-        let Orientation::Euler { angles, order } = &self.orientation else { return None };
-        let r0 = rotation(arena, order[0], angles[0]);
-        let r1 = rotation(arena, order[1], angles[1]);
-        let r2 = rotation(arena, order[2], angles[2]);
-        let r01 = mat_mul(arena, &r0, &r1);
-        Some(mat_mul(arena, &r01, &r2))
+        match &self.orientation {
+            Orientation::Planar { .. } => None,
+            Orientation::Euler { angles, order } => {
+                let r0 = rotation(arena, order[0], angles[0]);
+                let r1 = rotation(arena, order[1], angles[1]);
+                let r2 = rotation(arena, order[2], angles[2]);
+                let r01 = mat_mul(arena, &r0, &r1);
+                Some(mat_mul(arena, &r01, &r2))
+            }
+            Orientation::Quaternion { components } => Some(super::quaternion::rotation(arena, *components)),
+        }
     }
 
-    /// T = ½ M |c'|² + ½ Σ I_i ω_i² (principal moments) or ½ M |c'|² + ½ Σ ω_i I_ij ω_j.
-    /// In a moving `frame` (the body's own), c' is the centre's inertial
-    /// velocity and ω adds the frame's angular velocity, in body axes
-    /// (Rᵀ Ω; a planar body in a frame turning about z adds Ω to φ').
-    ///
-    /// # Errors
-    ///
-    /// [`ModelError::NotSupported`] for a planar body in a frame turning
-    /// about another axis than z.
-    pub fn kinetic_energy(
+    /// The inertial velocity of the centre of mass, in the axes the body is given in.
+    fn centre_velocity(
         &self,
         arena: &mut ExprArena,
         rates: &[(SymbolId, ExprId)],
         frame: Option<&super::frames::Frame>,
-    ) -> Result<ExprId, ModelError> {
-        let velocity: Vec<ExprId> = match frame {
+    ) -> Vec<ExprId> {
+        match frame {
             None => self.centre.iter().map(|&c| arena.chain(c, rates)).collect(),
             Some(f) => f.velocity(arena, &self.centre, rates).to_vec(),
-        };
-        let speed2 = dot(arena, &velocity, &velocity);
+        }
+    }
+
+    /// The inertial angular velocity in body axes: the body's own plus its
+    /// frame's turning, Rᵀ Ω (a planar body in a frame turning about z adds Ω to φ').
+    fn inertial_angular_velocity(
+        &self,
+        arena: &mut ExprArena,
+        rates: &[(SymbolId, ExprId)],
+        frame: Option<&super::frames::Frame>,
+    ) -> Result<Vec<ExprId>, ModelError> {
         let mut omega = self.angular_velocity(arena, rates);
         if let Some(spin) = frame.and_then(|f| f.angular_velocity(arena)) {
             match self.rotation_matrix(arena) {
@@ -156,6 +182,76 @@ impl RigidBody {
                 }
             }
         }
+        Ok(omega)
+    }
+
+    /// I ω for ω in body axes (3-D), or I φ' (planar).
+    fn spin_momentum(&self, arena: &mut ExprArena, omega: &[ExprId]) -> Vec<ExprId> {
+        match self.tensor() {
+            Some(tensor) => {
+                let rows: Rows = tensor.iter().map(|r| r.to_vec()).collect();
+                mat_vec(arena, &rows, omega)
+            }
+            None => self.inertia.iter().zip(omega).map(|(&i, &w)| arena.mul2(i, w)).collect(),
+        }
+    }
+
+    /// `NAME.omega`, `NAME.L` and `NAME.axis(k)` of this body.
+    ///
+    /// # Errors
+    ///
+    /// As [`RigidBody::kinetic_energy`].
+    pub fn view(
+        &self,
+        arena: &mut ExprArena,
+        rates: &[(SymbolId, ExprId)],
+        frame: Option<&super::frames::Frame>,
+    ) -> Result<BodyView, ModelError> {
+        let velocity = self.centre_velocity(arena, rates, frame);
+        let omega = self.inertial_angular_velocity(arena, rates, frame)?;
+        let zero = arena.zero();
+        let (omega, spin, rotation) = match (self.rotation_matrix(arena), &self.orientation) {
+            (Some(r), _) => {
+                let body = self.spin_momentum(arena, &omega);
+                let spin = mat_vec(arena, &r, &body);
+                (omega, spin, r)
+            }
+            (None, Orientation::Planar { angle }) => {
+                let body = self.spin_momentum(arena, &omega);
+                let r = rotation(arena, 2, *angle);
+                (vec![zero, zero, omega[0]], vec![zero, zero, body[0]], r)
+            }
+            (None, _) => (omega.clone(), omega, Vec::new()),
+        };
+        let c = padded(arena, &self.centre);
+        let v = padded(arena, &velocity);
+        let orbital = cross(arena, &c, &v);
+        let momentum =
+            (0..3).map(|i| {
+                let m = arena.mul2(self.mass, orbital[i]);
+                arena.add2(m, spin[i])
+            }).collect();
+        Ok(BodyView { omega, momentum, rotation })
+    }
+
+    /// T = ½ M |c'|² + ½ Σ I_i ω_i² (principal moments) or ½ M |c'|² + ½ Σ ω_i I_ij ω_j.
+    /// In a moving `frame` (the body's own), c' is the centre's inertial
+    /// velocity and ω adds the frame's angular velocity, in body axes
+    /// (Rᵀ Ω; a planar body in a frame turning about z adds Ω to φ').
+    ///
+    /// # Errors
+    ///
+    /// [`ModelError::NotSupported`] for a planar body in a frame turning
+    /// about another axis than z.
+    pub fn kinetic_energy(
+        &self,
+        arena: &mut ExprArena,
+        rates: &[(SymbolId, ExprId)],
+        frame: Option<&super::frames::Frame>,
+    ) -> Result<ExprId, ModelError> {
+        let velocity = self.centre_velocity(arena, rates, frame);
+        let speed2 = dot(arena, &velocity, &velocity);
+        let omega = self.inertial_angular_velocity(arena, rates, frame)?;
         let mut terms = vec![arena.mul2(self.mass, speed2)];
         if let Some(tensor) = self.tensor() {
             for (i, row) in tensor.iter().enumerate() {
@@ -168,6 +264,18 @@ impl RigidBody {
                 let w2 = arena.powi(w, 2);
                 terms.push(arena.mul2(moment, w2));
             }
+        }
+        if let Orientation::Quaternion { components } = &self.orientation {
+            // ½ I₀ ρ², zero on the motion, so that M is positive definite (see `quaternion`).
+            let rho = super::quaternion::norm_rate(arena, *components, rates);
+            let rho2 = arena.powi(rho, 2);
+            let moments: Vec<ExprId> = match self.tensor() {
+                Some(t) => vec![t[0][0], t[1][1], t[2][2]],
+                None => self.inertia.clone(),
+            };
+            let sum = arena.add(&moments);
+            let third = arena.num(Number::ratio(1, 3));
+            terms.push(arena.mul(&[third, sum, rho2]));
         }
         let twice = arena.add(&terms);
         let half = arena.num(Number::ratio(1, 2));
@@ -265,6 +373,19 @@ fn euler_order(order: &Ident) -> Result<[usize; 3], ModelError> {
     Ok(axes)
 }
 
+/// The moments `(I1, I2, I3)` or the nine entries of a 3×3 tensor of a 3-D body.
+fn spatial_inertia(inertia: &Value, span: Span) -> Result<Vec<ExprId>, ModelError> {
+    match inertia {
+        Value::Vector(v) if v.len() == 3 => Ok(v.clone()),
+        Value::Matrix(rows) if rows.len() == 3 && rows[0].len() == 3 => Ok(rows.concat()),
+        other => Err(ModelError::TypeMismatch {
+            expected: "three principal moments of inertia `(I1, I2, I3)` or a 3×3 tensor".into(),
+            found: other.ty(),
+            span,
+        }),
+    }
+}
+
 /// The parts of a `body` statement, as written.
 pub(super) struct BodyStmt<'a> {
     /// Its name.
@@ -315,23 +436,24 @@ pub(super) fn lower_body(
         }
         AstOrientation::Euler(angles, order) => {
             let order = order.as_ref().map_or(Ok(ZXZ), euler_order)?;
-            let moments = match &inertia_value {
-                Value::Vector(v) if v.len() == 3 => v.clone(),
-                Value::Matrix(rows) if rows.len() == 3 && rows[0].len() == 3 => rows.concat(),
-                other => {
-                    return Err(ModelError::TypeMismatch {
-                        expected: "three principal moments of inertia `(I1, I2, I3)` or a 3×3 tensor".into(),
-                        found: other.ty(),
-                        span: stmt.inertia.span,
-                    });
-                }
-            };
+            let moments = spatial_inertia(&inertia_value, stmt.inertia.span)?;
             let mut lowered = [lw.arena.zero(); 3];
             for (slot, angle) in lowered.iter_mut().zip(angles.iter()) {
                 *slot = lw.lower_scalar(angle)?;
                 no_acceleration(lw.arena, &[*slot], "an orientation angle", angle.span)?;
             }
             (moments, Orientation::Euler { angles: lowered, order })
+        }
+        AstOrientation::Rotation(q) => {
+            let moments = spatial_inertia(&inertia_value, stmt.inertia.span)?;
+            let Some(super::lower::Binding::Quaternion { components }) = lw.scope.get(&q.name).cloned() else {
+                return Err(ModelError::NotSupported {
+                    what: "a quaternion that was not declared (a bug in mech)".into(),
+                    span: q.span,
+                });
+            };
+            let components = components.map(|c| lw.arena.sym(c));
+            (moments, Orientation::Quaternion { components })
         }
     };
     no_acceleration(lw.arena, &inertia, "a moment of inertia", stmt.inertia.span)?;

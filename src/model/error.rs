@@ -226,6 +226,50 @@ pub enum ModelError {
         /// A body with a similar name.
         suggestion: Option<String>,
     },
+    /// A quaternion's name used on its own, where a number is needed.
+    #[error("`{name}` is a quaternion, not a value")]
+    QuaternionValue {
+        /// The quaternion's name.
+        name: String,
+        /// Where it is used.
+        span: Span,
+    },
+    /// `.w` of something that is not a quaternion.
+    #[error("a vector has no component `.w`")]
+    NotAQuaternion {
+        /// The `….w`.
+        span: Span,
+    },
+    /// `init NAME.WORD = …` with a word a body does not take.
+    #[error("`{body}.{member}` cannot be given an initial value")]
+    BodyInitTarget {
+        /// The body's name.
+        body: String,
+        /// The word after the point.
+        member: String,
+        /// The word.
+        span: Span,
+    },
+    /// `init NAME.omega` or `NAME.orientation` for a body without a quaternion.
+    #[error("`{body}` has no quaternion orientation")]
+    NotARotationBody {
+        /// The body's name.
+        body: String,
+        /// Where it is named.
+        span: Span,
+    },
+    /// An orientation that is none of the forms `init` takes.
+    #[error("expected an orientation")]
+    OrientationForm {
+        /// The value.
+        span: Span,
+    },
+    /// An orientation whose quaternion is zero (no rotation at all).
+    #[error("this orientation is the zero quaternion")]
+    ZeroQuaternion {
+        /// The value.
+        span: Span,
+    },
     /// `euler (…) order WORD` with a word that is not one of the 12 sequences.
     #[error("unknown Euler sequence `{found}`")]
     EulerOrder {
@@ -340,6 +384,9 @@ impl ModelError {
             ModelError::NotSymmetric { .. } => "not-symmetric",
             ModelError::EulerOrder { .. } => "unknown-euler-sequence",
             ModelError::UnknownBody { .. } => "unknown-body",
+            ModelError::QuaternionValue { .. } | ModelError::NotAQuaternion { .. } => "quaternion-component",
+            ModelError::BodyInitTarget { .. } | ModelError::NotARotationBody { .. } => "bad-body-init",
+            ModelError::OrientationForm { .. } | ModelError::ZeroQuaternion { .. } => "bad-orientation",
         })
     }
 
@@ -457,8 +504,25 @@ impl ModelError {
             ModelError::ShapeSize { span, usage, .. } => located(*span).with_hint(format!("write `{usage}`")),
             ModelError::UnknownBody { span, suggestion, .. } => match suggestion {
                 Some(s) => located(*span).with_hint(format!("did you mean `{s}`?")),
-                None => located(*span).with_hint("a torque acts on a `body` of the model"),
+                None => located(*span).with_hint("name a `body` of the model"),
             },
+            ModelError::QuaternionValue { span, name } => {
+                located(*span).with_hint(format!("write its components `{name}.w`, `{name}.x`, `{name}.y`, `{name}.z`"))
+            }
+            ModelError::NotAQuaternion { span } => located(*span)
+                .with_hint("`.w` is the scalar part of a quaternion declared with `rotation q`; a vector has `.x`, `.y`, `.z`"),
+            ModelError::BodyInitTarget { span, body, .. } => located(*span).with_hint(format!(
+                "a `rotation` body takes `{body}.omega = (w1, w2, w3)` (body axes) and `{body}.orientation = …`"
+            )),
+            ModelError::NotARotationBody { span, .. } => located(*span).with_hint(
+                "only a body declared with `rotation q` takes `.omega` and `.orientation` in `init`; give Euler angles and their rates instead",
+            ),
+            ModelError::OrientationForm { span } => located(*span).with_hint(
+                "write `euler_zxz(phi, theta, psi)`, `quaternion(w, x, y, z)` or `axis_angle((nx, ny, nz), alpha)`",
+            ),
+            ModelError::ZeroQuaternion { span } => {
+                located(*span).with_hint("a unit quaternion is cos(a/2) + sin(a/2) n: `quaternion(1, 0, 0, 0)` is no turn")
+            }
             ModelError::EulerOrder { span, .. } => located(*span).with_hint(format!(
                 "the sequences are {} (the body axes of the three turns, in order; no axis twice in a row)",
                 super::bodies::SEQUENCES.join(", ")

@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 
 use crate::symbolic::{ExprArena, ExprId, Func, Number, SymbolId};
-use crate::syntax::ast::{Axis, BinOp, Expr, ExprKind, Ident};
+use crate::syntax::ast::{Axis, BinOp, BodyQuantity, Expr, ExprKind, Ident};
 use crate::syntax::span::Span;
 
 use super::error::{ModelError, suggest};
@@ -46,6 +46,14 @@ pub enum Binding {
     },
     /// A value known outright (`T`, `V`, `L` once the model is built, multipliers).
     Known(Value),
+    /// The quaternion `q` of `body … rotation q`: its components `q.w`,
+    /// `q.x`, `q.y`, `q.z` are coordinates (their position symbols, in order).
+    Quaternion {
+        /// The position symbols of `q.w`, `q.x`, `q.y`, `q.z`.
+        components: [SymbolId; 4],
+    },
+    /// A body, for `NAME.omega`, `NAME.L` and `NAME.axis(k)`.
+    Body(Box<super::bodies::BodyView>),
 }
 
 /// The names visible in a model, with where each was defined.
@@ -74,6 +82,11 @@ impl Scope {
     /// Defines or replaces a name without checks (for `T`, `V`, `L` and multipliers).
     pub fn set_known(&mut self, name: &str, value: Value, span: Span) {
         self.bindings.insert(name.to_string(), (Binding::Known(value), span));
+    }
+
+    /// Binds a body's name for `NAME.omega`, unless the name means something already.
+    pub fn bind_body(&mut self, name: &Ident, view: super::bodies::BodyView) {
+        self.bindings.entry(name.name.clone()).or_insert((Binding::Body(Box::new(view)), name.span));
     }
 
     /// The binding of a name.
@@ -221,6 +234,18 @@ impl<'a> Lowerer<'a> {
                 Ok(Value::Matrix(parts.tensor))
             }
             ExprKind::Component(x, axis) => {
+                if let ExprKind::Name(name) = &x.kind
+                    && !locals.contains_key(name)
+                    && let Some(Binding::Quaternion { components }) = self.scope.get(name)
+                {
+                    let i = match axis {
+                        Axis::W => 0,
+                        Axis::X => 1,
+                        Axis::Y => 2,
+                        Axis::Z => 3,
+                    };
+                    return Ok(Value::Scalar(self.arena.sym(components[i])));
+                }
                 let v = self.lower_in(x, locals)?;
                 match v {
                     Value::Vector(comps) => {
@@ -228,12 +253,14 @@ impl<'a> Lowerer<'a> {
                             Axis::X => 0,
                             Axis::Y => 1,
                             Axis::Z => 2,
+                            Axis::W => return Err(ModelError::NotAQuaternion { span: e.span }),
                         };
                         Ok(Value::Scalar(comps.get(i).copied().unwrap_or_else(|| self.arena.zero())))
                     }
                     other => Err(mismatch("a vector (to take a component of)", &other, x.span)),
                 }
             }
+            ExprKind::BodyQuantity { body, quantity } => self.body_quantity(body, quantity, locals),
             ExprKind::Abs(x) => match self.lower_in(x, locals)? {
                 Value::Scalar(s) => Ok(Value::Scalar(self.arena.call(Func::Abs, &[s]))),
                 Value::Vector(v) => {
@@ -293,6 +320,12 @@ impl<'a> Lowerer<'a> {
             Binding::Coord { q, .. } => Ok(Value::Scalar(self.arena.sym(q))),
             Binding::Param(s) => Ok(Value::Scalar(self.arena.sym(s))),
             Binding::Known(v) => Ok(v),
+            Binding::Quaternion { .. } => Err(ModelError::QuaternionValue { name: name.to_string(), span }),
+            Binding::Body(_) => Err(ModelError::TypeMismatch {
+                expected: "a value (a body has `.omega`, `.L` and `.axis(k)`)".into(),
+                found: Ty::Scalar,
+                span,
+            }),
             Binding::Fn { .. } => Err(ModelError::TypeMismatch {
                 expected: "a value (call the function with arguments)".into(),
                 found: Ty::Scalar,
@@ -311,6 +344,34 @@ impl<'a> Lowerer<'a> {
                 let v = v?;
                 self.scope.lets_done.insert(name.to_string(), v.clone());
                 Ok(v)
+            }
+        }
+    }
+
+    /// `NAME.omega`, `NAME.L`, `NAME.axis(k)` of a body.
+    fn body_quantity(&mut self, body: &Ident, quantity: &BodyQuantity, locals: &Locals) -> Result<Value, ModelError> {
+        let Some(Binding::Body(view)) = self.scope.get(&body.name).cloned() else {
+            let bodies =
+                self.scope.names().filter(|n| matches!(self.scope.get(n), Some(Binding::Body(_)))).collect::<Vec<_>>();
+            return Err(ModelError::UnknownBody {
+                name: body.name.clone(),
+                span: body.span,
+                suggestion: suggest(&body.name, bodies.into_iter()),
+            });
+        };
+        match quantity {
+            BodyQuantity::Omega => Ok(Value::Vector(view.omega.clone())),
+            BodyQuantity::AngularMomentum => Ok(Value::Vector(view.momentum.clone())),
+            BodyQuantity::Axis(k) => {
+                let v = self.lower_in(k, locals)?;
+                let i = scalar(&v, k.span)?;
+                let Some(i) = self.arena.as_number(i).and_then(|n| n.as_integer()) else {
+                    return Err(ModelError::BadIndex { span: k.span });
+                };
+                match usize::try_from(i).ok().filter(|i| (1..=3).contains(i)) {
+                    Some(i) => Ok(Value::Vector(view.rotation.iter().map(|row| row[i - 1]).collect())),
+                    None => Err(ModelError::IndexOutOfRange { index: i, of: Ty::Matrix { rows: 3, cols: 3 }, len: 3, span: k.span }),
+                }
             }
         }
     }

@@ -14,6 +14,7 @@ pub mod frames;
 pub mod inertia;
 pub mod lower;
 pub mod matrix;
+pub mod quaternion;
 pub mod stdlib;
 pub mod ty;
 pub mod units;
@@ -401,9 +402,50 @@ struct Builder {
     multipliers: Vec<(String, SymbolId)>,
     /// `along x`: the independent variable's name and the statement.
     along: Option<(Ident, Span)>,
+    /// The quaternions of `rotation` bodies, in declaration order.
+    quaternions: Vec<QuaternionDecl>,
+}
+
+/// The quaternion of one `body … rotation q`, declared in pass 1.
+struct QuaternionDecl {
+    /// The body's name.
+    body: String,
+    /// `q` as written.
+    name: Ident,
+    /// The indices of `q.w`, `q.x`, `q.y`, `q.z` among the coordinates.
+    coords: [usize; 4],
+    /// The multiplier of |q| = 1.
+    multiplier: SymbolId,
+    /// The `body` statement.
+    span: Span,
 }
 
 impl Builder {
+    /// Declares the four coordinates `q.w`, `q.x`, `q.y`, `q.z` and the name
+    /// `q` of a `body … rotation q`.
+    fn declare_quaternion(&mut self, body: &Ident, q: &Ident, span: Span) -> Result<(), ModelError> {
+        let mut coords = Vec::with_capacity(4);
+        let mut components = Vec::with_capacity(4);
+        for suffix in quaternion::COMPONENTS {
+            let name = format!("{}.{suffix}", q.name);
+            let index = self.coords.len();
+            let symbol = self.arena.symbol(&name);
+            let velocity = self.arena.symbol(&format!("{name}'"));
+            let acceleration = self.arena.symbol(&format!("{name}''"));
+            let ident = Ident { name: name.clone(), span: q.span };
+            self.scope.define(&ident, Binding::Coord { index, q: symbol, velocity, acceleration })?;
+            self.coords.push(Coord { name, angle: false, domain: None, q: symbol, velocity, acceleration, span: q.span });
+            coords.push(index);
+            components.push(symbol);
+        }
+        let components = [components[0], components[1], components[2], components[3]];
+        self.scope.define(q, Binding::Quaternion { components })?;
+        let coords = [coords[0], coords[1], coords[2], coords[3]];
+        let multiplier = self.arena.symbol(&format!("|{}|", q.name));
+        self.quaternions.push(QuaternionDecl { body: body.name.clone(), name: q.clone(), coords, multiplier, span });
+        Ok(())
+    }
+
     /// Pass 1: declare every coordinate, parameter, `let` and `fn`.
     fn declare(&mut self, items: &[Item], errors: &mut Diagnostics) {
         for item in items {
@@ -469,6 +511,9 @@ impl Builder {
                         self.scope.define(name, Binding::Known(value))
                     }
                 },
+                ItemKind::Body { name, orientation: crate::syntax::ast::Orientation::Rotation(q), .. } => {
+                    self.declare_quaternion(name, q, item.span)
+                }
                 ItemKind::Let { name, value } => self.scope.define(name, Binding::Let(Box::new(value.clone()))),
                 ItemKind::Fn { name, params, body } => {
                     self.scope.define(name, Binding::Fn { params: params.clone(), body: Box::new(body.clone()) })
@@ -597,6 +642,7 @@ impl Builder {
         let mut bodies: Vec<RigidBody> = Vec::new();
         let mut constraints: Vec<Constraint> = Vec::new();
         let mut constraint_count = 0;
+        let mut body_inits: Vec<(Ident, Ident, Expr)> = Vec::new();
 
         // Frames first, so that particles and fields can be placed in any of them.
         let moving: Vec<SymbolId> = dynamic[1..].to_vec();
@@ -736,6 +782,10 @@ impl Builder {
                     }
                     ItemKind::Init(assigns) => {
                         for a in assigns {
+                            if let Some(member) = &a.member {
+                                body_inits.push((a.name.clone(), member.clone(), a.value.clone()));
+                                continue;
+                            }
                             let Some(Binding::Coord { index, .. }) = lw.scope.get(&a.name.name).cloned() else {
                                 return Err(ModelError::NotACoordinate {
                                     name: a.name.name.clone(),
@@ -775,6 +825,8 @@ impl Builder {
                         no_multiplier(lw.arena, t, item.span)?;
                         kinetic.push(t);
                         first_energy_source.get_or_insert((format!("body `{}`", name.name), item.span));
+                        let view = body.view(lw.arena, &rates, frame.map(|f| &frame_list[f.0]))?;
+                        lw.scope.bind_body(name, view);
                         bodies.push(body);
                     }
                     ItemKind::Constraint { lhs, rhs, .. } => {
@@ -810,6 +862,104 @@ impl Builder {
             if let Err(e) = r {
                 report(e);
             }
+        }
+
+        // The initial orientation and angular velocity of `rotation` bodies,
+        // whatever order they are given in, and their constraints |q| = 1.
+        let quaternions = std::mem::take(&mut self.quaternions);
+        // Per quaternion: the orientation and ω given, with where.
+        let mut given: Vec<[Option<(&Expr, Span)>; 2]> = vec![[None, None]; quaternions.len()];
+        for (body, member, value) in &body_inits {
+            let r: Result<(), ModelError> = (|| {
+                let Some(at) = quaternions.iter().position(|d| d.body == body.name) else {
+                    if bodies.iter().any(|b| b.name == body.name) {
+                        return Err(ModelError::NotARotationBody { body: body.name.clone(), span: body.span });
+                    }
+                    return Err(ModelError::UnknownBody {
+                        name: body.name.clone(),
+                        span: body.span,
+                        suggestion: error::suggest(&body.name, bodies.iter().map(|b| b.name.as_str())),
+                    });
+                };
+                let slot = match member.name.as_str() {
+                    "orientation" => 0,
+                    "omega" => 1,
+                    _ => {
+                        return Err(ModelError::BodyInitTarget {
+                            body: body.name.clone(),
+                            member: member.name.clone(),
+                            span: member.span,
+                        });
+                    }
+                };
+                if let Some((_, previous)) = given[at][slot] {
+                    return Err(ModelError::Duplicate {
+                        name: format!("{}.{}", body.name, member.name),
+                        span: member.span,
+                        previous,
+                    });
+                }
+                given[at][slot] = Some((value, member.span));
+                Ok(())
+            })();
+            if let Err(e) = r {
+                report(e);
+            }
+        }
+        for (decl, [orientation, omega]) in quaternions.iter().zip(&given) {
+            let r: Result<(), ModelError> = (|| {
+                let constant = |lw: &Lowerer<'_>, cs: &[ExprId], what: &str, span: Span| {
+                    match cs.iter().find_map(|&c| non_constant(lw.arena, c, &dynamic)) {
+                        Some(name) => Err(ModelError::NotConstant { what: what.into(), name, span }),
+                        None => Ok(()),
+                    }
+                };
+                let orientation = match orientation {
+                    Some((value, _)) => {
+                        let q = quaternion::lower_orientation(&mut lw, value, &param_symbols)?;
+                        constant(&lw, &q, "an initial orientation", value.span)?;
+                        q
+                    }
+                    None => [lw.arena.one(), lw.arena.zero(), lw.arena.zero(), lw.arena.zero()],
+                };
+                let rate = match omega {
+                    Some((value, _)) => {
+                        let omega = match lw.lower(value)? {
+                            Value::Vector(v) if v.len() == 3 => [v[0], v[1], v[2]],
+                            other => {
+                                return Err(ModelError::TypeMismatch {
+                                    expected: "a 3-vector (the angular velocity in body axes)".into(),
+                                    found: other.ty(),
+                                    span: value.span,
+                                });
+                            }
+                        };
+                        constant(&lw, &omega, "an initial angular velocity", value.span)?;
+                        quaternion::rate_from_omega(lw.arena, orientation, omega)
+                    }
+                    None => [lw.arena.zero(); 4],
+                };
+                for (k, &index) in decl.coords.iter().enumerate() {
+                    init[index].position = Some(orientation[k]);
+                    init[index].velocity = Some(rate[k]);
+                }
+                Ok(())
+            })();
+            if let Err(e) = r {
+                report(e);
+            }
+        }
+        for decl in &quaternions {
+            let components = decl.coords.map(|i| lw.arena.sym(self.coords[i].q));
+            let n = quaternion::norm_squared(lw.arena, components);
+            let one = lw.arena.one();
+            let function = lw.arena.sub(n, one);
+            constraints.push(Constraint {
+                name: format!("|{}|", decl.name.name),
+                multiplier: decl.multiplier,
+                function,
+                span: decl.span,
+            });
         }
 
         // Gravity acts on every particle and every body's centre of mass: V -= m g·r,

@@ -109,6 +109,9 @@ pub struct Assign {
     pub value: Expr,
     /// The unit written after the value (`init x = 30 cm`), if any.
     pub unit: Option<UnitExpr>,
+    /// `init top.omega = …`: the body quantity given (`name` is then the
+    /// body's name); `None` for a coordinate's value.
+    pub member: Option<Ident>,
 }
 
 /// A unit as written (`m/s^2`, `kg*m^2`, `N·m`): named units with integer
@@ -168,6 +171,9 @@ pub enum Orientation {
     /// 3-D body: `inertia (I1, I2, I3) euler (phi, theta, psi)`, z-x-z Euler
     /// angles, or another sequence with `order xyz` (the word as written).
     Euler(Box<[Expr; 3]>, Option<Ident>),
+    /// 3-D body: `inertia I rotation q`, a unit quaternion whose components
+    /// `q.w`, `q.x`, `q.y`, `q.z` are new coordinates.
+    Rotation(Ident),
 }
 
 /// The statements of the model language (SPEC §2).
@@ -647,6 +653,8 @@ impl Expr {
         match &self.kind {
             ExprKind::Number { .. } | ExprKind::Name(_) => vec![],
             ExprKind::Neg(x) | ExprKind::Component(x, _) | ExprKind::Abs(x) | ExprKind::Prime(x, _) => vec![x],
+            ExprKind::BodyQuantity { quantity: BodyQuantity::Axis(k), .. } => vec![k],
+            ExprKind::BodyQuantity { .. } => vec![],
             ExprKind::Binary(_, a, b) | ExprKind::Index(a, b) => vec![a, b],
             ExprKind::Call { args, .. } | ExprKind::Vector(args) => args.iter().collect(),
             ExprKind::Matrix(rows) => rows.iter().flatten().collect(),
@@ -684,7 +692,7 @@ pub enum BinOp {
     Pow,
 }
 
-/// A vector component `.x`, `.y`, `.z`.
+/// A vector component `.x`, `.y`, `.z`, or a quaternion's `.w`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Axis {
     /// First component.
@@ -693,6 +701,19 @@ pub enum Axis {
     Y,
     /// Third component.
     Z,
+    /// A quaternion's scalar part (no vector has it).
+    W,
+}
+
+/// What `top.omega`, `top.L` and `top.axis(k)` ask of a body.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BodyQuantity {
+    /// `.omega`: the angular velocity in body axes.
+    Omega,
+    /// `.L`: the angular momentum about the origin, in space axes.
+    AngularMomentum,
+    /// `.axis(k)`: the body's k-th axis (k = 1, 2, 3) in space axes.
+    Axis(Box<Expr>),
 }
 
 /// Expression forms (SPEC §3).
@@ -720,8 +741,15 @@ pub enum ExprKind {
     },
     /// `(a, b)` or `(a, b, c)`.
     Vector(Vec<Expr>),
-    /// `e.x`, `e.y`, `e.z`.
+    /// `e.x`, `e.y`, `e.z` (and `q.w` of a quaternion).
     Component(Box<Expr>, Axis),
+    /// `top.omega`, `top.L`, `top.axis(k)`: a quantity of the body named.
+    BodyQuantity {
+        /// The body's name.
+        body: Ident,
+        /// Which quantity.
+        quantity: BodyQuantity,
+    },
     /// `|e|`: norm of a vector, absolute value of a scalar.
     Abs(Box<Expr>),
     /// `e'` (order 1) or `e''` (order 2): total time derivative.

@@ -535,6 +535,7 @@ impl Lower {
         let orientation = match orientation.as_rule() {
             Rule::body_angle => self.lower_body_angle(orientation)?,
             Rule::body_euler => self.lower_body_euler(orientation)?,
+            Rule::body_rotation => self.lower_body_rotation(orientation)?,
             _ => return Err(self.internal(&orientation)),
         };
         let frame = self.lower_frame_ref(parts.next())?;
@@ -553,6 +554,12 @@ impl Lower {
         let angles = Box::new([angle()?, angle()?, angle()?]);
         let order = children.next().map(|o| self.lower_ident(&child(&mut parts(o), "grammar: order names the axes")));
         Ok(Orientation::Euler(angles, order))
+    }
+
+    /// `body_rotation`: the quaternion's name, a new name.
+    fn lower_body_rotation(&self, pair: Pair<'_, Rule>) -> Lowered<Orientation> {
+        let name = child(&mut parts(pair), "grammar: rotation names the quaternion");
+        Ok(Orientation::Rotation(self.lower_defined_ident(name)?))
     }
 
     /// `constraint_stmt`: the name is the leading `ident`, if any.
@@ -595,14 +602,23 @@ impl Lower {
         parts(pair).map(|assign| self.lower_assign(assign)).collect()
     }
 
-    /// `assign` and `valued_assign`: `theta = 0.3`, `theta' = 0`, `x = 30 cm`.
+    /// `assign` and `valued_assign`: `theta = 0.3`, `theta' = 0`, `x = 30 cm`;
+    /// `body_assign`: `top.omega = (0, 0, 200)`.
     fn lower_assign(&self, pair: Pair<'_, Rule>) -> Lowered<Assign> {
+        if pair.as_rule() == Rule::body_assign {
+            let mut children = parts(pair);
+            let mut target = parts(child(&mut children, "grammar: a body's value names it"));
+            let name = self.lower_ident(&child(&mut target, "grammar: a body member starts with its name"));
+            let member = self.lower_ident(&child(&mut target, "grammar: a body member names a quantity"));
+            let value = self.lower_value(child(&mut children, "grammar: a body's value has a value"))?;
+            return Ok(Assign { name, velocity: false, value, unit: None, member: Some(member) });
+        }
         let mut parts = parts(pair).peekable();
         let name = self.lower_ident(&child(&mut parts, "grammar: assign starts with a name"));
         let velocity = parts.next_if(|p| p.as_rule() == Rule::velocity_mark).is_some();
         let value = self.lower_value(child(&mut parts, "grammar: assign has a value"))?;
         let unit = parts.next().map(|u| self.lower_unit(u)).transpose()?;
-        Ok(Assign { name, velocity, value, unit })
+        Ok(Assign { name, velocity, value, unit, member: None })
     }
 
     /// `equilibria_cmd`.
@@ -632,7 +648,7 @@ impl Lower {
         let mut parts = parts(pair);
         let name = self.lower_ident(&child(&mut parts, "grammar: a held momentum has a name"));
         let value = self.lower_value(child(&mut parts, "grammar: a held momentum has a value"))?;
-        Ok(Assign { name, velocity: false, value, unit: None })
+        Ok(Assign { name, velocity: false, value, unit: None, member: None })
     }
 
     /// `simulate_cmd`, with its options in any order, each at most once.

@@ -269,6 +269,8 @@ impl<'a> Checker<'a> {
                         self.agree(&[a, b, c], |first, other| UnitsError::Components { first, other })?;
                         self.side(a)?
                     }
+                    // A quaternion's components are pure numbers.
+                    Orientation::Rotation(q) => Some(Side { span: q.span, dimension: Dimension::NONE }),
                 };
                 match (self.side(inertia)?, angle) {
                     (Some(i), Some(a)) => self.kinetic(&name.name, i, a, true),
@@ -432,6 +434,7 @@ impl<'a> Checker<'a> {
                 }
             }
             ExprKind::Name(name) => self.name(name),
+            ExprKind::BodyQuantity { .. } => Dim::Any,
             ExprKind::Neg(inner) | ExprKind::Component(inner, _) | ExprKind::Abs(inner) => self.infer(inner)?,
             // Along x, x carries no unit: a derivative fits any dimension.
             ExprKind::Prime(inner, _) if self.path => {
@@ -621,7 +624,7 @@ fn walk<'a>(e: &'a Expr, visit: &mut impl FnMut(&'a Expr)) {
             walk(b, visit);
         }
         ExprKind::Call { args: many, .. } | ExprKind::Vector(many) => many.iter().for_each(|x| walk(x, visit)),
-        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) => {
+        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) | ExprKind::BodyQuantity { .. } => {
             e.children().into_iter().for_each(|x| walk(x, visit))
         }
     }
@@ -649,6 +652,7 @@ fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
             match orientation {
                 Orientation::Angle(a) => v.push(a),
                 Orientation::Euler(angles, _) => v.extend(angles.iter()),
+                Orientation::Rotation(_) => {}
             }
             v
         }

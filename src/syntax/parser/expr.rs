@@ -5,7 +5,7 @@
 
 use pest::iterators::Pair;
 
-use super::super::ast::{Axis, BinOp, Expr, ExprKind};
+use super::super::ast::{Axis, BinOp, BodyQuantity, Expr, ExprKind, Ident};
 use super::super::diagnostic::Diagnostic;
 use super::super::span::Span;
 use super::{Lower, Lowered, MAX_EXPR_DEPTH, MAX_NESTING, Rule, child, parts};
@@ -126,14 +126,25 @@ impl Lower {
 
     /// `postfix`: primes and components, applied left to right.
     fn lower_postfix(&self, pair: Pair<'_, Rule>) -> Lowered<Deep> {
-        let mut parts = parts(pair);
+        let mut parts = parts(pair).peekable();
         let mut acc = self.lower_primary(child(&mut parts, "grammar: postfix starts with a primary"))?;
-        for suffix in parts {
+        while let Some(suffix) = parts.next() {
             let span = acc.expr.span.to(self.span(&suffix));
             let inner = Box::new(acc.expr);
             let kind = match suffix.as_rule() {
                 Rule::primes => ExprKind::Prime(inner, self.lower_primes(&suffix)?),
-                Rule::component => ExprKind::Component(inner, self.lower_component(&suffix)?),
+                Rule::component => {
+                    let argument = parts.next_if(|p| p.as_rule() == Rule::member_argument);
+                    let span = argument.as_ref().map_or(span, |a| span.to(self.span(a)));
+                    let argument = match argument {
+                        Some(a) => Some(self.lower_expr(child(&mut super::parts(a), "grammar: `(k)` holds an expression"))?),
+                        None => None,
+                    };
+                    let depth = acc.depth.max(argument.as_ref().map_or(0, |a| a.depth)) + 1;
+                    let kind = self.lower_member(*inner, &suffix, argument.map(|a| a.expr))?;
+                    acc = node(kind, span, depth)?;
+                    continue;
+                }
                 Rule::index => {
                     let index =
                         self.lower_expr(child(&mut super::parts(suffix), "grammar: an index holds an expression"))?;
@@ -158,15 +169,50 @@ impl Lower {
         }
     }
 
-    /// `component`: `.x`, `.y` or `.z`.
-    fn lower_component(&self, pair: &Pair<'_, Rule>) -> Lowered<Axis> {
-        match pair.as_str() {
-            ".x" => Ok(Axis::X),
-            ".y" => Ok(Axis::Y),
-            ".z" => Ok(Axis::Z),
-            other => Err(Diagnostic::error(self.span(pair), format!("unknown component `{other}`"))
-                .with_hint("the components of a vector are `.x`, `.y` and `.z`")),
+    /// `component` with its `member_argument`: `.x`, `.y`, `.z`, `.w` of a
+    /// vector or quaternion, or `.omega`, `.L`, `.axis(k)` after a body's name.
+    fn lower_member(&self, inner: Expr, pair: &Pair<'_, Rule>, argument: Option<Expr>) -> Lowered<ExprKind> {
+        let span = self.span(pair);
+        let word = &pair.as_str()[1..];
+        let no_argument = || match &argument {
+            Some(a) => Err(Diagnostic::error(a.span, format!("`.{word}` takes no argument"))
+                .with_hint("only a body's `.axis(k)` takes one")),
+            None => Ok(()),
+        };
+        let axis = match word {
+            "x" => Some(Axis::X),
+            "y" => Some(Axis::Y),
+            "z" => Some(Axis::Z),
+            "w" => Some(Axis::W),
+            _ => None,
+        };
+        if let Some(axis) = axis {
+            no_argument()?;
+            return Ok(ExprKind::Component(Box::new(inner), axis));
         }
+        let quantity = match word {
+            "omega" | "L" => {
+                no_argument()?;
+                if word == "omega" { BodyQuantity::Omega } else { BodyQuantity::AngularMomentum }
+            }
+            "axis" => match argument {
+                Some(k) => BodyQuantity::Axis(Box::new(k)),
+                None => {
+                    return Err(Diagnostic::error(span, "`.axis` needs the axis's number")
+                        .with_hint("write `top.axis(3)` for the body's third axis in space axes"));
+                }
+            },
+            other => {
+                return Err(Diagnostic::error(span, format!("unknown component `.{other}`")).with_hint(
+                    "the components of a vector are `.x`, `.y` and `.z`, a quaternion's `.w`, `.x`, `.y`, `.z`; a body has `.omega`, `.L` and `.axis(k)`",
+                ));
+            }
+        };
+        let ExprKind::Name(name) = &inner.kind else {
+            return Err(Diagnostic::error(inner.span, format!("`.{word}` follows a body's name"))
+                .with_hint(format!("write `NAME.{word}` with the name of a `body`")));
+        };
+        Ok(ExprKind::BodyQuantity { body: Ident { name: name.clone(), span: inner.span }, quantity })
     }
 
     /// `primary`: one operand.

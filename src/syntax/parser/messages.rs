@@ -168,6 +168,9 @@ fn token_phrase(rule: Rule) -> Option<&'static str> {
         R::anim_duration => "`duration`",
         R::body_angle => "`angle`",
         R::body_euler => "`euler`",
+        R::body_rotation => "`rotation`",
+        R::body_assign => "a body's initial value",
+        R::member_argument => "`(`",
         R::euler_order => "`order`",
         _ => return keyword(rule).map(|(_, quoted)| quoted),
     })
@@ -224,6 +227,7 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_of => ("of", "`of`"),
         R::kw_particles => ("particles", "`particles`"),
         R::kw_rotated => ("rotated", "`rotated`"),
+        R::kw_rotation => ("rotation", "`rotation`"),
         R::kw_about => ("about", "`about`"),
         R::kw_on => ("on", "`on`"),
         R::kw_in => ("in", "`in`"),
