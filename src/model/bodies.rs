@@ -226,11 +226,12 @@ impl RigidBody {
         let c = padded(arena, &self.centre);
         let v = padded(arena, &velocity);
         let orbital = cross(arena, &c, &v);
-        let momentum =
-            (0..3).map(|i| {
+        let momentum = (0..3)
+            .map(|i| {
                 let m = arena.mul2(self.mass, orbital[i]);
                 arena.add2(m, spin[i])
-            }).collect();
+            })
+            .collect();
         Ok(BodyView { omega, momentum, rotation })
     }
 
@@ -418,8 +419,6 @@ pub(super) fn lower_body(
     };
     let mass = lw.lower_scalar(stmt.mass)?;
     no_acceleration(lw.arena, &[mass], "a mass", stmt.mass.span)?;
-    let centre = lw.lower_point(stmt.position)?;
-    no_acceleration(lw.arena, &centre, "a position", stmt.position.span)?;
     let inertia_value = lw.lower(stmt.inertia)?;
     let (inertia, orientation) = match stmt.orientation {
         AstOrientation::Angle(angle) => {
@@ -457,14 +456,21 @@ pub(super) fn lower_body(
         }
     };
     no_acceleration(lw.arena, &inertia, "a moment of inertia", stmt.inertia.span)?;
-    Ok(RigidBody {
+    let mut body = RigidBody {
         name: stmt.name.name.clone(),
         mass,
-        centre,
+        centre: Vec::new(),
         inertia,
         inertia_span: stmt.inertia.span,
         orientation,
         frame: None,
         span: stmt.span,
-    })
+    };
+    // The centre may be written with the body's own axes (`at l*top.axis(3)`).
+    if let Some(rotation) = body.rotation_matrix(lw.arena) {
+        lw.scope.bind_body(stmt.name, BodyView { omega: Vec::new(), momentum: Vec::new(), rotation });
+    }
+    body.centre = lw.lower_point(stmt.position)?;
+    no_acceleration(lw.arena, &body.centre, "a position", stmt.position.span)?;
+    Ok(body)
 }

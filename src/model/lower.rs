@@ -84,9 +84,16 @@ impl Scope {
         self.bindings.insert(name.to_string(), (Binding::Known(value), span));
     }
 
-    /// Binds a body's name for `NAME.omega`, unless the name means something already.
+    /// Binds a body's name for `NAME.omega`, unless the name means
+    /// something else already (a body's binding is replaced).
     pub fn bind_body(&mut self, name: &Ident, view: super::bodies::BodyView) {
-        self.bindings.entry(name.name.clone()).or_insert((Binding::Body(Box::new(view)), name.span));
+        match self.bindings.get_mut(&name.name) {
+            None => {
+                self.bindings.insert(name.name.clone(), (Binding::Body(Box::new(view)), name.span));
+            }
+            Some((binding @ Binding::Body(_), _)) => *binding = Binding::Body(Box::new(view)),
+            Some(_) => {}
+        }
     }
 
     /// The binding of a name.
@@ -359,6 +366,13 @@ impl<'a> Lowerer<'a> {
                 suggestion: suggest(&body.name, bodies.into_iter()),
             });
         };
+        // Inside its own statement only a body's axes are known.
+        if view.omega.is_empty() && !matches!(quantity, BodyQuantity::Axis(_)) {
+            return Err(ModelError::NotSupported {
+                what: format!("`{}`'s angular velocity or momentum inside its own `body` statement", body.name),
+                span: body.span,
+            });
+        }
         match quantity {
             BodyQuantity::Omega => Ok(Value::Vector(view.omega.clone())),
             BodyQuantity::AngularMomentum => Ok(Value::Vector(view.momentum.clone())),
@@ -370,7 +384,12 @@ impl<'a> Lowerer<'a> {
                 };
                 match usize::try_from(i).ok().filter(|i| (1..=3).contains(i)) {
                     Some(i) => Ok(Value::Vector(view.rotation.iter().map(|row| row[i - 1]).collect())),
-                    None => Err(ModelError::IndexOutOfRange { index: i, of: Ty::Matrix { rows: 3, cols: 3 }, len: 3, span: k.span }),
+                    None => Err(ModelError::IndexOutOfRange {
+                        index: i,
+                        of: Ty::Matrix { rows: 3, cols: 3 },
+                        len: 3,
+                        span: k.span,
+                    }),
                 }
             }
         }

@@ -434,7 +434,15 @@ impl Builder {
             let acceleration = self.arena.symbol(&format!("{name}''"));
             let ident = Ident { name: name.clone(), span: q.span };
             self.scope.define(&ident, Binding::Coord { index, q: symbol, velocity, acceleration })?;
-            self.coords.push(Coord { name, angle: false, domain: None, q: symbol, velocity, acceleration, span: q.span });
+            self.coords.push(Coord {
+                name,
+                angle: false,
+                domain: None,
+                q: symbol,
+                velocity,
+                acceleration,
+                span: q.span,
+            });
             coords.push(index);
             components.push(symbol);
         }
@@ -598,6 +606,14 @@ impl Builder {
                     Ok((lo, hi)) => coord.domain = Some(CoordDomain { lo, hi, span: domain.span }),
                     Err(e) => report(e),
                 }
+            }
+        }
+
+        // A unit quaternion's components lie in −1..1.
+        for decl in &self.quaternions {
+            for &index in &decl.coords {
+                let (lo, hi) = (lw.arena.num(crate::symbolic::Number::int(-1)), lw.arena.one());
+                self.coords[index].domain = Some(CoordDomain { lo: Some(lo), hi: Some(hi), span: decl.name.span });
             }
         }
 
@@ -908,11 +924,12 @@ impl Builder {
         }
         for (decl, [orientation, omega]) in quaternions.iter().zip(&given) {
             let r: Result<(), ModelError> = (|| {
-                let constant = |lw: &Lowerer<'_>, cs: &[ExprId], what: &str, span: Span| {
-                    match cs.iter().find_map(|&c| non_constant(lw.arena, c, &dynamic)) {
-                        Some(name) => Err(ModelError::NotConstant { what: what.into(), name, span }),
-                        None => Ok(()),
-                    }
+                let constant = |lw: &Lowerer<'_>, cs: &[ExprId], what: &str, span: Span| match cs
+                    .iter()
+                    .find_map(|&c| non_constant(lw.arena, c, &dynamic))
+                {
+                    Some(name) => Err(ModelError::NotConstant { what: what.into(), name, span }),
+                    None => Ok(()),
                 };
                 let orientation = match orientation {
                     Some((value, _)) => {

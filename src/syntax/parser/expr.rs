@@ -137,7 +137,9 @@ impl Lower {
                     let argument = parts.next_if(|p| p.as_rule() == Rule::member_argument);
                     let span = argument.as_ref().map_or(span, |a| span.to(self.span(a)));
                     let argument = match argument {
-                        Some(a) => Some(self.lower_expr(child(&mut super::parts(a), "grammar: `(k)` holds an expression"))?),
+                        Some(a) => {
+                            Some(self.lower_expr(child(&mut super::parts(a), "grammar: `(k)` holds an expression"))?)
+                        }
                         None => None,
                     };
                     let depth = acc.depth.max(argument.as_ref().map_or(0, |a| a.depth)) + 1;

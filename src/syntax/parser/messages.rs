@@ -109,7 +109,7 @@ fn expectation(rule: Rule) -> Option<(u8, String)> {
         | R::matrix
         | R::inertia_expr
         | R::neg => (EXPRESSION, "an expression"),
-        R::ident => (2, "a name"),
+        R::ident | R::coord_name => (2, "a name"),
         R::add_op | R::mul_op | R::pow_op | R::primes | R::component | R::index => (3, "an operator"),
         R::string | R::string_body => (4, "a string in double quotes"),
         R::coord_unit | R::unit | R::unit_power | R::unit_name => (4, "a unit"),
