@@ -310,6 +310,7 @@ impl Engine {
         if let Some(row) = system.multiplier_force_at_rest() {
             return Err(EngineError::MultiplierForceAtRest { constraint: row.name.clone(), span: row.span }.into());
         }
+        let domains = coordinate_domains(system, &params)?;
         let analysis = &mut loaded.derived.analysis;
         if analysis.system.as_ref().is_none_or(|p| p.key != key) {
             let cyclic_indices = analysis::reducible_coordinates(system);
@@ -344,7 +345,18 @@ impl Engine {
             Some(r) => r.kept.clone(),
             None => (0..system.n_coords()).collect(),
         };
-        let scales = analysis::coordinate_scales(&params, kept.iter().map(|&a| init_q[a]));
+        let mut scales = analysis::coordinate_scales(&params, kept.iter().map(|&a| init_q[a]));
+        // A coordinate confined to a bounded domain (a quaternion's component
+        // to −1..1) has no scale larger than half its width.
+        for (scale, &a) in scales.iter_mut().zip(&kept) {
+            if let Some(Some(d)) = domains.get(a)
+                && d.lo.is_finite()
+                && d.hi.is_finite()
+                && d.hi > d.lo
+            {
+                *scale = scale.min(0.5 * (d.hi - d.lo));
+            }
+        }
         prepared.values = params.iter().chain(&scales).map(|x| x.to_bits()).collect();
         if let Some(m) = prepared.mechanics.as_mut() {
             m.set_values(params, scales);
