@@ -345,24 +345,36 @@ impl Engine {
             Some(r) => r.kept.clone(),
             None => (0..system.n_coords()).collect(),
         };
-        let mut scales = analysis::coordinate_scales(&params, kept.iter().map(|&a| init_q[a]));
-        // A coordinate confined to a bounded domain (a quaternion's component
-        // to −1..1) has no scale larger than half its width.
-        for (scale, &a) in scales.iter_mut().zip(&kept) {
-            if let Some(Some(d)) = domains.get(a)
-                && d.lo.is_finite()
-                && d.hi.is_finite()
-                && d.hi > d.lo
-            {
-                *scale = scale.min(0.5 * (d.hi - d.lo));
-            }
-        }
+        let scales = search_scales(&domains, &params, &kept, &init_q);
         prepared.values = params.iter().chain(&scales).map(|x| x.to_bits()).collect();
         if let Some(m) = prepared.mechanics.as_mut() {
             m.set_values(params, scales);
         }
         Ok(())
     }
+}
+
+/// The natural size of each searched coordinate (`kept`, indices into the
+/// model's): [`analysis::coordinate_scales`], except that a coordinate
+/// confined to a bounded domain (a quaternion's component to −1..1) has no
+/// scale larger than half its width.
+pub(super) fn search_scales(
+    domains: &[Option<crate::analysis::Domain>],
+    params: &[f64],
+    kept: &[usize],
+    init_q: &[f64],
+) -> Vec<f64> {
+    let mut scales = analysis::coordinate_scales(params, kept.iter().map(|&a| init_q[a]));
+    for (scale, &a) in scales.iter_mut().zip(kept) {
+        if let Some(Some(d)) = domains.get(a)
+            && d.lo.is_finite()
+            && d.hi.is_finite()
+            && d.hi > d.lo
+        {
+            *scale = scale.min(0.5 * (d.hi - d.lo));
+        }
+    }
+    scales
 }
 
 /// Runs an analysis on the system as the analyses must see it: the compiled

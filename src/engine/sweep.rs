@@ -400,6 +400,7 @@ impl Engine {
         let params = self.parameter_values();
         let (init_q, _) = self.initial_state()?;
         let loaded = self.loaded.as_mut().ok_or(EngineError::NoModel)?;
+        let domains = super::domains::coordinate_domains(&loaded.system, &params)?;
         let prepared = loaded.derived.analysis.system.as_mut().ok_or(EngineError::NoModel)?;
         let kept: Vec<usize> = match &prepared.reduction {
             Some(r) => r.kept.clone(),
@@ -408,7 +409,7 @@ impl Engine {
         let Some(mechanics) = prepared.mechanics.as_mut() else { return Ok(None) };
         // The coordinate scales stay those of the engine's own values along the
         // whole continuation (Newton's steps are measured in them).
-        let scales = analysis::coordinate_scales(&params, kept.iter().map(|&a| init_q[a]));
+        let scales = super::analysis::search_scales(&domains, &params, &kept, &init_q);
         let mut family = ParameterFamily { mechanics, params: params.clone(), parameter, scales: scales.clone() };
         let continuation = analysis::continue_branches(&mut family, &grid);
         // The engine's kernels get the engine's own values back.

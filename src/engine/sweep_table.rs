@@ -115,18 +115,24 @@ fn rows_of(row: &SweepRow, n: usize, width: usize) -> Vec<Vec<Cell>> {
     };
     match &row.outcome {
         SweepOutcome::Equilibria(report) => {
-            if report.points.is_empty() {
+            // Points, then each family's representative, numbered as `equilibria` lists them.
+            let listed: Vec<&crate::analysis::Equilibrium> = report
+                .points
+                .iter()
+                .map(|e| &e.point)
+                .chain(report.families.iter().map(|f| &f.branch.representative))
+                .collect();
+            if listed.is_empty() {
                 return vec![padded(vec![p])];
             }
-            report
-                .points
+            listed
                 .iter()
                 .enumerate()
                 .map(|(i, e)| {
                     let mut cells = vec![p.clone(), Cell::Number((i + 1) as f64)];
-                    cells.extend(e.point.q.iter().map(|&x| Cell::Number(x)));
-                    cells.push(Cell::Word(stability_word(e.point.stability)));
-                    omegas(&mut cells, &e.point.frequencies);
+                    cells.extend(e.q.iter().map(|&x| Cell::Number(x)));
+                    cells.push(Cell::Word(stability_word(e.stability)));
+                    omegas(&mut cells, &e.frequencies);
                     padded(cells)
                 })
                 .collect()
