@@ -22,6 +22,7 @@ mod jit_vs_eval;
 mod linearize;
 mod overlay;
 mod plot;
+mod quaternion;
 mod queries;
 mod repl;
 mod robustness;
