@@ -90,7 +90,11 @@ fn show_stmt(stmt: &Stmt) -> String {
             .iter()
             .map(|a| {
                 let unit = show_unit(a.unit.as_ref());
-                format!("({} {} {}{unit})", if a.velocity { "='" } else { "=" }, a.name.name, e(&a.value))
+                let name = match &a.member {
+                    Some(member) => format!("{}.{}", a.name.name, member.name),
+                    None => a.name.name.clone(),
+                };
+                format!("({} {name} {}{unit})", if a.velocity { "='" } else { "=" }, e(&a.value))
             })
             .collect();
         shown.join(" ")
@@ -146,6 +150,7 @@ fn show_stmt(stmt: &Stmt) -> String {
                     Orientation::Euler(angles, Some(order)) => {
                         format!("(euler {} order={})", list(&angles[..]), order.name)
                     }
+                    Orientation::Rotation(q) => format!("(rotation {})", q.name),
                 };
                 let frame = frame.as_ref().map_or_else(String::new, |f| format!(" (in {})", f.name));
                 format!("(body {} {} {} {} {orientation}{frame})", name.name, e(mass), e(position), e(inertia))
@@ -366,6 +371,11 @@ fn show_expr(expr: &Expr) -> String {
         }
         ExprKind::Index(inner, index) => format!("([] {} {})", show_expr(inner), show_expr(index)),
         ExprKind::Inertia(inertia) => show_inertia(inertia),
+        ExprKind::BodyQuantity { body, quantity } => match quantity {
+            super::ast::BodyQuantity::Omega => format!("(omega {})", body.name),
+            super::ast::BodyQuantity::AngularMomentum => format!("(L {})", body.name),
+            super::ast::BodyQuantity::Axis(k) => format!("(axis {} {})", body.name, show_expr(k)),
+        },
     }
 }
 
@@ -411,6 +421,7 @@ fn stmt_exprs(stmt: &Stmt) -> Vec<&Expr> {
                 match orientation {
                     Orientation::Angle(a) => out.push(a),
                     Orientation::Euler(angles, _) => out.extend(angles.iter()),
+                    Orientation::Rotation(_) => {}
                 }
             }
             ItemKind::Constraint { lhs, rhs, .. } => out.extend([lhs, rhs]),
@@ -522,6 +533,12 @@ fn statement_forms() {
         ("dissipation 1/2*c*x'^2", "(dissipation (* (* (/ 1 2) c) (^ (' x) 2)))"),
         ("init theta = 0.3, theta' = 0", "(init (= theta 0.3) (=' theta 0))"),
         ("init theta = pi/4", "(init (= theta (/ pi 4)))"),
+        ("body top mass M at c inertia I rotation q", "(body top M c I (rotation q))"),
+        ("body top mass M at c inertia I rotation q in spin", "(body top M c I (rotation q) (in spin))"),
+        (
+            "init top.omega = (0, 0, 200), top.orientation = euler_zxz(0, 0.1, 0)",
+            "(init (= top.omega (vec 0 0 200)) (= top.orientation (euler_zxz 0 0.1 0)))",
+        ),
     ];
     for (text, expected) in cases {
         assert_eq!(shown(text), expected, "{text}");
@@ -724,6 +741,11 @@ fn precedence_and_associativity() {
         ("r.y'", "(' (. r y))"),
         ("r2.x'", "(' (. r2 x))"),
         ("r'.x", "(. (' r) x)"),
+        ("q.w'", "(' (. q w))"),
+        ("top.omega", "(omega top)"),
+        ("top.L.z", "(. (L top) z)"),
+        ("top.axis(3)", "(axis top 3)"),
+        ("top.axis(k + 1)'", "(' (axis top (+ k 1)))"),
         ("x'", "(' x)"),
         ("x''", "('' x)"),
         ("x'^2", "(^ (' x) 2)"),
@@ -878,13 +900,13 @@ fn error_messages_and_spans() {
         ("coord x: m/", "1:12-1:12 expected a unit after `/`"),
         ("param m = 2 kg^99", "1:13-1:18 the power of this unit is too large"),
         ("let w = 1e999", "1:9-1:14 number `1e999` is too large"),
-        ("let v = r.w", "1:10-1:12 unknown component `.w`"),
+        ("let v = r.q", "1:10-1:12 unknown component `.q`"),
         ("let v = x'''", "1:10-1:13 too many primes: 3 time derivatives"),
         ("let a = (1, 2, 3, 4)", "1:9-1:21 a vector has 2 or 3 components, found 4"),
         ("plot phase", "1:11-1:11 expected a name after `phase`"),
         ("eom x", "1:5-1:6 expected end of line, found `x`"),
         ("fn f x = 1", "1:6-1:7 expected `(`, found `x`"),
-        ("body b mass m at c inertia I", "1:29-1:29 expected an operator, `angle` or `euler` after `I`"),
+        ("body b mass m at c inertia I", "1:29-1:29 expected an operator, `angle`, `euler` or `rotation` after `I`"),
         ("body b mass m at c inertia I euler (a, b)", "1:41-1:42 expected an operator or `,`, found `)`"),
         ("init x'' = 0", "1:8-1:9 expected `=`, found `'`"),
         ("let r = x '", "1:11-1:12 expected an operator or end of line, found `'`"),
