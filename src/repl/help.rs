@@ -117,8 +117,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "body",
         kind: Kind::Statement,
-        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)   |   … inertia TENSOR euler (PHI, THETA, PSI) [order xyz]   (each [in FRAME])",
-        summary: "A rigid body: planar (moment of inertia and angle) or 3-D (principal moments, or a full symmetric 3×3 tensor about the centre of mass in body axes, with z-x-z Euler angles, or any of the 12 sequences with `order`: `order xyz` turns about body x, then the new y, then the newer z).",
+        usage: "body NAME mass M at C inertia I angle PHI   |   … inertia (I1, I2, I3) euler (PHI, THETA, PSI)   |   … inertia TENSOR euler (PHI, THETA, PSI) [order xyz]   |   … inertia TENSOR rotation Q   (each [in FRAME])",
+        summary: "A rigid body: planar (moment of inertia and angle) or 3-D (principal moments, or a full symmetric 3×3 tensor about the centre of mass in body axes, with z-x-z Euler angles, or any of the 12 sequences with `order`: `order xyz` turns about body x, then the new y, then the newer z; or `rotation q`, a unit quaternion with no singular orientation: its components q.w, q.x, q.y, q.z become coordinates kept on |q| = 1). NAME.omega (body axes), NAME.L (angular momentum about the origin) and NAME.axis(k) (the body's k-th axis) are vectors of the state.",
         example: "body rod mass m at l/2*(sin(theta), -cos(theta)) inertia m*l^2/12 angle theta",
     },
     Entry {
@@ -166,9 +166,9 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "init",
         kind: Kind::Statement,
-        usage: "init NAME = VALUE, NAME' = VALUE, …",
-        summary: "The initial state; values not given are 0.",
-        example: "init theta = 0.5, theta' = 0",
+        usage: "init NAME = VALUE, NAME' = VALUE, …   |   init BODY.omega = (W1, W2, W3), BODY.orientation = euler_zxz(PHI, THETA, PSI)",
+        summary: "The initial state; values not given are 0. A `rotation` body takes its angular velocity in body axes and its orientation (`euler_zxz(φ, θ, ψ)`, `quaternion(w, x, y, z)` or `axis_angle(n, α)`; unturned when not given), in any order.",
+        example: "init theta = 0.5, theta' = 0, top.omega = (0, 0, 200)",
     },
     // Commands (SPEC §4).
     Entry {
@@ -382,7 +382,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "expressions",
         kind: Kind::Topic,
         usage: ":help expressions",
-        summary: "`+ - * / ^`, vectors (a, b) and (a, b, c), components r.x r.y r.z, dot, cross, |v|, \
+        summary: "`+ - * / ^`, vectors (a, b) and (a, b, c), components r.x r.y r.z (q.w of a quaternion), a body's top.omega top.L top.axis(k), dot, cross, |v|, \
                   sin cos tan asin acos atan atan2 sinh cosh tanh exp log sqrt abs, pi, time t, \
                   x' (a velocity) and e' (the time derivative of any expression).",
         example: "print dot((1, 2), (3, 4)) + sqrt(2)",

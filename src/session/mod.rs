@@ -320,9 +320,14 @@ fn is_unfinished(d: &Diagnostic) -> bool {
 fn overridden_by(item: &Item) -> Vec<String> {
     match &item.kind {
         ItemKind::Param(defs) => defs.iter().map(|d| d.name.name.clone()).collect(),
-        ItemKind::Init(assigns) => {
-            assigns.iter().map(|a| if a.velocity { format!("{}'", a.name.name) } else { a.name.name.clone() }).collect()
-        }
+        ItemKind::Init(assigns) => assigns
+            .iter()
+            .map(|a| match (&a.member, a.velocity) {
+                (Some(member), _) => format!("{}.{}", a.name.name, member.name),
+                (None, true) => format!("{}'", a.name.name),
+                (None, false) => a.name.name.clone(),
+            })
+            .collect(),
         _ => Vec::new(),
     }
 }
