@@ -951,6 +951,17 @@ impl Builder {
                                 });
                             }
                         };
+                        // ω is the body's own, so a frame's turning Rᵀ Ω is taken off.
+                        let frame = bodies.iter().find(|b| b.name == decl.body).and_then(|b| b.frame);
+                        let spin = frame.and_then(|f| frame_list[f.0].angular_velocity(lw.arena));
+                        let omega = match spin {
+                            Some(spin) => {
+                                let r = quaternion::rotation(lw.arena, orientation);
+                                let in_body = matrix::mat_vec(lw.arena, &matrix::transpose(&r), &spin);
+                                [0, 1, 2].map(|i| lw.arena.sub(omega[i], in_body[i]))
+                            }
+                            None => omega,
+                        };
                         constant(&lw, &omega, "an initial angular velocity", value.span)?;
                         quaternion::rate_from_omega(lw.arena, orientation, omega)
                     }
