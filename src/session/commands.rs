@@ -253,10 +253,25 @@ impl Session {
                 (Some(PrintPlace::Equilibrium { number, search: self.last_search.clone() }), span)
             }
         };
-        self.engine.print(expr, place.as_ref()).map(Report::Print).map_err(|e| match e {
+        let mut report = self.engine.print(expr, place.as_ref()).map_err(|e| match e {
             e @ Error::Engine(EngineError::TimeOutsideRun { .. }) => at(e, place_span),
             e => at(e, span),
-        })
+        })?;
+        // A body's quantity is shown as written: its expansion in the
+        // quaternion or the Euler angles says less than its name.
+        let written = self.source_text(expr);
+        match &expr.kind {
+            ast::ExprKind::BodyQuantity { .. } if report.expr.len() == 3 => {
+                report.expr = ["x", "y", "z"].map(|c| format!("{written}.{c}")).to_vec();
+            }
+            ast::ExprKind::Component(inner, _)
+                if matches!(inner.kind, ast::ExprKind::BodyQuantity { .. }) && report.expr.len() == 1 =>
+            {
+                report.expr = vec![written];
+            }
+            _ => {}
+        }
+        Ok(Report::Print(report))
     }
 
     /// The value of `N` in `modes N` or `at equilibrium N`: a whole number from 1.

@@ -384,3 +384,57 @@ fn cube_corner_has_principal_moments_ma2_over_6_and_11ma2_over_12() {
     assert_close(p[0], 1.0 / 6.0, 1e-15, "the moment about the diagonal");
     assert_close(p[1], 2.0 / 3.0, 1e-15, "the moment about an edge");
 }
+
+#[test]
+fn the_sleeping_top_is_held_upright_by_its_spin_above_two_sqrt_i1_m_g_l_over_c() {
+    let r = reports("sleeping_top");
+    let (m, l, g, a0, c) = (0.5f64, 0.03f64, 9.81f64, 2e-4f64, 4e-4f64);
+    let i1 = a0 + m * l * l;
+    let p = printed(&r);
+    assert_close(p[0], 2.0 * (i1 * m * g * l).sqrt() / c, 1e-12, "the threshold");
+    // Above it (W = 60) the modes are the closed form's |λ − W|, printed beside them.
+    let w = mode_frequencies(&r);
+    let root = (c * c * 3600.0 - 4.0 * i1 * m * g * l).sqrt();
+    let mut expected = [((c * 60.0 + root) / (2.0 * i1) - 60.0).abs(), ((c * 60.0 - root) / (2.0 * i1) - 60.0).abs()];
+    expected.sort_by(f64::total_cmp);
+    assert_close(w[0], 0.0, 1e-9, "turning about its own axis costs nothing");
+    assert_close(w[1], expected[0], 1e-8 * expected[0], "the slow frequency");
+    assert_close(w[2], expected[1], 1e-8 * expected[1], "the fast frequency");
+    assert_close(p[1], expected[0], 1e-12, "printed");
+    // Tilted by 0.01 rad, it stays near upright for a second.
+    assert!(p[3] > 0.9999 * (0.01f64).cos() - 1e-3, "cos tilt {}", p[3]);
+    // Below it (W = 40) it is unstable, growing at √(4 I1 M g l − C² W²)/(2 I1).
+    let below = r.iter().filter_map(|x| if let Report::Equilibria(e) = x { Some(e) } else { None }).nth(1);
+    let below = below.expect("a second search");
+    let upright = below.families.first().map(|f| &f.branch.representative).expect("the upright family");
+    assert_eq!(upright.stability, mech::analysis::Stability::Unstable);
+    let growth = upright.eigenvalues.iter().fold(0.0f64, |a, e| a.max(e.0));
+    let expected = (4.0 * i1 * m * g * l - c * c * 1600.0).sqrt() / (2.0 * i1);
+    assert_close(growth, expected, 1e-8 * expected, "the growth rate");
+}
+
+#[test]
+fn the_free_top_precesses_at_c_minus_a_over_a_w3_in_the_body() {
+    let r = reports("free_top");
+    let p: Vec<Vec<f64>> = r
+        .iter()
+        .filter_map(|x| match x {
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v.clone()),
+            _ => None,
+        })
+        .collect();
+    let (a, c) = (1.2f64, 2.1f64);
+    let rate = (c - a) / a * 3.0;
+    assert_close(p[0][0], rate, 1e-15, "the body-frame rate");
+    let angle = rate * 20.0;
+    let omega = [0.4 * angle.cos() + 0.3 * angle.sin(), 0.4 * angle.sin() - 0.3 * angle.cos(), 3.0];
+    for i in 0..3 {
+        assert_close(p[2][i], omega[i], 1e-9, "ω after 20 s");
+    }
+    // |L| at the start is √((A ω1)² + (A ω2)² + (C ω3)²); L stays put.
+    let l = ((a * 0.4).powi(2) + (a * 0.3).powi(2) + (c * 3.0).powi(2)).sqrt();
+    assert_close(p[1][0], l / a, 1e-12, "|L|/A");
+    let l_end = (p[3][0].powi(2) + p[3][1].powi(2) + p[3][2].powi(2)).sqrt();
+    assert_close(l_end, l, 1e-10, "|L| at the end");
+    assert!(p[5][0].abs() < 1e-12, "|q| = 1: {}", p[5][0]);
+}
