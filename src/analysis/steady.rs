@@ -258,6 +258,40 @@ impl Reduction {
     }
 }
 
+impl Reduction {
+    /// Whether the kept coordinates `kept_q` are a coordinate singularity of
+    /// the full model: there the block M_cc of the mass matrix that turns the
+    /// cyclic velocities into momenta is singular (to [`SINGULAR_RATIO`] of its
+    /// size), so the cyclic velocities of a "steady motion" are arbitrary or
+    /// without bound (z-x-z Euler angles at θ = 0, where φ and ψ turn about
+    /// the same axis) and it is no motion at all.
+    pub fn at_singularity(&self, system: &System, params: &[f64], kept_q: &[f64]) -> bool {
+        let n = system.n_coords();
+        let mut q = vec![0.0; n];
+        for (&a, &x) in self.kept.iter().zip(kept_q) {
+            q[a] = x;
+        }
+        let v = vec![0.0; n];
+        let valuation = Valuation::of(system);
+        let at = StateValues { t: 0.0, params, q: &q, v: &v, acc: None, multipliers: None };
+        let k = self.cyclic.len();
+        let block = nalgebra::DMatrix::from_fn(k, k, |i, j| {
+            valuation.eval(&system.model.arena, system.mass_matrix[self.cyclic[i] * n + self.cyclic[j]], &at)
+        });
+        if block.iter().any(|x| !x.is_finite()) {
+            return true;
+        }
+        let eigenvalues = nalgebra::SymmetricEigen::new(block).eigenvalues;
+        let largest = eigenvalues.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let smallest = eigenvalues.iter().fold(f64::INFINITY, |m, x| m.min(x.abs()));
+        largest > 0.0 && smallest <= SINGULAR_RATIO * largest
+    }
+}
+
+/// The ratio of the smallest to the largest eigenvalue of the cyclic block of
+/// the mass matrix below which it counts as singular (a coordinate singularity).
+pub const SINGULAR_RATIO: f64 = 1e-12;
+
 /// The relative mismatch of a held momentum above which a steady motion does not carry it.
 const MOMENTUM_TOLERANCE: f64 = 1e-6;
 

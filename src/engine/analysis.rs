@@ -404,10 +404,26 @@ fn report_of(
     for (point, multipliers) in set.points.into_iter().zip(point_forces) {
         let v = velocities(&point.q);
         match &prepared.reduction {
-            Some(reduction) if !reduction.carries_momenta(system, params, &point.q, &v) => singular.push(point.q),
+            Some(reduction)
+                if !reduction.carries_momenta(system, params, &point.q, &v)
+                    || reduction.at_singularity(system, params, &point.q) =>
+            {
+                singular.push(point.q)
+            }
             _ => points.push(EquilibriumRow { point, velocities: v, multipliers }),
         }
     }
+    // One coordinate singularity found from many starts is listed once.
+    let mut distinct: Vec<Vec<f64>> = Vec::with_capacity(singular.len());
+    for q in singular {
+        let same = |p: &Vec<f64>| {
+            p.iter().zip(&q).all(|(a, b)| (a - b).abs() <= SAME_SINGULARITY * a.abs().max(b.abs()).max(1.0))
+        };
+        if !distinct.iter().any(same) {
+            distinct.push(q);
+        }
+    }
+    let singular = distinct;
     let branches = set.continuum.map(|c| c.branches).unwrap_or_default();
     let families = branches
         .into_iter()
@@ -432,6 +448,10 @@ fn report_of(
         }),
     }
 }
+
+/// Coordinate singularities closer than this (relative to the coordinates'
+/// size, or absolute below 1) are one point.
+const SAME_SINGULARITY: f64 = 1e-6;
 
 /// The equilibrium `modes` is about: (index in points-then-families, q, on a family).
 pub(super) fn choose_equilibrium(

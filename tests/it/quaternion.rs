@@ -384,3 +384,34 @@ fn bad_quaternion_inputs_are_located() {
     assert!(d.0[0].message.contains("`rod` has no quaternion orientation"), "{rendered}");
     assert!(rendered.contains("bad.mech:3:6"), "{rendered}");
 }
+
+#[test]
+fn euler_singularities_are_never_listed_as_steady_motions() {
+    // The heavy top in z-x-z angles, started nearly upright: p_phi ≈ p_psi,
+    // and at θ = 0 (where φ and ψ turn about the same axis) the cyclic
+    // velocities that would carry both are without bound.
+    let src = |theta0: &str| {
+        format!(
+            "use \"stdlib/bodies\"\nuse \"stdlib/rotations\"
+param M = 0.5, r = 0.04, l = 0.03, g = 9.81, w3 = 150
+coord phi: angle, theta: angle, psi: angle
+body top mass M at l*euler_axis(phi, theta) inertia disk_axes(M, r) euler (phi, theta, psi)
+gravity (0, 0, -g)
+init theta = {theta0}, phi' = 2.5, psi' = w3 - 2.5*cos({theta0})
+equilibria
+"
+        )
+    };
+    for theta0 in ["1e-3", "0"] {
+        let e = equilibria(&src(theta0));
+        for p in &e.points {
+            assert!(p.point.q[0].abs() > 1e-6, "θ = {} listed as a motion (θ0 = {theta0})", p.point.q[0]);
+            assert!(p.velocities.iter().all(|v| v.abs() < 1e4), "{:?}", p.velocities);
+        }
+        assert_eq!(e.singular.len(), 1, "θ = 0 once, apart (θ0 = {theta0}): {:?}", e.singular);
+        assert!(e.singular[0][0].abs() < 1e-6);
+    }
+    // Away from it, the two tilted steady precessions remain (θ = ±θ0).
+    let e = equilibria(&src("1e-3"));
+    assert_eq!(e.points.len(), 2, "{:?}", e.points.iter().map(|p| p.point.q.clone()).collect::<Vec<_>>());
+}
