@@ -438,3 +438,34 @@ fn the_free_top_precesses_at_c_minus_a_over_a_w3_in_the_body() {
     assert_close(l_end, l, 1e-10, "|L| at the end");
     assert!(p[5][0].abs() < 1e-12, "|q| = 1: {}", p[5][0]);
 }
+
+#[test]
+fn the_tennis_racket_flips_with_the_period_of_the_elliptic_integral() {
+    let r = reports("tennis_racket");
+    let Some(Report::Simulation(s)) = r.iter().find(|x| matches!(x, Report::Simulation(_))) else { panic!("a run") };
+    // plate_axes(M, a, b): M b²/12, M a²/12, M (a² + b²)/12.
+    let (m, a, b) = (0.3f64, 0.4f64, 0.3f64);
+    let i = [m * b * b / 12.0, m * a * a / 12.0, m * (a * a + b * b) / 12.0];
+    let w = [0.01f64, 10.0, 0.01];
+    let e2: f64 = (0..3).map(|k| i[k] * w[k] * w[k]).sum();
+    let l2: f64 = (0..3).map(|k| i[k] * i[k] * w[k] * w[k]).sum();
+    assert!(l2 > e2 * i[1], "the case of the example's comment");
+    let lambda = ((i[2] - i[1]) * (l2 - e2 * i[0]) / (i[0] * i[1] * i[2])).sqrt();
+    let k2 = (i[1] - i[0]) * (e2 * i[2] - l2) / ((i[2] - i[1]) * (l2 - e2 * i[0]));
+    let period = 4.0 * super::support::elliptic_k(k2.sqrt()) / lambda;
+    let times: Vec<f64> = s.crossings.iter().map(|c| c.t).collect();
+    assert_eq!(times.len(), 3, "{times:?}");
+    for pair in times.windows(2) {
+        assert_close(pair[1] - pair[0], period, 1e-8 * period, "4K(k)/λ");
+    }
+    // The spin axis has turned over: axis 2 points down after the third flip.
+    let axes: Vec<Vec<f64>> = r
+        .iter()
+        .filter_map(|x| match x {
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) if v.len() == 3 => Some(v.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_close(axes[1][2], 1.0, 1e-15, "axis 2 starts along z");
+    assert!(axes[2][2] < -0.99, "and ends nearly along −z: {:?}", axes[2]);
+}
