@@ -575,7 +575,8 @@ impl EngineError {
             }
             EngineError::NoEquilibrium(NoEquilibrium::OnlySingular(_)) => {
                 "choose coordinates that are regular there: z-x-z Euler angles are singular at theta = 0 and pi \
-                 (phi and psi then turn about the same axis), so measure the tilt from an axis the body does not \
+                 (phi and psi then turn about the same axis), so orient the body by a unit quaternion \
+                 (`rotation q`, singular nowhere) or measure the tilt from an axis the body does not \
                  point along at rest; polar angles are singular at r = 0"
                     .into()
             }
