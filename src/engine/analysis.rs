@@ -310,6 +310,7 @@ impl Engine {
         if let Some(row) = system.multiplier_force_at_rest() {
             return Err(EngineError::MultiplierForceAtRest { constraint: row.name.clone(), span: row.span }.into());
         }
+        let domains = coordinate_domains(system, &params)?;
         let analysis = &mut loaded.derived.analysis;
         if analysis.system.as_ref().is_none_or(|p| p.key != key) {
             let cyclic_indices = analysis::reducible_coordinates(system);
@@ -344,13 +345,36 @@ impl Engine {
             Some(r) => r.kept.clone(),
             None => (0..system.n_coords()).collect(),
         };
-        let scales = analysis::coordinate_scales(&params, kept.iter().map(|&a| init_q[a]));
+        let scales = search_scales(&domains, &params, &kept, &init_q);
         prepared.values = params.iter().chain(&scales).map(|x| x.to_bits()).collect();
         if let Some(m) = prepared.mechanics.as_mut() {
             m.set_values(params, scales);
         }
         Ok(())
     }
+}
+
+/// The natural size of each searched coordinate (`kept`, indices into the
+/// model's): [`analysis::coordinate_scales`], except that a coordinate
+/// confined to a bounded domain (a quaternion's component to −1..1) has no
+/// scale larger than half its width.
+pub(super) fn search_scales(
+    domains: &[Option<crate::analysis::Domain>],
+    params: &[f64],
+    kept: &[usize],
+    init_q: &[f64],
+) -> Vec<f64> {
+    let mut scales = analysis::coordinate_scales(params, kept.iter().map(|&a| init_q[a]));
+    for (scale, &a) in scales.iter_mut().zip(kept) {
+        if let Some(Some(d)) = domains.get(a)
+            && d.lo.is_finite()
+            && d.hi.is_finite()
+            && d.hi > d.lo
+        {
+            *scale = scale.min(0.5 * (d.hi - d.lo));
+        }
+    }
+    scales
 }
 
 /// Runs an analysis on the system as the analyses must see it: the compiled
@@ -380,10 +404,26 @@ fn report_of(
     for (point, multipliers) in set.points.into_iter().zip(point_forces) {
         let v = velocities(&point.q);
         match &prepared.reduction {
-            Some(reduction) if !reduction.carries_momenta(system, params, &point.q, &v) => singular.push(point.q),
+            Some(reduction)
+                if !reduction.carries_momenta(system, params, &point.q, &v)
+                    || reduction.at_singularity(system, params, &point.q) =>
+            {
+                singular.push(point.q)
+            }
             _ => points.push(EquilibriumRow { point, velocities: v, multipliers }),
         }
     }
+    // One coordinate singularity found from many starts is listed once.
+    let mut distinct: Vec<Vec<f64>> = Vec::with_capacity(singular.len());
+    for q in singular {
+        let same = |p: &Vec<f64>| {
+            p.iter().zip(&q).all(|(a, b)| (a - b).abs() <= SAME_SINGULARITY * a.abs().max(b.abs()).max(1.0))
+        };
+        if !distinct.iter().any(same) {
+            distinct.push(q);
+        }
+    }
+    let singular = distinct;
     let branches = set.continuum.map(|c| c.branches).unwrap_or_default();
     let families = branches
         .into_iter()
@@ -408,6 +448,10 @@ fn report_of(
         }),
     }
 }
+
+/// Coordinate singularities closer than this (relative to the coordinates'
+/// size, or absolute below 1) are one point.
+const SAME_SINGULARITY: f64 = 1e-6;
 
 /// The equilibrium `modes` is about: (index in points-then-families, q, on a family).
 pub(super) fn choose_equilibrium(

@@ -299,6 +299,8 @@ impl<'a> Checker<'a> {
                         self.agree(&[a, b, c], |first, other| UnitsError::Components { first, other })?;
                         self.side(a)?
                     }
+                    // A quaternion's components are pure numbers.
+                    Orientation::Rotation(q) => Some(Side { span: q.span, dimension: Dimension::NONE }),
                 };
                 match (self.side(inertia)?, angle) {
                     (Some(i), Some(a)) => self.kinetic(&name.name, i, a, true),
@@ -480,6 +482,7 @@ impl<'a> Checker<'a> {
                 }
             }
             ExprKind::Name(name) => self.name(name),
+            ExprKind::BodyQuantity { .. } => Dim::Any,
             ExprKind::Neg(inner) | ExprKind::Component(inner, _) | ExprKind::Abs(inner) => self.infer(inner)?,
             ExprKind::Prime(inner, order) if self.path => match self.along {
                 Some((_, x)) => self.infer(inner)?.zip(Dim::Of(x.powi(i32::from(*order))), Dimension::div),
@@ -682,7 +685,7 @@ fn walk<'a>(e: &'a Expr, visit: &mut impl FnMut(&'a Expr)) {
             walk(b, visit);
         }
         ExprKind::Call { args: many, .. } | ExprKind::Vector(many) => many.iter().for_each(|x| walk(x, visit)),
-        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) => {
+        ExprKind::Matrix(..) | ExprKind::Index(..) | ExprKind::Inertia(..) | ExprKind::BodyQuantity { .. } => {
             e.children().into_iter().for_each(|x| walk(x, visit))
         }
     }
@@ -710,6 +713,7 @@ fn item_exprs(kind: &ItemKind) -> Vec<&Expr> {
             match orientation {
                 Orientation::Angle(a) => v.push(a),
                 Orientation::Euler(angles, _) => v.extend(angles.iter()),
+                Orientation::Rotation(_) => {}
             }
             v
         }

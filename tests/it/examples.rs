@@ -406,3 +406,88 @@ fn fermat_bends_the_ray_by_snells_law() {
     assert_close(n(1.0) * sin(slopes[1]), p, 1e-9, "n2 sin θ2");
     assert!(sin(slopes[1]) < sin(slopes[0]), "the ray bends toward the normal in glass");
 }
+
+#[test]
+fn the_sleeping_top_is_held_upright_by_its_spin_above_two_sqrt_i1_m_g_l_over_c() {
+    let r = reports("sleeping_top");
+    let (m, l, g, a0, c) = (0.5f64, 0.03f64, 9.81f64, 2e-4f64, 4e-4f64);
+    let i1 = a0 + m * l * l;
+    let p = printed(&r);
+    assert_close(p[0], 2.0 * (i1 * m * g * l).sqrt() / c, 1e-12, "the threshold");
+    // Above it (W = 60) the modes are the closed form's |λ − W|, printed beside them.
+    let w = mode_frequencies(&r);
+    let root = (c * c * 3600.0 - 4.0 * i1 * m * g * l).sqrt();
+    let mut expected = [((c * 60.0 + root) / (2.0 * i1) - 60.0).abs(), ((c * 60.0 - root) / (2.0 * i1) - 60.0).abs()];
+    expected.sort_by(f64::total_cmp);
+    assert_close(w[0], 0.0, 1e-9, "turning about its own axis costs nothing");
+    assert_close(w[1], expected[0], 1e-8 * expected[0], "the slow frequency");
+    assert_close(w[2], expected[1], 1e-8 * expected[1], "the fast frequency");
+    assert_close(p[1], expected[0], 1e-12, "printed");
+    // Tilted by 0.01 rad, it stays near upright for a second.
+    assert!(p[3] > 0.9999 * (0.01f64).cos() - 1e-3, "cos tilt {}", p[3]);
+    // Below it (W = 40) it is unstable, growing at √(4 I1 M g l − C² W²)/(2 I1).
+    let below = r.iter().filter_map(|x| if let Report::Equilibria(e) = x { Some(e) } else { None }).nth(1);
+    let below = below.expect("a second search");
+    let upright = below.families.first().map(|f| &f.branch.representative).expect("the upright family");
+    assert_eq!(upright.stability, mech::analysis::Stability::Unstable);
+    let growth = upright.eigenvalues.iter().fold(0.0f64, |a, e| a.max(e.0));
+    let expected = (4.0 * i1 * m * g * l - c * c * 1600.0).sqrt() / (2.0 * i1);
+    assert_close(growth, expected, 1e-8 * expected, "the growth rate");
+}
+
+#[test]
+fn the_free_top_precesses_at_c_minus_a_over_a_w3_in_the_body() {
+    let r = reports("free_top");
+    let p: Vec<Vec<f64>> = r
+        .iter()
+        .filter_map(|x| match x {
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v.clone()),
+            _ => None,
+        })
+        .collect();
+    let (a, c) = (1.2f64, 2.1f64);
+    let rate = (c - a) / a * 3.0;
+    assert_close(p[0][0], rate, 1e-15, "the body-frame rate");
+    let angle = rate * 20.0;
+    let omega = [0.4 * angle.cos() + 0.3 * angle.sin(), 0.4 * angle.sin() - 0.3 * angle.cos(), 3.0];
+    for i in 0..3 {
+        assert_close(p[2][i], omega[i], 1e-9, "ω after 20 s");
+    }
+    // |L| at the start is √((A ω1)² + (A ω2)² + (C ω3)²); L stays put.
+    let l = ((a * 0.4).powi(2) + (a * 0.3).powi(2) + (c * 3.0).powi(2)).sqrt();
+    assert_close(p[1][0], l / a, 1e-12, "|L|/A");
+    let l_end = (p[3][0].powi(2) + p[3][1].powi(2) + p[3][2].powi(2)).sqrt();
+    assert_close(l_end, l, 1e-10, "|L| at the end");
+    assert!(p[5][0].abs() < 1e-12, "|q| = 1: {}", p[5][0]);
+}
+
+#[test]
+fn the_tennis_racket_flips_with_the_period_of_the_elliptic_integral() {
+    let r = reports("tennis_racket");
+    let Some(Report::Simulation(s)) = r.iter().find(|x| matches!(x, Report::Simulation(_))) else { panic!("a run") };
+    // plate_axes(M, a, b): M b²/12, M a²/12, M (a² + b²)/12.
+    let (m, a, b) = (0.3f64, 0.4f64, 0.3f64);
+    let i = [m * b * b / 12.0, m * a * a / 12.0, m * (a * a + b * b) / 12.0];
+    let w = [0.01f64, 10.0, 0.01];
+    let e2: f64 = (0..3).map(|k| i[k] * w[k] * w[k]).sum();
+    let l2: f64 = (0..3).map(|k| i[k] * i[k] * w[k] * w[k]).sum();
+    assert!(l2 > e2 * i[1], "the case of the example's comment");
+    let lambda = ((i[2] - i[1]) * (l2 - e2 * i[0]) / (i[0] * i[1] * i[2])).sqrt();
+    let k2 = (i[1] - i[0]) * (e2 * i[2] - l2) / ((i[2] - i[1]) * (l2 - e2 * i[0]));
+    let period = 4.0 * super::support::elliptic_k(k2.sqrt()) / lambda;
+    let times: Vec<f64> = s.crossings.iter().map(|c| c.t).collect();
+    assert_eq!(times.len(), 3, "{times:?}");
+    for pair in times.windows(2) {
+        assert_close(pair[1] - pair[0], period, 1e-8 * period, "4K(k)/λ");
+    }
+    // The spin axis has turned over: axis 2 points down after the third flip.
+    let axes: Vec<Vec<f64>> = r
+        .iter()
+        .filter_map(|x| match x {
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) if v.len() == 3 => Some(v.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_close(axes[1][2], 1.0, 1e-15, "axis 2 starts along z");
+    assert!(axes[2][2] < -0.99, "and ends nearly along −z: {:?}", axes[2]);
+}

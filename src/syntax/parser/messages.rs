@@ -109,7 +109,7 @@ fn expectation(rule: Rule) -> Option<(u8, String)> {
         | R::matrix
         | R::inertia_expr
         | R::neg => (EXPRESSION, "an expression"),
-        R::ident => (2, "a name"),
+        R::ident | R::coord_name => (2, "a name"),
         R::add_op | R::mul_op | R::pow_op | R::primes | R::component | R::index => (3, "an operator"),
         R::string | R::string_body => (4, "a string in double quotes"),
         R::coord_unit | R::unit | R::unit_power | R::unit_name => (4, "a unit"),
@@ -168,6 +168,9 @@ fn token_phrase(rule: Rule) -> Option<&'static str> {
         R::anim_duration => "`duration`",
         R::body_angle => "`angle`",
         R::body_euler => "`euler`",
+        R::body_rotation => "`rotation`",
+        R::body_assign => "a body's initial value",
+        R::member_argument => "`(`",
         R::euler_order => "`order`",
         _ => return keyword(rule).map(|(_, quoted)| quoted),
     })
@@ -224,6 +227,7 @@ pub(super) fn keyword(rule: Rule) -> Option<(&'static str, &'static str)> {
         R::kw_of => ("of", "`of`"),
         R::kw_particles => ("particles", "`particles`"),
         R::kw_rotated => ("rotated", "`rotated`"),
+        R::kw_rotation => ("rotation", "`rotation`"),
         R::kw_about => ("about", "`about`"),
         R::kw_on => ("on", "`on`"),
         R::kw_in => ("in", "`in`"),
