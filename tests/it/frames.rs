@@ -7,21 +7,8 @@
 
 use mech::Report;
 use mech::analysis::Stability;
-use mech::engine::report::EquilibriaReport;
 
-use super::support::{assert_close, errors, run, session_after};
-
-/// The equilibria report of a script whose only analysis is `equilibria`.
-fn equilibria(src: &str) -> EquilibriaReport {
-    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
-    reports
-        .into_iter()
-        .find_map(|r| match r {
-            Report::Equilibria(e) => Some(e),
-            _ => None,
-        })
-        .expect("an equilibria report")
-}
+use super::support::{assert_close, equilibria_report, errors, run, session_after};
 
 /// The text of a script's reports.
 fn text(src: &str) -> String {
@@ -39,7 +26,7 @@ gravity (0, 0, -g)
 #[test]
 fn the_bead_on_a_spinning_hoop_leaves_the_bottom_at_cos_theta_g_over_a_w2() {
     let (a, g, w) = (0.5f64, 9.81f64, 6.0f64);
-    let e = equilibria(&format!("{HOOP}equilibria\n"));
+    let e = equilibria_report(&format!("{HOOP}equilibria\n"));
     let stable: Vec<_> = e.points.iter().filter(|p| p.point.stability == Stability::Stable).collect();
     assert_eq!(stable.len(), 2, "the two off-axis points are the stable ones above the critical rate");
     let theta0 = (g / (a * w * w)).acos();
@@ -49,7 +36,7 @@ fn the_bead_on_a_spinning_hoop_leaves_the_bottom_at_cos_theta_g_over_a_w2() {
         assert_close(p.point.frequencies[0], w * theta0.sin(), 1e-9, "ω = w sin θ0");
     }
     // Below the critical rate w² = g/a the bottom is stable again and alone.
-    let slow = equilibria(&format!("{}equilibria\n", HOOP.replace("w = 6", "w = 4")));
+    let slow = equilibria_report(&format!("{}equilibria\n", HOOP.replace("w = 6", "w = 4")));
     let bottom = slow.points.iter().find(|p| p.point.stability == Stability::Stable).expect("a stable point");
     assert_close(bottom.point.q[0], 0.0, 1e-12, "the bottom");
     assert_close(bottom.point.frequencies[0], (g / a - 16.0).sqrt(), 1e-9, "ω² = g/a − w²");
@@ -78,12 +65,12 @@ particle bead mass m at (r, 0, k*r^2/2) in spin\ngravity (0, 0, -g)\nequilibria 
         )
     };
     let critical = (9.81f64 * 2.0).sqrt();
-    let below = equilibria(&model(critical * 0.9));
+    let below = equilibria_report(&model(critical * 0.9));
     let bottom = &below.points[0].point;
     assert_eq!(bottom.stability, Stability::Stable);
     // ω² = g k − w² at the bottom.
     assert_close(bottom.frequencies[0], (9.81f64 * 2.0 * (1.0 - 0.81)).sqrt(), 1e-9, "ω at the bottom");
-    let above = equilibria(&model(critical * 1.1));
+    let above = equilibria_report(&model(critical * 1.1));
     assert_eq!(above.points.len(), 1);
     assert_eq!(above.points[0].point.stability, Stability::Unstable, "spun past √(g k)");
 }
@@ -99,7 +86,7 @@ V = -(1 - mu)/sqrt((x + mu)^2 + y^2) - mu/sqrt((x - 1 + mu)^2 + y^2)\nequilibria
 #[test]
 fn the_lagrange_points_and_routh_s_bound() {
     let mu = 0.01;
-    let e = equilibria(&three_body(mu));
+    let e = equilibria_report(&three_body(mu));
     assert_eq!(e.points.len(), 5, "L1 to L5");
     let on_axis: Vec<f64> = e.points.iter().filter(|p| p.point.q[1].abs() < 1e-9).map(|p| p.point.q[0]).collect();
     assert_eq!(on_axis.len(), 3, "L1, L2, L3 on the line of the primaries");
@@ -124,7 +111,7 @@ fn the_lagrange_points_and_routh_s_bound() {
     // Routh: stable exactly while 27 μ(1 − μ) < 1, μ < (1 − √(23/27))/2 ≈ 0.0385209.
     let routh = (1.0 - (23.0f64 / 27.0).sqrt()) / 2.0;
     for (mu, stable) in [(routh * 0.99, true), (routh * 1.01, false)] {
-        let e = equilibria(&three_body(mu));
+        let e = equilibria_report(&three_body(mu));
         let l4 = e.points.iter().find(|p| p.point.q[1] > 0.1).expect("L4");
         assert_eq!(l4.point.stability == Stability::Stable, stable, "L4 at μ = {mu}");
     }

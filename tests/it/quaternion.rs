@@ -10,7 +10,7 @@ use mech::Report;
 use mech::analysis::{Equilibrium, Stability};
 use mech::engine::report::EquilibriaReport;
 
-use super::support::{assert_close, elliptic_k, errors, last_run, run, session_after};
+use super::support::{assert_close, elliptic_k, equilibria_report, errors, last_run, run, session_after};
 
 /// ω in body axes from (q, q'): vec(2 q̄ ⊗ q') / |q|².
 fn body_omega(q: &[f64], v: &[f64]) -> [f64; 3] {
@@ -56,18 +56,6 @@ fn printed_vectors(reports: &[Report]) -> Vec<Vec<f64>> {
             _ => None,
         })
         .collect()
-}
-
-/// The equilibria report of a script.
-fn equilibria(src: &str) -> EquilibriaReport {
-    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
-    reports
-        .into_iter()
-        .find_map(|r| match r {
-            Report::Equilibria(e) => Some(e),
-            _ => None,
-        })
-        .expect("an equilibria report")
 }
 
 /// The points and the families' representatives of a report, as listed.
@@ -189,7 +177,7 @@ fn the_sleeping_top_is_stable_above_the_threshold_and_unstable_below() {
     // frame turning with the top, are λ − W.
     for w in [60.0f64, 150.0] {
         let src = format!("{}equilibria {NEAR_UPRIGHT}\n", SLEEPING.replace("W = 60", &format!("W = {w}")));
-        let rows = listed(&equilibria(&src));
+        let rows = listed(&equilibria_report(&src));
         let upright = rows.first().expect("the sleeping top");
         assert_close(upright.q[1].abs() + upright.q[2].abs(), 0.0, 1e-12, "the axis vertical");
         assert_ne!(upright.stability, Stability::Unstable, "above the threshold (W = {w})");
@@ -206,7 +194,7 @@ fn the_sleeping_top_is_stable_above_the_threshold_and_unstable_below() {
     // Below: the roots are complex, λ = (I₃W ± i √(4 I₁ M g ℓ − I₃²W²)) / 2I₁.
     let w = 40.0f64;
     let src = format!("{}equilibria {NEAR_UPRIGHT}\n", SLEEPING.replace("W = 60", "W = 40"));
-    let rows = listed(&equilibria(&src));
+    let rows = listed(&equilibria_report(&src));
     let upright = rows.first().expect("the sleeping top");
     assert_eq!(upright.stability, Stability::Unstable, "below the threshold");
     let growth = (4.0 * i1 * m * g * l - c * c * w * w).sqrt() / (2.0 * i1);
@@ -315,7 +303,7 @@ modes
     let tilt = printed_vectors(&reports);
     assert!(tilt[0][0] < 1e-20, "the axis stays vertical: {}", tilt[0][0]);
     // At rest, the hanging top swings at √(M g ℓ / I₁) about the pivot.
-    let e = equilibria(src);
+    let e = equilibria_report(src);
     let hanging = listed(&e).into_iter().find(|p| p.stability != Stability::Unstable).expect("the hanging top");
     let i1 = 2e-4 + 0.5 * 0.03 * 0.03;
     let omega = (0.5f64 * 9.81 * 0.03 / i1).sqrt();
@@ -403,7 +391,7 @@ equilibria
         )
     };
     for theta0 in ["1e-3", "0"] {
-        let e = equilibria(&src(theta0));
+        let e = equilibria_report(&src(theta0));
         for p in &e.points {
             assert!(p.point.q[0].abs() > 1e-6, "θ = {} listed as a motion (θ0 = {theta0})", p.point.q[0]);
             assert!(p.velocities.iter().all(|v| v.abs() < 1e4), "{:?}", p.velocities);
@@ -412,6 +400,6 @@ equilibria
         assert!(e.singular[0][0].abs() < 1e-6);
     }
     // Away from it, the two tilted steady precessions remain (θ = ±θ0).
-    let e = equilibria(&src("1e-3"));
+    let e = equilibria_report(&src("1e-3"));
     assert_eq!(e.points.len(), 2, "{:?}", e.points.iter().map(|p| p.point.q.clone()).collect::<Vec<_>>());
 }

@@ -277,3 +277,15 @@ pub fn printed(reports: &[Report]) -> Vec<f64> {
         })
         .collect()
 }
+
+/// The first equilibria report of a script, which must succeed.
+pub fn equilibria_report(src: &str) -> mech::engine::report::EquilibriaReport {
+    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
+    reports
+        .into_iter()
+        .find_map(|r| match r {
+            Report::Equilibria(e) => Some(e),
+            _ => None,
+        })
+        .expect("an equilibria report")
+}
