@@ -28,6 +28,8 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use crate::Error;
 use crate::derive::System;
 use crate::numeric::bvp::{self, BvpFailure, BvpOptions, Collocation, Grading};
@@ -412,8 +414,19 @@ impl Engine {
         // A start that leads somewhere converges in a few iterations.
         let first = BvpOptions { max_iterations: 30, ..options };
         let mut legendre_lost = false;
-        for guess in &starts {
-            let mut solved = bvp::solve_on_mesh(&mut bvp_system, guess.clone(), &first);
+        // The starts are independent: solved on the first mesh on every
+        // core, then taken in their order (the same result on one core).
+        let first_tries: Vec<(Result<bvp::BvpSolution, BvpFailure>, bool)> = starts
+            .par_iter()
+            .map(|guess| {
+                let mut system =
+                    problem.compiled.problem(problem.solved_span(), start.clone(), end.clone(), targets.clone());
+                let solved = bvp::solve_on_mesh(&mut system, guess.clone(), &first);
+                (solved, system.legendre_lost())
+            })
+            .collect();
+        for (guess, (mut solved, lost)) in starts.iter().zip(first_tries) {
+            legendre_lost |= lost;
             if solved.is_err() && m > 0 {
                 // Continuation in the constraints' values, from those of the start.
                 let (start, end) = (start.clone(), end.clone());
