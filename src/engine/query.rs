@@ -93,7 +93,7 @@ impl Engine {
             let loaded = self.loaded().ok()?;
             let params = self.parameter_values();
             let values: Vec<f64> = loaded.valuation.eval_many(&lowered.arena, components, &state.values(t, &params));
-            let values: Vec<f64> = values.into_iter().map(|v| if per_si == 1.0 { v } else { v * per_si }).collect();
+            let values: Vec<f64> = values.into_iter().map(|v| v * per_si).collect();
             values.iter().all(|x| x.is_finite()).then_some(values)
         });
         // Checked as it was lowered: a mismatch never gets here.

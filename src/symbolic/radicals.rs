@@ -56,9 +56,14 @@ impl ExprArena {
     /// smaller; `e` itself otherwise (and for anything but a sum).
     fn over_common_radical(&mut self, e: ExprId) -> ExprId {
         let Node::Add(terms) = self.node(e).clone() else { return e };
+        // Most sums have no square root in their first term: nothing to do.
+        let bases = self.half_powers(terms[0]);
+        if bases.is_empty() {
+            return e;
+        }
         let mut best = e;
         let mut best_size = self.tree_size(e);
-        for (base, _) in self.half_powers(terms[0]) {
+        for (base, _) in bases {
             let powers: Option<Vec<Number>> = terms
                 .iter()
                 .map(|&t| self.half_powers(t).into_iter().find(|(b, _)| *b == base).map(|(_, p)| p))

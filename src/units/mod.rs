@@ -149,10 +149,7 @@ impl NamedUnits {
 
     /// An SI value of `name` in the unit it is shown in.
     pub fn shown(&self, name: &str, si: f64) -> f64 {
-        match self.0.iter().find(|u| u.name == name) {
-            Some(u) if u.per_si != 1.0 => si * u.per_si,
-            _ => si,
-        }
+        self.0.iter().find(|u| u.name == name).map_or(si, |u| si * u.per_si)
     }
 
     /// Adds a quantity shown in an SI unit.
