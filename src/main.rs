@@ -495,6 +495,14 @@ fn load_model(session: &mut Session, path: &Path) -> Result<(), Diagnostics> {
     session.load_model_only(id)
 }
 
+/// As [`load_model`], for a subcommand about motion: a file of constants
+/// alone is an error.
+fn load_motion(session: &mut Session, path: &Path, command: &'static str) -> Result<(), Diagnostics> {
+    let id = read_source(session, path)?;
+    session.load_model_only(id)?;
+    session.require_coordinates(id, command)
+}
+
 /// Each `--set NAME=VALUE` is read as the command `set NAME = VALUE`, so a
 /// value may be an expression and carry a unit (`--set l="50 cm"`), checked
 /// against the quantity's dimension, and errors point into the option.
@@ -543,7 +551,7 @@ fn run(session: &mut Session, args: &ModelArgs) -> Result<(), Diagnostics> {
 
 /// `mech eom`: the equations as text, LaTeX or JSON.
 fn eom(session: &mut Session, args: &ModelArgs, latex: bool) -> Result<(), Diagnostics> {
-    load_model(session, &args.file)?;
+    load_motion(session, &args.file, "eom")?;
     apply_sets(session, &args.set)?;
     let report = Report::Eom(session.engine().eom().map_err(|e| mech::Error::from(e).to_diagnostics(None))?);
     if latex {
@@ -567,7 +575,7 @@ fn print_report(report: &Report, as_json: bool) -> Result<(), Diagnostics> {
 
 /// `mech equilibria` and `mech modes`: the default search of the model, ignoring the file's commands.
 fn analysis(session: &mut Session, args: &ModelArgs, modes: bool) -> Result<(), Diagnostics> {
-    load_model(session, &args.file)?;
+    load_motion(session, &args.file, if modes { "modes" } else { "equilibria" })?;
     apply_sets(session, &args.set)?;
     let settings = SearchSettings::default();
     let engine = session.engine_mut();
@@ -583,6 +591,7 @@ fn analysis(session: &mut Session, args: &ModelArgs, modes: bool) -> Result<(), 
 fn extremize(session: &mut Session, args: &ModelArgs) -> Result<(), Diagnostics> {
     let id = read_source(session, &args.file)?;
     session.load_model_only(id)?;
+    session.require_coordinates(id, "extremize")?;
     apply_sets(session, &args.set)?;
     let reports = session.extremize_commands(id)?;
     match &reports[..] {
@@ -618,7 +627,7 @@ fn simulate(
         let flag = name.replace('_', "-");
         return Err(usage(format!("`--{flag} {v}` must be a positive finite number")));
     }
-    load_model(session, &args.file)?;
+    load_motion(session, &args.file, "simulate")?;
     apply_sets(session, &args.set)?;
     let mut progress = TerminalProgress::on_stderr();
     let report = session.engine_mut().simulate(&settings, &mut progress).map_err(|e| e.to_diagnostics(None))?;
@@ -696,7 +705,7 @@ fn sweep(
         line.parameter, line.from, line.to, line.steps, line.command
     );
     Ok((|| {
-        load_model(session, &args.file)?;
+        load_motion(session, &args.file, "sweep")?;
         apply_sets(session, &args.set)?;
         session.set_shard(shard);
         session.set_progress(Box::new(TerminalProgress::on_stderr()));

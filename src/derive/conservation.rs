@@ -64,6 +64,9 @@ pub fn facts(model: &mut Model) -> Facts {
 /// coordinates in its null space.
 pub fn check_mass_matrix(model: &Model, mass: &[ExprId]) -> Result<(), DeriveError> {
     let n = model.coords.len();
+    if n == 0 {
+        return Ok(());
+    }
     let mut rng = Rng::new(42);
     let mut sample = sampler(model);
     let mut null_vector: Option<Vec<f64>> = None;

@@ -1048,7 +1048,14 @@ impl Builder {
         }
 
         let first_span = items.first().map(|i| i.span);
-        if n == 0 {
+        // Parameters, `let`s and functions alone make a model of constants (a
+        // scratchpad for `print`, `inertia` and `principal`); anything that
+        // describes motion needs coordinates.
+        let constants_only = n == 0
+            && items.iter().all(|i| {
+                matches!(i.kind, ItemKind::Param(_) | ItemKind::Let { .. } | ItemKind::Fn { .. } | ItemKind::Use(_))
+            });
+        if n == 0 && !constants_only {
             report(ModelError::NoCoordinates { span: first_span });
         }
         let (lagrangian_expr, lagrangian_span, kinetic_expr, potential_expr) = match lagrangian {
@@ -1057,6 +1064,10 @@ impl Builder {
                     report(ModelError::LagrangianAndEnergies { span, other: other.clone(), other_span: *other_span });
                 }
                 (l, span, None, None)
+            }
+            None if constants_only => {
+                let span = first_span.unwrap_or(Span::new(SourceId(0), 0, 0));
+                (lw.arena.zero(), span, None, None)
             }
             None => {
                 if kinetic.is_empty() && potential.is_empty() {

@@ -322,7 +322,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "inertia",
         kind: Kind::Command,
         usage: "inertia SHAPE mass M [SIZES] [rotated R] [about P]   |   inertia of particles [(m, P), …] [about P]",
-        summary: "An inertia tensor (also an expression: `let I = inertia …`), with the parallel-axis shift to P and the principal moments and axes. Shapes have their centre of mass at the origin and their axis along z: rod length l, hoop/disk/sphere/shell/hemisphere radius R, cylinder/cone radius R height h, cuboid sides (a, b, c), cube size a, plate sides (a, b).",
+        summary: "An inertia tensor (also an expression: `let I = inertia …`), with the parallel-axis shift to P and the principal moments and axes. Shapes have their centre of mass at the origin and their axis along z: rod length l, hoop/disk/sphere/shell/hemisphere radius R, cylinder/cone radius R height h, cuboid sides (a, b, c), cube size a, plate sides (a, b). Needs no coordinates: it works from the first line.",
         example: "inertia cube mass 1 size 2 about (1, 1, 1)",
     },
     Entry {

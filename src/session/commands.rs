@@ -23,6 +23,13 @@ impl Session {
             return Err(CommandError::ModelNotComplete { what, hints }.at(cmd.span).into());
         }
         let span = cmd.span;
+        if self.engine.system().is_none() && self.incomplete().is_none() {
+            // Nothing declared yet: the command sees a model of constants.
+            self.take_constants()?;
+        }
+        if cmd.kind.needs_coordinates() && self.engine.system().is_some_and(|s| s.model.coords.is_empty()) {
+            return Err(CommandError::NeedsCoordinates { command: cmd.kind.keyword() }.at(span).into());
+        }
         match &cmd.kind {
             CommandKind::Eom => self.engine.eom().map(Report::Eom).map_err(|e| at(e.into(), span)),
             CommandKind::Lagrangian => self.engine.lagrangian().map(Report::Lagrangian).map_err(|e| at(e.into(), span)),

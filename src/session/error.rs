@@ -16,6 +16,12 @@ pub enum CommandError {
         /// The model stage's hints.
         hints: Vec<String>,
     },
+    /// A command about motion on a model of constants alone.
+    #[error("`{command}` needs coordinates, and this model has none: only constants")]
+    NeedsCoordinates {
+        /// The command's keyword.
+        command: &'static str,
+    },
     /// A script file that holds nothing.
     #[error("`{name}` is empty: no model to load")]
     EmptyFile {
@@ -194,6 +200,7 @@ impl CommandError {
         Code(match self {
             CommandError::ModelNotComplete { .. } => "model-not-complete",
             CommandError::EmptyFile { .. } => "empty-file",
+            CommandError::NeedsCoordinates { .. } => "no-coordinates",
             CommandError::NegativeFinalTime | CommandError::NotPositive { .. } => "bad-option",
             CommandError::EmptySearchRange { .. } | CommandError::EmptyPlotRange { .. } => "empty-range",
             CommandError::NotAnEquilibriumNumber { .. } => "not-an-equilibrium-number",
@@ -237,6 +244,9 @@ impl CommandError {
     fn hints(&self) -> Vec<String> {
         let hint = match self {
             CommandError::ModelNotComplete { hints, .. } => return hints.clone(),
+            CommandError::NeedsCoordinates { .. } => {
+                "declare the generalized coordinates (`coord theta: angle`) and a Lagrangian (`L = …`, or particles); with constants alone `print`, `set`, `inertia` and `principal` work"
+            }
             CommandError::EmptyFile { .. } => {
                 "a model declares `coord …` and `L = …` (or particles); see examples/pendulum.mech"
             }

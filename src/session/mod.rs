@@ -222,6 +222,12 @@ impl Session {
         Ok(())
     }
 
+    /// Loads the model of no statements (constants only: the stdlib's
+    /// functions and shapes), for a command given before any statement.
+    pub(super) fn take_constants(&mut self) -> Result<(), Diagnostics> {
+        self.engine.load(&[], &mut FileLoader).map_err(|e| e.to_diagnostics(None))
+    }
+
     /// In the REPL, why the statements typed so far are not a complete
     /// model yet (`None` when they are, or when there are none).
     pub fn incomplete(&self) -> Option<&Diagnostics> {
@@ -257,6 +263,18 @@ impl Session {
             return Err(self.empty_file(id));
         }
         self.engine.load_source(id, &mut FileLoader).map_err(|e| e.to_diagnostics(None))
+    }
+
+    /// For a command-line shortcut about motion (`mech eom`, `mech simulate`
+    /// …): the error, at the start of source `id`, when the model loaded has
+    /// no coordinates (a file of constants runs with `mech run` only).
+    pub fn require_coordinates(&self, id: SourceId, command: &'static str) -> Result<(), Diagnostics> {
+        match self.engine.system() {
+            Some(system) if system.model.coords.is_empty() => {
+                Err(CommandError::NeedsCoordinates { command }.at(crate::syntax::span::Span::new(id, 0, 0)).into())
+            }
+            _ => Ok(()),
+        }
     }
 
     /// The error for a source without statements, naming it.

@@ -555,6 +555,47 @@ pub enum CommandKind {
     },
 }
 
+impl CommandKind {
+    /// The command's keyword, as written (`simulate`, `print`).
+    pub fn keyword(&self) -> &'static str {
+        match self {
+            CommandKind::Eom => "eom",
+            CommandKind::Lagrangian => "lagrangian",
+            CommandKind::Hamiltonian => "hamiltonian",
+            CommandKind::Momenta => "momenta",
+            CommandKind::Conserved => "conserved",
+            CommandKind::Fictitious => "fictitious",
+            CommandKind::Equilibria { .. } => "equilibria",
+            CommandKind::Modes { .. } => "modes",
+            CommandKind::Linearize(_) => "linearize",
+            CommandKind::Simulate(_) => "simulate",
+            CommandKind::Plot { .. } => "plot",
+            CommandKind::Animate { .. } => "animate",
+            CommandKind::Set(_) => "set",
+            CommandKind::Export { .. } => "export",
+            CommandKind::Integral(_) => "integral",
+            CommandKind::Events(_) => "events",
+            CommandKind::Period(_) => "period",
+            CommandKind::Poincare(_) => "poincare",
+            CommandKind::Lyapunov { .. } => "lyapunov",
+            CommandKind::Sweep(_) => "sweep",
+            CommandKind::Inertia(_) => "inertia",
+            CommandKind::Principal(_) => "principal",
+            CommandKind::Extremize(_) => "extremize",
+            CommandKind::Print { .. } => "print",
+        }
+    }
+
+    /// Whether the command works on constants alone (a model with no
+    /// coordinates): `print`, `set`, `inertia`, `principal`.
+    pub fn needs_coordinates(&self) -> bool {
+        !matches!(
+            self,
+            CommandKind::Print { .. } | CommandKind::Set(_) | CommandKind::Inertia(_) | CommandKind::Principal(_)
+        )
+    }
+}
+
 /// `extremize from x = a, y = ya to x = b, y = yb [subject to integral G = c
 /// as lam, …] [mesh N] [tol T]`.
 #[derive(Debug, Clone, PartialEq)]

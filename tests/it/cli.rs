@@ -72,6 +72,19 @@ fn an_empty_file_exits_1() {
 }
 
 #[test]
+fn a_file_of_constants_runs_and_the_motion_subcommands_refuse_it() {
+    let path = temp_file("constants.mech", b"param M = 2, a = 0.5\ninertia cube mass M size a\nprint M*a^2/6\n");
+    let (code, out, err) = mech(&["run", &path]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("M*a^2/6 = 0.083333"), "{out}");
+    for sub in [&["eom"][..], &["equilibria"], &["modes"], &["simulate", "--t-end", "1"]] {
+        let (code, _, err) = mech(&[sub, &[path.as_str()]].concat());
+        assert_eq!(code, 1, "{sub:?}: {err}");
+        assert!(err.contains("needs coordinates") && err.contains(&format!("{path}:1:1")), "{sub:?}: {err}");
+    }
+}
+
+#[test]
 fn bad_usage_exits_2() {
     let (code, _, _) = mech(&["eom"]);
     assert_eq!(code, 2);

@@ -10,10 +10,8 @@ use mech::session::report::{InertiaReport, PrincipalReport, PrintReport};
 
 use super::support::{assert_close, errors, printed, run};
 
-/// The script's model: one dummy coordinate (commands need a model).
+/// The script's constants: `inertia` and `principal` need no coordinates.
 const MODEL: &str = "param M = 1.7, R = 0.3, h = 1.1, l = 0.9, a = 0.4, b = 0.7, c = 1.3, m = 0.6
-coord x
-T = 1/2*x'^2
 ";
 
 /// The tensor of `inertia …` written after [`MODEL`].
@@ -167,6 +165,25 @@ fn the_cube_about_a_corner_has_principal_moments_ma2_over_6_and_11ma2_over_12() 
     let diagonal = 1.0 / 3.0_f64.sqrt();
     for k in 0..3 {
         assert_close(p.axes[0][k], diagonal, 1e-12, "the symmetry axis is the body diagonal");
+    }
+}
+
+#[test]
+fn tensors_need_no_model_and_motion_needs_coordinates() {
+    // A first line, before any statement: the cube about a corner,
+    // M a² (2/3 on the diagonal, −1/4 off it), with a = 2 and M = 3.
+    let reports = run("inertia cube mass 3 size 2 about (1, 1, 1)\nprint 2^10\n").unwrap_or_else(|e| panic!("{e}"));
+    let Some(Report::Inertia(cube)) = reports.first() else { panic!("an inertia report: {reports:?}") };
+    let (diagonal, off) = (2.0 / 3.0 * 12.0, -0.25 * 12.0);
+    assert_tensor(&cube.tensor, [[diagonal, off, off], [off, diagonal, off], [off, off, diagonal]], "cube at a corner");
+    assert_eq!(printed(&reports[1..]), vec![1024.0]);
+    // Constants and `let`s alone are a model; a command about motion on them is a located error.
+    for command in ["simulate 1", "eom", "equilibria", "modes", "conserved", "plot x vs t"] {
+        let src = format!("{MODEL}let I = inertia disk mass M radius R\nprincipal I\n{command}\n");
+        let (d, text) = errors(&src);
+        let first = &d.0[0];
+        assert_eq!(first.code.map(|c| c.0), Some("no-coordinates"), "{text}");
+        assert!(text.contains("bad.mech:4:1") && text.contains("needs coordinates"), "{command}:\n{text}");
     }
 }
 
