@@ -65,7 +65,9 @@ use nalgebra::{DMatrix, DVector, SVD};
 use super::AnalysisError;
 use super::domain::Domain;
 use super::refine::{Analyzed, Refined, refine_in_parallel};
-use super::stability::{Linearization, SYMMETRY_TOLERANCE, Stability, StabilityAnalysis, analyze, linearize};
+use super::stability::{
+    Linearization, SYMMETRY_TOLERANCE, Stability, StabilityAnalysis, analyze, analyze_in_family, linearize,
+};
 use super::starts::{defined_starts, unit_sequence};
 use super::system::{MechanicalSystem, coordinate_difference, coordinate_scale, normalize_angle};
 use super::trace::{STEP, Trace, trace_family};
@@ -578,19 +580,10 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         // An isolated degenerate point: Newton converges to it only linearly, so it is
         // less accurate, and its nearly-null stiffness is set to exactly zero.
         self.snap(&mut q, DEGENERATE_TOLERANCE);
-        if let Some(analysis) = self.degenerate_analysis(&q)? {
+        if let Some(analysis) = self.degenerate_analysis(&q, 0)? {
             self.points.push(Candidate { q, analysis, degenerate: true });
         }
         Ok(())
-    }
-
-    /// Analyzes a linearization; `None` (and a note in `singular`) when its M is singular.
-    fn analyze_linearization(
-        &mut self,
-        linearization: Linearization,
-    ) -> Result<Option<(Linearization, StabilityAnalysis)>, AnalysisError> {
-        let analysis = analyze(&linearization);
-        self.settle(linearization, analysis)
     }
 
     /// A linearization with its analysis; `None` (and a note in `singular`)
@@ -662,7 +655,9 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
 
     /// The stability at a degenerate equilibrium, with the nearly-null part of ∂F/∂q
     /// removed (so that round-off-sized stiffness counts as exactly zero).
-    fn degenerate_analysis(&mut self, q: &[f64]) -> Result<Option<StabilityAnalysis>, AnalysisError> {
+    /// At a member of a family of equilibria, `family` is its dimension (see
+    /// [`analyze_in_family`]); 0 at an isolated point.
+    fn degenerate_analysis(&mut self, q: &[f64], family: usize) -> Result<Option<StabilityAnalysis>, AnalysisError> {
         let mut linearization = linearize(&mut *self.equations.system, q)?;
         if let Some(null) = self.null_structure(q) {
             let k_max = linearization.stiffness.amax();
@@ -674,7 +669,8 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
                 linearization.stiffness = (&linearization.stiffness + linearization.stiffness.transpose()) * 0.5;
             }
         }
-        Ok(self.analyze_linearization(linearization)?.map(|(_, analysis)| analysis))
+        let analysis = analyze_in_family(&linearization, family);
+        Ok(self.settle(linearization, analysis)?.map(|(_, analysis)| analysis))
     }
 
     /// [`snap`] with this search's equations and box.
@@ -741,7 +737,7 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         if self.equations.scaled_residual(&representative) > VERIFY_TOLERANCE {
             representative = q.to_vec();
         }
-        let Some(analysis) = self.degenerate_analysis(&representative)? else { return Ok(None) };
+        let Some(analysis) = self.degenerate_analysis(&representative, tangent.len())? else { return Ok(None) };
         Ok(Some(Branch { q: representative, analysis, tangent, curve: None }))
     }
 
@@ -762,11 +758,17 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         if straight {
             return Ok(None);
         }
-        // The representative: the traced point nearest the origin (angles as their normalized values).
+        // The representative: the traced point nearest the origin (angles as
+        // their normalized values), each coordinate's origin moved into its
+        // search range when the range leaves 0 out (a unit quaternion's q.w
+        // searched in 0.9..1.1 is nearest its origin at q.w = 1).
         let size = |p: &[f64]| -> f64 {
             p.iter()
                 .zip(&self.search_box.coords)
-                .map(|(&x, c)| (normalize_angle_if(x, c.is_angle) / c.scale).powi(2))
+                .map(|(&x, c)| {
+                    let origin = if c.is_angle || !c.given { 0.0 } else { 0.0_f64.clamp(c.lo, c.hi) };
+                    ((normalize_angle_if(x, c.is_angle) - origin) / c.scale).powi(2)
+                })
                 .sum()
         };
         let nearest = traced.points.iter().min_by(|a, b| size(a).total_cmp(&size(b))).cloned();
@@ -776,7 +778,7 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
             Some(null) if null.directions.len() == 1 => null.directions,
             _ => vec![direction.clone()],
         };
-        let Some(analysis) = self.degenerate_analysis(&representative)? else { return Ok(None) };
+        let Some(analysis) = self.degenerate_analysis(&representative, tangent.len())? else { return Ok(None) };
         let curve = Curve { points: traced.points, closed: traced.closed };
         Ok(Some(Branch { q: representative, analysis, tangent, curve: Some(curve) }))
     }

@@ -65,7 +65,9 @@ pub use potential::{
     PotentialKind, SampledPotential, StationaryKind, StationaryPoint, effective_potential, sample_along,
     static_potential,
 };
-pub use stability::{LinearMethod, Linearization, Stability, StabilityAnalysis, analyze, analyze_flow, linearize};
+pub use stability::{
+    LinearMethod, Linearization, Stability, StabilityAnalysis, analyze, analyze_flow, analyze_in_family, linearize,
+};
 pub use steady::{Reduction, ReductionError, reduce, reducible_coordinates};
 pub use system::MechanicalSystem;
 

@@ -33,6 +33,16 @@
 //!    gyroscopically stabilized equilibrium with K indefinite), else
 //!    **Marginal** (a Jordan block cannot be excluded).
 //!
+//! # Members of a family of equilibria
+//! Moving along a d-dimensional family of equilibria costs nothing, so its
+//! members have zero eigenvalues: d along the family and, in a conservative
+//! system, d more for a slow drift along it (a free cart under a pendulum,
+//! the sleeping top turned about the vertical). [`analyze_in_family`] sets
+//! up to 2d of them aside and judges the member on the rest by the rules
+//! above: **Stable** when what is left is stable (the hanging pendulum on a
+//! free cart, the fast sleeping top), **Marginal** when more zeros remain
+//! or nothing else is left (a free particle).
+//!
 //! The tolerances are relative to the eigenvalue scale, so the rule does not
 //! depend on units. The first-order tolerance is looser than round-off
 //! because a defective eigenvalue perturbed by ε moves by about √ε.
@@ -200,12 +210,38 @@ pub fn linearize<S: MechanicalSystem + ?Sized>(system: &mut S, q: &[f64]) -> Res
 /// Computes the eigenvalues, the stability class and the frequencies of a
 /// linearization (restricted to its allowed directions, if it has a basis).
 pub fn analyze(linearization: &Linearization) -> Result<StabilityAnalysis, AnalysisError> {
+    analyze_in_family(linearization, 0)
+}
+
+/// As [`analyze`], at a member of a family of equilibria of the given
+/// dimension d (see the module documentation): up to 2d zero eigenvalues
+/// are the drift along the family, and the member is judged on the rest.
+pub fn analyze_in_family(linearization: &Linearization, dimension: usize) -> Result<StabilityAnalysis, AnalysisError> {
     let linearization = &linearization.restricted();
-    if linearization.is_natural() { analyze_natural(linearization) } else { analyze_first_order(linearization) }
+    let drift = Drift { allowed: 2 * dimension };
+    if linearization.is_natural() {
+        analyze_natural(linearization, drift)
+    } else {
+        flow_stability(&linearization.first_order_matrix()?, drift)
+    }
+}
+
+/// How many zero eigenvalues are a family's drift rather than marginality.
+#[derive(Clone, Copy)]
+struct Drift {
+    allowed: usize,
+}
+
+impl Drift {
+    /// Whether `zeros` zero eigenvalues out of `total` make the point
+    /// marginal: more than the family accounts for, or nothing else to judge.
+    fn marginal(self, zeros: usize, total: usize) -> bool {
+        zeros > self.allowed || (zeros > 0 && zeros == total)
+    }
 }
 
 /// The natural route: K a = λ M a.
-fn analyze_natural(linearization: &Linearization) -> Result<StabilityAnalysis, AnalysisError> {
+fn analyze_natural(linearization: &Linearization, drift: Drift) -> Result<StabilityAnalysis, AnalysisError> {
     let lambdas = &eigen::generalized_symmetric_eigenvalues(&linearization.stiffness, &linearization.mass)
         .map_err(|e| linearization.mass_error(e))?;
     let zero = natural_zero_threshold(lambdas);
@@ -234,7 +270,7 @@ fn analyze_natural(linearization: &Linearization) -> Result<StabilityAnalysis, A
     frequencies.sort_by(f64::total_cmp);
     let stability = if any_negative {
         Stability::Unstable
-    } else if zero_eigenvalues > 0 {
+    } else if drift.marginal(zero_eigenvalues, eigenvalues.len()) {
         Stability::Marginal
     } else {
         Stability::Stable
@@ -247,11 +283,6 @@ pub(crate) fn natural_zero_threshold(lambdas: &[f64]) -> f64 {
     NATURAL_ZERO * lambdas.iter().fold(0.0_f64, |acc, l| acc.max(l.abs()))
 }
 
-/// The first-order route: eigenvalues of A.
-fn analyze_first_order(linearization: &Linearization) -> Result<StabilityAnalysis, AnalysisError> {
-    analyze_flow(&linearization.first_order_matrix()?)
-}
-
 /// The eigenvalues, stability class and frequencies of a linear flow
 /// d/dt y = A y (any square A, such as a constrained flow in state space).
 ///
@@ -259,17 +290,23 @@ fn analyze_first_order(linearization: &Linearization) -> Result<StabilityAnalysi
 ///
 /// [`AnalysisError`] when the eigenvalues cannot be computed.
 pub fn analyze_flow(a: &DMatrix<f64>) -> Result<StabilityAnalysis, AnalysisError> {
+    flow_stability(a, Drift { allowed: 0 })
+}
+
+/// [`analyze_flow`], with the zero eigenvalues a family's drift accounts for set aside.
+fn flow_stability(a: &DMatrix<f64>, drift: Drift) -> Result<StabilityAnalysis, AnalysisError> {
     let a = a.clone();
     let spectrum = FirstOrderSpectrum::new(&a)?;
     let tau = spectrum.axis_tolerance();
     let values = &spectrum.values;
 
     let zero_eigenvalues = values.iter().filter(|z| z.norm() <= tau).count();
+    let nonzero = |z: &&Complex<f64>| z.norm() > tau;
     let stability = if values.iter().any(|z| z.re > tau) {
         Stability::Unstable
-    } else if zero_eigenvalues > 0 {
+    } else if drift.marginal(zero_eigenvalues, values.len()) {
         Stability::Marginal
-    } else if values.iter().all(|z| z.re < -tau) || imaginary_clusters_are_semisimple(&a, &spectrum)? {
+    } else if values.iter().filter(nonzero).all(|z| z.re < -tau) || imaginary_clusters_are_semisimple(&a, &spectrum)? {
         // Asymptotically stable, or Lyapunov stable with simple or semisimple imaginary eigenvalues.
         Stability::Stable
     } else {
@@ -370,7 +407,9 @@ fn imaginary_clusters_are_semisimple(a: &DMatrix<f64>, spectrum: &FirstOrderSpec
     let tau = spectrum.axis_tolerance();
     for cluster in spectrum.upper_clusters() {
         let on_axis = cluster.iter().all(|&i| spectrum.values[i].re.abs() <= tau);
-        if cluster.len() < 2 || !on_axis {
+        // The zero cluster is a family's drift when it gets here (otherwise the point is marginal already).
+        let at_zero = cluster.iter().all(|&i| spectrum.values[i].norm() <= tau);
+        if cluster.len() < 2 || !on_axis || at_zero {
             continue;
         }
         let mu = cluster_mean(&spectrum.values, &cluster);

@@ -501,6 +501,7 @@ fn free_particle_is_a_continuum() {
     let branch = &continuum.branches[0];
     assert_eq!(branch.tangent.len(), 2);
     assert_eq!(branch.representative.q, vec![0.0, 0.0]);
+    // Nothing but drift: no restoring force to judge.
     assert_eq!(branch.representative.stability, Stability::Marginal);
 }
 
@@ -517,7 +518,8 @@ fn spring_pair_has_a_translation_continuum_and_a_zero_frequency_mode() {
     assert_eq!(branch.tangent.len(), 1);
     assert_vec_close(&branch.tangent[0], &[1.0, 1.0], 1e-9, "tangent");
     assert_vec_close(&branch.representative.q, &[0.0, 0.0], 1e-12, "representative");
-    assert_eq!(branch.representative.stability, Stability::Marginal);
+    // Judged across the family: the translation's two zero eigenvalues are its drift.
+    assert_eq!(branch.representative.stability, Stability::Stable);
     assert_vec_close(&branch.representative.frequencies, &[(2.0 * k / m).sqrt()], 1e-12, "ω");
 
     let modes = normal_modes(&mut pair, &[0.3, 0.3]).expect("modes");
@@ -541,7 +543,8 @@ fn cart_pendulum_has_two_branches_of_equilibria() {
     assert_eq!(continuum.branches.len(), 2, "{continuum:?}");
     let hanging = &continuum.branches[0].representative;
     assert_eq!(hanging.q, vec![0.0, 0.0]);
-    assert_eq!(hanging.stability, Stability::Marginal);
+    // The cart's drift is set aside: the pendulum hanging from it is stable.
+    assert_eq!(hanging.stability, Stability::Stable);
     // The pendulum on a free cart swings at ω² = (g/l)(1 + m/M_cart).
     assert_vec_close(&hanging.frequencies, &[(9.81_f64 / 0.5 * 1.5).sqrt()], 1e-10, "ω");
     let inverted = &continuum.branches[1].representative;

@@ -397,6 +397,10 @@ impl Engine {
             let points = report.points.iter().map(|p| p.point.clone()).collect();
             grid.push(GridValue { p: row.value, points });
         }
+        // Families of equilibria are listed by their representatives but not continued.
+        if grid.iter().all(|value| value.points.is_empty()) {
+            return Ok(None);
+        }
         let params = self.parameter_values();
         let (init_q, _) = self.initial_state()?;
         let loaded = self.loaded.as_mut().ok_or(EngineError::NoModel)?;

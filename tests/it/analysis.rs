@@ -327,7 +327,8 @@ fn a_ring_of_minima_is_one_curved_family() {
     let ring = &e.families[0].branch;
     let radius = |p: &[f64]| p[0].hypot(p[1]);
     assert_close(radius(&ring.representative.q), 1.0, 1e-9, "on the ring");
-    assert_eq!(ring.representative.stability, Stability::Marginal);
+    // Judged across the ring (moving round it costs nothing): stable.
+    assert_eq!(ring.representative.stability, Stability::Stable);
     assert_close(ring.representative.frequencies[0], 8f64.sqrt(), 1e-9, "ω across the ring");
     let curve = ring.curve.as_ref().expect("traced");
     assert!(curve.closed);

@@ -180,7 +180,7 @@ fn the_sleeping_top_is_stable_above_the_threshold_and_unstable_below() {
         let rows = listed(&equilibria_report(&src));
         let upright = rows.first().expect("the sleeping top");
         assert_close(upright.q[1].abs() + upright.q[2].abs(), 0.0, 1e-12, "the axis vertical");
-        assert_ne!(upright.stability, Stability::Unstable, "above the threshold (W = {w})");
+        assert_eq!(upright.stability, Stability::Stable, "above the threshold (W = {w}), across the family");
         let root = (c * c * w * w - 4.0 * i1 * m * g * l).sqrt();
         let mut expected = [((c * w + root) / (2.0 * i1) - w).abs(), ((c * w - root) / (2.0 * i1) - w).abs()];
         expected.sort_by(f64::total_cmp);
@@ -202,6 +202,14 @@ fn the_sleeping_top_is_stable_above_the_threshold_and_unstable_below() {
     let fastest = upright.eigenvalues.iter().copied().fold((0.0f64, 0.0f64), |a, e| if e.0 > a.0 { e } else { a });
     assert_close(fastest.0, growth, 1e-8 * growth, "the growth rate below the threshold");
     assert_close(fastest.1.abs(), turning, 1e-8 * turning, "its turning in the frame");
+    // The threshold itself, to 1e-9 relative: stable just above it, unstable just below.
+    for (factor, expected) in [(1.0 + 1e-9, Stability::Stable), (1.0 - 1e-9, Stability::Unstable)] {
+        let w = threshold * factor;
+        let src = format!("{}equilibria {NEAR_UPRIGHT}\n", SLEEPING.replace("W = 60", &format!("W = {w:.17e}")));
+        let rows = listed(&equilibria_report(&src));
+        let upright = rows.first().expect("the sleeping top");
+        assert_eq!(upright.stability, expected, "W = threshold × {factor}: {:?}", upright.eigenvalues);
+    }
     // A sweep across the threshold changes the stability between the two rows around it.
     let src = format!("{SLEEPING}sweep W in 44..54 steps 11 equilibria {NEAR_UPRIGHT}\n");
     let reports = run(&src).unwrap_or_else(|e| panic!("{e}"));
