@@ -375,8 +375,10 @@ fn leading_index(magnitudes: impl Iterator<Item = f64> + Clone) -> usize {
     magnitudes.enumerate().find(|(_, m)| *m >= (1.0 - 1e-9) * largest).map_or(0, |(i, _)| i)
 }
 
-/// Components of normalized shapes below this are round-off and reported as exactly 0.
-const SHAPE_ROUND_OFF: f64 = 1e-13;
+/// Components of normalized shapes below this are round-off and reported as exactly 0
+/// (an eigenvector of the first-order problem is accurate to about ε‖A‖ over the gap
+/// to the next eigenvalue, which reaches 10⁻¹³ for the gyroscopic top).
+const SHAPE_ROUND_OFF: f64 = 1e-11;
 
 /// Replaces round-off-sized components (and −0.0) of a normalized vector by 0.
 fn cleaned(v: Vec<f64>) -> Vec<f64> {

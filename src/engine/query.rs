@@ -49,7 +49,8 @@ impl Engine {
     /// or the end before any run, [`EngineError::TimeOutsideRun`]; as
     /// [`Engine::equilibria`] for an equilibrium.
     pub fn print(&mut self, e: &Expr, place: Option<&PrintPlace>) -> Result<PrintReport, Error> {
-        let place = match place {
+        let implicit = place.is_none();
+        let mut place = match place {
             Some(p) => p.clone(),
             // The last run counts only while it belongs to this model (same coordinates).
             None if self.last_run().is_some_and(|sim| {
@@ -67,6 +68,15 @@ impl Engine {
             _ => self.expressions(&[e])?,
         };
         let components = &lowered.values[0];
+        // Constants and parameters (not inputs) have one value in every
+        // state: the last run plays no part, and the report names no place.
+        let constant = self.system().is_some_and(|s| {
+            let fixed: Vec<_> = s.model.params.iter().filter(|p| !p.input).map(|p| p.symbol).collect();
+            components.iter().all(|&c| lowered.arena.free_symbols(c).iter().all(|x| fixed.contains(x)))
+        });
+        if implicit && constant {
+            place = PrintPlace::Start;
+        }
         let mut arena = lowered.arena.clone();
         let expr: Vec<String> = components
             .iter()

@@ -202,6 +202,15 @@ fn the_sleeping_top_is_stable_above_the_threshold_and_unstable_below() {
     let fastest = upright.eigenvalues.iter().copied().fold((0.0f64, 0.0f64), |a, e| if e.0 > a.0 { e } else { a });
     assert_close(fastest.0, growth, 1e-8 * growth, "the growth rate below the threshold");
     assert_close(fastest.1.abs(), turning, 1e-8 * turning, "its turning in the frame");
+    // The two tilt modes turn the axis in a circle: shape along q.x, quadrature along q.y, exactly.
+    let reports = run(&format!("{SLEEPING}equilibria {NEAR_UPRIGHT}\nmodes\n")).unwrap_or_else(|e| panic!("{e}"));
+    let Some(Report::Modes(modes)) = reports.last() else { panic!("modes: {reports:?}") };
+    for mode in modes.modes.modes.iter().filter(|m| m.omega > 0.0) {
+        assert_eq!(mode.shape, vec![0.0, 1.0, 0.0, 0.0], "ω = {}", mode.omega);
+        let quadrature: Vec<f64> = mode.quadrature.iter().map(|x| x.abs()).collect();
+        assert_eq!([quadrature[0], quadrature[1], quadrature[3]], [0.0; 3], "{quadrature:?}");
+        assert_close(quadrature[2], 1.0, 1e-12, "the quarter period behind, along q.y");
+    }
     // The threshold itself, to 1e-9 relative: stable just above it, unstable just below.
     for (factor, expected) in [(1.0 + 1e-9, Stability::Stable), (1.0 - 1e-9, Stability::Unstable)] {
         let w = threshold * factor;

@@ -36,6 +36,19 @@ fn print_after_simulate_is_at_the_end_of_the_run_and_says_so() {
 }
 
 #[test]
+fn a_constant_printed_after_a_run_names_no_state() {
+    // sqrt(k/m) is the same in every state: no "(at the end of the last run)";
+    // an input driven in the run is not a constant.
+    let src = format!("{OSCILLATOR}input u\nsimulate 1 with u = sin(t)\nprint sqrt(k/m)\nprint x*0 + k\nprint u");
+    let p = prints(&src);
+    assert_eq!(p[0].at, PrintedAt::Start);
+    assert_close(value(&p[0]), 2.0, 1e-15, "ω");
+    assert_eq!(p[1].at, PrintedAt::Start, "x*0 simplifies away");
+    assert_eq!(p[2].at, PrintedAt::End(1.0));
+    assert_close(value(&p[2]), 1f64.sin(), 1e-12, "the input at the end of the run");
+}
+
+#[test]
 fn print_after_the_model_changed_since_the_run_is_at_the_initial_state() {
     // A coordinate added after the run: the run no longer belongs to the model.
     let model = "coord x\nT = 1/2*x'^2\nV = 2*x^2\ninit x = 1\n";
