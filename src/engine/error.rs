@@ -315,9 +315,6 @@ pub enum EngineError {
         /// How many maxima it has along the run.
         turning_points: usize,
     },
-    /// `lyapunov` on a model with constraints (its tangent equations are not derived).
-    #[error("Lyapunov exponents are not computed for a model with constraints yet")]
-    LyapunovConstrained,
     /// `plot lyapunov` before any `lyapunov`.
     #[error("no Lyapunov exponents computed yet")]
     NoExponents,
@@ -448,7 +445,6 @@ impl EngineError {
             }
             EngineError::AnimationTooLong { .. } => "animation-too-long",
             EngineError::PositionUndefined { .. } => "position-undefined",
-            EngineError::LyapunovConstrained => "lyapunov-constrained",
             EngineError::LyapunovTime { .. } => "bad-option",
             EngineError::NoExponents => "no-exponents",
             EngineError::NotAParameter { .. } => "not-a-parameter",
@@ -636,9 +632,6 @@ impl EngineError {
                 "`animate` draws `particle`s; `plot r.y vs r.x` draws the path of any point".into()
             }
             EngineError::AnimationTooLong { .. } => "simulate for longer, or ask for a shorter `duration`".into(),
-            EngineError::LyapunovConstrained => "write the model in independent coordinates (the constraints \
-                 solved), as a pendulum's angle instead of x, y with x² + y² = l²"
-                .into(),
             EngineError::LyapunovTime { .. } => "write e.g. `lyapunov 1000`".into(),
             EngineError::NoExponents => "run `lyapunov [T]` first".into(),
             EngineError::NotPeriodic { .. } => {

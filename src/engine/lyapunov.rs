@@ -6,9 +6,11 @@
 use std::time::Instant;
 
 use crate::Error;
-use crate::numeric::lyapunov::benettin;
+use crate::numeric::lyapunov::{benettin, benettin_from, initial_tangents, orthonormalise};
 use crate::numeric::ode::{Method, Monitor, Options};
 use crate::simulation::CompiledTangent;
+use crate::simulation::constrained::ConstrainedRhs;
+use crate::simulation::constrained_tangent::ConstrainedTangentFlow;
 
 use super::Engine;
 use super::error::EngineError;
@@ -22,8 +24,9 @@ pub const DEFAULT_LYAPUNOV_TIME: f64 = 1000.0;
 pub const LYAPUNOV_INTERVALS: f64 = 1000.0;
 
 impl Engine {
-    /// The largest Lyapunov exponent (or, with `spectrum`, all 2n) of the
-    /// motion from the initial state over `[0, t_end]` (default
+    /// The largest Lyapunov exponent (or, with `spectrum`, all 2n, or as
+    /// many as a constraint manifold has dimensions) of the motion from the
+    /// initial state over `[0, t_end]` (default
     /// [`DEFAULT_LYAPUNOV_TIME`]), in 1/time: the tangent vectors are
     /// re-orthonormalised every `t_end / 1000`, and the estimate after each
     /// interval is the report's history. The method, tolerances and inputs
@@ -32,7 +35,6 @@ impl Engine {
     ///
     /// # Errors
     ///
-    /// [`EngineError::LyapunovConstrained`] for a model with constraints,
     /// [`EngineError::LyapunovTime`] for a time that is not positive,
     /// [`EngineError::CannotStart`] for settings the integrator refuses,
     /// and as [`Engine::compiled`].
@@ -46,9 +48,6 @@ impl Engine {
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(EngineError::LyapunovTime { t: t_end }.into());
         }
-        if !self.loaded()?.system.constraints.is_empty() {
-            return Err(EngineError::LyapunovConstrained.into());
-        }
         let base = self.last_settings.clone().unwrap_or_else(|| RunSettings::new(t_end));
         let settings = replay(&base, Some(t_end));
         self.drive(&settings.inputs)?;
@@ -57,20 +56,38 @@ impl Engine {
         self.compiled()?;
         let loaded = self.loaded()?;
         let compiled = loaded.derived.compiled.as_ref().ok_or(EngineError::NoModel)?;
-        let tangent = CompiledTangent::compile(&loaded.system, compiled)?;
-        let compile = start.elapsed().as_secs_f64();
         let n = compiled.n;
-        let k = if spectrum { 2 * n } else { 1 };
         let method = settings.method.unwrap_or(Method::Dop853);
         let mut options = Options::new(0.0, t_end).with_tolerances(settings.rtol, settings.atol);
         if !method.is_adaptive() {
             options = options.with_step(settings.dt.unwrap_or(base.t_end / 1000.0));
         }
         let interval = t_end / LYAPUNOV_INTERVALS;
-        let mut flow = tangent.flow(compiled, k);
+        let (found, compile) = match ConstrainedRhs::new(compiled) {
+            // On a constraint manifold: as many exponents as it has dimensions.
+            Some(rhs) => {
+                let mut flow = ConstrainedTangentFlow::new(rhs, 1);
+                let dimension = flow.manifold_dimension(0.0, &y0);
+                let k = if spectrum { dimension } else { 1 };
+                let mut tangents = initial_tangents(2 * n, 2 * n);
+                flow.project_tangents(0.0, &y0, &mut tangents);
+                orthonormalise(&mut tangents, 2 * n, 2 * n);
+                tangents.truncate(2 * n * k);
+                let mut flow = ConstrainedTangentFlow::new(flow.into_rhs(), k);
+                let compile = start.elapsed().as_secs_f64();
+                let found = benettin_from(&mut flow, (2 * n, k), method, (&y0, &tangents), &options, interval, monitor);
+                (found, compile)
+            }
+            None => {
+                let tangent = CompiledTangent::compile(&loaded.system, compiled)?;
+                let compile = start.elapsed().as_secs_f64();
+                let k = if spectrum { 2 * n } else { 1 };
+                let mut flow = tangent.flow(compiled, k);
+                (benettin(&mut flow, (2 * n, k), method, &y0, &options, interval, monitor), compile)
+            }
+        };
         let start = Instant::now();
-        let found = benettin(&mut flow, (2 * n, k), method, &y0, &options, interval, monitor)
-            .map_err(EngineError::CannotStart)?;
+        let found = found.map_err(EngineError::CannotStart)?;
         let mut timing = self.timing.clone();
         timing.compile = compile;
         timing.integrate = start.elapsed().as_secs_f64();
@@ -94,6 +111,21 @@ impl Engine {
         };
         self.last_lyapunov = Some(report.clone());
         Ok(report)
+    }
+
+    /// The number of exponents of a whole spectrum: 2n, or on a constraint
+    /// manifold its dimension at the initial state.
+    ///
+    /// # Errors
+    ///
+    /// As [`Engine::compiled`] and the consistent initial state.
+    pub(super) fn phase_dimension(&mut self) -> Result<usize, Error> {
+        let (y0, _) = self.consistent_initial_state()?;
+        let compiled = self.compiled()?;
+        Ok(match ConstrainedRhs::new(compiled) {
+            Some(rhs) => ConstrainedTangentFlow::new(rhs, 1).manifold_dimension(0.0, &y0),
+            None => 2 * compiled.n,
+        })
     }
 
     /// The report of the last [`Engine::lyapunov`], if any.

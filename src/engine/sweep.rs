@@ -278,13 +278,9 @@ impl Engine {
                 }
             }
             SweepTask::Lyapunov { spectrum, .. } => {
-                if !self.loaded()?.system.constraints.is_empty() {
-                    return Err(EngineError::LyapunovConstrained.into());
-                }
                 let inputs = self.last_settings.as_ref().map(|s| s.inputs.clone()).unwrap_or_default();
                 self.drive(&inputs)?;
-                let n = self.compiled()?.n;
-                let k = if *spectrum { 2 * n } else { 1 };
+                let k = if *spectrum { self.phase_dimension()? } else { 1 };
                 Ok((1..=k).map(|i| format!("lambda_{i}")).collect())
             }
         }

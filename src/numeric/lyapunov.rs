@@ -53,6 +53,25 @@ pub fn benettin(
     interval: f64,
     monitor: &mut dyn Monitor,
 ) -> Result<Exponents, SetupError> {
+    benettin_from(system, (d, k), method, (y0, &initial_tangents(d, k)), options, interval, monitor)
+}
+
+/// As [`benettin`], from the given orthonormal tangent vectors (k of length
+/// d, one after the other) rather than [`initial_tangents`]: for a flow on
+/// a manifold, vectors in its tangent space.
+///
+/// # Errors
+///
+/// As [`benettin`], and [`SetupError::InvalidOption`] for tangents that are not k × d.
+pub fn benettin_from(
+    system: &mut dyn OdeSystem,
+    (d, k): (usize, usize),
+    method: Method,
+    (y0, tangents): (&[f64], &[f64]),
+    options: &Options,
+    interval: f64,
+    monitor: &mut dyn Monitor,
+) -> Result<Exponents, SetupError> {
     let invalid = |name, value: usize, expected| SetupError::InvalidOption { name, value: value as f64, expected };
     if k == 0 || k > d {
         return Err(invalid("tangent vectors", k, "between 1 and the dimension of the state"));
@@ -63,8 +82,11 @@ pub fn benettin(
     if !(interval.is_finite() && interval > 0.0) {
         return Err(SetupError::InvalidOption { name: "interval", value: interval, expected: "a positive interval" });
     }
+    if tangents.len() != d * k {
+        return Err(invalid("tangents", tangents.len(), "the tangent vectors times the dimension of the state"));
+    }
     let mut z = y0.to_vec();
-    z.extend(initial_tangents(d, k));
+    z.extend_from_slice(tangents);
     let mut sums = vec![0.0; k];
     let mut out = Exponents {
         exponents: vec![0.0; k],
@@ -143,7 +165,7 @@ pub fn orthonormalise(vectors: &mut [f64], d: usize, k: usize) -> Vec<f64> {
 
 /// k orthonormal vectors of length d: the columns of a fixed pseudo-random
 /// matrix, orthonormalised.
-fn initial_tangents(d: usize, k: usize) -> Vec<f64> {
+pub fn initial_tangents(d: usize, k: usize) -> Vec<f64> {
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut vectors: Vec<f64> = (0..d * k)
         .map(|_| {

@@ -266,7 +266,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "lyapunov",
         kind: Kind::Command,
         usage: "lyapunov [T] [spectrum]",
-        summary: "The largest Lyapunov exponent (with `spectrum`: all 2n) of the motion from `init` over [0, T] (default 1000), from the tangent equations derived from the equations of motion and compiled beside them; Benettin's method, re-orthonormalising every T/1000, with the last `simulate`'s method and tolerances. Prints how the estimate converged. Not for models with constraints.",
+        summary: "The largest Lyapunov exponent (with `spectrum`: all 2n) of the motion from `init` over [0, T] (default 1000), from the tangent equations derived from the equations of motion and compiled beside them; Benettin's method, re-orthonormalising every T/1000, with the last `simulate`'s method and tolerances. Prints how the estimate converged. With constraints: the exponents of the constraint manifold (as many as its dimensions).",
         example: "lyapunov 2000 spectrum",
     },
     Entry {

@@ -14,6 +14,7 @@
 pub mod canonical;
 pub mod compiled;
 pub mod constrained;
+pub mod constrained_tangent;
 pub mod coupled;
 pub mod events;
 pub mod expand;

@@ -5,7 +5,7 @@
 use mech::session::report::SectionReport;
 use mech::session::{Mode, Report, Session};
 
-use super::support::{errors, run};
+use super::support::{assert_close, errors, run};
 
 /// The Hénon–Heiles model at energy `energy`, started on the section x = 0
 /// at y = y0 with y' = 0 (x' > 0 from the energy).
@@ -399,10 +399,52 @@ fn a_chaotic_double_pendulum_s_largest_exponent_agrees_across_integrators() {
 fn bad_lyapunov_commands_are_located() {
     let (d, text) = errors(&format!("{}lyapunov -5", henon_heiles("1/8", 0.1)));
     assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("bad-option"), "{text}");
-    let constrained = "param l = 1, g = 9.81\ncoord x, y\nparticle p mass 1 at (x, y)\ngravity (0, -g)\n\
-                       constraint rod: x^2 + y^2 = l^2\ninit x = 1\nlyapunov 10";
-    let (d, text) = errors(constrained);
-    assert_eq!(d.0[0].code.as_ref().map(|c| c.0), Some("lyapunov-constrained"), "{text}");
+}
+
+/// The double pendulum of [`double_pendulum`] in Cartesian coordinates,
+/// held by two rod constraints.
+fn cartesian_double_pendulum(angle: f64) -> String {
+    let (s, c) = (angle.sin(), angle.cos());
+    format!(
+        "param g = 9.81\ncoord x1, y1, x2, y2\nparticle bob1 mass 1 at (x1, y1)\nparticle bob2 mass 1 at (x2, y2)\n\
+         gravity (0, -g)\nconstraint rod1: x1^2 + y1^2 = 1\nconstraint rod2: (x2 - x1)^2 + (y2 - y1)^2 = 1\n\
+         init x1 = {s:.17e}, y1 = {:.17e}, x2 = {:.17e}, y2 = {:.17e}\n",
+        -c,
+        2.0 * s,
+        -2.0 * c
+    )
+}
+
+#[test]
+fn exponents_on_a_constraint_manifold_are_those_of_its_independent_coordinates() {
+    // The chaotic double pendulum written with two rods: the same λ₁ ≈ 1.34
+    // as in angles (the runs part after t ≈ 20, so finite-time estimates
+    // agree to their spread, 2 % at T = 10⁴), and a spectrum of the
+    // manifold's four dimensions, not the eight of (x, y, x', y'): ± pairs
+    // about two zeros (over intervals of T/1000 = 2, short enough that the
+    // contracting direction is not lost to rounding: e^{−2λ₁·2} ≈ 5·10⁻³).
+    let angles = exponents(&format!("{}simulate 1 rtol 1e-10 atol 1e-10\nlyapunov 10000", double_pendulum(2.5)));
+    let largest =
+        exponents(&format!("{}simulate 1 rtol 1e-10 atol 1e-10\nlyapunov 10000", cartesian_double_pendulum(2.5)));
+    let (got, want) = (largest.exponents[0], angles.exponents[0]);
+    assert!((got - want).abs() < 0.03 * want, "λ₁ = {got} on the rods, {want} in angles");
+    let src = format!("{}simulate 1 rtol 1e-11 atol 1e-11\nlyapunov 2000 spectrum", cartesian_double_pendulum(2.5));
+    let rods = exponents(&src);
+    let s = &rods.exponents;
+    assert_eq!(s.len(), 4, "{s:?}");
+    assert!(s[0] > 1.2, "{s:?}");
+    assert!((s[0] + s[3]).abs() < 0.02 * s[0] && s[1].abs() < 0.02 * s[0] && s[2].abs() < 0.02 * s[0], "{s:?}");
+    // The motion stayed on the rods.
+    let value = |name: &str| rods.state.iter().find(|(n, _)| n == name).expect("named").1;
+    let (x1, y1, x2, y2) = (value("x1"), value("y1"), value("x2"), value("y2"));
+    assert_close(x1.hypot(y1), 1.0, 1e-9, "rod 1");
+    assert_close((x2 - x1).hypot(y2 - y1), 1.0, 1e-9, "rod 2");
+    // A single pendulum on its rod, at small amplitude: regular, λ₁ → 0.
+    let pendulum = "param g = 9.81\ncoord x, y\nparticle p mass 1 at (x, y)\ngravity (0, -g)\n\
+                    constraint rod: x^2 + y^2 = 1\ninit x = 0.1, y = -0.99498743710662\n";
+    let l = exponents(&format!("{pendulum}simulate 1 rtol 1e-11 atol 1e-11\nlyapunov 2000 spectrum"));
+    assert_eq!(l.exponents.len(), 2, "{:?}", l.exponents);
+    assert!(l.exponents.iter().all(|e| e.abs() < 0.01), "{:?}", l.exponents);
 }
 
 #[test]
