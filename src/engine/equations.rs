@@ -159,7 +159,9 @@ impl Engine {
 
     /// The generalized fictitious forces of the model's moving frames
     /// (SPEC §10): per coordinate, the centrifugal, Coriolis, Euler and
-    /// translational parts of m r''·∂r/∂q_a for the particles placed in them.
+    /// translational parts of m r''·∂r/∂q_a for the particles placed in them
+    /// and the bodies' centres, and the gyroscopic, centrifugal and Euler
+    /// forces on the bodies' turning.
     ///
     /// # Errors
     ///

@@ -165,28 +165,38 @@ impl RigidBody {
     ) -> Result<Vec<ExprId>, ModelError> {
         let mut omega = self.angular_velocity(arena, rates);
         if let Some(spin) = frame.and_then(|f| f.angular_velocity(arena)) {
-            match self.rotation_matrix(arena) {
-                Some(r) => {
-                    let in_body = mat_vec(arena, &transpose(&r), &spin);
-                    omega = omega.iter().zip(&in_body).map(|(&w, &s)| arena.add2(w, s)).collect();
-                }
-                None => {
-                    let is_zero = |e: ExprId| arena.as_number(e).is_some_and(|n| n.is_zero());
-                    if !(is_zero(spin[0]) && is_zero(spin[1])) {
-                        return Err(ModelError::NotSupported {
-                            what: "a planar body in a frame turning about another axis than z".into(),
-                            span: self.span,
-                        });
-                    }
-                    omega[0] = arena.add2(omega[0], spin[2]);
-                }
-            }
+            let in_body = self.in_body_axes(arena, &spin)?;
+            omega = omega.iter().zip(&in_body).map(|(&w, &s)| arena.add2(w, s)).collect();
         }
         Ok(omega)
     }
 
+    /// A frame's angular velocity `spin` in the body's axes, as its own
+    /// angular velocity is written: Rᵀ Ω for a 3-D body, Ω's z component
+    /// for a planar one.
+    ///
+    /// # Errors
+    ///
+    /// [`ModelError::NotSupported`] for a planar body and a `spin` with a
+    /// component across z.
+    pub(super) fn in_body_axes(&self, arena: &mut ExprArena, spin: &[ExprId; 3]) -> Result<Vec<ExprId>, ModelError> {
+        match self.rotation_matrix(arena) {
+            Some(r) => Ok(mat_vec(arena, &transpose(&r), spin)),
+            None => {
+                let is_zero = |e: ExprId| arena.as_number(e).is_some_and(|n| n.is_zero());
+                if !(is_zero(spin[0]) && is_zero(spin[1])) {
+                    return Err(ModelError::NotSupported {
+                        what: "a planar body in a frame turning about another axis than z".into(),
+                        span: self.span,
+                    });
+                }
+                Ok(vec![spin[2]])
+            }
+        }
+    }
+
     /// I ω for ω in body axes (3-D), or I φ' (planar).
-    fn spin_momentum(&self, arena: &mut ExprArena, omega: &[ExprId]) -> Vec<ExprId> {
+    pub(super) fn spin_momentum(&self, arena: &mut ExprArena, omega: &[ExprId]) -> Vec<ExprId> {
         match self.tensor() {
             Some(tensor) => {
                 let rows: Rows = tensor.iter().map(|r| r.to_vec()).collect();

@@ -20,7 +20,9 @@
 //! frame's motion puts on a particle — centrifugal −m ω×(ω×r), Coriolis
 //! −2m ω×r', Euler −m ω'×r, translational −m R'' — each projected on
 //! ∂r/∂q_a: together with the real forces they are what m r''·∂r/∂q_a
-//! equals in the frame.
+//! equals in the frame. A body in a frame feels them at its centre, and
+//! its turning feels their counterparts (gyroscopic, centrifugal, Euler)
+//! from ω + Rᵀ Ω in its kinetic energy.
 
 use crate::symbolic::identity::{Rng, is_identically_zero};
 use crate::symbolic::{ExprArena, ExprId, Func, Number, SymbolId};
@@ -308,24 +310,35 @@ impl Frame {
 
 /// The generalized fictitious forces of a model's frames: for each
 /// coordinate a and kind, Σ over the particles in moving frames of
-/// F·∂r/∂q_a (in `arena`, a layer over the model's), zero ones left out,
-/// in coordinate order then the order of [`Fictitious`].
+/// F·∂r/∂q_a, and over the bodies in them of the same for a particle of
+/// the body's mass at its centre plus the forces on its turning (see
+/// [`turning_forces`]), in `arena` (a layer over the model's), zero ones
+/// left out, in coordinate order then the order of [`Fictitious`].
 pub fn generalized_fictitious_forces(model: &super::Model, arena: &mut ExprArena) -> Vec<(usize, Fictitious, ExprId)> {
     let rates = super::time_rates(arena, model.time, &model.coords);
     let params: Vec<SymbolId> = model.params.iter().map(|p| p.symbol).collect();
     let mut forces: Vec<(usize, Fictitious, Vec<ExprId>)> = Vec::new();
-    for point in &model.points {
-        let Some(frame) = point.frame else { continue };
-        let r = padded(arena, &point.position);
-        for (kind, force) in model.frames[frame.0].fictitious(arena, point.mass, &r, &rates) {
+    let mut add =
+        |a: usize, kind: Fictitious, q: ExprId| match forces.iter_mut().find(|(b, k, _)| *b == a && *k == kind) {
+            Some((_, _, terms)) => terms.push(q),
+            None => forces.push((a, kind, vec![q])),
+        };
+    let points = model.points.iter().filter_map(|p| Some((p.frame?, p.mass, &p.position)));
+    let centres = model.bodies.iter().filter_map(|b| Some((b.frame?, b.mass, &b.centre)));
+    for (frame, mass, position) in points.chain(centres) {
+        let r = padded(arena, position);
+        for (kind, force) in model.frames[frame.0].fictitious(arena, mass, &r, &rates) {
             for (a, coord) in model.coords.iter().enumerate() {
                 let dr: Vec<ExprId> = r.iter().map(|&c| arena.diff(c, coord.q)).collect();
-                let q = dot(arena, &force, &dr);
-                match forces.iter_mut().find(|(b, k, _)| *b == a && *k == kind) {
-                    Some((_, _, terms)) => terms.push(q),
-                    None => forces.push((a, kind, vec![q])),
-                }
+                add(a, kind, dot(arena, &force, &dr));
             }
+        }
+    }
+    for body in &model.bodies {
+        let Some(frame) = body.frame else { continue };
+        let Motion::Rotating { rate, axis, .. } = &model.frames[frame.0].motion else { continue };
+        for (a, kind, q) in turning_forces(arena, body, *rate, axis, &model.coords, &rates) {
+            add(a, kind, q);
         }
     }
     forces.sort_by_key(|(a, kind, _)| (*a, *kind as usize));
@@ -337,4 +350,51 @@ pub fn generalized_fictitious_forces(model: &super::Model, arena: &mut ExprArena
         }
     }
     nonzero
+}
+
+/// The generalized fictitious forces on the turning of a body in a frame
+/// turning at Ω = w n̂, per coordinate. With ω the body's angular velocity
+/// relative to the frame and n̂ in body axes, its kinetic energy of turning
+/// is that in the frame plus K + C, K = w ω·I n̂ and C = ½ w² n̂·I n̂, and
+/// the forces are what K and C add to the equations of motion, moved to
+/// the other side, −(d/dt ∂/∂q_a' − ∂/∂q_a)(K + C):
+/// - Coriolis (gyroscopic) −w (d/dt ∂K̂/∂q_a' − ∂K̂/∂q_a), K̂ = ω·I n̂,
+///   from the cross term with the rate held;
+/// - Euler −w' ∂K̂/∂q_a', from the change of the rate;
+/// - centrifugal ∂C/∂q_a.
+///
+/// In space axes these are the torques −Ω×(Jω) − ω×(JΩ) + J(ω×Ω), −JΩ'
+/// and −Ω×(JΩ) (J the tensor in the frame's axes) projected on ∂ω/∂q_a'.
+/// A planar body (whose frame turns about z, as its model checks) has
+/// only the Euler force −I w' ∂φ/∂q_a.
+fn turning_forces(
+    arena: &mut ExprArena,
+    body: &super::RigidBody,
+    rate: ExprId,
+    axis: &[ExprId; 3],
+    coords: &[super::Coord],
+    rates: &[(SymbolId, ExprId)],
+) -> Vec<(usize, Fictitious, ExprId)> {
+    // The model has built, so a planar body's frame turns about z.
+    let Ok(unit) = body.in_body_axes(arena, axis) else { return Vec::new() };
+    let omega = body.angular_velocity(arena, rates);
+    let moment = body.spin_momentum(arena, &unit);
+    let cross_term = dot(arena, &omega, &moment);
+    let along = dot(arena, &unit, &moment);
+    let half = arena.num(Number::ratio(1, 2));
+    let w2 = arena.powi(rate, 2);
+    let centrifugal_energy = arena.mul(&[half, w2, along]);
+    let rate_dot = arena.chain(rate, rates);
+    let minus_rate_dot = arena.neg(rate_dot);
+    let mut forces = Vec::with_capacity(3 * coords.len());
+    for (a, coord) in coords.iter().enumerate() {
+        let momentum = arena.diff(cross_term, coord.velocity);
+        let change = arena.chain(momentum, rates);
+        let slope = arena.diff(cross_term, coord.q);
+        let held = arena.sub(slope, change);
+        forces.push((a, Fictitious::Centrifugal, arena.diff(centrifugal_energy, coord.q)));
+        forces.push((a, Fictitious::Coriolis, arena.mul2(rate, held)));
+        forces.push((a, Fictitious::Euler, arena.mul2(minus_rate_dot, momentum)));
+    }
+    forces
 }

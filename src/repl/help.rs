@@ -210,7 +210,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "fictitious",
         kind: Kind::Command,
         usage: "fictitious",
-        summary: "The generalized fictitious forces of the moving frames, per coordinate: centrifugal, Coriolis, Euler and translational.",
+        summary: "The generalized fictitious forces of the moving frames, per coordinate: centrifugal, Coriolis, Euler and translational, on particles and on bodies (their turning's gyroscopic force listed as Coriolis).",
         example: "fictitious",
     },
     Entry {

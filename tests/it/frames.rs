@@ -242,3 +242,135 @@ body d mass 1 at (0, 0) inertia 0.5 angle a in spin\ninit a' = -W\nsimulate 3\n"
     let (d, rendered) = errors(tilted);
     assert!(d.0[0].message.contains("planar body in a frame turning about another axis"), "{rendered}");
 }
+
+/// The generalized fictitious forces `fictitious` lists for a model, summed
+/// per coordinate, at a state.
+fn fictitious_sums(system: &mech::derive::System, state: &super::support::State) -> Vec<f64> {
+    let mut arena = system.model.arena.scratch();
+    let forces = mech::model::frames::generalized_fictitious_forces(&system.model, &mut arena);
+    let mut sums = vec![0.0; system.n_coords()];
+    for (a, _, q) in forces {
+        sums[a] += state.eval_in(&arena, q);
+    }
+    sums
+}
+
+/// Checks, at random states with random accelerations, that the forces
+/// `fictitious` lists are what the frame's motion adds to the equations:
+/// their sum is (M q'' − F) with the frame held still minus the same in the
+/// moving frame, with the keys in braces in `template` (`{rate}`,
+/// `{origin}`) put to `moving` and to `still`.
+fn check_fictitious_closes_the_equations(template: &str, moving: &[(&str, &str)], still: &[(&str, &str)]) {
+    let fill = |values: &[(&str, &str)]| {
+        values.iter().fold(template.to_string(), |src, (key, value)| src.replace(&format!("{{{key}}}"), value))
+    };
+    let (framed, inertial) = (super::support::derive(&fill(moving)), super::support::derive(&fill(still)));
+    assert_eq!(framed.n_coords(), inertial.n_coords());
+    let n = framed.n_coords();
+    let residual = |system: &mech::derive::System, s: &super::support::State| -> Vec<f64> {
+        (0..n)
+            .map(|a| {
+                let inertia: f64 = (0..n)
+                    .map(|b| {
+                        let accel = s.get(&format!("{}''", system.model.coords[b].name));
+                        s.eval(system, system.mass(a, b)) * accel
+                    })
+                    .sum();
+                inertia - s.eval(system, system.forcing[a])
+            })
+            .collect()
+    };
+    let mut rng = mech::symbolic::identity::Rng::new(16);
+    for _ in 0..5 {
+        let mut s = super::support::State::random(&framed, &mut rng);
+        for c in &framed.model.coords {
+            s.values.insert(format!("{}''", c.name), rng.uniform(-2.0, 2.0));
+        }
+        let listed = fictitious_sums(&framed, &s);
+        let (moving, held) = (residual(&framed, &s), residual(&inertial, &s));
+        for a in 0..n {
+            let name = &framed.model.coords[a].name;
+            assert_close(listed[a], held[a] - moving[a], 1e-12, &format!("Σ fictitious on {name}"));
+        }
+    }
+}
+
+#[test]
+fn a_body_s_fictitious_forces_are_what_its_frame_adds_to_the_equations() {
+    // An asymmetric quaternion body with products of inertia, off the
+    // frame's point and axis, in a frame being spun up about a tilted axis.
+    let quaternion = "param M = 0.7, l = 0.4
+frame spin rotating {rate} about (1, 2, 3) at (0.1, 0, 0.2)
+body b mass M at l*b.axis(3) + (0.2, -0.1, 0.3) inertia [[1, 0.1, 0], [0.1, 1.5, -0.2], [0, -0.2, 2]] rotation q in spin
+";
+    check_fictitious_closes_the_equations(quaternion, &[("rate", "0.8 + 0.3*t")], &[("rate", "0")]);
+    // Euler angles in another order, a centre that moves on its own, and a particle beside it.
+    let euler = "coord a: angle, b: angle, e: angle, x, y
+frame spin rotating {rate} about (0, 1, 1)
+body box mass 1.3 at (x, y, 0.5*sin(a)) inertia (1, 2, 2.5) euler (a, b, e) order xyz in spin
+particle p mass 0.4 at (y, x*y, 1) in spin
+";
+    check_fictitious_closes_the_equations(euler, &[("rate", "0.9 - 0.2*t")], &[("rate", "0")]);
+    let planar = "coord a: angle, x
+frame spin rotating {rate} about (0, 0, -2)
+body rod mass 2 at (x + 0.4*cos(a), 0.4*sin(a)) inertia 0.3 angle a in spin
+";
+    check_fictitious_closes_the_equations(planar, &[("rate", "1.1 + 0.5*t")], &[("rate", "0")]);
+    // An accelerating frame moves the centre only.
+    let cab = "coord a: angle, b: angle, e: angle, x
+frame cab accelerating {origin}
+body box mass 1.3 at (x, 0.2*cos(a), 0) inertia (1, 2, 2.5) euler (a, b, e) in cab
+";
+    check_fictitious_closes_the_equations(cab, &[("origin", "(0.3*t^2, sin(t), t^3)")], &[("origin", "(0, 0, 0)")]);
+}
+
+#[test]
+fn a_turning_body_feels_the_euler_and_centrifugal_forces_of_its_frame_in_closed_form() {
+    // A rod pivoted on the axis of a frame spun up at W = c t: the Euler
+    // force on its angle is −(I + M d²) c, its centre's and its turning's
+    // together; its centre feels no Coriolis force on that angle.
+    let src = "param M = 2, I = 0.3, d = 0.4, c = 0.5\ncoord a: angle
+frame spin rotating c*t about (0, 0, 1)
+body rod mass M at d*(cos(a), sin(a)) inertia I angle a in spin
+";
+    let system = super::support::derive(src);
+    let mut arena = system.model.arena.scratch();
+    let forces = mech::model::frames::generalized_fictitious_forces(&system.model, &mut arena);
+    let mut rng = mech::symbolic::identity::Rng::new(7);
+    let s = super::support::State::random(&system, &mut rng);
+    let kinds: Vec<_> = forces.iter().map(|(_, k, _)| *k).collect();
+    assert_eq!(
+        kinds,
+        [mech::model::frames::Fictitious::Euler],
+        "only the Euler force: {}",
+        text(&format!("{src}fictitious\n"))
+    );
+    assert_close(s.eval_in(&arena, forces[0].2), -(0.3 + 2.0 * 0.16) * 0.5, 1e-14, "−(I + M d²) c");
+    // A body tilted by θ about x in a frame turning at W about z: its
+    // turning's centrifugal force is W² (B − C) sin θ cos θ, and nothing
+    // else acts on θ (Ω stays in the plane normal to the tilt axis).
+    let tilted = "param A = 1, B = 2, C = 3, W = 0.7\ncoord theta: angle
+frame spin rotating W about (0, 0, 1)
+body b mass 1 at (0, 0, 0) inertia (A, B, C) euler (0, theta, 0) in spin
+";
+    let system = super::support::derive(tilted);
+    let mut arena = system.model.arena.scratch();
+    let forces = mech::model::frames::generalized_fictitious_forces(&system.model, &mut arena);
+    assert_eq!(forces.len(), 1);
+    assert_eq!(forces[0].1, mech::model::frames::Fictitious::Centrifugal);
+    for theta in [0.3, 1.1, -2.0] {
+        let mut s = super::support::State::random(&system, &mut rng);
+        s.values.insert("theta".into(), theta);
+        let expected = 0.49 * (2.0 - 3.0) * theta.sin() * theta.cos();
+        assert_close(s.eval_in(&arena, forces[0].2), expected, 1e-14, "W² (B − C) sin θ cos θ");
+    }
+    // The sleeping top in its turning frame is listed, with its gyroscopic force.
+    let top = "param M = 0.5, l = 0.03, g = 9.81, A0 = 2e-4, C = 4e-4, W = 60
+frame spin rotating W about (0, 0, 1)
+body top mass M at l*top.axis(3) inertia (A0, A0, C) rotation q in spin
+gravity (0, 0, -g)
+fictitious
+";
+    let out = text(top);
+    assert!(out.contains("q.x:  centrifugal") && out.contains("Coriolis") && !out.contains("none"), "{out}");
+}
