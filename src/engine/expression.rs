@@ -126,7 +126,7 @@ impl Engine {
 
     /// A scratch copy of the model: its scope, with an arena laid over the
     /// frozen system's.
-    fn scratch_model(&self) -> Result<Model, EngineError> {
+    pub(super) fn scratch_model(&self) -> Result<Model, EngineError> {
         Ok(self.loaded()?.system.model.clone())
     }
 }

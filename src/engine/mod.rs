@@ -47,7 +47,7 @@ use crate::Error;
 use crate::derive::{System, Valuation};
 use crate::model::{Model, NoFiles, SourceLoader};
 use crate::simulation::Simulation;
-use crate::syntax::ast::Item;
+use crate::syntax::ast::{Expr, Ident, Item};
 use crate::syntax::diagnostic::Diagnostics;
 use crate::syntax::source::{SourceId, Sources};
 
@@ -117,6 +117,8 @@ struct SetValues {
     params: Vec<Option<f64>>,
     positions: Vec<Option<f64>>,
     velocities: Vec<Option<f64>>,
+    /// Per `rotation` body, the orientation and ω last given with `set`, as written.
+    rotations: Vec<[Option<Expr>; 2]>,
 }
 
 /// What is derived from a system on first use and kept until the model
@@ -256,8 +258,12 @@ impl Engine {
     fn carried_values(&self, system: &System) -> SetValues {
         let model = &system.model;
         let n = model.coords.len();
-        let mut values =
-            SetValues { params: vec![None; model.params.len()], positions: vec![None; n], velocities: vec![None; n] };
+        let mut values = SetValues {
+            params: vec![None; model.params.len()],
+            positions: vec![None; n],
+            velocities: vec![None; n],
+            rotations: vec![[None, None]; model.rotations.len()],
+        };
         for (name, v) in self.values_by_name() {
             match name.strip_suffix('\'') {
                 Some(base) => {
@@ -383,6 +389,49 @@ impl Engine {
         let target = self.resolve(name)?;
         self.set_target(target, value)?;
         Ok(target)
+    }
+
+    /// `set NAME.omega = (ω1, ω2, ω3)` or `set NAME.orientation = …` on a
+    /// `rotation` body, as `init` takes them: the other of the two stays
+    /// as given before (with `set`, else in `init`), and the quaternion's
+    /// four coordinates and their rates get the values that `init` with
+    /// both would give, with the parameters' current values. Returns the
+    /// values set, by name (`q.w`, `q.w'`, …).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Invalid`] (located) for a name that is no `rotation` body,
+    /// another member, or a value of the wrong form;
+    /// [`EngineError::NotFinite`]; [`EngineError::NoModel`].
+    pub fn set_body(&mut self, body: &Ident, member: &Ident, value: &Expr) -> Result<Vec<(String, f64)>, Error> {
+        let mut model = self.scratch_model()?;
+        let previous = &self.loaded()?.values.rotations;
+        let lowered = (|| {
+            let names = model.rotations.iter().position(|r| r.body == body.name);
+            let before = names.and_then(|i| previous.get(i)).cloned().unwrap_or_default();
+            model.rotation_set(body, member, value, &before)
+        })()
+        .map_err(|e| self.invalid(e.to_diagnostic().into()))?;
+        let params = self.parameter_values();
+        let mut done = Vec::with_capacity(8);
+        for (k, &a) in lowered.coords.iter().enumerate() {
+            let name = &model.coords[a].name;
+            let (q, rate) =
+                (model.eval_constant(lowered.position[k], &params), model.eval_constant(lowered.rate[k], &params));
+            if !(q.is_finite() && rate.is_finite()) {
+                return Err(EngineError::NotFinite { value: if q.is_finite() { rate } else { q } }.into());
+            }
+            done.push((name.clone(), q, format!("{name}'"), rate));
+        }
+        let values = &mut self.loaded_mut()?.values;
+        for (&a, (_, q, _, rate)) in lowered.coords.iter().zip(&done) {
+            values.positions[a] = Some(*q);
+            values.velocities[a] = Some(*rate);
+        }
+        if let Some(slots) = values.rotations.get_mut(lowered.index) {
+            slots[lowered.slot] = Some(value.clone());
+        }
+        Ok(done.into_iter().flat_map(|(n, q, v, rate)| [(n, q), (v, rate)]).collect())
     }
 
     /// Sets a resolved target (see [`Engine::set`]).

@@ -172,6 +172,9 @@ pub struct Model {
     pub bodies: Vec<RigidBody>,
     /// Moving reference frames, in declaration order.
     pub frames: Vec<frames::Frame>,
+    /// The `rotation` bodies' initial orientations and angular velocities
+    /// as written, in declaration order (`set NAME.omega` replaces them).
+    pub rotations: Vec<quaternion::RotationInit>,
     /// Constraints, in declaration order.
     pub constraints: Vec<Constraint>,
     /// The span of the statement that defines the Lagrangian (for later errors).
@@ -887,27 +890,8 @@ impl Builder {
         let mut given: Vec<[Option<(&Expr, Span)>; 2]> = vec![[None, None]; quaternions.len()];
         for (body, member, value) in &body_inits {
             let r: Result<(), ModelError> = (|| {
-                let Some(at) = quaternions.iter().position(|d| d.body == body.name) else {
-                    if bodies.iter().any(|b| b.name == body.name) {
-                        return Err(ModelError::NotARotationBody { body: body.name.clone(), span: body.span });
-                    }
-                    return Err(ModelError::UnknownBody {
-                        name: body.name.clone(),
-                        span: body.span,
-                        suggestion: error::suggest(&body.name, bodies.iter().map(|b| b.name.as_str())),
-                    });
-                };
-                let slot = match member.name.as_str() {
-                    "orientation" => 0,
-                    "omega" => 1,
-                    _ => {
-                        return Err(ModelError::BodyInitTarget {
-                            body: body.name.clone(),
-                            member: member.name.clone(),
-                            span: member.span,
-                        });
-                    }
-                };
+                let at = quaternion::rotation_index(&rotation_bodies(&quaternions, &bodies), body)?;
+                let slot = quaternion::member_slot(body, member)?;
                 if let Some((_, previous)) = given[at][slot] {
                     return Err(ModelError::Duplicate {
                         name: format!("{}.{}", body.name, member.name),
@@ -922,60 +906,35 @@ impl Builder {
                 report(e);
             }
         }
+        let mut rotations = Vec::with_capacity(quaternions.len());
         for (decl, [orientation, omega]) in quaternions.iter().zip(&given) {
-            let r: Result<(), ModelError> = (|| {
-                let constant = |lw: &Lowerer<'_>, cs: &[ExprId], what: &str, span: Span| match cs
-                    .iter()
-                    .find_map(|&c| non_constant(lw.arena, c, &dynamic))
-                {
-                    Some(name) => Err(ModelError::NotConstant { what: what.into(), name, span }),
-                    None => Ok(()),
-                };
-                let orientation = match orientation {
-                    Some((value, _)) => {
-                        let q = quaternion::lower_orientation(&mut lw, value, &param_symbols)?;
-                        constant(&lw, &q, "an initial orientation", value.span)?;
-                        q
+            let frame = bodies.iter().find(|b| b.name == decl.body).and_then(|b| b.frame);
+            let spin = frame.and_then(|f| frame_list[f.0].angular_velocity(lw.arena));
+            let (orientation, omega) = (orientation.map(|(e, _)| e.clone()), omega.map(|(e, _)| e.clone()));
+            let values = quaternion::initial_values(
+                &mut lw,
+                orientation.as_ref(),
+                omega.as_ref(),
+                spin,
+                &param_symbols,
+                &dynamic,
+            );
+            match values {
+                Ok((position, rate)) => {
+                    for (k, &index) in decl.coords.iter().enumerate() {
+                        init[index].position = Some(position[k]);
+                        init[index].velocity = Some(rate[k]);
                     }
-                    None => [lw.arena.one(), lw.arena.zero(), lw.arena.zero(), lw.arena.zero()],
-                };
-                let rate = match omega {
-                    Some((value, _)) => {
-                        let omega = match lw.lower(value)? {
-                            Value::Vector(v) if v.len() == 3 => [v[0], v[1], v[2]],
-                            other => {
-                                return Err(ModelError::TypeMismatch {
-                                    expected: "a 3-vector (the angular velocity in body axes)".into(),
-                                    found: other.ty(),
-                                    span: value.span,
-                                });
-                            }
-                        };
-                        // ω is the body's own, so a frame's turning Rᵀ Ω is taken off.
-                        let frame = bodies.iter().find(|b| b.name == decl.body).and_then(|b| b.frame);
-                        let spin = frame.and_then(|f| frame_list[f.0].angular_velocity(lw.arena));
-                        let omega = match spin {
-                            Some(spin) => {
-                                let r = quaternion::rotation(lw.arena, orientation);
-                                let in_body = matrix::mat_vec(lw.arena, &matrix::transpose(&r), &spin);
-                                [0, 1, 2].map(|i| lw.arena.sub(omega[i], in_body[i]))
-                            }
-                            None => omega,
-                        };
-                        constant(&lw, &omega, "an initial angular velocity", value.span)?;
-                        quaternion::rate_from_omega(lw.arena, orientation, omega)
-                    }
-                    None => [lw.arena.zero(); 4],
-                };
-                for (k, &index) in decl.coords.iter().enumerate() {
-                    init[index].position = Some(orientation[k]);
-                    init[index].velocity = Some(rate[k]);
                 }
-                Ok(())
-            })();
-            if let Err(e) = r {
-                report(e);
+                Err(e) => report(e),
             }
+            rotations.push(quaternion::RotationInit {
+                body: decl.body.clone(),
+                coords: decl.coords,
+                frame,
+                orientation,
+                omega,
+            });
         }
         for decl in &quaternions {
             let components = decl.coords.map(|i| lw.arena.sym(self.coords[i].q));
@@ -1113,6 +1072,7 @@ impl Builder {
             points,
             bodies,
             frames: frame_list,
+            rotations,
             constraints,
             lagrangian_span,
             warnings: Diagnostics::new(),
@@ -1122,8 +1082,16 @@ impl Builder {
     }
 }
 
+/// The `rotation` bodies' names (in the order of `quaternions`) and all bodies' names.
+fn rotation_bodies<'a>(quaternions: &'a [QuaternionDecl], bodies: &'a [RigidBody]) -> quaternion::RotationNames<'a> {
+    quaternion::RotationNames {
+        rotations: quaternions.iter().map(|d| d.body.as_str()).collect(),
+        bodies: bodies.iter().map(|b| b.name.as_str()).collect(),
+    }
+}
+
 /// The name of a symbol from `forbidden` that `e` depends on, if any.
-fn non_constant(arena: &ExprArena, e: ExprId, forbidden: &[SymbolId]) -> Option<String> {
+pub(super) fn non_constant(arena: &ExprArena, e: ExprId, forbidden: &[SymbolId]) -> Option<String> {
     forbidden.iter().find(|&&s| arena.depends_on(e, s)).map(|&s| arena.symbol_name(s).to_string())
 }
 

@@ -18,7 +18,8 @@
 
 use crate::symbolic::identity::{Rng, is_identically_zero};
 use crate::symbolic::{ExprArena, ExprId, Func, Number, SymbolId};
-use crate::syntax::ast::{Expr, ExprKind};
+use crate::syntax::ast::{Expr, ExprKind, Ident};
+use crate::syntax::span::Span;
 
 use super::error::ModelError;
 use super::lower::{Lowerer, scalar};
@@ -205,4 +206,183 @@ pub(super) fn lower_orientation(
         }
         _ => Err(ModelError::OrientationForm { span: e.span }),
     }
+}
+
+/// The initial orientation and angular velocity of one `rotation` body as
+/// written in `init` (`None` where not given), for `set NAME.omega` and
+/// `set NAME.orientation` to replace one and keep the other.
+#[derive(Clone, Debug)]
+pub struct RotationInit {
+    /// The body's name.
+    pub body: String,
+    /// The indices of its quaternion's four coordinates.
+    pub coords: [usize; 4],
+    /// The frame the body is in.
+    pub frame: Option<super::frames::FrameId>,
+    /// `init NAME.orientation = …`.
+    pub orientation: Option<Expr>,
+    /// `init NAME.omega = …`.
+    pub omega: Option<Expr>,
+}
+
+/// The names a body's initial value may name: the `rotation` bodies (in
+/// the order of the model's quaternions) and every body.
+pub(super) struct RotationNames<'a> {
+    /// The `rotation` bodies.
+    pub rotations: Vec<&'a str>,
+    /// All bodies.
+    pub bodies: Vec<&'a str>,
+}
+
+/// The index among the `rotation` bodies of the one `body` names.
+///
+/// # Errors
+///
+/// [`ModelError::NotARotationBody`] for a body without `rotation`,
+/// [`ModelError::UnknownBody`] for a name that is no body.
+pub(super) fn rotation_index(names: &RotationNames<'_>, body: &Ident) -> Result<usize, ModelError> {
+    if let Some(at) = names.rotations.iter().position(|&b| b == body.name) {
+        return Ok(at);
+    }
+    if names.bodies.contains(&body.name.as_str()) {
+        return Err(ModelError::NotARotationBody { body: body.name.clone(), span: body.span });
+    }
+    Err(ModelError::UnknownBody {
+        name: body.name.clone(),
+        span: body.span,
+        suggestion: super::error::suggest(&body.name, names.bodies.iter().copied()),
+    })
+}
+
+/// Which initial value `NAME.member` gives: 0 the orientation, 1 ω.
+///
+/// # Errors
+///
+/// [`ModelError::BodyInitTarget`] for any other word.
+pub(super) fn member_slot(body: &Ident, member: &Ident) -> Result<usize, ModelError> {
+    match member.name.as_str() {
+        "orientation" => Ok(0),
+        "omega" => Ok(1),
+        _ => {
+            Err(ModelError::BodyInitTarget { body: body.name.clone(), member: member.name.clone(), span: member.span })
+        }
+    }
+}
+
+/// The initial q and q' of a `rotation` body from its orientation (the
+/// unturned body when `None`) and its angular velocity ω in body axes (at
+/// rest in its frame when `None`): q' = ½ q ⊗ (0, ω − Rᵀ Ω), the frame's
+/// turning `spin` Ω taken off, since ω is the body's whole angular velocity.
+///
+/// # Errors
+///
+/// As [`lower_orientation`], a type error for an ω that is not a 3-vector,
+/// and [`ModelError::NotConstant`] for values that depend on any of `dynamic`.
+pub(super) fn initial_values(
+    lw: &mut Lowerer<'_>,
+    orientation: Option<&Expr>,
+    omega: Option<&Expr>,
+    spin: Option<[ExprId; 3]>,
+    params: &[SymbolId],
+    dynamic: &[SymbolId],
+) -> Result<([ExprId; 4], [ExprId; 4]), ModelError> {
+    let constant = |lw: &Lowerer<'_>, cs: &[ExprId], what: &str, span: Span| match cs
+        .iter()
+        .find_map(|&c| super::non_constant(lw.arena, c, dynamic))
+    {
+        Some(name) => Err(ModelError::NotConstant { what: what.into(), name, span }),
+        None => Ok(()),
+    };
+    let orientation = match orientation {
+        Some(value) => {
+            let q = lower_orientation(lw, value, params)?;
+            constant(lw, &q, "an initial orientation", value.span)?;
+            q
+        }
+        None => [lw.arena.one(), lw.arena.zero(), lw.arena.zero(), lw.arena.zero()],
+    };
+    let rate = match omega {
+        Some(value) => {
+            let omega = match lw.lower(value)? {
+                Value::Vector(v) if v.len() == 3 => [v[0], v[1], v[2]],
+                other => {
+                    return Err(ModelError::TypeMismatch {
+                        expected: "a 3-vector (the angular velocity in body axes)".into(),
+                        found: other.ty(),
+                        span: value.span,
+                    });
+                }
+            };
+            let omega = match spin {
+                Some(spin) => {
+                    let r = rotation(lw.arena, orientation);
+                    let in_body = super::matrix::mat_vec(lw.arena, &super::matrix::transpose(&r), &spin);
+                    [0, 1, 2].map(|i| lw.arena.sub(omega[i], in_body[i]))
+                }
+                None => omega,
+            };
+            constant(lw, &omega, "an initial angular velocity", value.span)?;
+            rate_from_omega(lw.arena, orientation, omega)
+        }
+        None => [lw.arena.zero(); 4],
+    };
+    Ok((orientation, rate))
+}
+
+impl super::Model {
+    /// The initial q and q' (as constant expressions of the parameters) of
+    /// the `rotation` body `body` with `member` (`orientation` or `omega`)
+    /// given as `value`, and the other one as given before (`previous`,
+    /// from an earlier `set`) or in `init`: what `set NAME.member = value`
+    /// gives its quaternion's coordinates, with their indices. Lowered in
+    /// this model's arena (a scratch copy's, in the engine).
+    ///
+    /// # Errors
+    ///
+    /// As [`rotation_index`], [`member_slot`] and [`initial_values`].
+    pub fn rotation_set(
+        &mut self,
+        body: &Ident,
+        member: &Ident,
+        value: &Expr,
+        previous: &[Option<Expr>; 2],
+    ) -> Result<RotationSet, ModelError> {
+        let names = RotationNames {
+            rotations: self.rotations.iter().map(|r| r.body.as_str()).collect(),
+            bodies: self.bodies.iter().map(|b| b.name.as_str()).collect(),
+        };
+        let index = rotation_index(&names, body)?;
+        let slot = member_slot(body, member)?;
+        let init = &self.rotations[index];
+        let mut given = [
+            previous[0].clone().or_else(|| init.orientation.clone()),
+            previous[1].clone().or_else(|| init.omega.clone()),
+        ];
+        given[slot] = Some(value.clone());
+        let (coords, frame) = (init.coords, init.frame);
+        let params: Vec<SymbolId> = self.params.iter().map(|p| p.symbol).collect();
+        let dynamic: Vec<SymbolId> = std::iter::once(self.time)
+            .chain(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
+            .collect();
+        let spin = frame.and_then(|f| self.frames[f.0].angular_velocity(&mut self.arena));
+        let rates = super::time_rates(&mut self.arena, self.time, &self.coords);
+        let mut lw = Lowerer::new(&mut self.arena, &mut self.scope, self.time, rates);
+        let (position, rate) = initial_values(&mut lw, given[0].as_ref(), given[1].as_ref(), spin, &params, &dynamic)?;
+        Ok(RotationSet { index, slot, coords, position, rate })
+    }
+}
+
+/// What `set NAME.omega` or `set NAME.orientation` gives a `rotation` body.
+#[derive(Clone, Copy, Debug)]
+pub struct RotationSet {
+    /// The body's index in [`super::Model::rotations`].
+    pub index: usize,
+    /// 0 for the orientation, 1 for ω.
+    pub slot: usize,
+    /// Its quaternion's coordinates.
+    pub coords: [usize; 4],
+    /// q, constant expressions of the parameters.
+    pub position: [ExprId; 4],
+    /// q', constant expressions of the parameters.
+    pub rate: [ExprId; 4],
 }

@@ -300,8 +300,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "set",
         kind: Kind::Command,
-        usage: "set NAME = VALUE, NAME' = VALUE, …",
-        summary: "Changes a parameter or an initial value (a velocity with `'`).",
+        usage: "set NAME = VALUE, NAME' = VALUE, BODY.omega = (…), BODY.orientation = …",
+        summary: "Changes a parameter or an initial value (a velocity with `'`); a `rotation` body's ω (body axes) or orientation (`euler_zxz`, `quaternion`, `axis_angle`) as `init` takes them, keeping the other.",
         example: "set g = 1.62, theta' = 0.1",
     },
     Entry {

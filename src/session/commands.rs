@@ -72,10 +72,15 @@ impl Session {
         self.engine.constant(e, what).map_err(|err| at(err, e.span))
     }
 
-    /// `set g = 1.62, theta' = 0`.
+    /// `set g = 1.62, theta' = 0`, `set top.omega = (0, 0, 3)`.
     fn set(&mut self, assigns: &[Assign]) -> Result<Report, Diagnostics> {
         let mut done = Vec::new();
         for a in assigns {
+            if let Some(member) = &a.member {
+                let values = self.engine.set_body(&a.name, member, &a.value).map_err(|e| at(e, a.value.span))?;
+                done.extend(values);
+                continue;
+            }
             let value = self.engine.constant(&a.value, "a value given with `set`").map_err(|e| match e {
                 Error::Engine(EngineError::NotANumber { .. }) => CommandError::SetVector.at(a.value.span).into(),
                 e => at(e, a.value.span),

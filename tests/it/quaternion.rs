@@ -334,6 +334,50 @@ fn the_orientation_forms_and_the_order_of_init_agree() {
     assert_eq!(rest[2][0], 0.0);
 }
 
+/// The final state of a script's last run.
+fn final_state(src: &str) -> Vec<(String, f64)> {
+    let reports = run(src).unwrap_or_else(|e| panic!("{e}"));
+    let Some(Report::Simulation(s)) = reports.iter().rev().find(|r| matches!(r, Report::Simulation(_))) else {
+        panic!("a run")
+    };
+    s.state.clone()
+}
+
+#[test]
+fn set_gives_a_body_the_omega_and_orientation_init_would() {
+    // A heavy asymmetric body on a pivot in a turning frame: ω has the
+    // frame's turning taken off, and the orientation enters q' too.
+    let base = "param M = 0.5, l = 0.2, g = 9.81, W = 0.9
+frame spin rotating W about (0, 0, 1)
+body top mass M at l*top.axis(3) inertia (0.01, 0.02, 0.03) rotation q in spin
+gravity (0, 0, -g)
+";
+    let run_for = "simulate 3 rtol 1e-11 atol 1e-11\n";
+    let by_init = final_state(&format!(
+        "{base}init top.omega = (0.4, -0.3, 3), top.orientation = axis_angle((1, 2, 0), 0.6)\n{run_for}"
+    ));
+    // In one `set` or two, either first, or with a value set before and replaced.
+    for set in [
+        "set top.omega = (0.4, -0.3, 3), top.orientation = axis_angle((1, 2, 0), 0.6)\n",
+        "set top.orientation = axis_angle((1, 2, 0), 0.6)\nset top.omega = (0.4, -0.3, 3)\n",
+        "set top.omega = (1, 1, 1)\nset top.orientation = axis_angle((1, 2, 0), 0.6)\nset top.omega = (0.4, -0.3, 3)\n",
+    ] {
+        let by_set = final_state(&format!("{base}{set}{run_for}"));
+        assert_eq!(by_set, by_init, "bit for bit after\n{set}");
+    }
+    // `set` of one keeps the other as `init` gave it.
+    let init_orientation = final_state(&format!(
+        "{base}init top.orientation = axis_angle((1, 2, 0), 0.6)\nset top.omega = (0.4, -0.3, 3)\n{run_for}"
+    ));
+    assert_eq!(init_orientation, by_init, "the orientation from `init`, ω from `set`");
+    // ω as set is the body's angular velocity, the frame's turning included.
+    let reports = run(&format!("{base}set top.omega = (0.4, -0.3, 3)\nprint top.omega at start\n")).expect("runs");
+    let omega = &printed_vectors(&reports)[0];
+    for (got, want) in omega.iter().zip([0.4, -0.3, 3.0]) {
+        assert_close(*got, want, 1e-14, "top.omega at the start");
+    }
+}
+
 #[test]
 fn bad_quaternion_inputs_are_located() {
     let base = "body top mass 1 at (0, 0, 0) inertia (1, 1, 2) rotation q\n";
@@ -371,6 +415,28 @@ fn bad_quaternion_inputs_are_located() {
     let (d, rendered) = errors(euler);
     assert!(d.0[0].message.contains("`rod` has no quaternion orientation"), "{rendered}");
     assert!(rendered.contains("bad.mech:3:6"), "{rendered}");
+    // `set` of a body's values checks what `init` checks, where it is written.
+    let bad_sets = [
+        ("set tpo.omega = (0, 0, 1)\n", "no body is called `tpo`", "tpo"),
+        ("set top.omega = (0, 1)\n", "a 3-vector", "(0, 1)"),
+        ("set top.omega = (0, 0, q.x)\n", "initial angular velocity", "(0, 0, q.x)"),
+        ("set top.orientation = (1, 0, 0)\n", "expected an orientation", "(1, 0, 0)"),
+        ("set top.orientation = quaternion(0, 0, 0, 0)\n", "zero quaternion", "quaternion(0, 0, 0, 0)"),
+        ("set top.spin = (0, 0, 1)\n", "cannot be given an initial value", "spin"),
+    ];
+    for (tail, message, underlined) in bad_sets {
+        let src = format!("{base}print 1\n{tail}");
+        let (d, rendered) = errors(&src);
+        assert!(d.0[0].message.contains(message), "`{message}` for\n{tail}\n{rendered}");
+        let span = d.0[0].span.expect("located");
+        assert_eq!(&src[span.start as usize..span.end as usize], underlined, "{rendered}");
+        let column = src[..span.start as usize].rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
+        assert!(rendered.contains(&format!("bad.mech:3:{column}")), "{rendered}");
+    }
+    let (d, rendered) =
+        errors(&format!("{}set rod.omega = (0, 0, 1)\n", euler.replace("init rod.omega = (0, 0, 1)\n", "")));
+    assert!(d.0[0].message.contains("`rod` has no quaternion orientation"), "{rendered}");
+    assert!(rendered.contains("bad.mech:3:5"), "{rendered}");
 }
 
 #[test]
