@@ -226,6 +226,14 @@ pub enum ModelError {
         /// A body with a similar name.
         suggestion: Option<String>,
     },
+    /// `torque on A … from A`: a torque between a body and itself.
+    #[error("a torque between `{name}` and itself")]
+    TorqueOnItself {
+        /// The body's name.
+        name: String,
+        /// The name after `from`.
+        span: Span,
+    },
     /// A quaternion's name used on its own, where a number is needed.
     #[error("`{name}` is a quaternion, not a value")]
     QuaternionValue {
@@ -384,6 +392,7 @@ impl ModelError {
             ModelError::NotSymmetric { .. } => "not-symmetric",
             ModelError::EulerOrder { .. } => "unknown-euler-sequence",
             ModelError::UnknownBody { .. } => "unknown-body",
+            ModelError::TorqueOnItself { .. } => "torque-on-itself",
             ModelError::QuaternionValue { .. } | ModelError::NotAQuaternion { .. } => "quaternion-component",
             ModelError::BodyInitTarget { .. } | ModelError::NotARotationBody { .. } => "bad-body-init",
             ModelError::OrientationForm { .. } | ModelError::ZeroQuaternion { .. } => "bad-orientation",
@@ -506,6 +515,9 @@ impl ModelError {
                 Some(s) => located(*span).with_hint(format!("did you mean `{s}`?")),
                 None => located(*span).with_hint("name a `body` of the model"),
             },
+            ModelError::TorqueOnItself { span, .. } => {
+                located(*span).with_hint("`from` names the other body, on which the opposite torque acts")
+            }
             ModelError::QuaternionValue { span, name } => {
                 located(*span).with_hint(format!("write its components `{name}.w`, `{name}.x`, `{name}.y`, `{name}.z`"))
             }

@@ -630,7 +630,7 @@ impl Builder {
         let mut gravity: Option<(Vec<ExprId>, Span, Option<frames::FrameId>)> = None;
         let mut forces: Vec<Vec<ExprId>> = vec![Vec::new(); n];
         let mut point_forces: Vec<(Vec<ExprId>, Vec<ExprId>, Span)> = Vec::new();
-        let mut torques: Vec<(Ident, Vec<ExprId>)> = Vec::new();
+        let mut torques: Vec<(Ident, Vec<ExprId>, Option<Ident>)> = Vec::new();
         let mut dissipation: Vec<ExprId> = Vec::new();
         let mut init: Vec<Initial> = vec![Initial::default(); n];
         let dynamic: Vec<SymbolId> = std::iter::once(time)
@@ -773,7 +773,7 @@ impl Builder {
                         }
                         point_forces.push((r, f, item.span));
                     }
-                    ItemKind::Torque { body, value } => {
+                    ItemKind::Torque { body, value, from } => {
                         let zero = lw.arena.zero();
                         let tau = match lw.lower(value)? {
                             Value::Scalar(s) => vec![zero, zero, s],
@@ -792,7 +792,7 @@ impl Builder {
                         for &c in &tau {
                             only_state(lw.arena, c, "a torque", value.span)?;
                         }
-                        torques.push((body.clone(), tau));
+                        torques.push((body.clone(), tau, from.clone()));
                     }
                     ItemKind::Dissipation(value) => {
                         let r = lw.lower_scalar(value)?;
@@ -988,18 +988,45 @@ impl Builder {
         }
 
         // A torque τ on a body does the work τ · ω dt: Q_a += τ · ∂ω/∂q_a'
-        // with ω the body's angular velocity in space axes.
-        for (name, tau) in &torques {
-            let Some(body) = bodies.iter().find(|b| b.name == name.name) else {
-                report(ModelError::UnknownBody {
+        // with ω the body's angular velocity in space axes; a torque between
+        // two bodies, τ on A and −τ on B, does τ · (ω_A − ω_B) dt.
+        for (name, tau, from) in &torques {
+            let find = |name: &Ident| {
+                bodies.iter().find(|b| b.name == name.name).ok_or_else(|| ModelError::UnknownBody {
                     name: name.name.clone(),
                     span: name.span,
                     suggestion: error::suggest(&name.name, bodies.iter().map(|b| b.name.as_str())),
-                });
-                continue;
+                })
+            };
+            let pair = find(name).and_then(|body| {
+                let other = from.as_ref().map(find).transpose()?;
+                if let (Some(other), Some(written)) = (other, from) {
+                    if other.name == body.name {
+                        return Err(ModelError::TorqueOnItself { name: body.name.clone(), span: written.span });
+                    }
+                    // Each body's ω is in its frame's axes: only the same frame's add up.
+                    if other.frame != body.frame {
+                        return Err(ModelError::NotSupported {
+                            what: "a torque between bodies in different frames".into(),
+                            span: written.span,
+                        });
+                    }
+                }
+                Ok((body, other))
+            });
+            let (body, other) = match pair {
+                Ok(pair) => pair,
+                Err(e) => {
+                    report(e);
+                    continue;
+                }
             };
             let rates = lw.rates.clone();
-            let omega = body.space_angular_velocity(lw.arena, &rates);
+            let mut omega = body.space_angular_velocity(lw.arena, &rates);
+            if let Some(other) = other {
+                let reaction = other.space_angular_velocity(lw.arena, &rates);
+                omega = omega.iter().zip(&reaction).map(|(&a, &b)| lw.arena.sub(a, b)).collect();
+            }
             for (a, coord) in self.coords.iter().enumerate() {
                 let partials: Vec<ExprId> = omega.iter().map(|&w| lw.arena.diff(w, coord.velocity)).collect();
                 forces[a].push(ty::dot(lw.arena, tau, &partials));

@@ -138,8 +138,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "torque",
         kind: Kind::Statement,
-        usage: "torque on BODY (TX, TY, TZ)   |   torque on BODY T",
-        summary: "A torque on a body, in space axes (a scalar about z for a planar body); its generalized force on q is τ · ∂ω/∂q', ω the body's angular velocity in space axes.",
+        usage: "torque on BODY (TX, TY, TZ) [from OTHER]   |   torque on BODY T [from OTHER]",
+        summary: "A torque on a body, in space axes (a scalar about z for a planar body); its generalized force on q is τ · ∂ω/∂q', ω the body's angular velocity in space axes. With `from OTHER`, a torque between two bodies (a motor): −τ acts on OTHER, and the force is τ · ∂(ω − ω_OTHER)/∂q'.",
         example: "torque on top (0, 0, 0.1)",
     },
     Entry {

@@ -291,12 +291,15 @@ pub enum ItemKind {
         /// Force (vector).
         force: Expr,
     },
-    /// `torque on BODY (…)`: a torque on a body, in space axes.
+    /// `torque on BODY (…) [from OTHER]`: a torque on a body, in space
+    /// axes; with `from`, the opposite torque acts on `OTHER`.
     Torque {
         /// The body.
         body: Ident,
         /// The torque: a vector, or a scalar about z for a planar body.
         value: Expr,
+        /// `from OTHER`: the body the torque reacts on.
+        from: Option<Ident>,
     },
     /// `dissipation 1/2*c*x'^2`: a Rayleigh dissipation function.
     Dissipation(Expr),

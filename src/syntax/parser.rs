@@ -275,7 +275,8 @@ impl Lower {
                 let mut children = parts(stmt);
                 let body = self.lower_ident(&child(&mut children, "grammar: torque names a body"));
                 let value = self.lower_value(child(&mut children, "grammar: torque has a value"))?;
-                item(ItemKind::Torque { body, value })
+                let from = children.next().map(|other| self.lower_ident(&other));
+                item(ItemKind::Torque { body, value, from })
             }
             Rule::init_stmt => item(ItemKind::Init(self.lower_assigns(stmt)?)),
             Rule::along_stmt => {

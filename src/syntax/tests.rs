@@ -162,7 +162,10 @@ fn show_stmt(stmt: &Stmt) -> String {
             ItemKind::ForceOn { coord, value } => format!("(force-on {} {})", coord.name, e(value)),
             ItemKind::ForceAt { point, force } => format!("(force-at {} {})", e(point), e(force)),
             ItemKind::Dissipation(r) => format!("(dissipation {})", e(r)),
-            ItemKind::Torque { body, value } => format!("(torque {} {})", body.name, e(value)),
+            ItemKind::Torque { body, value, from: None } => format!("(torque {} {})", body.name, e(value)),
+            ItemKind::Torque { body, value, from: Some(other) } => {
+                format!("(torque {} {} from {})", body.name, e(value), other.name)
+            }
             ItemKind::Init(values) => format!("(init {})", assigns(values)),
             ItemKind::Input(names) => {
                 format!("(input {})", names.iter().map(|n| n.name.as_str()).collect::<Vec<_>>().join(" "))
@@ -693,6 +696,11 @@ fn matrices_indices_and_inertia() {
     }
     assert_eq!(shown("principal I"), "(principal I)");
     assert_eq!(shown("torque on top (0, 0, tau)"), "(torque top (vec 0 0 tau))");
+    assert_eq!(shown("torque on rotor k*(a - b) from stator"), "(torque rotor (* k (- a b)) from stator)");
+    assert_eq!(
+        shown("set top.omega = (0, 0, 3), g = 1, top.orientation = euler_zxz(0, 0.1, 0)"),
+        "(set (= top.omega (vec 0 0 3)) (= g 1) (= top.orientation (euler_zxz 0 0.1 0)))"
+    );
     assert_eq!(
         shown("body b mass m at c inertia (1, 2, 3) euler (p, q, s) order xyz"),
         "(body b m c (vec 1 2 3) (euler p q s order=xyz))"

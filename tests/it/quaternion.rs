@@ -469,3 +469,77 @@ equilibria
     let e = equilibria_report(&src("1e-3"));
     assert_eq!(e.points.len(), 2, "{:?}", e.points.iter().map(|p| p.point.q.clone()).collect::<Vec<_>>());
 }
+
+#[test]
+fn a_torque_between_two_bodies_keeps_their_total_angular_momentum() {
+    // Two asymmetric bodies on a common pivot, tumbling, pulled toward a
+    // common axis by the torque k e3A × e3B on A and its opposite on B: the
+    // torque is internal, so A.L + B.L stays; it is the torque of the
+    // potential −k e3A·e3B, so T − k e3A·e3B stays too.
+    let src = "param k = 0.7
+body A mass 1 at (0, 0, 0) inertia (1, 2, 3) rotation p
+body B mass 1 at (0, 0, 0) inertia (0.5, 0.8, 1.1) rotation q
+torque on A k*cross(A.axis(3), B.axis(3)) from B
+init A.omega = (0.3, -0.5, 1.2), B.omega = (-0.4, 0.9, 0.2), B.orientation = axis_angle((1, 0, 0), 0.8)
+simulate 20 rtol 1e-12 atol 1e-12
+print A.L + B.L at start
+print A.L + B.L at end
+print A.L at start
+print A.L at end
+print T - k*dot(A.axis(3), B.axis(3)) at start
+print T - k*dot(A.axis(3), B.axis(3)) at end
+";
+    let v = printed_vectors(&run(src).unwrap_or_else(|e| panic!("{e}")));
+    for i in 0..3 {
+        assert_close(v[1][i], v[0][i], 1e-10, "A.L + B.L over the run");
+    }
+    assert!(distance([v[2][0], v[2][1], v[2][2]], [v[3][0], v[3][1], v[3][2]]) > 0.1, "A alone is turned: {v:?}");
+    assert_close(v[5][0], v[4][0], 1e-10, "T − k e3A·e3B over the run");
+}
+
+#[test]
+fn a_motor_between_two_disks_on_a_shaft_turns_them_apart_at_half_tau_over_the_reduced_moment() {
+    // Planar disks on one shaft, a constant torque between them: a'' = τ/I_A,
+    // b'' = −τ/I_B, so the relative angle grows as ½ τ (1/I_A + 1/I_B) t².
+    let (ia, ib, tau, t) = (2.0, 0.5, 0.3, 4.0);
+    let src = format!(
+        "param IA = {ia}, IB = {ib}, tau = {tau}\ncoord a: angle, b: angle
+body A mass 1 at (0, 0) inertia IA angle a\nbody B mass 1 at (0, 0) inertia IB angle b
+torque on A tau from B\ninit a' = 0.2, b' = 0.1\nsimulate {t} rtol 1e-12 atol 1e-12
+print a - b at end\nprint IA*a' + IB*b' at end\n"
+    );
+    let p = super::support::printed(&run(&src).unwrap_or_else(|e| panic!("{e}")));
+    assert_close(p[0], 0.1 * t + 0.5 * tau * (1.0 / ia + 1.0 / ib) * t * t, 1e-10, "a − b");
+    assert_close(p[1], ia * 0.2 + ib * 0.1, 1e-12, "I_A a' + I_B b'");
+    // The same with quaternion disks spinning about the common z axis, the
+    // torque in space axes: each spin changes at ±τ over its own moment.
+    let src = format!(
+        "param tau = {tau}
+body A mass 1 at (0, 0, 0) inertia (1, 1, {ia}) rotation p\nbody B mass 1 at (0, 0, 0) inertia (0.3, 0.3, {ib}) rotation q
+torque on A (0, 0, tau) from B\ninit A.omega = (0, 0, 0.2), B.omega = (0, 0, 0.1)
+simulate {t} rtol 1e-12 atol 1e-12\nprint A.omega at end\nprint B.omega at end\n"
+    );
+    let v = printed_vectors(&run(&src).unwrap_or_else(|e| panic!("{e}")));
+    assert_close(v[0][2], 0.2 + tau * t / ia, 1e-10, "A's spin");
+    assert_close(v[1][2], 0.1 - tau * t / ib, 1e-10, "B's spin");
+    assert!(v[0][0].abs() + v[0][1].abs() + v[1][0].abs() + v[1][1].abs() < 1e-10, "no tilt: {v:?}");
+}
+
+#[test]
+fn a_torque_between_bodies_names_bodies_that_exist() {
+    let base = "coord a: angle, b: angle\nbody A mass 1 at (0, 0) inertia 1 angle a\nbody B mass 1 at (0, 0) inertia 2 angle b\n";
+    for (tail, message, underlined) in [
+        ("torque on A 1 from C\n", "no body is called `C`", "C"),
+        ("torque on D 1 from B\n", "no body is called `D`", "D"),
+        ("torque on A 1 from A\n", "between `A` and itself", "A"),
+    ] {
+        let src = format!("{base}{tail}");
+        let (d, rendered) = errors(&src);
+        assert!(d.0[0].message.contains(message), "`{message}` for\n{tail}\n{rendered}");
+        let span = d.0[0].span.expect("located");
+        let start = span.start as usize;
+        assert_eq!(&src[start..span.end as usize], underlined, "{rendered}");
+        let column = src[..start].rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
+        assert!(rendered.contains(&format!("bad.mech:4:{column}")), "{rendered}");
+    }
+}
