@@ -285,6 +285,59 @@ fn a_fast_rolling_disk_stays_upright_and_wobbles_at_the_closed_form_rate() {
     assert!(positions < 1e-10 && velocities < 1e-10, "{positions} {velocities}");
 }
 
+/// Every vector (or scalar, as one entry) a script's `print`s show, in order.
+fn printed_values(reports: &[Report]) -> Vec<Vec<f64>> {
+    reports
+        .iter()
+        .filter_map(|r| match r {
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn the_quaternion_coin_rolls_as_the_euler_angle_coin_does() {
+    // The same coin from the same state, its orientation by z-x-z Euler
+    // angles and by a unit quaternion: the centre and the disk's axis agree
+    // along the run, which stays near upright, far from the flat disk.
+    let tight = "simulate 2 dt 0.001 rtol 1e-12 atol 1e-12\n";
+    let at_times = |axis: &str| {
+        ["t = 0.5", "t = 1", "t = 1.5", "end"]
+            .iter()
+            .map(|at| format!("print (x, y, 0) at {at}\nprint {axis} at {at}\n"))
+            .collect::<String>()
+    };
+    let euler = std::fs::read_to_string("examples/rolling_disk.mech").expect("example exists");
+    let euler = euler.replace("simulate 2 dt 0.001\n", &format!("{tight}{}", at_times("euler_axis(phi, theta)")));
+    let quaternion = std::fs::read_to_string("examples/rolling_disk_quaternion.mech").expect("example exists");
+    let (before, _) = quaternion.split_once("simulate 2 dt 0.001\n").expect("the example simulates");
+    let quaternion = format!("{before}{tight}{}", at_times("coin.axis(3)"));
+    let (euler, quaternion) =
+        (run(&euler).unwrap_or_else(|e| panic!("{e}")), run(&quaternion).unwrap_or_else(|e| panic!("{e}")));
+    let (a, b) = (printed_values(&euler), printed_values(&quaternion));
+    assert_eq!(a.len(), b.len() + 1, "the Euler coin prints one closed form more");
+    for (i, (u, v)) in a[2..].iter().zip(&b[1..]).enumerate() {
+        let what = if i % 2 == 0 { "the centre (x, y)" } else { "the disk's axis" };
+        for (p, q) in u.iter().zip(v) {
+            assert!((p - q).abs() < 1e-9, "{what} at print {i}: {u:?} vs {v:?}");
+        }
+    }
+    // The coin rolled on at R W = 2 and wobbled: its axis moved off −y.
+    let end = &b[b.len() - 2];
+    assert!((end[0] - 4.0).abs() < 1e-3, "{end:?}");
+    // Its energy stays, its wobble is the printed closed form, and its contact point is at rest.
+    let r = reports("rolling_disk_quaternion");
+    let (rad, g, w) = (0.1f64, 9.81, 20.0);
+    assert_close(printed(&r)[0], ((12.0 * w * w - 4.0 * g / rad) / 5.0).sqrt(), 1e-12, "printed wobble");
+    let sim = r.iter().rev().find_map(|x| if let Report::Simulation(s) = x { Some(s) } else { None });
+    let sim = sim.expect("the example simulates");
+    let energy = sim.energy.as_ref().expect("the energy is conserved");
+    assert!(energy.max_rel_drift < 1e-8, "{energy:?}");
+    let (positions, velocities) = sim.constraint_residual.expect("a constrained run reports its residual");
+    assert!(positions < 1e-10 && velocities < 1e-10, "{positions} {velocities}");
+}
+
 #[test]
 fn henon_heiles_section_lies_on_its_energy_surface_on_one_closed_curve() {
     let r = reports("henon_heiles");
