@@ -19,6 +19,8 @@
 //!   components coordinates of the model and |q| = 1 a constraint.
 //! - `torque on NAME τ`: τ in space axes, whose generalized force uses the
 //!   angular velocity in space axes ([`RigidBody::space_angular_velocity`]).
+//!   `torque on NAME τ from OTHER` puts −τ on the other body, so its force
+//!   uses the difference of the two angular velocities.
 
 use crate::symbolic::{ExprArena, ExprId, Func, Number, SymbolId};
 use crate::syntax::ast::{Expr, Ident, Orientation as AstOrientation};

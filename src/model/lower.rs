@@ -61,6 +61,10 @@ pub enum Binding {
 pub struct Scope {
     bindings: HashMap<String, (Binding, Span)>,
     lets_done: HashMap<String, Value>,
+    /// Every body's quantities by its name, for `NAME.omega`, `NAME.L` and
+    /// `NAME.axis(k)`: found even where the name also means something
+    /// else (a body called `disk` beside the stdlib's `fn disk`).
+    bodies: HashMap<String, super::bodies::BodyView>,
 }
 
 impl Scope {
@@ -84,9 +88,10 @@ impl Scope {
         self.bindings.insert(name.to_string(), (Binding::Known(value), span));
     }
 
-    /// Binds a body's name for `NAME.omega`, unless the name means
-    /// something else already (a body's binding is replaced).
+    /// Binds a body's name for `NAME.omega`; on its own the name keeps
+    /// what it means already, if anything (a body's binding is replaced).
     pub fn bind_body(&mut self, name: &Ident, view: super::bodies::BodyView) {
+        self.bodies.insert(name.name.clone(), view.clone());
         match self.bindings.get_mut(&name.name) {
             None => {
                 self.bindings.insert(name.name.clone(), (Binding::Body(Box::new(view)), name.span));
@@ -357,13 +362,11 @@ impl<'a> Lowerer<'a> {
 
     /// `NAME.omega`, `NAME.L`, `NAME.axis(k)` of a body.
     fn body_quantity(&mut self, body: &Ident, quantity: &BodyQuantity, locals: &Locals) -> Result<Value, ModelError> {
-        let Some(Binding::Body(view)) = self.scope.get(&body.name).cloned() else {
-            let bodies =
-                self.scope.names().filter(|n| matches!(self.scope.get(n), Some(Binding::Body(_)))).collect::<Vec<_>>();
+        let Some(view) = self.scope.bodies.get(&body.name).cloned() else {
             return Err(ModelError::UnknownBody {
                 name: body.name.clone(),
                 span: body.span,
-                suggestion: suggest(&body.name, bodies.into_iter()),
+                suggestion: suggest(&body.name, self.scope.bodies.keys().map(String::as_str)),
             });
         };
         // Inside its own statement only a body's axes are known.

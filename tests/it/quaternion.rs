@@ -542,4 +542,12 @@ fn a_torque_between_bodies_names_bodies_that_exist() {
         let column = src[..start].rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
         assert!(rendered.contains(&format!("bad.mech:4:{column}")), "{rendered}");
     }
+    // A body's quantities are found by its name even where the name also
+    // means something else: the stdlib's `fn disk` beside a body `disk`.
+    let src = "use \"stdlib/bodies\"\nbody disk mass 1 at (0, 0, 0) inertia disk_axes(1, 1) rotation q
+torque on disk 0.1*disk.axis(3)\ninit disk.orientation = axis_angle((1, 0, 0), 0.5)\nprint disk.axis(3) at start\n";
+    let axis = &printed_vectors(&run(src).unwrap_or_else(|e| panic!("{e}")))[0];
+    for (got, want) in axis.iter().zip([0.0, -(0.5f64.sin()), 0.5f64.cos()]) {
+        assert_close(*got, want, 1e-15, "the disk's axis turned by 0.5 about x");
+    }
 }
