@@ -406,12 +406,10 @@ impl Engine {
     pub fn set_body(&mut self, body: &Ident, member: &Ident, value: &Expr) -> Result<Vec<(String, f64)>, Error> {
         let mut model = self.scratch_model()?;
         let previous = &self.loaded()?.values.rotations;
-        let lowered = (|| {
-            let names = model.rotations.iter().position(|r| r.body == body.name);
-            let before = names.and_then(|i| previous.get(i)).cloned().unwrap_or_default();
-            model.rotation_set(body, member, value, &before)
-        })()
-        .map_err(|e| self.invalid(e.to_diagnostic().into()))?;
+        let index = model.rotations.iter().position(|r| r.body == body.name);
+        let before = index.and_then(|i| previous.get(i)).cloned().unwrap_or_default();
+        let lowered =
+            model.rotation_set(body, member, value, &before).map_err(|e| self.invalid(e.to_diagnostic().into()))?;
         let params = self.parameter_values();
         let mut done = Vec::with_capacity(8);
         for (k, &a) in lowered.coords.iter().enumerate() {

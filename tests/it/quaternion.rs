@@ -490,8 +490,9 @@ print T - k*dot(A.axis(3), B.axis(3)) at start
 print T - k*dot(A.axis(3), B.axis(3)) at end
 ";
     let v = printed_vectors(&run(src).unwrap_or_else(|e| panic!("{e}")));
-    for i in 0..3 {
-        assert_close(v[1][i], v[0][i], 1e-10, "A.L + B.L over the run");
+    assert_eq!(v[0].len(), 3);
+    for (end, start) in v[1].iter().zip(&v[0]) {
+        assert_close(*end, *start, 1e-10, "A.L + B.L over the run");
     }
     assert!(distance([v[2][0], v[2][1], v[2][2]], [v[3][0], v[3][1], v[3][2]]) > 0.1, "A alone is turned: {v:?}");
     assert_close(v[5][0], v[4][0], 1e-10, "T − k e3A·e3B over the run");
