@@ -363,6 +363,7 @@ impl super::Model {
         let params: Vec<SymbolId> = self.params.iter().map(|p| p.symbol).collect();
         let dynamic: Vec<SymbolId> = std::iter::once(self.time)
             .chain(self.coords.iter().flat_map(|c| [c.q, c.velocity, c.acceleration]))
+            .chain(self.constraints.iter().map(|c| c.multiplier))
             .collect();
         let spin = frame.and_then(|f| self.frames[f.0].angular_velocity(&mut self.arena));
         let rates = super::time_rates(&mut self.arena, self.time, &self.coords);
