@@ -235,6 +235,19 @@ impl Engine {
         if let Ok(target) = self.resolve(name) {
             let _ = self.assign(target, None);
         }
+        // `top.omega` or `top.orientation` (from `set`) set a `rotation` body's
+        // four coordinates and their rates: all of them give way.
+        let Some((body, member)) = name.split_once('.') else { return };
+        let Some(loaded) = self.loaded.as_deref_mut() else { return };
+        let rotations = &loaded.system.model.rotations;
+        let Some(index) = rotations.iter().position(|r| r.body == body) else { return };
+        if matches!(member, "omega" | "orientation") {
+            for &a in &rotations[index].coords {
+                loaded.values.positions[a] = None;
+                loaded.values.velocities[a] = None;
+            }
+            loaded.values.rotations[index] = [None, None];
+        }
     }
 
     /// The values set on the current model, by name (`x'` for a velocity),

@@ -142,6 +142,21 @@ fn redefining_a_parameter_or_the_lagrangian_replaces_the_old_one() {
 }
 
 #[test]
+fn an_init_of_a_body_s_omega_replaces_the_values_set_before() {
+    // `set top.omega` gives the quaternion's rates; a later `init top.omega`
+    // in the REPL takes over, as a later definition of a parameter does.
+    let mut repl = Repl::new(Colours::default());
+    type_all(&mut repl, &["body top mass 1 at (0, 0, 0) inertia (1, 1, 2) rotation q", "set top.omega = (0, 0, 4)"]);
+    let rate = |repl: &Repl| {
+        let (q, v) = repl.session().engine().initial_state().expect("a model");
+        (q[0], v[3])
+    };
+    assert_eq!(rate(&repl), (1.0, 2.0), "q' = ½ q ⊗ (0, ω): q.z' = ω₃/2");
+    type_all(&mut repl, &["init top.omega = (0, 0, 1)"]);
+    assert_eq!(rate(&repl), (1.0, 0.5), "the init's ω");
+}
+
+#[test]
 fn a_model_typed_line_by_line_is_incomplete_until_it_has_a_lagrangian() {
     let mut repl = Repl::new(Colours::default());
     let out = type_all(&mut repl, &PENDULUM[..2]);
