@@ -172,6 +172,9 @@ pub struct Model {
     pub bodies: Vec<RigidBody>,
     /// Moving reference frames, in declaration order.
     pub frames: Vec<frames::Frame>,
+    /// The `rotation` bodies' initial orientations and angular velocities
+    /// as written, in declaration order (`set NAME.omega` replaces them).
+    pub rotations: Vec<quaternion::RotationInit>,
     /// Constraints, in declaration order.
     pub constraints: Vec<Constraint>,
     /// The span of the statement that defines the Lagrangian (for later errors).
@@ -627,7 +630,7 @@ impl Builder {
         let mut gravity: Option<(Vec<ExprId>, Span, Option<frames::FrameId>)> = None;
         let mut forces: Vec<Vec<ExprId>> = vec![Vec::new(); n];
         let mut point_forces: Vec<(Vec<ExprId>, Vec<ExprId>, Span)> = Vec::new();
-        let mut torques: Vec<(Ident, Vec<ExprId>)> = Vec::new();
+        let mut torques: Vec<(Ident, Vec<ExprId>, Option<Ident>)> = Vec::new();
         let mut dissipation: Vec<ExprId> = Vec::new();
         let mut init: Vec<Initial> = vec![Initial::default(); n];
         let dynamic: Vec<SymbolId> = std::iter::once(time)
@@ -770,7 +773,7 @@ impl Builder {
                         }
                         point_forces.push((r, f, item.span));
                     }
-                    ItemKind::Torque { body, value } => {
+                    ItemKind::Torque { body, value, from } => {
                         let zero = lw.arena.zero();
                         let tau = match lw.lower(value)? {
                             Value::Scalar(s) => vec![zero, zero, s],
@@ -789,7 +792,7 @@ impl Builder {
                         for &c in &tau {
                             only_state(lw.arena, c, "a torque", value.span)?;
                         }
-                        torques.push((body.clone(), tau));
+                        torques.push((body.clone(), tau, from.clone()));
                     }
                     ItemKind::Dissipation(value) => {
                         let r = lw.lower_scalar(value)?;
@@ -887,27 +890,8 @@ impl Builder {
         let mut given: Vec<[Option<(&Expr, Span)>; 2]> = vec![[None, None]; quaternions.len()];
         for (body, member, value) in &body_inits {
             let r: Result<(), ModelError> = (|| {
-                let Some(at) = quaternions.iter().position(|d| d.body == body.name) else {
-                    if bodies.iter().any(|b| b.name == body.name) {
-                        return Err(ModelError::NotARotationBody { body: body.name.clone(), span: body.span });
-                    }
-                    return Err(ModelError::UnknownBody {
-                        name: body.name.clone(),
-                        span: body.span,
-                        suggestion: error::suggest(&body.name, bodies.iter().map(|b| b.name.as_str())),
-                    });
-                };
-                let slot = match member.name.as_str() {
-                    "orientation" => 0,
-                    "omega" => 1,
-                    _ => {
-                        return Err(ModelError::BodyInitTarget {
-                            body: body.name.clone(),
-                            member: member.name.clone(),
-                            span: member.span,
-                        });
-                    }
-                };
+                let at = quaternion::rotation_index(&rotation_bodies(&quaternions, &bodies), body)?;
+                let slot = quaternion::member_slot(body, member)?;
                 if let Some((_, previous)) = given[at][slot] {
                     return Err(ModelError::Duplicate {
                         name: format!("{}.{}", body.name, member.name),
@@ -922,60 +906,35 @@ impl Builder {
                 report(e);
             }
         }
+        let mut rotations = Vec::with_capacity(quaternions.len());
         for (decl, [orientation, omega]) in quaternions.iter().zip(&given) {
-            let r: Result<(), ModelError> = (|| {
-                let constant = |lw: &Lowerer<'_>, cs: &[ExprId], what: &str, span: Span| match cs
-                    .iter()
-                    .find_map(|&c| non_constant(lw.arena, c, &dynamic))
-                {
-                    Some(name) => Err(ModelError::NotConstant { what: what.into(), name, span }),
-                    None => Ok(()),
-                };
-                let orientation = match orientation {
-                    Some((value, _)) => {
-                        let q = quaternion::lower_orientation(&mut lw, value, &param_symbols)?;
-                        constant(&lw, &q, "an initial orientation", value.span)?;
-                        q
+            let frame = bodies.iter().find(|b| b.name == decl.body).and_then(|b| b.frame);
+            let spin = frame.and_then(|f| frame_list[f.0].angular_velocity(lw.arena));
+            let (orientation, omega) = (orientation.map(|(e, _)| e.clone()), omega.map(|(e, _)| e.clone()));
+            let values = quaternion::initial_values(
+                &mut lw,
+                orientation.as_ref(),
+                omega.as_ref(),
+                spin,
+                &param_symbols,
+                &dynamic,
+            );
+            match values {
+                Ok((position, rate)) => {
+                    for (k, &index) in decl.coords.iter().enumerate() {
+                        init[index].position = Some(position[k]);
+                        init[index].velocity = Some(rate[k]);
                     }
-                    None => [lw.arena.one(), lw.arena.zero(), lw.arena.zero(), lw.arena.zero()],
-                };
-                let rate = match omega {
-                    Some((value, _)) => {
-                        let omega = match lw.lower(value)? {
-                            Value::Vector(v) if v.len() == 3 => [v[0], v[1], v[2]],
-                            other => {
-                                return Err(ModelError::TypeMismatch {
-                                    expected: "a 3-vector (the angular velocity in body axes)".into(),
-                                    found: other.ty(),
-                                    span: value.span,
-                                });
-                            }
-                        };
-                        // ω is the body's own, so a frame's turning Rᵀ Ω is taken off.
-                        let frame = bodies.iter().find(|b| b.name == decl.body).and_then(|b| b.frame);
-                        let spin = frame.and_then(|f| frame_list[f.0].angular_velocity(lw.arena));
-                        let omega = match spin {
-                            Some(spin) => {
-                                let r = quaternion::rotation(lw.arena, orientation);
-                                let in_body = matrix::mat_vec(lw.arena, &matrix::transpose(&r), &spin);
-                                [0, 1, 2].map(|i| lw.arena.sub(omega[i], in_body[i]))
-                            }
-                            None => omega,
-                        };
-                        constant(&lw, &omega, "an initial angular velocity", value.span)?;
-                        quaternion::rate_from_omega(lw.arena, orientation, omega)
-                    }
-                    None => [lw.arena.zero(); 4],
-                };
-                for (k, &index) in decl.coords.iter().enumerate() {
-                    init[index].position = Some(orientation[k]);
-                    init[index].velocity = Some(rate[k]);
                 }
-                Ok(())
-            })();
-            if let Err(e) = r {
-                report(e);
+                Err(e) => report(e),
             }
+            rotations.push(quaternion::RotationInit {
+                body: decl.body.clone(),
+                coords: decl.coords,
+                frame,
+                orientation,
+                omega,
+            });
         }
         for decl in &quaternions {
             let components = decl.coords.map(|i| lw.arena.sym(self.coords[i].q));
@@ -1029,18 +988,45 @@ impl Builder {
         }
 
         // A torque τ on a body does the work τ · ω dt: Q_a += τ · ∂ω/∂q_a'
-        // with ω the body's angular velocity in space axes.
-        for (name, tau) in &torques {
-            let Some(body) = bodies.iter().find(|b| b.name == name.name) else {
-                report(ModelError::UnknownBody {
+        // with ω the body's angular velocity in space axes; a torque between
+        // two bodies, τ on A and −τ on B, does τ · (ω_A − ω_B) dt.
+        for (name, tau, from) in &torques {
+            let find = |name: &Ident| {
+                bodies.iter().find(|b| b.name == name.name).ok_or_else(|| ModelError::UnknownBody {
                     name: name.name.clone(),
                     span: name.span,
                     suggestion: error::suggest(&name.name, bodies.iter().map(|b| b.name.as_str())),
-                });
-                continue;
+                })
+            };
+            let pair = find(name).and_then(|body| {
+                let other = from.as_ref().map(find).transpose()?;
+                if let (Some(other), Some(written)) = (other, from) {
+                    if other.name == body.name {
+                        return Err(ModelError::TorqueOnItself { name: body.name.clone(), span: written.span });
+                    }
+                    // Each body's ω is in its frame's axes: only the same frame's add up.
+                    if other.frame != body.frame {
+                        return Err(ModelError::NotSupported {
+                            what: "a torque between bodies in different frames".into(),
+                            span: written.span,
+                        });
+                    }
+                }
+                Ok((body, other))
+            });
+            let (body, other) = match pair {
+                Ok(pair) => pair,
+                Err(e) => {
+                    report(e);
+                    continue;
+                }
             };
             let rates = lw.rates.clone();
-            let omega = body.space_angular_velocity(lw.arena, &rates);
+            let mut omega = body.space_angular_velocity(lw.arena, &rates);
+            if let Some(other) = other {
+                let reaction = other.space_angular_velocity(lw.arena, &rates);
+                omega = omega.iter().zip(&reaction).map(|(&a, &b)| lw.arena.sub(a, b)).collect();
+            }
             for (a, coord) in self.coords.iter().enumerate() {
                 let partials: Vec<ExprId> = omega.iter().map(|&w| lw.arena.diff(w, coord.velocity)).collect();
                 forces[a].push(ty::dot(lw.arena, tau, &partials));
@@ -1124,6 +1110,7 @@ impl Builder {
             points,
             bodies,
             frames: frame_list,
+            rotations,
             constraints,
             lagrangian_span,
             warnings: Diagnostics::new(),
@@ -1133,8 +1120,16 @@ impl Builder {
     }
 }
 
+/// The `rotation` bodies' names (in the order of `quaternions`) and all bodies' names.
+fn rotation_bodies<'a>(quaternions: &'a [QuaternionDecl], bodies: &'a [RigidBody]) -> quaternion::RotationNames<'a> {
+    quaternion::RotationNames {
+        rotations: quaternions.iter().map(|d| d.body.as_str()).collect(),
+        bodies: bodies.iter().map(|b| b.name.as_str()).collect(),
+    }
+}
+
 /// The name of a symbol from `forbidden` that `e` depends on, if any.
-fn non_constant(arena: &ExprArena, e: ExprId, forbidden: &[SymbolId]) -> Option<String> {
+pub(super) fn non_constant(arena: &ExprArena, e: ExprId, forbidden: &[SymbolId]) -> Option<String> {
     forbidden.iter().find(|&&s| arena.depends_on(e, s)).map(|&s| arena.symbol_name(s).to_string())
 }
 

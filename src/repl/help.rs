@@ -138,8 +138,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "torque",
         kind: Kind::Statement,
-        usage: "torque on BODY (TX, TY, TZ)   |   torque on BODY T",
-        summary: "A torque on a body, in space axes (a scalar about z for a planar body); its generalized force on q is τ · ∂ω/∂q', ω the body's angular velocity in space axes.",
+        usage: "torque on BODY (TX, TY, TZ) [from OTHER]   |   torque on BODY T [from OTHER]",
+        summary: "A torque on a body, in space axes (a scalar about z for a planar body); its generalized force on q is τ · ∂ω/∂q', ω the body's angular velocity in space axes. With `from OTHER`, a torque between two bodies (a motor): −τ acts on OTHER, and the force is τ · ∂(ω − ω_OTHER)/∂q'.",
         example: "torque on top (0, 0, 0.1)",
     },
     Entry {
@@ -210,7 +210,7 @@ pub static ENTRIES: &[Entry] = &[
         name: "fictitious",
         kind: Kind::Command,
         usage: "fictitious",
-        summary: "The generalized fictitious forces of the moving frames, per coordinate: centrifugal, Coriolis, Euler and translational.",
+        summary: "The generalized fictitious forces of the moving frames, per coordinate: centrifugal, Coriolis, Euler and translational, on particles and on bodies (their turning's gyroscopic force listed as Coriolis).",
         example: "fictitious",
     },
     Entry {
@@ -300,8 +300,8 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "set",
         kind: Kind::Command,
-        usage: "set NAME = VALUE, NAME' = VALUE, …",
-        summary: "Changes a parameter or an initial value (a velocity with `'`).",
+        usage: "set NAME = VALUE, NAME' = VALUE, BODY.omega = (…), BODY.orientation = …",
+        summary: "Changes a parameter or an initial value (a velocity with `'`); a `rotation` body's ω (body axes) or orientation (`euler_zxz`, `quaternion`, `axis_angle`) as `init` takes them, keeping the other.",
         example: "set g = 1.62, theta' = 0.1",
     },
     Entry {

@@ -351,6 +351,50 @@ fn the_orientation_forms_and_the_order_of_init_agree() {
     assert_eq!(rest[2][0], 0.0);
 }
 
+/// The final state of a script's last run.
+fn final_state(src: &str) -> Vec<(String, f64)> {
+    let reports = run(src).unwrap_or_else(|e| panic!("{e}"));
+    let Some(Report::Simulation(s)) = reports.iter().rev().find(|r| matches!(r, Report::Simulation(_))) else {
+        panic!("a run")
+    };
+    s.state.clone()
+}
+
+#[test]
+fn set_gives_a_body_the_omega_and_orientation_init_would() {
+    // A heavy asymmetric body on a pivot in a turning frame: ω has the
+    // frame's turning taken off, and the orientation enters q' too.
+    let base = "param M = 0.5, l = 0.2, g = 9.81, W = 0.9
+frame spin rotating W about (0, 0, 1)
+body top mass M at l*top.axis(3) inertia (0.01, 0.02, 0.03) rotation q in spin
+gravity (0, 0, -g)
+";
+    let run_for = "simulate 3 rtol 1e-11 atol 1e-11\n";
+    let by_init = final_state(&format!(
+        "{base}init top.omega = (0.4, -0.3, 3), top.orientation = axis_angle((1, 2, 0), 0.6)\n{run_for}"
+    ));
+    // In one `set` or two, either first, or with a value set before and replaced.
+    for set in [
+        "set top.omega = (0.4, -0.3, 3), top.orientation = axis_angle((1, 2, 0), 0.6)\n",
+        "set top.orientation = axis_angle((1, 2, 0), 0.6)\nset top.omega = (0.4, -0.3, 3)\n",
+        "set top.omega = (1, 1, 1)\nset top.orientation = axis_angle((1, 2, 0), 0.6)\nset top.omega = (0.4, -0.3, 3)\n",
+    ] {
+        let by_set = final_state(&format!("{base}{set}{run_for}"));
+        assert_eq!(by_set, by_init, "bit for bit after\n{set}");
+    }
+    // `set` of one keeps the other as `init` gave it.
+    let init_orientation = final_state(&format!(
+        "{base}init top.orientation = axis_angle((1, 2, 0), 0.6)\nset top.omega = (0.4, -0.3, 3)\n{run_for}"
+    ));
+    assert_eq!(init_orientation, by_init, "the orientation from `init`, ω from `set`");
+    // ω as set is the body's angular velocity, the frame's turning included.
+    let reports = run(&format!("{base}set top.omega = (0.4, -0.3, 3)\nprint top.omega at start\n")).expect("runs");
+    let omega = &printed_vectors(&reports)[0];
+    for (got, want) in omega.iter().zip([0.4, -0.3, 3.0]) {
+        assert_close(*got, want, 1e-14, "top.omega at the start");
+    }
+}
+
 #[test]
 fn bad_quaternion_inputs_are_located() {
     let base = "body top mass 1 at (0, 0, 0) inertia (1, 1, 2) rotation q\n";
@@ -388,6 +432,28 @@ fn bad_quaternion_inputs_are_located() {
     let (d, rendered) = errors(euler);
     assert!(d.0[0].message.contains("`rod` has no quaternion orientation"), "{rendered}");
     assert!(rendered.contains("bad.mech:3:6"), "{rendered}");
+    // `set` of a body's values checks what `init` checks, where it is written.
+    let bad_sets = [
+        ("set tpo.omega = (0, 0, 1)\n", "no body is called `tpo`", "tpo"),
+        ("set top.omega = (0, 1)\n", "a 3-vector", "(0, 1)"),
+        ("set top.omega = (0, 0, q.x)\n", "initial angular velocity", "(0, 0, q.x)"),
+        ("set top.orientation = (1, 0, 0)\n", "expected an orientation", "(1, 0, 0)"),
+        ("set top.orientation = quaternion(0, 0, 0, 0)\n", "zero quaternion", "quaternion(0, 0, 0, 0)"),
+        ("set top.spin = (0, 0, 1)\n", "cannot be given an initial value", "spin"),
+    ];
+    for (tail, message, underlined) in bad_sets {
+        let src = format!("{base}print 1\n{tail}");
+        let (d, rendered) = errors(&src);
+        assert!(d.0[0].message.contains(message), "`{message}` for\n{tail}\n{rendered}");
+        let span = d.0[0].span.expect("located");
+        assert_eq!(&src[span.start as usize..span.end as usize], underlined, "{rendered}");
+        let column = src[..span.start as usize].rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
+        assert!(rendered.contains(&format!("bad.mech:3:{column}")), "{rendered}");
+    }
+    let (d, rendered) =
+        errors(&format!("{}set rod.omega = (0, 0, 1)\n", euler.replace("init rod.omega = (0, 0, 1)\n", "")));
+    assert!(d.0[0].message.contains("`rod` has no quaternion orientation"), "{rendered}");
+    assert!(rendered.contains("bad.mech:3:5"), "{rendered}");
 }
 
 #[test]
@@ -419,4 +485,87 @@ equilibria
     // Away from it, the two tilted steady precessions remain (θ = ±θ0).
     let e = equilibria_report(&src("1e-3"));
     assert_eq!(e.points.len(), 2, "{:?}", e.points.iter().map(|p| p.point.q.clone()).collect::<Vec<_>>());
+}
+
+#[test]
+fn a_torque_between_two_bodies_keeps_their_total_angular_momentum() {
+    // Two asymmetric bodies on a common pivot, tumbling, pulled toward a
+    // common axis by the torque k e3A × e3B on A and its opposite on B: the
+    // torque is internal, so A.L + B.L stays; it is the torque of the
+    // potential −k e3A·e3B, so T − k e3A·e3B stays too.
+    let src = "param k = 0.7
+body A mass 1 at (0, 0, 0) inertia (1, 2, 3) rotation p
+body B mass 1 at (0, 0, 0) inertia (0.5, 0.8, 1.1) rotation q
+torque on A k*cross(A.axis(3), B.axis(3)) from B
+init A.omega = (0.3, -0.5, 1.2), B.omega = (-0.4, 0.9, 0.2), B.orientation = axis_angle((1, 0, 0), 0.8)
+simulate 20 rtol 1e-12 atol 1e-12
+print A.L + B.L at start
+print A.L + B.L at end
+print A.L at start
+print A.L at end
+print T - k*dot(A.axis(3), B.axis(3)) at start
+print T - k*dot(A.axis(3), B.axis(3)) at end
+";
+    let v = printed_vectors(&run(src).unwrap_or_else(|e| panic!("{e}")));
+    assert_eq!(v[0].len(), 3);
+    for (end, start) in v[1].iter().zip(&v[0]) {
+        assert_close(*end, *start, 1e-10, "A.L + B.L over the run");
+    }
+    assert!(distance([v[2][0], v[2][1], v[2][2]], [v[3][0], v[3][1], v[3][2]]) > 0.1, "A alone is turned: {v:?}");
+    assert_close(v[5][0], v[4][0], 1e-10, "T − k e3A·e3B over the run");
+}
+
+#[test]
+fn a_motor_between_two_disks_on_a_shaft_turns_them_apart_at_half_tau_over_the_reduced_moment() {
+    // Planar disks on one shaft, a constant torque between them: a'' = τ/I_A,
+    // b'' = −τ/I_B, so the relative angle grows as ½ τ (1/I_A + 1/I_B) t².
+    let (ia, ib, tau, t) = (2.0, 0.5, 0.3, 4.0);
+    let src = format!(
+        "param IA = {ia}, IB = {ib}, tau = {tau}\ncoord a: angle, b: angle
+body A mass 1 at (0, 0) inertia IA angle a\nbody B mass 1 at (0, 0) inertia IB angle b
+torque on A tau from B\ninit a' = 0.2, b' = 0.1\nsimulate {t} rtol 1e-12 atol 1e-12
+print a - b at end\nprint IA*a' + IB*b' at end\n"
+    );
+    let p = super::support::printed(&run(&src).unwrap_or_else(|e| panic!("{e}")));
+    assert_close(p[0], 0.1 * t + 0.5 * tau * (1.0 / ia + 1.0 / ib) * t * t, 1e-10, "a − b");
+    assert_close(p[1], ia * 0.2 + ib * 0.1, 1e-12, "I_A a' + I_B b'");
+    // The same with quaternion disks spinning about the common z axis, the
+    // torque in space axes: each spin changes at ±τ over its own moment.
+    let src = format!(
+        "param tau = {tau}
+body A mass 1 at (0, 0, 0) inertia (1, 1, {ia}) rotation p\nbody B mass 1 at (0, 0, 0) inertia (0.3, 0.3, {ib}) rotation q
+torque on A (0, 0, tau) from B\ninit A.omega = (0, 0, 0.2), B.omega = (0, 0, 0.1)
+simulate {t} rtol 1e-12 atol 1e-12\nprint A.omega at end\nprint B.omega at end\n"
+    );
+    let v = printed_vectors(&run(&src).unwrap_or_else(|e| panic!("{e}")));
+    assert_close(v[0][2], 0.2 + tau * t / ia, 1e-10, "A's spin");
+    assert_close(v[1][2], 0.1 - tau * t / ib, 1e-10, "B's spin");
+    assert!(v[0][0].abs() + v[0][1].abs() + v[1][0].abs() + v[1][1].abs() < 1e-10, "no tilt: {v:?}");
+}
+
+#[test]
+fn a_torque_between_bodies_names_bodies_that_exist() {
+    let base = "coord a: angle, b: angle\nbody A mass 1 at (0, 0) inertia 1 angle a\nbody B mass 1 at (0, 0) inertia 2 angle b\n";
+    for (tail, message, underlined) in [
+        ("torque on A 1 from C\n", "no body is called `C`", "C"),
+        ("torque on D 1 from B\n", "no body is called `D`", "D"),
+        ("torque on A 1 from A\n", "between `A` and itself", "A"),
+    ] {
+        let src = format!("{base}{tail}");
+        let (d, rendered) = errors(&src);
+        assert!(d.0[0].message.contains(message), "`{message}` for\n{tail}\n{rendered}");
+        let span = d.0[0].span.expect("located");
+        let start = span.start as usize;
+        assert_eq!(&src[start..span.end as usize], underlined, "{rendered}");
+        let column = src[..start].rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
+        assert!(rendered.contains(&format!("bad.mech:4:{column}")), "{rendered}");
+    }
+    // A body's quantities are found by its name even where the name also
+    // means something else: the stdlib's `fn disk` beside a body `disk`.
+    let src = "use \"stdlib/bodies\"\nbody disk mass 1 at (0, 0, 0) inertia disk_axes(1, 1) rotation q
+torque on disk 0.1*disk.axis(3)\ninit disk.orientation = axis_angle((1, 0, 0), 0.5)\nprint disk.axis(3) at start\n";
+    let axis = &printed_vectors(&run(src).unwrap_or_else(|e| panic!("{e}")))[0];
+    for (got, want) in axis.iter().zip([0.0, -(0.5f64.sin()), 0.5f64.cos()]) {
+        assert_close(*got, want, 1e-15, "the disk's axis turned by 0.5 about x");
+    }
 }
