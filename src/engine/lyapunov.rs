@@ -63,7 +63,7 @@ impl Engine {
             options = options.with_step(settings.dt.unwrap_or(base.t_end / 1000.0));
         }
         let interval = t_end / LYAPUNOV_INTERVALS;
-        let (found, compile) = match ConstrainedRhs::new(compiled) {
+        let (found, compile, integrate) = match ConstrainedRhs::new(compiled) {
             // On a constraint manifold: as many exponents as it has dimensions.
             Some(rhs) => {
                 let mut flow = ConstrainedTangentFlow::new(rhs, 1);
@@ -75,22 +75,24 @@ impl Engine {
                 tangents.truncate(2 * n * k);
                 let mut flow = ConstrainedTangentFlow::new(flow.into_rhs(), k);
                 let compile = start.elapsed().as_secs_f64();
+                let begun = Instant::now();
                 let found = benettin_from(&mut flow, (2 * n, k), method, (&y0, &tangents), &options, interval, monitor);
-                (found, compile)
+                (found, compile, begun.elapsed().as_secs_f64())
             }
             None => {
                 let tangent = CompiledTangent::compile(&loaded.system, compiled)?;
                 let compile = start.elapsed().as_secs_f64();
                 let k = if spectrum { 2 * n } else { 1 };
                 let mut flow = tangent.flow(compiled, k);
-                (benettin(&mut flow, (2 * n, k), method, &y0, &options, interval, monitor), compile)
+                let begun = Instant::now();
+                let found = benettin(&mut flow, (2 * n, k), method, &y0, &options, interval, monitor);
+                (found, compile, begun.elapsed().as_secs_f64())
             }
         };
-        let start = Instant::now();
         let found = found.map_err(EngineError::CannotStart)?;
         let mut timing = self.timing.clone();
         timing.compile = compile;
-        timing.integrate = start.elapsed().as_secs_f64();
+        timing.integrate = integrate;
         let report = LyapunovReport {
             exponents: found.exponents,
             history: found.history,
