@@ -285,17 +285,6 @@ fn a_fast_rolling_disk_stays_upright_and_wobbles_at_the_closed_form_rate() {
     assert!(positions < 1e-10 && velocities < 1e-10, "{positions} {velocities}");
 }
 
-/// Every vector (or scalar, as one entry) a script's `print`s show, in order.
-fn printed_values(reports: &[Report]) -> Vec<Vec<f64>> {
-    reports
-        .iter()
-        .filter_map(|r| match r {
-            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v.clone()),
-            _ => None,
-        })
-        .collect()
-}
-
 #[test]
 fn the_quaternion_coin_rolls_as_the_euler_angle_coin_does() {
     // The same coin from the same state, its orientation by z-x-z Euler
@@ -315,7 +304,7 @@ fn the_quaternion_coin_rolls_as_the_euler_angle_coin_does() {
     let quaternion = format!("{before}{tight}{}", at_times("coin.axis(3)"));
     let (euler, quaternion) =
         (run(&euler).unwrap_or_else(|e| panic!("{e}")), run(&quaternion).unwrap_or_else(|e| panic!("{e}")));
-    let (a, b) = (printed_values(&euler), printed_values(&quaternion));
+    let (a, b) = (super::support::printed_vectors(&euler), super::support::printed_vectors(&quaternion));
     assert_eq!(a.len(), b.len() + 1, "the Euler coin prints one closed form more");
     for (i, (u, v)) in a[2..].iter().zip(&b[1..]).enumerate() {
         let what = if i % 2 == 0 { "the centre (x, y)" } else { "the disk's axis" };

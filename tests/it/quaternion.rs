@@ -10,7 +10,9 @@ use mech::Report;
 use mech::analysis::{Equilibrium, Stability};
 use mech::engine::report::EquilibriaReport;
 
-use super::support::{assert_close, elliptic_k, equilibria_report, errors, last_run, run, session_after};
+use super::support::{
+    assert_close, elliptic_k, equilibria_report, errors, last_run, printed_vectors, run, session_after,
+};
 
 /// ω in body axes from (q, q'): vec(2 q̄ ⊗ q') / |q|².
 fn body_omega(q: &[f64], v: &[f64]) -> [f64; 3] {
@@ -45,17 +47,6 @@ fn norm(v: [f64; 3]) -> f64 {
 
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
     norm([a[0] - b[0], a[1] - b[1], a[2] - b[2]])
-}
-
-/// Every value of every `print` of a script, in order.
-fn printed_vectors(reports: &[Report]) -> Vec<Vec<f64>> {
-    reports
-        .iter()
-        .filter_map(|r| match r {
-            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v.clone()),
-            _ => None,
-        })
-        .collect()
 }
 
 /// The points and the families' representatives of a report, as listed.
@@ -417,15 +408,7 @@ fn bad_quaternion_inputs_are_located() {
         ("body b mass 1 at (0, 0, 0) inertia (1, 1, 1) rotation q\n", "defined twice", "q"),
     ];
     for (tail, message, underlined) in cases {
-        let src = format!("{base}{tail}");
-        let (d, rendered) = errors(&src);
-        assert!(d.0[0].message.contains(message), "`{message}` for\n{tail}\n{rendered}");
-        let span = d.0[0].span.expect("located");
-        let start = span.start as usize;
-        assert_eq!(&src[start..span.end as usize], underlined, "{rendered}");
-        let line = src[..start].matches('\n').count() + 1;
-        let column = src[..start].rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
-        assert!(rendered.contains(&format!("bad.mech:{line}:{column}")), "{rendered}");
+        assert_located(&format!("{base}{tail}"), message, underlined);
     }
     let euler =
         "coord a, b, c\nbody rod mass 1 at (0, 0, 0) inertia (1, 1, 2) euler (a, b, c)\ninit rod.omega = (0, 0, 1)\n";
@@ -442,18 +425,25 @@ fn bad_quaternion_inputs_are_located() {
         ("set top.spin = (0, 0, 1)\n", "cannot be given an initial value", "spin"),
     ];
     for (tail, message, underlined) in bad_sets {
-        let src = format!("{base}print 1\n{tail}");
-        let (d, rendered) = errors(&src);
-        assert!(d.0[0].message.contains(message), "`{message}` for\n{tail}\n{rendered}");
-        let span = d.0[0].span.expect("located");
-        assert_eq!(&src[span.start as usize..span.end as usize], underlined, "{rendered}");
-        let column = src[..span.start as usize].rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
-        assert!(rendered.contains(&format!("bad.mech:3:{column}")), "{rendered}");
+        assert_located(&format!("{base}print 1\n{tail}"), message, underlined);
     }
     let (d, rendered) =
         errors(&format!("{}set rod.omega = (0, 0, 1)\n", euler.replace("init rod.omega = (0, 0, 1)\n", "")));
     assert!(d.0[0].message.contains("`rod` has no quaternion orientation"), "{rendered}");
     assert!(rendered.contains("bad.mech:3:5"), "{rendered}");
+}
+
+/// The first error of `src` says `message`, underlines `underlined` and
+/// names its line and column.
+fn assert_located(src: &str, message: &str, underlined: &str) {
+    let (d, rendered) = errors(src);
+    assert!(d.0[0].message.contains(message), "`{message}` for\n{src}\n{rendered}");
+    let span = d.0[0].span.expect("located");
+    let start = span.start as usize;
+    assert_eq!(&src[start..span.end as usize], underlined, "{rendered}");
+    let line = src[..start].matches('\n').count() + 1;
+    let column = src[..start].rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
+    assert!(rendered.contains(&format!("bad.mech:{line}:{column}")), "{rendered}");
 }
 
 #[test]

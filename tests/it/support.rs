@@ -278,6 +278,17 @@ pub fn printed(reports: &[Report]) -> Vec<f64> {
         .collect()
 }
 
+/// Every value of every `print` of a script (a vector, or a scalar as one entry), in order.
+pub fn printed_vectors(reports: &[Report]) -> Vec<Vec<f64>> {
+    reports
+        .iter()
+        .filter_map(|r| match r {
+            Report::Print(mech::session::report::PrintReport { value: Some(v), .. }) => Some(v.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
 /// The first equilibria report of a script, which must succeed.
 pub fn equilibria_report(src: &str) -> mech::engine::report::EquilibriaReport {
     let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
