@@ -169,6 +169,10 @@ pub const DEGENERATE_TOLERANCE: f64 = 1e-3;
 const SNAP_TOLERANCE: f64 = 1e-9;
 /// The distance (in scales) of the probes that test a null direction for a continuum.
 const PROBE_DISTANCE: f64 = 0.1;
+/// Steps of the walk that tells whether two pieces of families are joined.
+const CONNECTION_STEPS: usize = 8;
+/// How near (in coordinate scales) the walk must end to the other piece's point.
+const CONNECTION_TOLERANCE: f64 = 1e-3;
 /// The widening of default ranges, as a fraction of their width on each side.
 const BOX_MARGIN: f64 = 0.25;
 /// Singular values of the scaled Jacobian below this (relative to the largest, or
@@ -573,8 +577,16 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
             self.points.push(Candidate { q, analysis, degenerate: false });
             return Ok(());
         };
+        // Another point of a family found before (a piece its planes missed)?
+        let known = (0..self.branches.len()).find(|&i| same_eigenvalues(&self.branches[i].analysis, &analysis));
+        if let Some(i) = known {
+            let on = self.branches[i].q.clone();
+            if self.connected(&on, &q) {
+                return Ok(());
+            }
+        }
         if let Some(branch) = self.probe_continuum(&q, &null)? {
-            self.branches.push(branch);
+            self.add_branch(branch);
             return Ok(());
         }
         // An isolated degenerate point: Newton converges to it only linearly, so it is
@@ -689,6 +701,61 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
             delta -= t * along;
         }
         delta.amax() <= DEGENERATE_TOLERANCE
+    }
+
+    /// Adds a family, unless it is another piece of one found before: the
+    /// same eigenvalues at both representatives and a path of equilibria
+    /// between them ([`Search::connected`]), as a curved surface of
+    /// equilibria gives when pieces of it are found as planes or curves.
+    /// Of two pieces the one with more directions is kept.
+    fn add_branch(&mut self, branch: Branch) {
+        let same = (0..self.branches.len()).find(|&i| {
+            let other = &self.branches[i];
+            same_eigenvalues(&other.analysis, &branch.analysis) && {
+                let (a, b) = (other.q.clone(), branch.q.clone());
+                self.connected(&a, &b)
+            }
+        });
+        match same {
+            Some(i) if branch.tangent.len() > self.branches[i].tangent.len() => self.branches[i] = branch,
+            Some(_) => {}
+            None => self.branches.push(branch),
+        }
+    }
+
+    /// Whether a path of equilibria joins `a` to `b`: from `a`, steps toward
+    /// `b` of 1/[`CONNECTION_STEPS`] of their distance, each pulled back
+    /// onto the equilibria by Newton (halved, down to a sixteenth, where
+    /// Newton fails or jumps further than twice the step), until within
+    /// [`CONNECTION_TOLERANCE`] of `b`.
+    fn connected(&mut self, a: &[f64], b: &[f64]) -> bool {
+        let longest = self.search_box.distance(a, b) / CONNECTION_STEPS as f64;
+        let mut step = longest;
+        let mut at = a.to_vec();
+        for _ in 0..8 * CONNECTION_STEPS {
+            let rest = self.search_box.scaled_difference(b, &at);
+            let left = rest.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            if left <= CONNECTION_TOLERANCE {
+                return true;
+            }
+            let t = (step / left).min(1.0);
+            let start: Vec<f64> =
+                (0..at.len()).map(|i| at[i] + t * rest[i] * self.search_box.coords[i].scale).collect();
+            // A step counts when Newton pulled it back by less than twice its
+            // length: no jump to another family (a walk that makes no
+            // progress ends after its steps are used up).
+            let pulled = converge(&mut self.equations, &self.search_box, &self.newton, &start)
+                .filter(|q| self.search_box.distance(q, &start) <= 2.0 * step);
+            match pulled {
+                Some(q) => {
+                    at = q;
+                    step = (2.0 * step).min(longest);
+                }
+                None if step > longest / 16.0 => step /= 2.0,
+                None => return false,
+            }
+        }
+        false
     }
 
     /// Tests the null directions of ∂F/∂q at `q` for a family of equilibria.
@@ -825,6 +892,17 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
             singular,
         }
     }
+}
+
+/// Whether two analyses have the same eigenvalues (to 10⁻⁶ of their scale):
+/// the points of a family related by a symmetry do.
+fn same_eigenvalues(a: &StabilityAnalysis, b: &StabilityAnalysis) -> bool {
+    let scale = a.eigenvalues.iter().chain(&b.eigenvalues).fold(0.0_f64, |m, &(re, im)| m.max(re.hypot(im)));
+    a.eigenvalues.len() == b.eigenvalues.len()
+        && a.eigenvalues
+            .iter()
+            .zip(&b.eigenvalues)
+            .all(|(x, y)| (x.0 - y.0).hypot(x.1 - y.1) <= 1e-6 * scale.max(1e-300))
 }
 
 /// An angle mapped into (−π, π]; any other coordinate as it is.

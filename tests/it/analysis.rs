@@ -312,6 +312,24 @@ fn repeated_and_zero_frequencies_are_reported_as_such() {
 }
 
 #[test]
+fn two_lines_of_minima_with_a_maximum_between_stay_two_families() {
+    // V = (x² − 1)²(1 + y²): minima along x = ±1 (any y), with the same
+    // frequency √8 at y = 0, and a maximum at the origin between them:
+    // no path of equilibria joins the lines, so they are not one family.
+    let e =
+        equilibria_of("coord x, y\nL = 1/2*(x'^2 + y'^2) - (x^2 - 1)^2*(1 + y^2)", "equilibria x in -2..2, y in -1..1");
+    assert_eq!(e.points.len(), 1, "{e:?}");
+    let mut lines: Vec<f64> = e.families.iter().map(|f| f.branch.representative.q[0]).collect();
+    lines.sort_by(f64::total_cmp);
+    assert_eq!(lines.len(), 2, "{e:?}");
+    assert_close(lines[0], -1.0, 1e-9, "x = −1");
+    assert_close(lines[1], 1.0, 1e-9, "x = 1");
+    for f in &e.families {
+        assert_close(f.branch.representative.frequencies[0], 8f64.sqrt(), 1e-9, "ω across the line");
+    }
+}
+
+#[test]
 fn a_ring_of_minima_is_one_curved_family() {
     // The "Mexican hat" V = (x² + y² − 1)²: a maximum at the origin and a ring of minima at r = 1,
     // across which ω² = V''(1)/m = 8.

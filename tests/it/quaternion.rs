@@ -289,6 +289,34 @@ print top.omega at end\nprint top.L at start\n";
 }
 
 #[test]
+fn a_bare_search_finds_the_top_s_three_families_of_relative_equilibria() {
+    // In the frame turning at W the top rests upright (the sleeping top),
+    // hanging down, or tilted where the turning balances gravity:
+    // (C − I₁) W² cos θ = M g ℓ. Each is a family (turned about the
+    // vertical, and the tilted one about its own axis too: a surface whose
+    // pieces are joined into one), listed once each.
+    let (m, l, g, a0, c, w) = (0.5f64, 0.03f64, 9.81f64, 2e-4f64, 4e-4f64, 60.0f64);
+    let i1 = a0 + m * l * l;
+    let report = equilibria_report(&format!("{SLEEPING}equilibria\n"));
+    assert!(report.points.is_empty(), "{:?}", report.points);
+    let mut tilts: Vec<(f64, usize)> = report
+        .families
+        .iter()
+        .map(|f| {
+            let q = &f.branch.representative.q;
+            ((1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2])) / (q.iter().map(|x| x * x).sum::<f64>()), f.branch.tangent.len())
+        })
+        .collect();
+    tilts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(tilts.len(), 3, "{tilts:?}");
+    assert_close(tilts[0].0, -1.0, 1e-9, "hanging down");
+    assert_close(tilts[1].0, m * g * l / ((c - i1) * w * w), 1e-9, "cos θ of the tilted top");
+    assert_eq!(tilts[1].1, 2, "the tilted top's family is a surface");
+    assert_close(tilts[2].0, 1.0, 1e-9, "the sleeping top");
+    assert!(report.families.iter().all(|f| f.branch.representative.stability == Stability::Stable));
+}
+
+#[test]
 fn a_top_at_theta_zero_runs_and_analyses_with_no_singular_point() {
     let src = "param M = 0.5, l = 0.03, g = 9.81, A0 = 2e-4, C = 4e-4
 body top mass M at l*top.axis(3) inertia (A0, A0, C) rotation q
