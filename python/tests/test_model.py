@@ -134,11 +134,19 @@ def test_a_constrained_model_reports_its_multipliers():
 
 def test_ctrl_c_stops_a_long_run_and_keeps_it():
     model = mech.Model(n_link(5))
+    # Python's own Ctrl-C handler, whatever an earlier test (a kernel, a
+    # cluster) left installed: a handler that does not raise would let the
+    # run go on to its step limit.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, lambda: signal.raise_signal(signal.SIGINT))
     timer.start()
     started = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        model.simulate(1e7, method="dop853", rtol=1e-12, atol=1e-12)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            model.simulate(1e7, method="dop853", rtol=1e-12, atol=1e-12)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - started < 30
     partial = model.last_run
     assert partial is not None and partial.stop == "interrupted"
