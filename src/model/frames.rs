@@ -312,7 +312,7 @@ impl Frame {
 /// coordinate a and kind, Σ over the particles in moving frames of
 /// F·∂r/∂q_a, and over the bodies in them of the same for a particle of
 /// the body's mass at its centre plus the forces on its turning (see
-/// [`turning_forces`]), in `arena` (a layer over the model's), zero ones
+/// `turning_forces`), in `arena` (a layer over the model's), zero ones
 /// left out, in coordinate order then the order of [`Fictitious`].
 pub fn generalized_fictitious_forces(model: &super::Model, arena: &mut ExprArena) -> Vec<(usize, Fictitious, ExprId)> {
     let rates = super::time_rates(arena, model.time, &model.coords);

@@ -339,7 +339,7 @@ impl super::Model {
     ///
     /// # Errors
     ///
-    /// As [`rotation_index`], [`member_slot`] and [`initial_values`].
+    /// As `rotation_index`, `member_slot` and `initial_values` (below).
     pub fn rotation_set(
         &mut self,
         body: &Ident,
