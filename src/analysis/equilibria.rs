@@ -578,15 +578,16 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
             return Ok(());
         };
         // Another point of a family found before (a piece its planes missed)?
-        let known = (0..self.branches.len()).find(|&i| same_eigenvalues(&self.branches[i].analysis, &analysis));
-        if let Some(i) = known {
-            let on = self.branches[i].q.clone();
-            if self.connected(&on, &q) {
-                return Ok(());
+        for i in 0..self.branches.len() {
+            if same_eigenvalues(&self.branches[i].analysis, &analysis) {
+                let on = self.branches[i].q.clone();
+                if self.connected(&on, &q) {
+                    return Ok(());
+                }
             }
         }
         if let Some(branch) = self.probe_continuum(&q, &null)? {
-            self.add_branch(branch);
+            self.branches.push(branch);
             return Ok(());
         }
         // An isolated degenerate point: Newton converges to it only linearly, so it is
@@ -703,28 +704,10 @@ impl<S: MechanicalSystem + ?Sized> Search<'_, S> {
         delta.amax() <= DEGENERATE_TOLERANCE
     }
 
-    /// Adds a family, unless it is another piece of one found before: the
-    /// same eigenvalues at both representatives and a path of equilibria
-    /// between them ([`Search::connected`]), as a curved surface of
-    /// equilibria gives when pieces of it are found as planes or curves.
-    /// Of two pieces the one with more directions is kept.
-    fn add_branch(&mut self, branch: Branch) {
-        let same = (0..self.branches.len()).find(|&i| {
-            let other = &self.branches[i];
-            same_eigenvalues(&other.analysis, &branch.analysis) && {
-                let (a, b) = (other.q.clone(), branch.q.clone());
-                self.connected(&a, &b)
-            }
-        });
-        match same {
-            Some(i) if branch.tangent.len() > self.branches[i].tangent.len() => self.branches[i] = branch,
-            Some(_) => {}
-            None => self.branches.push(branch),
-        }
-    }
-
-    /// Whether a path of equilibria joins `a` to `b`: from `a`, steps toward
-    /// `b` of 1/[`CONNECTION_STEPS`] of their distance, each pulled back
+    /// Whether a path of equilibria joins `a` to `b` (a family's point to a
+    /// new point with the same eigenvalues: one curved surface whose planes
+    /// missed the new point): from `a`, steps toward `b` of
+    /// 1/[`CONNECTION_STEPS`] of their distance, each pulled back
     /// onto the equilibria by Newton (halved, down to a sixteenth, where
     /// Newton fails or jumps further than twice the step), until within
     /// [`CONNECTION_TOLERANCE`] of `b`.
