@@ -53,6 +53,7 @@ impl Engine {
         self.drive(&settings.inputs)?;
         let (y0, _) = self.consistent_initial_state()?;
         let start = Instant::now();
+        let k = if spectrum { self.phase_dimension()? } else { 1 };
         self.compiled()?;
         let loaded = self.loaded()?;
         let compiled = loaded.derived.compiled.as_ref().ok_or(EngineError::NoModel)?;
@@ -64,16 +65,13 @@ impl Engine {
         }
         let interval = t_end / LYAPUNOV_INTERVALS;
         let (found, compile, integrate) = match ConstrainedRhs::new(compiled) {
-            // On a constraint manifold: as many exponents as it has dimensions.
+            // On a constraint manifold: the starting vectors in its tangent space.
             Some(rhs) => {
-                let mut flow = ConstrainedTangentFlow::new(rhs, 1);
-                let dimension = flow.manifold_dimension(0.0, &y0);
-                let k = if spectrum { dimension } else { 1 };
+                let mut flow = ConstrainedTangentFlow::new(rhs, k);
                 let mut tangents = initial_tangents(2 * n, 2 * n);
                 flow.project_tangents(0.0, &y0, &mut tangents);
                 orthonormalise(&mut tangents, 2 * n, 2 * n);
                 tangents.truncate(2 * n * k);
-                let mut flow = ConstrainedTangentFlow::new(flow.into_rhs(), k);
                 let compile = start.elapsed().as_secs_f64();
                 let begun = Instant::now();
                 let found = benettin_from(&mut flow, (2 * n, k), method, (&y0, &tangents), &options, interval, monitor);
@@ -82,7 +80,6 @@ impl Engine {
             None => {
                 let tangent = CompiledTangent::compile(&loaded.system, compiled)?;
                 let compile = start.elapsed().as_secs_f64();
-                let k = if spectrum { 2 * n } else { 1 };
                 let mut flow = tangent.flow(compiled, k);
                 let begun = Instant::now();
                 let found = benettin(&mut flow, (2 * n, k), method, &y0, &options, interval, monitor);

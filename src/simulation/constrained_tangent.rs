@@ -72,11 +72,6 @@ impl<'a> ConstrainedTangentFlow<'a> {
             .collect()
     }
 
-    /// The constrained right-hand side back.
-    pub fn into_rhs(self) -> ConstrainedRhs<'a> {
-        self.rhs
-    }
-
     /// The dimension of the manifold's tangent space at (t, y).
     pub fn manifold_dimension(&mut self, t: f64, y: &[f64]) -> usize {
         self.d - self.normals(t, y).len()
