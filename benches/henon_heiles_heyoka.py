@@ -1,5 +1,5 @@
 """Hénon–Heiles Poincaré section x = 0 (rising), 300 points: the user
-binary's `poincare` against heyoka.py (a Taylor integrator with event
+binary's `poincare` (with dop853 and with taylor) against heyoka.py (a Taylor integrator with event
 detection), side by side, runs interleaved, best of 15, at several
 tolerances, with each one's accuracy (the largest |h − h0| over the section
 points) so that matched accuracy can be read off. Integration time only:
@@ -23,12 +23,12 @@ def energy(s):
     return (vx**2 + vy**2) / 2 + (x**2 + y**2) / 2 + x**2 * y - y**3 / 3
 
 
-def mech_section(tol):
+def mech_section(tol, method="dop853"):
     src = f"""param E = 1/8, y0 = 0.1
 coord x, y
 L = (x'^2 + y'^2)/2 - (x^2 + y^2)/2 - x^2*y + y^3/3
 init x = 0, y = y0, y' = 0, x' = sqrt(2*E - y0^2 + 2*y0^3/3)
-simulate 10 rtol {tol} atol {tol}
+simulate 10 method {method} rtol {tol} atol {tol}
 """ + f"poincare x = 0 rising n {N}\n" * REPEATS
     with tempfile.NamedTemporaryFile("w", suffix=".mech", delete=False) as f:
         f.write(src)
@@ -67,9 +67,10 @@ def heyoka_section(tol):
 
 print(f"Hénon–Heiles E = 1/8, section x = 0 rising, {N} points, best of {REPEATS}, runs interleaved")
 print(f"{'':28}{'ms':>9}{'points':>8}{'t end':>13}{'max |h-h0|':>12}")
-for tol in ("1e-10", "1e-12", "1e-14"):
-    ms, n, t, dev, steps = mech_section(tol)
-    print(f"mech dop853 rtol=atol={tol:6}{ms*1e3:9.2f}{n:8d}{t:13.6f}{dev:12.1e}  ({steps} steps)")
+for method, tols in (("dop853", ("1e-10", "1e-12", "1e-14")), ("taylor", ("1e-9", "1e-11", "1e-13", "1e-15", "2.2e-16"))):
+    for tol in tols:
+        ms, n, t, dev, steps = mech_section(tol, method)
+        print(f"mech {method} rtol=atol={tol:7}{ms*1e3:8.2f}{n:8d}{t:13.6f}{dev:12.1e}  ({steps} steps)")
 for tol in (1e-9, 1e-11, 1e-13, 1e-15, 2.220446049250313e-16):
     ms, n, t, dev = heyoka_section(tol)
     print(f"heyoka tol={tol:<18.3g}{ms*1e3:9.2f}{n:8d}{t:13.6f}{dev:12.1e}")

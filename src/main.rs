@@ -209,10 +209,11 @@ Examples:
         /// taken; fixed-step methods step by DT (default T/1000).
         #[arg(verbatim_doc_comment, long, value_name = "DT")]
         dt: Option<f64>,
-        /// Integrator: dop853, rk45 (adaptive), rk4, verlet, gauss4 (fixed step; verlet and gauss4 symplectic)
+        /// Integrator: dop853, rk45, taylor (adaptive), rk4, verlet, gauss4 (fixed step; verlet and gauss4 symplectic)
         ///
         /// verlet needs a constant mass matrix and velocity-independent forces; gauss4
-        /// suits any conservative model over long times.
+        /// suits any conservative model over long times; taylor (order from the
+        /// tolerance, 19 at 1e-15) suits tight tolerances, for models without constraints.
         #[arg(verbatim_doc_comment, long, value_name = "M", value_enum, default_value_t = MethodArg::Dop853)]
         method: MethodArg,
         /// Relative error tolerance per step of the adaptive methods
@@ -342,6 +343,8 @@ enum MethodArg {
     Verlet,
     /// 2-stage Gauss–Legendre, fixed step, symplectic.
     Gauss4,
+    /// Taylor series of high order, adaptive (models without constraints).
+    Taylor,
 }
 
 impl MethodArg {
@@ -352,6 +355,7 @@ impl MethodArg {
             MethodArg::Rk4 => Method::Rk4,
             MethodArg::Verlet => Method::Verlet,
             MethodArg::Gauss4 => Method::Gauss4,
+            MethodArg::Taylor => Method::Taylor,
         }
     }
 }

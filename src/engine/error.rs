@@ -9,6 +9,7 @@ use crate::analysis::PotentialKind;
 use crate::analysis::principal::TensorError;
 use crate::numeric::ode::{RhsError, SetupError};
 use crate::simulation::constrained::ProjectionError;
+use crate::simulation::taylor::NoSeries;
 use crate::syntax::diagnostic::{Code, Diagnostic};
 use crate::syntax::span::Span;
 
@@ -213,6 +214,14 @@ pub enum EngineError {
     /// Störmer–Verlet on a constrained model.
     #[error("`verlet` cannot integrate constraints (the constraint forces depend on the velocities)")]
     VerletWithConstraints,
+    /// The Taylor method on a model whose motion has no Taylor series here.
+    #[error("`taylor` cannot integrate this model: {}", match .0 {
+        NoSeries::Constraints => "its constraints make the motion a differential-algebraic system",
+        NoSeries::Coupled => "its forces depend on the constraint forces",
+        NoSeries::Switching => "its forces switch sign across surfaces (`sign`), where the motion is not smooth",
+        NoSeries::Unresolved => "an expression has a symbol with no value",
+    })]
+    TaylorNotApplicable(NoSeries),
     /// Störmer–Verlet on a model that is not separable.
     #[error("`verlet` needs a separable system (constant mass matrix, forces independent of velocities)")]
     VerletNotSeparable,
@@ -431,6 +440,7 @@ impl EngineError {
             EngineError::VerletWithConstraints
             | EngineError::VerletNotSeparable
             | EngineError::VerletHamiltonianNotSeparable { .. } => "verlet-not-applicable",
+            EngineError::TaylorNotApplicable(_) => "taylor-not-applicable",
             EngineError::CannotStart(_) => "cannot-start",
             EngineError::InconsistentInitialState { .. } => "inconsistent-initial-state",
             EngineError::SingularInitialMomentum { .. } | EngineError::SingularPhaseSpace(_) => "singular-phase-space",
@@ -595,6 +605,9 @@ impl EngineError {
             }
             EngineError::VerletWithConstraints => {
                 "use `method gauss4` for a symplectic method, or the default `dop853`".into()
+            }
+            EngineError::TaylorNotApplicable(_) => {
+                "use the default `dop853`, with tight `rtol` and `atol` if need be".into()
             }
             EngineError::VerletNotSeparable => {
                 "use `method gauss4` for a symplectic method on general conservative systems".into()

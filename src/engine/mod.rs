@@ -135,6 +135,9 @@ struct Derived {
     hamiltonian: Option<crate::derive::Hamiltonian>,
     compiled_hamiltonian: Option<crate::simulation::CompiledHamiltonian>,
     analysis: analysis::Prepared,
+    /// The compiled Taylor expansion of `compiled` (`method taylor`), for
+    /// the parameter values (as bits) and the order it was made for.
+    series: Option<(Vec<u64>, usize, crate::jit::Kernel)>,
 }
 
 impl Engine {

@@ -8,10 +8,11 @@ use std::time::Instant;
 
 use crate::Error;
 use crate::derive::StateValues;
-use crate::numeric::ode::{Method, Monitor, Options};
+use crate::numeric::ode::{Method, Monitor, NoEvents, Options, taylor_order};
 use crate::simulation::{
     CanonicalRhs, CompiledHamiltonian, CompiledSystem, ConstrainedRhs, MechanicalRhs, Samples, Simulation,
-    StateVariables, simulate, simulate_canonical, simulate_canonical_with_events, simulate_with_events,
+    StateVariables, TaylorRhs, simulate, simulate_canonical, simulate_canonical_with_events, simulate_series,
+    simulate_with_events,
 };
 
 use super::Engine;
@@ -195,7 +196,7 @@ impl Engine {
     ///
     /// # Errors
     ///
-    /// [`EngineError::VerletWithConstraints`], [`EngineError::VerletNotSeparable`]
+    /// [`EngineError::TaylorNotApplicable`], [`EngineError::VerletWithConstraints`], [`EngineError::VerletNotSeparable`]
     /// and the canonical ones (see [`RunSettings::canonical`]) for a method
     /// that does not apply, [`EngineError::CannotStart`] for settings the
     /// integrator refuses, as [`Engine::expressions`] for an event's
@@ -248,15 +249,45 @@ impl Engine {
             // No time went into compiling for this run.
             timing.compile = 0.0;
         }
-        let compiled = self.loaded()?.derived.compiled.as_ref().ok_or(EngineError::NoModel)?;
+        let derived = &self.loaded()?.derived;
+        let compiled = derived.compiled.as_ref().ok_or(EngineError::NoModel)?;
+        // The series of `method taylor`, compiled before the run (its time is
+        // compile time) or kept from a run with the same parameters and order.
+        let mut series = None;
+        let mut fresh = None;
+        if method == Method::Taylor {
+            let start = Instant::now();
+            let mut rhs = TaylorRhs::new(compiled).map_err(EngineError::TaylorNotApplicable)?;
+            let order = taylor_order(options.rtol, options.atol);
+            let key: Vec<u64> = compiled.params.iter().map(|p| p.to_bits()).collect();
+            match &derived.series {
+                Some((params, o, kernel)) if *params == key && *o == order => rhs.use_compiled(order, kernel.clone()),
+                _ => {
+                    rhs.prepare(order);
+                    fresh = rhs.compiled().map(|kernel| (key, order, kernel.clone()));
+                }
+            }
+            timing.compile += start.elapsed().as_secs_f64();
+            series = Some(rhs);
+        }
         let start = Instant::now();
-        let sim = match &events {
-            None => simulate(compiled, &y0, method, &options, monitor),
-            Some(events) => simulate_with_events(compiled, &y0, method, &options, monitor, &mut events.at(compiled)),
+        let sim = match (&events, &mut series) {
+            (None, Some(rhs)) => simulate_series(compiled, rhs, &y0, &options, monitor, &mut NoEvents),
+            (Some(events), Some(rhs)) => {
+                simulate_series(compiled, rhs, &y0, &options, monitor, &mut events.at(compiled))
+            }
+            (None, None) => simulate(compiled, &y0, method, &options, monitor),
+            (Some(events), None) => {
+                simulate_with_events(compiled, &y0, method, &options, monitor, &mut events.at(compiled))
+            }
         }
         .map_err(EngineError::CannotStart)?;
         timing.integrate = start.elapsed().as_secs_f64();
         let names: Vec<String> = (0..2 * compiled.n).map(|i| compiled.state_name(i)).collect();
+        drop(series);
+        if let Some(fresh) = fresh {
+            self.loaded_mut()?.derived.series = Some(fresh);
+        }
         self.timing.integrate = timing.integrate;
         Ok(Integrated {
             sim,
@@ -329,6 +360,7 @@ impl Engine {
         };
         let loaded = self.loaded.as_mut().ok_or(EngineError::NoModel)?;
         loaded.derived.compiled = driven;
+        loaded.derived.series = None;
         loaded.derived.compiled_inputs = key;
         loaded.derived.driven_by = inputs.to_vec();
         Ok(())

@@ -92,6 +92,26 @@ impl fmt::Debug for Kernel {
     }
 }
 
+/// The one kernel of `code`, named `name`, reading `n_vars` vars and
+/// `n_params` parameters and writing `n_outputs` outputs.
+pub(super) fn kernel_of(code: FinalizedCode, name: &str, n_vars: usize, n_params: usize, n_outputs: usize) -> Kernel {
+    let (memory, addresses) = code.into_parts();
+    assert_eq!(addresses.len(), 1, "one finalized kernel");
+    assert!(!addresses[0].is_null(), "kernel `{name}` has no address");
+    // SAFETY: as in `kernels_of`: the entry of a finalized function with
+    // `KernelFn`'s signature inside `memory`, which the `Kernel` keeps alive.
+    let function = unsafe { std::mem::transmute::<*const u8, KernelFn>(addresses[0]) };
+    Kernel {
+        name: Arc::from(name),
+        function,
+        n_vars,
+        n_params,
+        n_outputs,
+        n_parts: 1,
+        _code: Arc::new(Mutex::new(memory)),
+    }
+}
+
 /// Wraps the kernels of a finalized module, `specs[i]` describing the `i`-th
 /// kernel defined in it and `parts[i]` its number of parts.
 pub(super) fn kernels_of(code: FinalizedCode, specs: &[KernelSpec<'_>], parts: &[usize]) -> Vec<Kernel> {

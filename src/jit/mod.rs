@@ -36,6 +36,7 @@ mod hash;
 mod kernel;
 mod module;
 mod schedule;
+mod series;
 mod tape;
 #[cfg(test)]
 mod tests;
@@ -43,6 +44,7 @@ mod tests;
 pub use error::JitError;
 pub use hash::{FastHasher, FastMap};
 pub use kernel::Kernel;
+pub use series::{MAX_SERIES_WORK, compile_series, series_work};
 
 use crate::symbolic::arena::ExprArena;
 use crate::symbolic::node::ExprId;

@@ -18,7 +18,7 @@
 use std::collections::HashSet;
 
 use cranelift_codegen::control::ControlPlane;
-use cranelift_codegen::ir::ExternalName;
+use cranelift_codegen::ir::{ExternalName, Function};
 use cranelift_codegen::isa::{OwnedTargetIsa, TargetIsa};
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_codegen::{Context, FinalizedRelocTarget};
@@ -343,6 +343,36 @@ impl Jit {
         }
         self.defined.push(entry);
         self.call_sites.push(host_calls);
+        Ok(())
+    }
+
+    /// Compiles one function with the kernel signature
+    /// ([`super::abi::kernel_signature`]), its body emitted by `emit`, into
+    /// the module as the next kernel; `ops` sizes it for the choice of
+    /// register allocator. It may call no host function.
+    pub(super) fn define_function(
+        &mut self,
+        name: &str,
+        ops: usize,
+        emit: impl FnOnce(&mut Function, &mut FunctionBuilderContext, &dyn TargetIsa) -> Result<(), JitError>,
+    ) -> Result<(), JitError> {
+        let codegen_error = |source| JitError::Codegen { kernel: name.to_string(), source: Box::new(source) };
+        let module = self.code.module_mut();
+        let id = module.declare_anonymous_function(&kernel_signature(module.isa())).map_err(codegen_error)?;
+        let isa: &dyn TargetIsa = match Regalloc::for_size(ops) {
+            Regalloc::Backtracking => &*self.isas[0],
+            Regalloc::SinglePass => &*self.isas[1],
+        };
+        self.ctx.clear();
+        self.ctx.func.signature = kernel_signature(isa);
+        emit(&mut self.ctx.func, &mut self.builder_ctx, isa)?;
+        let function = compile_function(&mut self.ctx, isa, id, name)?;
+        self.code
+            .module_mut()
+            .define_function_bytes(function.id, function.alignment, &function.bytes, &function.relocs)
+            .map_err(codegen_error)?;
+        self.defined.push(id);
+        self.call_sites.push(0);
         Ok(())
     }
 

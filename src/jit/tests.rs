@@ -621,3 +621,95 @@ fn every_node_kind_split_and_spilled_jit_vs_eval() {
     let spec = fixture.spec("kinds", &outputs);
     check_tunings(&fixture, &[spec], &mut rng, 400);
 }
+
+// ---------------------------------------------------------------------------
+// Compiled Taylor expansions.
+
+/// Orders 1 to p − 1 of a series tape, compiled, give the interpreter's
+/// bits: every op kind (every function, powers of every plan, sums, scales)
+/// in random DAGs, with derivative rows that feed the outputs back into the
+/// variables as `method taylor` does.
+#[test]
+fn series_jit_vs_interpreter() {
+    use crate::symbolic::series::{DerivativeRow, SeriesOutput, SeriesTape};
+    let mut rng = Rng(0x5eed_7a10);
+    let mut fixture = Fixture::new();
+    let leaves = fixture.symbol_leaves();
+    let [x, y, t] = [leaves[0], leaves[1], leaves[2]];
+    let a = &mut fixture.arena;
+    let shifted = {
+        let two = a.int(2);
+        a.add(&[x, two])
+    };
+    let mut exprs = vec![
+        a.call(Func::Exp, &[x]),
+        a.call(Func::Log, &[shifted]),
+        a.sqrt(shifted),
+        a.powi(shifted, -3),
+        {
+            let e = a.num(Number::Float(0.37));
+            a.pow(shifted, e)
+        },
+        a.pow(shifted, y),
+        a.call(Func::Tan, &[y]),
+        a.call(Func::Sinh, &[t]),
+        a.call(Func::Cosh, &[x]),
+        a.call(Func::Tanh, &[y]),
+        {
+            let half = a.num(Number::ratio(1, 3));
+            let small = a.mul(&[half, x]);
+            a.call(Func::Asin, &[small])
+        },
+        {
+            let half = a.num(Number::ratio(1, 4));
+            let small = a.mul(&[half, y]);
+            a.call(Func::Acos, &[small])
+        },
+        a.call(Func::Abs, &[x]),
+        a.call(Func::Sign, &[y]),
+        a.call(Func::Min, &[x, y]),
+        a.call(Func::Max, &[x, t]),
+        a.call(Func::Atan2, &[y, shifted]),
+    ];
+    for _ in 0..4 {
+        let pool = tame_dag(&mut rng, a, &leaves, 30);
+        exprs.extend(&pool[pool.len() - 3..]);
+    }
+    let params = [0.7, -1.3];
+    let constant = |s| fixture.params.iter().position(|&p| p == s).map(|i| params[i]);
+    let mut tape = SeriesTape::new(&fixture.arena, &exprs, &fixture.vars, &constant).expect("tape");
+    let order = 17;
+    // x' = 0.3 e₀ − e₁ + …, y' = Σ of every output / 10, t' = 1.
+    let outputs: Vec<SeriesOutput> = (0..exprs.len()).map(|i| tape.output(i)).collect();
+    let rows = vec![
+        DerivativeRow { var: 0, terms: outputs.iter().enumerate().map(|(i, &o)| (0.3 - 0.1 * i as f64, o)).collect() },
+        DerivativeRow { var: 1, terms: outputs.iter().map(|&o| (0.1, o)).collect() },
+        DerivativeRow { var: 2, terms: vec![(1.0, SeriesOutput::Constant(1.0))] },
+    ];
+    let kernel = super::compile_series(&tape, &rows, order).expect("series compiles");
+    for start in [[0.3, -0.4, 0.0], [-0.8, 0.9, 2.5], [1.1, 0.2, -1.0]] {
+        tape.set_order(order);
+        for (v, &value) in start.iter().enumerate() {
+            tape.variable_mut(v)[0] = value;
+        }
+        tape.compute(0);
+        tape.advance(0, &rows);
+        let mut compiled = tape.clone();
+        for k in 1..order {
+            tape.compute(k);
+            tape.advance(k, &rows);
+        }
+        kernel.call(&[], &[], compiled.all_coefficients_mut());
+        let (interpreted, jit) = (tape.all_coefficients_mut().to_vec(), compiled.all_coefficients_mut().to_vec());
+        let finite = interpreted.iter().filter(|c| c.is_finite()).count();
+        assert!(finite * 10 > interpreted.len() * 9, "only {finite} of {} coefficients are finite", interpreted.len());
+        for (i, (&e, &j)) in interpreted.iter().zip(&jit).enumerate() {
+            assert!(
+                same(e, j),
+                "start {start:?}, slot {} order {}: interpreter {e:e} vs jit {j:e}",
+                i / (order + 1),
+                i % (order + 1)
+            );
+        }
+    }
+}

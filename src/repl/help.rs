@@ -237,7 +237,7 @@ pub static ENTRIES: &[Entry] = &[
     Entry {
         name: "simulate",
         kind: Kind::Command,
-        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A] [with INPUT = EXPR, …] [until EXPR = C [rising|falling]]",
+        usage: "simulate T [dt DT] [method dop853|rk45|rk4|verlet|gauss4|taylor] [rtol R] [atol A] [with INPUT = EXPR, …] [until EXPR = C [rising|falling]]",
         summary: "Integrates from the initial state to time T, or until the first crossing named by `until`, the inputs (`input u`) given as expressions of t by `with`. Ctrl-C stops a long run and keeps what was computed.",
         example: "simulate 10 until y = 0 falling",
     },

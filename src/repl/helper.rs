@@ -73,7 +73,7 @@ impl MechHelper {
         words.extend(crate::session::function_names().map(str::to_string));
         words.extend(["pi", "t"].map(str::to_string));
         let options: &[&str] = match first_word(before) {
-            "simulate" if last_word(before) == "method" => &["dop853", "rk45", "rk4", "verlet", "gauss4"],
+            "simulate" if last_word(before) == "method" => &["dop853", "rk45", "rk4", "verlet", "gauss4", "taylor"],
             "simulate" => &["dt", "method", "rtol", "atol", "canonical"],
             "plot" => &["vs", "to", "phase", "potential", "grid", "from"],
             "animate" => &["fps", "duration"],

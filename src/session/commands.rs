@@ -124,7 +124,8 @@ impl Session {
                 e @ Error::Engine(
                     EngineError::VerletWithConstraints
                     | EngineError::VerletNotSeparable
-                    | EngineError::VerletHamiltonianNotSeparable { .. },
+                    | EngineError::VerletHamiltonianNotSeparable { .. }
+                    | EngineError::TaylorNotApplicable(_),
                 ),
             ) => Err(at(e, method_span)),
             Err(e) => {
@@ -384,6 +385,7 @@ pub fn method_of(m: ast::Method) -> ode::Method {
         ast::Method::Rk4 => ode::Method::Rk4,
         ast::Method::Verlet => ode::Method::Verlet,
         ast::Method::Gauss4 => ode::Method::Gauss4,
+        ast::Method::Taylor => ode::Method::Taylor,
     }
 }
 

@@ -9,7 +9,8 @@
 //! multipliers are the fixed points of a piecewise-affine map ([`coupled`]);
 //! forces with `sign(s)` switch across the surfaces s = 0, which runs cross
 //! in Filippov's sense, sticking where both sides push onto them
-//! ([`switching`]).
+//! ([`switching`]); `method taylor` sums the motion's own Taylor series
+//! ([`taylor`]).
 
 pub mod canonical;
 pub mod compiled;
@@ -27,13 +28,17 @@ pub mod run;
 pub mod samples;
 pub mod switching;
 pub mod tangent;
+pub mod taylor;
 
 pub use canonical::{CanonicalRhs, CompiledHamiltonian, simulate_canonical, simulate_canonical_with_events};
 pub use compiled::{CompiledExprs, CompiledSystem};
 pub use constrained::{CompiledConstraints, ConstrainedRhs, MultiplierTrack};
 pub use events::{CompiledEvents, EventCondition, EventsOfRun};
 pub use rhs::MechanicalRhs;
-pub use run::{EnergyStats, Simulation, StateVariables, advance, simulate, simulate_with_events, state_at_time};
+pub use run::{
+    EnergyStats, Simulation, StateVariables, advance, simulate, simulate_series, simulate_with_events, state_at_time,
+};
 pub use samples::Samples;
 pub use switching::Switching;
 pub use tangent::{CompiledTangent, TangentFlow};
+pub use taylor::{NoSeries, TaylorRhs};

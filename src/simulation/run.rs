@@ -67,6 +67,12 @@ pub fn simulate_with_events(
     monitor: &mut dyn Monitor,
     events: &mut dyn EventFunctions,
 ) -> Result<Simulation, SetupError> {
+    if method == Method::Taylor {
+        // Only a model without constraints or switching has the series.
+        let mut rhs = super::taylor::TaylorRhs::new(system).map_err(|_| SetupError::NoTaylorSeries)?;
+        rhs.prepare(ode::taylor_order(options.rtol, options.atol));
+        return simulate_series(system, &mut rhs, y0, options, monitor, events);
+    }
     if let Some(rhs) = super::constrained::ConstrainedRhs::new(system) {
         return super::constrained::simulate(rhs, y0, method, options, monitor, events);
     }
@@ -74,6 +80,25 @@ pub fn simulate_with_events(
     let outcome = integrate(system, &mut rhs, method, y0, options, monitor, events)?;
     let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
     Ok(Simulation { outcome, energy, method, variables: StateVariables::Velocities, multipliers: None })
+}
+
+/// A run of `method taylor` with a series already built (and prepared:
+/// see [`super::TaylorRhs::prepare`]) for `system`.
+///
+/// # Errors
+///
+/// [`SetupError`] when the run cannot start.
+pub fn simulate_series(
+    system: &CompiledSystem,
+    rhs: &mut super::taylor::TaylorRhs<'_>,
+    y0: &[f64],
+    options: &Options,
+    monitor: &mut dyn Monitor,
+    events: &mut dyn EventFunctions,
+) -> Result<Simulation, SetupError> {
+    let outcome = ode::integrate_with_events(rhs, Method::Taylor, y0, options, monitor, events)?;
+    let energy = system.energy_conserved.then(|| energy_stats(system, &outcome)).flatten();
+    Ok(Simulation { outcome, energy, method: Method::Taylor, variables: StateVariables::Velocities, multipliers: None })
 }
 
 /// Integrates `rhs`, the right-hand side of `system`, across the

@@ -2,7 +2,8 @@
 //! coefficients ([`ExprArena`], [`ExprId`], [`Node`]), canonicalising
 //! builders, memoised differentiation, substitution, a readability
 //! simplifier, identity testing by random evaluation, printing (mech syntax
-//! and LaTeX) and the reference evaluator.
+//! and LaTeX), the reference evaluator and Taylor series of expressions
+//! ([`series`]).
 //!
 //! What the DAG guarantees: structurally equal expressions are one node;
 //! children precede parents; sums and products are flat, sorted and have
@@ -24,6 +25,7 @@ pub mod node;
 pub mod print;
 mod radicals;
 pub mod rational;
+pub mod series;
 pub mod simplify;
 pub mod symbol;
 #[cfg(test)]

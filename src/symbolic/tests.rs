@@ -8,6 +8,7 @@ use super::identity::{Rng, is_identically_zero};
 use super::*;
 
 mod reference;
+mod series;
 
 fn setup() -> (ExprArena, ExprId, ExprId, SymbolId, SymbolId) {
     let mut a = ExprArena::new();

@@ -350,6 +350,8 @@ pub enum Method {
     Verlet,
     /// 2-stage Gauss–Legendre, order 4, symplectic.
     Gauss4,
+    /// The adaptive Taylor method of high order.
+    Taylor,
 }
 
 /// `simulate 10 dt 0.01 method rk4 rtol 1e-9 atol 1e-9 [canonical]`.

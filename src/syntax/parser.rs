@@ -719,13 +719,16 @@ impl Lower {
             "rk4" => Method::Rk4,
             "verlet" => Method::Verlet,
             "gauss4" => Method::Gauss4,
+            "taylor" => Method::Taylor,
             other => {
-                let methods = ["dop853", "rk45", "rk4", "verlet", "gauss4"];
+                let methods = ["dop853", "rk45", "rk4", "verlet", "gauss4", "taylor"];
                 let mut diagnostic = Diagnostic::error(span, format!("unknown integrator `{other}`"));
                 if let Some(near) = closest(other, &methods) {
                     diagnostic = diagnostic.with_hint(format!("did you mean `{near}`?"));
                 }
-                return Err(diagnostic.with_hint("the methods are `dop853`, `rk45`, `rk4`, `verlet` and `gauss4`"));
+                return Err(
+                    diagnostic.with_hint("the methods are `dop853`, `rk45`, `rk4`, `verlet`, `gauss4` and `taylor`")
+                );
             }
         };
         Ok((method, span))

@@ -940,7 +940,7 @@ fn errors_carry_hints() {
         ("particle bob mas m at r", "did you mean `mass`?"),
         ("let y = 2x", "there is no implicit multiplication: write `*` between factors"),
         ("let z = .5", "write a digit before the point: `0.5`, not `.5`"),
-        ("simulate 10 method rk5", "the methods are `dop853`, `rk45`, `rk4`, `verlet` and `gauss4`"),
+        ("simulate 10 method rk5", "the methods are `dop853`, `rk45`, `rk4`, `verlet`, `gauss4` and `taylor`"),
         ("param L = 1", "`L` is the Lagrangian; choose another name"),
         ("let r = (1, 2", "add the missing `)`"),
         ("print f (x)", "to call `f`, write `(` right after the name"),

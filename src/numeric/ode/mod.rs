@@ -18,7 +18,10 @@
 //! - [`Method::Verlet`], the symplectic Störmer–Verlet scheme for
 //!   `y = [q; v]` with accelerations that do not depend on `v`;
 //! - [`Method::Gauss4`], the symplectic two-stage Gauss–Legendre collocation
-//!   method, implicit, of order four.
+//!   method, implicit, of order four;
+//! - [`Method::Taylor`], the adaptive Taylor method of high order, for
+//!   systems that expand their own solution into a series
+//!   ([`OdeSystem::taylor_series`]).
 //!
 //! Samples are taken on the grid `t0, t0 + dt, …, t_end` when
 //! [`Options::dt`] is set, from each method's dense output (steps are never
@@ -37,6 +40,7 @@ mod fixed;
 mod gauss;
 mod rk4;
 mod switched;
+mod taylor;
 mod verlet;
 
 #[cfg(test)]
@@ -48,6 +52,7 @@ use dense::Recorder;
 use events::EventWatch;
 pub use events::{Crossing, Direction, EventFunctions, EventSpec, NoEvents};
 pub use switched::{SwitchingSurfaces, integrate_switched};
+pub use taylor::order as taylor_order;
 
 /// The system `y' = f(t, y)`.
 ///
@@ -77,6 +82,21 @@ pub trait OdeSystem {
     fn project(&mut self, t: f64, y: &mut [f64]) -> Result<bool, RhsError> {
         let _ = (t, y);
         Ok(false)
+    }
+
+    /// Whether [`OdeSystem::taylor_series`] is available, as
+    /// [`Method::Taylor`] requires. The default: it is not.
+    fn has_taylor_series(&self) -> bool {
+        false
+    }
+
+    /// Writes the Taylor series of the solution through `(t, y)` to order
+    /// `order`: `series[i * (order + 1) + k]` is (1/k!) dᵏyᵢ/dtᵏ at `t`.
+    /// Called only when [`OdeSystem::has_taylor_series`]; an error stops the
+    /// run as one from [`OdeSystem::rhs`] does. The default fails.
+    fn taylor_series(&mut self, t: f64, y: &[f64], order: usize, series: &mut [f64]) -> Result<(), RhsError> {
+        let _ = (t, y, order, series);
+        Err(RhsError::new("this system has no Taylor series"))
     }
 }
 
@@ -139,11 +159,16 @@ pub enum Method {
     /// Two-stage Gauss–Legendre collocation, symplectic, order four, fixed
     /// step; the stage equations are solved by fixed-point iteration.
     Gauss4,
+    /// The adaptive Taylor method, its order and step from `rtol` and
+    /// `atol` (Jorba and Zou), for systems with
+    /// [`OdeSystem::taylor_series`].
+    Taylor,
 }
 
 impl Method {
     /// Every method, in the order of the enum.
-    pub const ALL: [Method; 5] = [Method::Rk4, Method::Dopri5, Method::Dop853, Method::Verlet, Method::Gauss4];
+    pub const ALL: [Method; 6] =
+        [Method::Rk4, Method::Dopri5, Method::Dop853, Method::Verlet, Method::Gauss4, Method::Taylor];
 
     /// The name the command language uses for the method (SPEC §4).
     pub fn name(self) -> &'static str {
@@ -153,6 +178,7 @@ impl Method {
             Method::Dop853 => "dop853",
             Method::Verlet => "verlet",
             Method::Gauss4 => "gauss4",
+            Method::Taylor => "taylor",
         }
     }
 
@@ -166,7 +192,7 @@ impl Method {
 
     /// Whether the method chooses its own step size from `rtol` and `atol`.
     pub fn is_adaptive(self) -> bool {
-        matches!(self, Method::Dopri5 | Method::Dop853)
+        matches!(self, Method::Dopri5 | Method::Dop853 | Method::Taylor)
     }
 }
 
@@ -538,6 +564,10 @@ pub enum SetupError {
         /// The range expected, in words.
         expected: &'static str,
     },
+    /// The Taylor method needs a system that expands its solution into a
+    /// series ([`OdeSystem::taylor_series`]).
+    #[error("the taylor method needs the series of the solution, which this system does not give")]
+    NoTaylorSeries,
     /// Verlet needs a state `[q; v]` of even dimension.
     #[error("verlet needs a state [q; v] of even dimension, found dimension {dim}")]
     OddDimension {
@@ -595,7 +625,7 @@ pub fn integrate_with_events(
     monitor: &mut dyn Monitor,
     events: &mut dyn EventFunctions,
 ) -> Result<Outcome, SetupError> {
-    validate(system.dim(), method, y0, options)?;
+    validate(system, method, y0, options)?;
     let recorder = Recorder::new(y0, options)?;
     monitor.begin(options.t0, options.t_end);
     let events = EventWatch::new(events, options.t0, y0);
@@ -608,6 +638,7 @@ pub fn integrate_with_events(
             Method::Verlet => fixed::run(&mut run, &mut verlet::Verlet::new(y0.len()), y0),
             Method::Gauss4 => fixed::run(&mut run, &mut gauss::Gauss4::new(y0.len(), options.atol), y0),
             Method::Dopri5 => adaptive::run(&mut run, &mut dopri5::Dopri5::new(y0.len()), y0),
+            Method::Taylor => taylor::run(&mut run, y0),
             // Small dimensions get an integrator compiled for their size.
             Method::Dop853 => match y0.len() {
                 2 => adaptive::run(&mut run, &mut dop853::Dop853::<2>::new(2), y0),
@@ -632,7 +663,8 @@ pub fn integrate_with_events(
 }
 
 /// Checks everything about a run that can be checked before it starts.
-fn validate(dim: usize, method: Method, y0: &[f64], options: &Options) -> Result<(), SetupError> {
+fn validate(system: &dyn OdeSystem, method: Method, y0: &[f64], options: &Options) -> Result<(), SetupError> {
+    let (dim, has_taylor_series) = (system.dim(), system.has_taylor_series());
     if y0.len() != dim {
         return Err(SetupError::DimensionMismatch { expected: dim, found: y0.len() });
     }
@@ -663,6 +695,9 @@ fn validate(dim: usize, method: Method, y0: &[f64], options: &Options) -> Result
     }
     if method == Method::Verlet && !dim.is_multiple_of(2) {
         return Err(SetupError::OddDimension { dim });
+    }
+    if method == Method::Taylor && !has_taylor_series {
+        return Err(SetupError::NoTaylorSeries);
     }
     Ok(())
 }
@@ -719,6 +754,13 @@ impl Rhs<'_> {
     fn eval(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
         self.evals += 1;
         self.system.rhs(t, y, dy).map_err(StepFailure::Rhs)
+    }
+
+    /// The system's Taylor series through `(t, y)` (see
+    /// [`OdeSystem::taylor_series`]), counted as one evaluation.
+    fn taylor_series(&mut self, t: f64, y: &[f64], order: usize, series: &mut [f64]) -> Result<(), StepFailure> {
+        self.evals += 1;
+        self.system.taylor_series(t, y, order, series).map_err(StepFailure::Rhs)
     }
 
     /// Projects an interpolated sample onto the system's manifold, so that

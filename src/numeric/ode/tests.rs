@@ -20,6 +20,58 @@ impl OdeSystem for Oscillator {
     }
 }
 
+/// The methods that need only the right-hand side (every one but
+/// [`Method::Taylor`], tested with systems that give their series below).
+const STEPPED: [Method; 5] = [Method::Rk4, Method::Dopri5, Method::Dop853, Method::Verlet, Method::Gauss4];
+
+/// The harmonic oscillator with its Taylor series: x_{k+1} = v_k/(k+1),
+/// v_{k+1} = −x_k/(k+1).
+struct SeriesOscillator;
+
+impl OdeSystem for SeriesOscillator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        Oscillator.rhs(t, y, dy)
+    }
+    fn has_taylor_series(&self) -> bool {
+        true
+    }
+    fn taylor_series(&mut self, _t: f64, y: &[f64], order: usize, series: &mut [f64]) -> Result<(), RhsError> {
+        let width = order + 1;
+        let (x, v) = series.split_at_mut(width);
+        (x[0], v[0]) = (y[0], y[1]);
+        for k in 0..order {
+            x[k + 1] = v[k] / (k + 1) as f64;
+            v[k + 1] = -x[k] / (k + 1) as f64;
+        }
+        Ok(())
+    }
+}
+
+/// `y' = y²` (see [`BlowUp`]) with its series: c_{k+1} = Σ_j c_j c_{k−j} / (k+1).
+struct SeriesBlowUp;
+
+impl OdeSystem for SeriesBlowUp {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        BlowUp.rhs(t, y, dy)
+    }
+    fn has_taylor_series(&self) -> bool {
+        true
+    }
+    fn taylor_series(&mut self, _t: f64, y: &[f64], order: usize, c: &mut [f64]) -> Result<(), RhsError> {
+        c[0] = y[0];
+        for k in 0..order {
+            c[k + 1] = (0..=k).map(|j| c[j] * c[k - j]).sum::<f64>() / (k + 1) as f64;
+        }
+        Ok(())
+    }
+}
+
 fn oscillator_exact(t: f64) -> [f64; 2] {
     [t.cos(), -t.sin()]
 }
@@ -457,7 +509,7 @@ fn verlet_pendulum_energy_bounded() {
 
 #[test]
 fn blow_up_stops_near_the_singularity_with_a_finite_trajectory() {
-    for method in Method::ALL {
+    for method in STEPPED {
         let (outcome, system_name) = if method == Method::Verlet {
             (run(&mut BlowUpSecondOrder, method, &[1.0, 1.0], &Options::new(0.0, 2.0)), "q'' = 2q³")
         } else {
@@ -504,7 +556,7 @@ fn non_finite_rhs_stops_with_non_finite() {
             Ok(())
         }
     }
-    for method in Method::ALL {
+    for method in STEPPED {
         let outcome = run(&mut NanAfter, method, &[1.0, 0.0], &Options::new(0.0, 1.0).with_dt(0.1));
         let StopReason::NonFinite { t, component } = outcome.stop else {
             panic!("{method}: stopped with {:?}", outcome.stop)
@@ -517,7 +569,7 @@ fn non_finite_rhs_stops_with_non_finite() {
 
 #[test]
 fn failing_rhs_stops_with_rhs_failed() {
-    for method in Method::ALL {
+    for method in STEPPED {
         let mut system = FailsAfter { fail_after: 0.5 };
         let outcome = run(&mut system, method, &[1.0, 0.0], &Options::new(0.0, 1.0).with_dt(0.1));
         let StopReason::RhsFailed { t, message } = &outcome.stop else {
@@ -534,7 +586,7 @@ fn failing_rhs_stops_with_rhs_failed() {
 #[test]
 fn failing_rhs_at_t0_keeps_the_initial_state() {
     let mut system = FailsAfter { fail_after: -1.0 };
-    for method in Method::ALL {
+    for method in STEPPED {
         let outcome = run(&mut system, method, &[1.0, 0.0], &Options::new(0.0, 1.0));
         assert!(matches!(outcome.stop, StopReason::RhsFailed { t: 0.0, .. }), "{method}: {:?}", outcome.stop);
         assert_eq!(outcome.trajectory.t, vec![0.0]);
@@ -543,7 +595,7 @@ fn failing_rhs_at_t0_keeps_the_initial_state() {
 
 #[test]
 fn monitor_returning_false_interrupts_and_keeps_samples() {
-    for method in Method::ALL {
+    for method in STEPPED {
         let mut calls = 0;
         let mut monitor = |_t: f64| {
             calls += 1;
@@ -563,7 +615,7 @@ fn monitor_returning_false_interrupts_and_keeps_samples() {
 
 #[test]
 fn too_many_steps_stops_the_run() {
-    for method in Method::ALL {
+    for method in STEPPED {
         let options = Options::new(0.0, 100.0).with_max_steps(5).with_step(0.01);
         let outcome = run(&mut Oscillator, method, &[1.0, 0.0], &options);
         assert!(matches!(outcome.stop, StopReason::TooManySteps { .. }), "{method}: {:?}", outcome.stop);
@@ -596,7 +648,7 @@ fn gauss4_too_large_step_does_not_converge() {
 
 #[test]
 fn rhs_evals_match_calls_to_rhs() {
-    for method in Method::ALL {
+    for method in STEPPED {
         for dt in [None, Some(0.07)] {
             let mut system = Counting { inner: Pendulum, calls: 0 };
             let options = Options { dt, ..Options::new(0.0, 5.0) };
@@ -667,7 +719,7 @@ fn bad_setups_are_errors() {
 
 #[test]
 fn empty_interval_returns_the_initial_state() {
-    for method in Method::ALL {
+    for method in STEPPED {
         let outcome = run(&mut Oscillator, method, &[1.0, 0.0], &Options::new(3.0, 3.0).with_dt(0.1));
         assert_eq!(outcome.stop, StopReason::Reached);
         assert_eq!(outcome.trajectory.t, vec![3.0]);
@@ -957,4 +1009,69 @@ fn screening_a_component_event_on_its_own_cubic_finds_the_same_crossings() {
             assert_eq!(a.steps, b.steps, "{method}");
         }
     }
+}
+
+#[test]
+fn taylor_follows_the_oscillator_to_its_tolerance_with_steps_of_jorba_and_zou() {
+    for (tol, bound) in [(1e-9, 1e-7), (1e-13, 1e-11), (1e-16, 1e-13)] {
+        let options = Options::new(0.0, 100.0).with_tolerances(tol, tol);
+        let outcome = run(&mut SeriesOscillator, Method::Taylor, &[1.0, 0.0], &options);
+        assert_eq!(outcome.stop, StopReason::Reached);
+        let (t, y) = outcome.trajectory.last().expect("a sample");
+        assert_eq!(t, 100.0);
+        let error = max_abs_diff(y, &oscillator_exact(100.0));
+        assert!(error < bound, "tol {tol}: error {error:e}");
+        // The step is ρ e^(−0.7/(p−1))/e² with ρ = (1/‖y⁽ᵖ⁾‖)^(1/p) ≈ (p!)^(1/p):
+        // the same number of steps whatever the phase, about 100/h.
+        let p = taylor::order(tol, tol) as f64;
+        let factorial = (1..=p as usize).fold(1.0, |acc, k| acc * k as f64);
+        let h = factorial.powf(1.0 / p) * (-0.7 / (p - 1.0)).exp() / std::f64::consts::E.powi(2);
+        let expected = 100.0 / h;
+        assert!((outcome.steps as f64 - expected).abs() <= 0.1 * expected, "{} steps for {expected}", outcome.steps);
+    }
+}
+
+#[test]
+fn taylor_samples_and_events_read_the_series() {
+    let options = Options::new(0.0, 20.0).with_tolerances(1e-15, 1e-15).with_dt(0.37);
+    let mut events = Level::new(0.0, Direction::Rising, false);
+    let outcome = integrate_with_events(
+        &mut SeriesOscillator,
+        Method::Taylor,
+        &[1.0, 0.0],
+        &options,
+        &mut NoMonitor,
+        &mut events,
+    )
+    .expect("starts");
+    for (t, y) in outcome.trajectory.iter() {
+        assert!(max_abs_diff(y, &oscillator_exact(t)) < 1e-13, "sample at {t}");
+    }
+    // cos t rises through 0 at 3π/2 + 2πk.
+    let times: Vec<f64> = outcome.crossings.iter().map(|c| c.t).collect();
+    let expected: Vec<f64> =
+        (0..3).map(|k| 1.5 * std::f64::consts::PI + 2.0 * std::f64::consts::PI * k as f64).collect();
+    assert_eq!(times.len(), expected.len(), "{times:?}");
+    for (t, e) in times.iter().zip(&expected) {
+        assert!((t - e).abs() < 1e-12, "crossing at {t} for {e}");
+    }
+}
+
+#[test]
+fn taylor_stops_at_a_blow_up_and_needs_a_series() {
+    let outcome = run(&mut SeriesBlowUp, Method::Taylor, &[1.0], &Options::new(0.0, 2.0));
+    let t_stop = match outcome.stop {
+        StopReason::StepSizeTooSmall { t, .. } | StopReason::NonFinite { t, .. } | StopReason::TooManySteps { t } => t,
+        other => panic!("stopped with {other:?}"),
+    };
+    assert!((t_stop - 1.0).abs() < 1e-9, "stopped at {t_stop}");
+    let (t, y) = outcome.trajectory.last().expect("a sample");
+    // The pole is where the steps shrink to nothing, to about the tolerance.
+    assert!(y[0].is_finite() && y[0] > 1e8 && (t - 1.0).abs() < 1e-9, "last sample {t}: {y:?}");
+    // 1/(1 − t) to the tolerance along the way.
+    for (t, y) in outcome.trajectory.iter().filter(|(t, _)| *t < 0.9) {
+        assert!((y[0] - 1.0 / (1.0 - t)).abs() < 1e-7 * y[0], "at {t}: {}", y[0]);
+    }
+    let refused = integrate(&mut Oscillator, Method::Taylor, &[1.0, 0.0], &Options::new(0.0, 1.0), &mut NoMonitor);
+    assert!(matches!(refused, Err(SetupError::NoTaylorSeries)), "{refused:?}");
 }
