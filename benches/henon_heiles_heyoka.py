@@ -1,6 +1,6 @@
 """Hénon–Heiles Poincaré section x = 0 (rising), 300 points: the user
 binary's `poincare` (with dop853 and with taylor) against heyoka.py (a Taylor integrator with event
-detection), side by side, runs interleaved, best of 15, at several
+detection), side by side, best of 15, each tolerance back to back, at several
 tolerances, with each one's accuracy (the largest |h − h0| over the section
 points) so that matched accuracy can be read off. Integration time only:
 both JIT-compile first. Nothing asserts the timings.
@@ -65,12 +65,21 @@ def heyoka_section(tol):
     return min(times), len(points), ta.time, dev
 
 
-print(f"Hénon–Heiles E = 1/8, section x = 0 rising, {N} points, best of {REPEATS}, runs interleaved")
+print(f"Hénon–Heiles E = 1/8, section x = 0 rising, {N} points, best of {REPEATS}")
 print(f"{'':28}{'ms':>9}{'points':>8}{'t end':>13}{'max |h-h0|':>12}")
-for method, tols in (("dop853", ("1e-10", "1e-12", "1e-14")), ("taylor", ("1e-9", "1e-11", "1e-13", "1e-15", "2.2e-16"))):
-    for tol in tols:
-        ms, n, t, dev, steps = mech_section(tol, method)
-        print(f"mech {method} rtol=atol={tol:7}{ms*1e3:8.2f}{n:8d}{t:13.6f}{dev:12.1e}  ({steps} steps)")
-for tol in (1e-9, 1e-11, 1e-13, 1e-15, 2.220446049250313e-16):
-    ms, n, t, dev = heyoka_section(tol)
-    print(f"heyoka tol={tol:<18.3g}{ms*1e3:9.2f}{n:8d}{t:13.6f}{dev:12.1e}")
+
+
+def show(name, ms, n, t, dev, note=""):
+    print(f"{name:28}{ms*1e3:9.2f}{n:8d}{t:13.6f}{dev:12.1e}  {note}")
+
+
+for tol in ("1e-10", "1e-12", "1e-14"):
+    ms, n, t, dev, steps = mech_section(tol, "dop853")
+    show(f"mech dop853 tol={tol}", ms, n, t, dev, f"({steps} steps)")
+# Taylor against heyoka: each tolerance run back to back, so that both see
+# the same load on the machine.
+for tol in ("1e-9", "1e-11", "1e-13", "1e-15", "2.220446049250313e-16"):
+    ms, n, t, dev, steps = mech_section(tol, "taylor")
+    show(f"mech taylor tol={float(tol):.3g}", ms, n, t, dev, f"({steps} steps)")
+    hms, n, t, dev = heyoka_section(float(tol))
+    show(f"heyoka      tol={float(tol):.3g}", hms, n, t, dev, f"mech/heyoka = {ms / hms:.2f}")

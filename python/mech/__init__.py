@@ -289,7 +289,7 @@ class Model:
 
         `params` and `init` give values for this run only; they never
         recompile the model. `method` is one of `dop853`, `rk45`, `rk4`,
-        `verlet`, `gauss4` (mech picks one by default). `dt` samples the run
+        `verlet`, `gauss4`, `taylor` (mech picks one by default). `dt` samples the run
         on a grid. The GIL is released while integrating; Ctrl-C stops the
         run, raises KeyboardInterrupt and keeps what was computed as
         `last_run`.

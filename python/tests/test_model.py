@@ -60,6 +60,15 @@ def test_simulation_matches_the_reference_states(case):
     np.testing.assert_allclose(final, case["y_final_tight"], atol=1e-8)
 
 
+def test_the_taylor_method_keeps_a_kepler_ellipse_closed():
+    # GM = 1, r = 1, v = 1.2 across: a = 1/(2 − v²), period 2π a^{3/2}.
+    kepler = "coord x, y\nL = (x'^2 + y'^2)/2 + 1/sqrt(x^2 + y^2)\ninit x = 1, y = 0, x' = 0, y' = 1.2\n"
+    period = 2 * math.pi * (1 / (2 - 1.44)) ** 1.5
+    run = mech.Model(kepler).simulate(3 * period, method="taylor", rtol=1e-15, atol=1e-15)
+    assert run.stop == "reached"
+    np.testing.assert_allclose(run.states[-1], [1, 0, 0, 1.2], atol=1e-11)
+
+
 def test_columns_are_views_of_the_run_without_copies():
     run = mech.Model(DOUBLE).simulate(2, dt=0.01)
     assert not run.t.flags.owndata and not run.states.flags.owndata

@@ -8,9 +8,9 @@ use std::time::Instant;
 use crate::Error;
 use crate::numeric::lyapunov::{benettin, benettin_from, initial_tangents, orthonormalise};
 use crate::numeric::ode::{Method, Monitor, Options};
-use crate::simulation::CompiledTangent;
 use crate::simulation::constrained::ConstrainedRhs;
 use crate::simulation::constrained_tangent::ConstrainedTangentFlow;
+use crate::simulation::{CompiledTangent, NoSeries};
 
 use super::Engine;
 use super::error::EngineError;
@@ -59,6 +59,9 @@ impl Engine {
         let compiled = loaded.derived.compiled.as_ref().ok_or(EngineError::NoModel)?;
         let n = compiled.n;
         let method = settings.method.unwrap_or(Method::Dop853);
+        if method == Method::Taylor {
+            return Err(EngineError::TaylorNotApplicable(NoSeries::Tangents).into());
+        }
         let mut options = Options::new(0.0, t_end).with_tolerances(settings.rtol, settings.atol);
         if !method.is_adaptive() {
             options = options.with_step(settings.dt.unwrap_or(base.t_end / 1000.0));

@@ -10,7 +10,7 @@ use crate::Error;
 use crate::derive::StateValues;
 use crate::numeric::ode::{Method, Monitor, NoEvents, Options, taylor_order};
 use crate::simulation::{
-    CanonicalRhs, CompiledHamiltonian, CompiledSystem, ConstrainedRhs, MechanicalRhs, Samples, Simulation,
+    CanonicalRhs, CompiledHamiltonian, CompiledSystem, ConstrainedRhs, MechanicalRhs, NoSeries, Samples, Simulation,
     StateVariables, TaylorRhs, simulate, simulate_canonical, simulate_canonical_with_events, simulate_series,
     simulate_with_events,
 };
@@ -374,6 +374,9 @@ impl Engine {
         plan: &EventPlan,
         monitor: &mut dyn Monitor,
     ) -> Result<Integrated, Error> {
+        if settings.method == Some(Method::Taylor) {
+            return Err(EngineError::TaylorNotApplicable(NoSeries::Canonical).into());
+        }
         let h = self.hamiltonian_of_model(ConstrainedFeature::Canonical)?;
         let method = match settings.method {
             Some(Method::Verlet) if !h.verlet_applies() => {

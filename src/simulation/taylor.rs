@@ -33,6 +33,11 @@ pub enum NoSeries {
     /// An expression has a symbol that is neither a coordinate, a velocity,
     /// the time nor a parameter.
     Unresolved,
+    /// The run asked for is of Hamilton's equations (`canonical`), whose
+    /// series is not built (the Lagrangian run is the same motion).
+    Canonical,
+    /// The run asked for carries tangent vectors (`lyapunov`).
+    Tangents,
 }
 
 /// The relative pivot floor of M₀'s Cholesky factorisation.

@@ -31,6 +31,7 @@ mod stdlib;
 mod sticking;
 mod support;
 mod sweep;
+mod taylor;
 mod tidy;
 mod units;
 mod variations;

@@ -270,7 +270,7 @@ fn completion_offers_commands_keywords_and_the_models_names() {
     assert_eq!(
         hint("simulate ").as_deref(),
         Some(
-            "T [dt DT] [method dop853|rk45|rk4|verlet|gauss4] [rtol R] [atol A] [with INPUT = EXPR, …] [until EXPR = C [rising|falling]]"
+            "T [dt DT] [method dop853|rk45|rk4|verlet|gauss4|taylor] [rtol R] [atol A] [with INPUT = EXPR, …] [until EXPR = C [rising|falling]]"
         )
     );
     assert_eq!(hint("lagr").as_deref(), Some("angian"));

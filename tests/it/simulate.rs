@@ -104,6 +104,24 @@ fn double_pendulum_matches_the_reference_at_t_10() {
     check_chain_against_reference(2);
 }
 
+/// `method taylor` on the chains, whose mass matrix varies (the series of
+/// M enters every order): the independent reference to 1e-9.
+#[test]
+fn taylor_meets_the_chain_references_at_t_10() {
+    for n in [2, 5] {
+        let case = reference_case(n, 10.0);
+        let sims = simulations(&(chain_source(n) + "simulate 10 method taylor rtol 1e-14 atol 1e-14\n"));
+        let sim = &sims[0];
+        assert!(sim.stop.is_reached(), "{:?}", sim.stop);
+        for (name, want) in chain_state_names(n).iter().zip(floats(&case["y_final_tight"])) {
+            let got = value(sim, name);
+            assert!((got - want).abs() < 1e-9, "{n}-link chain at t = 10: {name} = {got}, reference {want}");
+        }
+        let energy = sim.energy.as_ref().expect("the chain conserves energy");
+        assert!(energy.max_rel_drift < 1e-12, "energy drift {}", energy.max_rel_drift);
+    }
+}
+
 #[test]
 fn five_link_chain_matches_the_reference_at_t_10() {
     check_chain_against_reference(5);
