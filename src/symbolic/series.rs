@@ -485,7 +485,7 @@ impl Builder {
     /// series is made when needed).
     fn plain(&mut self, operand: Operand) -> u32 {
         match operand {
-            Operand::Series { slot, factor } if factor == 1.0 => slot,
+            Operand::Series { slot, factor: 1.0 } => slot,
             Operand::Series { slot, factor } => self.push(Op::Scale(factor, slot)),
             Operand::Constant(c) => self.push_sum(c, &[]),
         }

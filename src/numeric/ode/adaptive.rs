@@ -188,26 +188,13 @@ pub(super) fn run<P: EmbeddedPair>(run: &mut Run<'_>, pair: &mut P, y0: &[f64]) 
         if let Err(failure) = projected {
             return run.stop_early(t, &y, failure.stop_at(t));
         }
-        match finish_step(run, pair, [t, t_new, h], &y, &y_new, last) {
-            Ok(None) => {}
-            Ok(Some((t_event, event))) => {
-                run.steps += 1;
-                run.keep_going(t_event);
-                return StopReason::Event { t: t_event, event };
-            }
-            Err(failure) => return run.stop_early(t, &y, failure.stop_at(t)),
+        let found = finish_step(run, pair, [t, t_new, h], &y, &y_new, last);
+        if let Some(stop) = run.conclude_step(found, (t, &y), (t_new, &y_new), last) {
+            return stop;
         }
         std::mem::swap(&mut y, &mut y_new);
         pair.advance();
         t = t_new;
-        run.steps += 1;
-        let go_on = run.keep_going(t);
-        if last {
-            return StopReason::Reached;
-        }
-        if !go_on {
-            return run.stop_early(t, &y, StopReason::Interrupted { t });
-        }
 
         previous_err = err.max(1e-4);
         let mut h_new = (h / fac).min(h_max);

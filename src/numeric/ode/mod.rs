@@ -845,6 +845,34 @@ impl Run<'_> {
     fn keep_going(&mut self, t: f64) -> bool {
         self.monitor.on_step(t)
     }
+
+    /// Counts the accepted step from `(t, y)` to `(t_new, y_new)` whose
+    /// events were looked for (`found`, from the method's `finish_step`)
+    /// and tells the monitor: `Some(stop)` when the run ends with it (at a
+    /// terminal event, a failure, the end time (`last`) or an interruption).
+    fn conclude_step(
+        &mut self,
+        found: Result<Option<(f64, usize)>, StepFailure>,
+        (t, y): (f64, &[f64]),
+        (t_new, y_new): (f64, &[f64]),
+        last: bool,
+    ) -> Option<StopReason> {
+        match found {
+            Ok(None) => {}
+            Ok(Some((t_event, event))) => {
+                self.steps += 1;
+                self.keep_going(t_event);
+                return Some(StopReason::Event { t: t_event, event });
+            }
+            Err(failure) => return Some(self.stop_early(t, y, failure.stop_at(t))),
+        }
+        self.steps += 1;
+        let go_on = self.keep_going(t_new);
+        if last {
+            return Some(StopReason::Reached);
+        }
+        (!go_on).then(|| self.stop_early(t_new, y_new, StopReason::Interrupted { t: t_new }))
+    }
 }
 
 /// `out[i] = y[i] + h * Σ_j a_j k_j[i]` for the stages `k_j = k[j*n..(j+1)*n]`

@@ -125,7 +125,7 @@ pub(super) fn run(run: &mut Run<'_>, y0: &[f64]) -> StopReason {
             return run.stop_early(t, &y, StopReason::NonFinite { t, component });
         }
         let floor = options.h_min.max(1e-14 * t.abs());
-        if !(h > floor) || t + h == t {
+        if h <= floor || t + h == t {
             return run.stop_early(t, &y, StopReason::StepSizeTooSmall { t, h });
         }
         let last = t + h >= t_end;
@@ -134,25 +134,12 @@ pub(super) fn run(run: &mut Run<'_>, y0: &[f64]) -> StopReason {
         }
         let t_new = if last { t_end } else { t + h };
         series.state_at(h, &mut y_new);
-        match finish_step(run, &series, [t, t_new, h], &y, &mut y_new, [&mut f_a, &mut f_b], last) {
-            Ok(None) => {}
-            Ok(Some((t_event, event))) => {
-                run.steps += 1;
-                run.keep_going(t_event);
-                return StopReason::Event { t: t_event, event };
-            }
-            Err(failure) => return run.stop_early(t, &y, failure.stop_at(t)),
+        let found = finish_step(run, &series, [t, t_new, h], &y, &mut y_new, [&mut f_a, &mut f_b], last);
+        if let Some(stop) = run.conclude_step(found, (t, &y), (t_new, &y_new), last) {
+            return stop;
         }
         std::mem::swap(&mut y, &mut y_new);
         t = t_new;
-        run.steps += 1;
-        let go_on = run.keep_going(t);
-        if last {
-            return StopReason::Reached;
-        }
-        if !go_on {
-            return run.stop_early(t, &y, StopReason::Interrupted { t });
-        }
     }
 }
 

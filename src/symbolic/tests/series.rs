@@ -44,7 +44,8 @@ fn coefficients_of_elementary_functions_are_their_closed_forms() {
     let x0: f64 = 0.6;
     let factorial = |k: usize| (1..=k).fold(1.0, |acc, j| acc * j as f64);
     let binomial = |alpha: f64, k: usize| (0..k).fold(1.0, |acc, j| acc * (alpha - j as f64) / (j + 1) as f64);
-    let cases: Vec<(ExprId, Box<dyn Fn(usize) -> f64>)> = vec![
+    type Coefficient = Box<dyn Fn(usize) -> f64>;
+    let cases: Vec<(ExprId, Coefficient)> = vec![
         (a.call(func::Func::Exp, &[x]), Box::new(move |k| x0.exp() / factorial(k))),
         (
             a.call(func::Func::Log, &[x]),
