@@ -54,6 +54,15 @@ pub const DEFAULT_MESH: usize = 16;
 /// plots draw it as it is, not refined from a few nodes).
 const MIN_SAMPLES: usize = 1501;
 
+/// The part of the stretched span next to a singular end where the
+/// equations are evaluated in double-double: there the terms of the
+/// Euler–Lagrange equations in s grow like 1/s² (s the distance to the end)
+/// and cancel to a finite acceleration, so that in `f64` their rounding,
+/// 10⁻¹⁶/s² relative, would be carried by every quantity that divides by the
+/// vanishing offset (1/√(h − y) at the brachistochrone's cusp) into the
+/// value. Beyond it the rounding is below 10⁻¹² of the acceleration.
+const PRECISE_WIDTH: f64 = 0.01;
+
 /// One end of the path: the independent variable's value, and each
 /// coordinate's (by index; `None` for a free end).
 #[derive(Clone, Debug, PartialEq)]
@@ -615,42 +624,49 @@ impl Engine {
         let plain_model = model.clone();
         let augmented = System::derive(plain_model).map_err(Error::from)?;
         let plain = CompiledExtremal::compile(&augmented, &multipliers, &integrands, value, params.to_vec())?;
-        let compiled = if stretch == Stretch::None {
-            plain.clone()
-        } else {
-            // L(x(s), y, y_s/x_s) x_s: the same functional in s, in the
-            // offsets u = y − y_end from the singular end, with the
-            // parameters' values folded in, so that h − y there is −u
-            // exactly, not the difference of two nearly equal numbers.
-            let mut stretched = model;
-            let arena = &mut stretched.arena;
-            let (x_of_s, rate) = stretch.expressions(arena, stretched.time, span);
-            let mut map = std::collections::HashMap::new();
-            map.insert(stretched.time, x_of_s);
-            for (c, &offset) in stretched.coords.iter().zip(&shift) {
-                let v = arena.sym(c.velocity);
-                map.insert(c.velocity, arena.div(v, rate));
-                let (u, offset) = (arena.sym(c.q), arena.num(Number::Float(offset)));
-                map.insert(c.q, arena.add2(offset, u));
-            }
-            for (p, &value) in stretched.params.iter().zip(params) {
-                if !multipliers.contains(&p.symbol) {
-                    map.insert(p.symbol, arena.num(Number::Float(value)));
+        let compiled =
+            if stretch == Stretch::None {
+                plain.clone()
+            } else {
+                // L(x(s), y, y_s/x_s) x_s: the same functional in s, in the
+                // offsets u = y − y_end from the singular end, with the
+                // parameters' values folded in, so that h − y there is −u
+                // exactly, not the difference of two nearly equal numbers.
+                let mut stretched = model;
+                let arena = &mut stretched.arena;
+                let (x_of_s, rate) = stretch.expressions(arena, stretched.time, span);
+                let mut map = std::collections::HashMap::new();
+                map.insert(stretched.time, x_of_s);
+                for (c, &offset) in stretched.coords.iter().zip(&shift) {
+                    let v = arena.sym(c.velocity);
+                    map.insert(c.velocity, arena.div(v, rate));
+                    let (u, offset) = (arena.sym(c.q), arena.num(Number::Float(offset)));
+                    map.insert(c.q, arena.add2(offset, u));
                 }
-            }
-            let mut pieces = vec![value];
-            pieces.extend(&integrands);
-            let replaced = arena.substitute_many(&pieces, &map);
-            let scaled: Vec<ExprId> = replaced.iter().map(|&e| arena.mul2(e, rate)).collect();
-            let mut terms = vec![scaled[0]];
-            for (&l, &g) in multipliers.iter().zip(&scaled[1..]) {
-                let ls = arena.sym(l);
-                terms.push(arena.mul2(ls, g));
-            }
-            stretched.lagrangian = arena.add(&terms);
-            let system = System::derive(stretched).map_err(Error::from)?;
-            CompiledExtremal::compile(&system, &multipliers, &scaled[1..], scaled[0], params.to_vec())?
-        };
+                for (p, &value) in stretched.params.iter().zip(params) {
+                    if !multipliers.contains(&p.symbol) {
+                        map.insert(p.symbol, arena.num(Number::Float(value)));
+                    }
+                }
+                let mut pieces = vec![value];
+                pieces.extend(&integrands);
+                let replaced = arena.substitute_many(&pieces, &map);
+                let scaled: Vec<ExprId> = replaced.iter().map(|&e| arena.mul2(e, rate)).collect();
+                let mut terms = vec![scaled[0]];
+                for (&l, &g) in multipliers.iter().zip(&scaled[1..]) {
+                    let ls = arena.sym(l);
+                    terms.push(arena.mul2(ls, g));
+                }
+                stretched.lagrangian = arena.add(&terms);
+                let system = System::derive(stretched).map_err(Error::from)?;
+                let ends = match stretch {
+                    Stretch::Start => vec![0.0],
+                    Stretch::End => vec![1.0],
+                    _ => vec![0.0, 1.0],
+                };
+                CompiledExtremal::compile(&system, &multipliers, &scaled[1..], scaled[0], params.to_vec())?
+                    .precise_near(&system, &multipliers, ends, PRECISE_WIDTH)
+            };
         let _ = independent;
         Ok(Problem { compiled, plain, augmented, stretch, span, shift, n, m: multipliers.len() })
     }

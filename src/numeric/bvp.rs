@@ -303,11 +303,12 @@ pub enum Grading {
     Both,
 }
 
-/// The power of a graded end: x_i = (i/N)^GRADING_POWER there. Two would
-/// restore the full order in exact arithmetic; one and a half balances it
-/// against the rounding of the equations in the smallest intervals (seen
-/// on the brachistochrone from rest: 2·10⁻¹³ with 256 intervals).
-pub const GRADING_POWER: f64 = 1.5;
+/// The power of a graded end: x_i = (i/N)^GRADING_POWER there, which
+/// restores the full order at a regular singular point of the equations
+/// when the right-hand side is evaluated there without cancellation (its
+/// terms may grow toward the point and cancel: the caller evaluates them
+/// precisely enough).
+pub const GRADING_POWER: f64 = 2.0;
 
 impl Grading {
     /// The density weight at u ∈ [0, 1] of the span.

@@ -25,6 +25,7 @@ use crate::jit::{self, JitError, Kernel, KernelSpec};
 use crate::numeric::banded::{dense_lu_factor, dense_lu_solve};
 use crate::numeric::bvp::BvpSystem;
 use crate::numeric::ode::RhsError;
+use crate::symbolic::double::{Double, DoubleTape};
 use crate::symbolic::{ExprId, SymbolId};
 
 /// The compiled kernels of one extremal problem.
@@ -43,6 +44,19 @@ pub struct CompiledExtremal {
     momenta: Kernel,
     /// The values of the model's parameters (not the multipliers).
     pub params: Vec<f64>,
+    /// M and F in double-double near the ends where their terms cancel.
+    precise: Option<PreciseEnds>,
+}
+
+/// Where M and F are evaluated in double-double ([`CompiledExtremal::precise_near`]).
+#[derive(Clone, Debug)]
+struct PreciseEnds {
+    /// M and F over (x, y, v, λ) then the parameters.
+    tape: DoubleTape,
+    /// The ends it is used at.
+    ends: Vec<f64>,
+    /// Within this distance of one of them.
+    width: f64,
 }
 
 /// What an end of the path fixes of one coordinate.
@@ -163,7 +177,44 @@ impl CompiledExtremal {
             jacobian: compiled.kernel(1).clone(),
             momenta: compiled.kernel(2).clone(),
             params,
+            precise: None,
         })
+    }
+
+    /// The same kernels, with M and F evaluated in double-double
+    /// (`symbolic::double`) within `width` of each of `ends`: where the
+    /// equations have a singular point, their terms grow like an inverse
+    /// power of the distance to it and cancel to a finite acceleration, and
+    /// in `f64` that cancellation would leave rounding of the size of the
+    /// terms (a stretched singular end, `engine::extremize`). `system` and
+    /// `multipliers` are those the kernels were compiled from.
+    pub fn precise_near(mut self, system: &System, multipliers: &[SymbolId], ends: Vec<f64>, width: f64) -> Self {
+        let model = &system.model;
+        let mut inputs: Vec<SymbolId> = vec![model.time];
+        inputs.extend(model.coords.iter().map(|c| c.q));
+        inputs.extend(model.coords.iter().map(|c| c.velocity));
+        inputs.extend(multipliers);
+        inputs.extend(model.params.iter().map(|p| p.symbol).filter(|s| !multipliers.contains(s)));
+        let mut roots = system.mass_matrix.clone();
+        roots.extend(&system.forcing);
+        let tape = DoubleTape::new(&model.arena, &roots, &inputs);
+        self.precise = Some(PreciseEnds { tape, ends, width });
+        self
+    }
+
+    /// M and F into `out` at `vars` = (x, y, v, λ): in double-double near
+    /// the ends of [`CompiledExtremal::precise_near`], else by the kernel.
+    fn dynamics_into(&self, vars: &[f64], out: &mut [f64], scratch: &mut (Vec<f64>, Vec<Double>)) {
+        match &self.precise {
+            Some(p) if p.ends.iter().any(|e| (vars[0] - e).abs() < p.width) => {
+                let (inputs, values) = scratch;
+                inputs.clear();
+                inputs.extend_from_slice(vars);
+                inputs.extend_from_slice(&self.params);
+                p.tape.eval(inputs, values, out);
+            }
+            _ => self.dynamics.call(vars, &self.params, out),
+        }
     }
 
     /// The components of the state z = (y, v, w, λ, S).
@@ -263,6 +314,7 @@ struct Scratch {
     dynamics: Vec<f64>,
     jacobian: Vec<f64>,
     pivots: Vec<usize>,
+    precise: (Vec<f64>, Vec<Double>),
 }
 
 impl ExtremalBvp<'_> {
@@ -349,7 +401,7 @@ impl BvpSystem for ExtremalBvp<'_> {
         scratch.vars.extend_from_slice(v);
         scratch.vars.extend_from_slice(lambda);
         scratch.dynamics.resize(n * n + n, 0.0);
-        c.dynamics.call(&scratch.vars, &c.params, &mut scratch.dynamics);
+        c.dynamics_into(&scratch.vars, &mut scratch.dynamics, &mut scratch.precise);
         let (mass, forcing) = scratch.dynamics.split_at_mut(n * n);
         let mut acc = forcing.to_vec();
         let pivots = &mut scratch.pivots;

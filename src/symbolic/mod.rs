@@ -17,6 +17,7 @@
 pub mod arena;
 pub mod build;
 pub mod diff;
+pub mod double;
 pub mod eval;
 pub mod func;
 pub mod identity;

@@ -89,11 +89,11 @@ fn the_brachistochrone_from_rest_is_the_cycloid() {
     let all = extremals(src);
     for (e, (b, d)) in all.iter().zip([(10.0, 5.0), (3.0, 8.0)]) {
         let (time, _, r) = cycloid_time(9.81, b, d);
-        // Rounding near the cusp (terms of order 1/s² in the stretched
-        // equations that cancel) holds the value to a few 10⁻¹² (see
-        // docs/variations.md); the path itself is exact to 10⁻¹⁴.
+        // The terms of order 1/s² in the stretched equations that cancel
+        // are evaluated in double-double next to the cusp (see
+        // docs/variations.md), so the value is good to the tolerance.
         let error = relative(e.value, time);
-        assert!(error < 5e-12, "T = {} against {time}: relative error {error:.1e}", e.value);
+        assert!(error <= 1e-12, "T = {} against {time}: relative error {error:.1e}", e.value);
         assert!(e.stretched, "the start is singular");
         // The Beltrami integral of the cycloid: 1/√(2g · 2R).
         let beltrami = &e.integrals[0];
@@ -216,7 +216,7 @@ fn a_free_end_takes_the_natural_boundary_condition() {
     );
     let r = 4.0 / std::f64::consts::PI;
     let time = std::f64::consts::PI * (r / 9.81).sqrt();
-    assert!(relative(e.value, time) < 5e-11, "T = {} against {time}", e.value);
+    assert!(relative(e.value, time) <= 1e-12, "T = {} against {time}", e.value);
     let last = *e.path[0].last().expect("a path");
     assert!((last - (10.0 - 2.0 * r)).abs() < 1e-9, "it ends at the bottom, y = {last}");
 }
