@@ -328,9 +328,6 @@ impl Stretch {
 struct Problem {
     /// The kernels of the boundary-value problem (in s when stretched).
     compiled: CompiledExtremal,
-    /// The kernels of the unstretched augmented system, for the first
-    /// integrals and the value of L in x.
-    plain: CompiledExtremal,
     /// The augmented, unstretched system (its facts say which first integrals hold).
     augmented: System,
     /// How x depends on the variable solved in.
@@ -420,8 +417,11 @@ impl Engine {
         let mut failures: Vec<BvpFailure> = Vec::new();
         let mut iterations = 0;
         let mut rhs_evals = 0;
-        // A start that leads somewhere converges in a few iterations.
-        let first = BvpOptions { max_iterations: 30, ..options };
+        // A start that leads somewhere converges in a few iterations; it
+        // need only be told apart from the others (to 10⁻⁴) and give the
+        // solve to the tolerance its start, so Newton stops at a step of
+        // 10⁻⁶ (the tolerance 10⁻³ asks for that).
+        let first = BvpOptions { max_iterations: 30, tol: options.tol.max(1e-3), ..options };
         let mut legendre_lost = false;
         // The starts are independent: solved on the first mesh on every
         // core, then taken in their order (the same result on one core).
@@ -496,7 +496,7 @@ impl Engine {
         };
         let best = &solved[0];
         let (x, states, mesh) = self.path_samples(&problem, &best.collocation);
-        let integrals = first_integrals(&problem, &x, &states, &mesh, &multipliers_of(best));
+        let integrals = first_integrals(&problem, &best.collocation, &multipliers_of(best));
         let report = ExtremalReport {
             independent: independent.clone(),
             coordinates: model.coords.iter().map(|c| c.name.clone()).collect(),
@@ -621,12 +621,12 @@ impl Engine {
             Stretch::None => vec![0.0; n],
             _ => singular_end.values.iter().map(|v| v.unwrap_or(0.0)).collect(),
         };
-        let plain_model = model.clone();
-        let augmented = System::derive(plain_model).map_err(Error::from)?;
-        let plain = CompiledExtremal::compile(&augmented, &multipliers, &integrands, value, params.to_vec())?;
+        // The augmented system in x gives the facts (which first integrals
+        // hold); only the system solved in is compiled.
+        let augmented = System::derive(model.clone()).map_err(Error::from)?;
         let compiled =
             if stretch == Stretch::None {
-                plain.clone()
+                CompiledExtremal::compile(&augmented, &multipliers, &integrands, value, params.to_vec())?
             } else {
                 // L(x(s), y, y_s/x_s) x_s: the same functional in s, in the
                 // offsets u = y − y_end from the singular end, with the
@@ -668,7 +668,7 @@ impl Engine {
                     .precise_near(&system, &multipliers, ends, PRECISE_WIDTH)
             };
         let _ = independent;
-        Ok(Problem { compiled, plain, augmented, stretch, span, shift, n, m: multipliers.len() })
+        Ok(Problem { compiled, augmented, stretch, span, shift, n, m: multipliers.len() })
     }
 
     /// The starts: the straight line and the bent lines (see the module
@@ -813,11 +813,10 @@ impl Engine {
         // An integrand not finite on the straight line itself.
         if let Some(line) = starts.first() {
             for (s, _, z) in line.quadrature() {
-                let (x, rate) = problem.x_of(s);
+                let (x, _) = problem.x_of(s);
                 let n = problem.n;
-                let v: Vec<f64> = z[n..2 * n].iter().map(|v| v / rate).collect();
-                let y: Vec<f64> = z[..n].iter().zip(&problem.shift).map(|(u, s)| u + s).collect();
-                let (l, _) = problem.plain.integrands(x, &y, &v, &vec![0.0; problem.m]);
+                // L in the variable solved in: L(x, y, y') dx/ds, finite where L is.
+                let (l, _) = problem.compiled.integrands(s, &z[..n], &z[n..2 * n], &vec![0.0; problem.m]);
                 if !l.is_finite() {
                     return ExtremizeError::IntegrandNotFinite { independent, at: x };
                 }
@@ -928,21 +927,27 @@ fn quadrature(a: f64, b: f64, intervals: usize, f: &mut dyn FnMut(f64) -> f64) -
 /// The first integrals of the augmented integrand L̂ along the path: the
 /// Beltrami integral L̂ − Σ y'·∂L̂/∂y' when L̂ does not depend on x, and
 /// ∂L̂/∂y' of each cyclic coordinate; each at the node in the middle of the
-/// path, with its largest deviation over the nodes where it is finite.
-fn first_integrals(
-    problem: &Problem,
-    x: &[f64],
-    states: &[Vec<f64>],
-    mesh: &[usize],
-    multipliers: &[(String, f64)],
-) -> Vec<FirstIntegral> {
+/// path, with its largest deviation over the nodes where it is finite. They
+/// are evaluated with the kernels of the variable solved in: in a stretched
+/// s, L̂ is L̂_s/x_s, y' is y_s/x_s, and ∂L̂_s/∂y_s is ∂L̂/∂y' itself.
+fn first_integrals(problem: &Problem, sol: &Collocation, multipliers: &[(String, f64)]) -> Vec<FirstIntegral> {
     let n = problem.n;
     let system = &problem.augmented;
     let lambda: Vec<f64> = multipliers.iter().map(|(_, v)| *v).collect();
-    let mut quantities: Vec<(String, String, Box<dyn Fn(&[f64], &[f64], f64) -> f64>)> = Vec::new();
-    let plain = &problem.plain;
+    let compiled = &problem.compiled;
+    // Per node: L̂, y' and the momenta.
+    let nodes: Vec<NodeValues> = (0..=sol.intervals())
+        .map(|i| {
+            let (s, z) = (sol.x[i], sol.node(i));
+            let (_, rate) = problem.x_of(s);
+            let (l, g) = compiled.integrands(s, &z[..n], &z[n..2 * n], &lambda);
+            let lhat = (l + g.iter().zip(&lambda).map(|(g, l)| g * l).sum::<f64>()) / rate;
+            let slope: Vec<f64> = z[n..2 * n].iter().map(|v| v / rate).collect();
+            NodeValues { lhat, slope, momenta: compiled.momenta_at(s, &z[..n], &z[n..2 * n], &lambda) }
+        })
+        .collect();
+    let mut quantities: Vec<(String, String, Box<dyn Fn(&NodeValues) -> f64>)> = Vec::new();
     if system.autonomous {
-        let lam = lambda.clone();
         // Along x, Beltrami's L − Σ y'·∂L/∂y'; in time, the energy function h, its negative.
         let (name, label, sign) = if system.model.is_path() {
             ("beltrami", "Beltrami integral L - Σ q'·∂L/∂q'", 1.0)
@@ -952,33 +957,33 @@ fn first_integrals(
         quantities.push((
             name.into(),
             label.into(),
-            Box::new(move |y: &[f64], v: &[f64], x: f64| {
-                let (l, g) = plain.integrands(x, y, v, &lam);
-                let lhat = l + g.iter().zip(&lam).map(|(g, l)| g * l).sum::<f64>();
-                let p = plain.momenta_at(x, y, v, &lam);
-                sign * (lhat - v.iter().zip(&p).map(|(v, p)| v * p).sum::<f64>())
+            Box::new(move |v: &NodeValues| {
+                sign * (v.lhat - v.slope.iter().zip(&v.momenta).map(|(s, p)| s * p).sum::<f64>())
             }),
         ));
     }
     for (c, coord) in system.model.coords.iter().enumerate() {
         if system.cyclic[c] {
-            let lam = lambda.clone();
-            quantities.push((
-                format!("p_{}", coord.name),
-                format!("∂L/∂{}'", coord.name),
-                Box::new(move |y: &[f64], v: &[f64], x: f64| plain.momenta_at(x, y, v, &lam)[c]),
-            ));
+            let label = format!("∂L/∂{}'", coord.name);
+            quantities.push((format!("p_{}", coord.name), label, Box::new(move |v: &NodeValues| v.momenta[c])));
         }
     }
     quantities
         .into_iter()
         .map(|(name, label, f)| {
-            let values: Vec<f64> = mesh.iter().map(|&i| f(&states[i][..n], &states[i][n..], x[i])).collect();
+            let values: Vec<f64> = nodes.iter().map(&f).collect();
             let value = values[values.len() / 2];
             let deviation = values.iter().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max((v - value).abs()));
             FirstIntegral { name, label, value, deviation }
         })
         .collect()
+}
+
+/// L̂, y' and ∂L̂/∂y' at a node of the extremal, in x.
+struct NodeValues {
+    lhat: f64,
+    slope: Vec<f64>,
+    momenta: Vec<f64>,
 }
 
 /// The multipliers that best satisfy the Euler–Lagrange equations along

@@ -414,10 +414,17 @@ struct Newton<'s> {
     da: usize,
     /// The stage matrix.
     a: [[f64; STAGES]; STAGES],
-    /// Per interval: the LU of S = I − h A ⊗ J (3d × 3d), row-major.
+    /// Per interval: S = I − h A ⊗ J (3d × 3d), row-major.
+    s_full: Vec<f64>,
+    /// Per interval: the LU of S's block in the coupled components (see
+    /// [`Kind`]), row-major in the first (3 × coupled)² entries of 9d².
     s_lu: Vec<f64>,
-    /// Per interval: the pivots of `s_lu`.
+    /// Per interval: the pivots of `s_lu` (3d each, the first 3 × coupled used).
     s_pivots: Vec<usize>,
+    /// Per interval: each component's [`Kind`] there.
+    kinds: Vec<Kind>,
+    /// Scratch space of [`stage_solve`].
+    stage_scratch: Vec<f64>,
     /// Per interval: P = S⁻¹ J̃ (3d × d), where J̃ stacks the stages' ∂f/∂z.
     p: Vec<f64>,
     /// The banded matrix in the node values.
@@ -464,8 +471,11 @@ impl<'s> Newton<'s> {
             d,
             da,
             a: stage_matrix(),
+            s_full: Vec::new(),
             s_lu: Vec::new(),
             s_pivots: Vec::new(),
+            kinds: Vec::new(),
+            stage_scratch: Vec::new(),
             p: Vec::new(),
             global: BandedLu::new(0, 0, 0),
             iterations: 0,
@@ -555,8 +565,10 @@ impl<'s> Newton<'s> {
         let (d, da) = (self.d, self.da);
         let n = sol.intervals();
         let m = STAGES * d;
+        self.s_full.resize(n * m * m, 0.0);
         self.s_lu.resize(n * m * m, 0.0);
         self.s_pivots.resize(n * m, 0);
+        self.kinds.resize(n * d, Kind::Coupled);
         self.p.resize(n * m * d, 0.0);
         let size = d * (n + 1);
         let kl = da + d - 1;
@@ -574,7 +586,7 @@ impl<'s> Newton<'s> {
         let mut column = vec![0.0; m];
         for i in 0..n {
             let h = sol.x[i + 1] - sol.x[i];
-            let s = &mut self.s_lu[i * m * m..(i + 1) * m * m];
+            let s = &mut self.s_full[i * m * m..(i + 1) * m * m];
             for j in 0..STAGES {
                 let jj = &stage_jac[(i * STAGES + j) * d * d..(i * STAGES + j + 1) * d * d];
                 for l in 0..STAGES {
@@ -586,15 +598,32 @@ impl<'s> Newton<'s> {
                     }
                 }
             }
-            let pivots = &mut self.s_pivots[i * m..(i + 1) * m];
-            dense_lu_factor(s, m, pivots).map_err(|_| BvpFailure::Singular)?;
+            let jacobians = &stage_jac[i * STAGES * d * d..(i + 1) * STAGES * d * d];
+            let kinds = &mut self.kinds[i * d..(i + 1) * d];
+            classify(jacobians, d, kinds);
+            let coupled = coupled_indices(kinds, d);
+            let k = coupled.len();
+            let lu = &mut self.s_lu[i * m * m..i * m * m + k * k];
+            for (r, &row) in coupled.iter().enumerate() {
+                for (c, &col) in coupled.iter().enumerate() {
+                    lu[r * k + c] = s[row * m + col];
+                }
+            }
+            let pivots = &mut self.s_pivots[i * m..i * m + k];
+            dense_lu_factor(lu, k, pivots).map_err(|_| BvpFailure::Singular)?;
+            let s: &[f64] = s;
+            let (lu, pivots, kinds): (&[f64], &[usize], &[Kind]) = (lu, pivots, kinds);
             for c in 0..d {
                 for j in 0..STAGES {
                     for a in 0..d {
                         column[j * d + a] = stage_jac[(i * STAGES + j) * d * d + a * d + c];
                     }
                 }
-                dense_lu_solve(s, m, pivots, &mut column);
+                // A component nothing depends on (a running integral) has
+                // a zero column, and so does P.
+                if column.iter().any(|v| *v != 0.0) {
+                    stage_solve(s, lu, pivots, kinds, d, &mut column, &mut self.stage_scratch);
+                }
                 for r in 0..m {
                     self.p[i * m * d + r * d + c] = column[r];
                 }
@@ -624,6 +653,7 @@ impl<'s> Newton<'s> {
     /// The Newton step −J⁻¹ r with the factored linearization: (δZ, δK).
     fn step(&self, sol: &Collocation, r: &Residual) -> (Vec<f64>, Vec<f64>) {
         let (d, da) = (self.d, self.da);
+        let mut scratch = Vec::new();
         let n = sol.intervals();
         let m = STAGES * d;
         let mut q = vec![0.0; n * m];
@@ -637,7 +667,17 @@ impl<'s> Newton<'s> {
             for (v, r) in qi.iter_mut().zip(&r.stages[i * m..(i + 1) * m]) {
                 *v = -r;
             }
-            dense_lu_solve(&self.s_lu[i * m * m..(i + 1) * m * m], m, &self.s_pivots[i * m..(i + 1) * m], qi);
+            let kinds = &self.kinds[i * d..(i + 1) * d];
+            let k = STAGES * kinds.iter().filter(|k| **k == Kind::Coupled).count();
+            stage_solve(
+                &self.s_full[i * m * m..(i + 1) * m * m],
+                &self.s_lu[i * m * m..i * m * m + k * k],
+                &self.s_pivots[i * m..i * m + k],
+                kinds,
+                d,
+                qi,
+                &mut scratch,
+            );
             for a in 0..d {
                 let mut rho = -r.continuity[i * d + a];
                 for j in 0..STAGES {
@@ -668,11 +708,18 @@ impl<'s> Newton<'s> {
         let d = self.d;
         let newton_tol = (1e-3 * options.tol).clamp(1e-14, 1e-6);
         let (mut stage_jac, mut bc_jac) = (Vec::new(), Vec::new());
+        let (mut trial_stage_jac, mut trial_bc_jac) = (Vec::new(), Vec::new());
+        // The residual at `sol` when the last trial taken computed it, its
+        // Jacobians then in `stage_jac` and `bc_jac`.
+        let mut known: Option<Residual> = None;
         let mut lambda: f64 = 1.0;
         let mut previous = f64::INFINITY;
         for _ in 0..options.max_iterations {
             self.iterations += 1;
-            let r = self.residual(sol, Some((&mut stage_jac, &mut bc_jac)))?;
+            let r = match known.take() {
+                Some(r) => r,
+                None => self.residual(sol, Some((&mut stage_jac, &mut bc_jac)))?,
+            };
             self.factor(sol, &stage_jac, &bc_jac)?;
             let (dz, dk) = self.step(sol, &r);
             let scale = scales(sol);
@@ -700,17 +747,22 @@ impl<'s> Newton<'s> {
             loop {
                 let mut trial = sol.clone();
                 apply(&mut trial, &dz, &dk, lambda);
-                let level = match self.residual(&trial, None) {
+                // The trial's residual with its Jacobians: the next
+                // iteration's, when the trial is taken.
+                let level = match self.residual(&trial, Some((&mut trial_stage_jac, &mut trial_bc_jac))) {
                     Ok(rt) => {
                         let (simplified, _) = self.step(&trial, &rt);
                         let bar = scaled_norm(&simplified, d, &scale);
-                        if bar.is_finite() { Some(bar) } else { None }
+                        if bar.is_finite() { Some((bar, rt)) } else { None }
                     }
                     Err(_) => None,
                 };
                 match level {
-                    Some(bar) if bar <= (1.0 - lambda / 4.0) * norm => {
+                    Some((bar, rt)) if bar <= (1.0 - lambda / 4.0) * norm => {
                         *sol = trial;
+                        known = Some(rt);
+                        std::mem::swap(&mut stage_jac, &mut trial_stage_jac);
+                        std::mem::swap(&mut bc_jac, &mut trial_bc_jac);
                         break;
                     }
                     Some(_) => {
@@ -739,6 +791,81 @@ impl<'s> Newton<'s> {
             }
         }
         Err(BvpFailure::NoConvergence { iterations: self.iterations, step: previous })
+    }
+}
+
+/// How a component enters the stage equations of an interval, from the
+/// stages' Jacobians there. Ordered (constant, coupled, passive), the stage
+/// matrix S = I − h A ⊗ J is block lower triangular with identity blocks
+/// for the constant and the passive components, so only the coupled block
+/// is factored: a constant's stage slopes are their right-hand sides, and a
+/// passive one's follow from the others'.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    /// Its row of ∂f/∂z is zero (a constant, z' = 0, or a slope that depends on nothing).
+    Constant,
+    /// Its row and its column are not zero.
+    Coupled,
+    /// Its column is zero: nothing depends on it (a running integral).
+    Passive,
+}
+
+/// Each component's [`Kind`] from the stages' Jacobians (`STAGES` × d²).
+fn classify(jacobians: &[f64], d: usize, kinds: &mut [Kind]) {
+    for (c, kind) in kinds.iter_mut().enumerate() {
+        let row = jacobians.chunks(d * d).any(|j| j[c * d..(c + 1) * d].iter().any(|v| *v != 0.0));
+        let column = jacobians.chunks(d * d).any(|j| (0..d).any(|a| j[a * d + c] != 0.0));
+        *kind = match (row, column) {
+            (false, _) => Kind::Constant,
+            (true, true) => Kind::Coupled,
+            (true, false) => Kind::Passive,
+        };
+    }
+}
+
+/// The indices j d + c of the coupled components' stage slopes.
+fn coupled_indices(kinds: &[Kind], d: usize) -> Vec<usize> {
+    (0..STAGES).flat_map(|j| (0..d).filter(|&c| kinds[c] == Kind::Coupled).map(move |c| j * d + c)).collect()
+}
+
+/// Solves S x = b in place by the blocks of [`Kind`]: `s` is S (3d × 3d),
+/// `lu` and `pivots` the LU of its coupled block.
+fn stage_solve(s: &[f64], lu: &[f64], pivots: &[usize], kinds: &[Kind], d: usize, b: &mut [f64], t: &mut Vec<f64>) {
+    let m = STAGES * d;
+    let index = |j: usize, c: usize| j * d + c;
+    // The constant components: x = b. The coupled: S_cc x_c = b_c − S_ck x_k.
+    t.clear();
+    for j in 0..STAGES {
+        for c in (0..d).filter(|&c| kinds[c] == Kind::Coupled) {
+            let row = index(j, c);
+            let mut v = b[row];
+            for l in 0..STAGES {
+                for k in (0..d).filter(|&k| kinds[k] == Kind::Constant) {
+                    v -= s[row * m + index(l, k)] * b[index(l, k)];
+                }
+            }
+            t.push(v);
+        }
+    }
+    if !t.is_empty() {
+        dense_lu_solve(lu, t.len(), pivots, t);
+    }
+    let mut coupled = t.iter();
+    for j in 0..STAGES {
+        for c in (0..d).filter(|&c| kinds[c] == Kind::Coupled) {
+            b[index(j, c)] = *coupled.next().expect("one value per coupled slope");
+        }
+    }
+    // The passive: x_p = b_p − S_pc x_c − S_pk x_k.
+    for j in 0..STAGES {
+        for p in (0..d).filter(|&p| kinds[p] == Kind::Passive) {
+            let row = index(j, p);
+            let mut v = b[row];
+            for col in (0..m).filter(|&col| kinds[col % d] != Kind::Passive) {
+                v -= s[row * m + col] * b[col];
+            }
+            b[row] = v;
+        }
     }
 }
 

@@ -314,6 +314,8 @@ struct Scratch {
     dynamics: Vec<f64>,
     jacobian: Vec<f64>,
     pivots: Vec<usize>,
+    acc: Vec<f64>,
+    column: Vec<f64>,
     precise: (Vec<f64>, Vec<Double>),
 }
 
@@ -403,7 +405,9 @@ impl BvpSystem for ExtremalBvp<'_> {
         scratch.dynamics.resize(n * n + n, 0.0);
         c.dynamics_into(&scratch.vars, &mut scratch.dynamics, &mut scratch.precise);
         let (mass, forcing) = scratch.dynamics.split_at_mut(n * n);
-        let mut acc = forcing.to_vec();
+        let acc = &mut scratch.acc;
+        acc.clear();
+        acc.extend_from_slice(forcing);
         let pivots = &mut scratch.pivots;
         pivots.resize(n, 0);
         if dense_lu_factor(mass, n, pivots).is_err() {
@@ -417,8 +421,8 @@ impl BvpSystem for ExtremalBvp<'_> {
             Some(sign) if det.signum() != sign => self.legendre_lost = true,
             Some(_) => {}
         }
-        dense_lu_solve(mass, n, pivots, &mut acc);
-        scratch.vars.extend_from_slice(&acc);
+        dense_lu_solve(mass, n, pivots, acc);
+        scratch.vars.extend_from_slice(acc);
         scratch.jacobian.resize(c.jacobian.n_outputs(), 0.0);
         c.jacobian.call(&scratch.vars, &c.params, &mut scratch.jacobian);
         let mass: &[f64] = mass;
@@ -433,7 +437,7 @@ impl BvpSystem for ExtremalBvp<'_> {
         let (l_y, l_v) = rest.split_at(n);
         jac.fill(0.0);
         f[..n].copy_from_slice(v);
-        f[n..2 * n].copy_from_slice(&acc);
+        f[n..2 * n].copy_from_slice(acc);
         f[2 * n..2 * n + m].copy_from_slice(g);
         f[2 * n + m..2 * n + 2 * m].fill(0.0);
         f[d - 1] = l[0];
@@ -441,7 +445,8 @@ impl BvpSystem for ExtremalBvp<'_> {
             jac[a * d + n + a] = 1.0;
         }
         // ∂a/∂z = M⁻¹ ∂R/∂z, column by column.
-        let mut column = vec![0.0; n];
+        let column = &mut scratch.column;
+        column.resize(n, 0.0);
         let columns = (0..n)
             .map(|b| (b, by_y, n, b))
             .chain((0..n).map(|b| (n + b, by_v, n, b)))
@@ -450,7 +455,7 @@ impl BvpSystem for ExtremalBvp<'_> {
             for a in 0..n {
                 column[a] = source[a * width + index];
             }
-            dense_lu_solve(mass, n, pivots, &mut column);
+            dense_lu_solve(mass, n, pivots, column);
             for a in 0..n {
                 jac[(n + a) * d + target] = column[a];
             }
