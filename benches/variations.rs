@@ -1,6 +1,7 @@
 //! `extremize` from source: the brachistochrone from rest (a singular
-//! start, solved in a stretched variable on graded meshes) and the catenary
-//! of a given length (one isoperimetric constraint), each parsed, derived,
+//! start, solved in a stretched variable on graded meshes), the catenary
+//! of a given length (one isoperimetric constraint), the catenoid (two
+//! extremals) and a great circle (two coordinates), each parsed, derived,
 //! compiled and solved to its tolerance per iteration. Issue 15 asks for
 //! each in 5 ms; for scale, SciPy's `solve_bvp` with the equations and a
 //! guess written by hand takes 40–90 ms on the same problems.
@@ -32,11 +33,18 @@ fn extremize(source: &str) -> f64 {
     value
 }
 
+const CATENOID: &str = "along x\ncoord y\nL = y*sqrt(1 + y'^2)\nextremize from x = -0.5, y = 1 to x = 0.5, y = 1\n";
+
+const GREAT_CIRCLE: &str = "along s\ncoord th, ph\nL = 1/2*(th'^2 + sin(th)^2*ph'^2)\n\
+    extremize from s = 0, th = 1, ph = 0 to s = 1, th = 1.2, ph = 1.5\n";
+
 fn from_source(c: &mut Criterion) {
     let mut group = c.benchmark_group("extremize");
     group.sample_size(20);
     group.bench_function("brachistochrone", |b| b.iter(|| extremize(BRACHISTOCHRONE)));
     group.bench_function("catenary", |b| b.iter(|| extremize(CATENARY)));
+    group.bench_function("catenoid", |b| b.iter(|| extremize(CATENOID)));
+    group.bench_function("great_circle", |b| b.iter(|| extremize(GREAT_CIRCLE)));
     group.finish();
 }
 

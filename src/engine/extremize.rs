@@ -745,7 +745,7 @@ impl Engine {
             // The amplitudes whose bent path meets the constraint.
             let integral = |alpha: f64| -> f64 {
                 let f = path(alpha);
-                quadrature(s0, s1, 16, &mut |s| {
+                quadrature(s0, s1, 8, &mut |s| {
                     let [y, v, _] = f(s);
                     problem.compiled.integrands(s, &y, &v, &[0.0]).1.first().copied().unwrap_or(f64::NAN)
                 })

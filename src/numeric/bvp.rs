@@ -11,7 +11,10 @@
 //!
 //! The unknowns are the node values Z_i and the stage slopes K_ij. Newton's
 //! method on the collocation equations eliminates the stage slopes of each
-//! interval locally (one small LU per interval), leaving one banded system
+//! interval locally (one small LU per interval, of the block of the
+//! components coupled there: a constant's stage slopes and those of a
+//! component nothing depends on, such as a running integral, are solved
+//! around it, `StageLayout`), leaving one banded system
 //! in the node values (boundary rows first, then one block row per
 //! interval, then the last boundary rows), factored with partial pivoting
 //! in time linear in the number of intervals ([`super::banded`]). Steps are
@@ -64,11 +67,8 @@ fn integrated_basis(theta: f64) -> [f64; STAGES] {
     let mut out = [0.0; STAGES];
     for (l, value) in out.iter_mut().enumerate() {
         // ℓ_l(τ) = Π_{m≠l} (τ − c_m)/(c_l − c_m) = α τ² + β τ + γ.
-        let (p, q): (Vec<f64>, f64) = {
-            let others: Vec<f64> = (0..STAGES).filter(|&m| m != l).map(|m| C[m]).collect();
-            let denominator: f64 = others.iter().map(|&cm| C[l] - cm).product();
-            (others, denominator)
-        };
+        let p = [C[(l + 1) % STAGES], C[(l + 2) % STAGES]];
+        let q = (C[l] - p[0]) * (C[l] - p[1]);
         let (alpha, beta, gamma) = (1.0 / q, -(p[0] + p[1]) / q, p[0] * p[1] / q);
         *value = alpha * theta.powi(3) / 3.0 + beta * theta * theta / 2.0 + gamma * theta;
     }
@@ -405,6 +405,11 @@ pub struct BvpSolution {
 /// error control, not Newton's method, judges the result.
 const STAGNATION: f64 = 1e-8;
 
+/// Below this scaled step, a full step a quarter of the one before is
+/// taken without the trial of the monotonicity test (see
+/// [`Newton::solve_mesh`]).
+const QUADRATIC: f64 = 1e-3;
+
 /// Newton's method on the collocation equations, one mesh at a time.
 struct Newton<'s> {
     system: &'s mut dyn BvpSystem,
@@ -421,8 +426,8 @@ struct Newton<'s> {
     s_lu: Vec<f64>,
     /// Per interval: the pivots of `s_lu` (3d each, the first 3 × coupled used).
     s_pivots: Vec<usize>,
-    /// Per interval: each component's [`Kind`] there.
-    kinds: Vec<Kind>,
+    /// Per interval: the stage slopes by [`Kind`].
+    layouts: Vec<StageLayout>,
     /// Scratch space of [`stage_solve`].
     stage_scratch: Vec<f64>,
     /// Per interval: P = S⁻¹ J̃ (3d × d), where J̃ stacks the stages' ∂f/∂z.
@@ -474,7 +479,7 @@ impl<'s> Newton<'s> {
             s_full: Vec::new(),
             s_lu: Vec::new(),
             s_pivots: Vec::new(),
-            kinds: Vec::new(),
+            layouts: Vec::new(),
             stage_scratch: Vec::new(),
             p: Vec::new(),
             global: BandedLu::new(0, 0, 0),
@@ -568,7 +573,7 @@ impl<'s> Newton<'s> {
         self.s_full.resize(n * m * m, 0.0);
         self.s_lu.resize(n * m * m, 0.0);
         self.s_pivots.resize(n * m, 0);
-        self.kinds.resize(n * d, Kind::Coupled);
+        self.layouts.resize_with(n, StageLayout::default);
         self.p.resize(n * m * d, 0.0);
         let size = d * (n + 1);
         let kl = da + d - 1;
@@ -599,20 +604,19 @@ impl<'s> Newton<'s> {
                 }
             }
             let jacobians = &stage_jac[i * STAGES * d * d..(i + 1) * STAGES * d * d];
-            let kinds = &mut self.kinds[i * d..(i + 1) * d];
-            classify(jacobians, d, kinds);
-            let coupled = coupled_indices(kinds, d);
-            let k = coupled.len();
+            let layout = &mut self.layouts[i];
+            layout.classify(jacobians, d);
+            let k = layout.coupled.len();
             let lu = &mut self.s_lu[i * m * m..i * m * m + k * k];
-            for (r, &row) in coupled.iter().enumerate() {
-                for (c, &col) in coupled.iter().enumerate() {
+            for (r, &row) in layout.coupled.iter().enumerate() {
+                for (c, &col) in layout.coupled.iter().enumerate() {
                     lu[r * k + c] = s[row * m + col];
                 }
             }
             let pivots = &mut self.s_pivots[i * m..i * m + k];
             dense_lu_factor(lu, k, pivots).map_err(|_| BvpFailure::Singular)?;
             let s: &[f64] = s;
-            let (lu, pivots, kinds): (&[f64], &[usize], &[Kind]) = (lu, pivots, kinds);
+            let (lu, pivots, layout): (&[f64], &[usize], &StageLayout) = (lu, pivots, layout);
             for c in 0..d {
                 for j in 0..STAGES {
                     for a in 0..d {
@@ -622,7 +626,7 @@ impl<'s> Newton<'s> {
                 // A component nothing depends on (a running integral) has
                 // a zero column, and so does P.
                 if column.iter().any(|v| *v != 0.0) {
-                    stage_solve(s, lu, pivots, kinds, d, &mut column, &mut self.stage_scratch);
+                    layout.solve(s, lu, pivots, &mut column, &mut self.stage_scratch);
                 }
                 for r in 0..m {
                     self.p[i * m * d + r * d + c] = column[r];
@@ -667,14 +671,12 @@ impl<'s> Newton<'s> {
             for (v, r) in qi.iter_mut().zip(&r.stages[i * m..(i + 1) * m]) {
                 *v = -r;
             }
-            let kinds = &self.kinds[i * d..(i + 1) * d];
-            let k = STAGES * kinds.iter().filter(|k| **k == Kind::Coupled).count();
-            stage_solve(
+            let layout = &self.layouts[i];
+            let k = layout.coupled.len();
+            layout.solve(
                 &self.s_full[i * m * m..(i + 1) * m * m],
                 &self.s_lu[i * m * m..i * m * m + k * k],
                 &self.s_pivots[i * m..i * m + k],
-                kinds,
-                d,
                 qi,
                 &mut scratch,
             );
@@ -736,7 +738,15 @@ impl<'s> Newton<'s> {
                 };
                 return Ok(());
             }
+            // Full steps contracting fast near the solution: Newton's method
+            // is in its quadratic phase, and the next iteration's residual
+            // judges the step, so it is taken without a trial.
+            let quadratic = lambda == 1.0 && norm <= 0.25 * previous && norm < QUADRATIC;
             previous = norm;
+            if quadratic {
+                apply(sol, &dz, &dk, 1.0);
+                continue;
+            }
             lambda = (4.0 * lambda).min(1.0);
             // Backtracking on the natural level function ‖J⁻¹ r‖ (the old
             // J): a few halvings, then the shortest finite trial is taken
@@ -794,76 +804,66 @@ impl<'s> Newton<'s> {
     }
 }
 
-/// How a component enters the stage equations of an interval, from the
-/// stages' Jacobians there. Ordered (constant, coupled, passive), the stage
-/// matrix S = I − h A ⊗ J is block lower triangular with identity blocks
-/// for the constant and the passive components, so only the coupled block
-/// is factored: a constant's stage slopes are their right-hand sides, and a
-/// passive one's follow from the others'.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Kind {
-    /// Its row of ∂f/∂z is zero (a constant, z' = 0, or a slope that depends on nothing).
-    Constant,
-    /// Its row and its column are not zero.
-    Coupled,
-    /// Its column is zero: nothing depends on it (a running integral).
-    Passive,
+/// The stage slopes of an interval by how their component enters the
+/// stage equations there, from the stages' Jacobians: *constant* where its
+/// row of ∂f/∂z is zero (z' = 0, or a slope that depends on nothing),
+/// *passive* where its column is zero (nothing depends on it: a running
+/// integral), *coupled* otherwise. Ordered so, the stage matrix S = I − h A
+/// ⊗ J is block lower triangular with identity blocks for the constant and
+/// the passive slopes, so only the coupled block is factored: a constant's
+/// stage slopes are their right-hand sides, and a passive one's follow from
+/// the others'. Each list holds the indices j d + c into the 3d slopes.
+#[derive(Clone, Debug, Default)]
+struct StageLayout {
+    constant: Vec<usize>,
+    coupled: Vec<usize>,
+    passive: Vec<usize>,
 }
 
-/// Each component's [`Kind`] from the stages' Jacobians (`STAGES` × d²).
-fn classify(jacobians: &[f64], d: usize, kinds: &mut [Kind]) {
-    for (c, kind) in kinds.iter_mut().enumerate() {
-        let row = jacobians.chunks(d * d).any(|j| j[c * d..(c + 1) * d].iter().any(|v| *v != 0.0));
-        let column = jacobians.chunks(d * d).any(|j| (0..d).any(|a| j[a * d + c] != 0.0));
-        *kind = match (row, column) {
-            (false, _) => Kind::Constant,
-            (true, true) => Kind::Coupled,
-            (true, false) => Kind::Passive,
-        };
-    }
-}
-
-/// The indices j d + c of the coupled components' stage slopes.
-fn coupled_indices(kinds: &[Kind], d: usize) -> Vec<usize> {
-    (0..STAGES).flat_map(|j| (0..d).filter(|&c| kinds[c] == Kind::Coupled).map(move |c| j * d + c)).collect()
-}
-
-/// Solves S x = b in place by the blocks of [`Kind`]: `s` is S (3d × 3d),
-/// `lu` and `pivots` the LU of its coupled block.
-fn stage_solve(s: &[f64], lu: &[f64], pivots: &[usize], kinds: &[Kind], d: usize, b: &mut [f64], t: &mut Vec<f64>) {
-    let m = STAGES * d;
-    let index = |j: usize, c: usize| j * d + c;
-    // The constant components: x = b. The coupled: S_cc x_c = b_c − S_ck x_k.
-    t.clear();
-    for j in 0..STAGES {
-        for c in (0..d).filter(|&c| kinds[c] == Kind::Coupled) {
-            let row = index(j, c);
-            let mut v = b[row];
-            for l in 0..STAGES {
-                for k in (0..d).filter(|&k| kinds[k] == Kind::Constant) {
-                    v -= s[row * m + index(l, k)] * b[index(l, k)];
-                }
+impl StageLayout {
+    /// The lists from the stages' Jacobians (`STAGES` × d²).
+    fn classify(&mut self, jacobians: &[f64], d: usize) {
+        self.constant.clear();
+        self.coupled.clear();
+        self.passive.clear();
+        let mut kinds = Vec::with_capacity(d);
+        for c in 0..d {
+            let row = jacobians.chunks(d * d).any(|j| j[c * d..(c + 1) * d].iter().any(|v| *v != 0.0));
+            let column = jacobians.chunks(d * d).any(|j| (0..d).any(|a| j[a * d + c] != 0.0));
+            kinds.push((row, column));
+        }
+        for j in 0..STAGES {
+            for (c, &kind) in kinds.iter().enumerate() {
+                let list = match kind {
+                    (false, _) => &mut self.constant,
+                    (true, true) => &mut self.coupled,
+                    (true, false) => &mut self.passive,
+                };
+                list.push(j * d + c);
             }
-            t.push(v);
         }
     }
-    if !t.is_empty() {
-        dense_lu_solve(lu, t.len(), pivots, t);
-    }
-    let mut coupled = t.iter();
-    for j in 0..STAGES {
-        for c in (0..d).filter(|&c| kinds[c] == Kind::Coupled) {
-            b[index(j, c)] = *coupled.next().expect("one value per coupled slope");
+
+    /// Solves S x = b in place by the blocks: `s` is S (3d × 3d), `lu` and
+    /// `pivots` the LU of its coupled block, `t` scratch space.
+    fn solve(&self, s: &[f64], lu: &[f64], pivots: &[usize], b: &mut [f64], t: &mut Vec<f64>) {
+        let m = b.len();
+        // Constant: x = b. Coupled: S_cc x_c = b_c − S_ck x_k.
+        t.clear();
+        for &row in &self.coupled {
+            let s_row = &s[row * m..(row + 1) * m];
+            t.push(self.constant.iter().fold(b[row], |v, &k| v - s_row[k] * b[k]));
         }
-    }
-    // The passive: x_p = b_p − S_pc x_c − S_pk x_k.
-    for j in 0..STAGES {
-        for p in (0..d).filter(|&p| kinds[p] == Kind::Passive) {
-            let row = index(j, p);
-            let mut v = b[row];
-            for col in (0..m).filter(|&col| kinds[col % d] != Kind::Passive) {
-                v -= s[row * m + col] * b[col];
-            }
+        if !t.is_empty() {
+            dense_lu_solve(lu, t.len(), pivots, t);
+        }
+        for (&row, &v) in self.coupled.iter().zip(t.iter()) {
+            b[row] = v;
+        }
+        // Passive: x_p = b_p − S_pc x_c − S_pk x_k.
+        for &row in &self.passive {
+            let s_row = &s[row * m..(row + 1) * m];
+            let v = self.coupled.iter().chain(&self.constant).fold(b[row], |v, &c| v - s_row[c] * b[c]);
             b[row] = v;
         }
     }
