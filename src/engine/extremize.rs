@@ -14,7 +14,10 @@
 //!   end, the quintic 10s³ − 15s⁴ + 6s⁵ when both are): the functional is
 //!   ∫L(x(s), y, y_s/x_s) x_s ds, whose extremal is the same curve and is
 //!   smooth in s (y ∝ s² at the cusp), and Gauss collocation never
-//!   evaluates the integrand at the ends.
+//!   evaluates the integrand at the ends. Next to such an end the terms of
+//!   the equations in s grow like 1/s² and cancel, so there M and F are
+//!   evaluated in double-double ([`PRECISE_WIDTH`]); only the system in s
+//!   is compiled (the first integrals come from its kernels too).
 //! - The starts, none of them the user's: the straight line between the
 //!   ends (constant to a free end), then the line bent by a sine bump of
 //!   ±1/4, ±1/2, ±3/4 of the scale of the problem; with one isoperimetric
@@ -946,7 +949,7 @@ fn first_integrals(problem: &Problem, sol: &Collocation, multipliers: &[(String,
             NodeValues { lhat, slope, momenta: compiled.momenta_at(s, &z[..n], &z[n..2 * n], &lambda) }
         })
         .collect();
-    let mut quantities: Vec<(String, String, Box<dyn Fn(&NodeValues) -> f64>)> = Vec::new();
+    let mut quantities: Vec<Quantity> = Vec::new();
     if system.autonomous {
         // Along x, Beltrami's L − Σ y'·∂L/∂y'; in time, the energy function h, its negative.
         let (name, label, sign) = if system.model.is_path() {
@@ -978,6 +981,9 @@ fn first_integrals(problem: &Problem, sol: &Collocation, multipliers: &[(String,
         })
         .collect()
 }
+
+/// A first integral: its name, its label and its value at a node.
+type Quantity = (String, String, Box<dyn Fn(&NodeValues) -> f64>);
 
 /// L̂, y' and ∂L̂/∂y' at a node of the extremal, in x.
 struct NodeValues {
