@@ -384,7 +384,8 @@ pub struct BvpSolution {
     pub collocation: Collocation,
     /// The estimated error at the nodes (relative to 1 + magnitude).
     pub error: f64,
-    /// The largest scaled residual of the collocation equations at the end.
+    /// The largest scaled residual of the collocation equations at the end
+    /// ([`solve`]; NaN from [`solve_on_mesh`], which does not measure it).
     pub residual: f64,
     /// Newton iterations over every mesh.
     pub iterations: usize,
@@ -438,8 +439,8 @@ struct Newton<'s> {
     iterations: usize,
     /// Right-hand sides evaluated.
     rhs_evals: usize,
-    /// The largest scaled residual at the last converged point.
-    residual: f64,
+    /// The scaled size of the last Newton step of the last converged mesh.
+    last_step: f64,
 }
 
 /// The residuals of the collocation equations at one point.
@@ -485,7 +486,7 @@ impl<'s> Newton<'s> {
             global: BandedLu::new(0, 0, 0),
             iterations: 0,
             rhs_evals: 0,
-            residual: f64::INFINITY,
+            last_step: f64::INFINITY,
         }
     }
 
@@ -732,10 +733,7 @@ impl<'s> Newton<'s> {
             // Converged, or down to rounding (the steps stop shrinking).
             if norm <= newton_tol || (norm < STAGNATION && norm > 0.25 * previous) {
                 apply(sol, &dz, &dk, 1.0);
-                self.residual = match self.residual(sol, None) {
-                    Ok(r) => r.size(d, &scales(sol)),
-                    Err(_) => norm,
-                };
+                self.last_step = norm;
                 return Ok(());
             }
             // Full steps contracting fast near the solution: Newton's method
@@ -869,6 +867,17 @@ impl StageLayout {
     }
 }
 
+impl Newton<'_> {
+    /// The largest scaled residual of the collocation equations at `sol`
+    /// (the last Newton step's size where they are not defined).
+    fn measured(&mut self, sol: &Collocation) -> f64 {
+        match self.residual(sol, None) {
+            Ok(r) => r.size(self.d, &scales(sol)),
+            Err(_) => self.last_step,
+        }
+    }
+}
+
 /// max over nodes and components of |δz_c| / scale_c.
 fn scaled_norm(dz: &[f64], d: usize, scale: &[f64]) -> f64 {
     dz.iter().enumerate().fold(0.0f64, |m, (i, v)| if v.is_nan() { f64::NAN } else { m.max(v.abs() / scale[i % d]) })
@@ -901,7 +910,7 @@ pub fn solve_on_mesh(
     Ok(BvpSolution {
         collocation: sol,
         error: f64::NAN,
-        residual: newton.residual,
+        residual: f64::NAN,
         iterations: newton.iterations,
         rhs_evals: newton.rhs_evals,
         meshes: 1,
@@ -923,19 +932,20 @@ pub fn solve(system: &mut dyn BvpSystem, guess: Collocation, options: &BvpOption
     let mut coarse = guess;
     newton.solve_mesh(&mut coarse, options)?;
     let mut meshes = 1;
-    let mut best: Option<(Collocation, f64, f64)> = None;
+    let mut best: Option<(Collocation, f64)> = None;
     loop {
         let mut fine = coarse.halved();
         newton.solve_mesh(&mut fine, options)?;
         meshes += 1;
         let error = difference(&coarse, &fine) / (2f64.powi(options.order) - 1.0);
         // Rounding reached: the estimate no longer falls as the mesh is refined.
-        let floor = best.as_ref().is_some_and(|(_, e, _)| error > 0.5 * e);
+        let floor = best.as_ref().is_some_and(|(_, e)| error > 0.5 * e);
         if error <= options.tol || floor {
-            let (collocation, error, residual) = match best {
-                Some((c, e, r)) if floor && e < error => (c, e, r),
-                _ => (fine, error, newton.residual),
+            let (collocation, error) = match best {
+                Some((c, e)) if floor && e < error => (c, e),
+                _ => (fine, error),
             };
+            let residual = newton.measured(&collocation);
             return Ok(BvpSolution {
                 collocation,
                 error,
@@ -946,8 +956,8 @@ pub fn solve(system: &mut dyn BvpSystem, guess: Collocation, options: &BvpOption
                 limited: error > options.tol,
             });
         }
-        if best.as_ref().is_none_or(|(_, e, _)| error < *e) {
-            best = Some((fine.clone(), error, newton.residual));
+        if best.as_ref().is_none_or(|(_, e)| error < *e) {
+            best = Some((fine.clone(), error));
         }
         let n = coarse.intervals();
         let ratio = (error / options.tol).powf(1.0 / f64::from(options.order));
