@@ -56,44 +56,13 @@ impl Double {
         Double { hi: p, lo: ((ah * bh - p) + ah * bl + al * bh) + al * bl }
     }
 
-    /// The sum.
-    pub fn add(self, y: Double) -> Double {
-        let s = Double::two_sum(self.hi, y.hi);
-        let t = Double::two_sum(self.lo, y.lo);
-        let s = Double::fast_two_sum(s.hi, s.lo + t.hi);
-        Double::fast_two_sum(s.hi, s.lo + t.lo)
-    }
-
-    /// The negation.
-    pub fn neg(self) -> Double {
-        Double { hi: -self.hi, lo: -self.lo }
-    }
-
-    /// The product.
-    pub fn mul(self, y: Double) -> Double {
-        let p = Double::two_prod(self.hi, y.hi);
-        Double::fast_two_sum(p.hi, p.lo + (self.hi * y.lo + self.lo * y.hi))
-    }
-
-    /// The quotient (two steps of long division: the second digit's
-    /// quotient, from the exact remainder of the first, is good to about
-    /// 2⁻¹⁰⁰ of the whole).
-    pub fn div(self, y: Double) -> Double {
-        let q1 = self.hi / y.hi;
-        if !q1.is_finite() || q1 == 0.0 {
-            return Double::from_f64(q1);
-        }
-        let r = self.add(y.mul(Double::from_f64(q1)).neg());
-        Double::fast_two_sum(q1, r.hi / y.hi)
-    }
-
     /// The square root (one Newton correction of the `f64` root).
     pub fn sqrt(self) -> Double {
         let q = func::sqrt(self.hi);
         if !(q.is_finite() && q > 0.0) {
             return Double::from_f64(q);
         }
-        let r = self.add(Double::two_prod(q, q).neg());
+        let r = self - Double::two_prod(q, q);
         Double::fast_two_sum(q, r.hi / (2.0 * q))
     }
 
@@ -102,9 +71,65 @@ impl Double {
     fn powi(self, k: i64) -> Double {
         let mut r = self;
         for _ in 1..k.unsigned_abs() {
-            r = r.mul(self);
+            r = r * self;
         }
-        if k < 0 { Double::from_f64(1.0).div(r) } else { r }
+        if k < 0 { Double::from_f64(1.0) / r } else { r }
+    }
+}
+
+impl std::ops::Add for Double {
+    type Output = Double;
+
+    /// The sum.
+    fn add(self, y: Double) -> Double {
+        let s = Double::two_sum(self.hi, y.hi);
+        let t = Double::two_sum(self.lo, y.lo);
+        let s = Double::fast_two_sum(s.hi, s.lo + t.hi);
+        Double::fast_two_sum(s.hi, s.lo + t.lo)
+    }
+}
+
+impl std::ops::Neg for Double {
+    type Output = Double;
+
+    /// The negation.
+    fn neg(self) -> Double {
+        Double { hi: -self.hi, lo: -self.lo }
+    }
+}
+
+impl std::ops::Sub for Double {
+    type Output = Double;
+
+    /// The difference.
+    fn sub(self, y: Double) -> Double {
+        self + -y
+    }
+}
+
+impl std::ops::Mul for Double {
+    type Output = Double;
+
+    /// The product.
+    fn mul(self, y: Double) -> Double {
+        let p = Double::two_prod(self.hi, y.hi);
+        Double::fast_two_sum(p.hi, p.lo + (self.hi * y.lo + self.lo * y.hi))
+    }
+}
+
+impl std::ops::Div for Double {
+    type Output = Double;
+
+    /// The quotient (two steps of long division: the second digit's
+    /// quotient, from the exact remainder of the first, is good to about
+    /// 2⁻¹⁰⁰ of the whole).
+    fn div(self, y: Double) -> Double {
+        let q1 = self.hi / y.hi;
+        if !q1.is_finite() || q1 == 0.0 {
+            return Double::from_f64(q1);
+        }
+        let r = self - y * Double::from_f64(q1);
+        Double::fast_two_sum(q1, r.hi / y.hi)
     }
 }
 
@@ -119,7 +144,7 @@ fn split(a: f64) -> (f64, f64) {
 fn number(n: Number) -> Double {
     match n {
         Number::Rational(p, q) if p.unsigned_abs() < 1 << 53 && q < 1 << 53 => {
-            Double::from_f64(p as f64).div(Double::from_f64(q as f64))
+            Double::from_f64(p as f64) / Double::from_f64(q as f64)
         }
         n => Double::from_f64(n.to_f64()),
     }
@@ -191,14 +216,14 @@ impl DoubleTape {
                 Step::Constant(c) => *c,
                 Step::Input(i) => Double::from_f64(inputs[*i]),
                 Step::Missing => Double::from_f64(f64::NAN),
-                Step::Add(xs) => xs[1..].iter().fold(v(xs[0]), |acc, &x| acc.add(v(x))),
-                Step::Mul(xs) => xs[1..].iter().fold(v(xs[0]), |acc, &x| acc.mul(v(x))),
+                Step::Add(xs) => xs[1..].iter().fold(v(xs[0]), |acc, &x| acc + v(x)),
+                Step::Mul(xs) => xs[1..].iter().fold(v(xs[0]), |acc, &x| acc * v(x)),
                 Step::Power(b, k) => v(*b).powi(*k),
                 Step::HalfPower(b, k) => v(*b).sqrt().powi(*k),
                 Step::GeneralPower(b, e) => Double::from_f64(func::mech_pow(v(*b).hi, v(*e).hi)),
                 Step::Abs(x) => {
                     let x = v(*x);
-                    if x.hi < 0.0 { x.neg() } else { x }
+                    if x.hi < 0.0 { -x } else { x }
                 }
                 Step::Call(f, args) => {
                     let mut hi = [0.0; 2];
@@ -245,10 +270,10 @@ mod tests {
     fn quotients_and_roots_are_exact_to_double_double() {
         let two = Double::from_f64(2.0);
         let root = two.sqrt();
-        let back = root.mul(root).add(two.neg());
+        let back = root * root - two;
         assert!(back.hi.abs() < 1e-30, "{back:?}");
-        let third = Double::from_f64(1.0).div(Double::from_f64(3.0));
-        let one = third.mul(Double::from_f64(3.0)).add(Double::from_f64(-1.0));
+        let third = Double::from_f64(1.0) / Double::from_f64(3.0);
+        let one = third * Double::from_f64(3.0) - Double::from_f64(1.0);
         assert!(one.hi.abs() < 1e-30, "{one:?}");
     }
 }
