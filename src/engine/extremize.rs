@@ -14,7 +14,10 @@
 //!   end, the quintic 10s³ − 15s⁴ + 6s⁵ when both are): the functional is
 //!   ∫L(x(s), y, y_s/x_s) x_s ds, whose extremal is the same curve and is
 //!   smooth in s (y ∝ s² at the cusp), and Gauss collocation never
-//!   evaluates the integrand at the ends.
+//!   evaluates the integrand at the ends. Next to such an end the terms of
+//!   the equations in s grow like 1/s² and cancel, so there M and F are
+//!   evaluated in double-double ([`PRECISE_WIDTH`]); only the system in s
+//!   is compiled (the first integrals come from its kernels too).
 //! - The starts, none of them the user's: the straight line between the
 //!   ends (constant to a free end), then the line bent by a sine bump of
 //!   ±1/4, ±1/2, ±3/4 of the scale of the problem; with one isoperimetric
@@ -53,6 +56,15 @@ pub const DEFAULT_MESH: usize = 16;
 /// The fewest samples of the extremal kept as the last trajectory (so that
 /// plots draw it as it is, not refined from a few nodes).
 const MIN_SAMPLES: usize = 1501;
+
+/// The part of the stretched span next to a singular end where the
+/// equations are evaluated in double-double: there the terms of the
+/// Euler–Lagrange equations in s grow like 1/s² (s the distance to the end)
+/// and cancel to a finite acceleration, so that in `f64` their rounding,
+/// 10⁻¹⁶/s² relative, would be carried by every quantity that divides by the
+/// vanishing offset (1/√(h − y) at the brachistochrone's cusp) into the
+/// value. Beyond it the rounding is below 10⁻¹² of the acceleration.
+const PRECISE_WIDTH: f64 = 0.01;
 
 /// One end of the path: the independent variable's value, and each
 /// coordinate's (by index; `None` for a free end).
@@ -319,9 +331,6 @@ impl Stretch {
 struct Problem {
     /// The kernels of the boundary-value problem (in s when stretched).
     compiled: CompiledExtremal,
-    /// The kernels of the unstretched augmented system, for the first
-    /// integrals and the value of L in x.
-    plain: CompiledExtremal,
     /// The augmented, unstretched system (its facts say which first integrals hold).
     augmented: System,
     /// How x depends on the variable solved in.
@@ -411,8 +420,11 @@ impl Engine {
         let mut failures: Vec<BvpFailure> = Vec::new();
         let mut iterations = 0;
         let mut rhs_evals = 0;
-        // A start that leads somewhere converges in a few iterations.
-        let first = BvpOptions { max_iterations: 30, ..options };
+        // A start that leads somewhere converges in a few iterations; it
+        // need only be told apart from the others (to 10⁻⁴) and give the
+        // solve to the tolerance its start, so Newton stops at a step of
+        // 10⁻⁶ (the tolerance 10⁻³ asks for that).
+        let first = BvpOptions { max_iterations: 30, tol: options.tol.max(1e-3), ..options };
         let mut legendre_lost = false;
         // The starts are independent: solved on the first mesh on every
         // core, then taken in their order (the same result on one core).
@@ -487,7 +499,7 @@ impl Engine {
         };
         let best = &solved[0];
         let (x, states, mesh) = self.path_samples(&problem, &best.collocation);
-        let integrals = first_integrals(&problem, &x, &states, &mesh, &multipliers_of(best));
+        let integrals = first_integrals(&problem, &best.collocation, &multipliers_of(best));
         let report = ExtremalReport {
             independent: independent.clone(),
             coordinates: model.coords.iter().map(|c| c.name.clone()).collect(),
@@ -612,47 +624,54 @@ impl Engine {
             Stretch::None => vec![0.0; n],
             _ => singular_end.values.iter().map(|v| v.unwrap_or(0.0)).collect(),
         };
-        let plain_model = model.clone();
-        let augmented = System::derive(plain_model).map_err(Error::from)?;
-        let plain = CompiledExtremal::compile(&augmented, &multipliers, &integrands, value, params.to_vec())?;
-        let compiled = if stretch == Stretch::None {
-            plain.clone()
-        } else {
-            // L(x(s), y, y_s/x_s) x_s: the same functional in s, in the
-            // offsets u = y − y_end from the singular end, with the
-            // parameters' values folded in, so that h − y there is −u
-            // exactly, not the difference of two nearly equal numbers.
-            let mut stretched = model;
-            let arena = &mut stretched.arena;
-            let (x_of_s, rate) = stretch.expressions(arena, stretched.time, span);
-            let mut map = std::collections::HashMap::new();
-            map.insert(stretched.time, x_of_s);
-            for (c, &offset) in stretched.coords.iter().zip(&shift) {
-                let v = arena.sym(c.velocity);
-                map.insert(c.velocity, arena.div(v, rate));
-                let (u, offset) = (arena.sym(c.q), arena.num(Number::Float(offset)));
-                map.insert(c.q, arena.add2(offset, u));
-            }
-            for (p, &value) in stretched.params.iter().zip(params) {
-                if !multipliers.contains(&p.symbol) {
-                    map.insert(p.symbol, arena.num(Number::Float(value)));
+        // The augmented system in x gives the facts (which first integrals
+        // hold); only the system solved in is compiled.
+        let augmented = System::derive(model.clone()).map_err(Error::from)?;
+        let compiled =
+            if stretch == Stretch::None {
+                CompiledExtremal::compile(&augmented, &multipliers, &integrands, value, params.to_vec())?
+            } else {
+                // L(x(s), y, y_s/x_s) x_s: the same functional in s, in the
+                // offsets u = y − y_end from the singular end, with the
+                // parameters' values folded in, so that h − y there is −u
+                // exactly, not the difference of two nearly equal numbers.
+                let mut stretched = model;
+                let arena = &mut stretched.arena;
+                let (x_of_s, rate) = stretch.expressions(arena, stretched.time, span);
+                let mut map = std::collections::HashMap::new();
+                map.insert(stretched.time, x_of_s);
+                for (c, &offset) in stretched.coords.iter().zip(&shift) {
+                    let v = arena.sym(c.velocity);
+                    map.insert(c.velocity, arena.div(v, rate));
+                    let (u, offset) = (arena.sym(c.q), arena.num(Number::Float(offset)));
+                    map.insert(c.q, arena.add2(offset, u));
                 }
-            }
-            let mut pieces = vec![value];
-            pieces.extend(&integrands);
-            let replaced = arena.substitute_many(&pieces, &map);
-            let scaled: Vec<ExprId> = replaced.iter().map(|&e| arena.mul2(e, rate)).collect();
-            let mut terms = vec![scaled[0]];
-            for (&l, &g) in multipliers.iter().zip(&scaled[1..]) {
-                let ls = arena.sym(l);
-                terms.push(arena.mul2(ls, g));
-            }
-            stretched.lagrangian = arena.add(&terms);
-            let system = System::derive(stretched).map_err(Error::from)?;
-            CompiledExtremal::compile(&system, &multipliers, &scaled[1..], scaled[0], params.to_vec())?
-        };
+                for (p, &value) in stretched.params.iter().zip(params) {
+                    if !multipliers.contains(&p.symbol) {
+                        map.insert(p.symbol, arena.num(Number::Float(value)));
+                    }
+                }
+                let mut pieces = vec![value];
+                pieces.extend(&integrands);
+                let replaced = arena.substitute_many(&pieces, &map);
+                let scaled: Vec<ExprId> = replaced.iter().map(|&e| arena.mul2(e, rate)).collect();
+                let mut terms = vec![scaled[0]];
+                for (&l, &g) in multipliers.iter().zip(&scaled[1..]) {
+                    let ls = arena.sym(l);
+                    terms.push(arena.mul2(ls, g));
+                }
+                stretched.lagrangian = arena.add(&terms);
+                let system = System::derive(stretched).map_err(Error::from)?;
+                let ends = match stretch {
+                    Stretch::Start => vec![0.0],
+                    Stretch::End => vec![1.0],
+                    _ => vec![0.0, 1.0],
+                };
+                CompiledExtremal::compile(&system, &multipliers, &scaled[1..], scaled[0], params.to_vec())?
+                    .precise_near(&system, &multipliers, ends, PRECISE_WIDTH)
+            };
         let _ = independent;
-        Ok(Problem { compiled, plain, augmented, stretch, span, shift, n, m: multipliers.len() })
+        Ok(Problem { compiled, augmented, stretch, span, shift, n, m: multipliers.len() })
     }
 
     /// The starts: the straight line and the bent lines (see the module
@@ -729,7 +748,7 @@ impl Engine {
             // The amplitudes whose bent path meets the constraint.
             let integral = |alpha: f64| -> f64 {
                 let f = path(alpha);
-                quadrature(s0, s1, 16, &mut |s| {
+                quadrature(s0, s1, 8, &mut |s| {
                     let [y, v, _] = f(s);
                     problem.compiled.integrands(s, &y, &v, &[0.0]).1.first().copied().unwrap_or(f64::NAN)
                 })
@@ -797,11 +816,10 @@ impl Engine {
         // An integrand not finite on the straight line itself.
         if let Some(line) = starts.first() {
             for (s, _, z) in line.quadrature() {
-                let (x, rate) = problem.x_of(s);
+                let (x, _) = problem.x_of(s);
                 let n = problem.n;
-                let v: Vec<f64> = z[n..2 * n].iter().map(|v| v / rate).collect();
-                let y: Vec<f64> = z[..n].iter().zip(&problem.shift).map(|(u, s)| u + s).collect();
-                let (l, _) = problem.plain.integrands(x, &y, &v, &vec![0.0; problem.m]);
+                // L in the variable solved in: L(x, y, y') dx/ds, finite where L is.
+                let (l, _) = problem.compiled.integrands(s, &z[..n], &z[n..2 * n], &vec![0.0; problem.m]);
                 if !l.is_finite() {
                     return ExtremizeError::IntegrandNotFinite { independent, at: x };
                 }
@@ -912,21 +930,27 @@ fn quadrature(a: f64, b: f64, intervals: usize, f: &mut dyn FnMut(f64) -> f64) -
 /// The first integrals of the augmented integrand L̂ along the path: the
 /// Beltrami integral L̂ − Σ y'·∂L̂/∂y' when L̂ does not depend on x, and
 /// ∂L̂/∂y' of each cyclic coordinate; each at the node in the middle of the
-/// path, with its largest deviation over the nodes where it is finite.
-fn first_integrals(
-    problem: &Problem,
-    x: &[f64],
-    states: &[Vec<f64>],
-    mesh: &[usize],
-    multipliers: &[(String, f64)],
-) -> Vec<FirstIntegral> {
+/// path, with its largest deviation over the nodes where it is finite. They
+/// are evaluated with the kernels of the variable solved in: in a stretched
+/// s, L̂ is L̂_s/x_s, y' is y_s/x_s, and ∂L̂_s/∂y_s is ∂L̂/∂y' itself.
+fn first_integrals(problem: &Problem, sol: &Collocation, multipliers: &[(String, f64)]) -> Vec<FirstIntegral> {
     let n = problem.n;
     let system = &problem.augmented;
     let lambda: Vec<f64> = multipliers.iter().map(|(_, v)| *v).collect();
-    let mut quantities: Vec<(String, String, Box<dyn Fn(&[f64], &[f64], f64) -> f64>)> = Vec::new();
-    let plain = &problem.plain;
+    let compiled = &problem.compiled;
+    // Per node: L̂, y' and the momenta.
+    let nodes: Vec<NodeValues> = (0..=sol.intervals())
+        .map(|i| {
+            let (s, z) = (sol.x[i], sol.node(i));
+            let (_, rate) = problem.x_of(s);
+            let (l, g) = compiled.integrands(s, &z[..n], &z[n..2 * n], &lambda);
+            let lhat = (l + g.iter().zip(&lambda).map(|(g, l)| g * l).sum::<f64>()) / rate;
+            let slope: Vec<f64> = z[n..2 * n].iter().map(|v| v / rate).collect();
+            NodeValues { lhat, slope, momenta: compiled.momenta_at(s, &z[..n], &z[n..2 * n], &lambda) }
+        })
+        .collect();
+    let mut quantities: Vec<Quantity> = Vec::new();
     if system.autonomous {
-        let lam = lambda.clone();
         // Along x, Beltrami's L − Σ y'·∂L/∂y'; in time, the energy function h, its negative.
         let (name, label, sign) = if system.model.is_path() {
             ("beltrami", "Beltrami integral L - Σ q'·∂L/∂q'", 1.0)
@@ -936,33 +960,36 @@ fn first_integrals(
         quantities.push((
             name.into(),
             label.into(),
-            Box::new(move |y: &[f64], v: &[f64], x: f64| {
-                let (l, g) = plain.integrands(x, y, v, &lam);
-                let lhat = l + g.iter().zip(&lam).map(|(g, l)| g * l).sum::<f64>();
-                let p = plain.momenta_at(x, y, v, &lam);
-                sign * (lhat - v.iter().zip(&p).map(|(v, p)| v * p).sum::<f64>())
+            Box::new(move |v: &NodeValues| {
+                sign * (v.lhat - v.slope.iter().zip(&v.momenta).map(|(s, p)| s * p).sum::<f64>())
             }),
         ));
     }
     for (c, coord) in system.model.coords.iter().enumerate() {
         if system.cyclic[c] {
-            let lam = lambda.clone();
-            quantities.push((
-                format!("p_{}", coord.name),
-                format!("∂L/∂{}'", coord.name),
-                Box::new(move |y: &[f64], v: &[f64], x: f64| plain.momenta_at(x, y, v, &lam)[c]),
-            ));
+            let label = format!("∂L/∂{}'", coord.name);
+            quantities.push((format!("p_{}", coord.name), label, Box::new(move |v: &NodeValues| v.momenta[c])));
         }
     }
     quantities
         .into_iter()
         .map(|(name, label, f)| {
-            let values: Vec<f64> = mesh.iter().map(|&i| f(&states[i][..n], &states[i][n..], x[i])).collect();
+            let values: Vec<f64> = nodes.iter().map(&f).collect();
             let value = values[values.len() / 2];
             let deviation = values.iter().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max((v - value).abs()));
             FirstIntegral { name, label, value, deviation }
         })
         .collect()
+}
+
+/// A first integral: its name, its label and its value at a node.
+type Quantity = (String, String, Box<dyn Fn(&NodeValues) -> f64>);
+
+/// L̂, y' and ∂L̂/∂y' at a node of the extremal, in x.
+struct NodeValues {
+    lhat: f64,
+    slope: Vec<f64>,
+    momenta: Vec<f64>,
 }
 
 /// The multipliers that best satisfy the Euler–Lagrange equations along

@@ -11,7 +11,10 @@
 //!
 //! The unknowns are the node values Z_i and the stage slopes K_ij. Newton's
 //! method on the collocation equations eliminates the stage slopes of each
-//! interval locally (one small LU per interval), leaving one banded system
+//! interval locally (one small LU per interval, of the block of the
+//! components coupled there: a constant's stage slopes and those of a
+//! component nothing depends on, such as a running integral, are solved
+//! around it, `StageLayout`), leaving one banded system
 //! in the node values (boundary rows first, then one block row per
 //! interval, then the last boundary rows), factored with partial pivoting
 //! in time linear in the number of intervals ([`super::banded`]). Steps are
@@ -64,11 +67,8 @@ fn integrated_basis(theta: f64) -> [f64; STAGES] {
     let mut out = [0.0; STAGES];
     for (l, value) in out.iter_mut().enumerate() {
         // ℓ_l(τ) = Π_{m≠l} (τ − c_m)/(c_l − c_m) = α τ² + β τ + γ.
-        let (p, q): (Vec<f64>, f64) = {
-            let others: Vec<f64> = (0..STAGES).filter(|&m| m != l).map(|m| C[m]).collect();
-            let denominator: f64 = others.iter().map(|&cm| C[l] - cm).product();
-            (others, denominator)
-        };
+        let p = [C[(l + 1) % STAGES], C[(l + 2) % STAGES]];
+        let q = (C[l] - p[0]) * (C[l] - p[1]);
         let (alpha, beta, gamma) = (1.0 / q, -(p[0] + p[1]) / q, p[0] * p[1] / q);
         *value = alpha * theta.powi(3) / 3.0 + beta * theta * theta / 2.0 + gamma * theta;
     }
@@ -303,11 +303,12 @@ pub enum Grading {
     Both,
 }
 
-/// The power of a graded end: x_i = (i/N)^GRADING_POWER there. Two would
-/// restore the full order in exact arithmetic; one and a half balances it
-/// against the rounding of the equations in the smallest intervals (seen
-/// on the brachistochrone from rest: 2·10⁻¹³ with 256 intervals).
-pub const GRADING_POWER: f64 = 1.5;
+/// The power of a graded end: x_i = (i/N)^GRADING_POWER there, which
+/// restores the full order at a regular singular point of the equations
+/// when the right-hand side is evaluated there without cancellation (its
+/// terms may grow toward the point and cancel: the caller evaluates them
+/// precisely enough).
+pub const GRADING_POWER: f64 = 2.0;
 
 impl Grading {
     /// The density weight at u ∈ [0, 1] of the span.
@@ -383,7 +384,8 @@ pub struct BvpSolution {
     pub collocation: Collocation,
     /// The estimated error at the nodes (relative to 1 + magnitude).
     pub error: f64,
-    /// The largest scaled residual of the collocation equations at the end.
+    /// The largest scaled residual of the collocation equations at the end
+    /// ([`solve`]; NaN from [`solve_on_mesh`], which does not measure it).
     pub residual: f64,
     /// Newton iterations over every mesh.
     pub iterations: usize,
@@ -404,6 +406,11 @@ pub struct BvpSolution {
 /// error control, not Newton's method, judges the result.
 const STAGNATION: f64 = 1e-8;
 
+/// Below this scaled step, a full step a quarter of the one before is
+/// taken without the trial of the monotonicity test (see
+/// [`Newton::solve_mesh`]).
+const QUADRATIC: f64 = 1e-3;
+
 /// Newton's method on the collocation equations, one mesh at a time.
 struct Newton<'s> {
     system: &'s mut dyn BvpSystem,
@@ -413,10 +420,17 @@ struct Newton<'s> {
     da: usize,
     /// The stage matrix.
     a: [[f64; STAGES]; STAGES],
-    /// Per interval: the LU of S = I − h A ⊗ J (3d × 3d), row-major.
+    /// Per interval: S = I − h A ⊗ J (3d × 3d), row-major.
+    s_full: Vec<f64>,
+    /// Per interval: the LU of S's block in the coupled components (see
+    /// [`Kind`]), row-major in the first (3 × coupled)² entries of 9d².
     s_lu: Vec<f64>,
-    /// Per interval: the pivots of `s_lu`.
+    /// Per interval: the pivots of `s_lu` (3d each, the first 3 × coupled used).
     s_pivots: Vec<usize>,
+    /// Per interval: the stage slopes by [`Kind`].
+    layouts: Vec<StageLayout>,
+    /// Scratch space of [`stage_solve`].
+    stage_scratch: Vec<f64>,
     /// Per interval: P = S⁻¹ J̃ (3d × d), where J̃ stacks the stages' ∂f/∂z.
     p: Vec<f64>,
     /// The banded matrix in the node values.
@@ -425,8 +439,8 @@ struct Newton<'s> {
     iterations: usize,
     /// Right-hand sides evaluated.
     rhs_evals: usize,
-    /// The largest scaled residual at the last converged point.
-    residual: f64,
+    /// The scaled size of the last Newton step of the last converged mesh.
+    last_step: f64,
 }
 
 /// The residuals of the collocation equations at one point.
@@ -463,13 +477,16 @@ impl<'s> Newton<'s> {
             d,
             da,
             a: stage_matrix(),
+            s_full: Vec::new(),
             s_lu: Vec::new(),
             s_pivots: Vec::new(),
+            layouts: Vec::new(),
+            stage_scratch: Vec::new(),
             p: Vec::new(),
             global: BandedLu::new(0, 0, 0),
             iterations: 0,
             rhs_evals: 0,
-            residual: f64::INFINITY,
+            last_step: f64::INFINITY,
         }
     }
 
@@ -554,8 +571,10 @@ impl<'s> Newton<'s> {
         let (d, da) = (self.d, self.da);
         let n = sol.intervals();
         let m = STAGES * d;
+        self.s_full.resize(n * m * m, 0.0);
         self.s_lu.resize(n * m * m, 0.0);
         self.s_pivots.resize(n * m, 0);
+        self.layouts.resize_with(n, StageLayout::default);
         self.p.resize(n * m * d, 0.0);
         let size = d * (n + 1);
         let kl = da + d - 1;
@@ -573,7 +592,7 @@ impl<'s> Newton<'s> {
         let mut column = vec![0.0; m];
         for i in 0..n {
             let h = sol.x[i + 1] - sol.x[i];
-            let s = &mut self.s_lu[i * m * m..(i + 1) * m * m];
+            let s = &mut self.s_full[i * m * m..(i + 1) * m * m];
             for j in 0..STAGES {
                 let jj = &stage_jac[(i * STAGES + j) * d * d..(i * STAGES + j + 1) * d * d];
                 for l in 0..STAGES {
@@ -585,15 +604,31 @@ impl<'s> Newton<'s> {
                     }
                 }
             }
-            let pivots = &mut self.s_pivots[i * m..(i + 1) * m];
-            dense_lu_factor(s, m, pivots).map_err(|_| BvpFailure::Singular)?;
+            let jacobians = &stage_jac[i * STAGES * d * d..(i + 1) * STAGES * d * d];
+            let layout = &mut self.layouts[i];
+            layout.classify(jacobians, d);
+            let k = layout.coupled.len();
+            let lu = &mut self.s_lu[i * m * m..i * m * m + k * k];
+            for (r, &row) in layout.coupled.iter().enumerate() {
+                for (c, &col) in layout.coupled.iter().enumerate() {
+                    lu[r * k + c] = s[row * m + col];
+                }
+            }
+            let pivots = &mut self.s_pivots[i * m..i * m + k];
+            dense_lu_factor(lu, k, pivots).map_err(|_| BvpFailure::Singular)?;
+            let s: &[f64] = s;
+            let (lu, pivots, layout): (&[f64], &[usize], &StageLayout) = (lu, pivots, layout);
             for c in 0..d {
                 for j in 0..STAGES {
                     for a in 0..d {
                         column[j * d + a] = stage_jac[(i * STAGES + j) * d * d + a * d + c];
                     }
                 }
-                dense_lu_solve(s, m, pivots, &mut column);
+                // A component nothing depends on (a running integral) has
+                // a zero column, and so does P.
+                if column.iter().any(|v| *v != 0.0) {
+                    layout.solve(s, lu, pivots, &mut column, &mut self.stage_scratch);
+                }
                 for r in 0..m {
                     self.p[i * m * d + r * d + c] = column[r];
                 }
@@ -623,6 +658,7 @@ impl<'s> Newton<'s> {
     /// The Newton step −J⁻¹ r with the factored linearization: (δZ, δK).
     fn step(&self, sol: &Collocation, r: &Residual) -> (Vec<f64>, Vec<f64>) {
         let (d, da) = (self.d, self.da);
+        let mut scratch = Vec::new();
         let n = sol.intervals();
         let m = STAGES * d;
         let mut q = vec![0.0; n * m];
@@ -636,7 +672,15 @@ impl<'s> Newton<'s> {
             for (v, r) in qi.iter_mut().zip(&r.stages[i * m..(i + 1) * m]) {
                 *v = -r;
             }
-            dense_lu_solve(&self.s_lu[i * m * m..(i + 1) * m * m], m, &self.s_pivots[i * m..(i + 1) * m], qi);
+            let layout = &self.layouts[i];
+            let k = layout.coupled.len();
+            layout.solve(
+                &self.s_full[i * m * m..(i + 1) * m * m],
+                &self.s_lu[i * m * m..i * m * m + k * k],
+                &self.s_pivots[i * m..i * m + k],
+                qi,
+                &mut scratch,
+            );
             for a in 0..d {
                 let mut rho = -r.continuity[i * d + a];
                 for j in 0..STAGES {
@@ -667,11 +711,18 @@ impl<'s> Newton<'s> {
         let d = self.d;
         let newton_tol = (1e-3 * options.tol).clamp(1e-14, 1e-6);
         let (mut stage_jac, mut bc_jac) = (Vec::new(), Vec::new());
+        let (mut trial_stage_jac, mut trial_bc_jac) = (Vec::new(), Vec::new());
+        // The residual at `sol` when the last trial taken computed it, its
+        // Jacobians then in `stage_jac` and `bc_jac`.
+        let mut known: Option<Residual> = None;
         let mut lambda: f64 = 1.0;
         let mut previous = f64::INFINITY;
         for _ in 0..options.max_iterations {
             self.iterations += 1;
-            let r = self.residual(sol, Some((&mut stage_jac, &mut bc_jac)))?;
+            let r = match known.take() {
+                Some(r) => r,
+                None => self.residual(sol, Some((&mut stage_jac, &mut bc_jac)))?,
+            };
             self.factor(sol, &stage_jac, &bc_jac)?;
             let (dz, dk) = self.step(sol, &r);
             let scale = scales(sol);
@@ -682,13 +733,18 @@ impl<'s> Newton<'s> {
             // Converged, or down to rounding (the steps stop shrinking).
             if norm <= newton_tol || (norm < STAGNATION && norm > 0.25 * previous) {
                 apply(sol, &dz, &dk, 1.0);
-                self.residual = match self.residual(sol, None) {
-                    Ok(r) => r.size(d, &scales(sol)),
-                    Err(_) => norm,
-                };
+                self.last_step = norm;
                 return Ok(());
             }
+            // Full steps contracting fast near the solution: Newton's method
+            // is in its quadratic phase, and the next iteration's residual
+            // judges the step, so it is taken without a trial.
+            let quadratic = lambda == 1.0 && norm <= 0.25 * previous && norm < QUADRATIC;
             previous = norm;
+            if quadratic {
+                apply(sol, &dz, &dk, 1.0);
+                continue;
+            }
             lambda = (4.0 * lambda).min(1.0);
             // Backtracking on the natural level function ‖J⁻¹ r‖ (the old
             // J): a few halvings, then the shortest finite trial is taken
@@ -699,17 +755,22 @@ impl<'s> Newton<'s> {
             loop {
                 let mut trial = sol.clone();
                 apply(&mut trial, &dz, &dk, lambda);
-                let level = match self.residual(&trial, None) {
+                // The trial's residual with its Jacobians: the next
+                // iteration's, when the trial is taken.
+                let level = match self.residual(&trial, Some((&mut trial_stage_jac, &mut trial_bc_jac))) {
                     Ok(rt) => {
                         let (simplified, _) = self.step(&trial, &rt);
                         let bar = scaled_norm(&simplified, d, &scale);
-                        if bar.is_finite() { Some(bar) } else { None }
+                        if bar.is_finite() { Some((bar, rt)) } else { None }
                     }
                     Err(_) => None,
                 };
                 match level {
-                    Some(bar) if bar <= (1.0 - lambda / 4.0) * norm => {
+                    Some((bar, rt)) if bar <= (1.0 - lambda / 4.0) * norm => {
                         *sol = trial;
+                        known = Some(rt);
+                        std::mem::swap(&mut stage_jac, &mut trial_stage_jac);
+                        std::mem::swap(&mut bc_jac, &mut trial_bc_jac);
                         break;
                     }
                     Some(_) => {
@@ -738,6 +799,82 @@ impl<'s> Newton<'s> {
             }
         }
         Err(BvpFailure::NoConvergence { iterations: self.iterations, step: previous })
+    }
+}
+
+/// The stage slopes of an interval by how their component enters the
+/// stage equations there, from the stages' Jacobians: *constant* where its
+/// row of ∂f/∂z is zero (z' = 0, or a slope that depends on nothing),
+/// *passive* where its column is zero (nothing depends on it: a running
+/// integral), *coupled* otherwise. Ordered so, the stage matrix S = I − h A
+/// ⊗ J is block lower triangular with identity blocks for the constant and
+/// the passive slopes, so only the coupled block is factored: a constant's
+/// stage slopes are their right-hand sides, and a passive one's follow from
+/// the others'. Each list holds the indices j d + c into the 3d slopes.
+#[derive(Clone, Debug, Default)]
+struct StageLayout {
+    constant: Vec<usize>,
+    coupled: Vec<usize>,
+    passive: Vec<usize>,
+}
+
+impl StageLayout {
+    /// The lists from the stages' Jacobians (`STAGES` × d²).
+    fn classify(&mut self, jacobians: &[f64], d: usize) {
+        self.constant.clear();
+        self.coupled.clear();
+        self.passive.clear();
+        let mut kinds = Vec::with_capacity(d);
+        for c in 0..d {
+            let row = jacobians.chunks(d * d).any(|j| j[c * d..(c + 1) * d].iter().any(|v| *v != 0.0));
+            let column = jacobians.chunks(d * d).any(|j| (0..d).any(|a| j[a * d + c] != 0.0));
+            kinds.push((row, column));
+        }
+        for j in 0..STAGES {
+            for (c, &kind) in kinds.iter().enumerate() {
+                let list = match kind {
+                    (false, _) => &mut self.constant,
+                    (true, true) => &mut self.coupled,
+                    (true, false) => &mut self.passive,
+                };
+                list.push(j * d + c);
+            }
+        }
+    }
+
+    /// Solves S x = b in place by the blocks: `s` is S (3d × 3d), `lu` and
+    /// `pivots` the LU of its coupled block, `t` scratch space.
+    fn solve(&self, s: &[f64], lu: &[f64], pivots: &[usize], b: &mut [f64], t: &mut Vec<f64>) {
+        let m = b.len();
+        // Constant: x = b. Coupled: S_cc x_c = b_c − S_ck x_k.
+        t.clear();
+        for &row in &self.coupled {
+            let s_row = &s[row * m..(row + 1) * m];
+            t.push(self.constant.iter().fold(b[row], |v, &k| v - s_row[k] * b[k]));
+        }
+        if !t.is_empty() {
+            dense_lu_solve(lu, t.len(), pivots, t);
+        }
+        for (&row, &v) in self.coupled.iter().zip(t.iter()) {
+            b[row] = v;
+        }
+        // Passive: x_p = b_p − S_pc x_c − S_pk x_k.
+        for &row in &self.passive {
+            let s_row = &s[row * m..(row + 1) * m];
+            let v = self.coupled.iter().chain(&self.constant).fold(b[row], |v, &c| v - s_row[c] * b[c]);
+            b[row] = v;
+        }
+    }
+}
+
+impl Newton<'_> {
+    /// The largest scaled residual of the collocation equations at `sol`
+    /// (the last Newton step's size where they are not defined).
+    fn measured(&mut self, sol: &Collocation) -> f64 {
+        match self.residual(sol, None) {
+            Ok(r) => r.size(self.d, &scales(sol)),
+            Err(_) => self.last_step,
+        }
     }
 }
 
@@ -773,7 +910,7 @@ pub fn solve_on_mesh(
     Ok(BvpSolution {
         collocation: sol,
         error: f64::NAN,
-        residual: newton.residual,
+        residual: f64::NAN,
         iterations: newton.iterations,
         rhs_evals: newton.rhs_evals,
         meshes: 1,
@@ -795,19 +932,20 @@ pub fn solve(system: &mut dyn BvpSystem, guess: Collocation, options: &BvpOption
     let mut coarse = guess;
     newton.solve_mesh(&mut coarse, options)?;
     let mut meshes = 1;
-    let mut best: Option<(Collocation, f64, f64)> = None;
+    let mut best: Option<(Collocation, f64)> = None;
     loop {
         let mut fine = coarse.halved();
         newton.solve_mesh(&mut fine, options)?;
         meshes += 1;
         let error = difference(&coarse, &fine) / (2f64.powi(options.order) - 1.0);
         // Rounding reached: the estimate no longer falls as the mesh is refined.
-        let floor = best.as_ref().is_some_and(|(_, e, _)| error > 0.5 * e);
+        let floor = best.as_ref().is_some_and(|(_, e)| error > 0.5 * e);
         if error <= options.tol || floor {
-            let (collocation, error, residual) = match best {
-                Some((c, e, r)) if floor && e < error => (c, e, r),
-                _ => (fine, error, newton.residual),
+            let (collocation, error) = match best {
+                Some((c, e)) if floor && e < error => (c, e),
+                _ => (fine, error),
             };
+            let residual = newton.measured(&collocation);
             return Ok(BvpSolution {
                 collocation,
                 error,
@@ -818,8 +956,8 @@ pub fn solve(system: &mut dyn BvpSystem, guess: Collocation, options: &BvpOption
                 limited: error > options.tol,
             });
         }
-        if best.as_ref().is_none_or(|(_, e, _)| error < *e) {
-            best = Some((fine.clone(), error, newton.residual));
+        if best.as_ref().is_none_or(|(_, e)| error < *e) {
+            best = Some((fine.clone(), error));
         }
         let n = coarse.intervals();
         let ratio = (error / options.tol).powf(1.0 / f64::from(options.order));
