@@ -164,6 +164,31 @@ fn the_catenoid_has_two_branches_until_the_rings_are_too_far_apart() {
 }
 
 #[test]
+fn both_branches_are_found_up_to_the_fold_and_none_beyond_it() {
+    // The critical half spacing d* = u*/cosh u* (u* tanh u* = 1), bracketed
+    // to 1e-4: just inside it both catenoids are found to 1e-12 (their
+    // areas differ by 1e-6 there), just outside it none.
+    let critical = bisect(|u| u * u.tanh() - 1.0, 0.5, 2.0);
+    let spacing = critical / critical.cosh();
+    let catenoid = |d: f64| {
+        format!(
+            "along x\ncoord y\nL = y*sqrt(1 + y'^2)\nextremize from x = {}, y = 1 to x = {d}, y = 1 tol 1e-12\n",
+            -d
+        )
+    };
+    let d = (1.0 - 1e-4) * spacing;
+    let e = extremal(&catenoid(d));
+    let area = |a: f64| a * d + 0.5 * a * a * (2.0 * d / a).sinh();
+    let [shallow, deep] = catenoid_branches(d, 1.0);
+    assert!(relative(e.value, area(shallow)) < 1e-12, "the shallow branch: {} against {}", e.value, area(shallow));
+    assert_eq!(e.others.len(), 1, "both branches are found next to the fold");
+    assert!(relative(e.others[0].value, area(deep)) < 1e-12, "the deep branch: {}", e.others[0].value);
+    assert!(relative(e.others[0].value, e.value) > 1e-7, "two distinct branches");
+    let message = failure(&catenoid((1.0 + 1e-4) * spacing));
+    assert!(message.contains("no extremal joins the ends"), "{message}");
+}
+
+#[test]
 fn several_constraints_have_one_multiplier_each() {
     // L = y'²/2 with ∫y = 1 and ∫x y = 0.3 from (0, 0) to (1, 0): y'' = λ + μ x,
     // a cubic; the two conditions are linear in (λ, μ): λ = −84, μ = 144.
