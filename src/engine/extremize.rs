@@ -498,7 +498,7 @@ impl Engine {
             names.iter().enumerate().map(|(k, name)| (name.clone(), z[2 * n + m + k])).collect()
         };
         let best = &solved[0];
-        let (x, states, mesh) = self.path_samples(&problem, &best.collocation);
+        let (x, states, mesh) = path_samples(&problem, &best.collocation, &mut bvp_system);
         let integrals = first_integrals(&problem, &best.collocation, &multipliers_of(best));
         let report = ExtremalReport {
             independent: independent.clone(),
@@ -840,41 +840,66 @@ impl Engine {
             degenerate,
         }
     }
+}
 
-    /// The extremal at enough samples for plots, in x: the nodes and points
-    /// between them on the collocation polynomials, each (y, y').
-    fn path_samples(&self, problem: &Problem, sol: &Collocation) -> (Vec<f64>, Vec<Vec<f64>>, Vec<usize>) {
-        let n = problem.n;
-        let intervals = sol.intervals();
-        let per = MIN_SAMPLES.div_ceil(intervals).max(1);
-        let mut x = Vec::with_capacity(intervals * per + 1);
-        let mut states = Vec::with_capacity(intervals * per + 1);
-        let mut value = vec![0.0; sol.dim];
-        let mut slope = vec![0.0; sol.dim];
-        let mut push = |s: f64, z: &[f64], near: f64| {
-            let (xi, rate) = problem.x_of(s);
-            let mut state: Vec<f64> = z[..n].iter().zip(&problem.shift).map(|(u, s)| u + s).collect();
-            for c in 0..n {
-                // At a stretched end dy/dx is the limit, infinite.
-                let v = if rate == 0.0 { f64::INFINITY.copysign(near) } else { z[n + c] / rate };
-                state.push(v);
-            }
-            x.push(xi);
-            states.push(state);
-        };
-        let mesh: Vec<usize> = (0..=intervals).map(|i| i * per).collect();
-        for i in 0..intervals {
-            for k in 0..per {
-                let theta = k as f64 / per as f64;
-                sol.eval_in(i, theta, &mut value, &mut slope);
-                let near = slope[0];
-                push(sol.x[i] + theta * (sol.x[i + 1] - sol.x[i]), &value, near);
-            }
+/// The extremal at enough samples for plots, in x: the nodes and points
+/// between them, each (y, y'). Between two nodes where the accelerations
+/// are defined, y and y' come from the quintic through y, y' and y'' at
+/// both (as accurate as the nodes); elsewhere (a stretched singular end)
+/// from the collocation polynomial.
+fn path_samples(
+    problem: &Problem,
+    sol: &Collocation,
+    system: &mut dyn bvp::BvpSystem,
+) -> (Vec<f64>, Vec<Vec<f64>>, Vec<usize>) {
+    let n = problem.n;
+    let intervals = sol.intervals();
+    let per = MIN_SAMPLES.div_ceil(intervals).max(1);
+    let accelerations = node_accelerations(sol, n, system);
+    let mut x = Vec::with_capacity(intervals * per + 1);
+    let mut states = Vec::with_capacity(intervals * per + 1);
+    let mut value = vec![0.0; sol.dim];
+    let mut slope = vec![0.0; sol.dim];
+    let mut push = |s: f64, z: &[f64], near: f64| {
+        let (xi, rate) = problem.x_of(s);
+        let mut state: Vec<f64> = z[..n].iter().zip(&problem.shift).map(|(u, s)| u + s).collect();
+        for c in 0..n {
+            // At a stretched end dy/dx is the limit, infinite.
+            let v = if rate == 0.0 { f64::INFINITY.copysign(near) } else { z[n + c] / rate };
+            state.push(v);
         }
-        let last = sol.node(intervals).to_vec();
-        push(sol.x[intervals], &last, last[n]);
-        (x, states, mesh)
+        x.push(xi);
+        states.push(state);
+    };
+    let mesh: Vec<usize> = (0..=intervals).map(|i| i * per).collect();
+    for i in 0..intervals {
+        for k in 0..per {
+            let theta = k as f64 / per as f64;
+            match (&accelerations[i], &accelerations[i + 1]) {
+                (Some(a), Some(b)) if k > 0 => sol.eval_second_order(i, theta, n, [a, b], &mut value, &mut slope),
+                _ => sol.eval_in(i, theta, &mut value, &mut slope),
+            }
+            let near = slope[0];
+            push(sol.x[i] + theta * (sol.x[i + 1] - sol.x[i]), &value, near);
+        }
     }
+    let last = sol.node(intervals).to_vec();
+    push(sol.x[intervals], &last, last[n]);
+    (x, states, mesh)
+}
+
+/// y'' at every node of `sol`, `None` where the right-hand side is not
+/// defined or not finite.
+fn node_accelerations(sol: &Collocation, n: usize, system: &mut dyn bvp::BvpSystem) -> Vec<Option<Vec<f64>>> {
+    let d = sol.dim;
+    let (mut f, mut jacobian) = (vec![0.0; d], vec![0.0; d * d]);
+    (0..=sol.intervals())
+        .map(|i| {
+            let defined = system.rhs(sol.x[i], sol.node(i), &mut f, &mut jacobian).is_ok();
+            let acc = &f[n..2 * n];
+            (defined && acc.iter().all(|a| a.is_finite())).then(|| acc.to_vec())
+        })
+        .collect()
 }
 
 /// Whether L is finite at (x, y) for some slope: an integrand not finite

@@ -204,6 +204,34 @@ impl Collocation {
         }
     }
 
+    /// As [`Collocation::eval_in`], for a second-order system z = (y, y',
+    /// …) with `n` coordinates whose accelerations y'' at the interval's
+    /// ends are `acc`: y and y' from the quintic Hermite interpolant of y,
+    /// y' and y'' at both ends, the other components from the collocation
+    /// polynomial. The nodes are accurate to the method's order six while
+    /// the polynomial between them is only a cubic (error O(h⁴)); the
+    /// quintic keeps y to O(h⁶) and y' to O(h⁵) between the nodes.
+    pub fn eval_second_order(
+        &self,
+        i: usize,
+        theta: f64,
+        n: usize,
+        acc: [&[f64]; 2],
+        value: &mut [f64],
+        slope: &mut [f64],
+    ) {
+        self.eval_in(i, theta, value, slope);
+        let d = self.dim;
+        let h = self.x[i + 1] - self.x[i];
+        let (za, zb) = (&self.z[i * d..(i + 1) * d], &self.z[(i + 1) * d..(i + 2) * d]);
+        let (w, dw) = quintic_hermite(theta);
+        for c in 0..n {
+            let ends = [za[c], h * za[n + c], h * h * acc[0][c], zb[c], h * zb[n + c], h * h * acc[1][c]];
+            value[c] = ends.iter().zip(&w).map(|(e, w)| e * w).sum();
+            value[n + c] = ends.iter().zip(&dw).map(|(e, w)| e * w).sum::<f64>() / h;
+        }
+    }
+
     /// The value and derivative at any x of the mesh's span (clamped).
     pub fn eval(&self, x: f64, value: &mut [f64], slope: &mut [f64]) {
         let n = self.intervals();
@@ -878,6 +906,31 @@ impl Newton<'_> {
     }
 }
 
+/// The quintic Hermite basis on [0, 1] at θ and its derivative in θ, in the
+/// order (y₀, h y₀', h² y₀'', y₁, h y₁', h² y₁'').
+fn quintic_hermite(t: f64) -> ([f64; 6], [f64; 6]) {
+    let (t2, t3) = (t * t, t * t * t);
+    let (t4, t5) = (t3 * t, t3 * t2);
+    (
+        [
+            1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5,
+            t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5,
+            0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5,
+            10.0 * t3 - 15.0 * t4 + 6.0 * t5,
+            -4.0 * t3 + 7.0 * t4 - 3.0 * t5,
+            0.5 * t3 - t4 + 0.5 * t5,
+        ],
+        [
+            -30.0 * t2 + 60.0 * t3 - 30.0 * t4,
+            1.0 - 18.0 * t2 + 32.0 * t3 - 15.0 * t4,
+            t - 4.5 * t2 + 6.0 * t3 - 2.5 * t4,
+            30.0 * t2 - 60.0 * t3 + 30.0 * t4,
+            -12.0 * t2 + 28.0 * t3 - 15.0 * t4,
+            1.5 * t2 - 4.0 * t3 + 2.5 * t4,
+        ],
+    )
+}
+
 /// max over nodes and components of |δz_c| / scale_c.
 fn scaled_norm(dz: &[f64], d: usize, scale: &[f64]) -> f64 {
     dz.iter().enumerate().fold(0.0f64, |m, (i, v)| if v.is_nan() { f64::NAN } else { m.max(v.abs() / scale[i % d]) })
@@ -1135,6 +1188,38 @@ mod tests {
         }
         let order = (errors[0] / errors[1]).log2();
         assert!(order > 5.5, "observed order {order} from {errors:?}");
+    }
+
+    #[test]
+    fn between_the_nodes_the_quintic_converges_at_order_six_and_the_cubic_at_four() {
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let options = BvpOptions { tol: 1e-12, ..BvpOptions::default() };
+        // The largest errors of y on the cubic, and of y and y' on the quintic.
+        let mut errors = Vec::new();
+        for n in [4, 8] {
+            let sol = solve_on_mesh(&mut Harmonic, line(n, 0.0, half_pi, 0.0, 1.0), &options).expect("solves");
+            let c = &sol.collocation;
+            let (mut value, mut slope) = ([0.0; 2], [0.0; 2]);
+            let mut worst = [0.0f64; 3];
+            for i in 0..n {
+                // y'' = −y at the nodes.
+                let acc = [[-c.node(i)[0]], [-c.node(i + 1)[0]]];
+                for theta in [0.25, 0.5, 0.75] {
+                    let x = c.x[i] + theta * (c.x[i + 1] - c.x[i]);
+                    c.eval_in(i, theta, &mut value, &mut slope);
+                    worst[0] = worst[0].max((value[0] - x.sin()).abs());
+                    c.eval_second_order(i, theta, 1, [&acc[0], &acc[1]], &mut value, &mut slope);
+                    worst[1] = worst[1].max((value[0] - x.sin()).abs());
+                    worst[2] = worst[2].max((value[1] - x.cos()).abs());
+                }
+            }
+            errors.push(worst);
+        }
+        let order = |k: usize| (errors[0][k] / errors[1][k]).log2();
+        assert!((3.5..4.5).contains(&order(0)), "the cubic's order {} from {errors:?}", order(0));
+        assert!(order(1) > 5.5, "the quintic's order {} from {errors:?}", order(1));
+        assert!(order(2) > 4.5, "the quintic's slope's order {} from {errors:?}", order(2));
+        assert!(errors[1][1] < 1e-2 * errors[1][0], "{errors:?}");
     }
 
     #[test]

@@ -113,8 +113,9 @@ fn the_catenary_of_a_given_length_and_its_multiplier() {
     let (name, got) = &e.multipliers[0];
     assert_eq!(name, "lam");
     assert!(relative(*got, lambda) < 1e-12, "λ = {got} against {lambda}");
-    for &i in &e.mesh {
-        let (x, y) = (e.x[i], e.path[0][i]);
+    // The shape at every sample of the path, between the nodes too.
+    assert!(e.x.len() > 1000, "{} samples", e.x.len());
+    for (&x, &y) in e.x.iter().zip(&e.path[0]) {
         let want = c * (x / c).cosh() - lambda;
         assert!((y - want).abs() < 1e-12, "y({x}) = {y} against {want}");
     }
