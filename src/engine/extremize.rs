@@ -16,7 +16,7 @@
 //!   smooth in s (y ∝ s² at the cusp), and Gauss collocation never
 //!   evaluates the integrand at the ends. Next to such an end the terms of
 //!   the equations in s grow like 1/s² and cancel, so there M and F are
-//!   evaluated in double-double ([`PRECISE_WIDTH`]); only the system in s
+//!   evaluated in double-double (`PRECISE_WIDTH`); only the system in s
 //!   is compiled (the first integrals come from its kernels too).
 //! - The starts, none of them the user's: the straight line between the
 //!   ends (constant to a free end), then the line bent by a sine bump of
