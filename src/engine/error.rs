@@ -221,7 +221,6 @@ pub enum EngineError {
         NoSeries::Switching => "its forces switch sign across surfaces (`sign`), where the motion is not smooth",
         NoSeries::Unresolved => "an expression has a symbol with no value",
         NoSeries::Canonical => "it integrates Lagrange's equations only (drop `canonical`: the motion is the same)",
-        NoSeries::Tangents => "it does not carry the tangent vectors of Lyapunov exponents",
     })]
     TaylorNotApplicable(NoSeries),
     /// Störmer–Verlet on a model that is not separable.

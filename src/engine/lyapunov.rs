@@ -8,9 +8,9 @@ use std::time::Instant;
 use crate::Error;
 use crate::numeric::lyapunov::{benettin, benettin_from, initial_tangents, orthonormalise};
 use crate::numeric::ode::{Method, Monitor, Options};
+use crate::simulation::CompiledTangent;
 use crate::simulation::constrained::ConstrainedRhs;
 use crate::simulation::constrained_tangent::ConstrainedTangentFlow;
-use crate::simulation::{CompiledTangent, NoSeries};
 
 use super::Engine;
 use super::error::EngineError;
@@ -30,7 +30,8 @@ impl Engine {
     /// [`DEFAULT_LYAPUNOV_TIME`]), in 1/time: the tangent vectors are
     /// re-orthonormalised every `t_end / 1000`, and the estimate after each
     /// interval is the report's history. The method, tolerances and inputs
-    /// are the last `simulate`'s (DOP853 at 10⁻⁹ before any), in (q, q').
+    /// are the last `simulate`'s (DOP853 at 10⁻⁹ before any, and DOP853 at
+    /// its tolerances after `method taylor`), in (q, q').
     /// An interrupted run keeps the estimate of the intervals it finished.
     ///
     /// # Errors
@@ -58,10 +59,13 @@ impl Engine {
         let loaded = self.loaded()?;
         let compiled = loaded.derived.compiled.as_ref().ok_or(EngineError::NoModel)?;
         let n = compiled.n;
-        let method = settings.method.unwrap_or(Method::Dop853);
-        if method == Method::Taylor {
-            return Err(EngineError::TaylorNotApplicable(NoSeries::Tangents).into());
-        }
+        // The tangent equations have no Taylor series here: after a run of
+        // `method taylor` they are integrated by DOP853 at its tolerances
+        // (the report names the method used).
+        let method = match settings.method {
+            None | Some(Method::Taylor) => Method::Dop853,
+            Some(method) => method,
+        };
         let mut options = Options::new(0.0, t_end).with_tolerances(settings.rtol, settings.atol);
         if !method.is_adaptive() {
             options = options.with_step(settings.dt.unwrap_or(base.t_end / 1000.0));

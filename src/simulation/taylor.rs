@@ -36,8 +36,6 @@ pub enum NoSeries {
     /// The run asked for is of Hamilton's equations (`canonical`), whose
     /// series is not built (the Lagrangian run is the same motion).
     Canonical,
-    /// The run asked for carries tangent vectors (`lyapunov`).
-    Tangents,
 }
 
 /// The relative pivot floor of M₀'s Cholesky factorisation.

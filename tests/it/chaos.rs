@@ -5,7 +5,7 @@
 use mech::session::report::SectionReport;
 use mech::session::{Mode, Report, Session};
 
-use super::support::{assert_close, errors, run};
+use super::support::{assert_close, errors, exponents, run};
 
 /// The Hénon–Heiles model at energy `energy`, started on the section x = 0
 /// at y = y0 with y' = 0 (x' > 0 from the energy).
@@ -251,19 +251,6 @@ fn bad_sections_are_located() {
     assert!(text.contains("given twice"), "{text}");
     let (_, text) = errors(&format!("{model}poincare z = 0"));
     assert!(text.contains("`z`"), "{text}");
-}
-
-/// The Lyapunov report of a script, which must succeed (the last one).
-fn exponents(src: &str) -> mech::session::report::LyapunovReport {
-    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
-    reports
-        .into_iter()
-        .filter_map(|r| match r {
-            Report::Lyapunov(l) => Some(l),
-            _ => None,
-        })
-        .last()
-        .expect("the script computes exponents")
 }
 
 /// The double pendulum (unit masses and lengths) from θ1 = θ2 = `angle` at rest.

@@ -300,3 +300,16 @@ pub fn equilibria_report(src: &str) -> mech::engine::report::EquilibriaReport {
         })
         .expect("an equilibria report")
 }
+
+/// The report of a script's last `lyapunov`.
+pub fn exponents(src: &str) -> mech::session::report::LyapunovReport {
+    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
+    reports
+        .into_iter()
+        .filter_map(|r| match r {
+            Report::Lyapunov(l) => Some(l),
+            _ => None,
+        })
+        .last()
+        .expect("the script computes exponents")
+}

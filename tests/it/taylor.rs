@@ -7,7 +7,7 @@
 use mech::session::Report;
 use mech::session::report::SectionReport;
 
-use super::support::{assert_close, elliptic_k, errors, run};
+use super::support::{assert_close, elliptic_k, errors, exponents, run};
 
 /// The final state of the first `simulate` of a script, by name.
 fn final_state(src: &str) -> (mech::engine::SimReport, impl Fn(&str) -> f64) {
@@ -114,7 +114,6 @@ fn models_without_a_series_are_located_errors() {
             "constraints",
         ),
         ("coord x\nL = x'^2/2 - x^2/2\ninit x = 1\nsimulate 1 method taylor canonical\n", "canonical"),
-        ("coord x\nL = x'^2/2 - x^2/2\ninit x = 1\nsimulate 1 method taylor\nlyapunov 10\n", "tangent"),
     ];
     for (src, words) in cases {
         let (diagnostics, rendered) = errors(src);
@@ -122,4 +121,21 @@ fn models_without_a_series_are_located_errors() {
         assert!(rendered.contains("taylor") && rendered.contains(words), "{src}\n{rendered}");
         assert!(rendered.contains("bad.mech:"), "located: {rendered}");
     }
+}
+
+#[test]
+fn lyapunov_after_a_taylor_run_integrates_the_tangents_with_dop853_at_its_tolerances() {
+    // The tangent equations have no series: the exponents after a Taylor
+    // run are DOP853's at the same tolerances, bit for bit.
+    let model = "param E = 1/8, y0 = 0.1\ncoord x, y\nL = (x'^2 + y'^2)/2 - (x^2 + y^2)/2 - x^2*y + y^3/3\n\
+                 init x = 0, y = y0, y' = 0, x' = sqrt(2*E - y0^2 + 2*y0^3/3)\n";
+    let after_taylor =
+        exponents(&format!("{model}simulate 10 method taylor rtol 1e-11 atol 1e-11\nlyapunov 200 spectrum"));
+    let dop853 = exponents(&format!("{model}simulate 10 method dop853 rtol 1e-11 atol 1e-11\nlyapunov 200 spectrum"));
+    assert_eq!(after_taylor.run.method, mech::numeric::ode::Method::Dop853);
+    assert_eq!((after_taylor.run.rtol, after_taylor.run.atol), (1e-11, 1e-11));
+    assert_eq!(after_taylor.exponents, dop853.exponents);
+    // A Hamiltonian system's spectrum: ± pairs summing to zero.
+    let sum: f64 = after_taylor.exponents.iter().sum();
+    assert!(sum.abs() < 1e-6, "the exponents sum to {sum}");
 }
