@@ -845,8 +845,8 @@ impl Engine {
 /// The extremal at enough samples for plots, in x: the nodes and points
 /// between them, each (y, y'). Between two nodes where the accelerations
 /// are defined, y and y' come from the quintic through y, y' and y'' at
-/// both (as accurate as the nodes); elsewhere (a stretched singular end)
-/// from the collocation polynomial.
+/// both (as accurate as the nodes; in the variable solved in, s at a
+/// stretched end); elsewhere from the collocation polynomial.
 fn path_samples(
     problem: &Problem,
     sol: &Collocation,

@@ -88,7 +88,14 @@ fn the_brachistochrone_from_rest_is_the_cycloid() {
                extremize from x = 0, y = 10 to x = 3, y = 2 tol 1e-12\n";
     let all = extremals(src);
     for (e, (b, d)) in all.iter().zip([(10.0, 5.0), (3.0, 8.0)]) {
-        let (time, _, r) = cycloid_time(9.81, b, d);
+        let (time, theta_end, r) = cycloid_time(9.81, b, d);
+        // Every sample of the path on the cycloid x = R(θ − sin θ),
+        // y = 10 − R(1 − cos θ), the samples between nodes too.
+        for (&x, &y) in e.x.iter().zip(&e.path[0]) {
+            let theta = bisect(|t| r * (t - t.sin()) - x, 0.0, theta_end * (1.0 + 1e-9));
+            let want = 10.0 - r * (1.0 - theta.cos());
+            assert!((y - want).abs() < 1e-12 * d, "y({x}) = {y} against the cycloid's {want}");
+        }
         // The terms of order 1/s² in the stretched equations that cancel
         // are evaluated in double-double next to the cusp (see
         // docs/variations.md), so the value is good to the tolerance.
