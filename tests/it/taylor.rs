@@ -72,6 +72,10 @@ fn a_driven_oscillator_follows_its_closed_form() {
     assert_close(value("x'"), (-t.sin() + 2.0 * (2.0 * t).sin()) / 3.0, 1e-12, "x'(30)");
 }
 
+/// Hénon–Heiles at E = 1/8, started on the section x = 0 (y0 = 0.1: a regular orbit).
+const HENON_HEILES: &str = "param E = 1/8, y0 = 0.1\ncoord x, y\nL = (x'^2 + y'^2)/2 - (x^2 + y^2)/2 - x^2*y + y^3/3\n\
+                            init x = 0, y = y0, y' = 0, x' = sqrt(2*E - y0^2 + 2*y0^3/3)\n";
+
 /// The section report of a script.
 fn section(src: &str) -> SectionReport {
     let reports = run(src).unwrap_or_else(|e| panic!("{e}"));
@@ -86,8 +90,7 @@ fn section(src: &str) -> SectionReport {
 
 #[test]
 fn henon_heiles_sections_lie_on_the_energy_surface_and_match_dop853() {
-    let model = "param E = 1/8, y0 = 0.1\ncoord x, y\nL = (x'^2 + y'^2)/2 - (x^2 + y^2)/2 - x^2*y + y^3/3\n\
-                 init x = 0, y = y0, y' = 0, x' = sqrt(2*E - y0^2 + 2*y0^3/3)\n";
+    let model = HENON_HEILES;
     let taylor =
         section(&format!("{model}simulate 10 method taylor rtol 1e-15 atol 1e-15\npoincare x = 0 rising n 300"));
     let reference = section(&format!("{model}simulate 10 rtol 1e-13 atol 1e-13\npoincare x = 0 rising n 300"));
@@ -127,8 +130,7 @@ fn models_without_a_series_are_located_errors() {
 fn lyapunov_after_a_taylor_run_integrates_the_tangents_with_dop853_at_its_tolerances() {
     // The tangent equations have no series: the exponents after a Taylor
     // run are DOP853's at the same tolerances, bit for bit.
-    let model = "param E = 1/8, y0 = 0.1\ncoord x, y\nL = (x'^2 + y'^2)/2 - (x^2 + y^2)/2 - x^2*y + y^3/3\n\
-                 init x = 0, y = y0, y' = 0, x' = sqrt(2*E - y0^2 + 2*y0^3/3)\n";
+    let model = HENON_HEILES;
     let after_taylor =
         exponents(&format!("{model}simulate 10 method taylor rtol 1e-11 atol 1e-11\nlyapunov 200 spectrum"));
     let dop853 = exponents(&format!("{model}simulate 10 method dop853 rtol 1e-11 atol 1e-11\nlyapunov 200 spectrum"));
