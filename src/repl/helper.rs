@@ -72,8 +72,9 @@ impl MechHelper {
         let mut words: Vec<String> = self.names.clone();
         words.extend(crate::session::function_names().map(str::to_string));
         words.extend(["pi", "t"].map(str::to_string));
+        let methods = crate::syntax::ast::Method::ALL.map(|m| m.name());
         let options: &[&str] = match first_word(before) {
-            "simulate" if last_word(before) == "method" => &["dop853", "rk45", "rk4", "verlet", "gauss4", "taylor"],
+            "simulate" if last_word(before) == "method" => &methods,
             "simulate" => &["dt", "method", "rtol", "atol", "canonical"],
             "plot" => &["vs", "to", "phase", "potential", "grid", "from"],
             "animate" => &["fps", "duration"],

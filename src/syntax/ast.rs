@@ -354,6 +354,24 @@ pub enum Method {
     Taylor,
 }
 
+impl Method {
+    /// Every integrator, in the order the language lists them.
+    pub const ALL: [Method; 6] =
+        [Method::Dop853, Method::Rk45, Method::Rk4, Method::Verlet, Method::Gauss4, Method::Taylor];
+
+    /// The name written after `method`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dop853 => "dop853",
+            Method::Rk45 => "rk45",
+            Method::Rk4 => "rk4",
+            Method::Verlet => "verlet",
+            Method::Gauss4 => "gauss4",
+            Method::Taylor => "taylor",
+        }
+    }
+}
+
 /// `simulate 10 dt 0.01 method rk4 rtol 1e-9 atol 1e-9 [canonical]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulate {

@@ -713,23 +713,15 @@ impl Lower {
     fn lower_sim_method(&self, pair: Pair<'_, Rule>) -> Lowered<(Method, Span)> {
         let name = child(&mut parts(pair), "grammar: method has a name");
         let span = self.span(&name);
-        let method = match name.as_str() {
-            "dop853" => Method::Dop853,
-            "rk45" => Method::Rk45,
-            "rk4" => Method::Rk4,
-            "verlet" => Method::Verlet,
-            "gauss4" => Method::Gauss4,
-            "taylor" => Method::Taylor,
-            other => {
-                let methods = ["dop853", "rk45", "rk4", "verlet", "gauss4", "taylor"];
-                let mut diagnostic = Diagnostic::error(span, format!("unknown integrator `{other}`"));
-                if let Some(near) = closest(other, &methods) {
-                    diagnostic = diagnostic.with_hint(format!("did you mean `{near}`?"));
-                }
-                return Err(
-                    diagnostic.with_hint("the methods are `dop853`, `rk45`, `rk4`, `verlet`, `gauss4` and `taylor`")
-                );
+        let Some(method) = Method::ALL.into_iter().find(|m| m.name() == name.as_str()) else {
+            let methods = Method::ALL.map(Method::name);
+            let mut diagnostic = Diagnostic::error(span, format!("unknown integrator `{}`", name.as_str()));
+            if let Some(near) = closest(name.as_str(), &methods) {
+                diagnostic = diagnostic.with_hint(format!("did you mean `{near}`?"));
             }
+            let quoted: Vec<String> = methods.iter().map(|m| format!("`{m}`")).collect();
+            let (last, rest) = quoted.split_last().expect("there are integrators");
+            return Err(diagnostic.with_hint(format!("the methods are {} and {last}", rest.join(", "))));
         };
         Ok((method, span))
     }
