@@ -2,10 +2,9 @@
 //! surface, an independent fixed-step reference integrator, and the shape
 //! of regular and chaotic orbits; and the errors of `poincare`.
 
-use mech::session::report::SectionReport;
 use mech::session::{Mode, Report, Session};
 
-use super::support::{assert_close, errors, exponents, run};
+use super::support::{assert_close, errors, exponents, run, section};
 
 /// The Hénon–Heiles model at energy `energy`, started on the section x = 0
 /// at y = y0 with y' = 0 (x' > 0 from the energy).
@@ -26,18 +25,6 @@ fn hh_energy(s: &[f64]) -> f64 {
 fn hh_rhs(s: &[f64; 4]) -> [f64; 4] {
     let (x, y, vx, vy) = (s[0], s[1], s[2], s[3]);
     [vx, vy, -x - 2.0 * x * y, -y - x * x + y * y]
-}
-
-/// The section report of a script, which must succeed.
-fn section(src: &str) -> SectionReport {
-    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
-    reports
-        .into_iter()
-        .find_map(|r| match r {
-            Report::Section { section, .. } => Some(section),
-            _ => None,
-        })
-        .expect("the script takes a section")
 }
 
 /// The times at which x rises through 0 over [0, t_end], by classical RK4

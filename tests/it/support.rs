@@ -313,3 +313,15 @@ pub fn exponents(src: &str) -> mech::session::report::LyapunovReport {
         .last()
         .expect("the script computes exponents")
 }
+
+/// The section of a script's first `poincare`, which must succeed.
+pub fn section(src: &str) -> mech::session::report::SectionReport {
+    let reports = run(src).unwrap_or_else(|e| panic!("the script fails:\n{e}"));
+    reports
+        .into_iter()
+        .find_map(|r| match r {
+            Report::Section { section, .. } => Some(section),
+            _ => None,
+        })
+        .expect("the script takes a section")
+}

@@ -5,9 +5,8 @@
 //! it refuses, each a located error.
 
 use mech::session::Report;
-use mech::session::report::SectionReport;
 
-use super::support::{assert_close, elliptic_k, errors, exponents, run};
+use super::support::{assert_close, elliptic_k, errors, exponents, run, section};
 
 /// The final state of the first `simulate` of a script, by name.
 fn final_state(src: &str) -> (mech::engine::SimReport, impl Fn(&str) -> f64) {
@@ -75,18 +74,6 @@ fn a_driven_oscillator_follows_its_closed_form() {
 /// Hénon–Heiles at E = 1/8, started on the section x = 0 (y0 = 0.1: a regular orbit).
 const HENON_HEILES: &str = "param E = 1/8, y0 = 0.1\ncoord x, y\nL = (x'^2 + y'^2)/2 - (x^2 + y^2)/2 - x^2*y + y^3/3\n\
                             init x = 0, y = y0, y' = 0, x' = sqrt(2*E - y0^2 + 2*y0^3/3)\n";
-
-/// The section report of a script.
-fn section(src: &str) -> SectionReport {
-    let reports = run(src).unwrap_or_else(|e| panic!("{e}"));
-    reports
-        .into_iter()
-        .find_map(|r| match r {
-            Report::Section { section, .. } => Some(section),
-            _ => None,
-        })
-        .expect("a section")
-}
 
 #[test]
 fn henon_heiles_sections_lie_on_the_energy_surface_and_match_dop853() {
