@@ -101,6 +101,10 @@ fn kepler_circular_orbit_and_epicycles() {
     assert_close(eq[0][0], 1.44, 1e-9, "circular orbit radius");
     // Radial oscillations about it have the orbital frequency: orbits close.
     assert_close(mode_frequencies(&r)[0], 1.2 / 1.44f64.powi(2), 1e-9, "epicyclic frequency");
+    // Ten periods of the ellipse with `method taylor`: back at r = 1, φ' = 1.2.
+    let back = printed(&r);
+    assert_close(back[0], 1.0, 1e-11, "r after ten periods");
+    assert_close(back[1], 1.2, 1e-11, "φ' after ten periods");
 }
 
 #[test]
